@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.16)
+project(capstep VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Header-only C++17 capture-step gait mathematics for biped robots")
+
+# Tests, benchmarks and examples are on by default only when capstep is the top-level project,
+# so `add_subdirectory(capstep)` or a vendored copy builds nothing but the interface target.
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(CAPSTEP_IS_TOP_LEVEL ON)
+else()
+  set(CAPSTEP_IS_TOP_LEVEL OFF)
+endif()
+option(CAPSTEP_BUILD_TESTS "Build capstep's tests" ${CAPSTEP_IS_TOP_LEVEL})
+option(CAPSTEP_BUILD_BENCHMARKS "Build capstep's benchmarks" ${CAPSTEP_IS_TOP_LEVEL})
+option(CAPSTEP_BUILD_EXAMPLES "Build capstep's examples" ${CAPSTEP_IS_TOP_LEVEL})
+option(CAPSTEP_INSTALL "Generate capstep's install rules" ${CAPSTEP_IS_TOP_LEVEL})
+
+include(GNUInstallDirs)
+if(CAPSTEP_IS_TOP_LEVEL)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+endif()
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_library(capstep INTERFACE)
+add_library(capstep::capstep ALIAS capstep)
+target_compile_features(capstep INTERFACE cxx_std_17)
+target_include_directories(capstep INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(capstep INTERFACE Eigen3::Eigen)
+
+# Flags for capstep's own code (tests, benchmarks, examples): warnings are errors.
+add_library(capstep_warnings INTERFACE)
+target_compile_options(capstep_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+
+if(CAPSTEP_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS capstep EXPORT capstepTargets)
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT capstepTargets NAMESPACE capstep::
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/capstep/cmake)
+  # The package config is written here rather than from a template file so the source tree
+  # keeps the top level the design card fixes.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/capstepConfig.cmake.in [=[
+@PACKAGE_INIT@
+include(CMakeFindDependencyMacro)
+find_dependency(Eigen3 3.4 NO_MODULE)
+include("${CMAKE_CURRENT_LIST_DIR}/capstepTargets.cmake")
+check_required_components(capstep)
+]=])
+  configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/capstepConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/capstepConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/capstep/cmake)
+  # Header-only: the version file must not tie the package to one pointer size.
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/capstepConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/capstepConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/capstepConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/capstep/cmake)
+endif()
+
+if(CAPSTEP_BUILD_TESTS OR CAPSTEP_BUILD_BENCHMARKS)
+  # Counting operator new / malloc, shared by the tests and the benchmarks' `allocs` counter.
+  add_subdirectory(tests/support)
+endif()
+if(CAPSTEP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CAPSTEP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(CAPSTEP_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()

@@ -1,0 +1,7 @@
+# Numbered examples: each is a small program composed from capstep's components.
+function(capstep_add_example name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE capstep::capstep capstep_warnings)
+endfunction()
+
+capstep_add_example(capstep_01_lipm_basics 01_lipm_basics/main.cpp)

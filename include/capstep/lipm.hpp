@@ -1,0 +1,370 @@
+// Linear inverted pendulum (LIPM): closed-form propagation with a ZMP offset, inverse time
+// functions, orbital energy, capture point, apex helpers. Thesis 2.1.2, 3.1-3.7.
+//
+// Everything follows from the pendulum ODE with the ZMP z held constant:
+//
+//     x'' = C^2 (x - z),      C = sqrt(g / h)                                     (thesis 3.7)
+//
+// With u = x - z and w = x'/C the solution is
+//
+//     u(t) = u0 cosh(Ct) + w0 sinh(Ct) = (c1 e^{Ct} + c2 e^{-Ct}) / 2            (thesis 3.1)
+//     x'(t)/C = u0 sinh(Ct) + w0 cosh(Ct) = (c1 e^{Ct} - c2 e^{-Ct}) / 2         (thesis 3.2)
+//     c1 = u0 + w0,  c2 = u0 - w0                                   (thesis 3.5, 3.6, with z)
+//
+// and, with E = e^{Ct}, "u(t) = u*" and "x'(t) = v*" are quadratics in E:
+//
+//     c1 E^2 - 2 u* E + c2 = 0   ->  E = (u* +- sqrt(u*^2 - c1 c2)) / c1               (3.3)
+//     c1 E^2 - 2 w* E - c2 = 0   ->  E = (w* +- sqrt(w*^2 + c1 c2)) / c1,  w* = v*/C   (3.4)
+//
+// The thesis prints 3.4 as x'/(C c1) +- sqrt(x'^2/c1^2 + c2/c1): the C^2 under the root is
+// missing. Energy conservation gives the roots a meaning: u*^2 - c1 c2 = (v at the crossing)^2/C^2,
+// so the "+" root of 3.3 is the crossing with velocity +C s and the "-" root the one with -C s;
+// likewise the roots of 3.4 are the crossings at u = +r and u = -r. Each quadratic is solved in
+// the cancellation-free form (q = b + sign(b) sqrt(D), roots q/a and c/q), and the discriminants
+// are evaluated as products of differences so nothing cancels near the branch points.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "capstep/scalar.hpp"
+#include "capstep/status.hpp"
+
+namespace capstep {
+namespace lipm {
+
+/// State of one pendulum axis, in the frame the ZMP is given in.
+template <typename Scalar>
+struct PendulumState {
+  Scalar position;  ///< CoM position [m]
+  Scalar velocity;  ///< CoM velocity [m/s]
+};
+
+/// Sagittal and lateral pendulums together: decoupled, one C (thesis 2.1.3).
+template <typename Scalar>
+struct PlanarState {
+  Eigen::Matrix<Scalar, 2, 1> position;  ///< CoM (x, y) [m]
+  Eigen::Matrix<Scalar, 2, 1> velocity;  ///< CoM (x', y') [m/s]
+};
+
+/// Result of pendulum_constant().
+template <typename Scalar>
+struct PendulumConstant {
+  Scalar C;       ///< [1/s]; 1 when status != ok, so downstream math stays finite
+  Status status;  ///< ok, or invalid_parameter for height/gravity <= 0, NaN or Inf
+};
+
+/// C = sqrt(g / h_CoM) (thesis 3.7).
+template <typename Scalar>
+[[nodiscard]] inline PendulumConstant<Scalar> pendulum_constant(
+    Scalar com_height, Scalar gravity = standard_gravity<Scalar>) noexcept {
+  if (!detail::all_finite(com_height, gravity) || !(com_height > Scalar(0)) ||
+      !(gravity > Scalar(0))) {
+    return {Scalar(1), Status::invalid_parameter};
+  }
+  const Scalar C = std::sqrt(gravity / com_height);
+  if (!std::isfinite(C) || !(C > Scalar(0))) return {Scalar(1), Status::invalid_parameter};
+  return {C, Status::ok};
+}
+
+namespace detail {
+
+/// cosh(Ct) and sinh(Ct) from one expm1: accurate for small Ct (no 1 - 1 cancellation in sinh)
+/// and one transcendental call instead of two.
+template <typename Scalar>
+struct HyperbolicPair {
+  Scalar cosh;
+  Scalar sinh;
+};
+
+template <typename Scalar>
+inline HyperbolicPair<Scalar> cosh_sinh(Scalar Ct) noexcept {
+  const Scalar em = std::expm1(Ct);  // e^{Ct} - 1
+  const Scalar e = Scalar(1) + em;
+  const Scalar half_em = Scalar(0.5) * em;
+  return {Scalar(1) + half_em * (em / e), half_em * (Scalar(1) + Scalar(1) / e)};
+}
+
+template <typename Scalar>
+inline bool valid_constant(Scalar C) noexcept {
+  return std::isfinite(C) && C > Scalar(0);
+}
+
+/// Propagation without input checks, for callers that validated already (thesis 3.1, 3.2).
+template <typename Scalar>
+inline PendulumState<Scalar> propagate_unchecked(Scalar C, const PendulumState<Scalar>& state,
+                                                 Scalar zmp, Scalar dt) noexcept {
+  const HyperbolicPair<Scalar> h = cosh_sinh(C * dt);
+  const Scalar u0 = state.position - zmp;
+  const Scalar w0 = state.velocity / C;
+  return {zmp + u0 * h.cosh + w0 * h.sinh, C * (u0 * h.sinh + w0 * h.cosh)};
+}
+
+}  // namespace detail
+
+/// Result of propagate().
+template <typename Scalar, typename State>
+struct Propagated {
+  State state;    ///< the state after dt; the input state when status != ok
+  Status status;  ///< ok, invalid_input (NaN/Inf), invalid_parameter (C), overflow
+};
+
+/// The state after dt [s] (dt < 0 propagates backwards) with the ZMP held at `zmp` [m].
+/// Thesis 3.1, 3.2 with the ZMP offset: x(t) = z + (x0 - z) cosh(Ct) + x0'/C sinh(Ct).
+template <typename Scalar>
+[[nodiscard]] inline Propagated<Scalar, PendulumState<Scalar>> propagate(
+    Scalar C, const PendulumState<Scalar>& state, Scalar zmp, Scalar dt) noexcept {
+  if (!detail::valid_constant(C)) return {state, Status::invalid_parameter};
+  if (!capstep::detail::all_finite(state.position, state.velocity, zmp, dt)) {
+    return {state, Status::invalid_input};
+  }
+  const PendulumState<Scalar> next = detail::propagate_unchecked(C, state, zmp, dt);
+  if (!capstep::detail::all_finite(next.position, next.velocity)) {
+    return {state, Status::overflow};
+  }
+  return {next, Status::ok};
+}
+
+/// Both axes over dt [s] with the ZMP at `zmp` (x, y) [m]; one expm1 serves both axes.
+template <typename Scalar>
+[[nodiscard]] inline Propagated<Scalar, PlanarState<Scalar>> propagate(
+    Scalar C, const PlanarState<Scalar>& state, const Eigen::Matrix<Scalar, 2, 1>& zmp,
+    Scalar dt) noexcept {
+  if (!detail::valid_constant(C)) return {state, Status::invalid_parameter};
+  if (!state.position.allFinite() || !state.velocity.allFinite() || !zmp.allFinite() ||
+      !std::isfinite(dt)) {
+    return {state, Status::invalid_input};
+  }
+  const detail::HyperbolicPair<Scalar> h = detail::cosh_sinh(C * dt);
+  const Eigen::Matrix<Scalar, 2, 1> u0 = state.position - zmp;
+  const Eigen::Matrix<Scalar, 2, 1> w0 = state.velocity / C;
+  PlanarState<Scalar> next{zmp + u0 * h.cosh + w0 * h.sinh, C * (u0 * h.sinh + w0 * h.cosh)};
+  if (!next.position.allFinite() || !next.velocity.allFinite()) {
+    return {state, Status::overflow};
+  }
+  return {next, Status::ok};
+}
+
+/// One crossing of a target by the pendulum.
+template <typename Scalar>
+struct Crossing {
+  bool exists;      ///< a real crossing on this branch, at any time (past or future)
+  Scalar time;      ///< [s] from now; negative for a past crossing; 0 when !exists
+  Scalar position;  ///< CoM position at the crossing [m]
+  Scalar velocity;  ///< CoM velocity at the crossing [m/s]
+};
+
+/// Both roots of an inverse time function, earliest first (a missing root sorts last).
+template <typename Scalar>
+struct Crossings {
+  Crossing<Scalar> root[2];
+  Status status;  ///< ok if at least one root exists; never_reached, invalid_input/_parameter
+};
+
+namespace detail {
+
+template <typename Scalar>
+inline Crossing<Scalar> no_crossing() noexcept {
+  return {false, Scalar(0), Scalar(0), Scalar(0)};
+}
+
+/// A root E = e^{Ct} of one of the quadratics; it is a crossing only for finite E > 0.
+template <typename Scalar>
+inline Crossing<Scalar> crossing_from_exponential(Scalar C, Scalar E, Scalar position,
+                                                  Scalar velocity) noexcept {
+  if (!(E > Scalar(0)) || !std::isfinite(E)) return no_crossing<Scalar>();
+  const Scalar t = std::log(E) / C;
+  if (!std::isfinite(t)) return no_crossing<Scalar>();
+  return {true, t, position, velocity};
+}
+
+template <typename Scalar>
+inline Crossings<Scalar> sorted(Crossing<Scalar> a, Crossing<Scalar> b) noexcept {
+  const bool swap = (!a.exists && b.exists) || (a.exists && b.exists && b.time < a.time);
+  Crossings<Scalar> out{{swap ? b : a, swap ? a : b}, Status::ok};
+  out.status = (out.root[0].exists ? Status::ok : Status::never_reached);
+  return out;
+}
+
+template <typename Scalar>
+inline Crossings<Scalar> never() noexcept {
+  return {{no_crossing<Scalar>(), no_crossing<Scalar>()}, Status::never_reached};
+}
+
+template <typename Scalar>
+inline Crossings<Scalar> failed(Status status) noexcept {
+  return {{no_crossing<Scalar>(), no_crossing<Scalar>()}, status};
+}
+
+}  // namespace detail
+
+/// When the CoM passes `target_position` [m] (thesis 3.3, with the ZMP offset). Both roots,
+/// each with the velocity at that crossing: one crosses with velocity +C s, the other with -C s,
+/// s = sqrt(u*^2 - c1 c2). status never_reached when the target lies beyond the turning point
+/// (no real root) or is approached only asymptotically; a root at a past time is still returned
+/// (exists, negative time): use earliest_crossing() to pick a future one.
+template <typename Scalar>
+[[nodiscard]] inline Crossings<Scalar> time_to_position(Scalar C, const PendulumState<Scalar>& state,
+                                                        Scalar zmp, Scalar target_position) noexcept {
+  if (!detail::valid_constant(C)) return detail::failed<Scalar>(Status::invalid_parameter);
+  if (!capstep::detail::all_finite(state.position, state.velocity, zmp, target_position)) {
+    return detail::failed<Scalar>(Status::invalid_input);
+  }
+  const Scalar u0 = state.position - zmp;
+  const Scalar w0 = state.velocity / C;
+  const Scalar ut = target_position - zmp;
+  const Scalar c1 = u0 + w0;
+  const Scalar c2 = u0 - w0;
+  if (c1 == Scalar(0) && c2 == Scalar(0)) {  // at rest on the ZMP: only the ZMP is "reached"
+    if (ut != Scalar(0)) return detail::never<Scalar>();
+    const Crossing<Scalar> now{true, Scalar(0), target_position, Scalar(0)};
+    return {{now, detail::no_crossing<Scalar>()}, Status::ok};
+  }
+  // u*^2 - c1 c2 = (u* - u0)(u* + u0) + w0^2: no cancellation between u*^2 and u0^2.
+  const Scalar discriminant = (target_position - state.position) * (ut + u0) + w0 * w0;
+  if (!(discriminant >= Scalar(0))) return detail::never<Scalar>();
+  const Scalar s = std::sqrt(discriminant);
+  const Scalar q = ut >= Scalar(0) ? ut + s : ut - s;  // |q| = |ut| + s, no cancellation
+  if (q == Scalar(0)) return detail::never<Scalar>();  // reaches the ZMP only as t -> +-inf
+  // c1 E^2 - 2 ut E + c2 = 0: roots q/c1 and c2/q. The root (ut + s)/c1 crosses with +C s.
+  const Scalar E_q = q / c1;
+  const Scalar E_other = c2 / q;
+  const Scalar E_plus = ut >= Scalar(0) ? E_q : E_other;
+  const Scalar E_minus = ut >= Scalar(0) ? E_other : E_q;
+  const Scalar speed = C * s;
+  return detail::sorted(
+      detail::crossing_from_exponential(C, E_plus, target_position, speed),
+      detail::crossing_from_exponential(C, E_minus, target_position, -speed));
+}
+
+/// When the CoM velocity equals `target_velocity` [m/s] (thesis 3.4, corrected: the root is
+/// sqrt(x'^2/(C^2 c1^2) + c2/c1)). Both roots, each with the position at that crossing
+/// (z + r and z - r, r = sqrt(w*^2 + c1 c2)).
+template <typename Scalar>
+[[nodiscard]] inline Crossings<Scalar> time_to_velocity(Scalar C, const PendulumState<Scalar>& state,
+                                                        Scalar zmp, Scalar target_velocity) noexcept {
+  if (!detail::valid_constant(C)) return detail::failed<Scalar>(Status::invalid_parameter);
+  if (!capstep::detail::all_finite(state.position, state.velocity, zmp, target_velocity)) {
+    return detail::failed<Scalar>(Status::invalid_input);
+  }
+  const Scalar u0 = state.position - zmp;
+  const Scalar w0 = state.velocity / C;
+  const Scalar wt = target_velocity / C;
+  const Scalar c1 = u0 + w0;
+  const Scalar c2 = u0 - w0;
+  if (c1 == Scalar(0) && c2 == Scalar(0)) {  // at rest on the ZMP: velocity stays 0
+    if (wt != Scalar(0)) return detail::never<Scalar>();
+    const Crossing<Scalar> now{true, Scalar(0), state.position, Scalar(0)};
+    return {{now, detail::no_crossing<Scalar>()}, Status::ok};
+  }
+  // w*^2 + c1 c2 = (w* - w0)(w* + w0) + u0^2.
+  const Scalar discriminant = (target_velocity - state.velocity) / C * (wt + w0) + u0 * u0;
+  if (!(discriminant >= Scalar(0))) return detail::never<Scalar>();
+  const Scalar r = std::sqrt(discriminant);
+  const Scalar q = wt >= Scalar(0) ? wt + r : wt - r;
+  if (q == Scalar(0)) return detail::never<Scalar>();
+  // c1 E^2 - 2 w* E - c2 = 0: roots q/c1 and -c2/q. The root (w* + r)/c1 is at u = +r.
+  const Scalar E_q = q / c1;
+  const Scalar E_other = -c2 / q;
+  const Scalar E_plus = wt >= Scalar(0) ? E_q : E_other;
+  const Scalar E_minus = wt >= Scalar(0) ? E_other : E_q;
+  return detail::sorted(detail::crossing_from_exponential(C, E_plus, zmp + r, target_velocity),
+                        detail::crossing_from_exponential(C, E_minus, zmp - r, target_velocity));
+}
+
+/// Which crossings earliest_crossing() may pick.
+enum class CrossingDirection : unsigned char {
+  any,                ///< either root
+  velocity_positive,  ///< only a crossing with velocity >= 0 (moving toward +axis)
+  velocity_negative,  ///< only a crossing with velocity <= 0
+  position_positive,  ///< only a crossing at position >= ZMP (for velocity targets)
+  position_negative,  ///< only a crossing at position <= ZMP
+};
+
+/// Result of earliest_crossing().
+template <typename Scalar>
+struct EarliestCrossing {
+  Crossing<Scalar> crossing;  ///< exists == false when status != ok
+  Status status;              ///< ok, or never_reached (nothing at t >= 0 passing the filter)
+};
+
+/// The earliest crossing at time >= 0 that passes `direction` (relative to `zmp` for the
+/// position filters). The capture-step balance asks for the lateral crossing with the outward
+/// velocity, which is often not the first root.
+template <typename Scalar>
+[[nodiscard]] inline EarliestCrossing<Scalar> earliest_crossing(
+    const Crossings<Scalar>& crossings, CrossingDirection direction = CrossingDirection::any,
+    Scalar zmp = Scalar(0)) noexcept {
+  for (const Crossing<Scalar>& c : crossings.root) {
+    if (!c.exists || c.time < Scalar(0)) continue;
+    bool passes = true;
+    switch (direction) {
+      case CrossingDirection::any: break;
+      case CrossingDirection::velocity_positive: passes = c.velocity >= Scalar(0); break;
+      case CrossingDirection::velocity_negative: passes = c.velocity <= Scalar(0); break;
+      case CrossingDirection::position_positive: passes = c.position >= zmp; break;
+      case CrossingDirection::position_negative: passes = c.position <= zmp; break;
+    }
+    if (passes) return {c, Status::ok};
+  }
+  return {detail::no_crossing<Scalar>(),
+          crossings.status == Status::ok ? Status::never_reached : crossings.status};
+}
+
+/// Orbital energy E = x'^2/2 - C^2 (x - z)^2 / 2 [m^2/s^2], conserved while the ZMP is held.
+/// E > 0: the CoM passes over the ZMP; E < 0: it turns around before it.
+template <typename Scalar>
+[[nodiscard]] inline Scalar orbital_energy(Scalar C, const PendulumState<Scalar>& state,
+                                           Scalar zmp) noexcept {
+  const Scalar u = state.position - zmp;
+  return Scalar(0.5) * (state.velocity * state.velocity - C * C * u * u);
+}
+
+/// Capture point / divergent component of motion xi = x + x'/C [m]; xi' = C (xi - z).
+template <typename Scalar>
+[[nodiscard]] inline Scalar capture_point(Scalar C, const PendulumState<Scalar>& state) noexcept {
+  return state.position + state.velocity / C;
+}
+
+/// Both axes' capture point [m].
+template <typename Scalar>
+[[nodiscard]] inline Eigen::Matrix<Scalar, 2, 1> capture_point(Scalar C,
+                                                               const PlanarState<Scalar>& state) noexcept {
+  return state.position + state.velocity / C;
+}
+
+/// Rate of the capture point, xi' = C (xi - z) [m/s]: it diverges from the ZMP.
+template <typename Scalar>
+[[nodiscard]] inline Scalar capture_point_velocity(Scalar C, const PendulumState<Scalar>& state,
+                                                   Scalar zmp) noexcept {
+  return C * (capture_point(C, state) - zmp);
+}
+
+/// The velocity apex: where x' = 0 and the CoM turns around (the lateral apex, at alpha in the
+/// capture-step gait). Exists only while the CoM does not pass over the ZMP (orbital energy < 0)
+/// and moves toward it; `time` may be negative when the apex is behind.
+template <typename Scalar>
+[[nodiscard]] inline EarliestCrossing<Scalar> velocity_apex(Scalar C, const PendulumState<Scalar>& state,
+                                                            Scalar zmp) noexcept {
+  const Crossings<Scalar> c = time_to_velocity(C, state, zmp, Scalar(0));
+  // Only one root has E > 0, so root[0] is the apex whenever it exists.
+  return {c.root[0], c.status};
+}
+
+/// The position apex: where the CoM passes over the ZMP (the sagittal apex, minimum speed).
+/// Exists only for orbital energy >= 0; reports the next passage, or the last one if it is behind.
+template <typename Scalar>
+[[nodiscard]] inline EarliestCrossing<Scalar> position_apex(Scalar C, const PendulumState<Scalar>& state,
+                                                            Scalar zmp) noexcept {
+  const Crossings<Scalar> c = time_to_position(C, state, zmp, zmp);
+  return {c.root[0], c.status};
+}
+
+using PendulumStatef = PendulumState<float>;
+using PendulumStated = PendulumState<double>;
+using PlanarStatef = PlanarState<float>;
+using PlanarStated = PlanarState<double>;
+
+}  // namespace lipm
+}  // namespace capstep

@@ -1,0 +1,33 @@
+include(${Catch2_DIR}/Catch.cmake)
+
+# capstep_add_test(<name> <sources...>): one executable per component; every Catch test case is
+# registered with ctest on its own. RapidCheck runs with a fixed seed under ctest so CI is
+# reproducible; set RC_PARAMS yourself (e.g. "seed=42 max_success=10000") to explore.
+set(CAPSTEP_RC_PARAMS "seed=20261213" CACHE STRING "RapidCheck parameters used under ctest")
+function(capstep_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE capstep_test_main capstep_alloc_counter capstep::capstep
+                        capstep_warnings)
+  catch_discover_tests(${name}
+    TEST_PREFIX "${name}: "
+    PROPERTIES ENVIRONMENT "RC_PARAMS=${CAPSTEP_RC_PARAMS}" TIMEOUT 300)
+endfunction()
+
+capstep_add_test(test_support support/test_alloc_counter.cpp)
+
+# Every public header compiles on its own as C++17 with -fno-exceptions -fno-rtti and all
+# warnings as errors: proves each includes what it uses and nothing needs exceptions or RTTI.
+file(GLOB_RECURSE CAPSTEP_PUBLIC_HEADERS CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/include/capstep/*.hpp)
+set(header_check_sources)
+foreach(header IN LISTS CAPSTEP_PUBLIC_HEADERS)
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${header})
+  string(MAKE_C_IDENTIFIER ${rel} id)
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
+  file(CONFIGURE OUTPUT ${src} CONTENT "#include <${rel}>\n#include <${rel}>  // include guard\n")
+  list(APPEND header_check_sources ${src})
+endforeach()
+add_library(capstep_header_check OBJECT ${header_check_sources})
+target_link_libraries(capstep_header_check PRIVATE capstep::capstep capstep_warnings)
+target_compile_options(capstep_header_check PRIVATE -fno-exceptions -fno-rtti)
+set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)

@@ -1,0 +1,19 @@
+# Sourced by tests/run_all.sh and examples/run_demo.sh: installs the Debian 12 packages capstep's
+# build, tests, benchmarks and examples need, only those that are missing.
+# The headers themselves need libeigen3-dev alone.
+CAPSTEP_DEPS_CORE="cmake ninja-build g++ libeigen3-dev"
+CAPSTEP_DEPS_TEST="catch2 librapidcheck-dev libbenchmark-dev liborocos-kdl-dev gnuplot-nox valgrind"
+
+capstep_install_deps() {
+  local missing=()
+  local pkg
+  for pkg in "$@"; do
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then return 0; fi
+  echo "capstep: installing ${missing[*]}" >&2
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The whole test run, on a fresh Debian 12 machine: installs what is missing, then
+#  1. builds everything (dev preset: Debug, Eigen's asserts on) and runs every ctest case,
+#  2. builds and runs the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
+#  3. (part of 1) compiles every public header alone with -fno-exceptions -fno-rtti -Werror,
+#  4. installs the package and builds a downstream find_package(capstep) project against it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source tests/deps.sh
+# shellcheck disable=SC2086
+capstep_install_deps $CAPSTEP_DEPS_CORE $CAPSTEP_DEPS_TEST
+
+jobs=$(nproc)
+step() { printf '\n=== capstep: %s ===\n' "$*"; }
+
+step "build (dev)"
+cmake --preset dev >/dev/null
+cmake --build --preset dev -j "$jobs"
+step "tests (dev)"
+ctest --preset dev -j "$jobs"
+
+step "build (asan+ubsan)"
+cmake --preset asan >/dev/null
+cmake --build --preset asan -j "$jobs"
+step "tests (asan+ubsan)"
+ctest --preset asan -j "$jobs"
+
+step "install + downstream find_package(capstep) with -fno-exceptions -fno-rtti -Werror"
+prefix=$(mktemp -d)
+trap 'rm -rf "$prefix"' EXIT
+cmake --install build/dev --prefix "$prefix/usr" >/dev/null
+cmake -S tests/downstream -B "$prefix/downstream" -G Ninja -DCMAKE_PREFIX_PATH="$prefix/usr" >/dev/null
+cmake --build "$prefix/downstream"
+"$prefix/downstream/capstep_downstream"
+
+step "all passed"
