@@ -31,3 +31,8 @@ add_library(capstep_header_check OBJECT ${header_check_sources})
 target_link_libraries(capstep_header_check PRIVATE capstep::capstep capstep_warnings)
 target_compile_options(capstep_header_check PRIVATE -fno-exceptions -fno-rtti)
 set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+
+# Kinematics, IK, leg IK, stability (issue 4); KDL only for the cross-check test.
+find_package(orocos_kdl REQUIRED)
+capstep_add_test(test_kinematics kinematics/test_kinematics.cpp)
+target_include_directories(test_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)

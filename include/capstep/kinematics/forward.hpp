@@ -1,0 +1,82 @@
+// Forward kinematics of a KinematicTree: every frame's pose in the root in one pass, and the
+// pose of any frame relative to any other (also across chains: foot to foot, foot to torso).
+// Thesis 2.2.1.
+//
+// Departure from the thesis: relative poses are always a_from_b = (root_from_a)^-1 root_from_b
+// (the thesis' "alternative"), never a walk down an inverted chain with negated angles; one FK
+// pass serves every pair.
+#pragma once
+
+#include <array>
+
+#include <Eigen/Core>
+
+#include "capstep/kinematics/transform.hpp"
+#include "capstep/kinematics/tree.hpp"
+#include "capstep/status.hpp"
+
+namespace capstep {
+namespace kinematics {
+
+/// Poses of all frames of a tree in its root frame (identity until the first FK).
+template <typename Scalar, int NumFrames>
+struct FramePoses {
+  std::array<Transform<Scalar>, NumFrames> root_from_frame{};
+};
+
+namespace detail {
+
+/// FK without input checks: the tree is complete and q finite.
+template <typename Scalar, int NumJoints, int NumFrames>
+inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+                                         const Eigen::Matrix<Scalar, NumJoints, 1>& q,
+                                         FramePoses<Scalar, NumFrames>& poses) noexcept {
+  poses.root_from_frame[0] = tree.frame(0).parent_from_frame_at_zero;
+  for (int i = 1; i < NumFrames; ++i) {
+    const TreeFrame<Scalar>& f = tree.frame(i);
+    const Transform<Scalar>& root_from_parent = poses.root_from_frame[f.parent];
+    Transform<Scalar>& out = poses.root_from_frame[i];
+    out.translation = root_from_parent.apply(f.parent_from_frame_at_zero.translation);
+    const Matrix3<Scalar> R = root_from_parent.rotation * f.parent_from_frame_at_zero.rotation;
+    if (f.joint >= 0) {
+      out.rotation = R * rotation_about(f.axis_in_frame, q[f.joint]);
+    } else {
+      out.rotation = R;
+    }
+  }
+}
+
+}  // namespace detail
+
+/// root_from_frame for every frame at joint angles `q` [rad].
+/// Returns invalid_parameter for an incomplete tree, invalid_input for a NaN/Inf angle; on
+/// error `poses` is left as it was (finite).
+template <typename Scalar, int NumJoints, int NumFrames>
+[[nodiscard]] inline Status forward_kinematics(const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+                                               const Eigen::Matrix<Scalar, NumJoints, 1>& q,
+                                               FramePoses<Scalar, NumFrames>& poses) noexcept {
+  if (!tree.complete()) return Status::invalid_parameter;
+  if (!q.allFinite()) return Status::invalid_input;
+  detail::forward_kinematics_unchecked(tree, q, poses);
+  return Status::ok;
+}
+
+/// Result of relative_pose().
+template <typename Scalar>
+struct RelativePose {
+  Transform<Scalar> a_from_b;  ///< identity when status != ok
+  Status status;               ///< ok or invalid_parameter (frame index out of range)
+};
+
+/// The pose of frame b in frame a: a_from_b = (root_from_a)^-1 root_from_b.
+template <typename Scalar, int NumFrames>
+[[nodiscard]] inline RelativePose<Scalar> relative_pose(const FramePoses<Scalar, NumFrames>& poses,
+                                                        int frame_a, int frame_b) noexcept {
+  if (frame_a < 0 || frame_a >= NumFrames || frame_b < 0 || frame_b >= NumFrames) {
+    return {Transform<Scalar>{}, Status::invalid_parameter};
+  }
+  return {poses.root_from_frame[frame_a].inverse() * poses.root_from_frame[frame_b], Status::ok};
+}
+
+}  // namespace kinematics
+}  // namespace capstep

@@ -1,0 +1,90 @@
+// Closed-form inverse kinematics of the 6-DOF humanoid leg of leg_model.hpp: all six angles
+// from the sole pose in the root. The fast path for walking and the oracle of the numeric IK.
+// No thesis equation: the thesis solves legs numerically (2.2.2); 5.2.2 (eqs. 5.1-5.3) is a
+// planar special case of the knee/ankle step below.
+//
+// Derivation (q1..q6 = hip yaw, roll, pitch, knee, ankle pitch, ankle roll; t, s = thigh, shin):
+//   ankle_in_hip  a = Rz(q1) Rx(q2) Ry(q3) [ (0,0,-t) + Ry(q4) (0,0,-s) ]
+//   hip_R_foot    R = Rz(q1) Rx(q2) Ry(q3+q4+q5) Rx(q6)
+// The hip seen from the ankle, in foot coordinates, r = -R^T a, depends on q4..q6 only:
+//   r = Rx(-q6) Ry(-q5) w,   w = (-t sin q4, 0, s + t cos q4),
+// so |r|^2 = t^2 + s^2 + 2 t s cos q4 (knee, q4 in [0, pi]), q6 = atan2(r_y, r_z) and
+// q5 = atan2(w_x, w_z) - atan2(r_x, sqrt(r_y^2 + r_z^2)). The hip angles follow from
+//   Rz(q1) Rx(q2) Ry(q3) = R Rx(-q6) Ry(-(q4+q5)) =: M
+// as the z-x-y Euler angles: q2 = asin(M21), q1 = atan2(-M01, M11), q3 = atan2(-M20, M22).
+// Out of reach (|r| > t + s, or |r| < |t - s|) cos q4 is clamped: the leg points at the target
+// with the knee stretched (or folded), the sole orientation is still exact, and the ankle ends at
+// the reachable point closest to the target ankle position; the clamp is continuous in the target.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "capstep/kinematics/transform.hpp"
+#include "capstep/leg/leg_model.hpp"
+#include "capstep/scalar.hpp"
+#include "capstep/status.hpp"
+
+namespace capstep {
+namespace leg {
+
+/// Result of leg_ik().
+template <typename Scalar>
+struct LegIkResult {
+  Eigen::Matrix<Scalar, 6, 1> q;  ///< hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll [rad]
+  Scalar reach_error;             ///< distance of the ankle from its target [m] (0 when reachable)
+  Status status;                  ///< ok, unreachable (closest pose), invalid_input, invalid_parameter
+};
+
+/// The six joint angles that put the sole at `root_from_sole` (a rotation and a position [m]
+/// in the root frame the leg hangs from).
+template <typename Scalar>
+[[nodiscard]] inline LegIkResult<Scalar> leg_ik(const LegParameters<Scalar>& params, Side side,
+                                                const kinematics::Transform<Scalar>& root_from_sole) noexcept {
+  using V = kinematics::Vector3<Scalar>;
+  using kinematics::rotation_x;
+  using kinematics::rotation_y;
+  LegIkResult<Scalar> out{Eigen::Matrix<Scalar, 6, 1>::Zero(), Scalar(0), Status::ok};
+  if (!params.valid()) {
+    out.status = Status::invalid_parameter;
+    return out;
+  }
+  if (!root_from_sole.all_finite()) {
+    out.status = Status::invalid_input;
+    return out;
+  }
+  const Scalar t = params.thigh_length, s = params.shin_length;
+  const kinematics::Matrix3<Scalar>& R = root_from_sole.rotation;
+  const V ankle_in_hip =
+      root_from_sole.translation - R * params.sole_for(side) - params.hip_for(side);
+  const V r = -(R.transpose() * ankle_in_hip);
+  const Scalar L2 = r.squaredNorm();
+  const Scalar L = std::sqrt(L2);
+  Scalar cos_knee = (L2 - t * t - s * s) / (Scalar(2) * t * s);
+  if (cos_knee > Scalar(1) || cos_knee < Scalar(-1)) {
+    cos_knee = capstep::detail::clamp(cos_knee, Scalar(-1), Scalar(1));
+    out.reach_error = cos_knee > Scalar(0) ? L - (t + s) : std::abs(t - s) - L;
+    out.status = Status::unreachable;
+  }
+  const Scalar q4 = std::acos(cos_knee);
+  const Scalar q6 = std::atan2(r.y(), r.z());
+  const Scalar u_z = std::sqrt(r.y() * r.y() + r.z() * r.z());
+  Scalar q5 = std::atan2(-t * std::sin(q4), s + t * cos_knee) - std::atan2(r.x(), u_z);
+  const Scalar pi = Scalar(3.14159265358979323846);
+  if (q5 > pi) q5 -= Scalar(2) * pi;  // difference of two atan2: back into (-pi, pi]
+  if (q5 <= -pi) q5 += Scalar(2) * pi;
+  const kinematics::Matrix3<Scalar> M = R * rotation_x(-q6) * rotation_y(-(q4 + q5));
+  const Scalar q1 = std::atan2(-M(0, 1), M(1, 1));
+  const Scalar q2 = std::atan2(M(2, 1), std::sqrt(M(0, 1) * M(0, 1) + M(1, 1) * M(1, 1)));
+  const Scalar q3 = std::atan2(-M(2, 0), M(2, 2));
+  out.q << q1, q2, q3, q4, q5, q6;
+  if (!out.q.allFinite()) {  // cannot happen for finite input; keep the promise anyway
+    out.q.setZero();
+    out.status = Status::overflow;
+  }
+  return out;
+}
+
+}  // namespace leg
+}  // namespace capstep
