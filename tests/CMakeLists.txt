@@ -34,5 +34,9 @@ set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENS
 
 # Kinematics, IK, leg IK, stability (issue 4); KDL only for the cross-check test.
 find_package(orocos_kdl REQUIRED)
-capstep_add_test(test_kinematics kinematics/test_kinematics.cpp)
-target_include_directories(test_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
+capstep_add_test(test_kinematics kinematics/test_kinematics.cpp kinematics/test_kinematics_kdl.cpp)
+target_include_directories(test_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics
+                           ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
+capstep_add_test(test_leg kinematics/test_leg.cpp)
+target_include_directories(test_leg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)

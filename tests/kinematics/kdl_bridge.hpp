@@ -1,7 +1,8 @@
 // The same serial chain in orocos KDL, for cross-checks (tests) and side-by-side benchmarks.
 // Frame i of a capstep tree is parent_from_i = offset_i * Rot(axis_i, q): in KDL that is a
 // segment whose joint sits at offset_i's translation turning about offset_i.rotation * axis_i
-// (KDL joints are expressed in the segment's parent frame), with f_tip = offset_i's rotation.
+// (KDL joints are expressed in the segment's parent frame), with f_tip = offset_i: KDL's f_tip is
+// the tip at q = 0 in the segment's base frame (it stores joint.pose(0)^-1 f_tip internally).
 #pragma once
 
 #include <kdl/chain.hpp>
@@ -33,7 +34,7 @@ KDL::Chain to_kdl_chain(const capstep::kinematics::KinematicTree<double, N, F>& 
       chain.addSegment(KDL::Segment(
           KDL::Joint(to_kdl(X.translation), to_kdl(Eigen::Vector3d(X.rotation * f.axis_in_frame)),
                      KDL::Joint::RotAxis),
-          KDL::Frame(to_kdl(X.rotation))));
+          KDL::Frame(to_kdl(X.rotation), to_kdl(X.translation))));
     } else {
       chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
                                     KDL::Frame(to_kdl(X.rotation), to_kdl(X.translation))));

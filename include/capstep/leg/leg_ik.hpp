@@ -8,8 +8,8 @@
 //   hip_R_foot    R = Rz(q1) Rx(q2) Ry(q3+q4+q5) Rx(q6)
 // The hip seen from the ankle, in foot coordinates, r = -R^T a, depends on q4..q6 only:
 //   r = Rx(-q6) Ry(-q5) w,   w = (-t sin q4, 0, s + t cos q4),
-// so |r|^2 = t^2 + s^2 + 2 t s cos q4 (knee, q4 in [0, pi]), q6 = atan2(r_y, r_z) and
-// q5 = atan2(w_x, w_z) - atan2(r_x, sqrt(r_y^2 + r_z^2)). The hip angles follow from
+// so |r|^2 = t^2 + s^2 + 2 t s cos q4 (knee, q4 in [0, pi]), q6 = atan(r_y / r_z) (|q6| <= pi/2)
+// and q5 = atan2(w_x, w_z) - atan2(r_x, sign(r_z) sqrt(r_y^2 + r_z^2)). The hip angles follow from
 //   Rz(q1) Rx(q2) Ry(q3) = R Rx(-q6) Ry(-(q4+q5)) =: M
 // as the z-x-y Euler angles: q2 = asin(M21), q1 = atan2(-M01, M11), q3 = atan2(-M20, M22).
 // Out of reach (|r| > t + s, or |r| < |t - s|) cos q4 is clamped: the leg points at the target
@@ -68,8 +68,11 @@ template <typename Scalar>
     out.status = Status::unreachable;
   }
   const Scalar q4 = std::acos(cos_knee);
-  const Scalar q6 = std::atan2(r.y(), r.z());
-  const Scalar u_z = std::sqrt(r.y() * r.y() + r.z() * r.z());
+  // Principal branch |q6| <= pi/2: u_z takes the sign of r_z (the other branch, q6 + pi with
+  // -u_z, turns the foot over).
+  const Scalar z_sign = capstep::detail::sign_nonzero(r.z());
+  const Scalar q6 = std::atan2(z_sign * r.y(), z_sign * r.z());
+  const Scalar u_z = z_sign * std::sqrt(r.y() * r.y() + r.z() * r.z());
   Scalar q5 = std::atan2(-t * std::sin(q4), s + t * cos_knee) - std::atan2(r.x(), u_z);
   const Scalar pi = Scalar(3.14159265358979323846);
   if (q5 > pi) q5 -= Scalar(2) * pi;  // difference of two atan2: back into (-pi, pi]
