@@ -40,3 +40,5 @@ target_include_directories(test_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/k
 target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
 capstep_add_test(test_leg kinematics/test_leg.cpp)
 target_include_directories(test_leg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
+capstep_add_test(test_ik kinematics/test_ik.cpp)
+target_include_directories(test_ik PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)

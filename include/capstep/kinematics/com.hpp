@@ -11,6 +11,7 @@
 #include <array>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
 
 #include "capstep/kinematics/forward.hpp"
 #include "capstep/kinematics/jacobian.hpp"

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
 
 #include "capstep/kinematics/forward.hpp"
 #include "capstep/kinematics/transform.hpp"
