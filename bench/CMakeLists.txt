@@ -1,7 +1,12 @@
 find_package(benchmark 1.7 REQUIRED)
+# KDL only for the side-by-side kinematics benchmarks (Debian liborocos-kdl-dev).
+find_package(orocos_kdl REQUIRED)
 # One executable, capstep_bench; each component adds its bench_*.cpp here.
 add_executable(capstep_bench
-  bench_lipm.cpp)
+  bench_lipm.cpp
+  bench_kinematics.cpp)
 target_link_libraries(capstep_bench PRIVATE capstep::capstep capstep_alloc_counter
-                      benchmark::benchmark_main capstep_warnings)
-target_include_directories(capstep_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+                      benchmark::benchmark_main capstep_warnings ${orocos_kdl_LIBRARIES})
+target_include_directories(capstep_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${PROJECT_SOURCE_DIR}/tests/kinematics ${PROJECT_SOURCE_DIR}/tests/support
+                           ${orocos_kdl_INCLUDE_DIRS})

@@ -18,10 +18,13 @@
 //   iteration settles on the stretched pose instead of flipping the knee back and forth.
 // sigma_min, the smallest singular value of J, is estimated by three steps of inverse iteration on
 // the (almost undamped) factorisation of J J^T: three triangular solves, converging fastest where
-// it matters (a small sigma_min is well separated from the others).
+// it matters (a small sigma_min is well separated from the others). Within one solve the next
+// iteration starts from the last vector (J barely changes between iterations) and takes one step.
+// Any start vector gives an upper bound of sigma_min.
 #pragma once
 
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -47,18 +50,43 @@ template <typename Scalar, int MaxRows>
 struct SymmetricFactor {
   Eigen::Matrix<Scalar, MaxRows, MaxRows> L;
   Eigen::Matrix<Scalar, MaxRows, 1> d;
+  Eigen::Matrix<Scalar, MaxRows, 1> d_inverse;  ///< 1 / d (the solves multiply)
+  /// The last inverse-iteration vector of damped_factor(): the next call on a nearby matrix
+  /// (the solver's next iteration) starts from it and needs one step instead of three.
+  Eigen::Matrix<Scalar, MaxRows, 1> min_vector;
+  int min_vector_size = 0;  ///< rows of min_vector (0: none yet)
   int n = 0;
 
   /// False when a pivot is not positive (A + shift I not numerically positive definite).
   bool factor(const Eigen::Matrix<Scalar, MaxRows, MaxRows>& A, int size, Scalar shift) noexcept {
     n = size;
-    for (int j = 0; j < n; ++j) {
+    // A full-size level (the common case: one pose task) gets loops of compile-time length,
+    // which the compiler unrolls; the arithmetic is the same.
+    return n == MaxRows ? factor_n(A, std::integral_constant<int, MaxRows>{}, shift) : factor_n(A, n, shift);
+  }
+
+  /// b <- (A + shift I)^-1 b for the first n entries.
+  template <typename Vec>
+  void solve_in_place(Vec& b) const noexcept {
+    if (n == MaxRows) {
+      solve_n(b, std::integral_constant<int, MaxRows>{});
+    } else {
+      solve_n(b, n);
+    }
+  }
+
+ private:
+  template <typename Count>
+  bool factor_n(const Eigen::Matrix<Scalar, MaxRows, MaxRows>& A, Count count, Scalar shift) noexcept {
+    const int size = count;
+    for (int j = 0; j < size; ++j) {
       Scalar djj = A(j, j) + shift;
       for (int k = 0; k < j; ++k) djj -= L(j, k) * L(j, k) * d[k];
       if (!(djj > Scalar(0)) || !std::isfinite(djj)) return false;
       d[j] = djj;
       const Scalar inv = Scalar(1) / djj;
-      for (int i = j + 1; i < n; ++i) {
+      d_inverse[j] = inv;
+      for (int i = j + 1; i < size; ++i) {
         Scalar lij = A(i, j);
         for (int k = 0; k < j; ++k) lij -= L(i, k) * L(j, k) * d[k];
         L(i, j) = lij * inv;
@@ -67,18 +95,18 @@ struct SymmetricFactor {
     return true;
   }
 
-  /// b <- (A + shift I)^-1 b for the first n entries.
-  template <typename Vec>
-  void solve_in_place(Vec& b) const noexcept {
-    for (int i = 0; i < n; ++i) {
+  template <typename Vec, typename Count>
+  void solve_n(Vec& b, Count count) const noexcept {
+    const int size = count;
+    for (int i = 0; i < size; ++i) {
       Scalar s = b[i];
       for (int k = 0; k < i; ++k) s -= L(i, k) * b[k];
       b[i] = s;
     }
-    for (int i = 0; i < n; ++i) b[i] /= d[i];
-    for (int i = n - 1; i >= 0; --i) {
+    for (int i = 0; i < size; ++i) b[i] *= d_inverse[i];
+    for (int i = size - 1; i >= 0; --i) {
       Scalar s = b[i];
-      for (int k = i + 1; k < n; ++k) s -= L(k, i) * b[k];
+      for (int k = i + 1; k < size; ++k) s -= L(k, i) * b[k];
       b[i] = s;
     }
   }
@@ -115,13 +143,29 @@ inline DampedFactor<Scalar> damped_factor(const Eigen::Matrix<Scalar, MaxRows, M
   }
   // Inverse iteration: |B^-1 x| -> 1/lambda_min(B) for |x| = 1, B = A + shift I.
   Eigen::Matrix<Scalar, MaxRows, 1> x;
-  for (int i = 0; i < n; ++i) x[i] = Scalar(1) + Scalar(0.37) * Scalar(i % 3) - Scalar(0.61) * Scalar(i % 2);
+  const bool warm = f.min_vector_size == n;
+  for (int i = 0; i < n; ++i) {
+    x[i] = warm ? f.min_vector[i] : Scalar(1) + Scalar(0.37) * Scalar(i % 3) - Scalar(0.61) * Scalar(i % 2);
+  }
   Scalar inv_norm = Scalar(0);
-  for (int it = 0; it < 3; ++it) {
-    const Scalar xn = x.head(n).norm();
-    x.head(n) /= xn;
+  // Plain loops over the leading n entries: GCC 12 at -O3 flags Eigen's vectorised head(n)
+  // (-Warray-bounds), as it cannot see n <= MaxRows.
+  const auto norm_n = [n](const Eigen::Matrix<Scalar, MaxRows, 1>& v) noexcept {
+    Scalar sum = Scalar(0);
+    for (int i = 0; i < n; ++i) sum += v[i] * v[i];
+    return std::sqrt(sum);
+  };
+  for (int it = 0; it < (warm ? 1 : 3); ++it) {
+    const Scalar inv_xn = Scalar(1) / norm_n(x);
+    for (int i = 0; i < n; ++i) x[i] *= inv_xn;
     f.solve_in_place(x);
-    inv_norm = Scalar(1) / x.head(n).norm();
+    inv_norm = Scalar(1) / norm_n(x);
+  }
+  if (std::isfinite(inv_norm) && inv_norm > Scalar(0)) {
+    f.min_vector = x;
+    f.min_vector_size = n;
+  } else {
+    f.min_vector_size = 0;
   }
   const Scalar sigma2 = inv_norm - shift > Scalar(0) ? inv_norm - shift : Scalar(0);
   if (!std::isfinite(sigma2)) return {shift, Scalar(0), false};

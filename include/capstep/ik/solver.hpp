@@ -139,6 +139,7 @@ class IkSolver {
       return result;
     }
     q = clamp_to_limits(tree, q);
+    for (auto& f : factors_) f.min_vector_size = 0;  // a new problem: cold sigma_min estimates
     bool stalled = false;
     bool escaped = false;
     mu_ = Scalar(1);
@@ -322,23 +323,31 @@ class IkSolver {
             }
           }
         }
-        for (int a = 0; a < m; ++a) {
-          for (int b = 0; b <= a; ++b) A_(a, b) = Jt_.row(a).dot(Jt_.row(b));
+        if (m == MaxRows) {  // a full level (one pose task): fixed-size, vectorised products
+          A_.noalias() = Jt_ * Jt_.transpose();
+        } else {
+          for (int a = 0; a < m; ++a) {
+            for (int b = 0; b <= a; ++b) A_(a, b) = Jt_.row(a).dot(Jt_.row(b));
+          }
         }
         const Scalar residual = et_.head(m).norm();
         // The trust-region factor is measured on the top level and scales its damping only: lower
         // levels keep the rule's damping, which also bounds their steps along directions where
         // Jt is only the rounding noise of the projector (float: ~eps cond(A) of the level above).
+        detail::SymmetricFactor<Scalar, MaxRows>& factor_ = factors_[l];
         (void)detail::damped_factor<Scalar, MaxRows>(A_, m, residual, o.damping, factor_,
                                                      l == 0 ? mu_ : Scalar(1));
         y_.head(m) = et_.head(m);
         factor_.solve_in_place(y_);
         JointVector level_step = JointVector::Zero();
-        for (int a = 0; a < m; ++a) level_step += y_[a] * Jt_.row(a).transpose();
+        if (m == MaxRows) {
+          level_step.noalias() = Jt_.transpose() * y_;
+        } else {
+          for (int a = 0; a < m; ++a) level_step += y_[a] * Jt_.row(a).transpose();
+        }
         dq += thesis ? JointVector(P_ * level_step) : level_step;
         if (l == 0 && level_count_ > 1 && !thesis) {
           top_rows_ = m;
-          top_factor_ = factor_;
           Jt_top_.topRows(m) = Jt_.topRows(m);
         }
         if (l + 1 < level_count_ || avoid) {
@@ -387,7 +396,7 @@ class IkSolver {
       const Rows& r = rows_[i];
       for (int k = 0; k < r.rows; ++k, ++m) y_[m] = r.e[k] - r.J.row(k).dot(dq);
     }
-    top_factor_.solve_in_place(y_);
+    factors_[0].solve_in_place(y_);
     for (int a = 0; a < top_rows_; ++a) dq += y_[a] * Jt_top_.row(a).transpose();
   }
 
@@ -406,9 +415,10 @@ class IkSolver {
   Eigen::Matrix<Scalar, MaxRows, MaxRows> A_;
   Eigen::Matrix<Scalar, MaxRows, NumJoints> Z_;
   Eigen::Matrix<Scalar, NumJoints, NumJoints> P_;
-  detail::SymmetricFactor<Scalar, MaxRows> factor_;
+  // One factorisation per level: level 0's serves correct_top_level(), and each keeps its own
+  // inverse-iteration vector for the next iteration's warm start (dls.hpp).
+  std::array<detail::SymmetricFactor<Scalar, MaxRows>, MaxTasks> factors_;
   Eigen::Matrix<Scalar, MaxRows, NumJoints> Jt_top_;  // the top level's Jt, for correct_top_level()
-  detail::SymmetricFactor<Scalar, MaxRows> top_factor_;
   int top_rows_ = 0;
 };
 

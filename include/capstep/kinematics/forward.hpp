@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 
 #include <Eigen/Core>
 
@@ -37,12 +38,23 @@ inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, 
     const Transform<Scalar>& root_from_parent = poses.root_from_frame[f.parent];
     Transform<Scalar>& out = poses.root_from_frame[i];
     out.translation = root_from_parent.apply(f.parent_from_frame_at_zero.translation);
-    const Matrix3<Scalar> R = root_from_parent.rotation * f.parent_from_frame_at_zero.rotation;
-    if (f.joint >= 0) {
-      out.rotation = R * rotation_about(f.axis_in_frame, q[f.joint]);
+    if (f.offset_is_translation) {
+      out.rotation = root_from_parent.rotation;
     } else {
-      out.rotation = R;
+      out.rotation.noalias() = root_from_parent.rotation * f.parent_from_frame_at_zero.rotation;
     }
+    if (f.joint < 0) continue;
+    if (f.unit_axis < 0) {
+      out.rotation = Matrix3<Scalar>(out.rotation * rotation_about(f.axis_in_frame, q[f.joint]));
+      continue;
+    }
+    // R Rot(+-e_k, q): only the two columns other than k turn, by +-q (thesis 2.2.1's roll,
+    // pitch and yaw matrices applied on the right).
+    const Scalar c = std::cos(q[f.joint]), s = f.axis_sign * std::sin(q[f.joint]);
+    const int a = (f.unit_axis + 1) % 3, b = (f.unit_axis + 2) % 3;
+    const Vector3<Scalar> col_a = out.rotation.col(a), col_b = out.rotation.col(b);
+    out.rotation.col(a) = c * col_a + s * col_b;
+    out.rotation.col(b) = c * col_b - s * col_a;
   }
 }
 

@@ -38,6 +38,11 @@ struct TreeFrame {
   Vector3<Scalar> axis_in_frame = Vector3<Scalar>::UnitZ();  ///< unit joint axis
   Scalar mass = Scalar(0);                         ///< link mass [kg]
   Vector3<Scalar> com_in_frame = Vector3<Scalar>::Zero();  ///< link centre of mass [m]
+  /// FK shortcuts, set by the tree: the offset has no rotation; the axis is +-x, +-y or +-z
+  /// (unit_axis 0, 1, 2; -1 for any other axis) with sign axis_sign.
+  bool offset_is_translation = true;
+  int unit_axis = 2;
+  Scalar axis_sign = Scalar(1);
 };
 
 /// A tree of NumFrames frames (the root included) and NumJoints revolute joints.
@@ -132,6 +137,15 @@ class KinematicTree {
     f.axis_in_frame = axis;
     f.mass = mass;
     f.com_in_frame = com;
+    f.offset_is_translation = parent_from_frame.rotation == Matrix3<Scalar>::Identity();
+    f.unit_axis = -1;
+    f.axis_sign = Scalar(1);
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(axis[k]) == Scalar(1) && axis.squaredNorm() == Scalar(1)) {
+        f.unit_axis = k;
+        f.axis_sign = axis[k];
+      }
+    }
     if (joint >= 0) {
       joint_frames_[joint] = frame_count_;
       ++joint_count_;
