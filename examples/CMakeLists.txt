@@ -5,8 +5,8 @@ function(capstep_add_example name)
 endfunction()
 
 capstep_add_example(capstep_01_lipm_basics 01_lipm_basics/main.cpp)
-capstep_add_example(capstep_02_leg_ik 02_leg_ik/main.cpp)
+capstep_add_example(capstep_03_leg_ik 03_leg_ik/main.cpp)
 if(CAPSTEP_BUILD_TESTS)
   # The kinematics example checks itself (exit code): the README snippet cannot rot unnoticed.
-  add_test(NAME example_02_leg_ik COMMAND capstep_02_leg_ik)
+  add_test(NAME example_03_leg_ik COMMAND capstep_03_leg_ik)
 endif()
