@@ -3,7 +3,7 @@ include(${Catch2_DIR}/Catch.cmake)
 # capstep_add_test(<name> <sources...>): one executable per component; every Catch test case is
 # registered with ctest on its own. RapidCheck runs with a fixed seed under ctest so CI is
 # reproducible; set RC_PARAMS yourself (e.g. "seed=42 max_success=10000") to explore.
-set(CAPSTEP_RC_PARAMS "seed=20261213" CACHE STRING "RapidCheck parameters used under ctest")
+set(CAPSTEP_RC_PARAMS "seed=20261213 max_success=500" CACHE STRING "RapidCheck parameters used under ctest")
 function(capstep_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE capstep_test_main capstep_alloc_counter capstep::capstep
@@ -14,6 +14,8 @@ function(capstep_add_test name)
 endfunction()
 
 capstep_add_test(test_support support/test_alloc_counter.cpp)
+capstep_add_test(test_lipm test_lipm.cpp)
+capstep_add_test(test_cart_table test_cart_table.cpp)
 
 # Every public header compiles on its own as C++17 with -fno-exceptions -fno-rtti and all
 # warnings as errors: proves each includes what it uses and nothing needs exceptions or RTTI.
@@ -31,3 +33,4 @@ add_library(capstep_header_check OBJECT ${header_check_sources})
 target_link_libraries(capstep_header_check PRIVATE capstep::capstep capstep_warnings)
 target_compile_options(capstep_header_check PRIVATE -fno-exceptions -fno-rtti)
 set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+

@@ -23,8 +23,9 @@ struct CartTableZmp {
 /// With c''_z = 0 and c_z = h this is the LIPM's z = x - x''/C^2.
 template <typename Scalar>
 [[nodiscard]] inline CartTableZmp<Scalar> cart_table_zmp(
-    const Eigen::Matrix<Scalar, 3, 1>& com, const Eigen::Matrix<Scalar, 3, 1>& com_acceleration,
-    Scalar gravity = standard_gravity<Scalar>) noexcept {
+    const Eigen::Matrix<Scalar, 3, 1>& com,
+    const detail::non_deduced<Eigen::Matrix<Scalar, 3, 1>>& com_acceleration,
+    detail::non_deduced<Scalar> gravity = standard_gravity<Scalar>) noexcept {
   if (!com.allFinite() || !com_acceleration.allFinite() || !std::isfinite(gravity)) {
     const Eigen::Matrix<Scalar, 2, 1> fallback =
         com.template head<2>().allFinite() ? Eigen::Matrix<Scalar, 2, 1>(com.template head<2>())

@@ -70,8 +70,9 @@ template <typename Scalar>
 
 namespace detail {
 
-/// cosh(Ct) and sinh(Ct) from one expm1: accurate for small Ct (no 1 - 1 cancellation in sinh)
-/// and one transcendental call instead of two.
+/// cosh(Ct) and sinh(Ct) from one expm1 of |Ct|: accurate for small Ct (no 1 - 1 cancellation
+/// in sinh), one transcendental call instead of two. Evaluated at |Ct| and signed by parity,
+/// since for Ct << 0 the sum 1 + expm1(Ct) would cancel.
 template <typename Scalar>
 struct HyperbolicPair {
   Scalar cosh;
@@ -80,10 +81,11 @@ struct HyperbolicPair {
 
 template <typename Scalar>
 inline HyperbolicPair<Scalar> cosh_sinh(Scalar Ct) noexcept {
-  const Scalar em = std::expm1(Ct);  // e^{Ct} - 1
+  const Scalar em = std::expm1(std::fabs(Ct));  // e^{|Ct|} - 1 >= 0
   const Scalar e = Scalar(1) + em;
   const Scalar half_em = Scalar(0.5) * em;
-  return {Scalar(1) + half_em * (em / e), half_em * (Scalar(1) + Scalar(1) / e)};
+  const Scalar sinh_abs = half_em * (Scalar(1) + Scalar(1) / e);
+  return {Scalar(1) + half_em * (em / e), Ct < Scalar(0) ? -sinh_abs : sinh_abs};
 }
 
 template <typename Scalar>
@@ -129,8 +131,9 @@ template <typename Scalar>
 /// Both axes over dt [s] with the ZMP at `zmp` (x, y) [m]; one expm1 serves both axes.
 template <typename Scalar>
 [[nodiscard]] inline Propagated<Scalar, PlanarState<Scalar>> propagate(
-    Scalar C, const PlanarState<Scalar>& state, const Eigen::Matrix<Scalar, 2, 1>& zmp,
-    Scalar dt) noexcept {
+    Scalar C, const PlanarState<Scalar>& state,
+    const capstep::detail::non_deduced<Eigen::Matrix<Scalar, 2, 1>>& zmp,
+    capstep::detail::non_deduced<Scalar> dt) noexcept {
   if (!detail::valid_constant(C)) return {state, Status::invalid_parameter};
   if (!state.position.allFinite() || !state.velocity.allFinite() || !zmp.allFinite() ||
       !std::isfinite(dt)) {
@@ -179,6 +182,14 @@ inline Crossing<Scalar> crossing_from_exponential(Scalar C, Scalar E, Scalar pos
   return {true, t, position, velocity};
 }
 
+/// A discriminant that is negative only by rounding (|D| within a few ulps of the squares it
+/// is made of) is a tangent crossing, D = 0: the target is the turning point itself.
+template <typename Scalar>
+inline Scalar tangent_as_zero(Scalar discriminant, Scalar magnitude) noexcept {
+  const Scalar rounding = Scalar(8) * capstep::detail::epsilon<Scalar>() * magnitude;
+  return (discriminant < Scalar(0) && discriminant >= -rounding) ? Scalar(0) : discriminant;
+}
+
 template <typename Scalar>
 inline Crossings<Scalar> sorted(Crossing<Scalar> a, Crossing<Scalar> b) noexcept {
   const bool swap = (!a.exists && b.exists) || (a.exists && b.exists && b.time < a.time);
@@ -222,7 +233,8 @@ template <typename Scalar>
     return {{now, detail::no_crossing<Scalar>()}, Status::ok};
   }
   // u*^2 - c1 c2 = (u* - u0)(u* + u0) + w0^2: no cancellation between u*^2 and u0^2.
-  const Scalar discriminant = (target_position - state.position) * (ut + u0) + w0 * w0;
+  const Scalar discriminant = detail::tangent_as_zero(
+      (target_position - state.position) * (ut + u0) + w0 * w0, ut * ut + u0 * u0 + w0 * w0);
   if (!(discriminant >= Scalar(0))) return detail::never<Scalar>();
   const Scalar s = std::sqrt(discriminant);
   const Scalar q = ut >= Scalar(0) ? ut + s : ut - s;  // |q| = |ut| + s, no cancellation
@@ -259,7 +271,8 @@ template <typename Scalar>
     return {{now, detail::no_crossing<Scalar>()}, Status::ok};
   }
   // w*^2 + c1 c2 = (w* - w0)(w* + w0) + u0^2.
-  const Scalar discriminant = (target_velocity - state.velocity) / C * (wt + w0) + u0 * u0;
+  const Scalar discriminant = detail::tangent_as_zero(
+      (target_velocity - state.velocity) / C * (wt + w0) + u0 * u0, wt * wt + w0 * w0 + u0 * u0);
   if (!(discriminant >= Scalar(0))) return detail::never<Scalar>();
   const Scalar r = std::sqrt(discriminant);
   const Scalar q = wt >= Scalar(0) ? wt + r : wt - r;

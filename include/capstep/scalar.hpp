@@ -12,6 +12,15 @@ inline constexpr Scalar standard_gravity = Scalar(9.80665);
 
 namespace detail {
 
+/// Blocks template argument deduction, so Eigen expressions (Zero(), a + b) bind to Matrix
+/// parameters whose Scalar comes from another argument.
+template <typename T>
+struct type_identity {
+  using type = T;
+};
+template <typename T>
+using non_deduced = typename type_identity<T>::type;
+
 template <typename Scalar>
 constexpr Scalar epsilon() noexcept {
   return std::numeric_limits<Scalar>::epsilon();
