@@ -5,6 +5,7 @@
 #  3. (part of 1) compiles every public header alone with -fno-exceptions -fno-rtti -Werror,
 #  4. installs the package and builds a downstream find_package(capstep) project against it.
 set -euo pipefail
+SECONDS=0
 cd "$(dirname "$0")/.."
 source tests/deps.sh
 # shellcheck disable=SC2086
@@ -33,4 +34,4 @@ cmake -S tests/downstream -B "$prefix/downstream" -G Ninja -DCMAKE_PREFIX_PATH="
 cmake --build "$prefix/downstream"
 "$prefix/downstream/capstep_downstream"
 
-step "all passed"
+step "all passed in ${SECONDS} s"

@@ -22,4 +22,7 @@ if(CAPSTEP_BUILD_TESTS)
   target_link_libraries(capstep_test_main PUBLIC Catch2::Catch2 rapidcheck capstep::capstep
                         PRIVATE capstep_warnings)
   target_include_directories(capstep_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  # Catch2's own main instantiates libstdc++'s <regex>, where GCC 12 with sanitizers and -O2
+  # reports a known false -Wmaybe-uninitialized inside std::function (not capstep code).
+  target_compile_options(capstep_test_main PRIVATE -Wno-maybe-uninitialized)
 endif()
