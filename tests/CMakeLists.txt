@@ -31,3 +31,8 @@ add_library(capstep_header_check OBJECT ${header_check_sources})
 target_link_libraries(capstep_header_check PRIVATE capstep::capstep capstep_warnings)
 target_compile_options(capstep_header_check PRIVATE -fno-exceptions -fno-rtti)
 set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+
+# Interpolation curves; curves_float_only.cpp proves the float path does no double math.
+capstep_add_test(test_curves test_curves.cpp curves_float_only.cpp)
+set_source_files_properties(curves_float_only.cpp PROPERTIES
+  COMPILE_OPTIONS "-Wdouble-promotion;-Wconversion;-Wsign-conversion;-Wfloat-conversion")

@@ -5,3 +5,4 @@
 #include "capstep/scalar.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/cart_table.hpp"
+#include "capstep/curves.hpp"
