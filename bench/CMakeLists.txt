@@ -5,3 +5,6 @@ add_executable(capstep_bench
 target_link_libraries(capstep_bench PRIVATE capstep::capstep capstep_alloc_counter
                       benchmark::benchmark_main capstep_warnings)
 target_include_directories(capstep_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Interpolation curves.
+target_sources(capstep_bench PRIVATE bench_curves.cpp)

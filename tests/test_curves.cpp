@@ -726,3 +726,25 @@ TEMPLATE_TEST_CASE("curves allocate nothing", "[curves]", float, double) {
 static_assert(capstep::curves::smoothstep(0.5).value == 0.5, "smoothstep is constexpr");
 static_assert(capstep::curves::quintic(1.0).value == 1.0, "quintic is constexpr");
 static_assert(capstep::curves::quintic(2.0f).first_derivative == 0.0f, "clamps at compile time");
+
+TEMPLATE_TEST_CASE("sagittal's exchange slope for an LIPM passing its apex at mid-step",
+                   "[curves]", float, double) {
+  // The doc comment's claim r = (CT/2) / tanh(CT/2), checked against lipm::propagate: a pendulum
+  // over its ZMP at mid-step, propagated half a step either way.
+  using S = TestType;
+  auto rng = capstep_test::seeded_rng(115);
+  std::uniform_real_distribution<double> height(0.15, 1.0), step_time(0.1, 0.8), speed(0.05, 1);
+  for (int i = 0; i < 200; ++i) {
+    const S C = capstep::lipm::pendulum_constant(S(height(rng))).C, T = S(step_time(rng));
+    const capstep::lipm::PendulumState<S> mid{S(0), S(speed(rng))};
+    const auto start = capstep::lipm::propagate(C, mid, S(0), -T / 2);
+    const auto end = capstep::lipm::propagate(C, mid, S(0), T / 2);
+    const LD mean_rate = (LD(end.state.position) - LD(start.state.position)) / LD(T);
+    const LD r = LD(end.state.velocity) / mean_rate;
+    const LD x = LD(C) * LD(T) / 2;
+    CAPTURE(C, T, mid.velocity, r);
+    REQUIRE(start.status == Status::ok);
+    REQUIRE(abs_err(r, x / std::tanh(x)) <= 64 * eps<S>() * r);
+    REQUIRE(abs_err(LD(start.state.velocity), LD(end.state.velocity)) <= 16 * eps<S>() * 10);
+  }
+}

@@ -254,8 +254,7 @@ inline constexpr Scalar push_lift_thesis_depth = detail::PushShape<Scalar>::natu
 /// [0.7, 1], and a quintic blend in between, where h > 0, so the curve stays C^2 and the trough is
 /// exactly -d; the warp is a parameter (the thesis only says the argument is "not linear").
 /// d = 0 lands softly at s = 0.7 (zero velocity and acceleration) and stays at 0: a double support.
-/// Boundary (K1 = (1.7 pi + κ)/h_max, K2 = (1.7 pi cos(1.7 pi) + κ)/h_max, K3 = κ (1.7
-/// pi)^2/h_max):
+/// Boundary, with K1 = (Θ + κ)/h_max, K2 = (Θ cos Θ + κ)/h_max, K3 = κ Θ^2/h_max, Θ = 1.7 pi:
 ///     f(0) = f(1) = 0 exactly, f'(0) = (1 + warp) K1, f''(0) = -2 warp K1,
 ///     f'(1) = (d/d0)(1 - warp) K2, f''(1) = (d/d0) ((1 - warp)^2 K3 - 2 warp K2).
 /// Range [-d, 1]: the peak is 1, the trough -d (for d > 0; d = 0 gives [0, 1]).
@@ -273,7 +272,7 @@ template <typename Scalar>
       detail::clamp_parameter(warp, Scalar(-1), Scalar(1), Scalar(0.5));
   const Status parameter_status = d.status != Status::ok ? d.status : k.status;
 
-  // Warped argument: s(0) = 0 and s(1) = 1 exactly, s' > 0 on [0, 1) for |warp| <= 1.
+  // Warped argument: s(0) = 0 and s(1) = 1 exactly, s' >= 0 (> 0 inside) for |warp| <= 1.
   const Scalar x = p.phase;
   const Scalar s = x + k.value * x * (Scalar(1) - x);
   const Scalar ds = Scalar(1) + k.value * (Scalar(1) - Scalar(2) * x);
