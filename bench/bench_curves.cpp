@@ -1,8 +1,7 @@
 // Interpolation curves (thesis 4.4-4.6): one sample (value and two derivatives) per call, float
 // and double, over a ring of phases in [0, 1].
-#include <random>
-
 #include <capstep/curves.hpp>
+#include <random>
 
 #include "bench_support.hpp"
 
@@ -19,10 +18,28 @@ capstep_bench::InputRing<Scalar> random_phases() {
   return ring;
 }
 
-/// Benchmarks `curve(phase)` for a ring of phases; `curve` is a stateless functor.
+// One functor per curve (shape parameters fixed at typical values).
+#define CAPSTEP_BENCH_CURVE(Name, call)                 \
+  struct Name {                                         \
+    template <typename S>                               \
+    cv::CurveSample<S> operator()(S p) const noexcept { \
+      return call;                                      \
+    }                                                   \
+  };
+CAPSTEP_BENCH_CURVE(Smoothstep, cv::smoothstep(p))
+CAPSTEP_BENCH_CURVE(Quintic, cv::quintic(p))
+CAPSTEP_BENCH_CURVE(LinearSineBlend, cv::linear_sine_blend(p, S(0.6)))
+CAPSTEP_BENCH_CURVE(Sagittal, cv::sagittal(p, S(1.5)))
+CAPSTEP_BENCH_CURVE(Lateral, cv::lateral(p))
+CAPSTEP_BENCH_CURVE(Lift, cv::lift(p))
+CAPSTEP_BENCH_CURVE(PushLift, cv::push_lift(p, S(0.2), S(0.5)))
+#undef CAPSTEP_BENCH_CURVE
+
+/// One sample of `Curve` per iteration over a ring of phases.
 template <typename Scalar, typename Curve>
-void run_curve(benchmark::State& state, Curve curve) {
+void BM_curve(benchmark::State& state) {
   auto phases = random_phases<Scalar>();
+  const Curve curve{};
   capstep_bench::AllocationMeter allocs;
   for (auto _ : state) {
     const cv::CurveSample<Scalar> s = curve(phases());
@@ -31,48 +48,19 @@ void run_curve(benchmark::State& state, Curve curve) {
   allocs.report(state);
 }
 
-template <typename Scalar>
-void BM_curves_smoothstep(benchmark::State& state) {
-  run_curve<Scalar>(state, [](Scalar p) { return cv::smoothstep(p); });
-}
-template <typename Scalar>
-void BM_curves_quintic(benchmark::State& state) {
-  run_curve<Scalar>(state, [](Scalar p) { return cv::quintic(p); });
-}
-template <typename Scalar>
-void BM_curves_linear_sine_blend(benchmark::State& state) {
-  run_curve<Scalar>(state, [](Scalar p) { return cv::linear_sine_blend(p, Scalar(0.6)); });
-}
-template <typename Scalar>
-void BM_curves_sagittal(benchmark::State& state) {
-  run_curve<Scalar>(state, [](Scalar p) { return cv::sagittal(p, Scalar(1.5)); });
-}
-template <typename Scalar>
-void BM_curves_lateral(benchmark::State& state) {
-  run_curve<Scalar>(state, [](Scalar p) { return cv::lateral(p); });
-}
-template <typename Scalar>
-void BM_curves_lift(benchmark::State& state) {
-  run_curve<Scalar>(state, [](Scalar p) { return cv::lift(p); });
-}
-template <typename Scalar>
-void BM_curves_push_lift(benchmark::State& state) {
-  run_curve<Scalar>(state, [](Scalar p) { return cv::push_lift(p, Scalar(0.2), Scalar(0.5)); });
-}
-
 }  // namespace
 
-BENCHMARK_TEMPLATE(BM_curves_smoothstep, float);
-BENCHMARK_TEMPLATE(BM_curves_smoothstep, double);
-BENCHMARK_TEMPLATE(BM_curves_quintic, float);
-BENCHMARK_TEMPLATE(BM_curves_quintic, double);
-BENCHMARK_TEMPLATE(BM_curves_linear_sine_blend, float);
-BENCHMARK_TEMPLATE(BM_curves_linear_sine_blend, double);
-BENCHMARK_TEMPLATE(BM_curves_sagittal, float);
-BENCHMARK_TEMPLATE(BM_curves_sagittal, double);
-BENCHMARK_TEMPLATE(BM_curves_lateral, float);
-BENCHMARK_TEMPLATE(BM_curves_lateral, double);
-BENCHMARK_TEMPLATE(BM_curves_lift, float);
-BENCHMARK_TEMPLATE(BM_curves_lift, double);
-BENCHMARK_TEMPLATE(BM_curves_push_lift, float);
-BENCHMARK_TEMPLATE(BM_curves_push_lift, double);
+BENCHMARK_TEMPLATE(BM_curve, float, Smoothstep);
+BENCHMARK_TEMPLATE(BM_curve, double, Smoothstep);
+BENCHMARK_TEMPLATE(BM_curve, float, Quintic);
+BENCHMARK_TEMPLATE(BM_curve, double, Quintic);
+BENCHMARK_TEMPLATE(BM_curve, float, LinearSineBlend);
+BENCHMARK_TEMPLATE(BM_curve, double, LinearSineBlend);
+BENCHMARK_TEMPLATE(BM_curve, float, Sagittal);
+BENCHMARK_TEMPLATE(BM_curve, double, Sagittal);
+BENCHMARK_TEMPLATE(BM_curve, float, Lateral);
+BENCHMARK_TEMPLATE(BM_curve, double, Lateral);
+BENCHMARK_TEMPLATE(BM_curve, float, Lift);
+BENCHMARK_TEMPLATE(BM_curve, double, Lift);
+BENCHMARK_TEMPLATE(BM_curve, float, PushLift);
+BENCHMARK_TEMPLATE(BM_curve, double, PushLift);
