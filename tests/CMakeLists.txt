@@ -31,3 +31,7 @@ add_library(capstep_header_check OBJECT ${header_check_sources})
 target_link_libraries(capstep_header_check PRIVATE capstep::capstep capstep_warnings)
 target_compile_options(capstep_header_check PRIVATE -fno-exceptions -fno-rtti)
 set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+
+# Capture-step framework (issue 3): params + reference, balance, observer, closed-loop controller.
+capstep_add_test(test_capture_reference capture_step/test_reference.cpp)
+capstep_add_test(test_capture_balance capture_step/test_balance.cpp)

@@ -1,0 +1,230 @@
+// The capture-step controller: the per-cycle composition of reference (once per step), observer
+// and balance (every cycle), support-exchange bookkeeping and frame re-expression.
+//
+// Timing contract (what makes any call rate give the same gait): each output says "hold this ZMP
+// offset and land the swing foot at `footstep` in `remaining_time` seconds". The plant (motion
+// generator, simulation) performs the exchange at that time, even between two calls. At the next
+// call the controller sees that the previous remaining time was within the elapsed dt, so it
+// predicts its estimate up to the exchange, re-expresses it in the new support frame (minus the
+// step S; no rotation), swaps the support side, computes the new step's reference and nominal
+// time, and predicts the rest of dt with the ZMP at the new foot's centre. From then on the
+// measurement is expected relative to the new support foot.
+//
+// Nominal step time T^ (3.23 departs): the thesis sets T^ = 2 tau. Here T^ = (time from the
+// planned entry state to the lateral apex) + tau_out of the new reference, which is 2 tau for
+// symmetric steps and the exact limit-cycle time when the two steps of a cycle differ (V_y != 0).
+//
+// Balance off: ZMP at the foot centre, footsteps and timing of the reference only (open loop),
+// for comparison.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Core>
+
+#include "capstep/capture_step/balance.hpp"
+#include "capstep/capture_step/observer.hpp"
+#include "capstep/capture_step/params.hpp"
+#include "capstep/capture_step/reference.hpp"
+#include "capstep/lipm.hpp"
+#include "capstep/scalar.hpp"
+#include "capstep/status.hpp"
+
+namespace capstep {
+namespace capture_step {
+
+template <typename Scalar>
+struct ControllerConfig {
+  bool balance = true;                    ///< false: open-loop reference footsteps only
+  Scalar observer_bandwidth = Scalar(60);  ///< w_o [rad/s] (observer.hpp)
+};
+
+/// One cycle's measurement, relative to the current support foot.
+template <typename Scalar>
+struct Measurement {
+  Eigen::Matrix<Scalar, 2, 1> com_position = Eigen::Matrix<Scalar, 2, 1>::Zero();      ///< [m]
+  Eigen::Matrix<Scalar, 2, 1> com_velocity = Eigen::Matrix<Scalar, 2, 1>::Zero();      ///< [m/s]
+  Eigen::Matrix<Scalar, 2, 1> com_acceleration = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< [m/s^2]
+  bool has_velocity = false;      ///< use com_velocity as measured (observer bypassed)
+  bool has_acceleration = false;  ///< predict with com_acceleration instead of the model
+};
+
+/// What the controller commands, in the current support frame.
+template <typename Scalar>
+struct ControllerOutput {
+  Eigen::Matrix<Scalar, 2, 1> zmp;       ///< ZMP offset from the support foot [m], to hold
+  Eigen::Matrix<Scalar, 2, 1> footstep;  ///< S: where the swing foot lands [m]
+  Scalar remaining_time;                 ///< T: when it lands [s] from now
+  lipm::PlanarState<Scalar> end_of_step; ///< c', c'' target at the exchange [m, m/s]
+  lipm::PlanarState<Scalar> com_estimate;  ///< observer estimate this cycle [m, m/s]
+  Scalar phase;                          ///< elapsed / (elapsed + T) of this step, in [0, 1]
+  Scalar support_side;                   ///< lambda of the current step (+1: swing side +y)
+  bool exchanged;                        ///< a support exchange happened since the last call
+  Eigen::Matrix<Scalar, 2, 1> last_step; ///< S of that exchange (old frame) when exchanged [m]
+  Viability<Scalar> viability;           ///< of the planned step
+  bool zmp_clamped;
+  bool footstep_clamped;
+  bool command_clamped;
+  int steps;                             ///< support exchanges since reset
+  Status status;  ///< the balance status, or invalid_input for a bad dt / measurement
+};
+
+/// Per-cycle capture-step controller (see file comment). No heap; copyable.
+template <typename Scalar>
+class Controller {
+ public:
+  using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
+  using Output = ControllerOutput<Scalar>;
+
+  explicit Controller(const Params<Scalar>& params,
+                      const ControllerConfig<Scalar>& config = ControllerConfig<Scalar>{}) noexcept
+      : params_(params), config_(config), observer_(config.observer_bandwidth) {
+    reset(Scalar(1), lipm::PlanarState<Scalar>{Vec2(Scalar(0), params.alpha), Vec2::Zero()},
+          Command<Scalar>{Scalar(0), Scalar(0)});
+  }
+
+  /// Starts a step on swing side `support_side` from `com_in_support`, with T^ =
+  /// `remaining_nominal_time` (default, NaN: tau_out, as from the lateral apex). Returns the first
+  /// command for the plant.
+  Output reset(Scalar support_side, const lipm::PlanarState<Scalar>& com_in_support,
+               const Command<Scalar>& command,
+               Scalar remaining_nominal_time = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
+    lambda_ = capstep::detail::sign_nonzero(support_side);
+    ref_ = reference(params_, command, lambda_);
+    nominal_remaining_ = std::isfinite(remaining_nominal_time) ? remaining_nominal_time
+                                                               : ref_.half_step_time;
+    elapsed_ = Scalar(0);
+    steps_ = 0;
+    observer_.reset(com_in_support);
+    last_ = plan(false, Vec2::Zero(), Status::ok);
+    return last_;
+  }
+
+  /// One control cycle of dt [s] (> 0, finite). Measurement relative to the current support foot
+  /// (the new one once the previous output's remaining_time has elapsed).
+  Output update(Scalar dt, const Measurement<Scalar>& m, const Command<Scalar>& command) noexcept {
+    if (!std::isfinite(dt) || !(dt > Scalar(0))) {
+      Output out = last_;
+      out.exchanged = false;
+      out.status = Status::invalid_input;
+      return out;
+    }
+    const Scalar C = params_.C;
+    bool exchanged = false;
+    Vec2 step = Vec2::Zero();
+    Scalar rest = dt;
+    if (last_.remaining_time <= dt) {
+      const Scalar t_x = last_.remaining_time > Scalar(0) ? last_.remaining_time : Scalar(0);
+      advance(m, last_.zmp, t_x);
+      step = last_.footstep;
+      observer_.shift_origin(step);
+      const Scalar tau_prev = ref_.half_step_time;
+      lambda_ = -lambda_;
+      ref_ = reference(params_, command, lambda_);
+      Scalar tau_entry = tau_prev;
+      if (config_.balance) {  // time from the planned entry state to the lateral apex
+        const lipm::PendulumState<Scalar> entry{last_.end_of_step.position.y() - step.y(),
+                                                last_.end_of_step.velocity.y()};
+        const lipm::EarliestCrossing<Scalar> apex = lipm::velocity_apex(C, entry, Scalar(0));
+        tau_entry = apex.status == Status::ok && apex.crossing.time > Scalar(0) ? apex.crossing.time
+                                                                               : Scalar(0);
+      }
+      nominal_remaining_ = tau_entry + ref_.half_step_time;
+      elapsed_ = Scalar(0);
+      ++steps_;
+      exchanged = true;
+      rest = dt - t_x;
+      advance(m, Vec2::Zero(), rest);
+    } else {
+      advance(m, last_.zmp, dt);
+    }
+    nominal_remaining_ -= rest;
+    elapsed_ += rest;
+
+    Status meas_status = Status::ok;
+    if (m.has_velocity) {
+      if (m.com_position.allFinite() && m.com_velocity.allFinite()) {
+        observer_.set_measured(lipm::PlanarState<Scalar>{m.com_position, m.com_velocity});
+      } else {
+        meas_status = Status::invalid_input;
+      }
+    } else {
+      meas_status = observer_.correct(m.com_position);
+    }
+    last_ = plan(exchanged, step, meas_status);
+    return last_;
+  }
+
+  Scalar support_side() const noexcept { return lambda_; }
+  const Reference<Scalar>& current_reference() const noexcept { return ref_; }
+  Scalar remaining_nominal_time() const noexcept { return nominal_remaining_; }
+  const Params<Scalar>& params() const noexcept { return params_; }
+
+ private:
+  void advance(const Measurement<Scalar>& m, const Vec2& zmp, Scalar dt) noexcept {
+    if (m.has_acceleration && m.com_acceleration.allFinite()) {
+      observer_.predict_with_acceleration(m.com_acceleration, dt);
+    } else {
+      observer_.predict(params_.C, zmp, dt);
+    }
+  }
+
+  Output plan(bool exchanged, const Vec2& step, Status meas_status) noexcept {
+    const lipm::PlanarState<Scalar>& est = observer_.state();
+    Output out{};
+    out.com_estimate = est;
+    out.support_side = lambda_;
+    out.exchanged = exchanged;
+    out.last_step = step;
+    out.steps = steps_;
+    out.command_clamped = ref_.command_clamped;
+    if (config_.balance) {
+      const Balance<Scalar> b = balance(params_, ref_, est, nominal_remaining_, lambda_);
+      out.zmp = b.zmp;
+      out.footstep = b.footstep;
+      out.remaining_time = b.remaining_time;
+      out.end_of_step = b.end_of_step;
+      out.viability = b.viability;
+      out.zmp_clamped = b.zmp_x_clamped || b.zmp_y_clamped;
+      out.footstep_clamped = b.footstep_clamped;
+      out.status = b.status;
+    } else {
+      out.zmp = Vec2::Zero();
+      out.remaining_time = nominal_remaining_ > Scalar(0) ? nominal_remaining_ : Scalar(0);
+      out.footstep = ref_.footstep;
+      out.footstep_clamped = detail::clamp_footstep(params_.limits, lambda_, out.footstep);
+      out.zmp_clamped = false;
+      const auto end = lipm::propagate(params_.C, est, out.zmp, out.remaining_time);
+      out.end_of_step = end.state;
+      out.viability = viability(params_, lipm::PlanarState<Scalar>{end.state.position - out.footstep,
+                                                                   end.state.velocity},
+                                -lambda_);
+      out.status = !est.position.allFinite() || !est.velocity.allFinite() ? Status::invalid_input
+                   : end.status != Status::ok                              ? end.status
+                   : !out.viability.viable                                 ? Status::not_capturable
+                                                                           : Status::ok;
+    }
+    const Scalar total = elapsed_ + out.remaining_time;
+    out.phase = total > Scalar(0) ? capstep::detail::clamp(elapsed_ / total, Scalar(0), Scalar(1))
+                                  : Scalar(1);
+    if (meas_status != Status::ok) out.status = meas_status;
+    return out;
+  }
+
+  Params<Scalar> params_;
+  ControllerConfig<Scalar> config_;
+  MotionObserver<Scalar> observer_;
+  Reference<Scalar> ref_{};
+  Scalar lambda_ = Scalar(1);
+  Scalar nominal_remaining_ = Scalar(0);
+  Scalar elapsed_ = Scalar(0);
+  int steps_ = 0;
+  Output last_{};
+};
+
+using Controllerf = Controller<float>;
+using Controllerd = Controller<double>;
+
+}  // namespace capture_step
+}  // namespace capstep
