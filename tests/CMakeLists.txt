@@ -35,3 +35,5 @@ set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENS
 # Capture-step framework (issue 3): params + reference, balance, observer, closed-loop controller.
 capstep_add_test(test_capture_reference capture_step/test_reference.cpp)
 capstep_add_test(test_capture_balance capture_step/test_balance.cpp)
+capstep_add_test(test_capture_observer capture_step/test_observer.cpp)
+capstep_add_test(test_capture_controller capture_step/test_controller.cpp)

@@ -384,7 +384,7 @@ TEMPLATE_TEST_CASE("balance: the remaining time picks the outward crossing and h
   }
 }
 
-TEMPLATE_TEST_CASE("balance: footstep clamp is flagged; stepping earlier keeps S inside the limits",
+TEMPLATE_TEST_CASE("balance: footstep clamp is flagged and stepping earlier keeps S inside the limits",
                    "[capture_step][balance]", float, double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 2, 1>;

@@ -165,7 +165,7 @@ TEMPLATE_TEST_CASE("reference: the two-step limit cycle moves at the commanded v
   });
 }
 
-TEMPLATE_TEST_CASE("reference: commands beyond the limits are clamped and flagged; NaN is rejected",
+TEMPLATE_TEST_CASE("reference: commands beyond the limits are clamped and flagged and NaN is rejected",
                    "[capture_step][reference]", float, double) {
   using S = TestType;
   const Params<S> p = make_params<S>();

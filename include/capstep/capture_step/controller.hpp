@@ -102,7 +102,10 @@ class Controller {
   }
 
   /// One control cycle of dt [s] (> 0, finite). Measurement relative to the current support foot
-  /// (the new one once the previous output's remaining_time has elapsed).
+  /// (the new one once the previous output's remaining_time has elapsed). The command is read at
+  /// each support exchange. Bad dt: the last output again, status invalid_input, nothing
+  /// advanced. NaN measurement or command: status invalid_input, the observer keeps its
+  /// prediction, the command is taken as zero.
   Output update(Scalar dt, const Measurement<Scalar>& m, const Command<Scalar>& command) noexcept {
     if (!std::isfinite(dt) || !(dt > Scalar(0))) {
       Output out = last_;
@@ -111,6 +114,9 @@ class Controller {
       return out;
     }
     const Scalar C = params_.C;
+    Command<Scalar> cmd = command;  // a NaN/Inf command counts as standing still
+    const bool command_ok = capstep::detail::all_finite(cmd.vx, cmd.vy);
+    if (!command_ok) cmd = {Scalar(0), Scalar(0)};
     bool exchanged = false;
     Vec2 step = Vec2::Zero();
     Scalar rest = dt;
@@ -121,7 +127,7 @@ class Controller {
       observer_.shift_origin(step);
       const Scalar tau_prev = ref_.half_step_time;
       lambda_ = -lambda_;
-      ref_ = reference(params_, command, lambda_);
+      ref_ = reference(params_, cmd, lambda_);
       Scalar tau_entry = tau_prev;
       if (config_.balance) {  // time from the planned entry state to the lateral apex
         const lipm::PendulumState<Scalar> entry{last_.end_of_step.position.y() - step.y(),
@@ -152,6 +158,7 @@ class Controller {
     } else {
       meas_status = observer_.correct(m.com_position);
     }
+    if (!command_ok) meas_status = Status::invalid_input;
     last_ = plan(exchanged, step, meas_status);
     return last_;
   }

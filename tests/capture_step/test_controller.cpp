@@ -1,0 +1,325 @@
+// The capture-step controller in closed loop with the two-pendulum plant (sim/lipm_walk.hpp):
+// limit cycle and commanded velocity, push recovery (balance on beats off), mirror symmetry,
+// rate independence, noise robustness, bad input, no heap per cycle.
+#include <cmath>
+#include <limits>
+#include <ostream>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include <capstep/capture_step/controller.hpp>
+#include <capstep/sim/lipm_walk.hpp>
+
+#include "alloc_counter.hpp"
+#include "random.hpp"
+
+using namespace capstep;
+using namespace capstep::capture_step;
+
+namespace {
+
+using Vec2d = Eigen::Matrix<double, 2, 1>;
+constexpr double kPi = 3.14159265358979323846;
+
+sim::WalkConfig<double> walk(double vx, double vy, double duration = 8.0, double rate = 100.0) {
+  sim::WalkConfig<double> cfg;
+  cfg.command = {vx, vy};
+  cfg.duration = duration;
+  cfg.rate = rate;
+  return cfg;
+}
+
+/// |mean - command| within 2 % of the command (1e-4 m/s for a zero component).
+bool tracks(double mean, double command) { return std::fabs(mean - command) <= 0.02 * std::fabs(command) + 1e-4; }
+
+/// The last exchange states equal the reference limit cycle.
+bool on_limit_cycle(const sim::WalkResult<double>& r, const Paramsd& p, const Commandd& cmd, double tol) {
+  for (int i = 0; i < 2; ++i) {
+    const Referenced ref = reference(p, cmd, i == 1 ? 1.0 : -1.0);
+    if ((r.last_exchange[i].position - ref.exchange.position).cwiseAbs().maxCoeff() > tol) return false;
+    if ((r.last_exchange[i].velocity - ref.exchange.velocity).cwiseAbs().maxCoeff() > 10 * tol) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("controller: walks forward / backward / sideways and diagonally at the commanded velocity",
+          "[capture_step][controller][closed_loop]") {
+  const Paramsd p = make_params<double>();
+  const double cases[][2] = {{0.2, 0}, {-0.2, 0}, {0, 0.04}, {0, -0.04}, {0.15, 0.03}, {-0.1, -0.025},
+                             {0.3, 0}, {0, 0.05}, {0, 0}};
+  for (const auto& c : cases) {
+    CAPTURE(c[0], c[1]);
+    const sim::WalkResult<double> r = sim::run_walk(walk(c[0], c[1]));
+    CHECK_FALSE(r.fell);
+    CHECK(r.side_mismatches == 0);
+    CAPTURE(r.mean_vx, r.mean_vy, r.steps);
+    CHECK(tracks(r.mean_vx, c[0]));
+    CHECK(tracks(r.mean_vy, c[1]));
+    CHECK(on_limit_cycle(r, p, Commandd{c[0], c[1]}, 1e-6));
+  }
+}
+
+TEST_CASE("controller: random commands inside the limits converge to a limit cycle at the command",
+          "[capture_step][controller][closed_loop]") {
+  const Paramsd p = make_params<double>();
+  auto rng = capstep_test::seeded_rng(21);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int i = 0; i < 15; ++i) {
+    const double vy = unit(rng) * p.limits.max_velocity_y;
+    // The largest V_x the step limits allow at this V_y (the reference clamps beyond it).
+    const double vx_max = reference(p, Commandd{p.limits.max_velocity_x, vy}, 1.0).command.vx;
+    const double vx = unit(rng) * vx_max;
+    CAPTURE(i, vx, vy);
+    const sim::WalkResult<double> r = sim::run_walk(walk(vx, vy));
+    CAPTURE(r.mean_vx, r.mean_vy);
+    CHECK_FALSE(r.fell);
+    CHECK(tracks(r.mean_vx, vx));
+    CHECK(tracks(r.mean_vy, vy));
+    CHECK(on_limit_cycle(r, p, Commandd{vx, vy}, 1e-6));
+  }
+}
+
+TEST_CASE("controller: the thesis' speed relations miss the commanded velocity in closed loop",
+          "[capture_step][controller][closed_loop][thesis]") {
+  // 3.9-3.10/3.20 (lateral) and sigma of 3.15 (sagittal, exact only at V_y = 0) against the
+  // corrected reference, same controller.
+  sim::WalkConfig<double> thesis = walk(0.15, 0.02, 10.0);
+  thesis.limits.speed_relation = SpeedRelation::thesis;
+  const sim::WalkResult<double> t = sim::run_walk(thesis);
+  const sim::WalkResult<double> c = sim::run_walk(walk(0.15, 0.02, 10.0));
+  CAPTURE(t.mean_vx, t.mean_vy, c.mean_vx, c.mean_vy);
+  REQUIRE_FALSE(t.fell);
+  REQUIRE_FALSE(c.fell);
+  CHECK(t.mean_vy > 1.8 * 0.02);                      // the lateral relation doubles the speed
+  CHECK(std::fabs(t.mean_vx - 0.15) > 0.02 * 0.15);   // sigma ignores the longer lateral step
+  CHECK(tracks(c.mean_vx, 0.15));
+  CHECK(tracks(c.mean_vy, 0.02));
+}
+
+TEST_CASE("controller: recovers from random pushes and with balance off the same pushes are lost",
+          "[capture_step][controller][closed_loop][push]") {
+  auto rng = capstep_test::seeded_rng(33);
+  std::uniform_real_distribution<double> mag(0.02, 0.15), dir(0, 2 * kPi), when(2.0, 2.8);
+  std::uniform_int_distribution<int> cmd(0, 2);
+  const double commands[][2] = {{0, 0}, {0.1, 0}, {0.05, 0.02}};
+  int on = 0, off = 0;
+  const int n = 12;
+  for (int i = 0; i < n; ++i) {
+    const int k = cmd(rng);
+    sim::WalkConfig<double> cfg = walk(commands[k][0], commands[k][1], 7.0);
+    const double m = mag(rng), d = dir(rng), t = when(rng);
+    cfg.add_push(t, m * std::cos(d), m * std::sin(d));
+    CAPTURE(i, k, m, d, t);
+    const sim::WalkResult<double> r = sim::run_walk(cfg);
+    CHECK(r.recovered);
+    CHECK(r.steps_to_recover <= 6);
+    on += r.recovered;
+    cfg.balance = false;
+    off += sim::run_walk(cfg).recovered;
+  }
+  CAPTURE(on, off);
+  CHECK(on == n);
+  CHECK(off < on);
+}
+
+TEST_CASE("controller: balance on recovers larger pushes than balance off in every direction",
+          "[capture_step][controller][closed_loop][push]") {
+  sim::WalkConfig<double> cfg = walk(0, 0);
+  for (int d = 0; d < 4; ++d) {
+    const double angle = d * kPi / 2;
+    CAPTURE(d);
+    cfg.balance = true;
+    const double on = sim::max_recoverable_push(cfg, angle, 2, 2.0, 6);
+    cfg.balance = false;
+    const double off = sim::max_recoverable_push(cfg, angle, 2, 2.0, 6);
+    CAPTURE(on, off);
+    CHECK(on >= 0.15);
+    CHECK(on > off + 0.1);
+  }
+}
+
+TEST_CASE("controller: left/right mirror symmetry of the closed loop",
+          "[capture_step][controller][closed_loop]") {
+  const double cases[][4] = {{0.1, 0.03, 0.1, 0.12}, {0.0, -0.02, -0.05, -0.1}, {-0.1, 0.0, 0.0, 0.15}};
+  for (const auto& c : cases) {
+    CAPTURE(c[0], c[1], c[2], c[3]);
+    sim::WalkConfig<double> a = walk(c[0], c[1], 6.0);
+    a.add_push(2.3, c[2], c[3]);
+    sim::WalkConfig<double> b = walk(c[0], -c[1], 6.0);
+    b.add_push(2.3, c[2], -c[3]);
+    b.start_side = -1;
+    const sim::WalkResult<double> ra = sim::run_walk(a), rb = sim::run_walk(b);
+    CHECK(ra.fell == rb.fell);
+    CHECK(ra.steps == rb.steps);
+    CHECK(ra.recovered == rb.recovered);
+    CHECK(ra.steps_to_recover == rb.steps_to_recover);
+    CHECK(ra.mean_vx == Approx(rb.mean_vx).margin(1e-9));
+    CHECK(ra.mean_vy == Approx(-rb.mean_vy).margin(1e-9));
+    for (int i = 0; i < 2; ++i) {
+      const lipm::PlanarStated& x = ra.last_exchange[i];
+      const lipm::PlanarStated& y = rb.last_exchange[1 - i];
+      CHECK(x.position.x() == Approx(y.position.x()).margin(1e-9));
+      CHECK(x.position.y() == Approx(-y.position.y()).margin(1e-9));
+      CHECK(x.velocity.y() == Approx(-y.velocity.y()).margin(1e-9));
+    }
+  }
+}
+
+TEST_CASE("controller: any rate from 50 Hz to 1 kHz gives the same gait",
+          "[capture_step][controller][closed_loop][rate]") {
+  const double rates[] = {50, 80, 100, 200, 333, 500, 1000};
+  SECTION("undisturbed: identical limit cycle") {
+    const sim::WalkResult<double> ref = sim::run_walk(walk(0.15, -0.03, 6.0, 1000));
+    for (double rate : rates) {
+      CAPTURE(rate);
+      const sim::WalkResult<double> r = sim::run_walk(walk(0.15, -0.03, 6.0, rate));
+      CHECK(r.steps == ref.steps);
+      CHECK(r.mean_vx == Approx(ref.mean_vx).margin(1e-6));
+      CHECK(r.mean_vy == Approx(ref.mean_vy).margin(1e-6));
+      for (int i = 0; i < 2; ++i) {
+        CHECK((r.last_exchange[i].position - ref.last_exchange[i].position).norm() < 1e-6);
+        CHECK((r.last_exchange[i].velocity - ref.last_exchange[i].velocity).norm() < 1e-5);
+        CHECK((r.last_step[i] - ref.last_step[i]).norm() < 1e-6);
+      }
+    }
+  }
+  SECTION("pushed: the same recovery") {
+    sim::WalkConfig<double> base = walk(0.1, 0, 7.0, 1000);
+    base.add_push(2.2, 0.1, 0.1);
+    const sim::WalkResult<double> ref = sim::run_walk(base);
+    REQUIRE(ref.recovered);
+    for (double rate : rates) {
+      CAPTURE(rate);
+      sim::WalkConfig<double> cfg = base;
+      cfg.rate = rate;
+      const sim::WalkResult<double> r = sim::run_walk(cfg);
+      CHECK(r.recovered);
+      CHECK(std::abs(r.steps_to_recover - ref.steps_to_recover) <= 1);
+      CHECK(std::abs(r.steps - ref.steps) <= 1);
+      CHECK(r.mean_vx == Approx(ref.mean_vx).margin(1e-4));
+    }
+  }
+}
+
+TEST_CASE("controller: robust to noise on the measured CoM position",
+          "[capture_step][controller][closed_loop][noise]") {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    sim::WalkConfig<double> cfg = walk(0.15, 0.02, 10.0);
+    cfg.noise = 0.0005;  // 0.5 mm
+    cfg.seed = capstep_test::test_seed() + seed;
+    CAPTURE(cfg.seed);
+    const sim::WalkResult<double> r = sim::run_walk(cfg);
+    CAPTURE(r.mean_vx, r.mean_vy, r.min_margin);
+    CHECK_FALSE(r.fell);
+    CHECK(std::fabs(r.mean_vx - 0.15) <= 0.1 * 0.15 + 0.005);
+    CHECK(std::fabs(r.mean_vy - 0.02) <= 0.1 * 0.02 + 0.005);
+  }
+}
+
+TEST_CASE("controller: with a measured velocity it walks the same and recovers larger pushes",
+          "[capture_step][controller][closed_loop]") {
+  sim::WalkConfig<double> cfg = walk(0.1, -0.02);
+  cfg.measure_velocity = true;
+  const sim::WalkResult<double> r = sim::run_walk(cfg);
+  CHECK_FALSE(r.fell);
+  CHECK(tracks(r.mean_vx, 0.1));
+  CHECK(tracks(r.mean_vy, -0.02));
+  sim::WalkConfig<double> pushed = walk(0, 0, 7.0);
+  pushed.add_push(2.3, 0.0, 0.35);
+  pushed.measure_velocity = true;
+  CHECK(sim::run_walk(pushed).recovered);
+}
+
+TEMPLATE_TEST_CASE("controller: bad dt / measurement / command give invalid_input and finite "
+                   "outputs", "[capture_step][controller]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  const Params<S> p = make_params<S>();
+  Controller<S> ctl(p);
+  Measurement<S> m;
+  m.com_position = V(S(0), p.alpha);
+  const Command<S> cmd{S(0.1), S(0)};
+  (void)ctl.update(S(0.01), m, cmd);
+  const S nan = std::numeric_limits<S>::quiet_NaN(), inf = std::numeric_limits<S>::infinity();
+  auto finite = [](const ControllerOutput<S>& o) {
+    return o.zmp.allFinite() && o.footstep.allFinite() && std::isfinite(o.remaining_time) &&
+           o.end_of_step.position.allFinite() && o.end_of_step.velocity.allFinite() &&
+           o.com_estimate.position.allFinite() && o.com_estimate.velocity.allFinite() &&
+           std::isfinite(o.phase);
+  };
+  for (S dt : {S(0), S(-0.01), nan, inf}) {
+    CAPTURE(dt);
+    const ControllerOutput<S> o = ctl.update(dt, m, cmd);
+    CHECK(o.status == Status::invalid_input);
+    CHECK(finite(o));
+  }
+  Measurement<S> bad = m;
+  bad.com_position.x() = nan;
+  ControllerOutput<S> o = ctl.update(S(0.01), bad, cmd);
+  CHECK(o.status == Status::invalid_input);
+  CHECK(finite(o));
+  bad = m;
+  bad.has_velocity = true;
+  bad.com_velocity = V(inf, S(0));
+  o = ctl.update(S(0.01), bad, cmd);
+  CHECK(o.status == Status::invalid_input);
+  CHECK(finite(o));
+  o = ctl.update(S(0.01), m, Command<S>{nan, S(0)});
+  CHECK(o.status == Status::invalid_input);
+  CHECK(finite(o));
+  o = ctl.update(S(0.01), m, cmd);  // good input again
+  CHECK(o.status != Status::invalid_input);
+  CHECK(finite(o));
+}
+
+TEMPLATE_TEST_CASE("controller: the per-cycle update allocates nothing / exchanges included",
+                   "[capture_step][controller][alloc]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  const Params<S> p = make_params<S>();
+  for (bool balance_on : {true, false}) {
+    ControllerConfig<S> cfg;
+    cfg.balance = balance_on;
+    Controller<S> ctl(p, cfg);
+    sim::PendulumPlant<S> plant;
+    plant.C = p.C;
+    plant.com = {V(S(0), p.alpha), V::Zero()};
+    ControllerOutput<S> out = ctl.reset(S(1), plant.com_in_support(), Command<S>{S(0.1), S(0.02)});
+    int exchanges = 0;
+    Measurement<S> m;
+    const auto n = capstep_test::count_allocations([&] {
+      for (int k = 0; k < 200; ++k) {  // 2 s at 100 Hz: several support exchanges
+        const S dt = S(0.01);
+        plant.zmp_offset = out.zmp;
+        if (out.remaining_time <= dt) {
+          plant.integrate(out.remaining_time > S(0) ? out.remaining_time : S(0));
+          plant.exchange(out.footstep);
+          plant.integrate(dt - (out.remaining_time > S(0) ? out.remaining_time : S(0)));
+        } else {
+          plant.integrate(dt);
+        }
+        m.com_position = plant.com_in_support().position;
+        out = ctl.update(dt, m, Command<S>{S(0.1), S(0.02)});
+        exchanges += out.exchanged ? 1 : 0;
+      }
+    });
+    CAPTURE(balance_on);
+    CHECK(n == 0);
+    CHECK(exchanges >= 4);
+  }
+}
+
+TEST_CASE("controller: float and double walk the same gait", "[capture_step][controller][closed_loop]") {
+  sim::WalkConfig<float> f;
+  f.command = {0.15f, 0.02f};
+  f.duration = 8.0f;
+  const sim::WalkResult<float> rf = sim::run_walk(f);
+  const sim::WalkResult<double> rd = sim::run_walk(walk(0.15, 0.02));
+  CHECK_FALSE(rf.fell);
+  CHECK(rf.steps == rd.steps);
+  CHECK(double(rf.mean_vx) == Approx(rd.mean_vx).margin(1e-3));
+  CHECK(double(rf.mean_vy) == Approx(rd.mean_vy).margin(1e-3));
+}
