@@ -1,7 +1,8 @@
 find_package(benchmark 1.7 REQUIRED)
 # One executable, capstep_bench; each component adds its bench_*.cpp here.
 add_executable(capstep_bench
-  bench_lipm.cpp)
+  bench_lipm.cpp
+  bench_capture_step.cpp)
 target_link_libraries(capstep_bench PRIVATE capstep::capstep capstep_alloc_counter
                       benchmark::benchmark_main capstep_warnings)
 target_include_directories(capstep_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -5,3 +5,8 @@
 #include "capstep/scalar.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/cart_table.hpp"
+#include "capstep/capture_step/params.hpp"
+#include "capstep/capture_step/reference.hpp"
+#include "capstep/capture_step/balance.hpp"
+#include "capstep/capture_step/observer.hpp"
+#include "capstep/capture_step/controller.hpp"
