@@ -6,3 +6,8 @@
 #include "capstep/lipm.hpp"
 #include "capstep/cart_table.hpp"
 #include "capstep/curves.hpp"
+#include "capstep/capture_step/params.hpp"
+#include "capstep/capture_step/reference.hpp"
+#include "capstep/capture_step/balance.hpp"
+#include "capstep/capture_step/observer.hpp"
+#include "capstep/capture_step/controller.hpp"
