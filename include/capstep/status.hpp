@@ -20,6 +20,7 @@ enum class [[nodiscard]] Status : std::uint8_t {
   max_iterations,      ///< an iterative solver hit its iteration bound
   invalid_packet,      ///< corrupt or truncated data (bad CRC, impossible length)
   timeout,             ///< an operation ran out of time
+  io_error,            ///< a system call on a device failed (open, read, write, ioctl)
 };
 
 /// A short, stable name for logs and JSON ("ok", "invalid_input", ...).
@@ -37,6 +38,7 @@ constexpr const char* to_string(Status status) noexcept {
     case Status::max_iterations: return "max_iterations";
     case Status::invalid_packet: return "invalid_packet";
     case Status::timeout: return "timeout";
+    case Status::io_error: return "io_error";
   }
   return "unknown";
 }

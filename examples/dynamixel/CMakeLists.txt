@@ -1,0 +1,55 @@
+# Dynamixel reference driver: header-only codec (include/dxl), POSIX serial transport, group
+# operations, the bus simulator and the capstep_dxl tool. See README.md, section "Dynamixel".
+add_library(capstep_dxl_codec INTERFACE)
+target_include_directories(capstep_dxl_codec INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(capstep_dxl_codec INTERFACE capstep::capstep)
+
+add_library(capstep_dxl_transport STATIC src/serial_port.cpp)
+target_link_libraries(capstep_dxl_transport PUBLIC capstep_dxl_codec PRIVATE capstep_warnings)
+
+add_executable(capstep_dxl tools/capstep_dxl.cpp)
+target_link_libraries(capstep_dxl PRIVATE capstep_dxl_transport capstep_warnings)
+add_executable(capstep_dxl_bus_sim tools/bus_sim.cpp)
+target_link_libraries(capstep_dxl_bus_sim PRIVATE capstep_dxl_codec capstep_warnings util)
+
+# Every driver header compiles alone with -fno-exceptions -fno-rtti (like capstep's own).
+file(GLOB CAPSTEP_DXL_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/dxl/*.hpp)
+set(dxl_header_check_sources)
+foreach(header IN LISTS CAPSTEP_DXL_HEADERS)
+  get_filename_component(name ${header} NAME_WE)
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/header_check/dxl_${name}.cpp)
+  file(CONFIGURE OUTPUT ${src} CONTENT "#include <dxl/${name}.hpp>\n#include <dxl/${name}.hpp>\n")
+  list(APPEND dxl_header_check_sources ${src})
+endforeach()
+add_library(capstep_dxl_header_check OBJECT ${dxl_header_check_sources})
+target_link_libraries(capstep_dxl_header_check PRIVATE capstep_dxl_codec capstep_warnings)
+target_compile_options(capstep_dxl_header_check PRIVATE -fno-exceptions -fno-rtti)
+
+if(CAPSTEP_BUILD_TESTS)
+  capstep_add_test(test_dynamixel_codec tests/test_codec.cpp tests/test_parser.cpp
+                   tests/fuzz_parser.cpp tests/test_fuzz_target.cpp)
+  target_link_libraries(test_dynamixel_codec PRIVATE capstep_dxl_codec)
+  target_compile_definitions(test_dynamixel_codec PRIVATE
+    CAPSTEP_DXL_VECTORS="${CMAKE_CURRENT_SOURCE_DIR}/tests/vectors.txt"
+    CAPSTEP_DXL_TOOL="$<TARGET_FILE:capstep_dxl>")
+  add_dependencies(test_dynamixel_codec capstep_dxl)
+
+  capstep_add_test(test_dynamixel_bus tests/test_bus.cpp)
+  target_link_libraries(test_dynamixel_bus PRIVATE capstep_dxl_transport)
+  target_include_directories(test_dynamixel_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(test_dynamixel_bus PRIVATE
+    CAPSTEP_DXL_SIM="$<TARGET_FILE:capstep_dxl_bus_sim>" CAPSTEP_DXL_TOOL="$<TARGET_FILE:capstep_dxl>")
+  add_dependencies(test_dynamixel_bus capstep_dxl_bus_sim capstep_dxl)
+endif()
+
+if(CAPSTEP_BUILD_BENCHMARKS)
+  find_package(benchmark 1.7 REQUIRED)
+  add_executable(capstep_dxl_bench bench/bench_dynamixel.cpp)
+  target_link_libraries(capstep_dxl_bench PRIVATE capstep_dxl_transport capstep_alloc_counter
+                        benchmark::benchmark_main capstep_warnings)
+  target_include_directories(capstep_dxl_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench
+                             ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(capstep_dxl_bench PRIVATE
+    CAPSTEP_DXL_SIM="$<TARGET_FILE:capstep_dxl_bus_sim>")
+  add_dependencies(capstep_dxl_bench capstep_dxl_bus_sim)
+endif()

@@ -1,0 +1,315 @@
+// capstep_dxl: a command-line tool for debugging a Dynamixel bus.
+//
+//   capstep_dxl [--protocol 1|2] encode <instruction> <args...>  # the packet, hex bytes
+//   capstep_dxl [--protocol 1|2] decode <hex bytes...>           # one JSON object
+//   capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B]      # {"ids":[...], ...}
+//   capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N
+//
+// encode instructions (IDs, addresses, lengths decimal; data bytes hex, one argument each):
+//   ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... | action ID |
+//   reboot ID | factory-reset ID [MODE] | clear ID | sync-read ADDR LEN ID,ID,... |
+//   sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... |
+//   bulk-read ID:ADDR:LEN... | fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... |
+//   status ID ERR HEX...
+// Protocol 1.0 has ping, read, write, reg-write, action, sync-write, bulk-read and status.
+// decode: Protocol 1.0 status and instruction packets look alike; the byte after LEN is taken as
+// an instruction when it is a 1.0 instruction code, else as a status ERR (--status or
+// --instruction forces either).
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "dxl/bus.hpp"
+#include "dxl/clock.hpp"
+#include "dxl/control_table.hpp"
+#include "dxl/protocol1.hpp"
+#include "dxl/protocol2.hpp"
+#include "dxl/serial_port.hpp"
+#include "command_line.hpp"
+
+namespace {
+
+using namespace capstep::dxl;
+using capstep::Status;
+using namespace capstep::dxl::cli;
+
+int fail(const char* message) {
+  std::fprintf(stderr, "capstep_dxl: %s\n", message);
+  return 2;
+}
+
+bool is_p1_instruction(std::uint8_t b) {
+  return b == instruction::ping || b == instruction::read || b == instruction::write ||
+         b == instruction::reg_write || b == instruction::action || b == instruction::factory_reset ||
+         b == instruction::sync_write || b == instruction::bulk_read;
+}
+
+int decode(Protocol protocol, int p1_kind, const std::vector<std::string>& args) {
+  Bytes bytes;
+  const std::vector<std::string> tokens = words(args);
+  for (const std::string& t : tokens) {
+    std::uint8_t b = 0;
+    if (!parse_hex_byte(t, b)) {
+      std::printf("{\"status\":\"invalid_input\",\"reason\":\"not a hex byte: %s\",\"crc_ok\":false}\n",
+                  t.size() > 8 ? "(long token)" : t.c_str());
+      return 1;
+    }
+    bytes.push_back(b);
+  }
+  static Packet packet;
+  bool as_status = p1_kind > 0;
+  if (protocol == Protocol::v1 && p1_kind == 0 && bytes.size() > 4) as_status = !is_p1_instruction(bytes[4]);
+  const p2::Decoded d = protocol == Protocol::v2 ? p2::decode_exact(bytes.data(), bytes.size(), packet)
+                                                 : p1::decode_exact(bytes.data(), bytes.size(), as_status, packet);
+  if (d.error != p2::DecodeError::none) {
+    const bool crc_checked = d.error == p2::DecodeError::bad_crc;
+    std::printf("{\"status\":\"invalid_packet\",\"reason\":\"%s\",\"crc_ok\":%s,\"bytes\":%zu}\n",
+                p2::to_string(d.error), crc_checked ? "false" : "null", bytes.size());
+    return 1;
+  }
+  std::printf("{\"protocol\":%d, \"id\":%u, \"instruction\":%u, \"instruction_name\":\"%s\", ",
+              protocol == Protocol::v2 ? 2 : 1, packet.id, packet.instruction,
+              instruction_name(packet.instruction));
+  if (packet.is_status) {
+    std::printf("\"error\":%u, ", packet.error);
+    if (protocol == Protocol::v2) {
+      const ErrorP2 e = decode_error_p2(packet.error);
+      std::printf("\"alert\":%s, \"error_name\":\"%s\", ", e.alert ? "true" : "false",
+                  error_number_name_p2(e.number));
+    }
+  } else {
+    std::printf("\"error\":null, ");
+  }
+  std::printf("\"params\":\"%s\", \"crc_ok\":true}\n", hex(packet.params, packet.param_count).c_str());
+  return 0;
+}
+
+struct PortArgs {
+  std::string port;
+  unsigned long baud = 1000000;
+  unsigned long servos = 0, first_id = 1, cycles = 2000, read_len = 4, turnaround_us = 3000;
+  unsigned long retries = 1;
+};
+
+bool parse_port_args(const std::vector<std::string>& a, PortArgs& p) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (i + 1 >= a.size()) return false;
+    const std::string& k = a[i];
+    const std::string& v = a[++i];
+    bool ok = true;
+    if (k == "--port") p.port = v;
+    else if (k == "--baud") ok = parse_uint(v, 12000000, p.baud) && p.baud > 0;
+    else if (k == "--servos") ok = parse_uint(v, 64, p.servos);
+    else if (k == "--first-id") ok = parse_uint(v, 252, p.first_id);
+    else if (k == "--cycles") ok = parse_uint(v, 10000000, p.cycles) && p.cycles > 0;
+    else if (k == "--read-len") ok = parse_uint(v, 10, p.read_len) && p.read_len > 0;
+    else if (k == "--turnaround-us") ok = parse_uint(v, 1000000, p.turnaround_us);
+    else if (k == "--retries") ok = parse_uint(v, 10, p.retries);
+    else return false;
+    if (!ok) return false;
+  }
+  return !p.port.empty();
+}
+
+void print_port_info(const SerialPort& port) {
+  const PortInfo& info = port.info();
+  std::printf("\"low_latency\":%s, \"ftdi_latency_timer_ms\":%d", info.low_latency ? "true" : "false",
+              info.ftdi_latency_timer_ms);
+  if (info.latency_warning) {
+    std::fprintf(stderr,
+                 "capstep_dxl: warning: FTDI latency timer is %d ms (every transaction waits for it);"
+                 " set it to 1: echo 1 > /sys/bus/usb-serial/devices/<ttyUSBn>/latency_timer\n",
+                 info.ftdi_latency_timer_ms);
+  }
+}
+
+int scan(Protocol protocol, const std::vector<std::string>& args) {
+  PortArgs p;
+  if (!parse_port_args(args, p)) return fail("scan --port DEV [--baud B]");
+  static SerialPort port;
+  if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) != Status::ok) {
+    std::printf("{\"status\":\"io_error\",\"port\":\"%s\"}\n", p.port.c_str());
+    return 1;
+  }
+  BusConfig config;
+  config.protocol = protocol;
+  config.baud = static_cast<std::uint32_t>(p.baud);
+  config.turnaround_us = static_cast<std::uint32_t>(p.turnaround_us);
+  config.return_delay_us = 508;  // the largest 1-byte delay the scan must wait for
+  static Bus<SerialPort> bus(port, config);
+  bus.set_config(config);
+  const int last = protocol == Protocol::v2 ? max_servo_id_p2 : max_servo_id_p1;
+  std::string ids, models;
+  const std::int64_t t0 = monotonic_ns();
+  for (int id = 0; id <= last; ++id) {
+    const PingResult r = bus.ping(static_cast<std::uint8_t>(id));
+    if (r.reply.status != Status::ok) continue;
+    std::uint16_t model = r.model_number;
+    if (protocol == Protocol::v1) {  // 1.0 ping carries no model: read it
+      std::uint8_t m[2] = {};
+      if (bus.read(static_cast<std::uint8_t>(id), 0, 2, m).status == Status::ok) model = static_cast<std::uint16_t>(read_le(m, 2));
+    }
+    ids += (ids.empty() ? "" : ",") + std::to_string(id);
+    models += (models.empty() ? "" : ",") + std::to_string(model);
+  }
+  const double elapsed = static_cast<double>(monotonic_ns() - t0) * 1e-9;
+  std::printf("{\"ids\":[%s], \"models\":[%s], \"port\":\"%s\", \"baud\":%lu, \"protocol\":%d, "
+              "\"elapsed_s\":%.3f, ",
+              ids.c_str(), models.c_str(), p.port.c_str(), p.baud, protocol == Protocol::v2 ? 2 : 1, elapsed);
+  print_port_info(port);
+  std::printf("}\n");
+  return 0;
+}
+
+/// Bytes on the wire per cycle for the wire-time limit (10 bits per byte).
+struct Budget {
+  std::size_t sync_cycle, fast_cycle;
+};
+Budget wire_budget(Protocol protocol, std::size_t n, std::size_t read_len) {
+  if (protocol == Protocol::v2) {
+    const std::size_t write = 14 + 5 * n, request = 14 + n;
+    return {write + request + n * (11 + read_len), write + request + 8 + n * (read_len + 4)};
+  }
+  const std::size_t write = 8 + 3 * n, request = 7 + 3 * n;
+  return {write + request + n * (6 + read_len), 0};
+}
+
+int bench(Protocol protocol, const std::vector<std::string>& args) {
+  PortArgs p;
+  if (!parse_port_args(args, p) || p.servos == 0) return fail("bench --port DEV [--baud B] --servos N");
+  static SerialPort port;
+  if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) != Status::ok) {
+    std::printf("{\"status\":\"io_error\",\"port\":\"%s\"}\n", p.port.c_str());
+    return 1;
+  }
+  const bool v2 = protocol == Protocol::v2;
+  const ControlTable& ct = v2 ? xm430_w350_table : mx28_p1_table;
+  BusConfig config;
+  config.protocol = protocol;
+  config.baud = static_cast<std::uint32_t>(p.baud);
+  config.turnaround_us = static_cast<std::uint32_t>(p.turnaround_us);
+  config.retry.max_retries = static_cast<std::uint8_t>(p.retries);
+  static Bus<SerialPort> bus(port, config);
+  bus.set_config(config);
+  std::uint8_t ids[64];
+  const std::size_t n = p.servos;
+  for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::uint8_t>(p.first_id + i);
+  // The servos' return delay sets the read timeouts: ask the first one.
+  std::uint8_t rdt = 250;
+  if (bus.read(ids[0], ct.return_delay_time.address, 1, &rdt).status != Status::ok) {
+    std::fprintf(stderr, "capstep_dxl: servo %u does not answer; assuming 500 us return delay\n", ids[0]);
+  }
+  config.return_delay_us = 2u * rdt;
+  bus.set_config(config);
+  std::uint8_t torque[64];
+  std::memset(torque, 1, sizeof torque);
+  (void)bus.sync_write(ct.torque_enable.address, 1, ids, n, torque);
+
+  const std::uint16_t read_address = v2 ? (p.read_len > 4 ? 126 : 132) : 36;
+  const std::uint16_t read_len = static_cast<std::uint16_t>(v2 ? p.read_len : 2);
+  const std::uint8_t goal_size = ct.goal_position.size;
+  std::uint8_t goals[64 * 4];
+  std::uint8_t data[64 * 10];
+  ServoReply replies[64];
+  struct Run {
+    double hz = 0;
+    unsigned long cycles = 0, failed_reads = 0, retried = 0;
+  };
+  auto run = [&](bool fast) {
+    Run r;
+    bus.reset_stats();
+    const std::int64_t t0 = monotonic_ns();
+    for (unsigned long c = 0; c < p.cycles; ++c) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const double angle = 0.3 * std::sin(0.01 * static_cast<double>(c) + 0.5 * static_cast<double>(i));
+        write_le(static_cast<std::uint32_t>(Unitsd::rad_to_ticks(angle)), goals + i * goal_size, goal_size);
+      }
+      (void)bus.sync_write(ct.goal_position.address, goal_size, ids, n, goals);
+      const GroupResult g = fast ? bus.fast_sync_read(read_address, read_len, ids, n, data, replies)
+                                 : bus.sync_read(read_address, read_len, ids, n, data, replies);
+      r.failed_reads += n - g.ok_count;
+      r.retried += g.retried;
+    }
+    r.cycles = p.cycles;
+    r.hz = static_cast<double>(p.cycles) / (static_cast<double>(monotonic_ns() - t0) * 1e-9);
+    return r;
+  };
+  const Budget budget = wire_budget(protocol, n, read_len);
+  const double bits = 10.0;
+  const Run sync = run(false);
+  std::uint32_t timeouts = 0, crc = 0, alerts = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    timeouts += bus.stats(ids[i]).timeouts;
+    crc += bus.stats(ids[i]).crc_errors;
+    alerts += bus.stats(ids[i]).alerts;
+  }
+  std::printf("{\"servos\":%zu, \"baud\":%lu, \"protocol\":%d, \"read_bytes\":%u, \"return_delay_us\":%u, "
+              "\"cycles\":%lu, \"sync_read_hz\":%.1f, \"sync_wire_limit_hz\":%.1f, \"sync_bytes_per_cycle\":%zu, "
+              "\"failed_reads\":%lu, \"retries\":%lu, \"timeouts\":%u, \"crc_errors\":%u, \"alerts\":%u",
+              n, p.baud, v2 ? 2 : 1, read_len, config.return_delay_us, sync.cycles, sync.hz,
+              static_cast<double>(p.baud) / (bits * static_cast<double>(budget.sync_cycle)), budget.sync_cycle,
+              sync.failed_reads, sync.retried, timeouts, crc, alerts);
+  if (v2) {
+    const Run fast = run(true);
+    std::printf(", \"fast_sync_read_hz\":%.1f, \"fast_wire_limit_hz\":%.1f, \"fast_bytes_per_cycle\":%zu, "
+                "\"fast_failed_reads\":%lu",
+                fast.hz, static_cast<double>(p.baud) / (bits * static_cast<double>(budget.fast_cycle)),
+                budget.fast_cycle, fast.failed_reads);
+  }
+  std::printf(", ");
+  print_port_info(port);
+  std::printf("}\n");
+  return 0;
+}
+
+int usage(int code) {
+  std::fprintf(code == 0 ? stdout : stderr,
+               "usage: capstep_dxl [--protocol 1|2] encode <instruction> <args...>\n"
+               "       capstep_dxl [--protocol 1|2] [--status|--instruction] decode <hex bytes...>\n"
+               "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B]\n"
+               "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
+               "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R]\n"
+               "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
+               "  action ID | reboot ID | factory-reset ID [MODE] | clear ID | sync-read ADDR LEN ID,ID,... |\n"
+               "  sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... | bulk-read ID:ADDR:LEN... |\n"
+               "  fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... | status ID ERR HEX...\n");
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Protocol protocol = Protocol::v2;
+  int p1_kind = 0;
+  int i = 1;
+  for (; i < argc && argv[i][0] == '-'; ++i) {
+    const std::string opt = argv[i];
+    if (opt == "--help" || opt == "-h") return usage(0);
+    if (opt == "--status") { p1_kind = 1; continue; }
+    if (opt == "--instruction") { p1_kind = -1; continue; }
+    if (opt != "--protocol" || i + 1 >= argc) return usage(2);
+    const std::string v = argv[++i];
+    if (v == "1") protocol = Protocol::v1;
+    else if (v == "2") protocol = Protocol::v2;
+    else return usage(2);
+  }
+  if (i >= argc) return usage(2);
+  const std::string command = argv[i];
+  const std::vector<std::string> args(argv + i + 1, argv + argc);
+  if (command == "encode") {
+    Bytes bytes;
+    if (const char* error = encode(protocol, args, bytes)) return fail(error);
+    std::printf("%s\n", hex(bytes.data(), bytes.size()).c_str());
+    return 0;
+  }
+  if (command == "decode") return decode(protocol, p1_kind, args);
+  if (command == "scan") return scan(protocol, args);
+  if (command == "bench") return bench(protocol, args);
+  return usage(2);
+}
