@@ -17,3 +17,5 @@ capstep_install_deps() {
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
+# Dynamixel driver (examples/dynamixel/fuzz.sh): the libFuzzer target is built with clang.
+CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST clang libclang-rt-14-dev"

@@ -1,0 +1,317 @@
+// Bus tests through capstep_dxl_bus_sim over a real pty and the real SerialPort code path:
+// group reads with per-servo status under injected faults, retries, statistics, timeouts on
+// the monotonic clock without busy-waiting, chunked reads, no allocation per cycle, the tool.
+#include <catch2/catch.hpp>
+
+#include <time.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "dxl/bus.hpp"
+#include "dxl/control_table.hpp"
+#include "dxl/serial_port.hpp"
+#include "sim_process.hpp"
+
+using namespace capstep::dxl;
+using capstep::Status;
+using capstep_dxl_test::SimProcess;
+
+namespace {
+
+constexpr std::uint32_t kBaud = 1000000;
+
+/// Generous margin: on a loaded CI machine the simulator may be descheduled for milliseconds,
+/// and these tests are about injected faults, not about scheduling luck.
+BusConfig test_config(Protocol protocol = Protocol::v2, std::uint8_t retries = 0) {
+  BusConfig c;
+  c.protocol = protocol;
+  c.baud = kBaud;
+  c.return_delay_us = 0;
+  c.turnaround_us = 40000;
+  c.retry.max_retries = retries;
+  return c;
+}
+
+std::vector<std::string> sim_args(int servos, std::vector<std::string> extra) {
+  std::vector<std::string> a = {"--servos", std::to_string(servos), "--baud", std::to_string(kBaud),
+                                "--return-delay", "0"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+std::int64_t thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+struct Rig {
+  SimProcess sim;
+  SerialPort port;
+  Bus<SerialPort> bus;
+  Rig(int servos, std::vector<std::string> extra, BusConfig config = test_config())
+      : sim(CAPSTEP_DXL_SIM, sim_args(servos, extra)), bus(port, config) {
+    REQUIRE(!sim.path().empty());
+    REQUIRE(port.open(sim.path().c_str(), config.baud) == Status::ok);
+  }
+};
+
+std::vector<std::uint8_t> ids_1_to(int n) {
+  std::vector<std::uint8_t> ids;
+  for (int i = 1; i <= n; ++i) ids.push_back(static_cast<std::uint8_t>(i));
+  return ids;
+}
+
+}  // namespace
+
+TEST_CASE("bus: ping, write and read one servo through the simulator", "[dxl][bus]") {
+  Rig rig(3, {});
+  const PingResult ping = rig.bus.ping(2);
+  REQUIRE(ping.reply.status == Status::ok);
+  CHECK(ping.model_number == 1020);
+  CHECK(rig.bus.ping(9).reply.status == Status::timeout);
+  std::uint8_t goal[4];
+  write_le(3000, goal, 4);
+  REQUIRE(rig.bus.write(2, 116, goal, 4).status == Status::ok);
+  std::uint8_t back[4] = {};
+  REQUIRE(rig.bus.read(2, 116, 4, back).status == Status::ok);
+  CHECK(read_le(back, 4) == 3000);
+  // Reading past the control table: the servo answers with a data range error.
+  const ServoReply bad = rig.bus.read(2, 250, 10, back);
+  CHECK(bad.status == Status::invalid_packet);  // an error status has no data: wrong size
+}
+
+TEST_CASE("bus: sync write moves every servo, and sync, fast sync and bulk reads agree", "[dxl][bus]") {
+  Rig rig(20, {"--tau", "0.02"});
+  const auto ids = ids_1_to(20);
+  std::vector<std::uint8_t> torque(20, 1), goals(80);
+  for (int i = 0; i < 20; ++i) write_le(static_cast<std::uint32_t>(1500 + 50 * i), goals.data() + 4 * i, 4);
+  REQUIRE(rig.bus.sync_write(64, 1, ids.data(), 20, torque.data()) == Status::ok);
+  REQUIRE(rig.bus.sync_write(116, 4, ids.data(), 20, goals.data()) == Status::ok);
+  usleep(300000);  // 15 time constants
+  std::uint8_t data[80];
+  ServoReply replies[20];
+  GroupResult g = rig.bus.sync_read(132, 4, ids.data(), 20, data, replies);
+  REQUIRE(g.status == Status::ok);
+  CHECK(g.ok_count == 20);
+  for (int i = 0; i < 20; ++i) {
+    INFO("servo " << i + 1);
+    CHECK(replies[i].status == Status::ok);
+    CHECK(std::abs(static_cast<int>(read_le(data + 4 * i, 4)) - (1500 + 50 * i)) <= 1);
+  }
+  // Torque off: the servos stand still, so the three read paths must return identical data.
+  std::vector<std::uint8_t> off(20, 0);
+  REQUIRE(rig.bus.sync_write(64, 1, ids.data(), 20, off.data()) == Status::ok);
+  std::uint8_t a[200], b[200], c[200];
+  REQUIRE(rig.bus.sync_read(126, 10, ids.data(), 20, a, replies).status == Status::ok);
+  REQUIRE(rig.bus.fast_sync_read(126, 10, ids.data(), 20, b, replies).status == Status::ok);
+  BulkReadItem items[20];
+  for (int i = 0; i < 20; ++i) items[i] = {ids[i], 126, 10};
+  REQUIRE(rig.bus.bulk_read(items, 20, c, replies).status == Status::ok);
+  CHECK(std::memcmp(a, b, 200) == 0);
+  CHECK(std::memcmp(a, c, 200) == 0);
+  REQUIRE(rig.bus.fast_bulk_read(items, 20, c, replies).status == Status::ok);
+  CHECK(std::memcmp(a, c, 200) == 0);
+}
+
+TEST_CASE("bus: one dead, corrupt, dropping or alerting servo costs its own data only", "[dxl][bus][faults]") {
+  Rig rig(10, {"--fault", "dead:3", "--fault", "crc:5", "--fault", "drop:7", "--fault", "alert:9"});
+  const auto ids = ids_1_to(10);
+  std::uint8_t reference[40];
+  for (int i = 0; i < 10; ++i) {
+    if (i == 2 || i == 4 || i == 6) continue;
+    REQUIRE(rig.bus.read(ids[i], 132, 4, reference + 4 * i).status == Status::ok);
+  }
+  for (int mode = 0; mode < 3; ++mode) {
+    INFO("mode " << mode << " (0 sync, 1 fast sync, 2 bulk)");
+    rig.bus.reset_stats();
+    std::uint8_t data[40] = {};
+    ServoReply replies[10];
+    BulkReadItem items[10];
+    for (int i = 0; i < 10; ++i) items[i] = {ids[i], 132, 4};
+    const GroupResult g = mode == 0   ? rig.bus.sync_read(132, 4, ids.data(), 10, data, replies)
+                          : mode == 1 ? rig.bus.fast_sync_read(132, 4, ids.data(), 10, data, replies)
+                                      : rig.bus.bulk_read(items, 10, data, replies);
+    CHECK(g.ok_count == 7);
+    CHECK(g.status == Status::invalid_packet);
+    for (int i = 0; i < 10; ++i) {
+      INFO("servo " << i + 1);
+      const Status expected = (i == 2 || i == 6) ? Status::timeout : i == 4 ? Status::invalid_packet : Status::ok;
+      CHECK(replies[i].status == expected);
+      if (expected == Status::ok) {
+        CHECK(std::memcmp(data + 4 * i, reference + 4 * i, 4) == 0);  // torque off: unchanged
+        CHECK(replies[i].alert(Protocol::v2) == (i == 8));
+        CHECK(replies[i].data_ok(Protocol::v2));
+      }
+    }
+    CHECK(rig.bus.stats(3).timeouts == 1);
+    CHECK(rig.bus.stats(5).crc_errors == 1);
+    CHECK(rig.bus.stats(7).timeouts == 1);
+    CHECK(rig.bus.stats(9).alerts == 1);
+    CHECK(rig.bus.stats(1).ok == 1);
+  }
+  // The alerting servo keeps torque off (hardware-error shutdown) until rebooted.
+  std::uint8_t on = 1, torque = 9, hw = 0;
+  REQUIRE(rig.bus.write(9, 64, &on, 1).status == Status::ok);
+  REQUIRE(rig.bus.read(9, 64, 1, &torque).status == Status::ok);
+  CHECK(torque == 0);
+  REQUIRE(rig.bus.read(9, 70, 1, &hw).status == Status::ok);
+  CHECK((hw & hardware_error_bit::overheating) != 0);
+}
+
+TEST_CASE("bus: the retry policy recovers replies dropped at random", "[dxl][bus][faults]") {
+  Rig rig(6, {"--fault", "drop:2:0.5", "--fault", "crc:4:0.5", "--seed", "7"}, test_config(Protocol::v2, 3));
+  const auto ids = ids_1_to(6);
+  std::uint8_t data[24];
+  ServoReply replies[6];
+  int failures = 0, retried = 0;
+  for (int cycle = 0; cycle < 40; ++cycle) {
+    const GroupResult g = rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
+    failures += 6 - g.ok_count;
+    retried += g.retried;
+  }
+  // P(a servo fails 4 times in a row) = 1/16 per cycle for each faulty one.
+  CHECK(retried > 20);
+  CHECK(failures < 15);
+  CHECK(rig.bus.stats(2).retries > 0);
+  CHECK(rig.bus.stats(4).crc_errors > 0);
+  CHECK(rig.bus.stats(1).retries == 0);
+  CHECK(rig.bus.stats(1).ok == 40);
+}
+
+TEST_CASE("bus: timeouts fire on time on the monotonic clock, without busy-waiting", "[dxl][bus][timing]") {
+  BusConfig config = test_config();
+  config.turnaround_us = 20000;
+  Rig rig(2, {"--fault", "dead:2"}, config);
+  std::uint8_t data[4];
+  const std::uint64_t polls_before = rig.port.stats().poll_calls;
+  const std::int64_t cpu0 = thread_cpu_ns();
+  const std::int64_t t0 = monotonic_ns();
+  const ServoReply r = rig.bus.read(2, 132, 4, data);
+  const std::int64_t elapsed = monotonic_ns() - t0;
+  const std::int64_t cpu = thread_cpu_ns() - cpu0;
+  const std::int64_t budget = wire_time_ns(14, kBaud) + wire_time_ns(15, kBaud) + 20000000;
+  CHECK(r.status == Status::timeout);
+  CHECK(elapsed >= budget);
+  CHECK(elapsed < budget + 30000000);  // scheduling slack on a loaded machine
+  CHECK(cpu < 3000000);                // waiting costs no CPU: not a spin loop
+  CHECK(rig.port.stats().poll_calls - polls_before <= 4);
+  CHECK(rig.bus.stats(2).timeouts == 1);
+  // A live servo answers long before the deadline: the read ends on the reply, not on time.
+  const std::int64_t t1 = monotonic_ns();
+  REQUIRE(rig.bus.read(1, 132, 4, data).status == Status::ok);
+  CHECK(monotonic_ns() - t1 < budget);
+  // SerialPort alone: a read with nothing coming waits until its deadline.
+  std::uint8_t buf[16];
+  const std::int64_t t2 = monotonic_ns();
+  const ReadResult none = rig.port.read_some(buf, sizeof buf, t2 + 5000000);
+  CHECK(none.status == Status::timeout);
+  CHECK(monotonic_ns() - t2 >= 5000000);
+}
+
+TEST_CASE("bus: replies are read in chunks, not a byte per syscall", "[dxl][bus]") {
+  Rig rig(20, {});
+  const auto ids = ids_1_to(20);
+  std::uint8_t data[200];
+  ServoReply replies[20];
+  const PortStats before = rig.port.stats();
+  REQUIRE(rig.bus.sync_read(126, 10, ids.data(), 20, data, replies).status == Status::ok);
+  const std::uint64_t reads = rig.port.stats().read_calls - before.read_calls;
+  const std::uint64_t bytes = rig.port.stats().bytes_read - before.bytes_read;
+  CHECK(bytes == 20 * (11 + 10));
+  CHECK(reads <= 21);  // at most one per reply (the simulator writes each when it is done)
+  CHECK(bytes >= 10 * reads);
+}
+
+TEST_CASE("bus: a control cycle allocates nothing", "[dxl][bus][alloc]") {
+  Rig rig(20, {});
+  const auto ids = ids_1_to(20);
+  static std::uint8_t goals[80], data[200];
+  static ServoReply replies[20];
+  for (int i = 0; i < 20; ++i) write_le(2048, goals + 4 * i, 4);
+  int ok = 0;
+  const auto n = capstep_test::count_allocations([&] {
+    for (int cycle = 0; cycle < 5; ++cycle) {
+      (void)rig.bus.sync_write(116, 4, ids.data(), 20, goals);
+      ok += rig.bus.sync_read(132, 4, ids.data(), 20, data, replies).ok_count;
+      ok += rig.bus.fast_sync_read(126, 10, ids.data(), 20, data, replies).ok_count;
+    }
+  });
+  CHECK(n == 0);
+  CHECK(ok == 200);
+}
+
+TEST_CASE("bus: Protocol 1.0 MX-28 sync write and bulk read, with a dead servo", "[dxl][bus][p1]") {
+  Rig rig(4, {"--protocol", "1", "--model", "mx28", "--fault", "dead:3", "--tau", "0.02"}, test_config(Protocol::v1));
+  const auto ids = ids_1_to(4);
+  REQUIRE(rig.bus.ping(1).reply.status == Status::ok);
+  std::uint8_t model[2];
+  REQUIRE(rig.bus.read(1, 0, 2, model).status == Status::ok);
+  CHECK(read_le(model, 2) == 29);
+  std::uint8_t torque[4] = {1, 1, 1, 1}, goals[8];
+  for (int i = 0; i < 4; ++i) write_le(static_cast<std::uint32_t>(1000 + 500 * i), goals + 2 * i, 2);
+  REQUIRE(rig.bus.sync_write(24, 1, ids.data(), 4, torque) == Status::ok);
+  REQUIRE(rig.bus.sync_write(30, 2, ids.data(), 4, goals) == Status::ok);
+  usleep(300000);
+  std::uint8_t data[8];
+  ServoReply replies[4];
+  const GroupResult g = rig.bus.sync_read(36, 2, ids.data(), 4, data, replies);  // as a bulk read
+  CHECK(g.ok_count == 3);
+  CHECK(replies[2].status == Status::timeout);
+  for (int i : {0, 1, 3}) {
+    INFO("servo " << i + 1);
+    REQUIRE(replies[i].status == Status::ok);
+    CHECK(std::abs(static_cast<int>(read_le(data + 2 * i, 2)) - (1000 + 500 * i)) <= 1);
+  }
+}
+
+namespace {
+std::string run(const std::string& command, int* exit_code) {
+  std::string out;
+  FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+  const int status = pclose(p);
+  *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+}  // namespace
+
+TEST_CASE("tool: scan lists the live servos, decode rejects what is not one valid packet", "[dxl][tool]") {
+  SimProcess sim(CAPSTEP_DXL_SIM, sim_args(5, {"--fault", "dead:4"}));
+  REQUIRE(!sim.path().empty());
+  int code = -1;
+  const std::string scan = run(std::string(CAPSTEP_DXL_TOOL) + " scan --port " + sim.path() + " --baud 1000000 --max-id 12 --turnaround-us 40000", &code);
+  CHECK(code == 0);
+  INFO(scan);
+  CHECK(scan.find("\"ids\":[1,2,3,5]") != std::string::npos);
+  const std::string tool = CAPSTEP_DXL_TOOL;
+  std::string out = run(tool + " decode FF FF FD 00 01 07 00 02 84 00 04 00 1D 15", &code);
+  CHECK(code == 0);
+  CHECK(out.find("\"params\":\"84 00 04 00\"") != std::string::npos);
+  CHECK(out.find("\"crc_ok\":true") != std::string::npos);
+  out = run(tool + " decode FF FF FD 00 01 07 00 02 84 00 04 00 1D 16", &code);
+  CHECK(code != 0);
+  CHECK(out.find("\"reason\":\"bad_crc\"") != std::string::npos);
+  out = run(tool + " decode FF FF FD 00 01 07 00 02 84 00", &code);
+  CHECK(code != 0);
+  CHECK(out.find("truncated") != std::string::npos);
+  out = run(tool + " decode FF FE FD 00 01 07 00 02 84 00 04 00 1D 15", &code);
+  CHECK(code != 0);
+  CHECK(out.find("bad_header") != std::string::npos);
+  out = run(tool + " decode FF FF FD 00 01 07 00 02 84 00 04 00 1D 15 00", &code);
+  CHECK(code != 0);
+  out = run(tool + " encode sync-write 116 4 1:96 00 00 00,2:AA 00 00 00", &code);
+  CHECK(code == 0);
+  CHECK(out == "FF FF FD 00 FE 11 00 83 74 00 04 00 01 96 00 00 00 02 AA 00 00 00 82 87\n");
+  out = run(tool + " --protocol 1 encode write 1 12 64 AA", &code);
+  CHECK(out == "FF FF 01 05 03 0C 64 AA DC\n");
+  run(tool + " encode read 1 132 2>/dev/null", &code);
+  CHECK(code != 0);
+}

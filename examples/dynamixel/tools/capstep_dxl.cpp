@@ -17,6 +17,7 @@
 // --instruction forces either).
 #include <cctype>
 #include <cerrno>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -93,7 +94,8 @@ int decode(Protocol protocol, int p1_kind, const std::vector<std::string>& args)
 struct PortArgs {
   std::string port;
   unsigned long baud = 1000000;
-  unsigned long servos = 0, first_id = 1, cycles = 2000, read_len = 4, turnaround_us = 3000;
+  unsigned long servos = 0, first_id = 1, cycles = 2000, read_len = 4, turnaround_us = 10000;
+  unsigned long max_id = 253;
   unsigned long retries = 1;
 };
 
@@ -111,6 +113,7 @@ bool parse_port_args(const std::vector<std::string>& a, PortArgs& p) {
     else if (k == "--read-len") ok = parse_uint(v, 10, p.read_len) && p.read_len > 0;
     else if (k == "--turnaround-us") ok = parse_uint(v, 1000000, p.turnaround_us);
     else if (k == "--retries") ok = parse_uint(v, 10, p.retries);
+    else if (k == "--max-id") ok = parse_uint(v, 253, p.max_id);
     else return false;
     if (!ok) return false;
   }
@@ -144,7 +147,8 @@ int scan(Protocol protocol, const std::vector<std::string>& args) {
   config.return_delay_us = 508;  // the largest 1-byte delay the scan must wait for
   static Bus<SerialPort> bus(port, config);
   bus.set_config(config);
-  const int last = protocol == Protocol::v2 ? max_servo_id_p2 : max_servo_id_p1;
+  const int last = static_cast<int>(std::min<unsigned long>(
+      p.max_id, protocol == Protocol::v2 ? max_servo_id_p2 : max_servo_id_p1));
   std::string ids, models;
   const std::int64_t t0 = monotonic_ns();
   for (int id = 0; id <= last; ++id) {
@@ -272,7 +276,7 @@ int usage(int code) {
   std::fprintf(code == 0 ? stdout : stderr,
                "usage: capstep_dxl [--protocol 1|2] encode <instruction> <args...>\n"
                "       capstep_dxl [--protocol 1|2] [--status|--instruction] decode <hex bytes...>\n"
-               "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B]\n"
+               "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B] [--max-id ID] [--turnaround-us US]\n"
                "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
                "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R]\n"
                "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
