@@ -11,6 +11,10 @@ add_executable(capstep_dxl tools/capstep_dxl.cpp)
 target_link_libraries(capstep_dxl PRIVATE capstep_dxl_transport capstep_warnings)
 add_executable(capstep_dxl_bus_sim tools/bus_sim.cpp)
 target_link_libraries(capstep_dxl_bus_sim PRIVATE capstep_dxl_codec capstep_warnings util)
+# The walker on servos. Until capstep's reference walker exists, its joint targets come from a
+# clearly named placeholder source (see tools/walk.cpp).
+add_executable(capstep_dxl_walk tools/walk.cpp)
+target_link_libraries(capstep_dxl_walk PRIVATE capstep_dxl_transport capstep_warnings)
 
 # Every driver header compiles alone with -fno-exceptions -fno-rtti (like capstep's own).
 file(GLOB CAPSTEP_DXL_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/dxl/*.hpp)
@@ -38,8 +42,10 @@ if(CAPSTEP_BUILD_TESTS)
   target_link_libraries(test_dynamixel_bus PRIVATE capstep_dxl_transport)
   target_include_directories(test_dynamixel_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(test_dynamixel_bus PRIVATE
-    CAPSTEP_DXL_SIM="$<TARGET_FILE:capstep_dxl_bus_sim>" CAPSTEP_DXL_TOOL="$<TARGET_FILE:capstep_dxl>")
-  add_dependencies(test_dynamixel_bus capstep_dxl_bus_sim capstep_dxl)
+    CAPSTEP_DXL_SIM="$<TARGET_FILE:capstep_dxl_bus_sim>" CAPSTEP_DXL_TOOL="$<TARGET_FILE:capstep_dxl>"
+    CAPSTEP_DXL_WALK="$<TARGET_FILE:capstep_dxl_walk>"
+    CAPSTEP_DXL_MAPS="${CMAKE_CURRENT_SOURCE_DIR}/joint_maps")
+  add_dependencies(test_dynamixel_bus capstep_dxl_bus_sim capstep_dxl capstep_dxl_walk)
 endif()
 
 if(CAPSTEP_BUILD_BENCHMARKS)

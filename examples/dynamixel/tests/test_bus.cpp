@@ -3,7 +3,10 @@
 // the monotonic clock without busy-waiting, chunked reads, no allocation per cycle, the tool.
 #include <catch2/catch.hpp>
 
+#include <signal.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
@@ -314,4 +317,98 @@ TEST_CASE("tool: scan lists the live servos, decode rejects what is not one vali
   CHECK(out == "FF FF 01 05 03 0C 64 AA DC\n");
   run(tool + " encode read 1 132 2>/dev/null", &code);
   CHECK(code != 0);
+}
+
+namespace {
+/// Runs capstep_dxl_walk with a stdin pipe; returns its stderr and exit code.
+struct WalkRun {
+  std::string err, out;
+  int code = -1;
+};
+WalkRun run_walk(const std::vector<std::string>& args, const std::vector<std::string>& stdin_lines,
+                 double signal_after_s) {
+  int in[2], out[2], err[2];
+  WalkRun r;
+  if (pipe(in) != 0 || pipe(out) != 0 || pipe(err) != 0) return r;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(in[0], STDIN_FILENO);
+    dup2(out[1], STDOUT_FILENO);
+    dup2(err[1], STDERR_FILENO);
+    for (int fd : {in[0], in[1], out[0], out[1], err[0], err[1]}) close(fd);
+    std::vector<char*> argv{const_cast<char*>(CAPSTEP_DXL_WALK)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(CAPSTEP_DXL_WALK, argv.data());
+    _exit(127);
+  }
+  close(in[0]);
+  close(out[1]);
+  close(err[1]);
+  usleep(300000);
+  for (const std::string& line : stdin_lines) {
+    const std::string l = line + "\n";
+    if (write(in[1], l.data(), l.size()) < 0) break;
+    usleep(200000);
+  }
+  if (signal_after_s > 0) {
+    usleep(static_cast<useconds_t>(signal_after_s * 1e6));
+    kill(pid, SIGTERM);
+  }
+  char buf[4096];
+  for (int fd : {out[0], err[0]}) {
+    ssize_t n;
+    while ((n = read(fd, buf, sizeof buf)) > 0) (fd == out[0] ? r.out : r.err).append(buf, static_cast<std::size_t>(n));
+  }
+  close(in[1]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  close(out[0]);
+  close(err[0]);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+}  // namespace
+
+TEST_CASE("walk: soft start to the initial pose and stop after the duration", "[dxl][walk]") {
+  SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7", "--tau", "0.02"}));
+  REQUIRE(!sim.path().empty());
+  const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
+                              "--soft-start", "0.3", "--duration", "1.0", "--no-stdin"}, {}, 0);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("\"missing\":0") != std::string::npos);
+  CHECK(r.err.find("PLACEHOLDER") != std::string::npos);
+  CHECK(r.err.find(" Hz (target 50)") != std::string::npos);
+  // The servos were left holding the initial pose (torque on).
+  SerialPort port;
+  REQUIRE(port.open(sim.path().c_str(), kBaud) == Status::ok);
+  Bus<SerialPort> bus(port, test_config());
+  std::uint8_t goal[4], torque = 0;
+  REQUIRE(bus.read(14, 116, 4, goal).status == Status::ok);  // l_knee, direction +1, initial 0.8
+  CHECK(static_cast<std::int32_t>(read_le(goal, 4)) == Unitsd::rad_to_ticks(0.8));
+  REQUIRE(bus.read(13, 116, 4, goal).status == Status::ok);  // r_knee, direction -1
+  CHECK(static_cast<std::int32_t>(read_le(goal, 4)) == Unitsd::rad_to_ticks(-0.8));
+  REQUIRE(bus.read(13, 64, 1, &torque).status == Status::ok);
+  CHECK(torque == 1);
+}
+
+TEST_CASE("walk: stdin velocity commands and a safe stop on SIGTERM with torque off", "[dxl][walk]") {
+  SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7"}));
+  REQUIRE(!sim.path().empty());
+  const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
+                              "--soft-start", "0.2", "--torque-off-on-exit"},
+                             {"0.1 0 0", "nonsense"}, 0.6);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.find("command vx 0.100 vy 0.000 vyaw 0.000") != std::string::npos);
+  CHECK(r.err.find("ignored command line") != std::string::npos);
+  CHECK(r.err.find("stopping") != std::string::npos);
+  CHECK(r.err.find("torque off") != std::string::npos);
+  SerialPort port;
+  REQUIRE(port.open(sim.path().c_str(), kBaud) == Status::ok);
+  Bus<SerialPort> bus(port, test_config());
+  std::uint8_t torque = 1;
+  REQUIRE(bus.read(9, 64, 1, &torque).status == Status::ok);
+  CHECK(torque == 0);
 }

@@ -1,0 +1,297 @@
+// capstep_dxl_walk: drives a joint map's servos on a Dynamixel bus (real port or simulator).
+//
+//   capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]
+//                    [--soft-start S] [--vx V --vy V --vyaw W] [--duration S]
+//                    [--torque-off-on-exit] [--no-stdin]
+//
+// Sequence: ping every mapped servo, torque on, soft start from the present pose to the map's
+// initial pose (smoothstep over --soft-start seconds), then the control loop at --rate: joint
+// targets -> limits -> direction/offset -> ticks -> sync write; sync read of present positions;
+// velocity commands from the command line and, live, from stdin (one "vx vy vyaw" line at a
+// time); a live status line on stderr (achieved cycle rate, bus errors). SIGINT/SIGTERM (or
+// --duration) stops: the command goes to zero, the initial pose is held for 0.5 s, torque is
+// switched off only with --torque-off-on-exit.
+//
+// NOT THE WALKER YET: the joint targets come from PlaceholderTargetSource below, a stand-in
+// that holds the initial pose and superimposes a small stepping-in-place motion scaled by the
+// velocity command, so the bus, timing, command and stop paths can be exercised. The capture-step
+// reference walker replaces it once it exists in capstep.
+#include <poll.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dxl/bus.hpp"
+#include "dxl/clock.hpp"
+#include "dxl/control_table.hpp"
+#include "dxl/serial_port.hpp"
+
+namespace {
+
+using namespace capstep::dxl;
+using capstep::Status;
+
+volatile sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct Joint {
+  std::string name;
+  std::uint8_t id;
+  int direction;
+  double zero_offset_rad, min_rad, max_rad, initial_rad;
+};
+
+bool load_map(const std::string& path, std::vector<Joint>& joints) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream ss(line);
+    Joint j;
+    int id = 0;
+    if (!(ss >> j.name)) continue;
+    if (!(ss >> id >> j.direction >> j.zero_offset_rad >> j.min_rad >> j.max_rad >> j.initial_rad) ||
+        id < 0 || id > 252 || (j.direction != 1 && j.direction != -1) || !(j.min_rad <= j.max_rad)) {
+      std::fprintf(stderr, "capstep_dxl_walk: bad joint map line: %s\n", line.c_str());
+      return false;
+    }
+    j.id = static_cast<std::uint8_t>(id);
+    joints.push_back(j);
+  }
+  return !joints.empty() && joints.size() <= 32;
+}
+
+struct Command {
+  double vx = 0, vy = 0, vyaw = 0;  // [m/s], [m/s], [rad/s]
+};
+
+/// PLACEHOLDER joint-target source (see the file comment): initial pose plus a stepping-in-place
+/// motion whose amplitude follows the commanded speed. Not a gait; no balance.
+class PlaceholderTargetSource {
+ public:
+  explicit PlaceholderTargetSource(const std::vector<Joint>& joints) : joints_(joints) {}
+  void targets(double t, const Command& cmd, double* out_rad) const {
+    const double speed = std::min(1.0, std::sqrt(cmd.vx * cmd.vx + cmd.vy * cmd.vy) / 0.2 + std::fabs(cmd.vyaw) / 0.5);
+    const double phase = 2 * 3.14159265358979 * 1.0 * t;  // 1 Hz stepping
+    for (std::size_t i = 0; i < joints_.size(); ++i) {
+      const Joint& j = joints_[i];
+      const bool left = j.name.rfind("l_", 0) == 0;
+      const double s = std::sin(phase + (left ? 3.14159265358979 : 0.0));
+      double lift = 0;
+      if (j.name.find("knee") != std::string::npos) lift = 0.3 * std::max(0.0, s);
+      if (j.name.find("hip_pitch") != std::string::npos || j.name.find("ank_pitch") != std::string::npos) {
+        lift = -0.15 * std::max(0.0, s);
+      }
+      out_rad[i] = j.initial_rad + speed * lift;
+    }
+  }
+
+ private:
+  const std::vector<Joint>& joints_;
+};
+
+std::int32_t joint_to_ticks(const Joint& j, double angle_rad) {
+  const double limited = std::min(j.max_rad, std::max(j.min_rad, std::isfinite(angle_rad) ? angle_rad : j.initial_rad));
+  return Unitsd::rad_to_ticks(j.direction * limited + j.zero_offset_rad);
+}
+double ticks_to_joint(const Joint& j, std::int32_t ticks) {
+  return (Unitsd::ticks_to_rad(ticks) - j.zero_offset_rad) * j.direction;
+}
+
+/// Reads complete "vx vy vyaw" lines available on stdin without blocking.
+void poll_stdin(Command& cmd, std::string& pending, bool& open) {
+  if (!open) return;
+  pollfd p{STDIN_FILENO, POLLIN, 0};
+  while (poll(&p, 1, 0) > 0 && (p.revents & (POLLIN | POLLHUP))) {
+    char buf[256];
+    const ssize_t n = read(STDIN_FILENO, buf, sizeof buf);
+    if (n <= 0) {
+      open = false;
+      return;
+    }
+    pending.append(buf, static_cast<std::size_t>(n));
+    std::size_t nl;
+    while ((nl = pending.find('\n')) != std::string::npos) {
+      Command c;
+      if (std::sscanf(pending.substr(0, nl).c_str(), "%lf %lf %lf", &c.vx, &c.vy, &c.vyaw) == 3 &&
+          std::isfinite(c.vx) && std::isfinite(c.vy) && std::isfinite(c.vyaw)) {
+        cmd = c;
+        std::fprintf(stderr, "capstep_dxl_walk: command vx %.3f vy %.3f vyaw %.3f\n", c.vx, c.vy, c.vyaw);
+      } else {
+        std::fprintf(stderr, "capstep_dxl_walk: ignored command line (want \"vx vy vyaw\")\n");
+      }
+      pending.erase(0, nl + 1);
+    }
+  }
+}
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]\n"
+               "       [--soft-start S] [--vx V --vy V --vyaw W] [--duration S] [--torque-off-on-exit] [--no-stdin]\n");
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string port_path, map_path;
+  long baud = 1000000;
+  int protocol_number = 2;
+  double rate = 100, soft_start = 2.0, duration = -1;
+  bool torque_off_on_exit = false, use_stdin = true;
+  Command cmd;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--torque-off-on-exit") { torque_off_on_exit = true; continue; }
+    if (a == "--no-stdin") { use_stdin = false; continue; }
+    if (i + 1 >= argc) return usage();
+    const char* v = argv[++i];
+    if (a == "--port") port_path = v;
+    else if (a == "--map") map_path = v;
+    else if (a == "--baud") baud = std::atol(v);
+    else if (a == "--protocol") protocol_number = std::atoi(v);
+    else if (a == "--rate") rate = std::atof(v);
+    else if (a == "--soft-start") soft_start = std::atof(v);
+    else if (a == "--duration") duration = std::atof(v);
+    else if (a == "--vx") cmd.vx = std::atof(v);
+    else if (a == "--vy") cmd.vy = std::atof(v);
+    else if (a == "--vyaw") cmd.vyaw = std::atof(v);
+    else return usage();
+  }
+  if (port_path.empty() || map_path.empty() || baud <= 0 || !(rate > 0 && rate <= 2000) ||
+      (protocol_number != 1 && protocol_number != 2) || !(soft_start >= 0)) {
+    return usage();
+  }
+  std::vector<Joint> joints;
+  if (!load_map(map_path, joints)) {
+    std::fprintf(stderr, "capstep_dxl_walk: cannot read joint map %s\n", map_path.c_str());
+    return 2;
+  }
+  const Protocol protocol = protocol_number == 1 ? Protocol::v1 : Protocol::v2;
+  const ControlTable& ct = protocol == Protocol::v2 ? xm430_w350_table : mx28_p1_table;
+  static SerialPort port;
+  if (port.open(port_path.c_str(), static_cast<std::uint32_t>(baud)) != Status::ok) {
+    std::fprintf(stderr, "capstep_dxl_walk: cannot open %s\n", port_path.c_str());
+    return 1;
+  }
+  if (port.info().latency_warning) {
+    std::fprintf(stderr, "capstep_dxl_walk: warning: FTDI latency timer %d ms; set it to 1\n", port.info().ftdi_latency_timer_ms);
+  }
+  BusConfig config;
+  config.protocol = protocol;
+  config.baud = static_cast<std::uint32_t>(baud);
+  config.turnaround_us = 10000;
+  static Bus<SerialPort> bus(port, config);
+  struct sigaction sa{};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  const std::size_t n = joints.size();
+  std::uint8_t ids[32];
+  for (std::size_t i = 0; i < n; ++i) ids[i] = joints[i].id;
+  int missing = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (bus.ping(ids[i]).reply.status != Status::ok) {
+      std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) does not answer\n", ids[i], joints[i].name.c_str());
+      ++missing;
+    }
+  }
+  if (missing == static_cast<int>(n)) {
+    std::fprintf(stderr, "capstep_dxl_walk: no servo answers; stopping\n");
+    return 1;
+  }
+  const std::uint8_t gsize = ct.goal_position.size, psize = ct.present_position.size;
+  std::uint8_t on[32], goals[32 * 4], present[32 * 4];
+  std::fill(on, on + 32, 1);
+  ServoReply replies[32];
+  double start_rad[32], target_rad[32];
+  // Start from where the servos are (a servo that does not answer starts at its initial pose).
+  (void)bus.sync_read(ct.present_position.address, psize, ids, n, present, replies);
+  for (std::size_t i = 0; i < n; ++i) {
+    start_rad[i] = replies[i].status == Status::ok
+                       ? ticks_to_joint(joints[i], static_cast<std::int32_t>(read_le(present + psize * i, psize)))
+                       : joints[i].initial_rad;
+  }
+  if (bus.sync_write(ct.torque_enable.address, 1, ids, n, on) != Status::ok) {
+    std::fprintf(stderr, "capstep_dxl_walk: torque-on write failed\n");
+    return 1;
+  }
+  std::fprintf(stderr, "capstep_dxl_walk: %zu servos, torque on, soft start %.1f s (joint targets: PLACEHOLDER source, not the walker)\n",
+               n, soft_start);
+
+  PlaceholderTargetSource source(joints);
+  const std::int64_t period = static_cast<std::int64_t>(1e9 / rate);
+  const std::int64_t t0 = monotonic_ns();
+  std::int64_t next = t0, report_at = t0 + 500000000, stop_at = -1, window_start = t0;
+  long cycles = 0, window_cycles = 0;
+  std::string pending;
+  bool stdin_open = use_stdin;
+  while (true) {
+    const std::int64_t now = monotonic_ns();
+    const double t = static_cast<double>(now - t0) * 1e-9;
+    if (stop_at < 0 && (g_stop || (duration >= 0 && t >= duration))) {
+      stop_at = now + 500000000;  // stop walking, hold the pose for 0.5 s
+      cmd = Command{};
+      std::fprintf(stderr, "capstep_dxl_walk: stopping, holding the initial pose\n");
+    }
+    if (stop_at >= 0 && now >= stop_at) break;
+    poll_stdin(cmd, pending, stdin_open);
+    if (stop_at >= 0) cmd = Command{};
+    source.targets(t, cmd, target_rad);
+    const double blend = soft_start > 0 ? std::min(1.0, t / soft_start) : 1.0;
+    const double s = blend * blend * (3 - 2 * blend);  // smoothstep
+    for (std::size_t i = 0; i < n; ++i) {
+      // Stopping: the command is zero, so the placeholder's targets are the initial pose.
+      const double q = start_rad[i] + s * (target_rad[i] - start_rad[i]);
+      write_le(static_cast<std::uint32_t>(joint_to_ticks(joints[i], q)), goals + gsize * i, gsize);
+    }
+    (void)bus.sync_write(ct.goal_position.address, gsize, ids, n, goals);
+    (void)bus.sync_read(ct.present_position.address, psize, ids, n, present, replies);
+    ++cycles;
+    ++window_cycles;
+    if (now >= report_at) {
+      std::uint32_t timeouts = 0, crc = 0, alerts = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        timeouts += bus.stats(ids[i]).timeouts;
+        crc += bus.stats(ids[i]).crc_errors;
+        alerts += bus.stats(ids[i]).alerts;
+      }
+      const double hz = static_cast<double>(window_cycles) / (static_cast<double>(now - window_start) * 1e-9);
+      std::fprintf(stderr, "capstep_dxl_walk: %.1f Hz (target %.0f) | cmd %.2f %.2f %.2f | timeouts %u crc %u alerts %u\n",
+                   hz, rate, cmd.vx, cmd.vy, cmd.vyaw, timeouts, crc, alerts);
+      window_start = now;
+      window_cycles = 0;
+      report_at = now + 500000000;
+    }
+    next += period;
+    const std::int64_t sleep_ns = next - monotonic_ns();
+    if (sleep_ns > 0) {
+      timespec ts{static_cast<time_t>(sleep_ns / 1000000000), static_cast<long>(sleep_ns % 1000000000)};
+      nanosleep(&ts, nullptr);
+    } else {
+      next = monotonic_ns();  // overrun: do not try to catch up
+    }
+  }
+  if (torque_off_on_exit) {
+    std::uint8_t off[32] = {};
+    (void)bus.sync_write(ct.torque_enable.address, 1, ids, n, off);
+    std::fprintf(stderr, "capstep_dxl_walk: torque off\n");
+  }
+  std::printf("{\"cycles\":%ld, \"seconds\":%.3f, \"servos\":%zu, \"missing\":%d}\n", cycles,
+              static_cast<double>(monotonic_ns() - t0) * 1e-9, n, missing);
+  return 0;
+}
