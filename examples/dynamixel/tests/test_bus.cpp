@@ -86,7 +86,10 @@ TEST_CASE("bus: ping, write and read one servo through the simulator", "[dxl][bu
   CHECK(read_le(back, 4) == 3000);
   // Reading past the control table: the servo answers with a data range error.
   const ServoReply bad = rig.bus.read(2, 250, 10, back);
-  CHECK(bad.status == Status::invalid_packet);  // an error status has no data: wrong size
+  CHECK(bad.status == Status::ok);  // it answered ...
+  CHECK(!bad.data_ok(Protocol::v2));  // ... with an error and no data
+  CHECK(decode_error_p2(bad.error).number == 4);  // data range error
+  CHECK(rig.bus.stats(2).error_replies == 1);
 }
 
 TEST_CASE("bus: sync write moves every servo, and sync, fast sync and bulk reads agree", "[dxl][bus]") {

@@ -27,8 +27,9 @@ namespace dxl {
 
 /// Outcome for one servo of a transaction.
 struct ServoReply {
-  Status status = Status::timeout;  ///< ok, timeout (no reply) or invalid_packet (bad CRC/size)
-  std::uint8_t error = 0;           ///< the status packet's ERR byte (valid when status == ok)
+  Status status = Status::timeout;  ///< ok (it answered), timeout, or invalid_packet (bad CRC/size)
+  std::uint8_t error = 0;           ///< the status packet's ERR byte (valid when status == ok);
+                                    ///< check data_ok(): an error reply carries no data
   /// The servo answered and its data is usable: 2.0 error number 0 (the alert bit only says
   /// "read Hardware Error Status"); 1.0: no bit other than overheating/overload/voltage.
   bool data_ok(Protocol protocol) const noexcept {
@@ -67,7 +68,7 @@ struct BusConfig {
 /// Summary of a group read.
 struct GroupResult {
   Status status;          ///< ok if every servo answered (after retries), else timeout/invalid_packet
-  std::uint16_t ok_count;  ///< servos with a reply
+  std::uint16_t ok_count;  ///< servos whose data is usable (ServoReply::data_ok)
   std::uint16_t retried;   ///< individual re-reads made
 };
 
@@ -265,7 +266,13 @@ class Bus {
           if (i == count) continue;  // not ours, or already answered
           if (ev == ParseEvent::packet) {
             if (!packet_.is_status || packet_.param_count != items[i].length) {
-              replies[i] = {Status::invalid_packet, packet_.error};
+              // A servo reporting an error (e.g. data range) sends no data: it did answer.
+              const ServoReply answer{Status::ok, packet_.error};
+              const bool error_reply = packet_.is_status && packet_.param_count == 0 &&
+                                       !answer.data_ok(config_.protocol);
+              replies[i] = error_reply ? answer : ServoReply{Status::invalid_packet, packet_.error};
+              if (error_reply) ++answered;
+              if (error_reply && i + 1 == count) last_done = true;
               continue;
             }
             if (items[i].length > 0) std::memcpy(data_out + offsets[i], packet_.params, items[i].length);
@@ -380,8 +387,9 @@ class Bus {
     }
     GroupResult result{Status::ok, 0, retried};
     for (std::size_t i = 0; i < count; ++i) {
+      if (replies[i].data_ok(config_.protocol)) ++result.ok_count;
       if (replies[i].status == Status::ok) {
-        ++result.ok_count;
+        continue;
       } else if (result.status == Status::ok || replies[i].status == Status::invalid_packet) {
         result.status = replies[i].status;
       }
