@@ -54,7 +54,7 @@ if(CAPSTEP_BUILD_BENCHMARKS)
   target_link_libraries(capstep_dxl_bench PRIVATE capstep_dxl_transport capstep_alloc_counter
                         benchmark::benchmark_main capstep_warnings)
   target_include_directories(capstep_dxl_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench
-                             ${CMAKE_CURRENT_SOURCE_DIR}/support)
+                             ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_CURRENT_SOURCE_DIR}/tools)
   target_compile_definitions(capstep_dxl_bench PRIVATE
     CAPSTEP_DXL_SIM="$<TARGET_FILE:capstep_dxl_bus_sim>")
   add_dependencies(capstep_dxl_bench capstep_dxl_bus_sim)

@@ -18,6 +18,7 @@
 #include "dxl/protocol1.hpp"
 #include "dxl/protocol2.hpp"
 #include "dxl/serial_port.hpp"
+#include "realtime.hpp"
 #include "sim_process.hpp"
 
 namespace {
@@ -117,8 +118,8 @@ void BM_P2_ParseSyncReadReplies20(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(count);
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kServos));
   meter.report(state);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kServos));
 }
 BENCHMARK(BM_P2_ParseSyncReadReplies20);
 
@@ -184,7 +185,10 @@ BENCHMARK_TEMPLATE(BM_Units20, double);
 void BM_SimCycle20(benchmark::State& state) {
   const auto baud = static_cast<std::uint32_t>(state.range(0));
   const bool fast = state.range(1) != 0;
-  capstep_dxl_test::SimProcess sim(CAPSTEP_DXL_SIM, {"--servos", "20", "--baud", std::to_string(baud), "--return-delay", "0"});
+  // Both ends real-time (best effort): the figure is the bus loop's, not the machine's load.
+  capstep_dxl_test::SimProcess sim(CAPSTEP_DXL_SIM, {"--servos", "20", "--baud", std::to_string(baud), "--return-delay", "0", "--rt"});
+  static const bool realtime = try_realtime("capstep_dxl_bench");
+  state.counters["realtime"] = realtime ? 1 : 0;
   static SerialPort port;
   if (sim.path().empty() || port.open(sim.path().c_str(), baud) != Status::ok) {
     state.SkipWithError("simulator did not start");

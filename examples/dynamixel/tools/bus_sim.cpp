@@ -2,7 +2,7 @@
 //
 //   capstep_dxl_bus_sim [--servos N] [--first-id ID] [--baud B] [--model xm430|mx28]
 //                       [--protocol 1|2] [--return-delay US] [--tau S] [--seed S]
-//                       [--fault KIND:ID[:VALUE]]...
+//                       [--fault KIND:ID[:VALUE]]... [--rt]
 //
 // The first line on stdout is the pty's path (open it like /dev/ttyUSB0). Faults:
 //   drop:ID[:P]   drop a reply with probability P (default 1)
@@ -13,9 +13,12 @@
 // Timing: a request of n bytes ends n * 10 / baud after its first byte arrived; each servo
 // answers after its Return Delay Time (register, 2 us units; --return-delay sets it) and its
 // reply is written to the pty when its last byte would have left the wire. Servos answer a
-// sync/bulk read in request order, each after the previous reply (or the request) ended.
+// sync/bulk read in request order, each after the previous reply (or the request) ended; a
+// silent servo's turn is skipped. A request that arrives while replies are still due collides
+// with them on the half-duplex bus: those replies are lost.
 // Motion: present position follows the goal with a first-order lag (time constant --tau) while
 // torque is on; velocity is its derivative, current (load on MX-28) proportional to the lag.
+// --rt: SCHED_FIFO (best effort), so the emulated timing holds on a loaded machine.
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
@@ -41,6 +44,7 @@
 #include "dxl/parser.hpp"
 #include "dxl/protocol1.hpp"
 #include "dxl/protocol2.hpp"
+#include "realtime.hpp"
 
 namespace {
 
@@ -76,6 +80,7 @@ struct Servo {
 struct Chunk {
   std::int64_t due_ns;
   std::vector<std::uint8_t> bytes;
+  bool is_reply;
 };
 
 class Simulator {
@@ -113,9 +118,18 @@ class Simulator {
         if (ev == ParseEvent::need_more) break;
         if (ev != ParseEvent::packet) continue;
         const std::size_t wire = packet_wire_bytes();
+        // The master talking while replies are still due: on a half-duplex bus they collide,
+        // so the pending replies are lost (and never reach the driver late).
+        if (!out_.empty() && out_.back().is_reply) {
+          while (!out_.empty() && out_.back().is_reply && out_.back().due_ns > request_start_ns_) {
+            out_.pop_back();
+          }
+          bus_free_ns_ = std::min(bus_free_ns_, std::max(request_start_ns_, last_request_end_ns_));
+        }
         const std::int64_t start = std::max(request_start_ns_, bus_free_ns_);
         slot_end_ns_ = start + wire_time_ns(wire, baud_);
         bus_free_ns_ = slot_end_ns_;
+        last_request_end_ns_ = slot_end_ns_;
         handle();
         request_start_ns_ = arrival_ns;
       }
@@ -225,7 +239,7 @@ class Simulator {
     const std::int64_t start = slot_end_ns_ + return_delay_ns(s) + s.extra_delay_ns;
     slot_end_ns_ = start + wire_time_ns(bytes.size(), baud_);
     bus_free_ns_ = slot_end_ns_;
-    out_.push_back({slot_end_ns_, std::move(bytes)});
+    out_.push_back({slot_end_ns_, std::move(bytes), true});
   }
   std::int64_t return_delay_ns(const Servo& s) const {
     return static_cast<std::int64_t>(s.table[ct_.return_delay_time.address]) * 2000;
@@ -420,7 +434,8 @@ class Simulator {
       slot_end_ns_ = start + wire_time_ns(end - from, baud_);
       bus_free_ns_ = slot_end_ns_;
       out_.push_back({slot_end_ns_, std::vector<std::uint8_t>(buf.begin() + static_cast<long>(from),
-                                                              buf.begin() + static_cast<long>(end))});
+                                                              buf.begin() + static_cast<long>(end)),
+                      true});
       sent = end;
       first = false;
     }
@@ -434,7 +449,7 @@ class Simulator {
   Packet packet_{};
   std::vector<Servo> servos_;
   std::deque<Chunk> out_;
-  std::int64_t request_start_ns_ = 0, slot_end_ns_ = 0, bus_free_ns_ = 0;
+  std::int64_t request_start_ns_ = 0, slot_end_ns_ = 0, bus_free_ns_ = 0, last_request_end_ns_ = 0;
 };
 
 bool parse_fault(const char* text, Fault& f) {
@@ -456,7 +471,7 @@ bool parse_fault(const char* text, Fault& f) {
 int usage() {
   std::fprintf(stderr,
                "usage: capstep_dxl_bus_sim [--servos N] [--first-id ID] [--baud B] [--model xm430|mx28]\n"
-               "       [--protocol 1|2] [--return-delay US] [--tau S] [--seed S] [--fault KIND:ID[:VALUE]]...\n"
+               "       [--protocol 1|2] [--return-delay US] [--tau S] [--seed S] [--fault KIND:ID[:VALUE]]... [--rt]\n"
                "faults: drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID\n");
   return 2;
 }
@@ -470,8 +485,13 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   std::string model = "xm430";
   std::vector<Fault> faults;
+  bool realtime = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
+    if (arg == "--rt") {
+      realtime = true;
+      continue;
+    }
     auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     const char* v = nullptr;
     if (arg == "--help" || arg == "-h") return usage(), 0;
@@ -510,7 +530,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
-  prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);  // wake on time: replies are due to the microsecond
+  prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
+  if (realtime) try_realtime("capstep_dxl_bus_sim");  // wake on time: replies are due to the microsecond
   struct sigaction sa{};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);

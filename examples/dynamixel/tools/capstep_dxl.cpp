@@ -33,6 +33,7 @@
 #include "dxl/protocol2.hpp"
 #include "dxl/serial_port.hpp"
 #include "command_line.hpp"
+#include "realtime.hpp"
 
 namespace {
 
@@ -97,10 +98,15 @@ struct PortArgs {
   unsigned long servos = 0, first_id = 1, cycles = 2000, read_len = 4, turnaround_us = 10000;
   unsigned long max_id = 253;
   unsigned long retries = 1;
+  bool realtime = false;
 };
 
 bool parse_port_args(const std::vector<std::string>& a, PortArgs& p) {
   for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == "--rt") {
+      p.realtime = true;
+      continue;
+    }
     if (i + 1 >= a.size()) return false;
     const std::string& k = a[i];
     const std::string& v = a[++i];
@@ -187,6 +193,7 @@ Budget wire_budget(Protocol protocol, std::size_t n, std::size_t read_len) {
 int bench(Protocol protocol, const std::vector<std::string>& args) {
   PortArgs p;
   if (!parse_port_args(args, p) || p.servos == 0) return fail("bench --port DEV [--baud B] --servos N");
+  if (p.realtime) try_realtime("capstep_dxl");
   static SerialPort port;
   if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) != Status::ok) {
     std::printf("{\"status\":\"io_error\",\"port\":\"%s\"}\n", p.port.c_str());
@@ -278,7 +285,7 @@ int usage(int code) {
                "       capstep_dxl [--protocol 1|2] [--status|--instruction] decode <hex bytes...>\n"
                "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B] [--max-id ID] [--turnaround-us US]\n"
                "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
-               "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R]\n"
+               "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R] [--rt]\n"
                "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
                "  action ID | reboot ID | factory-reset ID [MODE] | clear ID | sync-read ADDR LEN ID,ID,... |\n"
                "  sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... | bulk-read ID:ADDR:LEN... |\n"

@@ -7,7 +7,9 @@
 // are matched by ID, a silent or corrupt servo costs its own data only (reported per servo), and
 // the retry policy then re-reads only the servos that failed, one by one. Replies to a sync or
 // bulk read come in request order, so once the last servo has answered nothing else will: the
-// read ends there instead of at the deadline. Nothing here allocates.
+// read ends there instead of at the deadline. After a transaction with missing replies the next
+// one first waits for a quiet line (bounded), so a late reply is never taken for a fresh one.
+// Nothing here allocates.
 #pragma once
 
 #include <cstddef>
@@ -204,9 +206,23 @@ class Bus {
            count <= MaxServos;
   }
 
+  /// After a transaction that ended without every reply, a late reply may still be on its way
+  /// (USB latency timers buffer for up to 16 ms): wait until the line has been quiet for a
+  /// window (bounded) so it cannot be taken for an answer to the next request.
+  void drain_late_replies() noexcept {
+    std::int64_t quiet = margin_ns() / 4;
+    quiet = quiet < 1000000 ? 1000000 : (quiet > 5000000 ? 5000000 : quiet);
+    const std::int64_t give_up = monotonic_ns() + 4 * quiet;
+    while (monotonic_ns() < give_up) {
+      if (port_.read_some(rx_, sizeof rx_, monotonic_ns() + quiet).status != Status::ok) break;
+    }
+    dirty_ = false;
+  }
+
   /// Sends the request and starts a fresh reception (stale input dropped).
   Status send(const Encoded& e, std::int64_t& deadline, std::int64_t expected_reply_ns) noexcept {
     if (e.status != Status::ok) return e.status;
+    if (dirty_) drain_late_replies();
     port_.discard_input();
     parser_.clear();
     const std::int64_t start = monotonic_ns();
@@ -399,6 +415,7 @@ class Bus {
 
   void account(const BulkReadItem* items, const ServoReply* replies, std::size_t count) noexcept {
     for (std::size_t i = 0; i < count; ++i) {
+      if (replies[i].status != Status::ok) dirty_ = true;
       ServoStats& s = stats_[items[i].id];
       ++s.requests;
       switch (replies[i].status) {
@@ -416,6 +433,7 @@ class Bus {
   Port& port_;
   BusConfig config_;
   Parser<> parser_;
+  bool dirty_ = false;  ///< the last transaction ended with replies missing
   Packet packet_{};
   BulkReadItem items_[MaxServos] = {};
   ServoStats stats_[256] = {};
