@@ -38,7 +38,7 @@ if(CAPSTEP_BUILD_TESTS)
     CAPSTEP_DXL_TOOL="$<TARGET_FILE:capstep_dxl>")
   add_dependencies(test_dynamixel_codec capstep_dxl)
 
-  capstep_add_test(test_dynamixel_bus tests/test_bus.cpp)
+  capstep_add_test(test_dynamixel_bus tests/test_bus.cpp tests/test_bus_fake.cpp)
   target_link_libraries(test_dynamixel_bus PRIVATE capstep_dxl_transport)
   target_include_directories(test_dynamixel_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(test_dynamixel_bus PRIVATE

@@ -210,8 +210,8 @@ class Bus {
   /// (USB latency timers buffer for up to 16 ms): wait until the line has been quiet for a
   /// window (bounded) so it cannot be taken for an answer to the next request.
   void drain_late_replies() noexcept {
-    std::int64_t quiet = margin_ns() / 4;
-    quiet = quiet < 1000000 ? 1000000 : (quiet > 5000000 ? 5000000 : quiet);
+    std::int64_t quiet = margin_ns();  // what a late reply can lag by, as for the deadlines
+    quiet = quiet < 1000000 ? 1000000 : (quiet > 20000000 ? 20000000 : quiet);
     const std::int64_t give_up = monotonic_ns() + 4 * quiet;
     while (monotonic_ns() < give_up) {
       if (port_.read_some(rx_, sizeof rx_, monotonic_ns() + quiet).status != Status::ok) break;
