@@ -195,23 +195,31 @@ TEST_CASE("bus: timeouts fire on time on the monotonic clock, without busy-waiti
   config.turnaround_us = 20000;
   Rig rig(2, {"--fault", "dead:2"}, config);
   std::uint8_t data[4];
+  const std::int64_t budget = wire_time_ns(14, kBaud) + wire_time_ns(15, kBaud) + 20000000;
+  // A live servo answers long before the deadline: the read ends on the reply, not on time.
+  const std::int64_t t1 = monotonic_ns();
+  REQUIRE(rig.bus.read(1, 132, 4, data).status == Status::ok);
+  CHECK(monotonic_ns() - t1 < budget);
   const std::uint64_t polls_before = rig.port.stats().poll_calls;
   const std::int64_t cpu0 = thread_cpu_ns();
   const std::int64_t t0 = monotonic_ns();
   const ServoReply r = rig.bus.read(2, 132, 4, data);
   const std::int64_t elapsed = monotonic_ns() - t0;
   const std::int64_t cpu = thread_cpu_ns() - cpu0;
-  const std::int64_t budget = wire_time_ns(14, kBaud) + wire_time_ns(15, kBaud) + 20000000;
   CHECK(r.status == Status::timeout);
   CHECK(elapsed >= budget);
   CHECK(elapsed < budget + 30000000);  // scheduling slack on a loaded machine
   CHECK(cpu < 3000000);                // waiting costs no CPU: not a spin loop
   CHECK(rig.port.stats().poll_calls - polls_before <= 4);
   CHECK(rig.bus.stats(2).timeouts == 1);
-  // A live servo answers long before the deadline: the read ends on the reply, not on time.
-  const std::int64_t t1 = monotonic_ns();
+  // After a failure the next transaction first waits for a quiet line (one margin) ...
+  const std::int64_t t3 = monotonic_ns();
   REQUIRE(rig.bus.read(1, 132, 4, data).status == Status::ok);
-  CHECK(monotonic_ns() - t1 < budget);
+  CHECK(monotonic_ns() - t3 >= 20000000);
+  // ... and then the bus is clean again.
+  const std::int64_t t4 = monotonic_ns();
+  REQUIRE(rig.bus.read(1, 132, 4, data).status == Status::ok);
+  CHECK(monotonic_ns() - t4 < budget);
   // SerialPort alone: a read with nothing coming waits until its deadline.
   std::uint8_t buf[16];
   const std::int64_t t2 = monotonic_ns();
