@@ -2,7 +2,7 @@
 //
 //   capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]
 //                    [--soft-start S] [--vx V --vy V --vyaw W] [--duration S]
-//                    [--torque-off-on-exit] [--no-stdin]
+//                    [--torque-off-on-exit] [--no-stdin] [--turnaround-us US]
 //
 // Sequence: ping every mapped servo, torque on, soft start from the present pose to the map's
 // initial pose (smoothstep over --soft-start seconds), then the control loop at --rate: joint
@@ -140,7 +140,8 @@ void poll_stdin(Command& cmd, std::string& pending, bool& open) {
 int usage() {
   std::fprintf(stderr,
                "usage: capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]\n"
-               "       [--soft-start S] [--vx V --vy V --vyaw W] [--duration S] [--torque-off-on-exit] [--no-stdin]\n");
+               "       [--soft-start S] [--vx V --vy V --vyaw W] [--duration S] [--torque-off-on-exit] [--no-stdin]\n"
+               "       [--turnaround-us US]\n");
   return 2;
 }
 
@@ -151,6 +152,7 @@ int main(int argc, char** argv) {
   long baud = 1000000;
   int protocol_number = 2;
   double rate = 100, soft_start = 2.0, duration = -1;
+  long turnaround_us = 10000;
   bool torque_off_on_exit = false, use_stdin = true;
   Command cmd;
   for (int i = 1; i < argc; ++i) {
@@ -166,13 +168,14 @@ int main(int argc, char** argv) {
     else if (a == "--rate") rate = std::atof(v);
     else if (a == "--soft-start") soft_start = std::atof(v);
     else if (a == "--duration") duration = std::atof(v);
+    else if (a == "--turnaround-us") turnaround_us = std::atol(v);
     else if (a == "--vx") cmd.vx = std::atof(v);
     else if (a == "--vy") cmd.vy = std::atof(v);
     else if (a == "--vyaw") cmd.vyaw = std::atof(v);
     else return usage();
   }
   if (port_path.empty() || map_path.empty() || baud <= 0 || !(rate > 0 && rate <= 2000) ||
-      (protocol_number != 1 && protocol_number != 2) || !(soft_start >= 0)) {
+      (protocol_number != 1 && protocol_number != 2) || !(soft_start >= 0) || turnaround_us < 0) {
     return usage();
   }
   std::vector<Joint> joints;
@@ -193,7 +196,7 @@ int main(int argc, char** argv) {
   BusConfig config;
   config.protocol = protocol;
   config.baud = static_cast<std::uint32_t>(baud);
-  config.turnaround_us = 10000;
+  config.turnaround_us = static_cast<std::uint32_t>(turnaround_us);
   static Bus<SerialPort> bus(port, config);
   struct sigaction sa{};
   sa.sa_handler = on_signal;
@@ -205,7 +208,9 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < n; ++i) ids[i] = joints[i].id;
   int missing = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (bus.ping(ids[i]).reply.status != Status::ok) {
+    bool answered = false;
+    for (int attempt = 0; attempt < 3 && !answered; ++attempt) answered = bus.ping(ids[i]).reply.status == Status::ok;
+    if (!answered) {
       std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) does not answer\n", ids[i], joints[i].name.c_str());
       ++missing;
     }
