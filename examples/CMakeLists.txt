@@ -6,3 +6,4 @@ endfunction()
 
 capstep_add_example(capstep_01_lipm_basics 01_lipm_basics/main.cpp)
 capstep_add_example(capstep_lipm_walk 02_lipm_walk/main.cpp)
+add_subdirectory(dynamixel)
