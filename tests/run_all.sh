@@ -3,7 +3,8 @@
 #  1. builds everything (dev preset: Debug, Eigen's asserts on) and runs every ctest case,
 #  2. builds and runs the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
 #  3. (part of 1) compiles every public header alone with -fno-exceptions -fno-rtti -Werror,
-#  4. installs the package and builds a downstream find_package(capstep) project against it.
+#  4. fuzzes the Dynamixel packet parser with libFuzzer (clang) for a bounded time,
+#  5. installs the package and builds a downstream find_package(capstep) project against it.
 set -euo pipefail
 SECONDS=0
 cd "$(dirname "$0")/.."
@@ -25,6 +26,9 @@ cmake --preset asan >/dev/null
 cmake --build --preset asan -j "$jobs"
 step "tests (asan+ubsan)"
 ctest --preset asan -j "$jobs"
+
+step "fuzz: Dynamixel parser (libFuzzer, ${CAPSTEP_FUZZ_SECONDS:-60} s)"
+bash examples/dynamixel/fuzz.sh "${CAPSTEP_FUZZ_SECONDS:-60}"
 
 step "install + downstream find_package(capstep) with -fno-exceptions -fno-rtti -Werror"
 prefix=$(mktemp -d)
