@@ -5,3 +5,4 @@ function(capstep_add_example name)
 endfunction()
 
 capstep_add_example(capstep_01_lipm_basics 01_lipm_basics/main.cpp)
+add_subdirectory(sim)

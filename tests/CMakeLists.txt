@@ -31,3 +31,13 @@ add_library(capstep_header_check OBJECT ${header_check_sources})
 target_link_libraries(capstep_header_check PRIVATE capstep::capstep capstep_warnings)
 target_compile_options(capstep_header_check PRIVATE -fno-exceptions -fno-rtti)
 set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+
+# The MuJoCo simulation harness (examples/sim), label `sim`; only with libmujoco-dev installed.
+include(${PROJECT_SOURCE_DIR}/examples/sim/sim_core.cmake)
+if(TARGET capstep_sim_core)
+  add_executable(test_sim sim/test_sim.cpp)
+  target_link_libraries(test_sim PRIVATE capstep_test_main capstep_alloc_counter capstep_sim_core
+                        capstep_warnings)
+  catch_discover_tests(test_sim TEST_PREFIX "test_sim: "
+    PROPERTIES ENVIRONMENT "RC_PARAMS=${CAPSTEP_RC_PARAMS}" TIMEOUT 300 LABELS sim)
+endif()

@@ -17,3 +17,5 @@ capstep_install_deps() {
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
+# The MuJoCo simulation (examples/sim, tests labelled `sim`).
+CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST libmujoco-dev"

@@ -1,0 +1,26 @@
+// What capstep_sim writes: the JSON metrics line, the per-cycle CSV, the gnuplot PNG and the
+// stick-figure GIF.
+#pragma once
+
+#include <string>
+
+#include "robot.hpp"
+#include "simulation.hpp"
+
+namespace capstep_sim {
+
+/// The metrics as one JSON object (one line), with the joint-target source's name.
+std::string metrics_json(const Metrics& metrics, const char* source_name);
+
+/// One row per control cycle: time, CoM, torso attitude, CoP, soles, foot forces, push, and each
+/// leg joint's target, measured angle and torque (named after the MJCF joints).
+bool write_csv(const std::string& path, const SimResult& result, const Robot& robot);
+
+/// A PNG (gnuplot-nox): top view of CoM, CoP and footsteps; CoM and CoP over time; joint
+/// tracking of the left leg's pitch and roll joints; CoM height and torso attitude.
+bool write_plot(const std::string& path, const SimResult& result, const Robot& robot, std::string& error);
+
+/// An animated GIF: side view (x-z) and front view (y-z) stick figures following the robot.
+bool write_gif(const std::string& path, const SimResult& result, double frame_rate);
+
+}  // namespace capstep_sim

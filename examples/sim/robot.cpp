@@ -1,0 +1,264 @@
+#include "robot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace capstep_sim {
+namespace {
+
+bool is_descendant(const mjModel* m, int body, int ancestor) {
+  for (int b = body; b > 0; b = m->body_parentid[b]) {
+    if (b == ancestor) return true;
+  }
+  return ancestor == 0;
+}
+
+Eigen::Quaterniond quat(const mjtNum* q) { return Eigen::Quaterniond(q[0], q[1], q[2], q[3]); }
+
+bool is_collision_geom(const mjModel* m, int geom) {
+  return m->geom_contype[geom] != 0 || m->geom_conaffinity[geom] != 0;
+}
+
+/// Distance from point p to the line through a with unit direction u.
+double distance_to_line(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& u) {
+  const Eigen::Vector3d d = p - a;
+  return (d - d.dot(u) * u).norm();
+}
+
+}  // namespace
+
+std::array<std::string, kLegJoints> default_leg_joint_names() {
+  return {"l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch", "l_ankle_roll",
+          "r_hip_yaw", "r_hip_roll", "r_hip_pitch", "r_knee", "r_ankle_pitch", "r_ankle_roll"};
+}
+
+Robot::Robot(Robot&& other) noexcept { *this = std::move(other); }
+
+Robot& Robot::operator=(Robot&& other) noexcept {
+  if (this != &other) {
+    if (data != nullptr) mj_deleteData(data);
+    if (model != nullptr) mj_deleteModel(model);
+    model = std::exchange(other.model, nullptr);
+    data = std::exchange(other.data, nullptr);
+    torso_body = other.torso_body;
+    torso_qpos_adr = other.torso_qpos_adr;
+    torso_dof_adr = other.torso_dof_adr;
+    legs = other.legs;
+    total_mass = other.total_mass;
+    imu_site = other.imu_site;
+    gyro_adr = other.gyro_adr;
+    accel_adr = other.accel_adr;
+    quat_adr = other.quat_adr;
+    qpos_initial = std::move(other.qpos_initial);
+    foot_geoms = std::move(other.foot_geoms);
+    nonfoot_geoms = std::move(other.nonfoot_geoms);
+  }
+  return *this;
+}
+
+Robot::~Robot() {
+  if (data != nullptr) mj_deleteData(data);
+  if (model != nullptr) mj_deleteModel(model);
+}
+
+bool Robot::load(const std::string& model_path, const std::array<std::string, kLegJoints>& names,
+                 std::string& error) {
+  char load_error[1024] = "";
+  model = mj_loadXML(model_path.c_str(), nullptr, load_error, sizeof load_error);
+  if (model == nullptr) {
+    error = "cannot load " + model_path + ": " + load_error;
+    return false;
+  }
+  data = mj_makeData(model);
+  const mjModel* m = model;
+
+  // The floating base: the (single) body with a free joint.
+  for (int j = 0; j < m->njnt; ++j) {
+    if (m->jnt_type[j] != mjJNT_FREE) continue;
+    if (torso_body >= 0) {
+      error = "more than one free joint: the harness drives one robot";
+      return false;
+    }
+    torso_body = m->jnt_bodyid[j];
+    torso_qpos_adr = m->jnt_qposadr[j];
+    torso_dof_adr = m->jnt_dofadr[j];
+  }
+  if (torso_body < 0) {
+    error = "no free joint: the robot's torso must be a floating body";
+    return false;
+  }
+
+  for (int index = 0; index < kLegJoints; ++index) {
+    JointInfo& info = legs[index / kJointsPerLeg].joints[index % kJointsPerLeg];
+    const int j = mj_name2id(m, mjOBJ_JOINT, names[index].c_str());
+    if (j < 0) {
+      error = "leg joint '" + names[index] + "' not found in " + model_path;
+      return false;
+    }
+    if (m->jnt_type[j] != mjJNT_HINGE) {
+      error = "leg joint '" + names[index] + "' is not a hinge";
+      return false;
+    }
+    info.joint_id = j;
+    info.body_id = m->jnt_bodyid[j];
+    if (!is_descendant(m, info.body_id, torso_body)) {
+      error = "leg joint '" + names[index] + "' is not on the robot's torso";
+      return false;
+    }
+    info.qpos_adr = m->jnt_qposadr[j];
+    info.dof_adr = m->jnt_dofadr[j];
+    info.limited = m->jnt_limited[j] != 0;
+    info.range_lower = m->jnt_range[2 * j];
+    info.range_upper = m->jnt_range[2 * j + 1];
+    info.axis_in_body = to_vec3(m->jnt_axis + 3 * j).normalized();
+    info.anchor_in_body = to_vec3(m->jnt_pos + 3 * j);
+    const int b = info.body_id;
+    info.body_in_parent = to_vec3(m->body_pos + 3 * b);
+    info.parent_from_body = quat(m->body_quat + 4 * b);
+    info.mass = m->body_mass[b];
+    info.com_in_body = to_vec3(m->body_ipos + 3 * b);
+    info.inertia_diag = to_vec3(m->body_inertia + 3 * b);
+    info.body_from_inertia = quat(m->body_iquat + 4 * b);
+    for (int a = 0; a < m->nu; ++a) {
+      if (m->actuator_trntype[a] != mjTRN_JOINT || m->actuator_trnid[2 * a] != j) continue;
+      // A position servo: gain kp on ctrl, bias -kp on the joint position.
+      const bool position_servo = m->actuator_gaintype[a] == mjGAIN_FIXED &&
+                                  m->actuator_biastype[a] == mjBIAS_AFFINE &&
+                                  m->actuator_biasprm[mjNBIAS * a + 1] < 0;
+      if (!position_servo) continue;
+      info.actuator_id = a;
+      info.force_limit = m->actuator_forcelimited[a]
+                             ? std::max(std::fabs(m->actuator_forcerange[2 * a]),
+                                        std::fabs(m->actuator_forcerange[2 * a + 1]))
+                             : std::numeric_limits<double>::infinity();
+    }
+    if (info.actuator_id < 0) {
+      error = "leg joint '" + names[index] + "' has no position actuator";
+      return false;
+    }
+  }
+  for (int side = 0; side < 2; ++side) {
+    for (int k = 1; k < kJointsPerLeg; ++k) {
+      const JointInfo& prev = legs[side].joints[k - 1];
+      const JointInfo& cur = legs[side].joints[k];
+      if (!is_descendant(m, cur.body_id, prev.body_id)) {
+        error = "leg joints out of order: '" + names[side * kJointsPerLeg + k] + "' is not below '" +
+                names[side * kJointsPerLeg + k - 1] + "'";
+        return false;
+      }
+    }
+  }
+
+  // The zero pose: model qpos0, torso upright at the origin, leg joints at 0.
+  qpos_initial.assign(m->qpos0, m->qpos0 + m->nq);
+  mju_copy(data->qpos, m->qpos0, m->nq);
+  for (int i = 0; i < 7; ++i) data->qpos[torso_qpos_adr + i] = (i == 3 ? 1.0 : 0.0);
+  for (int index = 0; index < kLegJoints; ++index) data->qpos[joint(index).qpos_adr] = 0.0;
+  mj_kinematics(model, data);
+  const Eigen::Vector3d torso_pos = to_vec3(data->xpos + 3 * torso_body);
+  const Eigen::Matrix3d torso_rot = to_mat3(data->xmat + 9 * torso_body);
+  auto in_torso = [&](const Eigen::Vector3d& world) -> Eigen::Vector3d {
+    return torso_rot.transpose() * (world - torso_pos);
+  };
+  for (auto& leg : legs) {
+    for (auto& info : leg.joints) {
+      info.axis_in_torso = torso_rot.transpose() * to_vec3(data->xaxis + 3 * info.joint_id);
+      info.anchor_in_torso = in_torso(to_vec3(data->xanchor + 3 * info.joint_id));
+    }
+  }
+
+  // Masses and collision geoms of the robot; each foot's sole from its lowest collision box.
+  total_mass = 0;
+  for (int b = 0; b < m->nbody; ++b) {
+    if (is_descendant(m, b, torso_body)) total_mass += m->body_mass[b];
+  }
+  for (int side = 0; side < 2; ++side) {
+    Leg& leg = legs[side];
+    Sole& sole = leg.sole;
+    sole.foot_body_id = leg.joints[ankle_roll].body_id;
+    double lowest = std::numeric_limits<double>::infinity();
+    Eigen::Vector3d lowest_centre = Eigen::Vector3d::Zero();
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (!is_collision_geom(m, g) || !is_descendant(m, m->geom_bodyid[g], sole.foot_body_id)) continue;
+      foot_geoms.push_back(g);
+      if (m->geom_type[g] != mjGEOM_BOX) continue;
+      const Eigen::Matrix3d rot = torso_rot.transpose() * to_mat3(data->geom_xmat + 9 * g);
+      const Eigen::Vector3d centre = in_torso(to_vec3(data->geom_xpos + 3 * g));
+      const Eigen::Vector3d size = to_vec3(m->geom_size + 3 * g);
+      // The local axis closest to the torso's vertical is the sole normal.
+      int normal_axis = 0;
+      for (int k = 1; k < 3; ++k) {
+        if (std::fabs(rot(2, k)) > std::fabs(rot(2, normal_axis))) normal_axis = k;
+      }
+      const double down = rot(2, normal_axis) > 0 ? -1.0 : 1.0;
+      const Eigen::Vector3d bottom = centre + rot.col(normal_axis) * (down * size[normal_axis]);
+      if (bottom.z() >= lowest) continue;
+      lowest = bottom.z();
+      lowest_centre = bottom;
+      sole.geom_id = g;
+      // Sole length along the torso's x, width along y.
+      const int a = (normal_axis + 1) % 3, c = (normal_axis + 2) % 3;
+      const bool a_is_x = std::fabs(rot(0, a)) >= std::fabs(rot(0, c));
+      sole.half_size = a_is_x ? Eigen::Vector2d(size[a], size[c]) : Eigen::Vector2d(size[c], size[a]);
+    }
+    if (sole.geom_id < 0) {
+      error = std::string(side == left ? "left" : "right") + " foot has no collision box (the sole)";
+      return false;
+    }
+    const Eigen::Matrix3d foot_rot = torso_rot.transpose() * to_mat3(data->xmat + 9 * sole.foot_body_id);
+    const Eigen::Vector3d foot_pos = in_torso(to_vec3(data->xpos + 3 * sole.foot_body_id));
+    sole.centre_in_foot = foot_rot.transpose() * (lowest_centre - foot_pos);
+    sole.foot_from_sole = foot_rot.transpose();  // sole axes = torso axes at the zero pose
+
+    LegDimensions& dim = leg.dimensions;
+    const auto& J = leg.joints;
+    dim.hip_in_torso = J[hip_pitch].anchor_in_torso;
+    dim.ankle_in_torso = J[ankle_pitch].anchor_in_torso;
+    dim.thigh = (J[knee].anchor_in_torso - J[hip_pitch].anchor_in_torso).norm();
+    dim.shin = (J[ankle_pitch].anchor_in_torso - J[knee].anchor_in_torso).norm();
+    dim.ankle_to_sole = dim.ankle_in_torso.z() - lowest_centre.z();
+    dim.sole_in_ankle = lowest_centre - dim.ankle_in_torso;
+    const Eigen::Vector3d canonical[kJointsPerLeg] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(),
+                                                       Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitY(),
+                                                       Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()};
+    bool aligned = true;
+    for (int k = 0; k < kJointsPerLeg; ++k) {
+      const double dot = J[k].axis_in_torso.dot(canonical[k]);
+      dim.axis_sign[k] = dot >= 0 ? 1 : -1;
+      aligned = aligned && std::fabs(dot) > 1 - 1e-9;
+    }
+    constexpr double tol = 1e-9;
+    const Eigen::Vector3d hip = dim.hip_in_torso, ankle = dim.ankle_in_torso;
+    const Eigen::Vector3d knee_pos = J[knee].anchor_in_torso;
+    dim.closed_form_layout =
+        aligned && distance_to_line(hip, J[hip_yaw].anchor_in_torso, J[hip_yaw].axis_in_torso) < tol &&
+        distance_to_line(hip, J[hip_roll].anchor_in_torso, J[hip_roll].axis_in_torso) < tol &&
+        distance_to_line(ankle, J[ankle_roll].anchor_in_torso, J[ankle_roll].axis_in_torso) < tol &&
+        (knee_pos - hip).head<2>().norm() < tol && (ankle - knee_pos).head<2>().norm() < tol;
+  }
+  for (int g = 0; g < m->ngeom; ++g) {
+    const int b = m->geom_bodyid[g];
+    if (!is_collision_geom(m, g) || !is_descendant(m, b, torso_body)) continue;
+    if (is_descendant(m, b, legs[left].sole.foot_body_id) || is_descendant(m, b, legs[right].sole.foot_body_id))
+      continue;
+    nonfoot_geoms.push_back(g);
+  }
+
+  // IMU: the first gyro, accelerometer and framequat sensors (on the torso's sites).
+  for (int s = 0; s < m->nsensor; ++s) {
+    const int type = m->sensor_type[s];
+    if (type == mjSENS_GYRO && gyro_adr < 0) {
+      gyro_adr = m->sensor_adr[s];
+      imu_site = m->sensor_objid[s];
+    } else if (type == mjSENS_ACCELEROMETER && accel_adr < 0) {
+      accel_adr = m->sensor_adr[s];
+    } else if (type == mjSENS_FRAMEQUAT && quat_adr < 0) {
+      quat_adr = m->sensor_adr[s];
+    }
+  }
+  return true;
+}
+
+}  // namespace capstep_sim

@@ -1,0 +1,383 @@
+// The MuJoCo harness (examples/sim): model loading and kinematic extraction, the closed-form leg
+// geometry of the placeholder sources against MuJoCo's forward kinematics, standing and
+// open-loop stepping runs, fall detection, and the GIF encoder against an independent decoder.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "random.hpp"
+
+#include "gif.hpp"
+#include "joint_sources.hpp"
+#include "leg_geometry.hpp"
+#include "outputs.hpp"
+#include "robot.hpp"
+#include "simulation.hpp"
+
+using namespace capstep_sim;
+
+namespace {
+
+const std::string kModelDir = CAPSTEP_SIM_MODEL_DIR;
+
+// Published DARwIn-OP figures (the model is written from them): leg dimensions [m] and mass [kg].
+constexpr double kDarwinHip = 0.037, kDarwinThigh = 0.093, kDarwinShin = 0.093, kDarwinAnkleToSole = 0.0335;
+constexpr double kDarwinMass = 2.9;
+
+// The second model's figures, as written in other_humanoid.xml.
+constexpr double kOtherHip = 0.045, kOtherThigh = 0.110, kOtherShin = 0.105, kOtherAnkleToSole = 0.040;
+
+std::array<std::string, kLegJoints> other_leg_joint_names() {
+  return {"LeftHipYaw",  "LeftHipRoll",  "LeftHipPitch",  "LeftKnee",  "LeftAnklePitch",  "LeftAnkleRoll",
+          "RightHipYaw", "RightHipRoll", "RightHipPitch", "RightKnee", "RightAnklePitch", "RightAnkleRoll"};
+}
+
+struct ModelCase {
+  const char* file;
+  std::array<std::string, kLegJoints> names;
+};
+
+const ModelCase kModels[] = {{"darwin_class.xml", default_leg_joint_names()},
+                             {"other_humanoid.xml", other_leg_joint_names()}};
+
+Robot load_robot(const ModelCase& model) {
+  Robot robot;
+  std::string error;
+  const bool ok = robot.load(kModelDir + "/" + model.file, model.names, error);
+  INFO(error);
+  REQUIRE(ok);
+  return robot;
+}
+
+std::array<LegDimensions, 2> dims(const Robot& robot) {
+  return {robot.legs[left].dimensions, robot.legs[right].dimensions};
+}
+
+double stand_height(const LegDimensions& d) { return 0.95 * (d.thigh + d.shin) + d.ankle_to_sole; }
+
+
+}  // namespace
+
+TEST_CASE("darwin_class model: mass and leg dimensions read back from the MJCF", "[sim]") {
+  const Robot robot = load_robot(kModels[0]);
+  CHECK(robot.total_mass == Approx(kDarwinMass).margin(0.1));
+  for (int side = 0; side < 2; ++side) {
+    const LegDimensions& d = robot.legs[side].dimensions;
+    CAPTURE(side);
+    CHECK(d.closed_form_layout);
+    CHECK(d.hip_in_torso.y() == Approx(side == left ? kDarwinHip : -kDarwinHip).margin(1e-12));
+    CHECK(d.thigh == Approx(kDarwinThigh).margin(1e-12));
+    CHECK(d.shin == Approx(kDarwinShin).margin(1e-12));
+    CHECK(d.ankle_to_sole == Approx(kDarwinAnkleToSole).margin(1e-12));
+    CHECK(robot.legs[side].sole.half_size.x() > robot.legs[side].sole.half_size.y());
+    for (const JointInfo& j : robot.legs[side].joints) {
+      CHECK(j.force_limit == Approx(2.5));
+      CHECK(j.mass > 0);
+    }
+  }
+  CHECK(robot.gyro_adr >= 0);
+  CHECK(robot.accel_adr >= 0);
+  CHECK(robot.quat_adr >= 0);
+}
+
+TEST_CASE("other_humanoid model: found by its own joint names, its own dimensions", "[sim]") {
+  const Robot robot = load_robot(kModels[1]);
+  for (int side = 0; side < 2; ++side) {
+    const LegDimensions& d = robot.legs[side].dimensions;
+    CAPTURE(side);
+    CHECK(d.closed_form_layout);
+    CHECK(std::fabs(d.hip_in_torso.y()) == Approx(kOtherHip).margin(1e-12));
+    CHECK(d.thigh == Approx(kOtherThigh).margin(1e-12));
+    CHECK(d.shin == Approx(kOtherShin).margin(1e-12));
+    CHECK(d.ankle_to_sole == Approx(kOtherAnkleToSole).margin(1e-12));
+    CHECK(d.sole_in_ankle.x() == Approx(0.008).margin(1e-12));  // the sole sits ahead of the ankle
+  }
+  // The darwin names are not in this model: loading must fail with a message, not crash.
+  Robot wrong;
+  std::string error;
+  CHECK_FALSE(wrong.load(kModelDir + "/other_humanoid.xml", default_leg_joint_names(), error));
+  CHECK(error.find("l_hip_yaw") != std::string::npos);
+}
+
+TEST_CASE("closed-form leg geometry puts the sole where MuJoCo's FK finds it", "[sim]") {
+  auto rng = capstep_test::seeded_rng(501);
+  for (const ModelCase& model : kModels) {
+    Robot robot = load_robot(model);
+    mjModel* m = robot.model;
+    mjData* d = robot.data;
+    std::uniform_real_distribution<double> unit(-1, 1);
+    int checked = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+      const int side = trial % 2;
+      const LegDimensions& dim = robot.legs[side].dimensions;
+      const double leg = dim.thigh + dim.shin;
+      // Reachable targets: ankle within 55%..98% of the leg length, yaw up to 0.5 rad.
+      const double yaw = 0.5 * unit(rng);
+      const Eigen::Vector3d sole_from_hip(0.06 * unit(rng), 0.05 * unit(rng),
+                                          -(dim.ankle_to_sole + leg * (0.76 + 0.2 * unit(rng))));
+      const LegAngles angles = leg_angles_for_sole(dim, sole_from_hip, yaw);
+      CAPTURE(model.file, side, yaw, sole_from_hip.transpose());
+      if (!angles.reachable) continue;  // a corner of the box beyond the stretched leg
+      ++checked;
+      mju_copy(d->qpos, m->qpos0, m->nq);
+      for (int i = 0; i < 7; ++i) d->qpos[robot.torso_qpos_adr + i] = (i == 3 ? 1.0 : 0.0);
+      for (int k = 0; k < kJointsPerLeg; ++k) d->qpos[robot.legs[side].joints[k].qpos_adr] = angles.q[k];
+      mj_kinematics(m, d);
+      const Sole& sole = robot.legs[side].sole;
+      const Eigen::Matrix3d R_torso = to_mat3(d->xmat + 9 * robot.torso_body);
+      const Eigen::Vector3d torso(d->xpos[3 * robot.torso_body], d->xpos[3 * robot.torso_body + 1],
+                                  d->xpos[3 * robot.torso_body + 2]);
+      const Eigen::Matrix3d R_foot = to_mat3(d->xmat + 9 * sole.foot_body_id);
+      const Eigen::Vector3d foot(d->xpos[3 * sole.foot_body_id], d->xpos[3 * sole.foot_body_id + 1],
+                                 d->xpos[3 * sole.foot_body_id + 2]);
+      const Eigen::Vector3d sole_in_torso = R_torso.transpose() * (foot + R_foot * sole.centre_in_foot - torso);
+      const Eigen::Vector3d reached = sole_in_torso - dim.hip_in_torso;
+      CHECK((reached - sole_from_hip).norm() < 1e-9);
+      const Eigen::Matrix3d sole_rot = R_torso.transpose() * R_foot * sole.foot_from_sole;
+      const Eigen::Matrix3d expected = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      CHECK((sole_rot - expected).norm() < 1e-9);
+    }
+    CHECK(checked > 250);
+  }
+}
+
+TEST_CASE("unreachable sole targets stretch the leg and say so", "[sim]") {
+  const Robot robot = load_robot(kModels[0]);
+  const LegDimensions& dim = robot.legs[left].dimensions;
+  const LegAngles far = leg_angles_for_sole(dim, Eigen::Vector3d(0, 0, -0.5), 0);
+  CHECK_FALSE(far.reachable);
+  // Stretched to 1 mm short of the singularity: the law of cosines gives the hip-ankle distance.
+  const double L1 = dim.thigh, L2 = dim.shin, d = L1 + L2 - 1e-3;
+  CHECK(L1 * L1 + L2 * L2 + 2 * L1 * L2 * std::cos(far.q[knee]) == Approx(d * d).epsilon(1e-12));
+  CHECK(far.q[knee] > 0);
+  for (double q : far.q) CHECK(std::isfinite(q));
+}
+
+TEST_CASE("standing pose: 10 s without falling, CoM height stable", "[sim]") {
+  for (const ModelCase& model : kModels) {
+    Robot robot = load_robot(model);
+    StandingSource source(dims(robot), stand_height(robot.legs[left].dimensions));
+    SimConfig config;
+    config.duration = 10;
+    config.record = false;
+    const Metrics m = run_simulation(robot, source, config).metrics;
+    CAPTURE(model.file, m.com_height_min, m.com_height_max, m.distance_x, m.distance_y);
+    CHECK_FALSE(m.fell);
+    CHECK(m.simulated == Approx(10).margin(1e-6));
+    CHECK(m.com_height_max - m.com_height_min < 1e-3);  // [m] over the second half
+    CHECK(std::hypot(m.distance_x, m.distance_y) < 0.01);
+    CHECK(m.saturation == 0);
+  }
+}
+
+TEST_CASE("open-loop stepping in place: stays up, feet grip, servos mostly within torque", "[sim]") {
+  for (const ModelCase& model : kModels) {
+    Robot robot = load_robot(model);
+    OpenLoopGait source(dims(robot), OpenLoopGaitParams{});
+    SimConfig config;
+    config.duration = 10;
+    config.record = false;
+    const Metrics m = run_simulation(robot, source, config).metrics;
+    CAPTURE(model.file, m.foot_slip, m.saturation, m.footsteps, m.distance_x, m.distance_y);
+    CHECK_FALSE(m.fell);
+    CHECK(m.footsteps >= 25);           // it really steps: ~33 steps of 0.3 s in 10 s
+    CHECK(m.foot_slip < 0.02);          // [m/s] of a loaded foot: the feet grip
+    CHECK(m.saturation < 0.05);         // servos at their torque limit in under 5% of samples
+    CHECK(std::hypot(m.distance_x, m.distance_y) < 0.3);
+  }
+}
+
+TEST_CASE("open-loop stepping forward moves the robot forward", "[sim]") {
+  Robot robot = load_robot(kModels[0]);
+  OpenLoopGait source(dims(robot), OpenLoopGaitParams{});
+  SimConfig config;
+  config.duration = 10;
+  config.record = false;
+  config.command.vx = 0.1;
+  const Metrics m = run_simulation(robot, source, config).metrics;
+  CAPTURE(m.mean_vx, m.mean_vy, m.distance_x, m.foot_slip);
+  CHECK_FALSE(m.fell);
+  // Open loop, no velocity feedback: only the direction and rough size are a property here.
+  CHECK(m.mean_vx > 0.05);
+  CHECK(m.mean_vx < 0.2);
+  CHECK(std::fabs(m.mean_vy) < 0.03);
+}
+
+TEST_CASE("a hard push is detected as a fall, at the push, and outputs stay finite", "[sim]") {
+  Robot robot = load_robot(kModels[0]);
+  StandingSource source(dims(robot), stand_height(robot.legs[left].dimensions));
+  SimConfig config;
+  config.duration = 4;
+  config.pushes = {Push{1.0, 0, 15, 0.2}};  // 3 N*s sideways (1 m/s): topples a standing robot
+  const SimResult r = run_simulation(robot, source, config);
+  const Metrics& m = r.metrics;
+  CHECK(m.fell);
+  CHECK(m.time_to_fall > 1.0);
+  CHECK(m.time_to_fall < 3.0);
+  CHECK(m.simulated < m.time_to_fall + config.after_fall + 0.02);  // stops after the fall
+  CHECK(std::isfinite(m.mean_vx));
+  REQUIRE(!r.samples.empty());
+  CHECK(r.samples.back().com.z() < 0.15);           // lying, not flying
+  CHECK(std::fabs(r.samples.back().torso_rpy.x()) > 1.0);  // on its side
+  // The push is in the samples for its duration.
+  int pushed = 0;
+  for (const Sample& s : r.samples) pushed += s.push.y() == 15 ? 1 : 0;
+  CHECK(pushed == 20);
+}
+
+TEST_CASE("the per-cycle updates of the joint-target sources allocate nothing", "[sim]") {
+  Robot robot = load_robot(kModels[0]);
+  StandingSource standing(dims(robot), stand_height(robot.legs[left].dimensions));
+  OpenLoopGait gait(dims(robot), OpenLoopGaitParams{});
+  const SensorFrame sensors;
+  const Command command{0.1, 0.02, 0.1};
+  JointVector a{}, b{};
+  const std::size_t n = capstep_test::count_allocations([&] {
+    for (int i = 0; i < 200; ++i) {
+      standing.update(0.01, sensors, command, a);
+      gait.update(0.01, sensors, command, b);
+    }
+  });
+  CHECK(n == 0);
+  for (double q : b) CHECK(std::isfinite(q));
+}
+
+TEST_CASE("metrics JSON carries the issue's keys, null time_to_fall unless fallen", "[sim]") {
+  Metrics m;
+  m.mean_vx = 0.2;
+  const std::string up = metrics_json(m, "open_loop");
+  for (const char* key : {"\"fell\":false", "\"time_to_fall\":null", "\"distance_x\":", "\"distance_y\":",
+                          "\"mean_vx\":0.2", "\"mean_vy\":", "\"mean_vyaw\":"}) {
+    CAPTURE(key, up);
+    CHECK(up.find(key) != std::string::npos);
+  }
+  m.fell = true;
+  m.time_to_fall = 3.5;
+  CHECK(metrics_json(m, "x").find("\"time_to_fall\":3.5") != std::string::npos);
+  m.mean_vy = std::nan("");
+  CHECK(metrics_json(m, "x").find("\"mean_vy\":null") != std::string::npos);  // never a bare nan
+}
+
+namespace {
+
+// An LZW decoder for GIF written from the format description, independent of the encoder: the
+// decoder builds its table one code behind the encoder and widens codes when its next free
+// entry reaches 2^width.
+std::vector<std::uint8_t> lzw_decode(const std::vector<std::uint8_t>& bytes, int min_code_size) {
+  const int clear = 1 << min_code_size, end = clear + 1;
+  std::vector<std::vector<std::uint8_t>> table;
+  auto reset = [&] {
+    table.assign(static_cast<std::size_t>(end + 1), {});
+    for (int i = 0; i < clear; ++i) table[i] = {static_cast<std::uint8_t>(i)};
+  };
+  reset();
+  std::vector<std::uint8_t> out;
+  int width = min_code_size + 1, previous = -1;
+  std::size_t bit = 0;
+  while (bit + width <= 8 * bytes.size()) {
+    int code = 0;
+    for (int k = 0; k < width; ++k, ++bit) code |= ((bytes[bit / 8] >> (bit % 8)) & 1) << k;
+    if (code == clear) {
+      reset();
+      width = min_code_size + 1;
+      previous = -1;
+      continue;
+    }
+    if (code == end) break;
+    std::vector<std::uint8_t> entry;
+    if (code < static_cast<int>(table.size())) {
+      entry = table[code];
+    } else {
+      REQUIRE(previous >= 0);  // the KwKwK case
+      entry = table[previous];
+      entry.push_back(table[previous][0]);
+    }
+    out.insert(out.end(), entry.begin(), entry.end());
+    if (previous >= 0 && table.size() < 4096) {
+      std::vector<std::uint8_t> added = table[previous];
+      added.push_back(entry[0]);
+      table.push_back(added);
+      if (table.size() == (1u << width) && width < 12) ++width;
+    }
+    previous = code;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("GIF LZW stream decodes back to the image (independent decoder)", "[sim]") {
+  auto rng = capstep_test::seeded_rng(502);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int min_code_size = 2 + trial % 3;  // 4, 8, 16 colours
+    const int colours = 1 << min_code_size;
+    // Sizes up to 100k pixels (tables fill and clear many times); runs and noise mixed.
+    const std::size_t n = trial < 4 ? static_cast<std::size_t>(trial) : 1 + rng() % 100000;
+    std::vector<std::uint8_t> pixels(n);
+    std::uint8_t colour = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (rng() % (trial % 2 == 0 ? 2 : 40) == 0) colour = static_cast<std::uint8_t>(rng() % colours);
+      pixels[i] = colour;
+    }
+    CAPTURE(trial, n, min_code_size);
+    CHECK(lzw_decode(gif_lzw_encode(pixels, min_code_size), min_code_size) == pixels);
+  }
+}
+
+TEST_CASE("GIF file: header, looping, frames and trailer", "[sim]") {
+  const std::string path = "test_sim_frames.gif";
+  GifWriter gif;
+  const std::vector<GifWriter::Colour> palette = {{0, 0, 0}, {255, 0, 0}, {0, 255, 0}, {0, 0, 255}};
+  REQUIRE(gif.open(path, 16, 8, palette));
+  std::vector<Canvas> frames;
+  for (int f = 0; f < 3; ++f) {
+    Canvas c(16, 8, 0);
+    c.line(0, f, 15, 7 - f, static_cast<std::uint8_t>(1 + f), 1);
+    REQUIRE(gif.add_frame(c, 4));
+    frames.push_back(c);
+  }
+  CHECK_FALSE(gif.add_frame(Canvas(8, 8, 0), 4));  // wrong size refused
+  REQUIRE(gif.close());
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::remove(path.c_str());
+  REQUIRE(bytes.size() > 13 + 12);
+  CHECK(std::string(bytes.begin(), bytes.begin() + 6) == "GIF89a");
+  CHECK((bytes[6] | bytes[7] << 8) == 16);
+  CHECK((bytes[8] | bytes[9] << 8) == 8);
+  CHECK(bytes.back() == 0x3B);
+  // Walk the blocks: every image decodes to its frame.
+  std::size_t at = 13 + 3 * palette.size();
+  int images = 0;
+  bool looping = false;
+  while (at < bytes.size() && bytes[at] != 0x3B) {
+    if (bytes[at] == 0x21) {
+      looping = looping || (bytes[at + 1] == 0xFF && std::string(bytes.begin() + at + 3, bytes.begin() + at + 14) == "NETSCAPE2.0");
+      at += 2;
+      while (bytes[at] != 0) at += bytes[at] + 1;
+      ++at;
+    } else {
+      REQUIRE(bytes[at] == 0x2C);
+      const int min_code_size = bytes[at + 10];
+      at += 11;
+      std::vector<std::uint8_t> code;
+      while (bytes[at] != 0) {
+        code.insert(code.end(), bytes.begin() + at + 1, bytes.begin() + at + 1 + bytes[at]);
+        at += bytes[at] + 1;
+      }
+      ++at;
+      REQUIRE(images < 3);
+      CHECK(lzw_decode(code, min_code_size) == frames[images].pixels);
+      ++images;
+    }
+  }
+  CHECK(images == 3);
+  CHECK(looping);
+}
