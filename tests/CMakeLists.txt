@@ -41,3 +41,6 @@ if(TARGET capstep_sim_core)
   catch_discover_tests(test_sim TEST_PREFIX "test_sim: "
     PROPERTIES ENVIRONMENT "RC_PARAMS=${CAPSTEP_RC_PARAMS}" TIMEOUT 300 LABELS sim)
 endif()
+
+# The walker's stand-alone parts (issue 5): command limits, state machine, servo correction.
+capstep_add_test(test_gait gait/test_gait.cpp)

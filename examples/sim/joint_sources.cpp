@@ -90,4 +90,15 @@ void OpenLoopGait::update(double dt, const SensorFrame&, const Command& command,
   time_ += dt;
 }
 
+void ServoCorrected::update(double dt, const SensorFrame& sensors, const Command& command,
+                            JointVector& targets) noexcept {
+  inner_.update(dt, sensors, command, targets);
+  desired_ = targets;
+  if (dt <= 0) return;  // the harness' placement query: no measurement yet
+  const Eigen::Map<const Eigen::Matrix<double, kLegJoints, 1>> target(targets.data());
+  const Eigen::Map<const Eigen::Matrix<double, kLegJoints, 1>> measured(sensors.joint_position.data());
+  const auto corrected = capstep::gait::correct_servo_targets<double, kLegJoints>(params_, target, measured);
+  for (int i = 0; i < kLegJoints; ++i) targets[i] = corrected.target[i];
+}
+
 }  // namespace capstep_sim

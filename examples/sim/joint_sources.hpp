@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "capstep/gait/servo_correction.hpp"
 #include "leg_geometry.hpp"
 #include "robot.hpp"
 
@@ -40,6 +41,9 @@ class JointTargetSource {
   /// Joint targets for this cycle [rad]; `dt` is the control period [s].
   virtual void update(double dt, const SensorFrame& sensors, const Command& command,
                       JointVector& targets) noexcept = 0;
+  /// The joint angles the source wants reached, when they differ from the targets it sends
+  /// (a servo correction); the harness measures tracking against these.
+  virtual const JointVector* desired() const noexcept { return nullptr; }
 };
 
 /// Placement of both soles relative to their hips (torso axes) and their yaw, as the two
@@ -96,6 +100,23 @@ class OpenLoopGait final : public JointTargetSource {
   std::array<LegDimensions, 2> legs_;
   OpenLoopGaitParams params_;
   double time_ = 0;
+};
+
+/// Any source with capstep's servo-lag correction (thesis 5.3.2) applied to its targets, from the
+/// measured joint angles of the same cycle.
+class ServoCorrected final : public JointTargetSource {
+ public:
+  ServoCorrected(JointTargetSource& inner, const capstep::gait::ServoCorrectionParamsd& params) noexcept
+      : inner_(inner), params_(params) {}
+  const char* name() const noexcept override { return inner_.name(); }
+  void update(double dt, const SensorFrame& sensors, const Command& command,
+              JointVector& targets) noexcept override;
+  const JointVector* desired() const noexcept override { return &desired_; }
+
+ private:
+  JointTargetSource& inner_;
+  JointVector desired_{};
+  capstep::gait::ServoCorrectionParamsd params_;
 };
 
 }  // namespace capstep_sim

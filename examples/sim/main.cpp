@@ -3,7 +3,7 @@
 //   capstep_sim [--model FILE.xml] [--leg-joints 12 names] [--vx M_S] [--vy M_S] [--vyaw RAD_S]
 //               [--duration S] [--rate HZ] [--balance on|off] [--push T:FX:FY:DUR]...
 //               [--noise on|off] [--seed N] [--json] [--csv FILE] [--plot FILE] [--gif FILE]
-//               [--source standing|open_loop]
+//               [--source standing|open_loop] [--servo-correction on|off]
 //   capstep_sim --push-sweep [--json]
 //
 // Until capstep's walker (capture-step controller + leg IK) is composed, the joint targets come
@@ -35,6 +35,7 @@ struct Options {
   bool push_sweep = false;
   std::string csv, plot, gif;
   std::string source = "open_loop";
+  bool servo_correction = false;
 };
 
 [[noreturn]] void usage(const char* message) {
@@ -44,6 +45,7 @@ struct Options {
                "                   [--vyaw RAD_S] [--duration S] [--rate HZ] [--balance on|off]\n"
                "                   [--push T:FX:FY:DUR]... [--noise on|off] [--seed N] [--json]\n"
                "                   [--csv FILE] [--plot FILE] [--gif FILE] [--source standing|open_loop]\n"
+               "                   [--servo-correction on|off]\n"
                "       capstep_sim --push-sweep [--json]\n",
                message);
   std::exit(2);
@@ -110,6 +112,8 @@ Options parse(int argc, char** argv) {
     } else if (a == "--source") {
       o.source = value(i);
       if (o.source != "standing" && o.source != "open_loop") usage("--source is standing or open_loop");
+    } else if (a == "--servo-correction") {
+      o.servo_correction = parse_on_off(value(i), "--servo-correction");
     } else if (a == "--push-sweep") {
       o.push_sweep = true;
     } else if (a == "--help" || a == "-h") {
@@ -200,7 +204,9 @@ int main(int argc, char** argv) {
 
   o.config.record = !o.csv.empty() || !o.plot.empty() || !o.gif.empty();
   auto source = make_source(o, robot);
-  const SimResult result = run_simulation(robot, *source, o.config);
+  ServoCorrected corrected(*source, capstep::gait::ServoCorrectionParamsd{});
+  JointTargetSource& driver = o.servo_correction ? static_cast<JointTargetSource&>(corrected) : *source;
+  const SimResult result = run_simulation(robot, driver, o.config);
   const Metrics& m = result.metrics;
   std::fprintf(stderr,
                "simulated %.2f s in %.2f s wall (x%.1f); fell %s; mean vx %.3f vy %.3f m/s, vyaw %.3f rad/s; "

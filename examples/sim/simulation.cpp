@@ -118,7 +118,8 @@ class Loop {
         if (!M.fell) {
           ++servo_samples;
           if (std::fabs(tau) >= 0.98 * j.force_limit) ++saturated;
-          const double e = targets[i] - d_->qpos[j.qpos_adr];
+          const double wanted = source_.desired() != nullptr ? (*source_.desired())[i] : targets[i];
+          const double e = wanted - d_->qpos[j.qpos_adr];
           tracking_sq += e * e;
           ++tracking_samples;
         }

@@ -88,7 +88,7 @@ struct Metrics {
   double com_height_mean = 0, com_height_min = 0, com_height_max = 0;  ///< second half [m]
   double saturation = 0;     ///< fraction of leg servo samples at their torque limit
   double foot_slip = 0;      ///< mean horizontal sole speed while it bears >= 30% weight [m/s]
-  double tracking_rms = 0;   ///< RMS of target - measured over leg joints [rad]
+  double tracking_rms = 0;   ///< RMS of desired - measured angle over the leg joints [rad]
   int footsteps = 0;
 };
 

@@ -5,3 +5,6 @@
 #include "capstep/scalar.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/cart_table.hpp"
+#include "capstep/gait/command.hpp"
+#include "capstep/gait/state_machine.hpp"
+#include "capstep/gait/servo_correction.hpp"

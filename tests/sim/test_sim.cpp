@@ -210,6 +210,23 @@ TEST_CASE("open-loop stepping forward moves the robot forward", "[sim]") {
   CHECK(std::fabs(m.mean_vy) < 0.03);
 }
 
+TEST_CASE("servo correction (thesis 5.3.2) lowers the tracking error of the same gait", "[sim]") {
+  Robot robot = load_robot(kModels[0]);
+  SimConfig config;
+  config.duration = 10;
+  config.record = false;
+  config.command.vx = 0.1;
+  OpenLoopGait plain(dims(robot), OpenLoopGaitParams{});
+  const Metrics off = run_simulation(robot, plain, config).metrics;
+  OpenLoopGait inner(dims(robot), OpenLoopGaitParams{});
+  ServoCorrected corrected(inner, capstep::gait::ServoCorrectionParamsd{});
+  const Metrics on = run_simulation(robot, corrected, config).metrics;
+  CAPTURE(off.tracking_rms, on.tracking_rms, off.saturation, on.saturation);
+  CHECK_FALSE(off.fell);
+  CHECK_FALSE(on.fell);
+  CHECK(on.tracking_rms < 0.9 * off.tracking_rms);  // measured: about 20% lower
+}
+
 TEST_CASE("a hard push is detected as a fall, at the push, and outputs stay finite", "[sim]") {
   Robot robot = load_robot(kModels[0]);
   StandingSource source(dims(robot), stand_height(robot.legs[left].dimensions));

@@ -1,0 +1,228 @@
+// The walker's parts that stand alone: command rate limiting, the state machine and the servo
+// target correction (include/capstep/gait/). Properties over random inputs, float and double.
+#include <catch2/catch.hpp>
+#include <rapidcheck/catch.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "alloc_counter.hpp"
+
+#include "capstep/gait/command.hpp"
+#include "capstep/gait/servo_correction.hpp"
+#include "capstep/gait/state_machine.hpp"
+
+using namespace capstep;
+using namespace capstep::gait;
+
+namespace {
+
+template <typename S>
+rc::Gen<S> in_range(double lo, double hi) {
+  return rc::gen::map(rc::gen::inRange(0, 1000001), [lo, hi](int k) { return S(lo + (hi - lo) * k / 1e6); });
+}
+
+template <typename S>
+S slack() {
+  return S(16) * std::numeric_limits<S>::epsilon();
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("command filter: rate and magnitude limits hold for any target sequence", "[gait]", float,
+                   double) {
+  using S = TestType;
+  rc::prop("each axis moves by at most accel * dt and stays within its limits", [] {
+    CommandFilter<S> f;
+    const auto steps = *rc::gen::inRange(1, 200);
+    for (int k = 0; k < steps; ++k) {
+      const VelocityCommand<S> target{*in_range<S>(-1, 1), *in_range<S>(-1, 1), *in_range<S>(-3, 3)};
+      const S dt = *in_range<S>(0.001, 0.05);
+      const VelocityCommand<S> before = f.current;
+      const CommandUpdate u = f.update(target, dt);
+      RC_ASSERT(u.status == Status::ok);
+      const auto& L = f.limits;
+      RC_ASSERT(std::abs(f.current.vx - before.vx) <= L.accel_x * dt * (1 + slack<S>()) + slack<S>());
+      RC_ASSERT(std::abs(f.current.vy - before.vy) <= L.accel_y * dt * (1 + slack<S>()) + slack<S>());
+      RC_ASSERT(std::abs(f.current.vyaw - before.vyaw) <= L.accel_yaw * dt * (1 + slack<S>()) + slack<S>());
+      RC_ASSERT(f.current.vx <= L.max_forward && f.current.vx >= -L.max_backward);
+      RC_ASSERT(std::abs(f.current.vy) <= L.max_lateral);
+      RC_ASSERT(std::abs(f.current.vyaw) <= L.max_turn);
+      const bool beyond = target.vx > L.max_forward || target.vx < -L.max_backward ||
+                          std::abs(target.vy) > L.max_lateral || std::abs(target.vyaw) > L.max_turn;
+      RC_ASSERT(u.clamped == beyond);
+    }
+  });
+  rc::prop("a reachable target is reached exactly, in ceil(distance / (accel dt)) cycles", [] {
+    CommandFilter<S> f;
+    const S target_vx = *in_range<S>(-0.15, 0.3);
+    const S dt = S(0.01);
+    const int expected = static_cast<int>(std::ceil(std::abs(double(target_vx)) / (double(f.limits.accel_x) * 0.01) - 1e-4));
+    int cycles = 0;
+    while (f.current.vx != target_vx && cycles < 1000) {
+      (void)f.update(VelocityCommand<S>{target_vx, 0, 0}, dt);
+      ++cycles;
+    }
+    RC_ASSERT(f.current.vx == target_vx);
+    RC_ASSERT(std::abs(cycles - expected) <= 1);
+  });
+}
+
+TEMPLATE_TEST_CASE("command filter: bad input decelerates or holds, never NaN", "[gait]", float, double) {
+  using S = TestType;
+  CommandFilter<S> f;
+  f.current = {S(0.2), S(-0.05), S(0.5)};
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const CommandUpdate u = f.update({nan, S(0), S(0)}, S(0.01));
+  CHECK(u.status == Status::invalid_input);
+  CHECK(f.current.vx == Approx(0.2 - 0.004).epsilon(1e-5));  // toward zero by accel * dt
+  CHECK(std::abs(f.current.vy) < S(0.05));
+  const VelocityCommand<S> held = f.current;
+  CHECK(f.update({S(0.1), S(0), S(0)}, S(0)).status == Status::invalid_parameter);
+  CHECK(f.update({S(0.1), S(0), S(0)}, nan).status == Status::invalid_parameter);
+  CHECK(f.current.vx == held.vx);
+  f.limits.accel_x = S(-1);
+  CHECK(f.update({S(0.1), S(0), S(0)}, S(0.01)).status == Status::invalid_parameter);
+  CHECK(std::isfinite(f.current.vx));
+}
+
+TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", float, double) {
+  using S = TestType;
+  rc::prop("random input sequences", [] {
+    WalkerStateMachine<S> sm;
+    sm.params.stop_steps = *rc::gen::inRange(0, 4);
+    int exchanges_while_stopping = 0;
+    const auto steps = *rc::gen::inRange(1, 300);
+    for (int k = 0; k < steps; ++k) {
+      StateInput<S> in;
+      in.walk_request = *rc::gen::arbitrary<bool>();
+      in.support_exchanged = *rc::gen::arbitrary<bool>();
+      in.frozen = *rc::gen::weightedElement<bool>({{1, true}, {6, false}});
+      in.reset = *rc::gen::weightedElement<bool>({{1, true}, {4, false}});
+      in.torso_tilt = *rc::gen::weightedElement<S>({{8, S(0.05)}, {2, S(0.4)}, {1, S(0.9)},
+                                                    {1, std::numeric_limits<S>::quiet_NaN()}});
+      const WalkerState before = sm.state();
+      const StateUpdate u = sm.update(in);
+      const WalkerState after = u.state;
+      RC_ASSERT(after == sm.state());
+      RC_ASSERT(u.changed == (after != before));
+      RC_ASSERT(sm.frozen() == in.frozen);
+      const bool nan_tilt = !std::isfinite(in.torso_tilt);
+      RC_ASSERT(u.status == (nan_tilt ? Status::invalid_input : Status::ok));
+      if (!nan_tilt && in.torso_tilt > sm.params.fall_tilt) RC_ASSERT(after == WalkerState::fallen);
+      if (after == WalkerState::fallen && before != WalkerState::fallen) {
+        RC_ASSERT(!nan_tilt && in.torso_tilt > sm.params.fall_tilt);
+      }
+      if (before == WalkerState::fallen && after != WalkerState::fallen) {
+        RC_ASSERT(in.reset && !in.frozen && in.torso_tilt < sm.params.upright_tilt);
+        RC_ASSERT(after == WalkerState::standing);
+      }
+      if (in.frozen && after != WalkerState::fallen) RC_ASSERT(after == before);
+      if (after == WalkerState::walking && before != WalkerState::walking) RC_ASSERT(in.walk_request);
+      if (before == WalkerState::walking && after == WalkerState::stopping) RC_ASSERT(!in.walk_request);
+      RC_ASSERT(!(before == WalkerState::walking && after == WalkerState::standing));
+      RC_ASSERT(!(before == WalkerState::standing && after == WalkerState::stopping));
+      if (before == WalkerState::stopping && !in.frozen && in.support_exchanged && !in.walk_request)
+        ++exchanges_while_stopping;
+      if (before == WalkerState::stopping && after == WalkerState::standing) {
+        RC_ASSERT(exchanges_while_stopping >= sm.params.stop_steps);
+      }
+      if (after != WalkerState::stopping) exchanges_while_stopping = 0;
+    }
+  });
+}
+
+TEST_CASE("state machine: walk, stop over two steps, fall, reset", "[gait]") {
+  WalkerStateMachined sm;
+  StateInput<double> in;
+  CHECK(sm.update(in).state == WalkerState::standing);
+  in.walk_request = true;
+  CHECK(sm.update(in).state == WalkerState::walking);
+  in.walk_request = false;
+  CHECK(sm.update(in).state == WalkerState::stopping);
+  in.support_exchanged = true;
+  CHECK(sm.update(in).state == WalkerState::stopping);
+  CHECK(sm.update(in).state == WalkerState::standing);
+  in.torso_tilt = 1.0;
+  CHECK(sm.update(in).state == WalkerState::fallen);
+  in.torso_tilt = 0.05;
+  CHECK(sm.update(in).state == WalkerState::fallen);  // no reset
+  in.reset = true;
+  CHECK(sm.update(in).state == WalkerState::standing);
+  CHECK(std::string(to_string(WalkerState::stopping)) == "stopping");
+}
+
+TEMPLATE_TEST_CASE("servo correction: dead band, sign, bound, continuity", "[gait]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 12, 1>;
+  rc::prop("per joint", [] {
+    ServoCorrectionParams<S> p;
+    p.threshold = *in_range<S>(0, 0.05);
+    p.gain = *in_range<S>(0, 2);
+    p.max_correction = *in_range<S>(0, 0.3);
+    V target, measured;
+    for (int i = 0; i < 12; ++i) {
+      target[i] = *in_range<S>(-2, 2);
+      measured[i] = target[i] + *in_range<S>(-0.4, 0.4);
+    }
+    const auto out = correct_servo_targets(p, target, measured);
+    RC_ASSERT(out.status == Status::ok);
+    for (int i = 0; i < 12; ++i) {
+      const S e = target[i] - measured[i];
+      const S c = out.target[i] - target[i];
+      RC_ASSERT(std::abs(c) <= p.max_correction * (1 + slack<S>()) + S(4) * slack<S>());
+      if (std::abs(e) <= p.threshold) RC_ASSERT(c == S(0));
+      if (c != S(0)) RC_ASSERT((c > S(0)) == (e > S(0)));
+      const S expected = std::min(p.gain * (std::abs(e) - p.threshold), p.max_correction);
+      if (std::abs(e) > p.threshold) RC_ASSERT(std::abs(std::abs(c) - expected) <= S(8) * slack<S>() * S(4));
+    }
+    // Lipschitz in the measurement with constant gain: no jump at the dead band's edge.
+    V nudged = measured;
+    const S h = S(1e-3);
+    for (int i = 0; i < 12; ++i) nudged[i] += h;
+    const auto out2 = correct_servo_targets(p, target, nudged);
+    for (int i = 0; i < 12; ++i) {
+      RC_ASSERT(std::abs(out2.target[i] - out.target[i]) <= p.gain * h * S(1.01) + S(8) * slack<S>() * S(4));
+    }
+  });
+}
+
+TEMPLATE_TEST_CASE("servo correction: NaN and bad parameters give finite targets and a status", "[gait]", float,
+                   double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 3, 1>;
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  ServoCorrectionParams<S> p;
+  const V target(S(0.1), nan, S(0.3));
+  const V measured(nan, S(0.2), S(0.0));
+  const auto out = correct_servo_targets(p, target, measured);
+  CHECK(out.status == Status::invalid_input);
+  CHECK(out.target.allFinite());
+  CHECK(out.target[0] == S(0.1));  // unknown measurement: target kept
+  CHECK(out.target[1] == S(0.2));  // unknown target: hold the measured angle
+  CHECK(out.target[2] > S(0.3));   // the good joint is still corrected
+  p.gain = nan;
+  const auto bad = correct_servo_targets(p, V(S(0.1), S(0.2), S(0.3)), V::Zero().eval());
+  CHECK(bad.status == Status::invalid_parameter);
+  CHECK(bad.target == V(S(0.1), S(0.2), S(0.3)));
+}
+
+TEST_CASE("gait parts allocate nothing per cycle", "[gait]") {
+  CommandFilterd f;
+  WalkerStateMachined sm;
+  ServoCorrectionParamsd p;
+  Eigen::Matrix<double, 12, 1> target = Eigen::Matrix<double, 12, 1>::Constant(0.3), measured = Eigen::Matrix<double, 12, 1>::Zero();
+  double sink = 0;
+  const std::size_t n = capstep_test::count_allocations([&] {
+    for (int k = 0; k < 100; ++k) {
+      (void)f.update({0.2, 0.0, 0.1}, 0.01);
+      StateInput<double> in;
+      in.walk_request = k % 7 != 0;
+      (void)sm.update(in);
+      sink += correct_servo_targets(p, target, measured).target[0];
+    }
+  });
+  CHECK(n == 0);
+  CHECK(std::isfinite(sink));
+}
