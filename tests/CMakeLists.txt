@@ -42,11 +42,18 @@ set_source_files_properties(curves_float_only.cpp PROPERTIES
 include(${PROJECT_SOURCE_DIR}/examples/sim/sim_core.cmake)
 if(TARGET capstep_sim_core)
   add_executable(test_sim sim/test_sim.cpp)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/include/capstep/gait/walker.hpp)
+    target_sources(test_sim PRIVATE sim/test_sim_walker.cpp)
+  endif()
   target_link_libraries(test_sim PRIVATE capstep_test_main capstep_alloc_counter capstep_sim_core
                         capstep_warnings)
   catch_discover_tests(test_sim TEST_PREFIX "test_sim: "
     PROPERTIES ENVIRONMENT "RC_PARAMS=${CAPSTEP_RC_PARAMS}" TIMEOUT 300 LABELS sim)
 endif()
 
-# The walker's stand-alone parts (issue 5): command limits, state machine, servo correction.
+# The walker (issue 5): command limits, state machine, servo correction; the motion generator and
+# the walker once their headers are in the tree (they need capture_step/ and kinematics/, leg/).
 capstep_add_test(test_gait gait/test_gait.cpp)
+if(EXISTS ${PROJECT_SOURCE_DIR}/include/capstep/gait/walker.hpp)
+  target_sources(test_gait PRIVATE gait/test_motion.cpp gait/test_walker.cpp)
+endif()

@@ -21,6 +21,9 @@
 #include "outputs.hpp"
 #include "robot.hpp"
 #include "simulation.hpp"
+#ifdef CAPSTEP_SIM_HAVE_WALKER
+#include "walker_source.hpp"
+#endif
 
 namespace {
 
@@ -34,7 +37,11 @@ struct Options {
   bool json = false;
   bool push_sweep = false;
   std::string csv, plot, gif;
+#ifdef CAPSTEP_SIM_HAVE_WALKER
+  std::string source = "walker";
+#else
   std::string source = "open_loop";
+#endif
   bool servo_correction = false;
 };
 
@@ -111,7 +118,11 @@ Options parse(int argc, char** argv) {
       o.gif = value(i);
     } else if (a == "--source") {
       o.source = value(i);
-      if (o.source != "standing" && o.source != "open_loop") usage("--source is standing or open_loop");
+      if (o.source != "standing" && o.source != "open_loop" && o.source != "walker")
+        usage("--source is walker, standing or open_loop");
+#ifndef CAPSTEP_SIM_HAVE_WALKER
+      if (o.source == "walker") usage("this build has no walker (its headers are not in the tree yet)");
+#endif
     } else if (a == "--servo-correction") {
       o.servo_correction = parse_on_off(value(i), "--servo-correction");
     } else if (a == "--push-sweep") {
@@ -135,6 +146,9 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
     const double leg = std::min(dims[0].thigh + dims[0].shin, dims[1].thigh + dims[1].shin);
     return std::make_unique<StandingSource>(dims, 0.95 * leg + dims[0].ankle_to_sole);
   }
+#ifdef CAPSTEP_SIM_HAVE_WALKER
+  if (o.source == "walker") return std::make_unique<WalkerSource>(robot, walker_params_for(robot, o.balance));
+#endif
   return std::make_unique<OpenLoopGait>(dims, OpenLoopGaitParams{});
 }
 
@@ -179,8 +193,8 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  std::fprintf(stderr, "capstep_sim: %s, %.3f kg, source '%s' (placeholder, not the capture-step walker)\n",
-               o.model.c_str(), robot.total_mass, o.source.c_str());
+  std::fprintf(stderr, "capstep_sim: %s, %.3f kg, source '%s'%s\n", o.model.c_str(), robot.total_mass,
+               o.source.c_str(), o.source == "walker" ? "" : " (placeholder, not the capture-step walker)");
 
   if (o.push_sweep) {
     std::string out = "{\"sweep\":[";

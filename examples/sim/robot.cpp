@@ -171,8 +171,12 @@ bool Robot::load(const std::string& model_path, const std::array<std::string, kL
 
   // Masses and collision geoms of the robot; each foot's sole from its lowest collision box.
   total_mass = 0;
+  body_com_zero.assign(m->nbody, Eigen::Vector3d::Zero());
   for (int b = 0; b < m->nbody; ++b) {
-    if (is_descendant(m, b, torso_body)) total_mass += m->body_mass[b];
+    body_com_zero[b] = in_torso(to_vec3(data->xipos + 3 * b));
+    if (!is_descendant(m, b, torso_body)) continue;
+    total_mass += m->body_mass[b];
+    robot_bodies.push_back(b);
   }
   for (int side = 0; side < 2; ++side) {
     Leg& leg = legs[side];
@@ -252,6 +256,8 @@ bool Robot::load(const std::string& model_path, const std::array<std::string, kL
     if (type == mjSENS_GYRO && gyro_adr < 0) {
       gyro_adr = m->sensor_adr[s];
       imu_site = m->sensor_objid[s];
+      const Eigen::Matrix3d site_rot = torso_rot.transpose() * to_mat3(data->site_xmat + 9 * imu_site);
+      torso_from_imu = Eigen::Quaterniond(site_rot);
     } else if (type == mjSENS_ACCELEROMETER && accel_adr < 0) {
       accel_adr = m->sensor_adr[s];
     } else if (type == mjSENS_FRAMEQUAT && quat_adr < 0) {

@@ -99,6 +99,9 @@ class Robot {
   std::vector<double> qpos_initial;  ///< the model's qpos0, held by joints other than the legs
   std::vector<int> foot_geoms;       ///< every collision geom on either foot subtree
   std::vector<int> nonfoot_geoms;    ///< the robot's other collision geoms (fall contact)
+  std::vector<Eigen::Vector3d> body_com_zero;  ///< each body's CoM at the zero pose, torso frame [m]
+  std::vector<int> robot_bodies;     ///< bodies of the robot (the torso's subtree)
+  Eigen::Quaterniond torso_from_imu = Eigen::Quaterniond::Identity();  ///< IMU site in the torso
 
   /// Joint index (0..11) -> JointInfo.
   const JointInfo& joint(int index) const { return legs[index / kJointsPerLeg].joints[index % kJointsPerLeg]; }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "generators.hpp"
 
 #include "capstep/gait/command.hpp"
 #include "capstep/gait/servo_correction.hpp"
@@ -17,11 +18,6 @@ using namespace capstep;
 using namespace capstep::gait;
 
 namespace {
-
-template <typename S>
-rc::Gen<S> in_range(double lo, double hi) {
-  return rc::gen::map(rc::gen::inRange(0, 1000001), [lo, hi](int k) { return S(lo + (hi - lo) * k / 1e6); });
-}
 
 template <typename S>
 S slack() {
@@ -37,8 +33,8 @@ TEMPLATE_TEST_CASE("command filter: rate and magnitude limits hold for any targe
     CommandFilter<S> f;
     const auto steps = *rc::gen::inRange(1, 200);
     for (int k = 0; k < steps; ++k) {
-      const VelocityCommand<S> target{*in_range<S>(-1, 1), *in_range<S>(-1, 1), *in_range<S>(-3, 3)};
-      const S dt = *in_range<S>(0.001, 0.05);
+      const VelocityCommand<S> target{*capstep_test::gen_real<S>(-1, 1), *capstep_test::gen_real<S>(-1, 1), *capstep_test::gen_real<S>(-3, 3)};
+      const S dt = *capstep_test::gen_real<S>(0.001, 0.05);
       const VelocityCommand<S> before = f.current;
       const CommandUpdate u = f.update(target, dt);
       RC_ASSERT(u.status == Status::ok);
@@ -56,7 +52,7 @@ TEMPLATE_TEST_CASE("command filter: rate and magnitude limits hold for any targe
   });
   rc::prop("a reachable target is reached exactly, in ceil(distance / (accel dt)) cycles", [] {
     CommandFilter<S> f;
-    const S target_vx = *in_range<S>(-0.15, 0.3);
+    const S target_vx = *capstep_test::gen_real<S>(-0.15, 0.3);
     const S dt = S(0.01);
     const int expected = static_cast<int>(std::ceil(std::abs(double(target_vx)) / (double(f.limits.accel_x) * 0.01) - 1e-4));
     int cycles = 0;
@@ -158,13 +154,13 @@ TEMPLATE_TEST_CASE("servo correction: dead band, sign, bound, continuity", "[gai
   using V = Eigen::Matrix<S, 12, 1>;
   rc::prop("per joint", [] {
     ServoCorrectionParams<S> p;
-    p.threshold = *in_range<S>(0, 0.05);
-    p.gain = *in_range<S>(0, 2);
-    p.max_correction = *in_range<S>(0, 0.3);
+    p.threshold = *capstep_test::gen_real<S>(0, 0.05);
+    p.gain = *capstep_test::gen_real<S>(0, 2);
+    p.max_correction = *capstep_test::gen_real<S>(0, 0.3);
     V target, measured;
     for (int i = 0; i < 12; ++i) {
-      target[i] = *in_range<S>(-2, 2);
-      measured[i] = target[i] + *in_range<S>(-0.4, 0.4);
+      target[i] = *capstep_test::gen_real<S>(-2, 2);
+      measured[i] = target[i] + *capstep_test::gen_real<S>(-0.4, 0.4);
     }
     const auto out = correct_servo_targets(p, target, measured);
     RC_ASSERT(out.status == Status::ok);

@@ -1,0 +1,99 @@
+#include "walker_source.hpp"
+
+#include <cmath>
+
+namespace capstep_sim {
+
+capstep::gait::BodyModel<double> body_model_from(const Robot& robot) {
+  const LegDimensions& dim = robot.legs[left].dimensions;
+  capstep::leg::LegParametersd leg;
+  leg.hip_in_root = dim.hip_in_torso;
+  leg.thigh_length = dim.thigh;
+  leg.shin_length = dim.shin;
+  leg.sole_in_ankle = dim.sole_in_ankle;
+  capstep::gait::BodyModel<double> body = capstep::gait::make_body_model(leg);
+  if (body.status != capstep::Status::ok) return body;
+  const mjModel* m = robot.model;
+  // Frame of each leg joint k of each side, and its anchor at the zero pose (torso frame).
+  std::array<double, capstep::gait::walker_frames> mass{};
+  std::array<Eigen::Vector3d, capstep::gait::walker_frames> moment;
+  moment.fill(Eigen::Vector3d::Zero());
+  for (int b : robot.robot_bodies) {
+    int frame = 0;  // torso unless a leg joint moves the body
+    for (int side = 0; side < 2 && frame == 0; ++side) {
+      for (int k = kJointsPerLeg - 1; k >= 0; --k) {  // the deepest joint above the body
+        int a = b;
+        while (a > 0 && a != robot.legs[side].joints[k].body_id) a = m->body_parentid[a];
+        if (a == robot.legs[side].joints[k].body_id) {
+          frame = body.frames[side].joint_frame[k];
+          break;
+        }
+      }
+    }
+    mass[frame] += m->body_mass[b];
+    moment[frame] += m->body_mass[b] * robot.body_com_zero[b];
+  }
+  for (int f = 0; f < capstep::gait::walker_frames; ++f) {
+    if (!(mass[f] > 0)) continue;
+    // Leg frames are aligned with the torso at the zero pose, with their origin at the joint.
+    Eigen::Vector3d frame_origin = Eigen::Vector3d::Zero();
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < kJointsPerLeg; ++k)
+        if (body.frames[side].joint_frame[k] == f) frame_origin = robot.legs[side].joints[k].anchor_in_torso;
+    (void)body.tree.set_mass(f, mass[f], moment[f] / mass[f] - frame_origin);
+  }
+  return body;
+}
+
+capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance) {
+  capstep::gait::WalkerParamsd p;
+  const LegDimensions& dim = robot.legs[left].dimensions;
+  const double leg = dim.thigh + dim.shin;
+  // CoM height: hip 90% of the leg length above the ankle, plus the whole-body CoM's height
+  // above the hips at the zero pose (from the MJCF masses).
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (int b : robot.robot_bodies) moment += robot.model->body_mass[b] * robot.body_com_zero[b];
+  const double com_above_hip = moment.z() / robot.total_mass - dim.hip_in_torso.z();
+  p.limits.com_height = 0.9 * leg + dim.ankle_to_sole + com_above_hip;
+  p.limits.lateral_offset = std::fabs(dim.hip_in_torso.y() + dim.sole_in_ankle.y());
+  p.controller.balance = balance;
+  // Tuned in this simulation (MX-28-like servos, 100 Hz): a lateral apex close to the exchange
+  // location (alpha = 0.8 delta: short, quick steps), a high push-into-ground lift, the horizontal
+  // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 2% per
+  // cycle, and the sagittal step deficit fed back into the command.
+  p.limits.apex_offset = 0.8 * p.limits.lateral_offset;
+  p.motion.step_height = 0.035;
+  p.motion.push_depth = 0.1;
+  p.motion.swing_end = 0.7;
+  p.measurement_weight = 0.02;
+  p.lookahead = 0.02;
+  p.velocity_gain = 0.05;
+  return p;
+}
+
+WalkerSource::WalkerSource(const Robot& robot, const capstep::gait::WalkerParamsd& params) noexcept
+    : walker_(body_model_from(robot), params), imu_from_torso_(robot.torso_from_imu.conjugate()) {}
+
+void WalkerSource::update(double dt, const SensorFrame& sensors, const Command& command,
+                          JointVector& targets) noexcept {
+  capstep::gait::WalkerInput<double> in;
+  in.dt = dt > 0 ? dt : 0.01;
+  for (int i = 0; i < kLegJoints; ++i) in.joint_position[i] = sensors.joint_position[i];
+  in.world_from_torso = (sensors.world_from_imu * imu_from_torso_).toRotationMatrix();
+  in.command = {command.vx, command.vy, command.vyaw};
+  in.walk_in_place = true;
+  if (dt <= 0) {  // the harness' placement query: the standing pose, nothing advanced
+    capstep::gait::Walkerd probe = walker_;
+    in.joint_position.setZero();
+    in.walk_in_place = false;
+    in.command = {};
+    in.dt = 0.01;
+    const auto out = probe.update(in);
+    for (int i = 0; i < kLegJoints; ++i) targets[i] = out.joint_target[i];
+    return;
+  }
+  last_ = walker_.update(in);
+  for (int i = 0; i < kLegJoints; ++i) targets[i] = last_.joint_target[i];
+}
+
+}  // namespace capstep_sim

@@ -1,0 +1,409 @@
+// The reference walker: capstep's components composed into one per-cycle update, joint angles and
+// IMU in, 12 joint targets out (issue 5).
+//
+//   measured q --FK + mass model + IMU tilt--> CoM relative to the support sole (observer input)
+//   command --rate limits--> capture_step::Controller --ZMP, footstep, remaining time, phase-->
+//   motion generator (curves) --sole poses in the torso frame--> closed-form leg IK --> targets
+//
+// The CoM the motion generator places is the controller's estimate propagated over one cycle
+// under the commanded ZMP (lipm::propagate): with stiff position servos the CoM then follows the
+// pendulum the controller plans with, so the real ZMP is close to the commanded one. The mass
+// model's CoM offset in the torso is refreshed every cycle from FK of the previous targets.
+// States (state_machine.hpp): standing (both feet down, CoM between them), a start that shifts the
+// CoM quasi-statically to the first support foot's lateral apex, walking, stopping (walk in place
+// for stop_steps steps, then the CoM shifts back between the feet), fallen and frozen (hold the
+// last targets). Turning: each swing foot lands turned by V_theta times the step time; the torso
+// takes half of each turn (motion.hpp). The controller itself is planar and does not rotate its
+// frame at an exchange: the measurement, taken in the turned support frame, corrects it.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "capstep/capture_step/controller.hpp"
+#include "capstep/capture_step/params.hpp"
+#include "capstep/curves.hpp"
+#include "capstep/gait/command.hpp"
+#include "capstep/gait/motion.hpp"
+#include "capstep/gait/servo_correction.hpp"
+#include "capstep/gait/state_machine.hpp"
+#include "capstep/kinematics/com.hpp"
+#include "capstep/kinematics/forward.hpp"
+#include "capstep/kinematics/transform.hpp"
+#include "capstep/kinematics/tree.hpp"
+#include "capstep/leg/leg_ik.hpp"
+#include "capstep/leg/leg_model.hpp"
+#include "capstep/lipm.hpp"
+#include "capstep/status.hpp"
+
+namespace capstep {
+namespace gait {
+
+inline constexpr int walker_joints = 12;  ///< left hip yaw .. ankle roll, then the right leg
+inline constexpr int walker_frames = 15;  ///< torso + 2 x (6 joint frames + sole)
+
+template <typename Scalar>
+using JointVector = Eigen::Matrix<Scalar, walker_joints, 1>;
+
+/// The robot as the walker sees it: leg geometry and a mass model (torso + both legs).
+template <typename Scalar>
+struct BodyModel {
+  kinematics::KinematicTree<Scalar, walker_joints, walker_frames> tree;
+  leg::LegParameters<Scalar> leg;
+  leg::LegFrames frames[2];  ///< [0] left, [1] right
+  Status status = Status::invalid_parameter;
+};
+
+/// Builds the tree (torso root, left leg, right leg; joints 0..5 left, 6..11 right). Set the link
+/// masses afterwards with tree.set_mass(frames[side].joint_frame[k], ...) and the torso's
+/// (everything not in a leg) with tree.set_mass(0, ...).
+template <typename Scalar>
+[[nodiscard]] inline BodyModel<Scalar> make_body_model(const leg::LegParameters<Scalar>& leg_params) noexcept {
+  BodyModel<Scalar> body;
+  body.leg = leg_params;
+  body.frames[0] = leg::add_leg(body.tree, 0, leg_params, leg::Side::left);
+  body.frames[1] = leg::add_leg(body.tree, 0, leg_params, leg::Side::right);
+  body.status = body.frames[0].status == Status::ok && body.frames[1].status == Status::ok && body.tree.complete()
+                    ? Status::ok
+                    : Status::invalid_parameter;
+  return body;
+}
+
+template <typename Scalar>
+struct WalkerParams {
+  capture_step::Limits<Scalar> limits{};  ///< gait limits; limits.com_height is used throughout
+  capture_step::ControllerConfig<Scalar> controller{};  ///< .balance switches the balance off
+  MotionParams<Scalar> motion{};          ///< motion.com_height is set to limits.com_height
+  CommandLimits<Scalar> command{};
+  StateMachineParams<Scalar> states{};
+  ServoCorrectionParams<Scalar> servo{};
+  bool servo_correction = false;          ///< thesis 5.3.2, off by default
+  Scalar shift_time = Scalar(0.8);        ///< [s] CoM shift at start and stop
+  Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
+  Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
+  Scalar lookahead = Scalar(0.02);        ///< [s] the placed CoM leads the pendulum by this
+  Scalar velocity_gain = Scalar(0);     ///< per step, planned minus measured step into the command
+  Scalar max_velocity_bias = Scalar(0.1); ///< [m/s] bound of that correction
+};
+
+template <typename Scalar>
+struct WalkerInput {
+  Scalar dt = Scalar(0.01);  ///< [s] since the last update
+  JointVector<Scalar> joint_position = JointVector<Scalar>::Zero();  ///< measured [rad]
+  Eigen::Matrix<Scalar, 3, 3> world_from_torso = Eigen::Matrix<Scalar, 3, 3>::Identity();  ///< IMU
+  VelocityCommand<Scalar> command{};
+  bool walk_in_place = false;  ///< walk even with a zero command
+  bool frozen = false;
+  bool reset = false;  ///< leave `fallen` once upright
+};
+
+template <typename Scalar>
+struct WalkerOutput {
+  JointVector<Scalar> joint_target = JointVector<Scalar>::Zero();  ///< [rad]
+  WalkerState state = WalkerState::standing;
+  capture_step::ControllerOutput<Scalar> step{};  ///< the controller's plan (when walking)
+  Eigen::Matrix<Scalar, 2, 1> measured_com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support frame [m]
+  Eigen::Matrix<Scalar, 2, 1> commanded_com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support frame [m]
+  Eigen::Matrix<Scalar, 2, 1> measured_step = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< other sole in the support frame, FK [m]
+  int support = 1;      ///< support leg: 0 left, 1 right
+  bool exchanged = false;
+  Status status = Status::ok;  ///< first non-ok status of the parts this cycle
+};
+
+/// The per-cycle walker (see the file comment). No heap, copyable.
+template <typename Scalar>
+class Walker {
+ public:
+  using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
+  using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+  using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
+  using Transform = kinematics::Transform<Scalar>;
+
+  Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>& params) noexcept
+      : body_(body), params_(params), gait_(capture_step::make_params(params.limits)),
+        controller_(gait_, params.controller) {
+    params_.motion.com_height = params_.limits.com_height;
+    filter_.limits = params_.command;
+    states_.params = params_.states;
+    stand_pose(Scalar(0));
+  }
+
+  const capture_step::Params<Scalar>& gait_params() const noexcept { return gait_; }
+  WalkerState state() const noexcept { return states_.state(); }
+
+  WalkerOutput<Scalar> update(const WalkerInput<Scalar>& in) noexcept {
+    WalkerOutput<Scalar> out;
+    Status status = body_.status != Status::ok ? body_.status : gait_.status == Status::invalid_parameter
+                                                                    ? Status::invalid_parameter
+                                                                    : Status::ok;
+    const Scalar dt = std::isfinite(in.dt) && in.dt > Scalar(0) ? in.dt : Scalar(0);
+    if (dt == Scalar(0) || !in.joint_position.allFinite()) status = Status::invalid_input;
+    (void)filter_.update(in.command, dt > Scalar(0) ? dt : Scalar(1e-3));
+
+    // The torso tilt from the IMU, for the state machine and the CoM measurement.
+    const Mat3& R = in.world_from_torso;
+    const Scalar up = R.allFinite() ? capstep::detail::clamp(R(2, 2), Scalar(-1), Scalar(1)) : Scalar(1);
+    StateInput<Scalar> si;
+    si.walk_request = in.walk_in_place || filter_.current.vx != Scalar(0) || filter_.current.vy != Scalar(0) ||
+                      filter_.current.vyaw != Scalar(0) ||
+                      in.command.vx != Scalar(0) || in.command.vy != Scalar(0) || in.command.vyaw != Scalar(0);
+    si.torso_tilt = R.allFinite() ? std::acos(up) : std::numeric_limits<Scalar>::quiet_NaN();
+    si.frozen = in.frozen;
+    si.reset = in.reset;
+    si.support_exchanged = last_exchanged_;
+    const WalkerState before = states_.state();
+    const StateUpdate su = states_.update(si);
+    WalkerState state = su.state;
+
+    if (state == WalkerState::fallen || states_.frozen() || dt == Scalar(0)) {
+      out.joint_target = targets_;
+      out.state = state;
+      out.status = status;
+      return out;
+    }
+
+    // Measured CoM relative to the support sole, in a level frame with the support foot's heading;
+    // relative to the next support foot when the controller exchanges during this cycle.
+    const bool exchanging = mode_ == Mode::stepping && step_.remaining_time <= dt;
+    const Vec2 measured = measure_com(in, exchanging ? 1 - support_index() : support_index());
+    out.measured_com = measured;
+    out.measured_step = measured_step_;
+
+    if (state == WalkerState::walking && (before == WalkerState::standing || mode_ == Mode::standing)) {
+      mode_ = Mode::starting;
+      mode_time_ = Scalar(0);
+    }
+    if (state == WalkerState::standing && mode_ == Mode::stepping) {
+      mode_ = Mode::settling;
+      mode_time_ = Scalar(0);
+      settle_from_ = commanded_;
+    }
+    last_exchanged_ = false;
+
+    MotionInput<Scalar> mi;
+    switch (mode_) {
+      case Mode::standing:
+        mi = standing_input(Scalar(0));
+        break;
+      case Mode::settling: {
+        mode_time_ += dt;
+        const Scalar s = curves::smoothstep(mode_time_ / params_.shift_time).value;
+        mi.swing_start = swing_start_;
+        mi.swing_target = swing_start_;
+        mi.com = settle_from_ + (Scalar(0.5) * swing_start_.position - settle_from_) * s;
+        if (mode_time_ >= params_.shift_time) mode_ = Mode::standing_here;
+        break;
+      }
+      case Mode::standing_here:
+        mi.swing_start = swing_start_;
+        mi.swing_target = swing_start_;
+        mi.com = Scalar(0.5) * swing_start_.position;
+        if (state == WalkerState::walking) {
+          mode_ = Mode::starting;
+          mode_time_ = Scalar(0);
+        }
+        break;
+      case Mode::starting: {
+        mode_time_ += dt;
+        const Scalar s = curves::smoothstep(mode_time_ / params_.shift_time).value;
+        const Vec2 apex(Scalar(0), lambda_ * gait_.alpha);  // the first step's lateral apex
+        mi.swing_start = swing_start_;
+        mi.swing_target = swing_start_;
+        mi.com = Scalar(0.5) * swing_start_.position + (apex - Scalar(0.5) * swing_start_.position) * s;
+        if (mode_time_ >= params_.shift_time) {
+          mode_ = Mode::stepping;
+          const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
+          step_ = controller_.reset(lambda_, at_apex, command_for_controller());
+          model_ = at_apex;
+          commanded_ = apex;
+          mi.com = apex;
+        }
+        break;
+      }
+      case Mode::stepping: {
+        // The walker's pendulum: propagated under the commanded ZMP (split at the exchange, where
+        // it moves into the new support frame), pulled toward the measurement by
+        // measurement_weight per cycle. The controller plans from it; the motion generator places it.
+        const Scalar C = gait_.C;
+        if (step_.remaining_time <= dt) {
+          const Scalar t_x = step_.remaining_time > Scalar(0) ? step_.remaining_time : Scalar(0);
+          model_ = propagate_or_hold(model_, step_.zmp, t_x);
+          const Scalar turn = swing_target_yaw_;
+          const Mat3 Rt = kinematics::rotation_z(-turn);
+          const Vec3 p = Rt * Vec3(model_.position.x() - step_.footstep.x(), model_.position.y() - step_.footstep.y(), Scalar(0));
+          const Vec3 v = Rt * Vec3(model_.velocity.x(), model_.velocity.y(), Scalar(0));
+          model_ = lipm::PlanarState<Scalar>{p.template head<2>(), v.template head<2>()};
+          model_ = propagate_or_hold(model_, Vec2::Zero(), dt - t_x);
+        } else {
+          model_ = propagate_or_hold(model_, step_.zmp, dt);
+        }
+        if (measured.allFinite()) model_.position += params_.measurement_weight * (measured - model_.position);
+        capture_step::Measurement<Scalar> m;
+        m.com_position = model_.position;
+        m.com_velocity = model_.velocity;
+        m.has_velocity = true;
+        step_ = controller_.update(dt, m, command_for_controller());
+        if (step_.status != Status::ok && status == Status::ok) status = step_.status;
+        if (step_.exchanged) {
+          // Velocity correction: the step the feet really made (FK of the measured joints) against
+          // the planned one; the difference per step time raises the controller's command.
+          if (params_.velocity_gain > Scalar(0) && measured_step_valid_) {
+            const Scalar step_time = last_step_time_ > Scalar(0) ? last_step_time_ : Scalar(2) * gait_.tau;
+            // Sagittal only: the lateral step also carries the foot separation, which the
+            // controller sets on purpose.
+            const Scalar deficit = step_.last_step.x() - measured_step_.x();
+            const Scalar cap = params_.max_velocity_bias;
+            velocity_bias_.x() = capstep::detail::clamp(
+                velocity_bias_.x() + params_.velocity_gain * deficit / step_time, -cap, cap);
+          }
+          // The new support foot is the old swing target; the old support becomes the swing start.
+          const Scalar turn = swing_target_yaw_;
+          const Transform new_from_old = Transform{kinematics::rotation_z(turn),
+                                                   Vec3(step_.last_step.x(), step_.last_step.y(), Scalar(0))}
+                                             .inverse();
+          swing_start_.position = new_from_old.translation.template head<2>();
+          swing_start_.yaw = -turn;
+          lambda_ = step_.support_side;
+          last_exchanged_ = true;
+          out.exchanged = true;
+        }
+        const Scalar step_time = step_.phase < Scalar(1) && step_.phase > Scalar(0)
+                                     ? step_.remaining_time / (Scalar(1) - step_.phase)
+                                     : Scalar(2) * gait_.tau;
+        last_step_time_ = step_time;
+        swing_target_yaw_ = capstep::detail::clamp(filter_.current.vyaw * step_time, -params_.max_turn_per_step,
+                                                   params_.max_turn_per_step);
+        // The CoM a little ahead on the pendulum (servo lag).
+        (void)C;
+        commanded_ = propagate_or_hold(model_, step_.zmp, params_.lookahead).position;
+        mi.phase = step_.phase;
+        mi.swing_start = swing_start_;
+        mi.swing_target.position = step_.footstep;
+        mi.swing_target.yaw = swing_target_yaw_;
+        mi.com = commanded_;
+        break;
+      }
+    }
+    if (mode_ != Mode::stepping) commanded_ = mi.com;
+    out.commanded_com = mi.com;
+    out.step = step_;
+    out.support = support_index();
+
+    const MotionOutput<Scalar> motion = generate_motion(params_.motion, mi);
+    if (motion.status != Status::ok && status == Status::ok) status = motion.status;
+    solve_legs(motion, status);
+    if (params_.servo_correction) {
+      const auto c = correct_servo_targets(params_.servo, targets_, in.joint_position);
+      out.joint_target = c.target;
+    } else {
+      out.joint_target = targets_;
+    }
+    out.state = state;
+    out.status = status;
+    return out;
+  }
+
+ private:
+  enum class Mode { standing, starting, stepping, settling, standing_here };
+
+  int support_index() const noexcept { return lambda_ > Scalar(0) ? 1 : 0; }  // lambda +1: right supports
+
+  capture_step::Command<Scalar> command_for_controller() const noexcept {
+    return {filter_.current.vx + velocity_bias_.x(), filter_.current.vy + velocity_bias_.y()};
+  }
+
+  /// Both feet down at the nominal width, CoM between them (support frame of the right foot).
+  MotionInput<Scalar> standing_input(Scalar) const noexcept {
+    MotionInput<Scalar> mi;
+    mi.swing_start = swing_start_;
+    mi.swing_target = swing_start_;
+    mi.com = Scalar(0.5) * swing_start_.position;
+    return mi;
+  }
+
+  void stand_pose(Scalar) noexcept {
+    lambda_ = Scalar(1);  // right foot supports first, the left swings
+    swing_start_.position = Vec2(Scalar(0), Scalar(2) * (body_.leg.hip_in_root.y() + body_.leg.sole_in_ankle.y()));
+    swing_start_.yaw = Scalar(0);
+    MotionInput<Scalar> mi = standing_input(Scalar(0));
+    Status s = Status::ok;
+    solve_legs(generate_motion(params_.motion, mi), s);
+  }
+
+  lipm::PlanarState<Scalar> propagate_or_hold(const lipm::PlanarState<Scalar>& x, const Vec2& zmp,
+                                              Scalar t) const noexcept {
+    if (!(t > Scalar(0))) return x;
+    const auto next = lipm::propagate(gait_.C, x, zmp, t);
+    return next.status == Status::ok ? next.state : x;
+  }
+
+  Vec2 measure_com(const WalkerInput<Scalar>& in, int support) noexcept {
+    kinematics::FramePoses<Scalar, walker_frames> poses;
+    if (kinematics::forward_kinematics(body_.tree, in.joint_position, poses) != Status::ok ||
+        !in.world_from_torso.allFinite()) {
+      return Vec2::Constant(std::numeric_limits<Scalar>::quiet_NaN());
+    }
+    const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body_.tree, poses, 0);
+    const Transform& torso_from_sole = poses.root_from_frame[body_.frames[support].sole];
+    // The other sole relative to the previous support (the step just made, when exchanging).
+    const Transform& torso_from_other = poses.root_from_frame[body_.frames[1 - support].sole];
+    measured_step_ = (torso_from_other.inverse() * torso_from_sole).translation.template head<2>();
+    measured_step_valid_ = measured_step_.allFinite();
+    // Level frame with the sole's heading: world tilt of the torso, heading of the sole.
+    const Vec3 sole_x_world = in.world_from_torso * torso_from_sole.rotation.col(0);
+    const Scalar heading = std::atan2(sole_x_world.y(), sole_x_world.x());
+    const Mat3 level_from_world = kinematics::rotation_z(-heading);
+    const Vec3 d = level_from_world * (in.world_from_torso * (com.com_in_reference - torso_from_sole.translation));
+    return d.template head<2>();
+  }
+
+  void solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept {
+    const int support = support_index();
+    for (int side = 0; side < 2; ++side) {
+      const Transform& torso_from_sole = side == support ? motion.torso_from_support : motion.torso_from_swing;
+      const leg::LegIkResult<Scalar> ik =
+          leg::leg_ik(body_.leg, side == 0 ? leg::Side::left : leg::Side::right, torso_from_sole);
+      if (ik.status != Status::ok && status == Status::ok) status = ik.status;
+      if (ik.status == Status::ok || ik.status == Status::unreachable) {
+        targets_.template segment<6>(6 * side) = ik.q;
+      }
+    }
+    // The mass model's CoM offset for the next cycle, from the pose just commanded.
+    kinematics::FramePoses<Scalar, walker_frames> poses;
+    if (kinematics::forward_kinematics(body_.tree, targets_, poses) == Status::ok) {
+      const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body_.tree, poses, 0);
+      if (com.status == Status::ok) params_.motion.com_in_torso = com.com_in_reference;
+    }
+  }
+
+  BodyModel<Scalar> body_;
+  WalkerParams<Scalar> params_;
+  capture_step::Params<Scalar> gait_;
+  capture_step::Controller<Scalar> controller_;
+  CommandFilter<Scalar> filter_{};
+  WalkerStateMachine<Scalar> states_{};
+  capture_step::ControllerOutput<Scalar> step_{};
+  JointVector<Scalar> targets_ = JointVector<Scalar>::Zero();
+  Mode mode_ = Mode::standing;
+  Scalar mode_time_ = Scalar(0);
+  Scalar lambda_ = Scalar(1);
+  Scalar swing_target_yaw_ = Scalar(0);
+  GroundPose<Scalar> swing_start_{};
+  Vec2 commanded_ = Vec2::Zero();
+  lipm::PlanarState<Scalar> model_{Vec2::Zero(), Vec2::Zero()};
+  Vec2 velocity_bias_ = Vec2::Zero();
+  Vec2 measured_step_ = Vec2::Zero();
+  bool measured_step_valid_ = false;
+  Scalar last_step_time_ = Scalar(0);
+  Vec2 settle_from_ = Vec2::Zero();
+  bool last_exchanged_ = false;
+};
+
+using Walkerf = Walker<float>;
+using Walkerd = Walker<double>;
+using WalkerParamsf = WalkerParams<float>;
+using WalkerParamsd = WalkerParams<double>;
+
+}  // namespace gait
+}  // namespace capstep

@@ -1,0 +1,178 @@
+// The reference walker (include/capstep/gait/walker.hpp) on a kinematic robot: perfect servos
+// (the measured angles are last cycle's targets) and an upright IMU. The physics runs are in
+// test_sim (MuJoCo).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "alloc_counter.hpp"
+
+#include "capstep/gait/walker.hpp"
+
+using namespace capstep;
+using namespace capstep::gait;
+
+namespace {
+
+/// A DARwIn-OP-class body: the library's default leg and link masses like the project's model.
+BodyModel<double> darwin_body() {
+  BodyModel<double> body = make_body_model(leg::LegParametersd{});
+  REQUIRE(body.status == Status::ok);
+  const double masses[6] = {0.027, 0.167, 0.119, 0.070, 0.167, 0.079};
+  const Eigen::Vector3d coms[6] = {{0, 0, 0.01}, {0, 0, 0}, {0, 0, -0.0465}, {0, 0, -0.0465}, {0, 0, 0}, {0, 0, -0.025}};
+  for (int side = 0; side < 2; ++side)
+    for (int k = 0; k < 6; ++k) REQUIRE(body.tree.set_mass(body.frames[side].joint_frame[k], masses[k], coms[k]) == Status::ok);
+  REQUIRE(body.tree.set_mass(0, 1.64, Eigen::Vector3d(-0.005, 0, 0.095)) == Status::ok);
+  return body;
+}
+
+WalkerParamsd darwin_params() {
+  WalkerParamsd p;
+  p.limits.com_height = 0.2;
+  p.limits.lateral_offset = 0.037;
+  p.limits.apex_offset = 0.03;
+  return p;
+}
+
+struct KinematicRun {
+  int exchanges = 0;
+  int supports_seen[2] = {0, 0};
+  double max_swing_height = 0;
+  bool finite = true;
+  Status worst = Status::ok;
+};
+
+KinematicRun run_kinematic(Walkerd& walker, const BodyModel<double>& body, int cycles, bool walk) {
+  KinematicRun r;
+  WalkerInput<double> in;
+  in.walk_in_place = walk;
+  for (int k = 0; k < cycles; ++k) {
+    const WalkerOutput<double> out = walker.update(in);
+    in.joint_position = out.joint_target;  // perfect servos
+    r.finite = r.finite && out.joint_target.allFinite();
+    if (out.status != Status::ok) r.worst = out.status;
+    if (out.exchanged) ++r.exchanges;
+    ++r.supports_seen[out.support];
+    kinematics::FramePoses<double, walker_frames> poses;
+    REQUIRE(kinematics::forward_kinematics(body.tree, out.joint_target, poses) == Status::ok);
+    const double z_left = poses.root_from_frame[body.frames[0].sole].translation.z();
+    const double z_right = poses.root_from_frame[body.frames[1].sole].translation.z();
+    r.max_swing_height = std::max(r.max_swing_height, std::abs(z_left - z_right));
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("walker standing: soles level and side by side, CoM between them at the CoM height", "[gait]") {
+  const BodyModel<double> body = darwin_body();
+  const WalkerParamsd params = darwin_params();
+  Walkerd walker(body, params);
+  WalkerInput<double> in;
+  WalkerOutput<double> out;
+  for (int k = 0; k < 30; ++k) {  // the mass model's CoM offset converges (a contraction) from the commanded pose
+    out = walker.update(in);
+    in.joint_position = out.joint_target;
+  }
+  CHECK(out.state == WalkerState::standing);
+  CHECK(out.status == Status::ok);
+  kinematics::FramePoses<double, walker_frames> poses;
+  REQUIRE(kinematics::forward_kinematics(body.tree, out.joint_target, poses) == Status::ok);
+  const auto& left_sole = poses.root_from_frame[body.frames[0].sole];
+  const auto& right_sole = poses.root_from_frame[body.frames[1].sole];
+  CHECK((left_sole.rotation - Eigen::Matrix3d::Identity()).norm() < 1e-9);
+  CHECK((right_sole.rotation - Eigen::Matrix3d::Identity()).norm() < 1e-9);
+  CHECK(left_sole.translation.z() == Approx(right_sole.translation.z()).margin(1e-9));
+  CHECK(left_sole.translation.x() == Approx(right_sole.translation.x()).margin(1e-9));
+  CHECK(left_sole.translation.y() - right_sole.translation.y() == Approx(2 * 0.037).margin(1e-9));
+  const Eigen::Vector3d com = kinematics::center_of_mass(body.tree, poses, 0).com_in_reference;
+  const Eigen::Vector3d mid = 0.5 * (left_sole.translation + right_sole.translation);
+  CHECK(com.x() == Approx(mid.x()).margin(1e-6));
+  CHECK(com.y() == Approx(mid.y()).margin(1e-6));
+  CHECK(com.z() - mid.z() == Approx(params.limits.com_height).margin(1e-6));
+}
+
+TEST_CASE("walker on a kinematic robot: walks in place, alternating support, feet lifted", "[gait]") {
+  const BodyModel<double> body = darwin_body();
+  Walkerd walker(body, darwin_params());
+  const KinematicRun r = run_kinematic(walker, body, 500, true);  // 5 s at 100 Hz
+  CHECK(r.finite);
+  CHECK(r.worst == Status::ok);
+  // After a 0.8 s shift, steps of about 2 tau = 2 acosh(delta/alpha)/C.
+  const double C = std::sqrt(9.80665 / 0.2), tau = std::acosh(0.037 / 0.03) / C;
+  const int expected = static_cast<int>((5.0 - 0.8) / (2 * tau));
+  CAPTURE(r.exchanges, expected);
+  CHECK(r.exchanges >= expected - 3);
+  CHECK(r.exchanges <= expected + 3);
+  CHECK(r.supports_seen[0] > 100);
+  CHECK(r.supports_seen[1] > 100);
+  CHECK(r.max_swing_height > 0.8 * MotionParamsd{}.step_height);
+}
+
+TEST_CASE("walker: fall from the IMU, frozen, bad input: targets held, finite, status", "[gait]") {
+  const BodyModel<double> body = darwin_body();
+  Walkerd walker(body, darwin_params());
+  WalkerInput<double> in;
+  in.walk_in_place = true;
+  WalkerOutput<double> out;
+  for (int k = 0; k < 150; ++k) {
+    out = walker.update(in);
+    in.joint_position = out.joint_target;
+  }
+  CHECK(out.state == WalkerState::walking);
+  // Frozen: the same targets, whatever the command.
+  in.frozen = true;
+  in.command.vx = 0.3;
+  const WalkerOutput<double> frozen = walker.update(in);
+  CHECK(frozen.joint_target == out.joint_target);
+  in.frozen = false;
+  // NaN joints: finite targets and invalid_input.
+  WalkerInput<double> bad = in;
+  bad.joint_position[3] = std::numeric_limits<double>::quiet_NaN();
+  const WalkerOutput<double> b = walker.update(bad);
+  CHECK(b.joint_target.allFinite());
+  CHECK(b.status == Status::invalid_input);
+  // Tilted by 1 rad: fallen, targets held from then on.
+  in.world_from_torso = kinematics::rotation_x(1.0);
+  const WalkerOutput<double> f1 = walker.update(in);
+  CHECK(f1.state == WalkerState::fallen);
+  const WalkerOutput<double> f2 = walker.update(in);
+  CHECK(f2.joint_target == f1.joint_target);
+}
+
+TEST_CASE("walker per-cycle update allocates nothing (float and double)", "[gait]") {
+  const BodyModel<double> body = darwin_body();
+  Walkerd walker(body, darwin_params());
+  WalkerInput<double> in;
+  in.walk_in_place = true;
+  in.command.vx = 0.1;
+  double sink = 0;
+  const std::size_t n = capstep_test::count_allocations([&] {
+    for (int k = 0; k < 300; ++k) {
+      const WalkerOutput<double> out = walker.update(in);
+      in.joint_position = out.joint_target;
+      sink += out.joint_target[3];
+    }
+  });
+  CHECK(n == 0);
+  CHECK(std::isfinite(sink));
+  BodyModel<float> body_f = make_body_model(leg::LegParametersf{});
+  REQUIRE(body_f.tree.set_mass(0, 2.9f, Eigen::Vector3f(0, 0, 0.05f)) == Status::ok);
+  WalkerParamsf pf;
+  pf.limits.com_height = 0.2f;
+  pf.limits.apex_offset = 0.03f;
+  Walkerf walker_f(body_f, pf);
+  WalkerInput<float> in_f;
+  in_f.walk_in_place = true;
+  float sink_f = 0;
+  const std::size_t nf = capstep_test::count_allocations([&] {
+    for (int k = 0; k < 300; ++k) {
+      const WalkerOutput<float> out = walker_f.update(in_f);
+      in_f.joint_position = out.joint_target;
+      sink_f += out.joint_target[3];
+    }
+  });
+  CHECK(nf == 0);
+  CHECK(std::isfinite(sink_f));
+}
