@@ -14,3 +14,5 @@
 #include "capstep/gait/command.hpp"
 #include "capstep/gait/state_machine.hpp"
 #include "capstep/gait/servo_correction.hpp"
+#include "capstep/gait/motion.hpp"
+#include "capstep/gait/walker.hpp"
