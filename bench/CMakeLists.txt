@@ -9,3 +9,6 @@ target_include_directories(capstep_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Interpolation curves.
 target_sources(capstep_bench PRIVATE bench_curves.cpp)
+
+# The walker (issue 5): per-cycle update and motion generator.
+target_sources(capstep_bench PRIVATE bench_walker.cpp)

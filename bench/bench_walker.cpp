@@ -1,0 +1,76 @@
+// The walker's per-cycle update (capture-step controller + motion generator + both legs' IK + CoM
+// measurement from FK) and the motion generator alone, float and double. The robot is kinematic:
+// measured angles are the previous targets, the IMU reads small varied tilts.
+#include <cmath>
+
+#include <benchmark/benchmark.h>
+
+#include "bench_support.hpp"
+#include "capstep/gait/motion.hpp"
+#include "capstep/gait/walker.hpp"
+
+namespace {
+
+using namespace capstep;
+
+template <typename S>
+gait::BodyModel<S> bench_body() {
+  gait::BodyModel<S> body = gait::make_body_model(leg::LegParameters<S>{});
+  const S masses[6] = {S(0.027), S(0.167), S(0.119), S(0.070), S(0.167), S(0.079)};
+  for (int side = 0; side < 2; ++side)
+    for (int k = 0; k < 6; ++k)
+      (void)body.tree.set_mass(body.frames[side].joint_frame[k], masses[k], Eigen::Matrix<S, 3, 1>(S(0), S(0), S(-0.03)));
+  (void)body.tree.set_mass(0, S(1.64), Eigen::Matrix<S, 3, 1>(S(0), S(0), S(0.095)));
+  return body;
+}
+
+template <typename S>
+void BM_walker_update(benchmark::State& state) {
+  gait::WalkerParams<S> params;
+  params.limits.com_height = S(0.2);
+  params.limits.apex_offset = S(0.03);
+  gait::Walker<S> walker(bench_body<S>(), params);
+  gait::WalkerInput<S> in;
+  in.walk_in_place = true;
+  in.command.vx = S(0.1);
+  for (int k = 0; k < 200; ++k) in.joint_position = walker.update(in).joint_target;  // walking
+  capstep_bench::InputRing<Eigen::Matrix<S, 3, 3>> imu;
+  for (std::size_t i = 0; i < 64; ++i) {
+    const S a = S(0.02) * std::sin(S(i));
+    imu.items[i] = kinematics::rotation_x(a) * kinematics::rotation_y(S(0.5) * a);
+  }
+  capstep_bench::AllocationMeter meter;
+  for (auto _ : state) {
+    in.world_from_torso = imu();
+    const gait::WalkerOutput<S> out = walker.update(in);
+    in.joint_position = out.joint_target;
+    benchmark::DoNotOptimize(in.joint_position);
+  }
+  meter.report(state);
+}
+BENCHMARK(BM_walker_update<float>);
+BENCHMARK(BM_walker_update<double>);
+
+template <typename S>
+void BM_motion_generate(benchmark::State& state) {
+  gait::MotionParams<S> params;
+  capstep_bench::InputRing<gait::MotionInput<S>> inputs;
+  for (std::size_t i = 0; i < 64; ++i) {
+    gait::MotionInput<S>& in = inputs.items[i];
+    in.phase = S(i) / S(63);
+    in.swing_start.position << S(-0.02), S(0.074);
+    in.swing_target.position << S(0.03), S(0.08);
+    in.swing_target.yaw = S(0.1);
+    in.com << S(0.005) * S(i % 7), S(0.02);
+  }
+  capstep_bench::AllocationMeter meter;
+  for (auto _ : state) {
+    const gait::MotionOutput<S> out = gait::generate_motion(params, inputs());
+    benchmark::DoNotOptimize(out);
+  }
+  meter.report(state);
+}
+BENCHMARK(BM_motion_generate<float>);
+BENCHMARK(BM_motion_generate<double>);
+
+}  // namespace
