@@ -176,3 +176,37 @@ TEST_CASE("walker per-cycle update allocates nothing (float and double)", "[gait
   CHECK(nf == 0);
   CHECK(std::isfinite(sink_f));
 }
+
+TEST_CASE("walker on a kinematic robot: stops to standing in a few steps", "[gait]") {
+  const BodyModel<double> body = darwin_body();
+  const WalkerParamsd params = darwin_params();
+  Walkerd walker(body, params);
+  (void)run_kinematic(walker, body, 300, true);
+  REQUIRE(walker.state() == WalkerState::walking);
+  // No request: stopping, then standing after stop_steps support exchanges, then the CoM shift.
+  WalkerInput<double> in;
+  int cycles_to_standing = -1, exchanges = 0;
+  WalkerOutput<double> out;
+  kinematics::FramePoses<double, walker_frames> poses;
+  in.joint_position = walker.update(WalkerInput<double>{}).joint_target;  // the walk's last pose
+  for (int k = 0; k < 300; ++k) {
+    out = walker.update(in);
+    in.joint_position = out.joint_target;
+    if (out.exchanged) ++exchanges;
+    if (cycles_to_standing < 0 && out.state == WalkerState::standing) cycles_to_standing = k;
+  }
+  CAPTURE(cycles_to_standing, exchanges);
+  CHECK(out.state == WalkerState::standing);
+  CHECK(cycles_to_standing > 0);
+  CHECK(exchanges >= params.states.stop_steps);
+  CHECK(exchanges <= params.states.stop_steps + 1);  // the seeding cycle above may hold one
+  // Both soles down and level, the CoM between them at the CoM height.
+  REQUIRE(kinematics::forward_kinematics(body.tree, out.joint_target, poses) == Status::ok);
+  const auto& l = poses.root_from_frame[body.frames[0].sole];
+  const auto& r = poses.root_from_frame[body.frames[1].sole];
+  CHECK(l.translation.z() == Approx(r.translation.z()).margin(1e-6));
+  CHECK((l.rotation.col(2) - r.rotation.col(2)).norm() < 1e-6);
+  const Eigen::Vector3d com = kinematics::center_of_mass(body.tree, poses, 0).com_in_reference;
+  const Eigen::Vector3d mid = 0.5 * (l.translation + r.translation);
+  CHECK((com - mid).head<2>().norm() < 1e-4);
+}
