@@ -19,3 +19,5 @@ capstep_install_deps() {
 }
 # Dynamixel driver (examples/dynamixel/fuzz.sh): the libFuzzer target is built with clang.
 CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST clang libclang-rt-14-dev"
+# The MuJoCo simulation (examples/sim, tests labelled `sim`).
+CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST libmujoco-dev"
