@@ -72,3 +72,10 @@ endif()
 if(CAPSTEP_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
+
+# Cortex-M firmware benchmark (bench/arm): only with the arm-none-eabi toolchain, presets
+# cortex-m7 / cortex-m4f, which turn the host-only parts above off.
+option(CAPSTEP_BUILD_ARM_FIRMWARE "Build the bare-metal Cortex-M benchmark firmware" OFF)
+if(CAPSTEP_BUILD_ARM_FIRMWARE)
+  add_subdirectory(bench/arm)
+endif()

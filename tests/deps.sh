@@ -17,3 +17,7 @@ capstep_install_deps() {
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
+# ARM (bench/arm/cortex-m7 and bench/arm/aarch64-tests): cross compilers, QEMU, and the arm64
+# builds of the test dependencies through Debian multiarch (`dpkg --add-architecture arm64`).
+CAPSTEP_DEPS_CORTEX_M="gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm"
+CAPSTEP_DEPS_AARCH64="g++-aarch64-linux-gnu qemu-user librapidcheck-dev:arm64 libbenchmark-dev:arm64"
