@@ -112,6 +112,15 @@ void calibrate(capstep_fw::TimerSource source) noexcept {
       .fixed(static_cast<float>(scale_num) / static_cast<float>(scale_den), 3)
       .text(" instructions")
       .print();
+  // Under -icount shift=0 a tick is a whole number of instructions (1e9 / core clock), and the
+  // calibration spans many ticks (25000 at QEMU's 25 MHz); without -icount it does neither.
+  const std::uint64_t per_tick = (scale_num + scale_den / 2) / scale_den;
+  const std::uint64_t off = per_tick * scale_den > scale_num ? per_tick * scale_den - scale_num
+                                                              : scale_num - per_tick * scale_den;
+  if (per_tick == 0 || off * 10000 > scale_num || scale_den < 1000) {
+    Line().text("WARNING: not a whole number of instructions per tick: run QEMU with "
+                "-icount shift=0, or the figures below are not instruction counts").print();
+  }
 }
 
 }  // namespace
