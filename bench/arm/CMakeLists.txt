@@ -90,6 +90,7 @@ capstep_fw_component(lipm_propagate lipm_propagate LipmPropagate)
 capstep_fw_component(lipm_propagate_planar lipm_propagate_planar LipmPropagatePlanar)
 capstep_fw_component(lipm_time_to_position lipm_inverse_time LipmTimeToPosition)
 capstep_fw_component(lipm_time_to_velocity lipm_inverse_time LipmTimeToVelocity)
+capstep_fw_component(curves curves Curves)
 # ---- end of the component table ----
 
 # The benchmark image (every component) and the bare harness (code-size baseline).
