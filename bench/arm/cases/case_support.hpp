@@ -9,6 +9,18 @@
 //   static bool draw(capstep_fw::Rng&, double* in) noexcept;         // host: one input, or
 //                                                                      // false to draw again
 //
+// A stateful component (a controller that a call advances) instead defines
+//   template <class S> struct State;                                   // one per case, in RAM
+//   template <class S> static void prepare(const S* in, State<S>&) noexcept;   // untimed
+//   template <class S> static void run(State<S>&, const S* in, S* out) noexcept;  // timed
+// and every timed pass starts from freshly prepared states.
+//
+// The host keeps only well-conditioned cases: moving any input by 4 float ulps (relative) must
+// move every output by at most half its tolerance, and no status or flag may change. So
+// a case sits away from branch points, clamps and decision thresholds, where float and double
+// legitimately differ by more than rounding; those are the host test suite's business. The
+// generator fails when it must reject more than half of the draws.
+//
 // The host draws the inputs, rounds them to float, computes the expected outputs in double and
 // checks that its own float build agrees; the firmware recomputes every case in float on the
 // target and compares (see bench/arm/README section in the top-level README).
@@ -16,6 +28,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include <capstep/status.hpp>
 
@@ -55,6 +68,24 @@ inline Scalar code(capstep::Status status) noexcept {
 template <typename Scalar>
 inline Scalar flag(bool value) noexcept {
   return value ? Scalar(1) : Scalar(0);
+}
+
+/// True for a stateful component (one that defines `template <class S> struct State`).
+template <class Case, class = void>
+struct is_stateful : std::false_type {};
+template <class Case>
+struct is_stateful<Case, std::void_t<typename Case::template State<float>>> : std::true_type {};
+
+/// One evaluation as the firmware does it: prepare (if stateful), then the call.
+template <class Case, typename S>
+inline void evaluate(const S* in, S* out) noexcept {
+  if constexpr (is_stateful<Case>::value) {
+    typename Case::template State<S> state;
+    Case::prepare(in, state);
+    Case::run(state, in, out);
+  } else {
+    Case::run(in, out);
+  }
 }
 
 /// splitmix64: a small deterministic generator for the host's case drawing (no <random>).

@@ -24,6 +24,12 @@ constexpr std::uint32_t max_results = 16384;  // floats: cases * outputs of the 
 float results[max_results];
 
 using Call = void (*)(std::uint32_t, float*) noexcept;
+using Prepare = void (*)(std::uint32_t) noexcept;
+
+void prepare_all(Prepare prepare, std::uint32_t cases) noexcept {
+  if (prepare == nullptr) return;
+  for (std::uint32_t i = 0; i < cases; ++i) prepare(i);
+}
 
 __attribute__((noipa)) void empty_call(std::uint32_t, float*) noexcept {}
 
@@ -35,14 +41,17 @@ struct Timing {
 };
 
 // noipa: the same code times the empty call and every component (no cloning per callee).
-__attribute__((noipa)) Timing time_calls(Call call, std::uint32_t cases, std::uint32_t stride,
-                                         float* out) noexcept {
+// A stateful component's states are prepared afresh (untimed) before each pass.
+__attribute__((noipa)) Timing time_calls(Call call, Prepare prepare, std::uint32_t cases,
+                                         std::uint32_t stride, float* out) noexcept {
   Timing t{0, 0xFFFFFFFFu, 0, false};
+  prepare_all(prepare, cases);
   (void)capstep_fw::timer_wrapped();
   const std::uint32_t start = capstep_fw::timer_now();
   for (std::uint32_t i = 0; i < cases; ++i) call(i, out + i * stride);
   t.total = capstep_fw::timer_elapsed(start);
   t.wrapped = capstep_fw::timer_wrapped();
+  prepare_all(prepare, cases);
   for (std::uint32_t i = 0; i < cases; ++i) {
     (void)capstep_fw::timer_wrapped();
     const std::uint32_t s = capstep_fw::timer_now();
@@ -149,10 +158,11 @@ bool capstep_fw::run_components() noexcept {
     }
     // Verification pass (also warms the caches on a real board), then the timed passes, which
     // overwrite the results with the same values.
+    prepare_all(c->prepare, c->cases);
     for (std::uint32_t i = 0; i < c->cases; ++i) c->call(i, results + i * c->outputs);
     const Check verdict = check(*c, results);
-    const Timing empty = time_calls(empty_call, c->cases, c->outputs, results);
-    const Timing t = time_calls(c->call, c->cases, c->outputs, results);
+    const Timing empty = time_calls(empty_call, nullptr, c->cases, c->outputs, results);
+    const Timing t = time_calls(c->call, c->prepare, c->cases, c->outputs, results);
     const std::uint64_t mean = to_units(difference(t.total, empty.total), c->cases);
     const std::uint64_t fastest = to_units(difference(t.min, empty.min), 1);
     const std::uint64_t slowest = to_units(difference(t.max, empty.min), 1);
