@@ -15,7 +15,7 @@
 //   template <class S> static void run(State<S>&, const S* in, S* out) noexcept;  // timed
 // and every timed pass starts from freshly prepared states.
 //
-// The host keeps only well-conditioned cases: moving any input by 4 float ulps (relative) must
+// The host keeps only well-conditioned cases: moving any input by 8 float ulps (relative) must
 // move every output by at most half its tolerance, and no status or flag may change. So
 // a case sits away from branch points, clamps and decision thresholds, where float and double
 // legitimately differ by more than rounding; those are the host test suite's business. The

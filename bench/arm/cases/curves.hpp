@@ -2,8 +2,11 @@
 // foot, each with value, first and second phase derivative: capstep::curves::sagittal (exchange
 // slope r), lateral, lift, and push_lift (push depth, warp). Inputs phase (drawn slightly beyond
 // [0, 1] to cover the clamp), r, depth, warp; outputs 4 x (value, d/dp, d2/dp2, status).
-// Tolerance: the arguments reach 1.7 pi, so sin/cos in float are off by ~1e-7 absolute; values
-// (<= 1) get 1e-6, first derivatives (<= 2 pi^2) 1e-5, second (<= ~300) 1e-4, each + 1e-5 rel.
+// Tolerance: float evaluates the warped phase (and the trig arguments, up to 1.7 pi) a few ulps
+// off, ~2.4e-7 in phase terms, so each output is off by up to that times its own phase
+// derivative: |f'| <= ~10, |f''| <= ~100, |f'''| <= ~1000 over the drawn warps (<= 2x speed-up),
+// giving 2.4e-6, 2.4e-5, 2.4e-4. Tolerances: 5e-6 (values), 5e-5 (first), 5e-4 (second
+// derivatives), each + 1e-5 relative.
 #pragma once
 
 #include <capstep/curves.hpp>
@@ -17,7 +20,7 @@ struct Curves {
   static constexpr int inputs = 4;
   static constexpr int outputs = 16;
   static constexpr int cases = 128;
-  static constexpr Tolerance v{1e-6f, 1e-5f}, d1{1e-5f, 1e-5f}, d2{1e-4f, 1e-5f};
+  static constexpr Tolerance v{5e-6f, 1e-5f}, d1{5e-5f, 1e-5f}, d2{5e-4f, 1e-5f};
   static constexpr Tolerance tolerance[outputs] = {v, d1, d2, exact, v, d1, d2, exact,
                                                    v, d1, d2, exact, v, d1, d2, exact};
 

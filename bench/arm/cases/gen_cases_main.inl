@@ -22,10 +22,10 @@ float inputs_f[N][I];
 double inputs_d[N][I];
 double expected_d[N][O];
 
-/// See case_support.hpp: every input moved by +-4 float ulps moves no output by more than half
+/// See case_support.hpp: every input moved by +-8 float ulps moves no output by more than half
 /// its tolerance (an exact output, a status or flag, not at all).
 bool well_conditioned(const double* in, const double* base) {
-  const double step = 4.0 * 5.9604644775390625e-08;  // 4 * 2^-24
+  const double step = 8.0 * 5.9604644775390625e-08;  // 8 * 2^-24
   for (int k = 0; k < I; ++k) {
     if (in[k] == 0.0) continue;
     for (const double sign : {-1.0, 1.0}) {
@@ -92,13 +92,18 @@ int main(int argc, char** argv) {
   static float expected_f[N][O];
   int failures = 0;
   float worst = 0.0f;
+  int worst_case = 0, worst_output = 0;
   for (int n = 0; n < N; ++n) {
     float got[O];
     capstep_fw::evaluate<Case>(inputs_f[n], got);
     for (int k = 0; k < O; ++k) {
       expected_f[n][k] = static_cast<float>(expected_d[n][k]);
       const float ratio = capstep_fw::error_ratio(got[k], expected_f[n][k], Case::tolerance[k]);
-      if (ratio > worst) worst = ratio;
+      if (ratio > worst) {
+        worst = ratio;
+        worst_case = n;
+        worst_output = k;
+      }
       if (!std::isfinite(expected_d[n][k]) || !(ratio <= 1.0f)) {
         if (++failures <= 10) {
           std::fprintf(stderr, "%s: host float case %d output %d: got %.9g expected %.17g; inputs",
@@ -126,7 +131,8 @@ int main(int argc, char** argv) {
   write_table(f, "capstep_fw_expected", &expected_f[0][0], N, O);
   if (std::fclose(f) != 0) return 1;
   std::printf("%s: %d cases from %ld draws (%ld ill-conditioned); host float agrees with double "
-              "(max err/tol %.3f)\n",
-              Case::name, N, draws, ill_conditioned, static_cast<double>(worst));
+              "(max err/tol %.3f: case %d output %d)\n",
+              Case::name, N, draws, ill_conditioned, static_cast<double>(worst), worst_case,
+              worst_output);
   return 0;
 }
