@@ -38,3 +38,16 @@ set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENS
 capstep_add_test(test_curves test_curves.cpp curves_float_only.cpp)
 set_source_files_properties(curves_float_only.cpp PROPERTIES
   COMPILE_OPTIONS "-Wdouble-promotion;-Wconversion;-Wsign-conversion;-Wfloat-conversion")
+# Capture-step framework (issue 3): params + reference, balance, observer, closed-loop controller.
+capstep_add_test(test_capture_reference capture_step/test_reference.cpp)
+capstep_add_test(test_capture_balance capture_step/test_balance.cpp)
+capstep_add_test(test_capture_observer capture_step/test_observer.cpp)
+capstep_add_test(test_capture_controller capture_step/test_controller.cpp)
+# Kinematics, IK, leg IK, stability (issue 4); KDL only for the cross-check test.
+find_package(orocos_kdl REQUIRED)
+capstep_add_test(test_kinematics kinematics/test_kinematics.cpp kinematics/test_kinematics_kdl.cpp)
+target_include_directories(test_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics
+                           ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
+capstep_add_test(test_leg kinematics/test_leg.cpp)
+target_include_directories(test_leg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
