@@ -91,6 +91,9 @@ capstep_fw_component(lipm_propagate_planar lipm_propagate_planar LipmPropagatePl
 capstep_fw_component(lipm_time_to_position lipm_inverse_time LipmTimeToPosition)
 capstep_fw_component(lipm_time_to_velocity lipm_inverse_time LipmTimeToVelocity)
 capstep_fw_component(curves curves Curves)
+capstep_fw_component(leg_ik leg_ik LegIk)
+capstep_fw_component(capture_balance capture_step CaptureBalance)
+capstep_fw_component(capture_controller_update capture_step CaptureController)
 # ---- end of the component table ----
 
 # The benchmark image (every component) and the bare harness (code-size baseline).
