@@ -16,6 +16,9 @@ find_program(CAPSTEP_ARM_NM NAMES arm-none-eabi-nm REQUIRED)
 get_target_property(capstep_eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 file(GLOB_RECURSE capstep_fw_library_headers CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/include/capstep/*.hpp)
+# A case header may include another (full_cycle.hpp uses capture_step.hpp): all are dependencies.
+file(GLOB capstep_fw_case_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cases/*.hpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/cases/*.inl)
 
 # Flags of every firmware object: float math stays float (-Wdouble-promotion is an error),
 # errno-free libm calls so sqrtf becomes VSQRT, no asserts (newlib's __assert_func prints).
@@ -72,8 +75,7 @@ function(capstep_fw_component name header type)
     COMMAND ${CAPSTEP_HOST_CXX} -std=c++17 -O2 -Wall -Wextra -Wpedantic -Werror -Wdouble-promotion
             ${includes} ${gen_src} -o ${gen_exe}
     COMMAND ${gen_exe} ${data}
-    DEPENDS ${gen_src} ${CAPSTEP_FW_DIR}/cases/${header}.hpp ${CAPSTEP_FW_DIR}/cases/case_support.hpp
-            ${CAPSTEP_FW_DIR}/cases/gen_cases_main.inl ${capstep_fw_library_headers}
+    DEPENDS ${gen_src} ${capstep_fw_case_headers} ${capstep_fw_library_headers}
     COMMENT "Host cases and expected results for ${name}" VERBATIM)
   set(fw_src ${gen_dir}/fw_${name}.cpp)
   file(CONFIGURE OUTPUT ${fw_src} CONTENT
@@ -94,6 +96,7 @@ capstep_fw_component(curves curves Curves)
 capstep_fw_component(leg_ik leg_ik LegIk)
 capstep_fw_component(capture_balance capture_step CaptureBalance)
 capstep_fw_component(capture_controller_update capture_step CaptureController)
+capstep_fw_component(full_cycle full_cycle FullCycle)
 # ---- end of the component table ----
 
 # The benchmark image (every component) and the bare harness (code-size baseline).

@@ -4,7 +4,7 @@
 //
 // States are drawn as the library's own benchmark does: a step's reference for a random command
 // and side, the CoM on the nominal orbit at a random time of the step (from one half step before
-// the lateral apex to just before the exchange), plus a push of up to 0.2 m/s on each axis.
+// the lateral apex to the nominal exchange; a quarter in the last 15%), plus a push of up to 0.2 m/s on each axis.
 // Tolerances (both): positions 1e-5 m, velocities 1e-4 m/s, times 1e-5 s, + 1e-4 relative; flags
 // and status exact. The balance chains LIPM closed forms with C T <= ~3 (cosh <= 10) and the
 // 3.22 ZMP solve, so float rounding gives ~1e-6 m where the problem is well-conditioned; near
@@ -33,7 +33,10 @@ inline void draw_gait_state(Rng& rng, double* in) noexcept {
   const double side = rng.uniform(0.0, 1.0) < 0.5 ? 1.0 : -1.0;
   const cs::Command<double> command{rng.uniform(-0.3, 0.3), rng.uniform(-0.05, 0.05)};
   const cs::Reference<double> ref = cs::reference(p, command, side);
-  const double t = rng.uniform(-1.0, 0.95) * ref.half_step_time;
+  // A quarter of the states close to the exchange, so some updates exchange support.
+  const double t = (rng.uniform(0.0, 1.0) < 0.25 ? rng.uniform(0.85, 1.0)
+                                                 : rng.uniform(-1.0, 0.85)) *
+                   ref.half_step_time;
   const capstep::lipm::PlanarState<double> apex{Eigen::Vector2d(0.0, side * p.alpha),
                                                 Eigen::Vector2d(ref.apex_velocity_x, 0.0)};
   const auto com = capstep::lipm::propagate(p.C, apex, Eigen::Vector2d::Zero().eval(), t).state;
@@ -50,21 +53,36 @@ inline void draw_gait_state(Rng& rng, double* in) noexcept {
 template <typename S>
 capstep::lipm::PlanarState<S> com_state(const S* in) noexcept;
 
-/// True when a footstep [m] for swing side `side` sits within 1e-4 m of a step limit: there the
-/// clamp flag (and, once the earlier-step bisection lands the footstep on the limit itself, the
-/// footstep's last digits) are decided by rounding.
-inline bool footstep_on_limit(const Eigen::Vector2d& footstep, double side) noexcept {
+/// True when a footstep [m] for swing side `side` sits within 1e-4 m of a step limit. There the
+/// earlier-step bisection and its Newton polish land the footstep on the limit itself, so whether
+/// the clamp then fires (the balance's footstep_clamped flag) is decided by rounding:
+/// `include_on_limit` rejects those too (for components that output the flag). A footstep clamped
+/// onto the limit has the same value in both precisions, and whether its clamp is robust the
+/// perturbation filter checks, so components that output only values keep footsteps exactly on
+/// a limit and drop only the ones just inside it.
+inline bool footstep_near_limit(const Eigen::Vector2d& footstep, double side,
+                                bool include_on_limit) noexcept {
   const capstep::capture_step::Limits<double> L;
   const double lateral = side * footstep.y();
-  const double margin = 1e-4;
-  return std::fabs(std::fabs(footstep.x()) - L.step_x_max) < margin ||
-         std::fabs(lateral - L.step_y_min) < margin || std::fabs(lateral - L.step_y_max) < margin;
+  const double distance[3] = {std::fabs(std::fabs(footstep.x()) - L.step_x_max),
+                              std::fabs(lateral - L.step_y_min), std::fabs(lateral - L.step_y_max)};
+  for (const double d : distance) {
+    if ((include_on_limit || d > 1e-12) && d < 1e-4) return true;
+  }
+  return false;
 }
 
 template <typename S>
 capstep::lipm::PlanarState<S> com_state(const S* in) noexcept {
   using V = Eigen::Matrix<S, 2, 1>;
   return {V(in[3], in[4]), V(in[5], in[6])};
+}
+
+/// Starts `controller` on the drawn step (in[0..7], see draw_gait_state).
+template <typename S>
+void reset_controller(capstep::capture_step::Controller<S>& controller, const S* in) noexcept {
+  (void)controller.reset(in[2], com_state(in), capstep::capture_step::Command<S>{in[0], in[1]},
+                         in[7]);
 }
 
 }  // namespace detail
@@ -118,7 +136,7 @@ struct CaptureBalance {
     prepare(in, state);
     double out[outputs];
     run(state, in, out);
-    return !detail::footstep_on_limit(Eigen::Vector2d(out[3], out[4]), in[2]);
+    return !detail::footstep_near_limit(Eigen::Vector2d(out[3], out[4]), in[2], true);
   }
 };
 
@@ -142,8 +160,7 @@ struct CaptureController {
 
   template <typename S>
   static void prepare(const S* in, State<S>& state) noexcept {
-    (void)state.controller.reset(in[2], detail::com_state(in),
-                                 capstep::capture_step::Command<S>{in[0], in[1]}, in[7]);
+    detail::reset_controller(state.controller, in);
   }
 
   template <typename S>
@@ -176,7 +193,7 @@ struct CaptureController {
     prepare(in, state);
     double out[outputs];
     run(state, in, out);
-    return !detail::footstep_on_limit(Eigen::Vector2d(out[2], out[3]), out[12]);
+    return !detail::footstep_near_limit(Eigen::Vector2d(out[2], out[3]), out[12], false);
   }
 };
 
