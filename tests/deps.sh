@@ -22,4 +22,4 @@ CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST clang libclang-rt-14-dev"
 # ARM (bench/arm/cortex-m7 and bench/arm/aarch64-tests): cross compilers, QEMU, and the arm64
 # builds of the test dependencies through Debian multiarch (`dpkg --add-architecture arm64`).
 CAPSTEP_DEPS_CORTEX_M="gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm"
-CAPSTEP_DEPS_AARCH64="g++-aarch64-linux-gnu qemu-user librapidcheck-dev:arm64 libbenchmark-dev:arm64"
+CAPSTEP_DEPS_AARCH64="g++-aarch64-linux-gnu qemu-user librapidcheck-dev:arm64 libbenchmark-dev:arm64 liborocos-kdl-dev:arm64"
