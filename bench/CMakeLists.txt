@@ -4,9 +4,16 @@ find_package(orocos_kdl REQUIRED)
 # One executable, capstep_bench; each component adds its bench_*.cpp here.
 add_executable(capstep_bench
   bench_lipm.cpp
+  bench_capture_step.cpp
   bench_kinematics.cpp)
 target_link_libraries(capstep_bench PRIVATE capstep::capstep capstep_alloc_counter
                       benchmark::benchmark_main capstep_warnings ${orocos_kdl_LIBRARIES})
 target_include_directories(capstep_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${PROJECT_SOURCE_DIR}/tests/kinematics ${PROJECT_SOURCE_DIR}/tests/support
                            ${orocos_kdl_INCLUDE_DIRS})
+
+# Interpolation curves.
+target_sources(capstep_bench PRIVATE bench_curves.cpp)
+
+# The walker (issue 5): per-cycle update and motion generator.
+target_sources(capstep_bench PRIVATE bench_walker.cpp)

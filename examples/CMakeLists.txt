@@ -10,3 +10,6 @@ if(CAPSTEP_BUILD_TESTS)
   # The kinematics example checks itself (exit code): the README snippet cannot rot unnoticed.
   add_test(NAME example_03_leg_ik COMMAND capstep_03_leg_ik)
 endif()
+capstep_add_example(capstep_lipm_walk 02_lipm_walk/main.cpp)
+add_subdirectory(dynamixel)
+add_subdirectory(sim)

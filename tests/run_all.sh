@@ -3,8 +3,10 @@
 #  1. builds everything (dev preset: Debug, Eigen's asserts on) and runs every ctest case,
 #  2. builds and runs the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
 #  3. (part of 1) compiles every public header alone with -fno-exceptions -fno-rtti -Werror,
-#  4. installs the package and builds a downstream find_package(capstep) project against it.
+#  4. fuzzes the Dynamixel packet parser with libFuzzer (clang) for a bounded time,
+#  5. installs the package and builds a downstream find_package(capstep) project against it.
 set -euo pipefail
+SECONDS=0
 cd "$(dirname "$0")/.."
 source tests/deps.sh
 # shellcheck disable=SC2086
@@ -25,6 +27,9 @@ cmake --build --preset asan -j "$jobs"
 step "tests (asan+ubsan)"
 ctest --preset asan -j "$jobs"
 
+step "fuzz: Dynamixel parser (libFuzzer, ${CAPSTEP_FUZZ_SECONDS:-60} s)"
+bash examples/dynamixel/fuzz.sh "${CAPSTEP_FUZZ_SECONDS:-60}"
+
 step "install + downstream find_package(capstep) with -fno-exceptions -fno-rtti -Werror"
 prefix=$(mktemp -d)
 trap 'rm -rf "$prefix"' EXIT
@@ -33,4 +38,4 @@ cmake -S tests/downstream -B "$prefix/downstream" -G Ninja -DCMAKE_PREFIX_PATH="
 cmake --build "$prefix/downstream"
 "$prefix/downstream/capstep_downstream"
 
-step "all passed"
+step "all passed in ${SECONDS} s"
