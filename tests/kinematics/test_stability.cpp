@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include <capstep/cart_table.hpp>
 #include <capstep/kinematics/stability.hpp>
 
