@@ -145,7 +145,8 @@ class IkSolver {
     mu_ = Scalar(1);
     Scalar previous_error = std::numeric_limits<Scalar>::max();
     JointVector q_previous = q;
-    int no_progress = 0;  // consecutive accepted steps that did not lower the top error
+    Scalar best_error = std::numeric_limits<Scalar>::max();
+    int no_progress = 0;  // consecutive accepted steps that did not lower the best top error
     for (int it = 0;; ++it) {
       kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
       evaluate(tree, stack, q);
@@ -156,11 +157,18 @@ class IkSolver {
         q = q_previous;
         kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
         evaluate(tree, stack, q);
-      } else if (top_error_ < (Scalar(1) - options.progress_tolerance) * previous_error) {
-        mu_ = mu_ > Scalar(4e-4) ? Scalar(0.25) * mu_ : Scalar(1e-4);
-        no_progress = 0;
-      } else if (it > 0 && ++no_progress >= 3) {
-        stalled = true;  // the top task is at its (least-squares) optimum, up to rounding
+      } else {
+        if (top_error_ < (Scalar(1) - options.progress_tolerance) * previous_error) {
+          mu_ = mu_ > Scalar(4e-4) ? Scalar(0.25) * mu_ : Scalar(1e-4);
+        }
+        // Progress is a new best error: at a rounding floor (float, near a singular limit) the
+        // error jitters up and down, and comparing with the previous step alone never stalls.
+        if (top_error_ < (Scalar(1) - options.progress_tolerance) * best_error) {
+          best_error = top_error_;
+          no_progress = 0;
+        } else if (it > 0 && ++no_progress >= 3) {
+          stalled = true;  // the top task is at its (least-squares) optimum, up to rounding
+        }
       }
       previous_error = top_error_;
       q_previous = q;
@@ -174,7 +182,7 @@ class IkSolver {
         escaped = true;
         if (escape_limits(tree, q, options.limit_escape)) {
           stalled = false;
-          previous_error = std::numeric_limits<Scalar>::max();  // a deliberate jump
+          previous_error = best_error = std::numeric_limits<Scalar>::max();  // a deliberate jump
           mu_ = Scalar(1);
           continue;  // re-evaluate at the moved q (counts as an iteration)
         }
