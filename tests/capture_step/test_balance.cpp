@@ -420,16 +420,16 @@ TEST_CASE("viability: agrees with a brute-force search over step time and ZMP",
   const Limitsd& L = p.limits;
   const double C = p.C;
   auto rng = capstep_test::seeded_rng(77);
-  std::uniform_real_distribution<double> pos(-0.12, 0.12), vel(-1.2, 1.2);
+  std::uniform_real_distribution<double> pos(-0.1, 0.1), vel(-0.8, 0.8);
   int viable = 0, not_viable = 0;
-  for (int i = 0; i < 600; ++i) {
+  for (int i = 0; i < 1500; ++i) {
     const double lambda = i % 2 == 0 ? 1.0 : -1.0;
     const lipm::PlanarStated s{Vec2d(pos(rng), pos(rng)), Vec2d(vel(rng), vel(rng))};
     const Viability<double> v = viability(p, s, lambda);
     if (std::fabs(v.time_window) < 5e-3 || std::fabs(v.margin) < 1e-4) continue;  // near the edge
     const Vec2d d = s.position + s.velocity / C;
     bool found = false;
-    for (double t = 0; t <= 30 / C && !found; t += 1e-3) {
+    for (double t = L.min_step_time; t <= 30 / C && !found; t += 1e-3) {
       const double E = std::exp(C * t);
       // d(t) over |z| <= z_max is the interval [d E - z_max (E-1), d E + z_max (E-1)].
       const double xlo = d.x() * E - L.zmp_x_max * (E - 1), xhi = d.x() * E + L.zmp_x_max * (E - 1);

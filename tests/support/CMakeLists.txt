@@ -22,4 +22,7 @@ if(CAPSTEP_BUILD_TESTS)
   target_link_libraries(capstep_test_main PUBLIC Catch2::Catch2 rapidcheck capstep::capstep
                         PRIVATE capstep_warnings)
   target_include_directories(capstep_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  # GCC 12 at -O2 with the sanitizers (asan preset) warns "maybe-uninitialized" inside libstdc++'s
+  # <regex> as used by Catch2's main; not our code, and -Werror would stop the asan build.
+  target_compile_options(capstep_test_main PRIVATE -Wno-maybe-uninitialized)
 endif()

@@ -48,8 +48,8 @@ struct Viability {
   bool viable;         ///< a common step time exists for both axes (exact, see viability())
   Scalar margin;       ///< [m] min over the axes of the capture point's distance from the edge of
                        ///< its viable interval, ignoring timing; negative: that axis is lost
-  Scalar time_window;  ///< [s] how long the step may still wait (t_hi - t_lo); negative: no
-                       ///< common time; capped at 30/C
+  Scalar time_window;  ///< [s] t_hi - t_lo of the step times that work (t_lo >= min_step_time);
+                       ///< negative: no common time; capped at 30/C
 };
 
 namespace detail {
@@ -93,7 +93,8 @@ inline void feasible_growth(Scalar d, Scalar lo, Scalar hi, Scalar z_max, Scalar
 ///   sagittal: margin = step_x_max + z_x - |d_x|
 ///   lateral (e = lambda d_y): margin = min(e + z_y, step_y_max + z_y - e);
 /// e < -z_y means the CoM falls toward the support side, which only a crossover step could catch.
-/// viable additionally needs one step time that serves both axes (time_window >= 0).
+/// viable additionally needs one step time, no sooner than limits.min_step_time (the state is
+/// taken as the start of a step), that serves both axes (time_window >= 0).
 template <typename Scalar>
 [[nodiscard]] inline Viability<Scalar> viability(const Params<Scalar>& params,
                                                  const lipm::PlanarState<Scalar>& state_in_support,
@@ -113,7 +114,9 @@ template <typename Scalar>
   const Scalar m = mx < my ? mx : my;
 
   const Scalar t_cap = Scalar(30) / C;
-  Scalar E_lo = Scalar(1), E_hi = std::exp(Scalar(30));
+  // The next step cannot land sooner than min_step_time after this exchange.
+  const Scalar t_first = capstep::detail::clamp(L.min_step_time, Scalar(0), t_cap);
+  Scalar E_lo = std::exp(C * t_first), E_hi = std::exp(Scalar(30));
   detail::feasible_growth(d.x(), -(L.step_x_max + L.zmp_x_max), L.step_x_max + L.zmp_x_max,
                           L.zmp_x_max, E_lo, E_hi);
   detail::feasible_growth(e, L.step_y_min - L.zmp_y_max, L.step_y_max + L.zmp_y_max, L.zmp_y_max,
@@ -276,21 +279,28 @@ inline Eigen::Matrix<Scalar, 2, 1> step_excess(const Limits<Scalar>& L, Scalar l
 /// `com_in_support`: measured CoM state; `remaining_nominal_time` T^ [s] (3.23: set at the
 /// exchange, counted down; may be <= 0); `support_side` lambda. Optional outputs (null = not
 /// wanted): d S / d state (2x4) and d T / d state (1x4); rows of clamped outputs are zero.
+/// `earliest_exchange` [s]: the exchange cannot happen sooner (the controller passes what is
+/// left of limits.min_step_time); T is raised to it where needed.
 ///
 /// Step timing (limits.adjust_step_timing, not in the thesis): when the footstep for the crossing
 /// time T would exceed the sagittal or the outer lateral step limit, the exchange is brought
-/// forward to the latest T' in [0, T] whose footstep fits (bisection; the capture point only
-/// diverges with time, so the footstep grows with T'). If none fits, T' = 0 (step now).
+/// forward to the latest T' in [earliest_exchange, T] whose footstep fits (bisection, then Newton;
+/// the capture point only diverges with time, so the footstep grows with T'). If none fits,
+/// T' = earliest_exchange.
 template <typename Scalar>
 [[nodiscard]] inline Balance<Scalar> balance(const Params<Scalar>& params,
                                              const Reference<Scalar>& ref,
                                              const lipm::PlanarState<Scalar>& com_in_support,
                                              Scalar remaining_nominal_time, Scalar support_side,
                                              FootstepJacobian<Scalar>* J_footstep_state = nullptr,
-                                             TimeJacobian<Scalar>* J_time_state = nullptr) noexcept {
+                                             TimeJacobian<Scalar>* J_time_state = nullptr,
+                                             Scalar earliest_exchange = Scalar(0)) noexcept {
   using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
   using Vec4 = Eigen::Matrix<Scalar, 1, 4>;
   const Limits<Scalar>& L = params.limits;
+  const Scalar T_min = std::isfinite(earliest_exchange) && earliest_exchange > Scalar(0)
+                           ? earliest_exchange
+                           : Scalar(0);
   const Scalar C = params.C;
   const Scalar lambda = capstep::detail::sign_nonzero(support_side);
   Balance<Scalar> out{};
@@ -390,20 +400,25 @@ template <typename Scalar>
     T = T_cap;
     dT.setZero();
   }
+  // The swing foot cannot land before T_min (the robot's shortest step): wait for it.
+  if (T < T_min) {
+    T = T_min < T_cap ? T_min : T_cap;
+    dT.setZero();
+  }
 
   // --- Step timing: bring the exchange forward while the footstep would exceed the limits.
   const bool want_partials = J_footstep_state != nullptr || J_time_state != nullptr;
   detail::StepPlan<Scalar> plan = detail::plan_step(params, ref, c, lambda, zy.value, dZy, T, false);
   int active = -1;  // which limit fixed T' (0 sagittal, 1 lateral), for the Jacobian
-  if (L.adjust_step_timing && T > Scalar(0) &&
+  if (L.adjust_step_timing && T > T_min &&
       detail::step_excess(L, lambda, plan.footstep).maxCoeff() > Scalar(0)) {
     const detail::StepPlan<Scalar> now = detail::plan_step(params, ref, c, lambda, zy.value, dZy,
-                                                           Scalar(0), false);
+                                                           T_min, false);
     if (detail::step_excess(L, lambda, now.footstep).maxCoeff() > Scalar(0)) {
-      T = Scalar(0);  // nothing fits: step at once, clamped
+      T = T_min;  // nothing fits: step as soon as possible, clamped
       dT.setZero();
     } else {
-      Scalar lo = Scalar(0), hi = T;
+      Scalar lo = T_min, hi = T;
       const Scalar tol = Scalar(64) * capstep::detail::epsilon<Scalar>() * T + Scalar(1e-6) / C;
       for (int i = 0; i < 60 && hi - lo > tol; ++i) {
         const Scalar mid = Scalar(0.5) * (lo + hi);

@@ -85,16 +85,19 @@ class Controller {
   }
 
   /// Starts a step on swing side `support_side` from `com_in_support`, with T^ =
-  /// `remaining_nominal_time` (default, NaN: tau_out, as from the lateral apex). Returns the first
-  /// command for the plant.
+  /// `remaining_nominal_time` and `elapsed_in_step` [s] since its support exchange (defaults,
+  /// NaN: tau_out for both, as at the lateral apex). Returns the first command for the plant.
+  /// No exchange happens sooner than limits.min_step_time after the previous one.
   Output reset(Scalar support_side, const lipm::PlanarState<Scalar>& com_in_support,
                const Command<Scalar>& command,
-               Scalar remaining_nominal_time = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
+               Scalar remaining_nominal_time = std::numeric_limits<Scalar>::quiet_NaN(),
+               Scalar elapsed_in_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
     lambda_ = capstep::detail::sign_nonzero(support_side);
     ref_ = reference(params_, command, lambda_);
     nominal_remaining_ = std::isfinite(remaining_nominal_time) ? remaining_nominal_time
                                                                : ref_.half_step_time;
-    elapsed_ = Scalar(0);
+    // Default: starting at the lateral apex, half a nominal step has passed.
+    elapsed_ = std::isfinite(elapsed_in_step) ? elapsed_in_step : ref_.half_step_time;
     steps_ = 0;
     observer_.reset(com_in_support);
     last_ = plan(false, Vec2::Zero(), Status::ok);
@@ -187,7 +190,11 @@ class Controller {
     out.steps = steps_;
     out.command_clamped = ref_.command_clamped;
     if (config_.balance) {
-      const Balance<Scalar> b = balance(params_, ref_, est, nominal_remaining_, lambda_);
+      const Scalar earliest = params_.limits.min_step_time - elapsed_;
+      const Balance<Scalar> b =
+          balance(params_, ref_, est, nominal_remaining_, lambda_,
+                  static_cast<FootstepJacobian<Scalar>*>(nullptr),
+                  static_cast<TimeJacobian<Scalar>*>(nullptr), earliest);
       out.zmp = b.zmp;
       out.footstep = b.footstep;
       out.remaining_time = b.remaining_time;
@@ -198,7 +205,9 @@ class Controller {
       out.status = b.status;
     } else {
       out.zmp = Vec2::Zero();
-      out.remaining_time = nominal_remaining_ > Scalar(0) ? nominal_remaining_ : Scalar(0);
+      const Scalar earliest = params_.limits.min_step_time - elapsed_;
+      out.remaining_time = nominal_remaining_ > earliest ? nominal_remaining_ : earliest;
+      if (!(out.remaining_time > Scalar(0))) out.remaining_time = Scalar(0);
       out.footstep = ref_.footstep;
       out.footstep_clamped = detail::clamp_footstep(params_.limits, lambda_, out.footstep);
       out.zmp_clamped = false;

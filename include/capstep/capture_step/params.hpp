@@ -49,6 +49,7 @@ struct Limits {
   Scalar gravity = standard_gravity<Scalar>;  ///< [m/s^2]
   SpeedRelation speed_relation = SpeedRelation::corrected;
   bool adjust_step_timing = true;          ///< balance may step earlier to keep S in the limits
+  Scalar min_step_time = Scalar(0.2);      ///< shortest support phase the robot can step in [s]
   int max_iterations = 64;                 ///< bound of the fixed-point solves
 };
 
@@ -133,7 +134,8 @@ template <typename Scalar>
       detail::positive_finite(L.apex_offset) && detail::positive_finite(L.zmp_x_max) &&
       detail::positive_finite(L.zmp_y_max) && detail::positive_finite(L.step_x_max) &&
       detail::positive_finite(L.step_y_min) && detail::positive_finite(L.step_y_max) &&
-      detail::positive_finite(L.gravity) && L.apex_offset < L.lateral_offset &&
+      detail::positive_finite(L.gravity) && std::isfinite(L.min_step_time) &&
+      L.min_step_time >= Scalar(0) && L.apex_offset < L.lateral_offset &&
       L.step_y_min < L.step_y_max && L.max_iterations > 0;
   const lipm::PendulumConstant<Scalar> pc = lipm::pendulum_constant(L.com_height, L.gravity);
   if (!valid || pc.status != Status::ok) {

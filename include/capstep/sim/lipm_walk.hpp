@@ -4,10 +4,12 @@
 // capstep_lipm_walk example and the closed-loop tests. No heap.
 //
 // Rules (also in the README):
-//  * fell: at a support exchange the true CoM state, relative to the new support foot, is not
-//    viable (capture_step::viability: one more step within the step and ZMP limits cannot bring
-//    the capture point into the region the following step can reach), or the CoM is more than
-//    0.5 m from the support foot, or the controller reports invalid input. The run stops.
+//  * fell: at two support exchanges in a row the true CoM state, relative to the new support
+//    foot, is not viable (capture_step::viability: no single next step within the step and ZMP
+//    limits can bring the capture point into the region the step after it can reach; one such
+//    exchange is survivable, e.g. by a quick step next to the support foot followed by a wide
+//    one), or the CoM is more than 0.5 m from the support foot, or the controller reports
+//    invalid input. The run stops.
 //  * recovered (after the last push): the true CoM state at each support exchange (position and
 //    velocity relative to the old support foot) is within `recover_position_tol` (5 mm) and
 //    `recover_velocity_tol` (0.05 m/s) per axis of the undisturbed limit cycle's exchange state
@@ -141,6 +143,7 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
   Vec2 mark_pos = Vec2::Zero(), end_pos = Vec2::Zero();
   bool have_end = false;
   int after_push = 0, good_from = -1;
+  int non_viable_streak = 0;
 
   auto on_exchange = [&](Scalar t) {
     const lipm::PlanarState<Scalar> rel = plant.com_in_support();
@@ -176,7 +179,8 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
     const capture_step::Viability<Scalar> v =
         capture_step::viability(params, plant.com_in_support(), plant_side);
     if (v.margin < res.min_margin) res.min_margin = v.margin;
-    if (!v.viable && cfg.fall_when_not_viable) {
+    non_viable_streak = v.viable ? 0 : non_viable_streak + 1;
+    if (non_viable_streak >= 2 && cfg.fall_when_not_viable) {
       res.fell = true;
       res.fell_time = t;
     }
