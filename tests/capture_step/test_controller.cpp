@@ -312,6 +312,49 @@ TEMPLATE_TEST_CASE("controller: the per-cycle update allocates nothing / exchang
   }
 }
 
+TEST_CASE("controller: the end-of-step target is where the plant exchanges and the phase runs 0 to 1",
+          "[capture_step][controller][closed_loop]") {
+  sim::WalkConfig<double> cfg = walk(0.15, 0.03, 5.0);
+  cfg.add_push(2.1, 0.2, -0.1);  // the prediction must hold after a push too (same ZMP held)
+  const double dt = 1.0 / cfg.rate;
+  const double C = make_params(cfg.limits).C;
+  ControllerOutput<double> prev{};
+  bool have_prev = false;
+  double worst = 0;
+  int phase_drops = 0, phase_rises = 0, exchanges = 0;
+  const sim::WalkResult<double> r = sim::run_walk(cfg, [&](const sim::CycleLog<double>& l) {
+    const ControllerOutput<double>& o = *l.output;
+    CHECK(o.phase >= 0);
+    CHECK(o.phase <= 1);
+    if (have_prev && o.exchanged) {
+      ++exchanges;
+      if (o.phase < prev.phase) ++phase_drops;
+      // The true state at the exchange: back from now over the part of the cycle after it (ZMP
+      // at the new foot), then into the old foot's frame.
+      const double after = dt - prev.remaining_time;
+      const lipm::PlanarStated now{l.com.position - l.foot, l.com.velocity};
+      lipm::PlanarStated at = lipm::propagate(C, now, Vec2d::Zero().eval(), -after).state;
+      at.position += prev.footstep;
+      const double err = (at.position - prev.end_of_step.position).norm() +
+                         (at.velocity - prev.end_of_step.velocity).norm() / C;
+      // Right after the push the observer is still converging (its estimate is what the plan
+      // starts from); later the plan must be exact.
+      if (l.time < 2.1 || l.time > 2.6) worst = err > worst ? err : worst;
+    } else if (have_prev) {
+      if (o.phase >= prev.phase - 1e-12) ++phase_rises;
+      else FAIL_CHECK("phase decreased within a step at t = " << l.time);
+    }
+    prev = o;
+    have_prev = true;
+  });
+  REQUIRE_FALSE(r.fell);
+  CHECK(exchanges >= 10);
+  CHECK(phase_drops == exchanges);
+  CHECK(phase_rises > 100);
+  CAPTURE(worst);
+  CHECK(worst < 1e-9);  // RK4 at 1 kHz against the closed-form plan
+}
+
 TEST_CASE("controller: float and double walk the same gait", "[capture_step][controller][closed_loop]") {
   sim::WalkConfig<float> f;
   f.command = {0.15f, 0.02f};
