@@ -3,7 +3,7 @@ include(${Catch2_DIR}/Catch.cmake)
 # capstep_add_test(<name> <sources...>): one executable per component; every Catch test case is
 # registered with ctest on its own. RapidCheck runs with a fixed seed under ctest so CI is
 # reproducible; set RC_PARAMS yourself (e.g. "seed=42 max_success=10000") to explore.
-set(CAPSTEP_RC_PARAMS "seed=20261213" CACHE STRING "RapidCheck parameters used under ctest")
+set(CAPSTEP_RC_PARAMS "seed=20261213 max_success=500" CACHE STRING "RapidCheck parameters used under ctest")
 function(capstep_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE capstep_test_main capstep_alloc_counter capstep::capstep
@@ -14,6 +14,8 @@ function(capstep_add_test name)
 endfunction()
 
 capstep_add_test(test_support support/test_alloc_counter.cpp)
+capstep_add_test(test_lipm test_lipm.cpp)
+capstep_add_test(test_cart_table test_cart_table.cpp)
 
 # Every public header compiles on its own as C++17 with -fno-exceptions -fno-rtti and all
 # warnings as errors: proves each includes what it uses and nothing needs exceptions or RTTI.
@@ -32,8 +34,20 @@ target_link_libraries(capstep_header_check PRIVATE capstep::capstep capstep_warn
 target_compile_options(capstep_header_check PRIVATE -fno-exceptions -fno-rtti)
 set_target_properties(capstep_header_check PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
 
+# Interpolation curves; curves_float_only.cpp proves the float path does no double math.
+capstep_add_test(test_curves test_curves.cpp curves_float_only.cpp)
+set_source_files_properties(curves_float_only.cpp PROPERTIES
+  COMPILE_OPTIONS "-Wdouble-promotion;-Wconversion;-Wsign-conversion;-Wfloat-conversion")
 # Capture-step framework (issue 3): params + reference, balance, observer, closed-loop controller.
 capstep_add_test(test_capture_reference capture_step/test_reference.cpp)
 capstep_add_test(test_capture_balance capture_step/test_balance.cpp)
 capstep_add_test(test_capture_observer capture_step/test_observer.cpp)
 capstep_add_test(test_capture_controller capture_step/test_controller.cpp)
+# Kinematics, IK, leg IK, stability (issue 4); KDL only for the cross-check test.
+find_package(orocos_kdl REQUIRED)
+capstep_add_test(test_kinematics kinematics/test_kinematics.cpp kinematics/test_kinematics_kdl.cpp)
+target_include_directories(test_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics
+                           ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
+capstep_add_test(test_leg kinematics/test_leg.cpp)
+target_include_directories(test_leg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)

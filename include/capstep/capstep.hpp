@@ -5,6 +5,7 @@
 #include "capstep/scalar.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/cart_table.hpp"
+#include "capstep/curves.hpp"
 #include "capstep/capture_step/params.hpp"
 #include "capstep/capture_step/reference.hpp"
 #include "capstep/capture_step/balance.hpp"
