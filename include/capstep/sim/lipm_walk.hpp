@@ -4,12 +4,12 @@
 // capstep_lipm_walk example and the closed-loop tests. No heap.
 //
 // Rules (also in the README):
-//  * fell: at two support exchanges in a row the true CoM state, relative to the new support
-//    foot, is not viable (capture_step::viability: no single next step within the step and ZMP
-//    limits can bring the capture point into the region the step after it can reach; one such
-//    exchange is survivable, e.g. by a quick step next to the support foot followed by a wide
-//    one), or the CoM is more than 0.5 m from the support foot, or the controller reports
-//    invalid input. The run stops.
+//  * fell: at a support exchange the true CoM state, relative to the new support foot, is not
+//    capturable (capture_step::capturability: no sequence of steps, each no sooner than
+//    min_step_time after the previous exchange, landing within the step limits without crossing
+//    the feet, with the ZMP inside the foot, can bring it to rest; exact per axis), or the CoM is
+//    more than 0.5 m from the support foot, or the controller reports invalid input. The run
+//    stops.
 //  * recovered (after the last push): the true CoM state at each support exchange (position and
 //    velocity relative to the old support foot) is within `recover_position_tol` (5 mm) and
 //    `recover_velocity_tol` (0.05 m/s) per axis of the undisturbed limit cycle's exchange state
@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 
+#include "capstep/capture_step/capturability.hpp"
 #include "capstep/capture_step/controller.hpp"
 #include "capstep/capture_step/params.hpp"
 #include "capstep/capture_step/reference.hpp"
@@ -59,7 +60,7 @@ struct WalkConfig {
   Scalar recover_position_tol = Scalar(0.005);  ///< [m]
   Scalar recover_velocity_tol = Scalar(0.05);   ///< [m/s]
   bool measure_velocity = false;     ///< also hand the controller the true CoM velocity
-  bool fall_when_not_viable = true;  ///< false: only the 0.5 m rule (for studying the rule)
+  bool fall_when_not_capturable = true;  ///< false: only the 0.5 m rule (for studying the rule)
 
   bool add_push(Scalar time, Scalar dvx, Scalar dvy) noexcept {
     if (push_count >= max_pushes) return false;
@@ -78,7 +79,7 @@ struct WalkResult {
   bool recovered = false;
   int steps_to_recover = -1;      ///< -1: none (JSON null)
   int side_mismatches = 0;        ///< controller and plant disagreed on the support side
-  Scalar min_margin = Scalar(1);  ///< smallest viability margin at an exchange [m]
+  Scalar min_margin = Scalar(1);  ///< smallest capturability margin at an exchange [m]
   Status params_status = Status::ok;
   /// The last exchange state per side (index 0: lambda = -1, 1: +1), relative to the old foot.
   lipm::PlanarState<Scalar> last_exchange[2]{};
@@ -143,7 +144,6 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
   Vec2 mark_pos = Vec2::Zero(), end_pos = Vec2::Zero();
   bool have_end = false;
   int after_push = 0, good_from = -1;
-  int non_viable_streak = 0;
 
   auto on_exchange = [&](Scalar t) {
     const lipm::PlanarState<Scalar> rel = plant.com_in_support();
@@ -176,11 +176,11 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
     plant.exchange(step);
     plant_side = -plant_side;
     ++res.steps;
-    const capture_step::Viability<Scalar> v =
-        capture_step::viability(params, plant.com_in_support(), plant_side);
-    if (v.margin < res.min_margin) res.min_margin = v.margin;
-    non_viable_streak = v.viable ? 0 : non_viable_streak + 1;
-    if (non_viable_streak >= 2 && cfg.fall_when_not_viable) {
+    const capture_step::Capturability<Scalar> v =
+        capture_step::capturability(params, plant.com_in_support(), plant_side);
+    const Scalar margin = v.margin_x < v.margin_y ? v.margin_x : v.margin_y;
+    if (margin < res.min_margin) res.min_margin = margin;
+    if (!v.capturable && cfg.fall_when_not_capturable) {
       res.fell = true;
       res.fell_time = t;
     }

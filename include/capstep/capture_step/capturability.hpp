@@ -1,0 +1,92 @@
+// Infinite-step capturability of the capture-step pendulum within the step limits: the exact
+// rule behind "fell" (not in the thesis; the N-step analysis of Koolen et al. 2012, extended to
+// alternating support sides whose feet may not cross).
+//
+// Model (per axis, support frame): capture point d = x + x'/C, d(t) = z + (d0 - z) e^{Ct} under a
+// ZMP z held within +-z_max; a step lands no sooner than t_min = limits.min_step_time after the
+// previous exchange, E = e^{C t_min}. Once |d| <= z_max the ZMP alone brings the CoM to rest.
+// Beyond that d diverges away from z, so the best any strategy can do is to hold z at the limit on
+// the side of d, step as early as allowed, and land as far toward the fall as allowed; the
+// capturable set is the interval whose boundary that strategy holds fixed:
+//  * sagittal (steps up to +-l_x both ways): d' = z + (d - z) E - l_x = d at
+//        |d_x| <= d_x* = z_x + l_x / (E - 1);
+//  * lateral, e = lambda d_y (positive toward the swing side). Falling toward the swing side (A)
+//    the foot lands up to l_max away; the next swing side is then the other one (B), where the
+//    foot must stay at least l_min on the far side of the support foot (no crossing), which sends
+//    the capture point l_min further. Two steps A -> B -> A give
+//        e'' = z + ((e - z) E - l_max) E + l_min,   fixed point
+//        e_A* = z_y + (E l_max - l_min) / (E^2 - 1),
+//    and falling toward the support side (B first, u = -e) must reach A inside e_A*:
+//        u <= e_B* = z_y + (e_A* - l_min - z_y) / E.
+// Each axis is exact on its own; the two share the step times, so the product of the intervals
+// is an outer bound: a state outside it is lost whatever the controller does.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Core>
+
+#include "capstep/capture_step/params.hpp"
+#include "capstep/lipm.hpp"
+#include "capstep/scalar.hpp"
+
+namespace capstep {
+namespace capture_step {
+
+/// Result of capturability().
+template <typename Scalar>
+struct Capturability {
+  bool capturable;  ///< inside the capturable set on both axes
+  Scalar margin_x;  ///< [m] d_x* - |d_x|; negative: lost sagittally
+  Scalar margin_y;  ///< [m] min(e_A* - e, e_B* + e); negative: lost laterally
+};
+
+/// The capturable set's bounds for `limits` (see the file comment) [m]; +inf for t_min = 0.
+template <typename Scalar>
+struct CapturableBounds {
+  Scalar sagittal;       ///< d_x*
+  Scalar toward_swing;   ///< e_A*
+  Scalar toward_support; ///< e_B*
+};
+
+template <typename Scalar>
+[[nodiscard]] inline CapturableBounds<Scalar> capturable_bounds(const Params<Scalar>& params) noexcept {
+  const Limits<Scalar>& L = params.limits;
+  const Scalar Em1 = std::expm1(params.C * L.min_step_time);  // E - 1 >= 0
+  if (!(Em1 > Scalar(0))) {
+    const Scalar inf = std::numeric_limits<Scalar>::infinity();
+    return {inf, inf, inf};
+  }
+  const Scalar E = Em1 + Scalar(1);
+  const Scalar sag = L.zmp_x_max + L.step_x_max / Em1;
+  const Scalar a = L.zmp_y_max + (E * L.step_y_max - L.step_y_min) / (Em1 * (E + Scalar(1)));
+  const Scalar b = L.zmp_y_max + (a - L.step_y_min - L.zmp_y_max) / E;
+  return {sag, a, b};
+}
+
+/// Whether `state_in_support` (CoM relative to the support foot, swing side `support_side`, taken
+/// at a support exchange) can still be brought to rest by any sequence of steps within the limits.
+template <typename Scalar>
+[[nodiscard]] inline Capturability<Scalar> capturability(
+    const Params<Scalar>& params, const lipm::PlanarState<Scalar>& state_in_support,
+    Scalar support_side) noexcept {
+  if (!state_in_support.position.allFinite() || !state_in_support.velocity.allFinite()) {
+    return {false, -Scalar(1), -Scalar(1)};
+  }
+  const CapturableBounds<Scalar> b = capturable_bounds(params);
+  const Eigen::Matrix<Scalar, 2, 1> d = lipm::capture_point(params.C, state_in_support);
+  const Scalar e = capstep::detail::sign_nonzero(support_side) * d.y();
+  const Scalar mx = b.sagittal - std::fabs(d.x());
+  const Scalar ma = b.toward_swing - e, mb = b.toward_support + e;
+  const Scalar my = ma < mb ? ma : mb;
+  // Infinite bounds (t_min = 0) give an infinite margin; keep it finite for callers that log it.
+  const Scalar big = Scalar(1e6);
+  return {mx >= Scalar(0) && my >= Scalar(0), mx < big ? mx : big, my < big ? my : big};
+}
+
+using Capturabilityf = Capturability<float>;
+using Capturabilityd = Capturability<double>;
+
+}  // namespace capture_step
+}  // namespace capstep
