@@ -11,3 +11,8 @@
 #include "capstep/capture_step/balance.hpp"
 #include "capstep/capture_step/observer.hpp"
 #include "capstep/capture_step/controller.hpp"
+#include "capstep/gait/command.hpp"
+#include "capstep/gait/state_machine.hpp"
+#include "capstep/gait/servo_correction.hpp"
+#include "capstep/gait/motion.hpp"
+#include "capstep/gait/walker.hpp"
