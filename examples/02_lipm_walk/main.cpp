@@ -5,8 +5,8 @@
 //
 //   capstep_lipm_walk [--vx M_S] [--vy M_S] [--duration S] [--rate HZ] [--balance on|off]
 //                     [--push T:DVX:DVY]... [--noise SIGMA_M] [--seed N] [--csv FILE] [--plot FILE]
-//                     [--observer-bw RAD_S]
-//   capstep_lipm_walk --sweep [--rate HZ] [--observer-bw RAD_S]
+//                     [--observer-bw RAD_S] [--min-step-time S]
+//   capstep_lipm_walk --sweep [--rate HZ] [--observer-bw RAD_S] [--min-step-time S]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -27,7 +27,8 @@ void usage() {
   std::cerr << "usage: capstep_lipm_walk [--vx M_S] [--vy M_S] [--duration S] [--rate HZ]\n"
                "                         [--balance on|off] [--push T:DVX:DVY]... [--noise SIGMA_M]\n"
                "                         [--seed N] [--csv FILE] [--plot FILE] [--observer-bw RAD_S]\n"
-               "       capstep_lipm_walk --sweep [--rate HZ] [--observer-bw RAD_S]\n";
+               "                         [--min-step-time S]\n"
+               "       capstep_lipm_walk --sweep [--rate HZ] [--observer-bw RAD_S] [--min-step-time S]\n";
 }
 
 bool parse_double(const char* text, double& out) {
@@ -126,6 +127,7 @@ int main(int argc, char** argv) {
     else if (arg == "--rate") { value(v); cfg.rate = v; }
     else if (arg == "--noise") { value(v); cfg.noise = v; }
     else if (arg == "--observer-bw") { value(v); cfg.observer_bandwidth = v; }
+    else if (arg == "--min-step-time") { value(v); cfg.limits.min_step_time = v; }
     else if (arg == "--seed") { value(v); cfg.seed = static_cast<std::uint64_t>(v); }
     else if (arg == "--balance" && i + 1 < argc) {
       const std::string b = argv[++i];
@@ -146,8 +148,10 @@ int main(int argc, char** argv) {
     else if (arg == "--help" || arg == "-h") { usage(); return 0; }
     else { usage(); return 2; }
   }
-  if (!(cfg.rate >= 1 && cfg.rate <= 10000) || !(cfg.duration > 0) || !(cfg.noise >= 0)) {
-    std::cerr << "capstep_lipm_walk: need 1 <= rate <= 10000, duration > 0, noise >= 0\n";
+  if (!(cfg.rate >= 1 && cfg.rate <= 10000) || !(cfg.duration > 0) || !(cfg.noise >= 0) ||
+      !(cfg.limits.min_step_time >= 0 && cfg.limits.min_step_time <= 1)) {
+    std::cerr << "capstep_lipm_walk: need 1 <= rate <= 10000, duration > 0, noise >= 0, "
+                 "0 <= min-step-time <= 1\n";
     return 2;
   }
   if (do_sweep) return sweep(cfg);

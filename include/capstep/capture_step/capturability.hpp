@@ -20,6 +20,14 @@
 //        u <= e_B* = z_y + (e_A* - l_min - z_y) / E.
 // Each axis is exact on its own; the two share the step times, so the product of the intervals
 // is an outer bound: a state outside it is lost whatever the controller does.
+//
+// Mid-step (capturability(..., earliest_step)): the first step can land after t_1 (what is left of
+// t_min), E_1 = e^{C t_1}; the later ones every t_min as above. Holding z toward the fall until t_1
+// and stepping then gives the bounds one step earlier:
+//        |d_x| <= z_x + (d_x* + l_x - z_x) / E_1,
+//        e <= z_y + (e_B* + l_max - z_y) / E_1   (the wide step leaves it within e_B* of the foot),
+//        u <= z_y + (e_A* - l_min - z_y) / E_1   (the inner step leaves it within e_A*),
+// which equal d_x*, e_A*, e_B* for t_1 = t_min.
 #pragma once
 
 #include <cmath>
@@ -50,8 +58,13 @@ struct CapturableBounds {
   Scalar toward_support; ///< e_B*
 };
 
+/// With `earliest_step` [s] (clamped to [0, min_step_time]; NaN: min_step_time) the bounds for a
+/// state whose first step can land no sooner than that (mid-step); the default is a state at an
+/// exchange.
 template <typename Scalar>
-[[nodiscard]] inline CapturableBounds<Scalar> capturable_bounds(const Params<Scalar>& params) noexcept {
+[[nodiscard]] inline CapturableBounds<Scalar> capturable_bounds(
+    const Params<Scalar>& params,
+    Scalar earliest_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
   const Limits<Scalar>& L = params.limits;
   const Scalar Em1 = std::expm1(params.C * L.min_step_time);  // E - 1 >= 0
   if (!(Em1 > Scalar(0))) {
@@ -62,19 +75,25 @@ template <typename Scalar>
   const Scalar sag = L.zmp_x_max + L.step_x_max / Em1;
   const Scalar a = L.zmp_y_max + (E * L.step_y_max - L.step_y_min) / (Em1 * (E + Scalar(1)));
   const Scalar b = L.zmp_y_max + (a - L.step_y_min - L.zmp_y_max) / E;
-  return {sag, a, b};
+  if (!(earliest_step < L.min_step_time)) return {sag, a, b};  // at an exchange (or NaN)
+  const Scalar t1 = earliest_step > Scalar(0) ? earliest_step : Scalar(0);
+  const Scalar E1 = std::exp(params.C * t1);
+  return {L.zmp_x_max + (sag + L.step_x_max - L.zmp_x_max) / E1,
+          L.zmp_y_max + (b + L.step_y_max - L.zmp_y_max) / E1,
+          L.zmp_y_max + (a - L.step_y_min - L.zmp_y_max) / E1};
 }
 
-/// Whether `state_in_support` (CoM relative to the support foot, swing side `support_side`, taken
-/// at a support exchange) can still be brought to rest by any sequence of steps within the limits.
+/// Whether `state_in_support` (CoM relative to the support foot, swing side `support_side`) can
+/// still be brought to rest by any sequence of steps within the limits. `earliest_step` [s]: when
+/// the first step can land at the soonest (default: min_step_time, a state at an exchange).
 template <typename Scalar>
 [[nodiscard]] inline Capturability<Scalar> capturability(
     const Params<Scalar>& params, const lipm::PlanarState<Scalar>& state_in_support,
-    Scalar support_side) noexcept {
+    Scalar support_side, Scalar earliest_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
   if (!state_in_support.position.allFinite() || !state_in_support.velocity.allFinite()) {
     return {false, -Scalar(1), -Scalar(1)};
   }
-  const CapturableBounds<Scalar> b = capturable_bounds(params);
+  const CapturableBounds<Scalar> b = capturable_bounds(params, earliest_step);
   const Eigen::Matrix<Scalar, 2, 1> d = lipm::capture_point(params.C, state_in_support);
   const Scalar e = capstep::detail::sign_nonzero(support_side) * d.y();
   const Scalar mx = b.sagittal - std::fabs(d.x());
