@@ -391,7 +391,9 @@ TEMPLATE_TEST_CASE("balance: footstep clamp is flagged and stepping earlier keep
   Limits<S> plain_limits;
   plain_limits.adjust_step_timing = false;
   const Params<S> plain = make_params(plain_limits);
-  const Params<S> timed = make_params<S>();
+  Limits<S> timed_limits;
+  timed_limits.min_step_time = S(0.2);  // the example robot's shortest step
+  const Params<S> timed = make_params(timed_limits);
   const double C = double(timed.C);
   const S lambda = S(1);
   const Reference<S> ref = reference(timed, Command<S>{S(0), S(0)}, lambda);
@@ -416,36 +418,41 @@ TEMPLATE_TEST_CASE("balance: footstep clamp is flagged and stepping earlier keep
 
 TEST_CASE("viability: agrees with a brute-force search over step time and ZMP",
           "[capture_step][balance][viability]") {
-  const Paramsd p = make_params<double>();
-  const Limitsd& L = p.limits;
-  const double C = p.C;
-  auto rng = capstep_test::seeded_rng(77);
-  std::uniform_real_distribution<double> pos(-0.1, 0.1), vel(-0.8, 0.8);
-  int viable = 0, not_viable = 0;
-  for (int i = 0; i < 1500; ++i) {
-    const double lambda = i % 2 == 0 ? 1.0 : -1.0;
-    const lipm::PlanarStated s{Vec2d(pos(rng), pos(rng)), Vec2d(vel(rng), vel(rng))};
-    const Viability<double> v = viability(p, s, lambda);
-    if (std::fabs(v.time_window) < 5e-3 || std::fabs(v.margin) < 1e-4) continue;  // near the edge
-    const Vec2d d = s.position + s.velocity / C;
-    bool found = false;
-    for (double t = L.min_step_time; t <= 30 / C && !found; t += 1e-3) {
-      const double E = std::exp(C * t);
-      // d(t) over |z| <= z_max is the interval [d E - z_max (E-1), d E + z_max (E-1)].
-      const double xlo = d.x() * E - L.zmp_x_max * (E - 1), xhi = d.x() * E + L.zmp_x_max * (E - 1);
-      const double e = lambda * d.y();
-      const double ylo = e * E - L.zmp_y_max * (E - 1), yhi = e * E + L.zmp_y_max * (E - 1);
-      const bool x_ok = xhi >= -(L.step_x_max + L.zmp_x_max) && xlo <= L.step_x_max + L.zmp_x_max;
-      const bool y_ok = yhi >= L.step_y_min - L.zmp_y_max && ylo <= L.step_y_max + L.zmp_y_max;
-      found = x_ok && y_ok;
+  for (double t_min : {0.0, 0.2}) {  // no shortest step (the default), the example robot's
+    CAPTURE(t_min);
+    Limitsd limits;
+    limits.min_step_time = t_min;
+    const Paramsd p = make_params(limits);
+    const Limitsd& L = p.limits;
+    const double C = p.C;
+    auto rng = capstep_test::seeded_rng(77);
+    std::uniform_real_distribution<double> pos(-0.1, 0.1), vel(-0.8, 0.8);
+    int viable = 0, not_viable = 0;
+    for (int i = 0; i < 1500; ++i) {
+      const double lambda = i % 2 == 0 ? 1.0 : -1.0;
+      const lipm::PlanarStated s{Vec2d(pos(rng), pos(rng)), Vec2d(vel(rng), vel(rng))};
+      const Viability<double> v = viability(p, s, lambda);
+      if (std::fabs(v.time_window) < 5e-3 || std::fabs(v.margin) < 1e-4) continue;  // near the edge
+      const Vec2d d = s.position + s.velocity / C;
+      bool found = false;
+      for (double t = L.min_step_time; t <= 30 / C && !found; t += 1e-3) {
+        const double E = std::exp(C * t);
+        // d(t) over |z| <= z_max is the interval [d E - z_max (E-1), d E + z_max (E-1)].
+        const double xlo = d.x() * E - L.zmp_x_max * (E - 1), xhi = d.x() * E + L.zmp_x_max * (E - 1);
+        const double e = lambda * d.y();
+        const double ylo = e * E - L.zmp_y_max * (E - 1), yhi = e * E + L.zmp_y_max * (E - 1);
+        const bool x_ok = xhi >= -(L.step_x_max + L.zmp_x_max) && xlo <= L.step_x_max + L.zmp_x_max;
+        const bool y_ok = yhi >= L.step_y_min - L.zmp_y_max && ylo <= L.step_y_max + L.zmp_y_max;
+        found = x_ok && y_ok;
+      }
+      CAPTURE(i, s.position.x(), s.position.y(), s.velocity.x(), s.velocity.y(), lambda, v.margin,
+              v.time_window);
+      CHECK(v.viable == found);
+      (found ? viable : not_viable)++;
     }
-    CAPTURE(i, s.position.x(), s.position.y(), s.velocity.x(), s.velocity.y(), lambda, v.margin,
-            v.time_window);
-    CHECK(v.viable == found);
-    (found ? viable : not_viable)++;
+    CHECK(viable > 50);
+    CHECK(not_viable > 50);
   }
-  CHECK(viable > 50);
-  CHECK(not_viable > 50);
 }
 
 TEST_CASE("balance: Jacobians of the footstep and of the remaining time match finite differences",

@@ -47,7 +47,7 @@ double wide_then_inner(const Paramsd& p, lipm::PlanarStated s, double lambda, do
 
 TEST_CASE("capturability: the exchange bounds are periodic orbits of the best strategy (RK4)",
           "[capture_step][capturability]") {
-  const Paramsd p = make_params<double>();
+  const Paramsd p = make_params(sim::walk_limits<double>());
   const Limitsd& L = p.limits;
   const CapturableBounds<double> b = capturable_bounds(p);
   REQUIRE(std::isfinite(b.sagittal));
@@ -78,7 +78,7 @@ TEST_CASE("capturability: the exchange bounds are periodic orbits of the best st
 
 TEST_CASE("capturability: mid-step bounds reduce to the exchange bounds and match one RK4 step",
           "[capture_step][capturability]") {
-  const Paramsd p = make_params<double>();
+  const Paramsd p = make_params(sim::walk_limits<double>());
   const Limitsd& L = p.limits;
   const CapturableBounds<double> at_exchange = capturable_bounds(p);
   const CapturableBounds<double> same = capturable_bounds(p, L.min_step_time);
@@ -113,7 +113,7 @@ TEMPLATE_TEST_CASE("capturability: bad input and no shortest step give finite ma
                    "[capture_step][capturability]", float, double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 2, 1>;
-  const Params<S> p = make_params<S>();
+  const Params<S> p = make_params(sim::walk_limits<S>());
   const S nan = std::numeric_limits<S>::quiet_NaN();
   const Capturability<S> bad = capturability(p, lipm::PlanarState<S>{V(nan, S(0)), V::Zero()}, S(1));
   CHECK_FALSE(bad.capturable);
@@ -122,8 +122,7 @@ TEMPLATE_TEST_CASE("capturability: bad input and no shortest step give finite ma
   const Capturability<S> rest = capturability(p, lipm::PlanarState<S>{V(S(0), p.alpha), V::Zero()}, S(1));
   CHECK(rest.capturable);
   CHECK(rest.margin_y > S(0));
-  Limits<S> L;
-  L.min_step_time = S(0);
+  const Limits<S> L;  // min_step_time 0 by default
   const Params<S> instant = make_params(L);
   const Capturability<S> any =
       capturability(instant, lipm::PlanarState<S>{V(S(0), S(0)), V(S(3), S(-3))}, S(1));
@@ -132,7 +131,7 @@ TEMPLATE_TEST_CASE("capturability: bad input and no shortest step give finite ma
   CHECK(std::isfinite(any.margin_y));
   // float and double agree on the bounds.
   const CapturableBounds<S> bs = capturable_bounds(p);
-  const CapturableBounds<double> bd = capturable_bounds(make_params<double>());
+  const CapturableBounds<double> bd = capturable_bounds(make_params(sim::walk_limits<double>()));
   CHECK(double(bs.toward_swing) == Approx(bd.toward_swing).epsilon(1e-5));
   CHECK(double(bs.toward_support) == Approx(bd.toward_support).epsilon(1e-5));
   CHECK(double(bs.sagittal) == Approx(bd.sagittal).epsilon(1e-5));
@@ -140,7 +139,7 @@ TEMPLATE_TEST_CASE("capturability: bad input and no shortest step give finite ma
 
 TEST_CASE("capturability: in closed loop pushes beyond the bound fall and just inside it the "
           "controller recovers at the hardest phase", "[capture_step][capturability][closed_loop]") {
-  const Paramsd p = make_params<double>();
+  const Paramsd p = make_params(sim::walk_limits<double>());
   const double C = p.C, tau = p.tau, t_min = p.limits.min_step_time;
   // Walking in place from the apex (half a step elapsed) the loop follows the limit cycle:
   // lateral y = lambda alpha cosh(C (elapsed - tau)) in each step.

@@ -85,9 +85,12 @@ class Controller {
   }
 
   /// Starts a step on swing side `support_side` from `com_in_support`, with T^ =
-  /// `remaining_nominal_time` and `elapsed_in_step` [s] since its support exchange (defaults,
-  /// NaN: tau_out for both, as at the lateral apex). Returns the first command for the plant.
-  /// No exchange happens sooner than limits.min_step_time after the previous one.
+  /// `remaining_nominal_time` (default, NaN: tau_out, as from the lateral apex) and
+  /// `elapsed_in_step` [s] since its support exchange (default, NaN: 0, the step begins now: the
+  /// phase starts at 0 and the first exchange comes no sooner than limits.min_step_time; a
+  /// caller starting in the middle of a limit cycle passes the time already spent in it).
+  /// Returns the first command for the plant. No exchange happens sooner than
+  /// limits.min_step_time after the previous one.
   Output reset(Scalar support_side, const lipm::PlanarState<Scalar>& com_in_support,
                const Command<Scalar>& command,
                Scalar remaining_nominal_time = std::numeric_limits<Scalar>::quiet_NaN(),
@@ -96,8 +99,7 @@ class Controller {
     ref_ = reference(params_, command, lambda_);
     nominal_remaining_ = std::isfinite(remaining_nominal_time) ? remaining_nominal_time
                                                                : ref_.half_step_time;
-    // Default: starting at the lateral apex, half a nominal step has passed.
-    elapsed_ = std::isfinite(elapsed_in_step) ? elapsed_in_step : ref_.half_step_time;
+    elapsed_ = std::isfinite(elapsed_in_step) ? elapsed_in_step : Scalar(0);
     steps_ = 0;
     observer_.reset(com_in_support);
     last_ = plan(false, Vec2::Zero(), Status::ok);

@@ -49,7 +49,10 @@ struct Limits {
   Scalar gravity = standard_gravity<Scalar>;  ///< [m/s^2]
   SpeedRelation speed_relation = SpeedRelation::corrected;
   bool adjust_step_timing = true;          ///< balance may step earlier to keep S in the limits
-  Scalar min_step_time = Scalar(0.2);      ///< shortest support phase the robot can step in [s]
+  /// Shortest support phase the robot can step in [s]; 0 (default): no bound, as in the thesis.
+  /// Push recovery depends on it above all (README: the lateral sweep); a robot with a nominal
+  /// step time 2 tau shorter than this one would report step_overdue every step.
+  Scalar min_step_time = Scalar(0);
   int max_iterations = 64;                 ///< bound of the fixed-point solves
 };
 

@@ -43,9 +43,19 @@ struct Push {
 
 inline constexpr int max_pushes = 16;
 
+/// The example's robot: the capture_step::Limits defaults (DARwIn-OP class) and a shortest step
+/// of 0.2 s (Limits::min_step_time, about half the nominal step 2 tau = 0.39 s). Without that
+/// bound the instantaneous plant lets the walker "run" with steps of one control cycle.
+template <typename Scalar>
+[[nodiscard]] inline capture_step::Limits<Scalar> walk_limits() noexcept {
+  capture_step::Limits<Scalar> L{};
+  L.min_step_time = Scalar(0.2);
+  return L;
+}
+
 template <typename Scalar>
 struct WalkConfig {
-  capture_step::Limits<Scalar> limits{};
+  capture_step::Limits<Scalar> limits = walk_limits<Scalar>();
   capture_step::Command<Scalar> command{Scalar(0), Scalar(0)};  ///< [m/s]
   Scalar duration = Scalar(10);       ///< [s]
   Scalar rate = Scalar(100);          ///< controller rate [Hz]
@@ -124,7 +134,10 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
   const Scalar lambda0 = capstep::detail::sign_nonzero(cfg.start_side);
   plant.com = {Vec2(Scalar(0), lambda0 * params.alpha), Vec2::Zero()};
   Scalar plant_side = lambda0;
-  capture_step::ControllerOutput<Scalar> out = ctl.reset(lambda0, plant.com_in_support(), cfg.command);
+  // The CoM starts at the lateral apex of the limit cycle: half a nominal step has passed.
+  const Scalar tau_out = capture_step::reference(params, cfg.command, lambda0).half_step_time;
+  capture_step::ControllerOutput<Scalar> out =
+      ctl.reset(lambda0, plant.com_in_support(), cfg.command, tau_out, tau_out);
   plant.zmp_offset = out.zmp;
 
   std::mt19937_64 rng(cfg.seed);
