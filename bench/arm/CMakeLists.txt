@@ -96,7 +96,8 @@ capstep_fw_component(curves curves Curves)
 capstep_fw_component(leg_ik leg_ik LegIk)
 capstep_fw_component(capture_balance capture_step CaptureBalance)
 capstep_fw_component(capture_controller_update capture_step CaptureController)
-capstep_fw_component(full_cycle full_cycle FullCycle)
+capstep_fw_component(composed_cycle full_cycle FullCycle)
+capstep_fw_component(walker_cycle walker_cycle WalkerCycle)
 # ---- end of the component table ----
 
 # The benchmark image (every component) and the bare harness (code-size baseline).

@@ -2,8 +2,8 @@
 // (observer + balance + step bookkeeping), motion generation (the swing foot along the thesis'
 // curves, both soles placed in the hip frame) and the closed-form IK of both legs.
 //
-// Until the library's reference walker lands on main this is the benchmark's own composition of
-// the library calls, with the default gait limits and the default DARwIn-OP-class leg:
+// The benchmark's own minimal composition of the library calls (the reference walker's full
+// cycle is walker_cycle.hpp), with the default gait limits and the default DARwIn-OP-class leg:
 //   hip frame   = above the CoM estimate at `hip_height`, level, no turning (yaw 0);
 //   support sole at the support-frame origin, swing sole from its lift-off point to the
 //   footstep S: x by curves::sagittal (exchange slope 2), y by curves::quintic, height by
@@ -28,7 +28,7 @@
 namespace capstep_fw {
 
 struct FullCycle {
-  static constexpr const char* name = "full_cycle";
+  static constexpr const char* name = "composed_cycle";
   static constexpr int inputs = 12;
   static constexpr int outputs = 17;
   static constexpr int cases = 128;

@@ -192,7 +192,7 @@ class Walker {
         mi.swing_start = swing_start_;
         mi.swing_target = swing_start_;
         mi.com = settle_from_ + (Scalar(0.5) * swing_start_.position - settle_from_) * s;
-        if (mode_time_ >= params_.shift_time) mode_ = Mode::standing_here;
+        if (shift_done(dt)) mode_ = Mode::standing_here;
         break;
       }
       case Mode::standing_here:
@@ -211,7 +211,7 @@ class Walker {
         mi.swing_start = swing_start_;
         mi.swing_target = swing_start_;
         mi.com = Scalar(0.5) * swing_start_.position + (apex - Scalar(0.5) * swing_start_.position) * s;
-        if (mode_time_ >= params_.shift_time) {
+        if (shift_done(dt)) {
           mode_ = Mode::stepping;
           const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
           step_ = controller_.reset(lambda_, at_apex, command_for_controller());
@@ -321,6 +321,11 @@ class Walker {
     mi.com = Scalar(0.5) * swing_start_.position;
     return mi;
   }
+
+  /// The shift ends on the cycle nearest to shift_time: half a cycle of slack, so a shift time
+  /// that is a multiple of the cycle ends on the same cycle in float and in double (summing dt
+  /// in float lands just below or above the multiple).
+  bool shift_done(Scalar dt) const noexcept { return mode_time_ + Scalar(0.5) * dt >= params_.shift_time; }
 
   void stand_pose(Scalar) noexcept {
     lambda_ = Scalar(1);  // right foot supports first, the left swings
