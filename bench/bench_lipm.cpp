@@ -18,13 +18,24 @@ capstep_bench::InputRing<PendulumState<Scalar>> random_states() {
   return ring;
 }
 
+/// Propagation times [s] up to a step: varied, so exp(C t) cannot be hoisted out of the loop.
+template <typename Scalar>
+capstep_bench::InputRing<Scalar, 61> random_times() {
+  capstep_bench::InputRing<Scalar, 61> ring;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> time(0.0, 0.3);
+  for (auto& t : ring.items) t = Scalar(time(rng));
+  return ring;
+}
+
 template <typename Scalar>
 void BM_lipm_propagate(benchmark::State& state) {
   auto inputs = random_states<Scalar>();
+  auto times = random_times<Scalar>();
   const Scalar C = capstep::lipm::pendulum_constant(Scalar(0.25)).C;
   capstep_bench::AllocationMeter allocs;
   for (auto _ : state) {
-    auto out = capstep::lipm::propagate(C, inputs(), Scalar(0.01), Scalar(0.01));
+    auto out = capstep::lipm::propagate(C, inputs(), Scalar(0.01), times());
     benchmark::DoNotOptimize(out);
   }
   allocs.report(state);
