@@ -14,7 +14,7 @@ target_link_libraries(capstep_dxl_bus_sim PRIVATE capstep_dxl_codec capstep_warn
 # The walker on servos. Until capstep's reference walker exists, its joint targets come from a
 # clearly named placeholder source (see tools/walk.cpp).
 add_executable(capstep_dxl_walk tools/walk.cpp)
-target_link_libraries(capstep_dxl_walk PRIVATE capstep_dxl_transport capstep_warnings)
+target_link_libraries(capstep_dxl_walk PRIVATE capstep_dxl_transport capstep::capstep capstep_warnings)
 
 # Every driver header compiles alone with -fno-exceptions -fno-rtti (like capstep's own).
 file(GLOB CAPSTEP_DXL_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/dxl/*.hpp)

@@ -9,7 +9,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -390,7 +392,23 @@ WalkRun run_walk(const std::vector<std::string>& args, const std::vector<std::st
 }
 }  // namespace
 
-TEST_CASE("walk: soft start to the initial pose and stop after the duration", "[dxl][walk]") {
+namespace {
+/// The knees' goal angles [rad, servo convention] read back from the simulator (op3 map: l_knee
+/// id 14, direction +1; r_knee id 13, direction -1).
+void read_knee_goals(const std::string& pty, double& left_rad, double& right_rad, std::uint8_t& torque) {
+  SerialPort port;
+  REQUIRE(port.open(pty.c_str(), kBaud) == Status::ok);
+  Bus<SerialPort> bus(port, test_config());
+  std::uint8_t goal[4];
+  REQUIRE(bus.read(14, 116, 4, goal).status == Status::ok);
+  left_rad = Unitsd::ticks_to_rad(static_cast<std::int32_t>(read_le(goal, 4)));
+  REQUIRE(bus.read(13, 116, 4, goal).status == Status::ok);
+  right_rad = Unitsd::ticks_to_rad(static_cast<std::int32_t>(read_le(goal, 4)));
+  REQUIRE(bus.read(13, 64, 1, &torque).status == Status::ok);
+}
+}  // namespace
+
+TEST_CASE("walk: soft start to the walker's standing pose and stop after the duration", "[dxl][walk]") {
   SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7", "--tau", "0.02"}));
   REQUIRE(!sim.path().empty());
   const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
@@ -398,19 +416,42 @@ TEST_CASE("walk: soft start to the initial pose and stop after the duration", "[
   INFO(r.err);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("\"missing\":0") != std::string::npos);
-  CHECK(r.err.find("PLACEHOLDER") != std::string::npos);
+  CHECK(r.out.find("\"steps\":0") != std::string::npos);  // no command: it stood
+  CHECK(r.out.find("\"state\":\"standing\"") != std::string::npos);
+  CHECK(r.err.find("capstep gait::Walker") != std::string::npos);
   CHECK(r.err.find(" Hz (target 50)") != std::string::npos);
-  // The servos were left holding the initial pose (torque on).
-  SerialPort port;
-  REQUIRE(port.open(sim.path().c_str(), kBaud) == Status::ok);
-  Bus<SerialPort> bus(port, test_config());
-  std::uint8_t goal[4], torque = 0;
-  REQUIRE(bus.read(14, 116, 4, goal).status == Status::ok);  // l_knee, direction +1, initial 0.8
-  CHECK(static_cast<std::int32_t>(read_le(goal, 4)) == Unitsd::rad_to_ticks(0.8));
-  REQUIRE(bus.read(13, 116, 4, goal).status == Status::ok);  // r_knee, direction -1
-  CHECK(static_cast<std::int32_t>(read_le(goal, 4)) == Unitsd::rad_to_ticks(-0.8));
-  REQUIRE(bus.read(13, 64, 1, &torque).status == Status::ok);
+  // The servos hold the walker's standing pose (torque on): knees bent, mirrored through the
+  // map's opposite directions (one tick is 1.5 mrad).
+  double left = 0, right = 0;
+  std::uint8_t torque = 0;
+  read_knee_goals(sim.path(), left, right, torque);
+  CHECK(std::abs(left) > 0.2);
+  CHECK(std::abs(left) < 1.6);
+  CHECK(left + right == Approx(0.0).margin(3e-3));
   CHECK(torque == 1);
+}
+
+TEST_CASE("walk: the walker steps on the servos and stops to standing", "[dxl][walk]") {
+  SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7", "--tau", "0.02"}));
+  REQUIRE(!sim.path().empty());
+  const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
+                              "--soft-start", "0.3", "--vx", "0.1", "--duration", "3.0", "--no-stdin",
+                              "--turnaround-us", "40000"}, {}, 0);
+  INFO(r.err << r.out);
+  REQUIRE(r.code == 0);
+  const std::size_t at = r.out.find("\"steps\":");
+  REQUIRE(at != std::string::npos);
+  const long steps = std::strtol(r.out.c_str() + at + 8, nullptr, 10);
+  CHECK(steps >= 4);  // the walk at 0.1 m/s lasts ~2 s after the start shift; steps take ~0.3 s
+  CHECK(r.out.find("\"state\":\"standing\"") != std::string::npos);
+  CHECK(r.err.find("walking") != std::string::npos);
+  CHECK(r.err.find("standing, holding the pose") != std::string::npos);
+  // Back to the standing pose: the knees mirror each other again.
+  double left = 0, right = 0;
+  std::uint8_t torque = 0;
+  read_knee_goals(sim.path(), left, right, torque);
+  CHECK(std::abs(left) > 0.2);
+  CHECK(left + right == Approx(0.0).margin(3e-3));
 }
 
 TEST_CASE("walk: stdin velocity commands and a safe stop on SIGTERM with torque off", "[dxl][walk]") {

@@ -4,18 +4,18 @@
 //                    [--soft-start S] [--vx V --vy V --vyaw W] [--duration S]
 //                    [--torque-off-on-exit] [--no-stdin] [--turnaround-us US]
 //
-// Sequence: ping every mapped servo, torque on, soft start from the present pose to the map's
-// initial pose (smoothstep over --soft-start seconds), then the control loop at --rate: joint
-// targets -> limits -> direction/offset -> ticks -> sync write; sync read of present positions;
-// velocity commands from the command line and, live, from stdin (one "vx vy vyaw" line at a
-// time); a live status line on stderr (achieved cycle rate, bus errors). SIGINT/SIGTERM (or
-// --duration) stops: the command goes to zero, the initial pose is held for 0.5 s, torque is
-// switched off only with --torque-off-on-exit.
+// Sequence: ping every mapped servo, torque on, soft start from the present pose to the walker's
+// standing pose (smoothstep over --soft-start seconds), then the control loop at --rate: present
+// positions -> walker -> joint targets -> limits -> direction/offset -> ticks -> sync write, sync
+// read; velocity commands from the command line and, live, from stdin (one "vx vy vyaw" line at a
+// time); a live status line on stderr (achieved cycle rate, walker state, steps, bus errors).
+// SIGINT/SIGTERM (or --duration) stops: the command goes to zero, the walker stops to standing
+// (at most 5 s), the pose is held for 0.5 s, torque is switched off only with
+// --torque-off-on-exit. The last line on stdout is one JSON object (cycles, seconds, servos,
+// missing, steps, state).
 //
-// NOT THE WALKER YET: the joint targets come from PlaceholderTargetSource below, a stand-in
-// that holds the initial pose and superimposes a small stepping-in-place motion scaled by the
-// velocity command, so the bus, timing, command and stop paths can be exercised. The capture-step
-// reference walker replaces it once it exists in capstep.
+// The joint targets come from capstep's reference walker (WalkerTargetSource below), fed with the
+// joint angles read back from the servos every cycle.
 #include <poll.h>
 #include <signal.h>
 #include <unistd.h>
@@ -27,10 +27,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "capstep/gait/walker.hpp"
 #include "dxl/bus.hpp"
 #include "dxl/clock.hpp"
 #include "dxl/control_table.hpp"
@@ -77,29 +79,74 @@ struct Command {
   double vx = 0, vy = 0, vyaw = 0;  // [m/s], [m/s], [rad/s]
 };
 
-/// PLACEHOLDER joint-target source (see the file comment): initial pose plus a stepping-in-place
-/// motion whose amplitude follows the commanded speed. Not a gait; no balance.
-class PlaceholderTargetSource {
+/// The joint targets: capstep's reference walker (capstep/gait/walker.hpp) on a DARwIn-OP-class
+/// body (the library's default leg, link masses of a 2.9 kg robot). Leg joints are found in the
+/// map by name (l_/r_ + hip_yaw, hip_roll, hip_pitch, knee, ank_pitch, ank_roll); the map's
+/// direction and zero offset turn capstep's joint angles into servo angles. Joints that are not
+/// leg joints (arms, head) hold their initial pose. The bus has no IMU: the torso is taken as
+/// upright, so a fall is not detected here; give the walker your IMU's orientation.
+class WalkerTargetSource {
  public:
-  explicit PlaceholderTargetSource(const std::vector<Joint>& joints) : joints_(joints) {}
-  void targets(double t, const Command& cmd, double* out_rad) const {
-    const double speed = std::min(1.0, std::sqrt(cmd.vx * cmd.vx + cmd.vy * cmd.vy) / 0.2 + std::fabs(cmd.vyaw) / 0.5);
-    const double phase = 2 * 3.14159265358979 * 1.0 * t;  // 1 Hz stepping
-    for (std::size_t i = 0; i < joints_.size(); ++i) {
-      const Joint& j = joints_[i];
-      const bool left = j.name.rfind("l_", 0) == 0;
-      const double s = std::sin(phase + (left ? 3.14159265358979 : 0.0));
-      double lift = 0;
-      if (j.name.find("knee") != std::string::npos) lift = 0.3 * std::max(0.0, s);
-      if (j.name.find("hip_pitch") != std::string::npos || j.name.find("ank_pitch") != std::string::npos) {
-        lift = -0.15 * std::max(0.0, s);
+  static constexpr const char* leg_joint_names[6] = {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ank_pitch", "ank_roll"};
+
+  /// Empty string when every leg joint is in the map, else the first missing name.
+  std::string bind(const std::vector<Joint>& joints) {
+    for (int k = 0; k < capstep::gait::walker_joints; ++k) {
+      const std::string name = std::string(k < 6 ? "l_" : "r_") + leg_joint_names[k % 6];
+      walker_index_of_[k] = -1;
+      for (std::size_t i = 0; i < joints.size(); ++i) {
+        if (joints[i].name == name) walker_index_of_[k] = static_cast<int>(i);
       }
-      out_rad[i] = j.initial_rad + speed * lift;
+      if (walker_index_of_[k] < 0) return name;
     }
+    return {};
   }
 
+  /// One control cycle. measured_rad: joint angles read back (capstep convention), NaN where a
+  /// servo did not answer; out_rad: every joint's target.
+  void update(double dt, const Command& cmd, const std::vector<Joint>& joints, const double* measured_rad,
+              double* out_rad) {
+    capstep::gait::WalkerInput<double> in;
+    in.dt = dt;
+    for (int k = 0; k < capstep::gait::walker_joints; ++k) {
+      const double q = measured_rad[walker_index_of_[k]];
+      in.joint_position(k) = std::isfinite(q) ? q : last_.joint_target(k);
+    }
+    in.command = capstep::gait::VelocityCommand<double>{cmd.vx, cmd.vy, cmd.vyaw};
+    last_ = walker_.update(in);
+    if (last_.exchanged) ++steps_;
+    for (std::size_t i = 0; i < joints.size(); ++i) out_rad[i] = joints[i].initial_rad;
+    for (int k = 0; k < capstep::gait::walker_joints; ++k) out_rad[walker_index_of_[k]] = last_.joint_target(k);
+  }
+
+  capstep::gait::WalkerState state() const { return last_.state; }
+  long steps() const { return steps_; }
+
  private:
-  const std::vector<Joint>& joints_;
+  static capstep::gait::BodyModel<double> darwin_body() {
+    capstep::gait::BodyModel<double> body = capstep::gait::make_body_model(capstep::leg::LegParametersd{});
+    // Link masses [kg] and centres [m] in each joint frame, hip yaw .. ankle roll; the torso
+    // carries everything above the hips (arms, head, electronics).
+    const double masses[6] = {0.027, 0.167, 0.119, 0.070, 0.167, 0.079};
+    const Eigen::Vector3d coms[6] = {{0, 0, 0.01}, {0, 0, 0}, {0, 0, -0.0465}, {0, 0, -0.0465}, {0, 0, 0}, {0, 0, -0.025}};
+    for (int side = 0; side < 2; ++side) {
+      for (int k = 0; k < 6; ++k) (void)body.tree.set_mass(body.frames[side].joint_frame[k], masses[k], coms[k]);
+    }
+    (void)body.tree.set_mass(0, 1.64, Eigen::Vector3d(-0.005, 0, 0.095));
+    return body;
+  }
+  static capstep::gait::WalkerParamsd darwin_params() {
+    capstep::gait::WalkerParamsd p;
+    p.limits.com_height = 0.2;       // [m]
+    p.limits.lateral_offset = 0.037;  // [m] hip half-width
+    p.limits.apex_offset = 0.03;      // [m]
+    return p;
+  }
+
+  capstep::gait::Walkerd walker_{darwin_body(), darwin_params()};
+  capstep::gait::WalkerOutput<double> last_{};
+  int walker_index_of_[capstep::gait::walker_joints] = {};
+  long steps_ = 0;
 };
 
 std::int32_t joint_to_ticks(const Joint& j, double angle_rad) {
@@ -183,6 +230,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "capstep_dxl_walk: cannot read joint map %s\n", map_path.c_str());
     return 2;
   }
+  static WalkerTargetSource source;  // static: the walker's state stays off the stack
+  const std::string missing_leg_joint = source.bind(joints);
+  if (!missing_leg_joint.empty()) {
+    std::fprintf(stderr, "capstep_dxl_walk: joint map %s lacks the leg joint %s\n", map_path.c_str(),
+                 missing_leg_joint.c_str());
+    return 2;
+  }
   const Protocol protocol = protocol_number == 1 ? Protocol::v1 : Protocol::v2;
   const ControlTable& ct = protocol == Protocol::v2 ? xm430_w350_table : mx28_p1_table;
   static SerialPort port;
@@ -235,37 +289,48 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "capstep_dxl_walk: torque-on write failed\n");
     return 1;
   }
-  std::fprintf(stderr, "capstep_dxl_walk: %zu servos, torque on, soft start %.1f s (joint targets: PLACEHOLDER source, not the walker)\n",
+  std::fprintf(stderr, "capstep_dxl_walk: %zu servos, torque on, soft start %.1f s (joint targets: capstep gait::Walker)\n",
                n, soft_start);
 
-  PlaceholderTargetSource source(joints);
   const std::int64_t period = static_cast<std::int64_t>(1e9 / rate);
+  const double dt = 1.0 / rate;
   const std::int64_t t0 = monotonic_ns();
-  std::int64_t next = t0, report_at = t0 + 500000000, stop_at = -1, window_start = t0;
+  std::int64_t next = t0, report_at = t0 + 500000000, stop_at = -1, hold_at = -1, window_start = t0;
   long cycles = 0, window_cycles = 0;
   std::string pending;
   bool stdin_open = use_stdin;
+  double measured_rad[32];
+  for (std::size_t i = 0; i < n; ++i) measured_rad[i] = start_rad[i];
   while (true) {
     const std::int64_t now = monotonic_ns();
     const double t = static_cast<double>(now - t0) * 1e-9;
     if (stop_at < 0 && (g_stop || (duration >= 0 && t >= duration))) {
-      stop_at = now + 500000000;  // stop walking, hold the pose for 0.5 s
+      stop_at = now + 5000000000LL;  // the walker stops to standing within 5 s
       cmd = Command{};
-      std::fprintf(stderr, "capstep_dxl_walk: stopping, holding the initial pose\n");
+      std::fprintf(stderr, "capstep_dxl_walk: stopping to standing\n");
     }
-    if (stop_at >= 0 && now >= stop_at) break;
+    if (stop_at >= 0 && hold_at < 0 && (source.state() == capstep::gait::WalkerState::standing || now >= stop_at)) {
+      hold_at = now + 500000000;  // standing: hold the pose for 0.5 s
+      std::fprintf(stderr, "capstep_dxl_walk: %s, holding the pose\n", capstep::gait::to_string(source.state()));
+    }
+    if (hold_at >= 0 && now >= hold_at) break;
     poll_stdin(cmd, pending, stdin_open);
     if (stop_at >= 0) cmd = Command{};
-    source.targets(t, cmd, target_rad);
+    const bool soft_starting = t < soft_start;
+    source.update(dt, soft_starting ? Command{} : cmd, joints, measured_rad, target_rad);
     const double blend = soft_start > 0 ? std::min(1.0, t / soft_start) : 1.0;
     const double s = blend * blend * (3 - 2 * blend);  // smoothstep
     for (std::size_t i = 0; i < n; ++i) {
-      // Stopping: the command is zero, so the placeholder's targets are the initial pose.
       const double q = start_rad[i] + s * (target_rad[i] - start_rad[i]);
       write_le(static_cast<std::uint32_t>(joint_to_ticks(joints[i], q)), goals + gsize * i, gsize);
     }
     (void)bus.sync_write(ct.goal_position.address, gsize, ids, n, goals);
     (void)bus.sync_read(ct.present_position.address, psize, ids, n, present, replies);
+    for (std::size_t i = 0; i < n; ++i) {
+      measured_rad[i] = replies[i].status == Status::ok
+                            ? ticks_to_joint(joints[i], static_cast<std::int32_t>(read_le(present + psize * i, psize)))
+                            : std::numeric_limits<double>::quiet_NaN();
+    }
     ++cycles;
     ++window_cycles;
     if (now >= report_at) {
@@ -276,8 +341,9 @@ int main(int argc, char** argv) {
         alerts += bus.stats(ids[i]).alerts;
       }
       const double hz = static_cast<double>(window_cycles) / (static_cast<double>(now - window_start) * 1e-9);
-      std::fprintf(stderr, "capstep_dxl_walk: %.1f Hz (target %.0f) | cmd %.2f %.2f %.2f | timeouts %u crc %u alerts %u\n",
-                   hz, rate, cmd.vx, cmd.vy, cmd.vyaw, timeouts, crc, alerts);
+      std::fprintf(stderr, "capstep_dxl_walk: %.1f Hz (target %.0f) | cmd %.2f %.2f %.2f | %s, %ld steps | timeouts %u crc %u alerts %u\n",
+                   hz, rate, cmd.vx, cmd.vy, cmd.vyaw, capstep::gait::to_string(source.state()), source.steps(),
+                   timeouts, crc, alerts);
       window_start = now;
       window_cycles = 0;
       report_at = now + 500000000;
@@ -296,7 +362,8 @@ int main(int argc, char** argv) {
     (void)bus.sync_write(ct.torque_enable.address, 1, ids, n, off);
     std::fprintf(stderr, "capstep_dxl_walk: torque off\n");
   }
-  std::printf("{\"cycles\":%ld, \"seconds\":%.3f, \"servos\":%zu, \"missing\":%d}\n", cycles,
-              static_cast<double>(monotonic_ns() - t0) * 1e-9, n, missing);
+  std::printf("{\"cycles\":%ld, \"seconds\":%.3f, \"servos\":%zu, \"missing\":%d, \"steps\":%ld, \"state\":\"%s\"}\n",
+              cycles, static_cast<double>(monotonic_ns() - t0) * 1e-9, n, missing, source.steps(),
+              capstep::gait::to_string(source.state()));
   return 0;
 }
