@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "capstep/gait/darwin_op.hpp"
 #include "capstep/gait/walker.hpp"
 #include "dxl/bus.hpp"
 #include "dxl/clock.hpp"
@@ -79,8 +80,8 @@ struct Command {
   double vx = 0, vy = 0, vyaw = 0;  // [m/s], [m/s], [rad/s]
 };
 
-/// The joint targets: capstep's reference walker (capstep/gait/walker.hpp) on a DARwIn-OP-class
-/// body (the library's default leg, link masses of a 2.9 kg robot). Leg joints are found in the
+/// The joint targets: capstep's reference walker (capstep/gait/walker.hpp) on the DARwIn-OP-class
+/// body of capstep/gait/darwin_op.hpp (the library's default leg, link masses of a 2.9 kg robot). Leg joints are found in the
 /// map by name (l_/r_ + hip_yaw, hip_roll, hip_pitch, knee, ank_pitch, ank_roll); the map's
 /// direction and zero offset turn capstep's joint angles into servo angles. Joints that are not
 /// leg joints (arms, head) hold their initial pose. The bus has no IMU: the torso is taken as
@@ -123,27 +124,8 @@ class WalkerTargetSource {
   long steps() const { return steps_; }
 
  private:
-  static capstep::gait::BodyModel<double> darwin_body() {
-    capstep::gait::BodyModel<double> body = capstep::gait::make_body_model(capstep::leg::LegParametersd{});
-    // Link masses [kg] and centres [m] in each joint frame, hip yaw .. ankle roll; the torso
-    // carries everything above the hips (arms, head, electronics).
-    const double masses[6] = {0.027, 0.167, 0.119, 0.070, 0.167, 0.079};
-    const Eigen::Vector3d coms[6] = {{0, 0, 0.01}, {0, 0, 0}, {0, 0, -0.0465}, {0, 0, -0.0465}, {0, 0, 0}, {0, 0, -0.025}};
-    for (int side = 0; side < 2; ++side) {
-      for (int k = 0; k < 6; ++k) (void)body.tree.set_mass(body.frames[side].joint_frame[k], masses[k], coms[k]);
-    }
-    (void)body.tree.set_mass(0, 1.64, Eigen::Vector3d(-0.005, 0, 0.095));
-    return body;
-  }
-  static capstep::gait::WalkerParamsd darwin_params() {
-    capstep::gait::WalkerParamsd p;
-    p.limits.com_height = 0.2;       // [m]
-    p.limits.lateral_offset = 0.037;  // [m] hip half-width
-    p.limits.apex_offset = 0.03;      // [m]
-    return p;
-  }
-
-  capstep::gait::Walkerd walker_{darwin_body(), darwin_params()};
+  capstep::gait::Walkerd walker_{capstep::gait::darwin_op_body<double>(),
+                                 capstep::gait::darwin_op_walker_params<double>()};
   capstep::gait::WalkerOutput<double> last_{};
   int walker_index_of_[capstep::gait::walker_joints] = {};
   long steps_ = 0;
