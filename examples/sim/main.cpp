@@ -3,7 +3,7 @@
 //   capstep_sim [--model FILE.xml] [--leg-joints 12 names] [--vx M_S] [--vy M_S] [--vyaw RAD_S]
 //               [--duration S] [--rate HZ] [--balance on|off] [--push T:FX:FY:DUR]...
 //               [--noise on|off] [--seed N] [--json] [--csv FILE] [--plot FILE] [--gif FILE]
-//               [--source standing|open_loop] [--servo-correction on|off]
+//               [--source standing|open_loop] [--servo-correction on|off] [--set NAME=VALUE]...
 //   capstep_sim --push-sweep [--json]
 //
 // Until capstep's walker (capture-step controller + leg IK) is composed, the joint targets come
@@ -43,6 +43,7 @@ struct Options {
   std::string source = "open_loop";
 #endif
   bool servo_correction = false;
+  std::vector<std::pair<std::string, double>> settings;  ///< --set NAME=VALUE (walker parameters)
 };
 
 [[noreturn]] void usage(const char* message) {
@@ -52,7 +53,7 @@ struct Options {
                "                   [--vyaw RAD_S] [--duration S] [--rate HZ] [--balance on|off]\n"
                "                   [--push T:FX:FY:DUR]... [--noise on|off] [--seed N] [--json]\n"
                "                   [--csv FILE] [--plot FILE] [--gif FILE] [--source standing|open_loop]\n"
-               "                   [--servo-correction on|off]\n"
+               "                   [--servo-correction on|off] [--set NAME=VALUE]...\n"
                "       capstep_sim --push-sweep [--json]\n",
                message);
   std::exit(2);
@@ -125,6 +126,11 @@ Options parse(int argc, char** argv) {
 #endif
     } else if (a == "--servo-correction") {
       o.servo_correction = parse_on_off(value(i), "--servo-correction");
+    } else if (a == "--set") {
+      const std::string text = value(i);
+      const std::size_t eq = text.find('=');
+      if (eq == std::string::npos) usage("--set takes NAME=VALUE");
+      o.settings.emplace_back(text.substr(0, eq), parse_number(text.c_str() + eq + 1, "--set"));
     } else if (a == "--push-sweep") {
       o.push_sweep = true;
     } else if (a == "--help" || a == "-h") {
@@ -147,7 +153,12 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
     return std::make_unique<StandingSource>(dims, 0.95 * leg + dims[0].ankle_to_sole);
   }
 #ifdef CAPSTEP_SIM_HAVE_WALKER
-  if (o.source == "walker") return std::make_unique<WalkerSource>(robot, walker_params_for(robot, o.balance));
+  if (o.source == "walker") {
+    capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance);
+    for (const auto& [name, v] : o.settings)
+      if (!set_walker_param(params, name, v)) usage(("--set: unknown walker parameter " + name).c_str());
+    return std::make_unique<WalkerSource>(robot, params);
+  }
 #endif
   return std::make_unique<OpenLoopGait>(dims, OpenLoopGaitParams{});
 }

@@ -68,7 +68,36 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance)
   p.measurement_weight = 0.02;
   p.lookahead = 0.02;
   p.velocity_gain = 0.05;
+  p.heading_feedback = true;  // the simulated IMU's yaw does not drift
   return p;
+}
+
+bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, double value) {
+  struct Entry {
+    const char* name;
+    double* field;
+  };
+  const Entry entries[] = {
+      {"com_height", &p.limits.com_height},         {"step_height", &p.motion.step_height},
+      {"push_depth", &p.motion.push_depth},         {"torso_pitch", &p.motion.torso_pitch},
+      {"swing_begin", &p.motion.swing_begin},       {"swing_end", &p.motion.swing_end},
+      {"measurement_weight", &p.measurement_weight}, {"lookahead", &p.lookahead},
+      {"velocity_gain", &p.velocity_gain},          {"max_velocity_x", &p.limits.max_velocity_x},
+      {"max_velocity_y", &p.limits.max_velocity_y}, {"zmp_x_max", &p.limits.zmp_x_max},
+      {"zmp_y_max", &p.limits.zmp_y_max},           {"step_x_max", &p.limits.step_x_max},
+      {"max_turn_per_step", &p.max_turn_per_step},  {"lateral_velocity_gain", &p.lateral_velocity_gain},
+  };
+  if (name == "apex_ratio") {
+    p.limits.apex_offset = value * p.limits.lateral_offset;
+    return true;
+  }
+  for (const Entry& e : entries) {
+    if (name == e.name) {
+      *e.field = value;
+      return true;
+    }
+  }
+  return false;
 }
 
 WalkerSource::WalkerSource(const Robot& robot, const capstep::gait::WalkerParamsd& params) noexcept

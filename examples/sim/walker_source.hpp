@@ -2,6 +2,8 @@
 // body model (leg geometry, link masses) is built from the loaded MJCF.
 #pragma once
 
+#include <string>
+
 #include "capstep/gait/walker.hpp"
 #include "joint_sources.hpp"
 #include "robot.hpp"
@@ -15,6 +17,12 @@ capstep::gait::BodyModel<double> body_model_from(const Robot& robot);
 
 /// Walker parameters for a robot: CoM height from its standing pose, lateral offset from its hips.
 capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance);
+
+/// Overrides one walker parameter by name (capstep_sim --set NAME=VALUE, for tuning); false for an
+/// unknown name. Names: apex_ratio (alpha / delta), com_height, step_height, push_depth,
+/// torso_pitch, swing_begin, swing_end, measurement_weight, lookahead, velocity_gain,
+/// max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max, max_turn_per_step.
+bool set_walker_param(capstep::gait::WalkerParamsd& params, const std::string& name, double value);
 
 class WalkerSource final : public JointTargetSource {
  public:

@@ -84,7 +84,12 @@ struct WalkerParams {
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
   Scalar lookahead = Scalar(0.02);        ///< [s] the placed CoM leads the pendulum by this
   Scalar velocity_gain = Scalar(0);     ///< per step, planned minus measured step into the command
+  Scalar lateral_velocity_gain = Scalar(0);  ///< per step, the same over two steps for V_y
   Scalar max_velocity_bias = Scalar(0.1); ///< [m/s] bound of that correction
+  /// Heading feedback from the IMU: each swing foot lands at the commanded heading (the integral
+  /// of V_theta since walking started) instead of V_theta * step time from the support foot, so
+  /// yaw slip of the feet is made up on the next steps. Needs an IMU whose yaw does not drift.
+  bool heading_feedback = false;
 };
 
 template <typename Scalar>
@@ -166,7 +171,8 @@ class Walker {
     // Measured CoM relative to the support sole, in a level frame with the support foot's heading;
     // relative to the next support foot when the controller exchanges during this cycle.
     const bool exchanging = mode_ == Mode::stepping && step_.remaining_time <= dt;
-    const Vec2 measured = measure_com(in, exchanging ? 1 - support_index() : support_index());
+    const int measured_support = exchanging ? 1 - support_index() : support_index();
+    const Vec2 measured = measure_com(in, measured_support);
     out.measured_com = measured;
     out.measured_step = measured_step_;
 
@@ -215,6 +221,8 @@ class Walker {
           mode_ = Mode::stepping;
           const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
           step_ = controller_.reset(lambda_, at_apex, command_for_controller());
+          heading_target_ = sole_heading_[support_index()];
+          previous_step_valid_ = false;
           model_ = at_apex;
           commanded_ = apex;
           mi.com = apex;
@@ -256,6 +264,17 @@ class Walker {
             const Scalar cap = params_.max_velocity_bias;
             velocity_bias_.x() = capstep::detail::clamp(
                 velocity_bias_.x() + params_.velocity_gain * deficit / step_time, -cap, cap);
+            // Lateral: over the last two steps the foot separation cancels, what remains is the
+            // sideways displacement of one gait cycle.
+            if (previous_step_valid_ && params_.lateral_velocity_gain > Scalar(0)) {
+              const Scalar deficit_y =
+                  (step_.last_step.y() + previous_planned_step_.y()) - (measured_step_.y() + previous_measured_step_.y());
+              velocity_bias_.y() = capstep::detail::clamp(
+                  velocity_bias_.y() + params_.lateral_velocity_gain * deficit_y / (Scalar(2) * step_time), -cap, cap);
+            }
+            previous_planned_step_ = step_.last_step;
+            previous_measured_step_ = measured_step_;
+            previous_step_valid_ = true;
           }
           // The new support foot is the old swing target; the old support becomes the swing start.
           const Scalar turn = swing_target_yaw_;
@@ -272,8 +291,18 @@ class Walker {
                                      ? step_.remaining_time / (Scalar(1) - step_.phase)
                                      : Scalar(2) * gait_.tau;
         last_step_time_ = step_time;
-        swing_target_yaw_ = capstep::detail::clamp(filter_.current.vyaw * step_time, -params_.max_turn_per_step,
-                                                   params_.max_turn_per_step);
+        heading_target_ += filter_.current.vyaw * dt;
+        Scalar turn = filter_.current.vyaw * step_time;
+        if (params_.heading_feedback && std::isfinite(sole_heading_[measured_support])) {
+          // Land the swing foot where the commanded heading will be at touchdown (see WalkerParams).
+          const Scalar support_heading = sole_heading_[measured_support];
+          const Scalar behind = capstep::detail::clamp(wrap_angle(heading_target_ - support_heading),
+                                                       -params_.max_turn_per_step, params_.max_turn_per_step);
+          heading_target_ = support_heading + behind;  // no wind-up while the feet cannot follow
+          const Scalar ahead = step_.remaining_time > Scalar(0) ? step_.remaining_time : Scalar(0);
+          turn = behind + filter_.current.vyaw * ahead;
+        }
+        swing_target_yaw_ = capstep::detail::clamp(turn, -params_.max_turn_per_step, params_.max_turn_per_step);
         // The CoM a little ahead on the pendulum (servo lag).
         (void)C;
         commanded_ = propagate_or_hold(model_, step_.zmp, params_.lookahead).position;
@@ -331,6 +360,11 @@ class Walker {
     solve_legs(generate_motion(params_.motion, mi), s);
   }
 
+  static Scalar wrap_angle(Scalar a) noexcept {
+    const Scalar pi = curves::detail::pi<Scalar>;
+    return a - Scalar(2) * pi * std::floor((a + pi) / (Scalar(2) * pi));
+  }
+
   lipm::PlanarState<Scalar> propagate_or_hold(const lipm::PlanarState<Scalar>& x, const Vec2& zmp,
                                               Scalar t) const noexcept {
     if (!(t > Scalar(0))) return x;
@@ -351,8 +385,11 @@ class Walker {
     measured_step_ = (torso_from_other.inverse() * torso_from_sole).translation.template head<2>();
     measured_step_valid_ = measured_step_.allFinite();
     // Level frame with the sole's heading: world tilt of the torso, heading of the sole.
-    const Vec3 sole_x_world = in.world_from_torso * torso_from_sole.rotation.col(0);
-    const Scalar heading = std::atan2(sole_x_world.y(), sole_x_world.x());
+    for (int side = 0; side < 2; ++side) {
+      const Vec3 x_world = in.world_from_torso * poses.root_from_frame[body_.frames[side].sole].rotation.col(0);
+      sole_heading_[side] = std::atan2(x_world.y(), x_world.x());
+    }
+    const Scalar heading = sole_heading_[support];
     const Mat3 level_from_world = kinematics::rotation_z(-heading);
     const Vec3 d = level_from_world * (in.world_from_torso * (com.com_in_reference - torso_from_sole.translation));
     return d.template head<2>();
@@ -396,6 +433,11 @@ class Walker {
   Vec2 measured_step_ = Vec2::Zero();
   bool measured_step_valid_ = false;
   Scalar last_step_time_ = Scalar(0);
+  Vec2 previous_planned_step_ = Vec2::Zero();   ///< the step before the last, planned [m]
+  Vec2 previous_measured_step_ = Vec2::Zero();  ///< ... and as measured by FK [m]
+  bool previous_step_valid_ = false;
+  Scalar sole_heading_[2] = {Scalar(0), Scalar(0)};  ///< world heading of each sole, IMU + FK [rad]
+  Scalar heading_target_ = Scalar(0);               ///< commanded heading, integral of V_theta [rad]
   Vec2 settle_from_ = Vec2::Zero();
   bool last_exchanged_ = false;
 };
