@@ -6,9 +6,10 @@
 //               [--source standing|open_loop] [--servo-correction on|off] [--set NAME=VALUE]...
 //   capstep_sim --push-sweep [--json]
 //
-// Until capstep's walker (capture-step controller + leg IK) is composed, the joint targets come
-// from a placeholder source: `standing` (closed-form leg geometry) or `open_loop` (sinusoidal
-// stepping without feedback, to validate the model). --balance has no effect on them.
+// The joint targets come from capstep's walker (gait/walker.hpp, the default) or from a placeholder
+// source: `standing` (closed-form leg geometry) or `open_loop` (sinusoidal stepping without
+// feedback, to validate the model); --balance has no effect on those. --servo-correction is on by
+// default for the walker. --set overrides one walker parameter (walker_source.hpp lists them).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,7 +43,7 @@ struct Options {
 #else
   std::string source = "open_loop";
 #endif
-  bool servo_correction = false;
+  int servo_correction = -1;  ///< --servo-correction: -1 unset (on for the walker, off otherwise)
   std::vector<std::pair<std::string, double>> settings;  ///< --set NAME=VALUE (walker parameters)
 };
 
@@ -125,7 +126,7 @@ Options parse(int argc, char** argv) {
       if (o.source == "walker") usage("this build has no walker (its headers are not in the tree yet)");
 #endif
     } else if (a == "--servo-correction") {
-      o.servo_correction = parse_on_off(value(i), "--servo-correction");
+      o.servo_correction = parse_on_off(value(i), "--servo-correction") ? 1 : 0;
     } else if (a == "--set") {
       const std::string text = value(i);
       const std::size_t eq = text.find('=');
@@ -154,7 +155,7 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
   }
 #ifdef CAPSTEP_SIM_HAVE_WALKER
   if (o.source == "walker") {
-    capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance);
+    capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.servo_correction != 0);
     for (const auto& [name, v] : o.settings)
       if (!set_walker_param(params, name, v)) usage(("--set: unknown walker parameter " + name).c_str());
     return std::make_unique<WalkerSource>(robot, params);
@@ -230,7 +231,9 @@ int main(int argc, char** argv) {
   o.config.record = !o.csv.empty() || !o.plot.empty() || !o.gif.empty();
   auto source = make_source(o, robot);
   ServoCorrected corrected(*source, capstep::gait::ServoCorrectionParamsd{});
-  JointTargetSource& driver = o.servo_correction ? static_cast<JointTargetSource&>(corrected) : *source;
+  // The walker corrects its own targets (WalkerParams::servo_correction); placeholders get a wrapper.
+  const bool wrap = o.source != "walker" && o.servo_correction == 1;
+  JointTargetSource& driver = wrap ? static_cast<JointTargetSource&>(corrected) : *source;
   const SimResult result = run_simulation(robot, driver, o.config);
   const Metrics& m = result.metrics;
   std::fprintf(stderr,

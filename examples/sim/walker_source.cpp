@@ -45,7 +45,7 @@ capstep::gait::BodyModel<double> body_model_from(const Robot& robot) {
   return body;
 }
 
-capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance) {
+capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction) {
   capstep::gait::WalkerParamsd p;
   const LegDimensions& dim = robot.legs[left].dimensions;
   const double leg = dim.thigh + dim.shin;
@@ -60,14 +60,19 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance)
   // Tuned in this simulation (MX-28-like servos, 100 Hz): a lateral apex close to the exchange
   // location (alpha = 0.8 delta: short, quick steps), a high push-into-ground lift, the horizontal
   // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 2% per
-  // cycle, and the sagittal step deficit fed back into the command.
+  // cycle, and the sagittal step deficit fed back into the command (gently: 0.05 makes the
+  // forward walk unstable once the servo correction lengthens the steps). The servo-lag
+  // correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of the 3.5 cm asked,
+  // scuffs, and turning and side steps stall (README, simulation section). Heading feedback
+  // from the IMU makes up the feet's yaw slip.
   p.limits.apex_offset = 0.8 * p.limits.lateral_offset;
   p.motion.step_height = 0.035;
   p.motion.push_depth = 0.1;
   p.motion.swing_end = 0.7;
   p.measurement_weight = 0.02;
   p.lookahead = 0.02;
-  p.velocity_gain = 0.05;
+  p.velocity_gain = 0.01;
+  p.servo_correction = servo_correction;
   p.heading_feedback = true;  // the simulated IMU's yaw does not drift
   return p;
 }
@@ -85,8 +90,14 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"velocity_gain", &p.velocity_gain},          {"max_velocity_x", &p.limits.max_velocity_x},
       {"max_velocity_y", &p.limits.max_velocity_y}, {"zmp_x_max", &p.limits.zmp_x_max},
       {"zmp_y_max", &p.limits.zmp_y_max},           {"step_x_max", &p.limits.step_x_max},
-      {"max_turn_per_step", &p.max_turn_per_step},  {"lateral_velocity_gain", &p.lateral_velocity_gain},
+      {"max_turn_per_step", &p.max_turn_per_step},
+      {"servo_threshold", &p.servo.threshold},      {"servo_gain", &p.servo.gain},
+      {"servo_max_correction", &p.servo.max_correction}, {"accel_x", &p.command.accel_x},
   };
+  if (name == "heading_feedback") {
+    p.heading_feedback = value != 0;
+    return true;
+  }
   if (name == "apex_ratio") {
     p.limits.apex_offset = value * p.limits.lateral_offset;
     return true;

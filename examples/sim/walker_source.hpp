@@ -15,13 +15,15 @@ namespace capstep_sim {
 /// frame for everything else, arms and head included).
 capstep::gait::BodyModel<double> body_model_from(const Robot& robot);
 
-/// Walker parameters for a robot: CoM height from its standing pose, lateral offset from its hips.
-capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance);
+/// Walker parameters for a robot: CoM height from its standing pose, lateral offset from its hips;
+/// the servo-lag correction (thesis 5.3.2) on unless servo_correction is false.
+capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction = true);
 
 /// Overrides one walker parameter by name (capstep_sim --set NAME=VALUE, for tuning); false for an
 /// unknown name. Names: apex_ratio (alpha / delta), com_height, step_height, push_depth,
 /// torso_pitch, swing_begin, swing_end, measurement_weight, lookahead, velocity_gain,
-/// max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max, max_turn_per_step.
+/// max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max, max_turn_per_step,
+/// servo_threshold, servo_gain, servo_max_correction, accel_x, heading_feedback (0 or 1).
 bool set_walker_param(capstep::gait::WalkerParamsd& params, const std::string& name, double value);
 
 class WalkerSource final : public JointTargetSource {

@@ -84,7 +84,6 @@ struct WalkerParams {
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
   Scalar lookahead = Scalar(0.02);        ///< [s] the placed CoM leads the pendulum by this
   Scalar velocity_gain = Scalar(0);     ///< per step, planned minus measured step into the command
-  Scalar lateral_velocity_gain = Scalar(0);  ///< per step, the same over two steps for V_y
   Scalar max_velocity_bias = Scalar(0.1); ///< [m/s] bound of that correction
   /// Heading feedback from the IMU: each swing foot lands at the commanded heading (the integral
   /// of V_theta since walking started) instead of V_theta * step time from the support foot, so
@@ -222,7 +221,6 @@ class Walker {
           const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
           step_ = controller_.reset(lambda_, at_apex, command_for_controller());
           heading_target_ = sole_heading_[support_index()];
-          previous_step_valid_ = false;
           model_ = at_apex;
           commanded_ = apex;
           mi.com = apex;
@@ -264,17 +262,6 @@ class Walker {
             const Scalar cap = params_.max_velocity_bias;
             velocity_bias_.x() = capstep::detail::clamp(
                 velocity_bias_.x() + params_.velocity_gain * deficit / step_time, -cap, cap);
-            // Lateral: over the last two steps the foot separation cancels, what remains is the
-            // sideways displacement of one gait cycle.
-            if (previous_step_valid_ && params_.lateral_velocity_gain > Scalar(0)) {
-              const Scalar deficit_y =
-                  (step_.last_step.y() + previous_planned_step_.y()) - (measured_step_.y() + previous_measured_step_.y());
-              velocity_bias_.y() = capstep::detail::clamp(
-                  velocity_bias_.y() + params_.lateral_velocity_gain * deficit_y / (Scalar(2) * step_time), -cap, cap);
-            }
-            previous_planned_step_ = step_.last_step;
-            previous_measured_step_ = measured_step_;
-            previous_step_valid_ = true;
           }
           // The new support foot is the old swing target; the old support becomes the swing start.
           const Scalar turn = swing_target_yaw_;
@@ -433,9 +420,6 @@ class Walker {
   Vec2 measured_step_ = Vec2::Zero();
   bool measured_step_valid_ = false;
   Scalar last_step_time_ = Scalar(0);
-  Vec2 previous_planned_step_ = Vec2::Zero();   ///< the step before the last, planned [m]
-  Vec2 previous_measured_step_ = Vec2::Zero();  ///< ... and as measured by FK [m]
-  bool previous_step_valid_ = false;
   Scalar sole_heading_[2] = {Scalar(0), Scalar(0)};  ///< world heading of each sole, IMU + FK [rad]
   Scalar heading_target_ = Scalar(0);               ///< commanded heading, integral of V_theta [rad]
   Vec2 settle_from_ = Vec2::Zero();
