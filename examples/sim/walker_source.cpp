@@ -1,5 +1,6 @@
 #include "walker_source.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace capstep_sim {
@@ -60,8 +61,8 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   // Tuned in this simulation (MX-28-like servos, 100 Hz): a lateral apex close to the exchange
   // location (alpha = 0.8 delta: short, quick steps), a high push-into-ground lift, the horizontal
   // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 2% per
-  // cycle, and the sagittal step deficit fed back into the command (gently: 0.05 makes the
-  // forward walk unstable once the servo correction lengthens the steps). The servo-lag
+  // cycle, and the sagittal steps lengthened by the fraction servo lag takes off them (up to
+  // 30%: larger commands make the forward walk unstable). The servo-lag
   // correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of the 3.5 cm asked,
   // scuffs, and turning and side steps stall (README, simulation section). Heading feedback
   // from the IMU makes up the feet's yaw slip.
@@ -71,8 +72,16 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.motion.swing_end = 0.7;
   p.measurement_weight = 0.02;
   p.lookahead = 0.02;
-  p.velocity_gain = 0.01;
-  p.servo_correction = servo_correction;
+  p.step_scale_gain = 0.03;
+  p.max_step_scale = 0.3;
+  // The correction raises the servos' stiffness beyond its dead band by (1 + gain): bring the leg
+  // servos' position gain (from the MJCF) up to 30 N*m/rad, no further. MX-28-like servos (20)
+  // get the thesis' 0.5; stiffer ones (other_humanoid's XM430-like 30) none, where it only
+  // destabilises the gait.
+  double kp = 0;
+  for (int i = 0; i < kLegJoints; ++i) kp += robot.model->actuator_gainprm[mjNGAIN * robot.joint(i).actuator_id] / kLegJoints;
+  p.servo.gain = kp > 0 ? std::clamp(30.0 / kp - 1.0, 0.0, 0.5) : 0.0;
+  p.servo_correction = servo_correction && p.servo.gain > 0;
   p.heading_feedback = true;  // the simulated IMU's yaw does not drift
   return p;
 }
@@ -87,12 +96,13 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"push_depth", &p.motion.push_depth},         {"torso_pitch", &p.motion.torso_pitch},
       {"swing_begin", &p.motion.swing_begin},       {"swing_end", &p.motion.swing_end},
       {"measurement_weight", &p.measurement_weight}, {"lookahead", &p.lookahead},
-      {"velocity_gain", &p.velocity_gain},          {"max_velocity_x", &p.limits.max_velocity_x},
+      {"step_scale_gain", &p.step_scale_gain},          {"max_velocity_x", &p.limits.max_velocity_x},
       {"max_velocity_y", &p.limits.max_velocity_y}, {"zmp_x_max", &p.limits.zmp_x_max},
       {"zmp_y_max", &p.limits.zmp_y_max},           {"step_x_max", &p.limits.step_x_max},
       {"max_turn_per_step", &p.max_turn_per_step},
       {"servo_threshold", &p.servo.threshold},      {"servo_gain", &p.servo.gain},
       {"servo_max_correction", &p.servo.max_correction}, {"accel_x", &p.command.accel_x},
+      {"max_step_scale", &p.max_step_scale},
   };
   if (name == "heading_feedback") {
     p.heading_feedback = value != 0;

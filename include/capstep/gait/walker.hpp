@@ -83,8 +83,13 @@ struct WalkerParams {
   Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
   Scalar lookahead = Scalar(0.02);        ///< [s] the placed CoM leads the pendulum by this
-  Scalar velocity_gain = Scalar(0);     ///< per step, planned minus measured step into the command
-  Scalar max_velocity_bias = Scalar(0.1); ///< [m/s] bound of that correction
+  /// Step-length correction: servo lag shortens the sagittal steps by a fraction of the planned
+  /// step; each exchange adds step_scale_gain times that fraction (planned minus measured by FK,
+  /// over planned, for planned steps of at least min_scaled_step) to a scale, and the controller
+  /// gets V_x (1 + scale), |scale| <= max_step_scale. Walking in place or sideways is unaffected.
+  Scalar step_scale_gain = Scalar(0);
+  Scalar max_step_scale = Scalar(0.3);
+  Scalar min_scaled_step = Scalar(0.005);  ///< [m]
   /// Heading feedback from the IMU: each swing foot lands at the commanded heading (the integral
   /// of V_theta since walking started) instead of V_theta * step time from the support foot, so
   /// yaw slip of the feet is made up on the next steps. Needs an IMU whose yaw does not drift.
@@ -252,16 +257,15 @@ class Walker {
         step_ = controller_.update(dt, m, command_for_controller());
         if (step_.status != Status::ok && status == Status::ok) status = step_.status;
         if (step_.exchanged) {
-          // Velocity correction: the step the feet really made (FK of the measured joints) against
-          // the planned one; the difference per step time raises the controller's command.
-          if (params_.velocity_gain > Scalar(0) && measured_step_valid_) {
-            const Scalar step_time = last_step_time_ > Scalar(0) ? last_step_time_ : Scalar(2) * gait_.tau;
-            // Sagittal only: the lateral step also carries the foot separation, which the
-            // controller sets on purpose.
-            const Scalar deficit = step_.last_step.x() - measured_step_.x();
-            const Scalar cap = params_.max_velocity_bias;
-            velocity_bias_.x() = capstep::detail::clamp(
-                velocity_bias_.x() + params_.velocity_gain * deficit / step_time, -cap, cap);
+          // Step-length correction: the step the feet really made (FK of the measured joints)
+          // against the planned one. Sagittal only: the lateral step also carries the foot
+          // separation, which the controller sets on purpose.
+          const Scalar planned_x = step_.last_step.x();
+          if (params_.step_scale_gain > Scalar(0) && measured_step_valid_ &&
+              std::abs(planned_x) >= params_.min_scaled_step) {
+            const Scalar shortfall = (planned_x - measured_step_.x()) / planned_x;
+            const Scalar cap = params_.max_step_scale;
+            step_scale_ = capstep::detail::clamp(step_scale_ + params_.step_scale_gain * shortfall, -cap, cap);
           }
           // The new support foot is the old swing target; the old support becomes the swing start.
           const Scalar turn = swing_target_yaw_;
@@ -326,7 +330,7 @@ class Walker {
   int support_index() const noexcept { return lambda_ > Scalar(0) ? 1 : 0; }  // lambda +1: right supports
 
   capture_step::Command<Scalar> command_for_controller() const noexcept {
-    return {filter_.current.vx + velocity_bias_.x(), filter_.current.vy + velocity_bias_.y()};
+    return {filter_.current.vx * (Scalar(1) + step_scale_), filter_.current.vy};
   }
 
   /// Both feet down at the nominal width, CoM between them (support frame of the right foot).
@@ -416,7 +420,7 @@ class Walker {
   GroundPose<Scalar> swing_start_{};
   Vec2 commanded_ = Vec2::Zero();
   lipm::PlanarState<Scalar> model_{Vec2::Zero(), Vec2::Zero()};
-  Vec2 velocity_bias_ = Vec2::Zero();
+  Scalar step_scale_ = Scalar(0);  ///< see WalkerParams::step_scale_gain
   Vec2 measured_step_ = Vec2::Zero();
   bool measured_step_valid_ = false;
   Scalar last_step_time_ = Scalar(0);
