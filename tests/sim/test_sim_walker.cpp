@@ -32,21 +32,27 @@ Robot other() {
                "RightHipYaw", "RightHipRoll", "RightHipPitch", "RightKnee", "RightAnklePitch", "RightAnkleRoll"});
 }
 
-Metrics walk(Robot& robot, double vx, double duration, bool balance = true, std::vector<Push> pushes = {}) {
+/// One run of the walker from standing; metrics are means over the second half (simulation.hpp).
+Metrics walk(Robot& robot, Command command, double duration, bool balance = true, std::vector<Push> pushes = {}) {
   WalkerSource source(robot, walker_params_for(robot, balance));
   SimConfig config;
   config.duration = duration;
   config.record = false;
-  config.command.vx = vx;
+  config.command = command;
   config.pushes = std::move(pushes);
   return run_simulation(robot, source, config).metrics;
+}
+
+/// |measured - commanded| within 15% of the command (the tracking requirement).
+bool within_15_percent(double measured, double commanded) {
+  return std::abs(measured - commanded) <= 0.15 * std::abs(commanded);
 }
 
 }  // namespace
 
 TEST_CASE("walker: darwin_class walks in place for 10 s", "[sim]") {
   Robot robot = darwin();
-  const Metrics m = walk(robot, 0.0, 10);
+  const Metrics m = walk(robot, {}, 10);
   CAPTURE(m.time_to_fall, m.footsteps, m.mean_vx, m.mean_vy, m.foot_slip);
   CHECK_FALSE(m.fell);
   CHECK(m.footsteps >= 30);
@@ -54,32 +60,81 @@ TEST_CASE("walker: darwin_class walks in place for 10 s", "[sim]") {
   CHECK(std::abs(m.mean_vy) < 0.03);
 }
 
-TEST_CASE("walker: darwin_class walks forward at 0.1 m/s within 30% of the command", "[sim]") {
+// The runs (20-30 s each). Forward needs 30 s: the step-length correction
+// (WalkerParams::step_scale_gain) takes about 15 s to settle.
+TEST_CASE("walker: darwin_class walks forward at 0.2 m/s for 30 s within 15% and keeps its heading", "[sim]") {
   Robot robot = darwin();
-  const Metrics m = walk(robot, 0.1, 10);
-  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.foot_slip, m.saturation);
+  const Metrics m = walk(robot, {0.2, 0.0, 0.0}, 30);
+  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw, m.foot_slip, m.saturation);
   CHECK_FALSE(m.fell);
-  CHECK(m.mean_vx > 0.07);
-  CHECK(m.mean_vx < 0.13);
+  CHECK(within_15_percent(m.mean_vx, 0.2));
+  CHECK(std::abs(m.mean_vyaw) < 0.03);  // heading feedback: no drift (0.045 rad/s without it)
+  CHECK(std::abs(m.mean_vy) < 0.03);
 }
 
-TEST_CASE("walker: the same walker, unchanged, walks other_humanoid given its joint names", "[sim]") {
+TEST_CASE("walker: darwin_class walks sideways at 0.05 m/s for 20 s within 15%", "[sim]") {
+  Robot robot = darwin();
+  const Metrics m = walk(robot, {0.0, 0.05, 0.0}, 20);
+  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
+  CHECK_FALSE(m.fell);
+  CHECK(within_15_percent(m.mean_vy, 0.05));
+  CHECK(std::abs(m.mean_vyaw) < 0.03);
+}
+
+TEST_CASE("walker: darwin_class turns in place at 0.4 rad/s for 20 s within 15%", "[sim]") {
+  Robot robot = darwin();
+  const Metrics m = walk(robot, {0.0, 0.0, 0.4}, 20);
+  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
+  CHECK_FALSE(m.fell);
+  CHECK(within_15_percent(m.mean_vyaw, 0.4));
+  CHECK(std::abs(m.mean_vx) < 0.03);
+}
+
+TEST_CASE("walker: darwin_class walks a curve (0.15 m/s and 0.3 rad/s) for 20 s within 15%", "[sim]") {
+  Robot robot = darwin();
+  const Metrics m = walk(robot, {0.15, 0.0, 0.3}, 20);
+  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
+  CHECK_FALSE(m.fell);
+  CHECK(within_15_percent(m.mean_vx, 0.15));
+  CHECK(within_15_percent(m.mean_vyaw, 0.3));
+}
+
+TEST_CASE("walker: the same walker walks other_humanoid given only its joint names", "[sim]") {
   Robot robot = other();
-  const Metrics still = walk(robot, 0.0, 10);
+  const Metrics still = walk(robot, {}, 10);
   CAPTURE(still.time_to_fall, still.footsteps);
   CHECK_FALSE(still.fell);
   CHECK(still.footsteps >= 30);
-  const Metrics forward = walk(robot, 0.1, 10);
+  const Metrics forward = walk(robot, {0.1, 0.0, 0.0}, 20);
   CAPTURE(forward.time_to_fall, forward.mean_vx);
   CHECK_FALSE(forward.fell);
-  CHECK(forward.mean_vx > 0.03);
+  CHECK(forward.mean_vx > 0.05);  // 0.075 m/s measured over 30 s: its steps fall short (README)
+  const Metrics turning = walk(robot, {0.0, 0.0, 0.4}, 20);
+  CAPTURE(turning.time_to_fall, turning.mean_vyaw);
+  CHECK_FALSE(turning.fell);
+  CHECK(within_15_percent(turning.mean_vyaw, 0.4));
 }
 
 TEST_CASE("walker: with balance on it takes a 0.5 N*s side push while walking in place", "[sim]") {
   Robot robot = darwin();
-  const Metrics pushed = walk(robot, 0.0, 6, true, {Push{3.0, 0.0, 5.0, 0.1}});
+  const Metrics pushed = walk(robot, {}, 6, true, {Push{3.0, 0.0, 5.0, 0.1}});
   CAPTURE(pushed.time_to_fall);
   CHECK_FALSE(pushed.fell);
+}
+
+TEST_CASE("walker: walking forward at 0.2 m/s it takes 0.5 N*s pushes from four sides and balance off falls", "[sim]") {
+  Robot robot = darwin();
+  for (const Push& push : {Push{10.0, 5.0, 0.0, 0.1}, Push{10.0, -5.0, 0.0, 0.1}, Push{10.0, 0.0, 5.0, 0.1},
+                           Push{10.0, 0.0, -5.0, 0.1}}) {
+    const Metrics m = walk(robot, {0.2, 0.0, 0.0}, 20, true, {push});
+    CAPTURE(push.fx, push.fy, m.time_to_fall, m.mean_vx);
+    CHECK_FALSE(m.fell);
+  }
+  // The controller on its reference footsteps alone (capture_step balance off) does not keep
+  // the real robot up even unpushed: the push sweep's "off" column is 0 for this reason.
+  const Metrics off = walk(robot, {0.2, 0.0, 0.0}, 20, false, {Push{10.0, 0.0, 5.0, 0.1}});
+  CAPTURE(off.time_to_fall);
+  CHECK(off.fell);
 }
 
 TEST_CASE("walker: the per-cycle update allocates nothing", "[sim]") {
