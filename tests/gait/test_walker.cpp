@@ -210,3 +210,130 @@ TEST_CASE("walker on a kinematic robot: stops to standing in a few steps", "[gai
   const Eigen::Vector3d mid = 0.5 * (l.translation + r.translation);
   CHECK((com - mid).head<2>().norm() < 1e-4);
 }
+
+namespace {
+
+/// darwin_body() for either scalar type.
+template <typename S>
+BodyModel<S> darwin_body_as() {
+  BodyModel<S> body = make_body_model(leg::LegParameters<S>{});
+  REQUIRE(body.status == Status::ok);
+  const BodyModel<double> d = darwin_body();
+  for (int f = 0; f < walker_frames; ++f) {
+    const auto& frame = d.tree.frame(f);
+    if (frame.mass > 0) {
+      REQUIRE(body.tree.set_mass(f, static_cast<S>(frame.mass), frame.com_in_frame.template cast<S>()) == Status::ok);
+    }
+  }
+  return body;
+}
+
+template <typename S>
+WalkerParams<S> darwin_params_as() {
+  WalkerParams<S> p;
+  p.limits.com_height = S(0.2);
+  p.limits.lateral_offset = S(0.037);
+  p.limits.apex_offset = S(0.03);
+  return p;
+}
+
+template <typename S>
+S yaw_of(const Eigen::Matrix<S, 3, 3>& R) {
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+/// Walks in place on a kinematic robot whose IMU reports the torso's world orientation, tracked
+/// through the support feet; 3 s in, the support foot spins by `slip` on the ground. Returns the
+/// torso's world heading, averaged over the last second.
+template <typename S>
+S heading_after_slip(bool feedback, S slip) {
+  const BodyModel<S> body = darwin_body_as<S>();
+  WalkerParams<S> p = darwin_params_as<S>();
+  p.heading_feedback = feedback;
+  Walker<S> walker(body, p);
+  WalkerInput<S> in;
+  in.walk_in_place = true;
+  S support_yaw = S(0);  // world heading of the support sole
+  int support = 1;
+  S heading_sum = S(0);
+  int heading_samples = 0;
+  for (int k = 0; k < 800; ++k) {
+    kinematics::FramePoses<S, walker_frames> poses;
+    REQUIRE(kinematics::forward_kinematics(body.tree, in.joint_position, poses) == Status::ok);
+    const Eigen::Matrix<S, 3, 3> world_from_torso =
+        kinematics::rotation_z(support_yaw) * poses.root_from_frame[body.frames[support].sole].rotation.transpose();
+    in.world_from_torso = world_from_torso;
+    if (k >= 700) {
+      heading_sum += yaw_of(world_from_torso);
+      ++heading_samples;
+    }
+    const WalkerOutput<S> out = walker.update(in);
+    REQUIRE(out.joint_target.allFinite());
+    if (k == 300) support_yaw += slip;
+    if (out.support != support) {  // the new support sole's heading, from the pose just commanded
+      REQUIRE(kinematics::forward_kinematics(body.tree, out.joint_target, poses) == Status::ok);
+      const auto old_from_new = poses.root_from_frame[body.frames[support].sole].inverse() *
+                                poses.root_from_frame[body.frames[out.support].sole];
+      support_yaw += yaw_of(old_from_new.rotation);
+      support = out.support;
+    }
+    in.joint_position = out.joint_target;  // perfect servos
+  }
+  return heading_sum / static_cast<S>(heading_samples);
+}
+
+/// Mean planned sagittal step [m] over the last 5 of 15 s walking at vx on a kinematic robot with
+/// lagging servos (each cycle the joints cover 30% of the way to their targets, so the feet land
+/// short of the planned steps).
+template <typename S>
+S planned_step_with_lagging_servos(S step_scale_gain, S vx) {
+  const BodyModel<S> body = darwin_body_as<S>();
+  WalkerParams<S> p = darwin_params_as<S>();
+  p.step_scale_gain = step_scale_gain;
+  Walker<S> walker(body, p);
+  WalkerInput<S> in;
+  in.walk_in_place = true;
+  in.command.vx = vx;
+  S sum = S(0);
+  int steps = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const WalkerOutput<S> out = walker.update(in);
+    REQUIRE(out.joint_target.allFinite());
+    if (k >= 1000 && out.exchanged) {
+      sum += out.step.last_step.x();
+      ++steps;
+    }
+    in.joint_position += S(0.3) * (out.joint_target - in.joint_position);
+  }
+  REQUIRE(steps > 10);
+  return sum / static_cast<S>(steps);
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("walker heading feedback: a yaw slip of the support foot is made up by the next steps", "[gait]",
+                   float, double) {
+  using S = TestType;
+  const S slip = S(-0.2);
+  const S with = heading_after_slip<S>(true, slip);
+  const S without = heading_after_slip<S>(false, slip);
+  CAPTURE(with, without);
+  CHECK(std::abs(with) < S(0.02));                  // back on the commanded heading (0)
+  CHECK(std::abs(without - slip) < S(0.02));        // open loop: the slip stays
+  CHECK(std::abs(heading_after_slip<S>(true, S(0))) < S(0.01));  // no slip: nothing to correct
+}
+
+TEMPLATE_TEST_CASE("walker step-length correction: lagging servos get longer planned steps and in place none",
+                   "[gait]", float, double) {
+  using S = TestType;
+  const S plain = planned_step_with_lagging_servos<S>(S(0), S(0.1));
+  const S corrected = planned_step_with_lagging_servos<S>(S(0.05), S(0.1));
+  CAPTURE(plain, corrected);
+  REQUIRE(plain > S(0.005));
+  CHECK(corrected > S(1.05) * plain);
+  // V_x is scaled by at most 1 + max_step_scale (0.3); the step grows no more than that, and a
+  // little for the slower exchange timing.
+  CHECK(corrected < S(1.35) * plain);
+  // Walking in place there is no step to scale.
+  CHECK(planned_step_with_lagging_servos<S>(S(0.05), S(0)) == planned_step_with_lagging_servos<S>(S(0), S(0)));
+}
