@@ -15,6 +15,10 @@
 // last targets). Turning: each swing foot lands turned by V_theta times the step time; the torso
 // takes half of each turn (motion.hpp). The controller itself is planar and does not rotate its
 // frame at an exchange: the measurement, taken in the turned support frame, corrects it.
+// Optional feedbacks on what the servos really did (not in the thesis; off by default):
+// heading_feedback (swing foot lands at the commanded heading, from the IMU and FK),
+// step_scale_gain (sagittal step shortfall measured by FK scales V_x) and the servo-lag target
+// correction of thesis 5.3.2 (servo_correction).
 #pragma once
 
 #include <cmath>
