@@ -3,12 +3,13 @@
 //   capstep_sim [--model FILE.xml] [--leg-joints 12 names] [--vx M_S] [--vy M_S] [--vyaw RAD_S]
 //               [--duration S] [--rate HZ] [--balance on|off] [--push T:FX:FY:DUR]...
 //               [--noise on|off] [--seed N] [--json] [--csv FILE] [--plot FILE] [--gif FILE]
-//               [--source standing|open_loop] [--servo-correction on|off]
+//               [--source standing|open_loop] [--servo-correction on|off] [--set NAME=VALUE]...
 //   capstep_sim --push-sweep [--json]
 //
-// Until capstep's walker (capture-step controller + leg IK) is composed, the joint targets come
-// from a placeholder source: `standing` (closed-form leg geometry) or `open_loop` (sinusoidal
-// stepping without feedback, to validate the model). --balance has no effect on them.
+// The joint targets come from capstep's walker (gait/walker.hpp, the default) or from a placeholder
+// source: `standing` (closed-form leg geometry) or `open_loop` (sinusoidal stepping without
+// feedback, to validate the model); --balance has no effect on those. --servo-correction is on by
+// default for the walker. --set overrides one walker parameter (walker_source.hpp lists them).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,7 +43,8 @@ struct Options {
 #else
   std::string source = "open_loop";
 #endif
-  bool servo_correction = false;
+  int servo_correction = -1;  ///< --servo-correction: -1 unset (on for the walker, off otherwise)
+  std::vector<std::pair<std::string, double>> settings;  ///< --set NAME=VALUE (walker parameters)
 };
 
 [[noreturn]] void usage(const char* message) {
@@ -52,7 +54,7 @@ struct Options {
                "                   [--vyaw RAD_S] [--duration S] [--rate HZ] [--balance on|off]\n"
                "                   [--push T:FX:FY:DUR]... [--noise on|off] [--seed N] [--json]\n"
                "                   [--csv FILE] [--plot FILE] [--gif FILE] [--source standing|open_loop]\n"
-               "                   [--servo-correction on|off]\n"
+               "                   [--servo-correction on|off] [--set NAME=VALUE]...\n"
                "       capstep_sim --push-sweep [--json]\n",
                message);
   std::exit(2);
@@ -124,7 +126,12 @@ Options parse(int argc, char** argv) {
       if (o.source == "walker") usage("this build has no walker (its headers are not in the tree yet)");
 #endif
     } else if (a == "--servo-correction") {
-      o.servo_correction = parse_on_off(value(i), "--servo-correction");
+      o.servo_correction = parse_on_off(value(i), "--servo-correction") ? 1 : 0;
+    } else if (a == "--set") {
+      const std::string text = value(i);
+      const std::size_t eq = text.find('=');
+      if (eq == std::string::npos) usage("--set takes NAME=VALUE");
+      o.settings.emplace_back(text.substr(0, eq), parse_number(text.c_str() + eq + 1, "--set"));
     } else if (a == "--push-sweep") {
       o.push_sweep = true;
     } else if (a == "--help" || a == "-h") {
@@ -147,7 +154,12 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
     return std::make_unique<StandingSource>(dims, 0.95 * leg + dims[0].ankle_to_sole);
   }
 #ifdef CAPSTEP_SIM_HAVE_WALKER
-  if (o.source == "walker") return std::make_unique<WalkerSource>(robot, walker_params_for(robot, o.balance));
+  if (o.source == "walker") {
+    capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.servo_correction != 0);
+    for (const auto& [name, v] : o.settings)
+      if (!set_walker_param(params, name, v)) usage(("--set: unknown walker parameter " + name).c_str());
+    return std::make_unique<WalkerSource>(robot, params);
+  }
 #endif
   return std::make_unique<OpenLoopGait>(dims, OpenLoopGaitParams{});
 }
@@ -219,7 +231,9 @@ int main(int argc, char** argv) {
   o.config.record = !o.csv.empty() || !o.plot.empty() || !o.gif.empty();
   auto source = make_source(o, robot);
   ServoCorrected corrected(*source, capstep::gait::ServoCorrectionParamsd{});
-  JointTargetSource& driver = o.servo_correction ? static_cast<JointTargetSource&>(corrected) : *source;
+  // The walker corrects its own targets (WalkerParams::servo_correction); placeholders get a wrapper.
+  const bool wrap = o.source != "walker" && o.servo_correction == 1;
+  JointTargetSource& driver = wrap ? static_cast<JointTargetSource&>(corrected) : *source;
   const SimResult result = run_simulation(robot, driver, o.config);
   const Metrics& m = result.metrics;
   std::fprintf(stderr,
