@@ -15,6 +15,10 @@
 // last targets). Turning: each swing foot lands turned by V_theta times the step time; the torso
 // takes half of each turn (motion.hpp). The controller itself is planar and does not rotate its
 // frame at an exchange: the measurement, taken in the turned support frame, corrects it.
+// Optional feedbacks on what the servos really did (not in the thesis; off by default):
+// heading_feedback (swing foot lands at the commanded heading, from the IMU and FK),
+// step_scale_gain (sagittal step shortfall measured by FK scales V_x) and the servo-lag target
+// correction of thesis 5.3.2 (servo_correction).
 #pragma once
 
 #include <cmath>
@@ -83,8 +87,17 @@ struct WalkerParams {
   Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
   Scalar lookahead = Scalar(0.02);        ///< [s] the placed CoM leads the pendulum by this
-  Scalar velocity_gain = Scalar(0);     ///< per step, planned minus measured step into the command
-  Scalar max_velocity_bias = Scalar(0.1); ///< [m/s] bound of that correction
+  /// Step-length correction: servo lag shortens the sagittal steps by a fraction of the planned
+  /// step; each exchange adds step_scale_gain times that fraction (planned minus measured by FK,
+  /// over planned, for planned steps of at least min_scaled_step) to a scale, and the controller
+  /// gets V_x (1 + scale), |scale| <= max_step_scale. Walking in place or sideways is unaffected.
+  Scalar step_scale_gain = Scalar(0);
+  Scalar max_step_scale = Scalar(0.3);
+  Scalar min_scaled_step = Scalar(0.005);  ///< [m]
+  /// Heading feedback from the IMU: each swing foot lands at the commanded heading (the integral
+  /// of V_theta since walking started) instead of V_theta * step time from the support foot, so
+  /// yaw slip of the feet is made up on the next steps. Needs an IMU whose yaw does not drift.
+  bool heading_feedback = false;
 };
 
 template <typename Scalar>
@@ -166,7 +179,8 @@ class Walker {
     // Measured CoM relative to the support sole, in a level frame with the support foot's heading;
     // relative to the next support foot when the controller exchanges during this cycle.
     const bool exchanging = mode_ == Mode::stepping && step_.remaining_time <= dt;
-    const Vec2 measured = measure_com(in, exchanging ? 1 - support_index() : support_index());
+    const int measured_support = exchanging ? 1 - support_index() : support_index();
+    const Vec2 measured = measure_com(in, measured_support);
     out.measured_com = measured;
     out.measured_step = measured_step_;
 
@@ -192,7 +206,7 @@ class Walker {
         mi.swing_start = swing_start_;
         mi.swing_target = swing_start_;
         mi.com = settle_from_ + (Scalar(0.5) * swing_start_.position - settle_from_) * s;
-        if (mode_time_ >= params_.shift_time) mode_ = Mode::standing_here;
+        if (shift_done(dt)) mode_ = Mode::standing_here;
         break;
       }
       case Mode::standing_here:
@@ -211,10 +225,11 @@ class Walker {
         mi.swing_start = swing_start_;
         mi.swing_target = swing_start_;
         mi.com = Scalar(0.5) * swing_start_.position + (apex - Scalar(0.5) * swing_start_.position) * s;
-        if (mode_time_ >= params_.shift_time) {
+        if (shift_done(dt)) {
           mode_ = Mode::stepping;
           const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
           step_ = controller_.reset(lambda_, at_apex, command_for_controller());
+          heading_target_ = sole_heading_[support_index()];
           model_ = at_apex;
           commanded_ = apex;
           mi.com = apex;
@@ -246,16 +261,15 @@ class Walker {
         step_ = controller_.update(dt, m, command_for_controller());
         if (step_.status != Status::ok && status == Status::ok) status = step_.status;
         if (step_.exchanged) {
-          // Velocity correction: the step the feet really made (FK of the measured joints) against
-          // the planned one; the difference per step time raises the controller's command.
-          if (params_.velocity_gain > Scalar(0) && measured_step_valid_) {
-            const Scalar step_time = last_step_time_ > Scalar(0) ? last_step_time_ : Scalar(2) * gait_.tau;
-            // Sagittal only: the lateral step also carries the foot separation, which the
-            // controller sets on purpose.
-            const Scalar deficit = step_.last_step.x() - measured_step_.x();
-            const Scalar cap = params_.max_velocity_bias;
-            velocity_bias_.x() = capstep::detail::clamp(
-                velocity_bias_.x() + params_.velocity_gain * deficit / step_time, -cap, cap);
+          // Step-length correction: the step the feet really made (FK of the measured joints)
+          // against the planned one. Sagittal only: the lateral step also carries the foot
+          // separation, which the controller sets on purpose.
+          const Scalar planned_x = step_.last_step.x();
+          if (params_.step_scale_gain > Scalar(0) && measured_step_valid_ &&
+              std::abs(planned_x) >= params_.min_scaled_step) {
+            const Scalar shortfall = (planned_x - measured_step_.x()) / planned_x;
+            const Scalar cap = params_.max_step_scale;
+            step_scale_ = capstep::detail::clamp(step_scale_ + params_.step_scale_gain * shortfall, -cap, cap);
           }
           // The new support foot is the old swing target; the old support becomes the swing start.
           const Scalar turn = swing_target_yaw_;
@@ -272,8 +286,18 @@ class Walker {
                                      ? step_.remaining_time / (Scalar(1) - step_.phase)
                                      : Scalar(2) * gait_.tau;
         last_step_time_ = step_time;
-        swing_target_yaw_ = capstep::detail::clamp(filter_.current.vyaw * step_time, -params_.max_turn_per_step,
-                                                   params_.max_turn_per_step);
+        heading_target_ += filter_.current.vyaw * dt;
+        Scalar turn = filter_.current.vyaw * step_time;
+        if (params_.heading_feedback && std::isfinite(sole_heading_[measured_support])) {
+          // Land the swing foot where the commanded heading will be at touchdown (see WalkerParams).
+          const Scalar support_heading = sole_heading_[measured_support];
+          const Scalar behind = capstep::detail::clamp(wrap_angle(heading_target_ - support_heading),
+                                                       -params_.max_turn_per_step, params_.max_turn_per_step);
+          heading_target_ = support_heading + behind;  // no wind-up while the feet cannot follow
+          const Scalar ahead = step_.remaining_time > Scalar(0) ? step_.remaining_time : Scalar(0);
+          turn = behind + filter_.current.vyaw * ahead;
+        }
+        swing_target_yaw_ = capstep::detail::clamp(turn, -params_.max_turn_per_step, params_.max_turn_per_step);
         // The CoM a little ahead on the pendulum (servo lag).
         (void)C;
         commanded_ = propagate_or_hold(model_, step_.zmp, params_.lookahead).position;
@@ -310,7 +334,7 @@ class Walker {
   int support_index() const noexcept { return lambda_ > Scalar(0) ? 1 : 0; }  // lambda +1: right supports
 
   capture_step::Command<Scalar> command_for_controller() const noexcept {
-    return {filter_.current.vx + velocity_bias_.x(), filter_.current.vy + velocity_bias_.y()};
+    return {filter_.current.vx * (Scalar(1) + step_scale_), filter_.current.vy};
   }
 
   /// Both feet down at the nominal width, CoM between them (support frame of the right foot).
@@ -322,6 +346,11 @@ class Walker {
     return mi;
   }
 
+  /// The shift ends on the cycle nearest to shift_time: half a cycle of slack, so a shift time
+  /// that is a multiple of the cycle ends on the same cycle in float and in double (summing dt
+  /// in float lands just below or above the multiple).
+  bool shift_done(Scalar dt) const noexcept { return mode_time_ + Scalar(0.5) * dt >= params_.shift_time; }
+
   void stand_pose(Scalar) noexcept {
     lambda_ = Scalar(1);  // right foot supports first, the left swings
     swing_start_.position = Vec2(Scalar(0), Scalar(2) * (body_.leg.hip_in_root.y() + body_.leg.sole_in_ankle.y()));
@@ -329,6 +358,11 @@ class Walker {
     MotionInput<Scalar> mi = standing_input(Scalar(0));
     Status s = Status::ok;
     solve_legs(generate_motion(params_.motion, mi), s);
+  }
+
+  static Scalar wrap_angle(Scalar a) noexcept {
+    const Scalar pi = curves::detail::pi<Scalar>;
+    return a - Scalar(2) * pi * std::floor((a + pi) / (Scalar(2) * pi));
   }
 
   lipm::PlanarState<Scalar> propagate_or_hold(const lipm::PlanarState<Scalar>& x, const Vec2& zmp,
@@ -351,8 +385,11 @@ class Walker {
     measured_step_ = (torso_from_other.inverse() * torso_from_sole).translation.template head<2>();
     measured_step_valid_ = measured_step_.allFinite();
     // Level frame with the sole's heading: world tilt of the torso, heading of the sole.
-    const Vec3 sole_x_world = in.world_from_torso * torso_from_sole.rotation.col(0);
-    const Scalar heading = std::atan2(sole_x_world.y(), sole_x_world.x());
+    for (int side = 0; side < 2; ++side) {
+      const Vec3 x_world = in.world_from_torso * poses.root_from_frame[body_.frames[side].sole].rotation.col(0);
+      sole_heading_[side] = std::atan2(x_world.y(), x_world.x());
+    }
+    const Scalar heading = sole_heading_[support];
     const Mat3 level_from_world = kinematics::rotation_z(-heading);
     const Vec3 d = level_from_world * (in.world_from_torso * (com.com_in_reference - torso_from_sole.translation));
     return d.template head<2>();
@@ -392,10 +429,12 @@ class Walker {
   GroundPose<Scalar> swing_start_{};
   Vec2 commanded_ = Vec2::Zero();
   lipm::PlanarState<Scalar> model_{Vec2::Zero(), Vec2::Zero()};
-  Vec2 velocity_bias_ = Vec2::Zero();
+  Scalar step_scale_ = Scalar(0);  ///< see WalkerParams::step_scale_gain
   Vec2 measured_step_ = Vec2::Zero();
   bool measured_step_valid_ = false;
   Scalar last_step_time_ = Scalar(0);
+  Scalar sole_heading_[2] = {Scalar(0), Scalar(0)};  ///< world heading of each sole, IMU + FK [rad]
+  Scalar heading_target_ = Scalar(0);               ///< commanded heading, integral of V_theta [rad]
   Vec2 settle_from_ = Vec2::Zero();
   bool last_exchanged_ = false;
 };

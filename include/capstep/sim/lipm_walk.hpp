@@ -5,9 +5,11 @@
 //
 // Rules (also in the README):
 //  * fell: at a support exchange the true CoM state, relative to the new support foot, is not
-//    viable (capture_step::viability: one more step within the step and ZMP limits cannot bring
-//    the capture point into the region the following step can reach), or the CoM is more than
-//    0.5 m from the support foot, or the controller reports invalid input. The run stops.
+//    capturable (capture_step::capturability: no sequence of steps, each no sooner than
+//    min_step_time after the previous exchange, landing within the step limits without crossing
+//    the feet, with the ZMP inside the foot, can bring it to rest; exact per axis), or the CoM is
+//    more than 0.5 m from the support foot, or the controller reports invalid input. The run
+//    stops.
 //  * recovered (after the last push): the true CoM state at each support exchange (position and
 //    velocity relative to the old support foot) is within `recover_position_tol` (5 mm) and
 //    `recover_velocity_tol` (0.05 m/s) per axis of the undisturbed limit cycle's exchange state
@@ -24,6 +26,7 @@
 
 #include <Eigen/Core>
 
+#include "capstep/capture_step/capturability.hpp"
 #include "capstep/capture_step/controller.hpp"
 #include "capstep/capture_step/params.hpp"
 #include "capstep/capture_step/reference.hpp"
@@ -40,9 +43,19 @@ struct Push {
 
 inline constexpr int max_pushes = 16;
 
+/// The example's robot: the capture_step::Limits defaults (DARwIn-OP class) and a shortest step
+/// of 0.2 s (Limits::min_step_time, about half the nominal step 2 tau = 0.39 s). Without that
+/// bound the instantaneous plant lets the walker "run" with steps of one control cycle.
+template <typename Scalar>
+[[nodiscard]] inline capture_step::Limits<Scalar> walk_limits() noexcept {
+  capture_step::Limits<Scalar> L{};
+  L.min_step_time = Scalar(0.2);
+  return L;
+}
+
 template <typename Scalar>
 struct WalkConfig {
-  capture_step::Limits<Scalar> limits{};
+  capture_step::Limits<Scalar> limits = walk_limits<Scalar>();
   capture_step::Command<Scalar> command{Scalar(0), Scalar(0)};  ///< [m/s]
   Scalar duration = Scalar(10);       ///< [s]
   Scalar rate = Scalar(100);          ///< controller rate [Hz]
@@ -57,7 +70,7 @@ struct WalkConfig {
   Scalar recover_position_tol = Scalar(0.005);  ///< [m]
   Scalar recover_velocity_tol = Scalar(0.05);   ///< [m/s]
   bool measure_velocity = false;     ///< also hand the controller the true CoM velocity
-  bool fall_when_not_viable = true;  ///< false: only the 0.5 m rule (for studying the rule)
+  bool fall_when_not_capturable = true;  ///< false: only the 0.5 m rule (for studying the rule)
 
   bool add_push(Scalar time, Scalar dvx, Scalar dvy) noexcept {
     if (push_count >= max_pushes) return false;
@@ -76,7 +89,7 @@ struct WalkResult {
   bool recovered = false;
   int steps_to_recover = -1;      ///< -1: none (JSON null)
   int side_mismatches = 0;        ///< controller and plant disagreed on the support side
-  Scalar min_margin = Scalar(1);  ///< smallest viability margin at an exchange [m]
+  Scalar min_margin = Scalar(1);  ///< smallest capturability margin at an exchange [m]
   Status params_status = Status::ok;
   /// The last exchange state per side (index 0: lambda = -1, 1: +1), relative to the old foot.
   lipm::PlanarState<Scalar> last_exchange[2]{};
@@ -121,7 +134,10 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
   const Scalar lambda0 = capstep::detail::sign_nonzero(cfg.start_side);
   plant.com = {Vec2(Scalar(0), lambda0 * params.alpha), Vec2::Zero()};
   Scalar plant_side = lambda0;
-  capture_step::ControllerOutput<Scalar> out = ctl.reset(lambda0, plant.com_in_support(), cfg.command);
+  // The CoM starts at the lateral apex of the limit cycle: half a nominal step has passed.
+  const Scalar tau_out = capture_step::reference(params, cfg.command, lambda0).half_step_time;
+  capture_step::ControllerOutput<Scalar> out =
+      ctl.reset(lambda0, plant.com_in_support(), cfg.command, tau_out, tau_out);
   plant.zmp_offset = out.zmp;
 
   std::mt19937_64 rng(cfg.seed);
@@ -173,10 +189,11 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
     plant.exchange(step);
     plant_side = -plant_side;
     ++res.steps;
-    const capture_step::Viability<Scalar> v =
-        capture_step::viability(params, plant.com_in_support(), plant_side);
-    if (v.margin < res.min_margin) res.min_margin = v.margin;
-    if (!v.viable && cfg.fall_when_not_viable) {
+    const capture_step::Capturability<Scalar> v =
+        capture_step::capturability(params, plant.com_in_support(), plant_side);
+    const Scalar margin = v.margin_x < v.margin_y ? v.margin_x : v.margin_y;
+    if (margin < res.min_margin) res.min_margin = margin;
+    if (!v.capturable && cfg.fall_when_not_capturable) {
       res.fell = true;
       res.fell_time = t;
     }
