@@ -3,8 +3,11 @@
 #include <catch2/catch.hpp>
 #include <rapidcheck/catch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include <Eigen/Geometry>
 
 #include "alloc_counter.hpp"
 #include "generators.hpp"
@@ -110,6 +113,69 @@ TEMPLATE_TEST_CASE("motion: the swing foot leaves its start and lands on its tar
     const auto early = generate_motion(p, in).support_from_swing.translation;
     RC_ASSERT((early.template head<2>() - in.swing_start.position).norm() < tol<S>());
   });
+}
+
+TEMPLATE_TEST_CASE("motion: tilt feedback lands the swing sole on its plan under a tilted torso", "[gait]", float,
+                   double) {
+  using S = TestType;
+  using V3 = Eigen::Matrix<S, 3, 1>;
+  rc::prop("the real torso (planned tilt plus the error) carries the swing sole to support_from_swing", [] {
+    MotionParams<S> p = random_params<S>();
+    MotionInput<S> in = random_input<S>();
+    const S roll_error = *capstep_test::gen_real<S>(-0.15, 0.15);
+    const S pitch_error = *capstep_test::gen_real<S>(-0.15, 0.15);
+    in.torso_tilt_error = Eigen::Matrix<S, 2, 1>(roll_error, pitch_error);
+    // The torso as it really stands, built with Eigen's angle-axis (not the library's rotations):
+    // the planned heading and position, tilted by the error (Z-Y-X angles, as documented).
+    const auto real_support_from_torso = [&](const MotionOutput<S>& out) {
+      kinematics::Transform<S> t;
+      t.rotation = (Eigen::AngleAxis<S>(out.torso_yaw, V3::UnitZ()) *
+                    Eigen::AngleAxis<S>(p.torso_pitch + pitch_error, V3::UnitY()) *
+                    Eigen::AngleAxis<S>(roll_error, V3::UnitX()))
+                       .toRotationMatrix();
+      t.translation = out.support_from_torso.translation;
+      return t;
+    };
+    p.tilt_feedback = S(1);
+    const MotionOutput<S> fed = generate_motion(p, in);
+    RC_ASSERT(fed.status == Status::ok);
+    const kinematics::Transform<S> landed = real_support_from_torso(fed) * fed.torso_from_swing;
+    const S miss = (landed.translation - fed.support_from_swing.translation).norm();
+    const S turn = (landed.rotation - fed.support_from_swing.rotation).norm();
+    RC_LOG() << "roll_error " << roll_error << " pitch_error " << pitch_error << " miss " << miss << "\n";
+    RC_ASSERT(miss < S(20) * tol<S>());
+    RC_ASSERT(turn < S(20) * tol<S>());
+    // The support leg still aims at the planned torso, and the plan itself is unchanged.
+    p.tilt_feedback = S(0);
+    const MotionOutput<S> open = generate_motion(p, in);
+    RC_ASSERT((open.torso_from_support.translation - fed.torso_from_support.translation).norm() < tol<S>());
+    RC_ASSERT((open.support_from_swing.translation - fed.support_from_swing.translation).norm() < tol<S>());
+    // Without feedback the tilted torso moves the swing sole by the tilt times its distance from
+    // the torso, at least the 2 cm the torso stands above a lifted sole here (com_height >= 0.15,
+    // com_in_torso z <= 0.08, step_height <= 0.05): what the feedback makes up.
+    const kinematics::Transform<S> open_landed = real_support_from_torso(open) * open.torso_from_swing;
+    const S open_miss = (open_landed.translation - open.support_from_swing.translation).norm();
+    const S tilt = std::max(std::abs(roll_error), std::abs(pitch_error));
+    if (tilt > S(0.01)) RC_ASSERT(open_miss > S(0.5) * tilt * S(0.02));
+  });
+}
+
+TEST_CASE("motion: tilt feedback out of [0 1] or a NaN tilt error is refused", "[gait]") {
+  MotionParamsd p;
+  MotionInputd in;
+  in.phase = 0.5;
+  in.swing_target.position = Eigen::Vector2d(0.02, 0.074);
+  in.swing_start.position = Eigen::Vector2d(-0.02, 0.074);
+  p.tilt_feedback = 1.5;
+  CHECK(generate_motion(p, in).status == Status::invalid_parameter);
+  p.tilt_feedback = -0.1;
+  CHECK(generate_motion(p, in).status == Status::invalid_parameter);
+  p.tilt_feedback = 0.5;
+  in.torso_tilt_error.x() = std::numeric_limits<double>::quiet_NaN();
+  const MotionOutput<double> out = generate_motion(p, in);
+  CHECK(out.status == Status::invalid_input);
+  CHECK(out.torso_from_swing.translation.allFinite());
+  CHECK(out.torso_from_support.translation.allFinite());
 }
 
 TEST_CASE("motion: push_into_ground dips below the ground before landing, sine does not", "[gait]") {

@@ -13,7 +13,14 @@
 //    across support exchange because the new swing foot is the old support foot;
 //  - the swing foot's horizontal motion uses a selectable curve on a phase window, its height the
 //    thesis' lift or "push into the ground" curve (implicit double support, thesis 5.5);
-//  - the support foot is flat on the ground at the origin of S by definition.
+//  - the support foot is flat on the ground at the origin of S by definition;
+//  - tilt feedback (off by default): compliant servos let the loaded support leg sag, so the real
+//    torso is tilted from the planned one (a kid-size robot's knees pitch it back by several
+//    degrees). The swing leg is commanded in the torso frame, so a torso pitched back by e swings
+//    the foot forward by about (torso height) * e: forward steps get longer, backward steps
+//    shorter or cancelled. With tilt_feedback = k the swing sole is placed from a torso tilted by
+//    k times the measured error (input torso_tilt_error), so it lands where the support frame
+//    wants it; the support leg still aims at the planned torso.
 #pragma once
 
 #include <cmath>
@@ -61,13 +68,15 @@ struct MotionParams {
   Scalar sagittal_slope = Scalar(1.5);  ///< exchange slope of SwingCurve::sagittal
   Scalar swing_begin = Scalar(0.05);    ///< phase where the horizontal swing starts
   Scalar swing_end = Scalar(0.85);      ///< ... and ends (the foot then descends in place)
+  Scalar tilt_feedback = Scalar(0);     ///< fraction of torso_tilt_error the swing sole makes up, [0, 1]
 
   bool valid() const noexcept {
     return capstep::detail::all_finite(com_height, step_height, push_depth, torso_pitch, sagittal_slope,
-                                       swing_begin, swing_end) &&
+                                       swing_begin, swing_end, tilt_feedback) &&
            com_in_torso.allFinite() && com_height > Scalar(0) && step_height >= Scalar(0) &&
            push_depth >= Scalar(0) && push_depth <= Scalar(1) && swing_begin >= Scalar(0) &&
-           swing_end <= Scalar(1) && swing_begin < swing_end;
+           swing_end <= Scalar(1) && swing_begin < swing_end && tilt_feedback >= Scalar(0) &&
+           tilt_feedback <= Scalar(1);
   }
 };
 
@@ -78,6 +87,9 @@ struct MotionInput {
   GroundPose<Scalar> swing_start;   ///< where the swing foot lifted off
   GroundPose<Scalar> swing_target;  ///< where it lands (the footstep)
   Eigen::Matrix<Scalar, 2, 1> com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< desired CoM (x, y) [m]
+  /// Measured minus planned torso tilt (roll, pitch) [rad], Z-Y-X angles of the torso in the
+  /// support frame (planned: roll 0, pitch torso_pitch); used with MotionParams::tilt_feedback.
+  Eigen::Matrix<Scalar, 2, 1> torso_tilt_error = Eigen::Matrix<Scalar, 2, 1>::Zero();
 };
 
 template <typename Scalar>
@@ -113,7 +125,8 @@ inline Scalar lift_height(const MotionParams<Scalar>& params, Scalar phase) noex
 template <typename Scalar>
 inline bool finite_input(const MotionInput<Scalar>& in) noexcept {
   return std::isfinite(in.phase) && in.swing_start.position.allFinite() && in.swing_target.position.allFinite() &&
-         std::isfinite(in.swing_start.yaw) && std::isfinite(in.swing_target.yaw) && in.com.allFinite();
+         std::isfinite(in.swing_start.yaw) && std::isfinite(in.swing_target.yaw) && in.com.allFinite() &&
+         in.torso_tilt_error.allFinite();
 }
 
 }  // namespace detail
@@ -150,7 +163,17 @@ template <typename Scalar>
       V3(use.com.x(), use.com.y(), p.com_height) - out.support_from_torso.rotation * p.com_in_torso;
 
   out.torso_from_support = out.support_from_torso.inverse();
-  out.torso_from_swing = out.torso_from_support * out.support_from_swing;
+  if (p.tilt_feedback > Scalar(0)) {
+    // The torso as it really stands (tilted by the fed-back error): the swing sole from it.
+    Transform<Scalar> tilted = out.support_from_torso;
+    const Scalar k = p.tilt_feedback;
+    tilted.rotation = kinematics::rotation_z(out.torso_yaw) *
+                      kinematics::rotation_y(p.torso_pitch + k * use.torso_tilt_error.y()) *
+                      kinematics::rotation_x(k * use.torso_tilt_error.x());
+    out.torso_from_swing = tilted.inverse() * out.support_from_swing;
+  } else {
+    out.torso_from_swing = out.torso_from_support * out.support_from_swing;
+  }
   return out;
 }
 

@@ -17,7 +17,8 @@
 // frame at an exchange: the measurement, taken in the turned support frame, corrects it.
 // Optional feedbacks on what the servos really did (not in the thesis; off by default):
 // heading_feedback (swing foot lands at the commanded heading, from the IMU and FK),
-// step_scale_gain (sagittal step shortfall measured by FK scales V_x) and the servo-lag target
+// step_scale_gain (sagittal step shortfall measured by FK scales V_x), motion.tilt_feedback (the
+// swing sole placed from the torso tilt the IMU measures, motion.hpp) and the servo-lag target
 // correction of thesis 5.3.2 (servo_correction).
 #pragma once
 
@@ -306,6 +307,7 @@ class Walker {
         mi.swing_target.position = step_.footstep;
         mi.swing_target.yaw = swing_target_yaw_;
         mi.com = commanded_;
+        mi.torso_tilt_error = tilt_error_;
         break;
       }
     }
@@ -376,6 +378,7 @@ class Walker {
     kinematics::FramePoses<Scalar, walker_frames> poses;
     if (kinematics::forward_kinematics(body_.tree, in.joint_position, poses) != Status::ok ||
         !in.world_from_torso.allFinite()) {
+      tilt_error_.setZero();
       return Vec2::Constant(std::numeric_limits<Scalar>::quiet_NaN());
     }
     const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body_.tree, poses, 0);
@@ -391,6 +394,13 @@ class Walker {
     }
     const Scalar heading = sole_heading_[support];
     const Mat3 level_from_world = kinematics::rotation_z(-heading);
+    // Torso tilt against the plan (Z-Y-X roll and pitch in the support foot's level frame), for
+    // the motion generator's tilt feedback.
+    const Mat3 level_from_torso = level_from_world * in.world_from_torso;
+    const Scalar roll = std::atan2(level_from_torso(2, 1), level_from_torso(2, 2));
+    const Scalar pitch = std::asin(capstep::detail::clamp(-level_from_torso(2, 0), Scalar(-1), Scalar(1)));
+    tilt_error_ = Vec2(roll, pitch - params_.motion.torso_pitch);
+    if (!tilt_error_.allFinite()) tilt_error_.setZero();
     const Vec3 d = level_from_world * (in.world_from_torso * (com.com_in_reference - torso_from_sole.translation));
     return d.template head<2>();
   }
@@ -436,6 +446,7 @@ class Walker {
   Scalar sole_heading_[2] = {Scalar(0), Scalar(0)};  ///< world heading of each sole, IMU + FK [rad]
   Scalar heading_target_ = Scalar(0);               ///< commanded heading, integral of V_theta [rad]
   Vec2 settle_from_ = Vec2::Zero();
+  Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
 };
 
