@@ -102,7 +102,8 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"max_turn_per_step", &p.max_turn_per_step},
       {"servo_threshold", &p.servo.threshold},      {"servo_gain", &p.servo.gain},
       {"servo_max_correction", &p.servo.max_correction}, {"accel_x", &p.command.accel_x},
-      {"max_step_scale", &p.max_step_scale},        {"tilt_feedback", &p.motion.tilt_feedback},
+      {"max_step_scale", &p.max_step_scale},        {"tilt_feedback_roll", &p.motion.tilt_feedback.x()},
+      {"tilt_feedback_pitch", &p.motion.tilt_feedback.y()},
   };
   if (name == "heading_feedback") {
     p.heading_feedback = value != 0;

@@ -136,7 +136,7 @@ TEMPLATE_TEST_CASE("motion: tilt feedback lands the swing sole on its plan under
       t.translation = out.support_from_torso.translation;
       return t;
     };
-    p.tilt_feedback = S(1);
+    p.tilt_feedback = Eigen::Matrix<S, 2, 1>(S(1), S(1));
     const MotionOutput<S> fed = generate_motion(p, in);
     RC_ASSERT(fed.status == Status::ok);
     const kinematics::Transform<S> landed = real_support_from_torso(fed) * fed.torso_from_swing;
@@ -146,7 +146,7 @@ TEMPLATE_TEST_CASE("motion: tilt feedback lands the swing sole on its plan under
     RC_ASSERT(miss < S(20) * tol<S>());
     RC_ASSERT(turn < S(20) * tol<S>());
     // The support leg still aims at the planned torso, and the plan itself is unchanged.
-    p.tilt_feedback = S(0);
+    p.tilt_feedback.setZero();
     const MotionOutput<S> open = generate_motion(p, in);
     RC_ASSERT((open.torso_from_support.translation - fed.torso_from_support.translation).norm() < tol<S>());
     RC_ASSERT((open.support_from_swing.translation - fed.support_from_swing.translation).norm() < tol<S>());
@@ -166,11 +166,11 @@ TEST_CASE("motion: tilt feedback out of [0 1] or a NaN tilt error is refused", "
   in.phase = 0.5;
   in.swing_target.position = Eigen::Vector2d(0.02, 0.074);
   in.swing_start.position = Eigen::Vector2d(-0.02, 0.074);
-  p.tilt_feedback = 1.5;
+  p.tilt_feedback = Eigen::Vector2d(0.5, 1.5);
   CHECK(generate_motion(p, in).status == Status::invalid_parameter);
-  p.tilt_feedback = -0.1;
+  p.tilt_feedback = Eigen::Vector2d(-0.1, 0.5);
   CHECK(generate_motion(p, in).status == Status::invalid_parameter);
-  p.tilt_feedback = 0.5;
+  p.tilt_feedback = Eigen::Vector2d(0.5, 0.5);
   in.torso_tilt_error.x() = std::numeric_limits<double>::quiet_NaN();
   const MotionOutput<double> out = generate_motion(p, in);
   CHECK(out.status == Status::invalid_input);

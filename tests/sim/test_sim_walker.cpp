@@ -43,6 +43,21 @@ Metrics walk(Robot& robot, Command command, double duration, bool balance = true
   return run_simulation(robot, source, config).metrics;
 }
 
+/// The walker with the motion generator's tilt feedback (motion.hpp: the swing sole placed from
+/// the IMU-measured torso tilt, which knee sag pitches back) and a longer CoM lead: what holds
+/// 0.3 m/s and walks backward without falling (README, simulation section).
+Metrics walk_tilt_fed(Robot& robot, Command command, double duration) {
+  capstep::gait::WalkerParamsd params = walker_params_for(robot, true);
+  params.motion.tilt_feedback = Eigen::Vector2d(0.75, 0.75);
+  params.lookahead = 0.04;
+  WalkerSource source(robot, params);
+  SimConfig config;
+  config.duration = duration;
+  config.record = false;
+  config.command = command;
+  return run_simulation(robot, source, config).metrics;
+}
+
 /// |measured - commanded| within 15% of the command (the issue's tracking requirement).
 bool within_15_percent(double measured, double commanded) {
   return std::abs(measured - commanded) <= 0.15 * std::abs(commanded);
@@ -97,6 +112,28 @@ TEST_CASE("walker: darwin_class walks a curve (0.15 m/s and 0.3 rad/s) for 20 s 
   CHECK_FALSE(m.fell);
   CHECK(within_15_percent(m.mean_vx, 0.15));
   CHECK(within_15_percent(m.mean_vyaw, 0.3));
+}
+
+TEST_CASE("walker with tilt feedback: darwin_class walks forward at 0.3 m/s for 15 s within 15%", "[sim]") {
+  Robot robot = darwin();
+  const Metrics m = walk_tilt_fed(robot, {0.3, 0.0, 0.0}, 15);
+  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
+  CHECK_FALSE(m.fell);  // falls at 3.0 s without the tilt feedback
+  CHECK(within_15_percent(m.mean_vx, 0.3));
+  CHECK(std::abs(m.mean_vyaw) < 0.03);
+}
+
+// Not the issue's target yet (within 15% of -0.1): a guard on what the tilt feedback gives.
+// Without it the walker falls at 8.1 s; with it it holds but makes about half the command
+// (-0.056 m/s; walking in place drifts back at 0.03 m/s).
+TEST_CASE("walker with tilt feedback: darwin_class walks backward at 0.1 m/s for 15 s without falling", "[sim]") {
+  Robot robot = darwin();
+  const Metrics m = walk_tilt_fed(robot, {-0.1, 0.0, 0.0}, 15);
+  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
+  CHECK_FALSE(m.fell);
+  CHECK(m.mean_vx < -0.045);
+  CHECK(std::abs(m.mean_vy) < 0.02);
+  CHECK(std::abs(m.mean_vyaw) < 0.03);
 }
 
 TEST_CASE("walker: the same walker walks other_humanoid given only its joint names", "[sim]") {

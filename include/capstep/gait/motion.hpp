@@ -18,9 +18,10 @@
 //    torso is tilted from the planned one (a kid-size robot's knees pitch it back by several
 //    degrees). The swing leg is commanded in the torso frame, so a torso pitched back by e swings
 //    the foot forward by about (torso height) * e: forward steps get longer, backward steps
-//    shorter or cancelled. With tilt_feedback = k the swing sole is placed from a torso tilted by
-//    k times the measured error (input torso_tilt_error), so it lands where the support frame
-//    wants it; the support leg still aims at the planned torso.
+//    shorter or cancelled. With tilt_feedback = (k_roll, k_pitch) the swing sole is placed
+//    from a torso tilted by those fractions of the measured error (input torso_tilt_error), so
+//    it lands where the support frame wants it; the support leg still aims at the planned torso.
+//    Not in the thesis.
 #pragma once
 
 #include <cmath>
@@ -68,15 +69,17 @@ struct MotionParams {
   Scalar sagittal_slope = Scalar(1.5);  ///< exchange slope of SwingCurve::sagittal
   Scalar swing_begin = Scalar(0.05);    ///< phase where the horizontal swing starts
   Scalar swing_end = Scalar(0.85);      ///< ... and ends (the foot then descends in place)
-  Scalar tilt_feedback = Scalar(0);     ///< fraction of torso_tilt_error the swing sole makes up, [0, 1]
+  /// Fractions of torso_tilt_error (roll, pitch) the swing sole makes up, each in [0, 1].
+  Eigen::Matrix<Scalar, 2, 1> tilt_feedback = Eigen::Matrix<Scalar, 2, 1>::Zero();
 
   bool valid() const noexcept {
     return capstep::detail::all_finite(com_height, step_height, push_depth, torso_pitch, sagittal_slope,
-                                       swing_begin, swing_end, tilt_feedback) &&
-           com_in_torso.allFinite() && com_height > Scalar(0) && step_height >= Scalar(0) &&
+                                       swing_begin, swing_end) &&
+           com_in_torso.allFinite() && tilt_feedback.allFinite() && com_height > Scalar(0) &&
+           step_height >= Scalar(0) &&
            push_depth >= Scalar(0) && push_depth <= Scalar(1) && swing_begin >= Scalar(0) &&
-           swing_end <= Scalar(1) && swing_begin < swing_end && tilt_feedback >= Scalar(0) &&
-           tilt_feedback <= Scalar(1);
+           swing_end <= Scalar(1) && swing_begin < swing_end && tilt_feedback.minCoeff() >= Scalar(0) &&
+           tilt_feedback.maxCoeff() <= Scalar(1);
   }
 };
 
@@ -163,13 +166,12 @@ template <typename Scalar>
       V3(use.com.x(), use.com.y(), p.com_height) - out.support_from_torso.rotation * p.com_in_torso;
 
   out.torso_from_support = out.support_from_torso.inverse();
-  if (p.tilt_feedback > Scalar(0)) {
+  if (p.tilt_feedback.maxCoeff() > Scalar(0)) {
     // The torso as it really stands (tilted by the fed-back error): the swing sole from it.
     Transform<Scalar> tilted = out.support_from_torso;
-    const Scalar k = p.tilt_feedback;
-    tilted.rotation = kinematics::rotation_z(out.torso_yaw) *
-                      kinematics::rotation_y(p.torso_pitch + k * use.torso_tilt_error.y()) *
-                      kinematics::rotation_x(k * use.torso_tilt_error.x());
+    const Eigen::Matrix<Scalar, 2, 1> fed = p.tilt_feedback.cwiseProduct(use.torso_tilt_error);
+    tilted.rotation = kinematics::rotation_z(out.torso_yaw) * kinematics::rotation_y(p.torso_pitch + fed.y()) *
+                      kinematics::rotation_x(fed.x());
     out.torso_from_swing = tilted.inverse() * out.support_from_swing;
   } else {
     out.torso_from_swing = out.torso_from_support * out.support_from_swing;
