@@ -480,20 +480,31 @@ TEST_CASE("balance: Jacobians of the footstep and of the remaining time match fi
                                x.status, std::fabs(x.footstep.x()) >= L.step_x_max - 1e-9,
                                lambda * x.footstep.y() >= L.step_y_max - 1e-9);
       };
+      // Richardson-extrapolated central differences (error O(h^4)): near a tangent crossing the
+      // remaining time is strongly curved (dT/dy ~ 1e3 s/m), and a plain central difference at
+      // h = 1e-6 is off by its truncation error h^2 f'''/6, ~1e-5 relative (seen on aarch64,
+      // where such states pass the mode filter; the analytic value is what FD converges to).
       const double h = 1e-6;
       bool same = true;
       Eigen::Matrix<double, 2, 4> fd;
       Eigen::Matrix<double, 1, 4> fdT;
       for (int k = 0; k < 4 && same; ++k) {
-        Vec4d dx = Vec4d::Zero();
-        dx(k) = h;
-        const lipm::PlanarStated cp{c.position + dx.head<2>(), c.velocity + dx.tail<2>()};
-        const lipm::PlanarStated cm{c.position - dx.head<2>(), c.velocity - dx.tail<2>()};
-        const Balanced bp = balance(p, ref, cp, Th, lambda);
-        const Balanced bm = balance(p, ref, cm, Th, lambda);
-        same = mode(bp) == mode(b) && mode(bm) == mode(b);
-        fd.col(k) = (bp.footstep - bm.footstep) / (2 * h);
-        fdT(k) = (bp.remaining_time - bm.remaining_time) / (2 * h);
+        Vec2d step_fd[2];
+        double time_fd[2];
+        for (int r = 0; r < 2 && same; ++r) {
+          const double hr = (r + 1) * h;
+          Vec4d dx = Vec4d::Zero();
+          dx(k) = hr;
+          const lipm::PlanarStated cp{c.position + dx.head<2>(), c.velocity + dx.tail<2>()};
+          const lipm::PlanarStated cm{c.position - dx.head<2>(), c.velocity - dx.tail<2>()};
+          const Balanced bp = balance(p, ref, cp, Th, lambda);
+          const Balanced bm = balance(p, ref, cm, Th, lambda);
+          same = mode(bp) == mode(b) && mode(bm) == mode(b);
+          step_fd[r] = (bp.footstep - bm.footstep) / (2 * hr);
+          time_fd[r] = (bp.remaining_time - bm.remaining_time) / (2 * hr);
+        }
+        fd.col(k) = (4 * step_fd[0] - step_fd[1]) / 3;
+        fdT(k) = (4 * time_fd[0] - time_fd[1]) / 3;
       }
       if (!same) continue;
       ++checked;
