@@ -62,24 +62,28 @@ inline void draw_numeric_leg(Rng& rng, double* in) noexcept {
   for (int k = 0; k < 6; ++k) in[13 + k] = q[k] + rng.uniform(-0.05, 0.05);
 }
 
+/// What both components share: the inputs, the per-case state and its preparation.
+struct NumericLegCase {
+  static constexpr int inputs = 19;
+
+  template <typename S>
+  using State = NumericLeg<S>;
+
+  template <typename S>
+  static void prepare(const S* in, State<S>& state) noexcept {
+    prepare_numeric_leg(in, state);
+  }
+};
+
 }  // namespace detail
 
 /// One DLS iteration from the warm start: outputs dq (6) [rad] and the status.
-struct IkIteration {
+struct IkIteration : detail::NumericLegCase {
   static constexpr const char* name = "ik_iteration";
-  static constexpr int inputs = 19;
   static constexpr int outputs = 7;
   static constexpr int cases = 128;
   static constexpr Tolerance dq{1e-3f, 0.0f};
   static constexpr Tolerance tolerance[outputs] = {dq, dq, dq, dq, dq, dq, exact};
-
-  template <typename S>
-  using State = detail::NumericLeg<S>;
-
-  template <typename S>
-  static void prepare(const S* in, State<S>& state) noexcept {
-    detail::prepare_numeric_leg(in, state);
-  }
 
   template <typename S>
   static void run(State<S>& state, const S*, S* out) noexcept {
@@ -96,22 +100,13 @@ struct IkIteration {
 
 /// A whole solve from the warm start: outputs the joint angles (6) [rad], the status, the final
 /// position error [m] and orientation error [rad]; the host keeps only cases it solves (status ok).
-struct IkSolve {
+struct IkSolve : detail::NumericLegCase {
   static constexpr const char* name = "ik_solve";
-  static constexpr int inputs = 19;
   static constexpr int outputs = 9;
   static constexpr int cases = 128;
   static constexpr Tolerance angle{5e-3f, 0.0f};
   static constexpr Tolerance tolerance[outputs] = {angle, angle, angle, angle, angle, angle, exact,
                                                    {1e-5f, 0.0f}, {1e-4f, 0.0f}};
-
-  template <typename S>
-  using State = detail::NumericLeg<S>;
-
-  template <typename S>
-  static void prepare(const S* in, State<S>& state) noexcept {
-    detail::prepare_numeric_leg(in, state);
-  }
 
   template <typename S>
   static void run(State<S>& state, const S*, S* out) noexcept {
