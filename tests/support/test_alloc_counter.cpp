@@ -24,7 +24,7 @@ TEST_CASE("alloc counter sees a std::vector growing") {
 
 #if defined(CAPSTEP_COUNTS_MALLOC)
 TEST_CASE("alloc counter sees malloc") {
-  void* p = nullptr;
+  void* volatile p = nullptr;  // volatile: at -O2 GCC may otherwise drop the malloc/free pair
   const auto n = capstep_test::count_allocations([&] { p = std::malloc(64); });
   std::free(p);
   REQUIRE(n == 1);
