@@ -14,11 +14,15 @@
 // so the lower task is not solved optimally in the room the higher ones leave. The thesis form
 // is kept as Hierarchy::thesis_projection. With lambda = 0 (away from singularities) P_i is the
 // exact null-space projector, so J_k dq does not depend on the tasks below k.
-// Trust region (Levenberg-Marquardt style): the rule's lambda^2 is multiplied by mu, which
-// shrinks (x1/4, down to 1e-4) after every step that lowered the top priority's weighted error
-// and grows (x4, up to 16) when a step raised it; such a step is undone and retaken with the
-// larger damping. So the top task's error never increases (no oscillation), and near a singular
-// target the damping does not keep the iteration crawling once the steps prove good.
+// Trust region (Levenberg-Marquardt style): the rule's lambda^2 is multiplied by mu, set from the
+// gain ratio rho = (actual decrease of the top priority's weighted |e|^2) / (decrease its
+// linearisation predicted for the step taken, |e|^2 - |e - J dq|^2) (Marquardt's rule, as in
+// Madsen, Nielsen & Tingleff 2004, 2.2): rho > 3/4 (the model is good) shrinks mu x1/4, down to
+// 1e-4; rho < 1/4 grows it x2; a step that raised the error is undone and retaken with mu x4, up
+// to 16. So the top task's error never increases (no oscillation), near a singular target the
+// damping does not keep the iteration crawling once the steps prove good, and where the model is
+// poor (the stretched knee's second-order shortening) mu settles instead of alternating between
+// a rejected small and an accepted large damping, which wasted every other iteration.
 // Joint limits: after each step, joints that would leave [lower, upper] are clamped at the limit
 // and removed from S, and the step is recomputed for the others (at most NumJoints passes); so
 // q never leaves the limits, and the other joints take over what the clamped ones cannot do.
@@ -153,13 +157,19 @@ class IkSolver {
       if (top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>()) &&
           mu_ < Scalar(16) && it < options.max_iterations) {
         // The last step made the top task worse: undo it, retake it more damped.
-        mu_ *= Scalar(4);
+        mu_ = mu_ < Scalar(4) ? Scalar(4) * mu_ : Scalar(16);
         q = q_previous;
         kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
         evaluate(tree, stack, q);
       } else {
         if (top_error_ < (Scalar(1) - options.progress_tolerance) * previous_error) {
-          mu_ = mu_ > Scalar(4e-4) ? Scalar(0.25) * mu_ : Scalar(1e-4);
+          // Gain ratio of the accepted step (predicted_decrease_ > 0 whenever the error fell).
+          const Scalar gain = (previous_error - top_error_) / predicted_decrease_;
+          if (!(gain < Scalar(0.75))) {
+            mu_ = mu_ > Scalar(4e-4) ? Scalar(0.25) * mu_ : Scalar(1e-4);
+          } else if (gain < Scalar(0.25)) {
+            mu_ = mu_ < Scalar(8) ? Scalar(2) * mu_ : Scalar(16);
+          }
         }
         // Progress is a new best error: at a rounding floor (float, near a singular limit) the
         // error jitters up and down, and comparing with the previous step alone never stalls.
@@ -198,7 +208,9 @@ class IkSolver {
       JointVector dq;
       compute_step(tree, stack, q, options, dq);
       stalled = dq.cwiseAbs().maxCoeff() < options.step_tolerance;
-      q = clamp_to_limits(tree, JointVector(q + dq));
+      const JointVector q_next = clamp_to_limits(tree, JointVector(q + dq));
+      predicted_decrease_ = top_predicted_decrease(stack, JointVector(q_next - q));
+      q = q_next;
     }
   }
 
@@ -393,6 +405,21 @@ class IkSolver {
     if (!dq.allFinite()) dq.setZero();
   }
 
+  /// |e|^2 - |e - J dq|^2 over the top level's rows: the decrease of its weighted squared error
+  /// that the linearisation at the current q predicts for the step dq.
+  Scalar top_predicted_decrease(const Stack& stack, const JointVector& dq) const noexcept {
+    Scalar decrease = Scalar(0);
+    for (int i = 0; i < stack.count; ++i) {
+      if (stack.tasks[i].priority != levels_[0]) continue;
+      const Rows& r = rows_[i];
+      for (int k = 0; k < r.rows; ++k) {
+        const Scalar Jdq = r.J.row(k).dot(dq);
+        decrease += Jdq * (Scalar(2) * r.e[k] - Jdq);
+      }
+    }
+    return decrease;
+  }
+
   /// Removes what the lower levels' steps leaked into the top level's linearised error: P is
   /// exact only up to rounding (~eps cond(J J^T) of the top level, 1e-3 in float for a biped's
   /// CoM + foot + torso stack), and that leak alone kept float solves from converging. One
@@ -417,6 +444,7 @@ class IkSolver {
   Scalar orientation_error_ = Scalar(0);
   Scalar top_error_ = Scalar(0);  // weighted squared error of the top priority level
   Scalar mu_ = Scalar(1);         // trust-region factor on lambda^2
+  Scalar predicted_decrease_ = Scalar(0);  // of top_error_ by the last step, linearised
   Eigen::Matrix<Scalar, MaxRows, NumJoints> Jt_;
   Eigen::Matrix<Scalar, MaxRows, 1> et_;
   Eigen::Matrix<Scalar, MaxRows, 1> y_;
