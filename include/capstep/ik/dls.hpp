@@ -44,6 +44,13 @@ struct DampingParameters {
 
 namespace detail {
 
+// Full-unroll hint for the small fixed-size loops below (GCC and Clang; a no-op elsewhere).
+#if defined(__GNUC__)
+#define CAPSTEP_UNROLL_LOOP _Pragma("GCC unroll 8")
+#else
+#define CAPSTEP_UNROLL_LOOP
+#endif
+
 /// LDL^T of (A + shift I) for the leading n x n block of a MaxRows x MaxRows symmetric A (lower
 /// triangle read), without pivoting: A + shift I is positive definite for shift > 0.
 template <typename Scalar, int MaxRows>
@@ -76,19 +83,31 @@ struct SymmetricFactor {
   }
 
  private:
+  // Rows-first LDL^T with w_k = L(j,k) d_k formed once per column j. The loops carry a full
+  // unroll hint: for a compile-time size (Count = integral_constant) every bound becomes a
+  // constant once the outer loop is unrolled, and GCC then flattens the whole factorisation into
+  // straight-line code (about half the instructions of the rolled loops for 6 x 6).
   template <typename Count>
   bool factor_n(const Eigen::Matrix<Scalar, MaxRows, MaxRows>& A, Count count, Scalar shift) noexcept {
     const int size = count;
+    Eigen::Matrix<Scalar, MaxRows, 1> w;
+    CAPSTEP_UNROLL_LOOP
     for (int j = 0; j < size; ++j) {
       Scalar djj = A(j, j) + shift;
-      for (int k = 0; k < j; ++k) djj -= L(j, k) * L(j, k) * d[k];
+      CAPSTEP_UNROLL_LOOP
+      for (int k = 0; k < j; ++k) {
+        w[k] = L(j, k) * d[k];
+        djj -= L(j, k) * w[k];
+      }
       if (!(djj > Scalar(0)) || !std::isfinite(djj)) return false;
       d[j] = djj;
       const Scalar inv = Scalar(1) / djj;
       d_inverse[j] = inv;
+      CAPSTEP_UNROLL_LOOP
       for (int i = j + 1; i < size; ++i) {
         Scalar lij = A(i, j);
-        for (int k = 0; k < j; ++k) lij -= L(i, k) * L(j, k) * d[k];
+        CAPSTEP_UNROLL_LOOP
+        for (int k = 0; k < j; ++k) lij -= L(i, k) * w[k];
         L(i, j) = lij * inv;
       }
     }
@@ -98,14 +117,19 @@ struct SymmetricFactor {
   template <typename Vec, typename Count>
   void solve_n(Vec& b, Count count) const noexcept {
     const int size = count;
+    CAPSTEP_UNROLL_LOOP
     for (int i = 0; i < size; ++i) {
       Scalar s = b[i];
+      CAPSTEP_UNROLL_LOOP
       for (int k = 0; k < i; ++k) s -= L(i, k) * b[k];
       b[i] = s;
     }
+    CAPSTEP_UNROLL_LOOP
     for (int i = 0; i < size; ++i) b[i] *= d_inverse[i];
+    CAPSTEP_UNROLL_LOOP
     for (int i = size - 1; i >= 0; --i) {
       Scalar s = b[i];
+      CAPSTEP_UNROLL_LOOP
       for (int k = i + 1; k < size; ++k) s -= L(k, i) * b[k];
       b[i] = s;
     }

@@ -152,15 +152,16 @@ class IkSolver {
     Scalar best_error = std::numeric_limits<Scalar>::max();
     int no_progress = 0;  // consecutive accepted steps that did not lower the best top error
     for (int it = 0;; ++it) {
+      // Errors only: the Jacobians are needed only when a step follows (not at the last q).
       kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
-      evaluate(tree, stack, q);
+      evaluate(tree, stack, q, false);
       if (top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>()) &&
           mu_ < Scalar(16) && it < options.max_iterations) {
         // The last step made the top task worse: undo it, retake it more damped.
         mu_ = mu_ < Scalar(4) ? Scalar(4) * mu_ : Scalar(16);
         q = q_previous;
         kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
-        evaluate(tree, stack, q);
+        evaluate(tree, stack, q, false);
       } else {
         if (top_error_ < (Scalar(1) - options.progress_tolerance) * previous_error) {
           // Gain ratio of the accepted step (predicted_decrease_ > 0 whenever the error fell).
@@ -206,6 +207,7 @@ class IkSolver {
         return result;
       }
       JointVector dq;
+      for (int i = 0; i < stack.count; ++i) (void)detail::task_jacobian(tree, poses_, stack.tasks[i], rows_[i]);
       compute_step(tree, stack, q, options, dq);
       stalled = dq.cwiseAbs().maxCoeff() < options.step_tolerance;
       const JointVector q_next = clamp_to_limits(tree, JointVector(q + dq));
@@ -224,7 +226,7 @@ class IkSolver {
       return out;
     }
     kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
-    evaluate(tree, stack, q);
+    evaluate(tree, stack, q, true);
     compute_step(tree, stack, q, options, out.dq);
     return out;
   }
@@ -281,13 +283,14 @@ class IkSolver {
   }
 
   /// Task rows at the current poses, the error norms and the priority levels.
-  void evaluate(const Tree& tree, const Stack& stack, const JointVector& q) noexcept {
+  void evaluate(const Tree& tree, const Stack& stack, const JointVector& q, bool with_jacobian) noexcept {
     position_error_ = orientation_error_ = top_error_ = Scalar(0);
     has_posture_ = false;
     int top = stack.count > 0 ? stack.tasks[0].priority : 0;
     for (int i = 1; i < stack.count; ++i) top = stack.tasks[i].priority < top ? stack.tasks[i].priority : top;
     for (int i = 0; i < stack.count; ++i) {
-      (void)detail::evaluate_task(tree, poses_, stack.tasks[i], q, stack.posture_reference, true, rows_[i]);
+      (void)detail::evaluate_task(tree, poses_, stack.tasks[i], q, stack.posture_reference, with_jacobian,
+                                  rows_[i]);
       if (stack.tasks[i].priority == top) top_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
       if (rows_[i].position_error > position_error_) position_error_ = rows_[i].position_error;
       if (rows_[i].orientation_error > orientation_error_) orientation_error_ = rows_[i].orientation_error;
@@ -324,10 +327,15 @@ class IkSolver {
     }
     JointVector free = JointVector::Ones();
     JointVector dq_fixed = JointVector::Zero();
+    // The projector is needed by lower levels and by the avoidance term only (one level: P_0 = S
+    // acts on steps that are already zero in the clamped joints).
+    const bool projector = level_count_ > 1 || avoid;
     for (int pass = 0; pass <= NumJoints; ++pass) {
       dq = dq_fixed;
-      P_.setZero();
-      P_.diagonal() = free;
+      if (projector) {
+        P_.setZero();
+        P_.diagonal() = free;
+      }
       for (int l = 0; l < level_count_; ++l) {
         int m = 0;
         for (int i = 0; i < stack.count; ++i) {
@@ -365,7 +373,7 @@ class IkSolver {
         } else {
           for (int a = 0; a < m; ++a) level_step += y_[a] * Jt_.row(a).transpose();
         }
-        dq += thesis ? JointVector(P_ * level_step) : level_step;
+        dq += thesis && l > 0 ? JointVector(P_ * level_step) : level_step;  // P_0 level_step = level_step
         if (l == 0 && level_count_ > 1 && !thesis) {
           top_rows_ = m;
           Jt_top_.topRows(m) = Jt_.topRows(m);
@@ -445,16 +453,16 @@ class IkSolver {
   Scalar top_error_ = Scalar(0);  // weighted squared error of the top priority level
   Scalar mu_ = Scalar(1);         // trust-region factor on lambda^2
   Scalar predicted_decrease_ = Scalar(0);  // of top_error_ by the last step, linearised
-  Eigen::Matrix<Scalar, MaxRows, NumJoints> Jt_;
+  detail::RowsMatrix<Scalar, MaxRows, NumJoints> Jt_;
   Eigen::Matrix<Scalar, MaxRows, 1> et_;
   Eigen::Matrix<Scalar, MaxRows, 1> y_;
   Eigen::Matrix<Scalar, MaxRows, MaxRows> A_;
-  Eigen::Matrix<Scalar, MaxRows, NumJoints> Z_;
+  detail::RowsMatrix<Scalar, MaxRows, NumJoints> Z_;
   Eigen::Matrix<Scalar, NumJoints, NumJoints> P_;
   // One factorisation per level: level 0's serves correct_top_level(), and each keeps its own
   // inverse-iteration vector for the next iteration's warm start (dls.hpp).
   std::array<detail::SymmetricFactor<Scalar, MaxRows>, MaxTasks> factors_;
-  Eigen::Matrix<Scalar, MaxRows, NumJoints> Jt_top_;  // the top level's Jt, for correct_top_level()
+  detail::RowsMatrix<Scalar, MaxRows, NumJoints> Jt_top_;  // the top level's Jt, for correct_top_level()
   int top_rows_ = 0;
 };
 

@@ -153,11 +153,16 @@ constexpr int max_task_rows() noexcept {
   return NumJoints > 6 ? NumJoints : 6;
 }
 
+/// Row-major storage for stacks of Jacobian rows: the solver reads them a row at a time
+/// (J J^T, J_k dq), which then are contiguous and vectorise (Eigen needs column-major for N = 1).
+template <typename Scalar, int Rows, int NumJoints>
+using RowsMatrix = Eigen::Matrix<Scalar, Rows, NumJoints, NumJoints == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
+
 /// Weighted rows of one task at the current poses, and its unweighted error norms.
 template <typename Scalar, int NumJoints>
 struct TaskRows {
   static constexpr int max_rows = max_task_rows<NumJoints>();
-  Eigen::Matrix<Scalar, max_rows, NumJoints> J;
+  RowsMatrix<Scalar, max_rows, NumJoints> J;
   Eigen::Matrix<Scalar, max_rows, 1> e;
   int rows = 0;
   Scalar position_error = Scalar(0);     ///< [m]; geometric tasks only
@@ -184,7 +189,64 @@ inline void orthonormal_basis(const kinematics::Vector3<Scalar>& d, kinematics::
   b2 = d.cross(b1);
 }
 
-/// Fills `out` for task `t`. `with_jacobian` = false computes the errors only (convergence test).
+/// Fills the Jacobian rows out.J of task `t` at `poses` (the rows evaluate_task() reports).
+template <typename Scalar, int NumJoints, int NumFrames>
+inline Status task_jacobian(const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+                            const kinematics::FramePoses<Scalar, NumFrames>& poses, const Task<Scalar>& t,
+                            TaskRows<Scalar, NumJoints>& out) noexcept {
+  using V = kinematics::Vector3<Scalar>;
+  namespace k = kinematics;
+  const Scalar w = std::sqrt(t.weight);
+  switch (t.kind) {
+    case TaskKind::posture:
+      out.J.template topRows<NumJoints>().setZero();
+      out.J.template topRows<NumJoints>().diagonal().setConstant(w);
+      return Status::ok;
+    case TaskKind::com: {
+      k::Jacobian3<Scalar, NumJoints> J_com_q;
+      const Status s = k::jacobian_com(tree, poses, t.reference, J_com_q);
+      if (s != Status::ok) return s;
+      out.J.template topRows<3>() = w * J_com_q;
+      return Status::ok;
+    }
+    case TaskKind::position: {
+      k::Jacobian3<Scalar, NumJoints> J_pos_q;
+      (void)k::jacobian_position(tree, poses, t.frame, t.reference, t.point_in_frame, J_pos_q);
+      out.J.template topRows<3>() = w * J_pos_q;
+      return Status::ok;
+    }
+    case TaskKind::orientation: {
+      k::Jacobian3<Scalar, NumJoints> J_rot_q;
+      (void)k::jacobian_orientation(tree, poses, t.frame, t.reference, J_rot_q);
+      out.J.template topRows<3>() = w * J_rot_q;
+      return Status::ok;
+    }
+    case TaskKind::pose: {
+      const Scalar wr = std::sqrt(t.weight * t.rotation_weight);
+      k::PoseJacobian<Scalar, NumJoints> J_pose_q;
+      (void)k::jacobian_pose(tree, poses, t.frame, t.reference, t.point_in_frame, J_pose_q);
+      out.J.template topRows<3>() = w * J_pose_q.template topRows<3>();
+      out.J.template middleRows<3>(3) = wr * J_pose_q.template bottomRows<3>();
+      return Status::ok;
+    }
+    case TaskKind::axis: {
+      // The rows are J_rot projected on the basis orthogonal to the current axis d (as the error).
+      const V d = (poses.root_from_frame[t.reference].rotation.transpose() * poses.root_from_frame[t.frame].rotation) *
+                  t.point_in_frame;
+      V b1, b2;
+      orthonormal_basis(d, b1, b2);
+      k::Jacobian3<Scalar, NumJoints> J_rot_q;
+      (void)k::jacobian_orientation(tree, poses, t.frame, t.reference, J_rot_q);
+      out.J.row(0) = w * (b1.transpose() * J_rot_q);
+      out.J.row(1) = w * (b2.transpose() * J_rot_q);
+      return Status::ok;
+    }
+    default: return Status::invalid_parameter;
+  }
+}
+
+/// Fills `out` for task `t`: its error rows and norms, and with `with_jacobian` also its
+/// Jacobian rows (task_jacobian()); without, the errors only (convergence test).
 template <typename Scalar, int NumJoints, int NumFrames>
 inline Status evaluate_task(const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
                             const kinematics::FramePoses<Scalar, NumFrames>& poses, const Task<Scalar>& t,
@@ -199,90 +261,56 @@ inline Status evaluate_task(const kinematics::KinematicTree<Scalar, NumJoints, N
   const Scalar w = std::sqrt(t.weight);
   if (t.kind == TaskKind::posture) {
     out.e.template head<NumJoints>() = w * (q_reference - q);
-    if (with_jacobian) {
-      out.J.template topRows<NumJoints>().setZero();
-      out.J.template topRows<NumJoints>().diagonal().setConstant(w);
-    }
-    return Status::ok;
-  }
-  if (t.kind == TaskKind::com) {
+  } else if (t.kind == TaskKind::com) {
     const k::CenterOfMass<Scalar> c = k::center_of_mass(tree, poses, t.reference);
     if (c.status != Status::ok) return c.status;
     const V e = t.target.translation - c.com_in_reference;
     out.position_error = e.norm();
     out.e.template head<3>() = w * e;
-    if (with_jacobian) {
-      k::Jacobian3<Scalar, NumJoints> J_com_q;
-      const Status s = k::jacobian_com(tree, poses, t.reference, J_com_q);
-      if (s != Status::ok) return s;
-      out.J.template topRows<3>() = w * J_com_q;
+  } else {
+    const k::Transform<Scalar> X =
+        poses.root_from_frame[t.reference].inverse() * poses.root_from_frame[t.frame];
+    switch (t.kind) {
+      case TaskKind::position: {
+        const V e = t.target.translation - X.apply(t.point_in_frame);
+        out.position_error = e.norm();
+        out.e.template head<3>() = w * e;
+        break;
+      }
+      case TaskKind::orientation: {
+        const V e = k::rotation_log<Scalar>(t.target.rotation * X.rotation.transpose());
+        out.orientation_error = e.norm();
+        out.e.template head<3>() = w * e;
+        break;
+      }
+      case TaskKind::pose: {
+        const V e_pos = t.target.translation - X.apply(t.point_in_frame);
+        const V e_rot = k::rotation_log<Scalar>(t.target.rotation * X.rotation.transpose());
+        out.position_error = e_pos.norm();
+        out.orientation_error = e_rot.norm();
+        out.e.template head<3>() = w * e_pos;
+        out.e.template segment<3>(3) = std::sqrt(t.weight * t.rotation_weight) * e_rot;
+        break;
+      }
+      case TaskKind::axis: {
+        const V d = X.rotation * t.point_in_frame;
+        const V& d_target = t.target.translation;
+        const V cross = d.cross(d_target);
+        const Scalar s = cross.norm(), c = d.dot(d_target);
+        const Scalar angle = std::atan2(s, c);
+        V b1, b2;
+        orthonormal_basis(d, b1, b2);
+        // The aligning rotation; for d = -d* any axis orthogonal to d will do.
+        const V rotation = s > Scalar(0) ? V(cross * (angle / s)) : V(angle * b1);
+        out.orientation_error = angle;
+        out.e[0] = w * b1.dot(rotation);
+        out.e[1] = w * b2.dot(rotation);
+        break;
+      }
+      default: return Status::invalid_parameter;
     }
-    return Status::ok;
   }
-  const k::Transform<Scalar> X =
-      poses.root_from_frame[t.reference].inverse() * poses.root_from_frame[t.frame];
-  switch (t.kind) {
-    case TaskKind::position: {
-      const V e = t.target.translation - X.apply(t.point_in_frame);
-      out.position_error = e.norm();
-      out.e.template head<3>() = w * e;
-      if (with_jacobian) {
-        k::Jacobian3<Scalar, NumJoints> J_pos_q;
-        (void)k::jacobian_position(tree, poses, t.frame, t.reference, t.point_in_frame, J_pos_q);
-        out.J.template topRows<3>() = w * J_pos_q;
-      }
-      return Status::ok;
-    }
-    case TaskKind::orientation: {
-      const V e = k::rotation_log<Scalar>(t.target.rotation * X.rotation.transpose());
-      out.orientation_error = e.norm();
-      out.e.template head<3>() = w * e;
-      if (with_jacobian) {
-        k::Jacobian3<Scalar, NumJoints> J_rot_q;
-        (void)k::jacobian_orientation(tree, poses, t.frame, t.reference, J_rot_q);
-        out.J.template topRows<3>() = w * J_rot_q;
-      }
-      return Status::ok;
-    }
-    case TaskKind::pose: {
-      const V e_pos = t.target.translation - X.apply(t.point_in_frame);
-      const V e_rot = k::rotation_log<Scalar>(t.target.rotation * X.rotation.transpose());
-      const Scalar wr = std::sqrt(t.weight * t.rotation_weight);
-      out.position_error = e_pos.norm();
-      out.orientation_error = e_rot.norm();
-      out.e.template head<3>() = w * e_pos;
-      out.e.template segment<3>(3) = wr * e_rot;
-      if (with_jacobian) {
-        k::PoseJacobian<Scalar, NumJoints> J_pose_q;
-        (void)k::jacobian_pose(tree, poses, t.frame, t.reference, t.point_in_frame, J_pose_q);
-        out.J.template topRows<3>() = w * J_pose_q.template topRows<3>();
-        out.J.template middleRows<3>(3) = wr * J_pose_q.template bottomRows<3>();
-      }
-      return Status::ok;
-    }
-    case TaskKind::axis: {
-      const V d = X.rotation * t.point_in_frame;
-      const V& d_target = t.target.translation;
-      const V cross = d.cross(d_target);
-      const Scalar s = cross.norm(), c = d.dot(d_target);
-      const Scalar angle = std::atan2(s, c);
-      V b1, b2;
-      orthonormal_basis(d, b1, b2);
-      // The aligning rotation; for d = -d* any axis orthogonal to d will do.
-      const V rotation = s > Scalar(0) ? V(cross * (angle / s)) : V(angle * b1);
-      out.orientation_error = angle;
-      out.e[0] = w * b1.dot(rotation);
-      out.e[1] = w * b2.dot(rotation);
-      if (with_jacobian) {
-        k::Jacobian3<Scalar, NumJoints> J_rot_q;
-        (void)k::jacobian_orientation(tree, poses, t.frame, t.reference, J_rot_q);
-        out.J.row(0) = w * (b1.transpose() * J_rot_q);
-        out.J.row(1) = w * (b2.transpose() * J_rot_q);
-      }
-      return Status::ok;
-    }
-    default: return Status::invalid_parameter;
-  }
+  return with_jacobian ? task_jacobian(tree, poses, t, out) : Status::ok;
 }
 
 }  // namespace detail

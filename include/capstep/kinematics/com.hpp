@@ -75,7 +75,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
     const int j = tree.frame(i).joint;
     if (j < 0) continue;
     const Transform<Scalar>& X = poses.root_from_frame[i];
-    const Vector3<Scalar> k = X.rotation * tree.frame(i).axis_in_frame;
+    const Vector3<Scalar> k = detail::joint_axis_in_root(tree, poses, i);
     J_com_q.col(j) = k.cross(subtree_moment[i] - subtree_mass[i] * X.translation) * inv_M;
   }
   if (reference != 0) {
@@ -83,7 +83,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
       const int j = tree.frame(i).joint;
       if (j < 0) continue;
       const Transform<Scalar>& X = poses.root_from_frame[i];
-      const Vector3<Scalar> k = X.rotation * tree.frame(i).axis_in_frame;
+      const Vector3<Scalar> k = detail::joint_axis_in_root(tree, poses, i);
       J_com_q.col(j) -= k.cross(com - X.translation);
     }
     J_com_q = (poses.root_from_frame[reference].rotation.transpose() * J_com_q).eval();

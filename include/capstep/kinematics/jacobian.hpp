@@ -50,6 +50,15 @@ inline void for_each_relative_joint(const Tree& tree, int frame, int reference, 
   }
 }
 
+/// The joint axis of frame i in root coordinates: a signed column of its rotation when the axis
+/// is a unit axis of the frame (the tree's FK shortcut), else the rotated axis.
+template <typename Tree, typename Scalar, int NumFrames>
+inline Vector3<Scalar> joint_axis_in_root(const Tree& tree, const FramePoses<Scalar, NumFrames>& poses, int i) noexcept {
+  const auto& f = tree.frame(i);
+  const Matrix3<Scalar>& R = poses.root_from_frame[i].rotation;
+  return f.unit_axis >= 0 ? Vector3<Scalar>(f.axis_sign * R.col(f.unit_axis)) : Vector3<Scalar>(R * f.axis_in_frame);
+}
+
 template <typename Tree>
 inline bool valid_pair(const Tree& tree, int frame, int reference) noexcept {
   return tree.complete() && tree.valid_frame(frame) && tree.valid_frame(reference);
@@ -77,7 +86,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
   const Vector3<Scalar> p = poses.root_from_frame[frame].apply(point_in_frame);
   detail::for_each_relative_joint(tree, frame, reference, [&](int i, Scalar sign) {
     const Transform<Scalar>& X = poses.root_from_frame[i];
-    const Vector3<Scalar> k = sign * (X.rotation * tree.frame(i).axis_in_frame);
+    const Vector3<Scalar> k = sign * detail::joint_axis_in_root(tree, poses, i);
     const int j = tree.frame(i).joint;
     J_pose_q.template block<3, 1>(0, j) = k.cross(p - X.translation);
     J_pose_q.template block<3, 1>(3, j) = k;
@@ -99,7 +108,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
   const Vector3<Scalar> p = poses.root_from_frame[frame].apply(point_in_frame);
   detail::for_each_relative_joint(tree, frame, reference, [&](int i, Scalar sign) {
     const Transform<Scalar>& X = poses.root_from_frame[i];
-    const Vector3<Scalar> k = sign * (X.rotation * tree.frame(i).axis_in_frame);
+    const Vector3<Scalar> k = sign * detail::joint_axis_in_root(tree, poses, i);
     J_pos_q.col(tree.frame(i).joint) = k.cross(p - X.translation);
   });
   detail::rotate_rows_into(poses.root_from_frame[reference].rotation, reference, J_pos_q.topRows(3));
@@ -116,7 +125,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
   if (!detail::valid_pair(tree, frame, reference)) return Status::invalid_parameter;
   detail::for_each_relative_joint(tree, frame, reference, [&](int i, Scalar sign) {
     J_rot_q.col(tree.frame(i).joint) =
-        sign * (poses.root_from_frame[i].rotation * tree.frame(i).axis_in_frame);
+        sign * detail::joint_axis_in_root(tree, poses, i);
   });
   detail::rotate_rows_into(poses.root_from_frame[reference].rotation, reference, J_rot_q.topRows(3));
   return Status::ok;
