@@ -50,20 +50,29 @@ struct Task {
 using Taskf = Task<float>;
 using Taskd = Task<double>;
 
+namespace detail {
+/// The fields every task builder sets.
+template <typename Scalar>
+inline Task<Scalar> make_task(TaskKind kind, int frame, int reference, int priority, Scalar weight) noexcept {
+  Task<Scalar> t;
+  t.kind = kind;
+  t.frame = frame;
+  t.reference = reference;
+  t.priority = priority;
+  t.weight = weight;
+  return t;
+}
+}  // namespace detail
+
 /// Position of `point_in_frame` on `frame`, in `reference`, toward `target_in_reference` [m].
 template <typename Scalar>
 inline Task<Scalar> position_task(int frame, int reference, const kinematics::Vector3<Scalar>& target_in_reference,
                                   int priority = 0, Scalar weight = Scalar(1),
                                   const kinematics::detail::nondeduced<kinematics::Vector3<Scalar>>& point_in_frame =
                                       kinematics::Vector3<Scalar>::Zero()) noexcept {
-  Task<Scalar> t;
-  t.kind = TaskKind::position;
-  t.frame = frame;
-  t.reference = reference;
+  Task<Scalar> t = detail::make_task(TaskKind::position, frame, reference, priority, weight);
   t.point_in_frame = point_in_frame;
   t.target.translation = target_in_reference;
-  t.weight = weight;
-  t.priority = priority;
   return t;
 }
 
@@ -71,13 +80,8 @@ inline Task<Scalar> position_task(int frame, int reference, const kinematics::Ve
 template <typename Scalar>
 inline Task<Scalar> orientation_task(int frame, int reference, const kinematics::Matrix3<Scalar>& reference_R_frame,
                                      int priority = 0, Scalar weight = Scalar(1)) noexcept {
-  Task<Scalar> t;
-  t.kind = TaskKind::orientation;
-  t.frame = frame;
-  t.reference = reference;
+  Task<Scalar> t = detail::make_task(TaskKind::orientation, frame, reference, priority, weight);
   t.target.rotation = reference_R_frame;
-  t.weight = weight;
-  t.priority = priority;
   return t;
 }
 
@@ -86,14 +90,9 @@ template <typename Scalar>
 inline Task<Scalar> pose_task(int frame, int reference, const kinematics::Transform<Scalar>& reference_from_frame,
                               int priority = 0, Scalar weight = Scalar(1),
                               Scalar rotation_weight = Scalar(1)) noexcept {
-  Task<Scalar> t;
-  t.kind = TaskKind::pose;
-  t.frame = frame;
-  t.reference = reference;
+  Task<Scalar> t = detail::make_task(TaskKind::pose, frame, reference, priority, weight);
   t.target = reference_from_frame;
-  t.weight = weight;
   t.rotation_weight = rotation_weight;
-  t.priority = priority;
   return t;
 }
 
@@ -103,14 +102,9 @@ template <typename Scalar>
 inline Task<Scalar> axis_task(int frame, int reference, const kinematics::Vector3<Scalar>& axis_in_frame,
                               const kinematics::detail::nondeduced<kinematics::Vector3<Scalar>>& direction_in_reference,
                               int priority = 0, Scalar weight = Scalar(1)) noexcept {
-  Task<Scalar> t;
-  t.kind = TaskKind::axis;
-  t.frame = frame;
-  t.reference = reference;
+  Task<Scalar> t = detail::make_task(TaskKind::axis, frame, reference, priority, weight);
   t.point_in_frame = axis_in_frame.normalized();
   t.target.translation = direction_in_reference.normalized();
-  t.weight = weight;
-  t.priority = priority;
   return t;
 }
 
@@ -118,23 +112,15 @@ inline Task<Scalar> axis_task(int frame, int reference, const kinematics::Vector
 template <typename Scalar>
 inline Task<Scalar> com_task(int reference, const kinematics::Vector3<Scalar>& target_in_reference,
                              int priority = 0, Scalar weight = Scalar(1)) noexcept {
-  Task<Scalar> t;
-  t.kind = TaskKind::com;
-  t.reference = reference;
+  Task<Scalar> t = detail::make_task(TaskKind::com, 0, reference, priority, weight);
   t.target.translation = target_in_reference;
-  t.weight = weight;
-  t.priority = priority;
   return t;
 }
 
 /// Joint regularisation toward the stack's posture reference (usually the lowest priority).
 template <typename Scalar>
 inline Task<Scalar> posture_task(int priority, Scalar weight = Scalar(1)) noexcept {
-  Task<Scalar> t;
-  t.kind = TaskKind::posture;
-  t.weight = weight;
-  t.priority = priority;
-  return t;
+  return detail::make_task(TaskKind::posture, 0, 0, priority, weight);
 }
 
 /// Number of rows a task contributes.
