@@ -74,5 +74,6 @@ endif()
 # the walker once their headers are in the tree (they need capture_step/ and kinematics/, leg/).
 capstep_add_test(test_gait gait/test_gait.cpp)
 if(EXISTS ${PROJECT_SOURCE_DIR}/include/capstep/gait/walker.hpp)
-  target_sources(test_gait PRIVATE gait/test_motion.cpp gait/test_walker.cpp gait/test_darwin_op.cpp)
+  target_sources(test_gait PRIVATE gait/test_motion.cpp gait/test_walker.cpp gait/test_darwin_op.cpp
+                 gait/test_gravity_feedforward.cpp)
 endif()

@@ -61,8 +61,7 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   // Tuned in this simulation (MX-28-like servos, 100 Hz): a lateral apex close to the exchange
   // location (alpha = 0.8 delta: short, quick steps), a high push-into-ground lift, the horizontal
   // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 2% per
-  // cycle, and the sagittal steps lengthened by the fraction servo lag takes off them (up to
-  // 30%: larger commands make the forward walk unstable). The servo-lag
+  // cycle. The servo-lag
   // correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of the 3.5 cm asked,
   // scuffs, and turning and side steps stall (README, simulation section). Heading feedback
   // from the IMU makes up the feet's yaw slip.
@@ -72,7 +71,9 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.motion.swing_end = 0.7;
   p.measurement_weight = 0.02;
   p.lookahead = 0.02;
-  p.step_scale_gain = 0.03;
+  // With the gravity feed-forward below the steps no longer fall short: no step-length
+  // correction (0.03 lengthened forward 0.2 to 0.24 m/s).
+  p.step_scale_gain = 0;
   p.max_step_scale = 0.3;
   // The correction raises the servos' stiffness beyond its dead band by (1 + gain): bring the leg
   // servos' position gain (from the MJCF) up to 30 N*m/rad, no further. MX-28-like servos (20)
@@ -83,6 +84,10 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.servo.gain = kp > 0 ? std::clamp(30.0 / kp - 1.0, 0.0, 0.5) : 0.0;
   p.servo_correction = servo_correction && p.servo.gain > 0;
   p.heading_feedback = true;  // the simulated IMU's yaw does not drift
+  // Gravity-load feed-forward with the servos' own stiffness (a real robot knows its servos' P
+  // gain): the loaded support leg no longer sags.
+  p.gravity.stiffness = kp > 0 ? kp : p.gravity.stiffness;
+  p.gravity_feedforward = true;
   return p;
 }
 
@@ -104,9 +109,12 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"servo_max_correction", &p.servo.max_correction}, {"accel_x", &p.command.accel_x},
       {"max_step_scale", &p.max_step_scale},        {"tilt_feedback_roll", &p.motion.tilt_feedback.x()},
       {"tilt_feedback_pitch", &p.motion.tilt_feedback.y()},
+      {"servo_stiffness", &p.gravity.stiffness},    {"gravity_max_offset", &p.gravity.max_offset},
+      {"load_transfer", &p.load_transfer},
   };
-  if (name == "heading_feedback") {
-    p.heading_feedback = value != 0;
+  if (name == "heading_feedback" || name == "gravity_feedforward" || name == "servo_correction") {
+    (name == "heading_feedback" ? p.heading_feedback
+                                : name == "gravity_feedforward" ? p.gravity_feedforward : p.servo_correction) = value != 0;
     return true;
   }
   if (name == "apex_ratio") {

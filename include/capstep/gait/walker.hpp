@@ -19,7 +19,10 @@
 // heading_feedback (swing foot lands at the commanded heading, from the IMU and FK),
 // step_scale_gain (sagittal step shortfall measured by FK scales V_x), motion.tilt_feedback (the
 // swing sole placed from the torso tilt the IMU measures, motion.hpp) and the servo-lag target
-// correction of thesis 5.3.2 (servo_correction).
+// correction of thesis 5.3.2 (servo_correction). gravity_feedforward (off by default) raises
+// every target by its predicted static load over the servo stiffness (gravity_feedforward.hpp),
+// the weight on the support sole, shared with the other sole over load_transfer of the phase
+// around each exchange and during the CoM shifts.
 #pragma once
 
 #include <cmath>
@@ -30,6 +33,7 @@
 #include "capstep/capture_step/params.hpp"
 #include "capstep/curves.hpp"
 #include "capstep/gait/command.hpp"
+#include "capstep/gait/gravity_feedforward.hpp"
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/servo_correction.hpp"
 #include "capstep/gait/state_machine.hpp"
@@ -84,6 +88,13 @@ struct WalkerParams {
   StateMachineParams<Scalar> states{};
   ServoCorrectionParams<Scalar> servo{};
   bool servo_correction = false;          ///< thesis 5.3.2, off by default
+  /// Gravity-load feed-forward (gravity_feedforward.hpp): targets raised by tau / kp with
+  /// gravity.stiffness the servos' kp. Off by default.
+  bool gravity_feedforward = false;
+  GravityFeedforwardParams<Scalar> gravity{};
+  /// Phase window at each end of a step over which the weight passes between the soles for the
+  /// feed-forward (the implicit double support of the push-into-ground lift); 0: none [1].
+  Scalar load_transfer = Scalar(0);
   Scalar shift_time = Scalar(0.8);        ///< [s] CoM shift at start and stop
   Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
@@ -197,6 +208,7 @@ class Walker {
     last_exchanged_ = false;
 
     MotionInput<Scalar> mi;
+    Scalar support_share = Scalar(0.5);  // of the weight, on the support sole (feed-forward)
     switch (mode_) {
       case Mode::standing:
         mi = standing_input(Scalar(0));
@@ -207,6 +219,7 @@ class Walker {
         mi.swing_start = swing_start_;
         mi.swing_target = swing_start_;
         mi.com = settle_from_ + (Scalar(0.5) * swing_start_.position - settle_from_) * s;
+        support_share = Scalar(1) - Scalar(0.5) * s;
         if (shift_done(dt)) mode_ = Mode::standing_here;
         break;
       }
@@ -226,6 +239,7 @@ class Walker {
         mi.swing_start = swing_start_;
         mi.swing_target = swing_start_;
         mi.com = Scalar(0.5) * swing_start_.position + (apex - Scalar(0.5) * swing_start_.position) * s;
+        support_share = Scalar(0.5) + Scalar(0.5) * s;
         if (shift_done(dt)) {
           mode_ = Mode::stepping;
           const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
@@ -308,6 +322,7 @@ class Walker {
         mi.swing_target.yaw = swing_target_yaw_;
         mi.com = commanded_;
         mi.torso_tilt_error = tilt_error_;
+        support_share = stepping_support_share(step_.phase);
         break;
       }
     }
@@ -325,6 +340,16 @@ class Walker {
     } else {
       out.joint_target = targets_;
     }
+    if (params_.gravity_feedforward && target_poses_valid_) {
+      // Vertical in the torso frame from the planned torso (the support frame is level).
+      const Vec3 up_in_torso = motion.torso_from_support.rotation.col(2);
+      const int support = support_index();
+      const auto ff = gravity_feedforward(params_.gravity, body_.tree, target_poses_, targets_, up_in_torso,
+                                          body_.frames[support].sole, body_.frames[1 - support].sole,
+                                          support_share);
+      if (ff.status != Status::ok && status == Status::ok) status = ff.status;
+      out.joint_target += ff.target - targets_;
+    }
     out.state = state;
     out.status = status;
     return out;
@@ -334,6 +359,16 @@ class Walker {
   enum class Mode { standing, starting, stepping, settling, standing_here };
 
   int support_index() const noexcept { return lambda_ > Scalar(0) ? 1 : 0; }  // lambda +1: right supports
+
+  /// Share of the weight on the support sole at step phase `phase`: half at the exchanges,
+  /// rising (falling) with a smoothstep over the first (last) load_transfer of the step.
+  Scalar stepping_support_share(Scalar phase) const noexcept {
+    const Scalar L = params_.load_transfer;
+    if (!(L > Scalar(0))) return Scalar(1);
+    const Scalar from_start = curves::smoothstep(phase / L).value;
+    const Scalar to_end = curves::smoothstep((Scalar(1) - phase) / L).value;
+    return Scalar(0.5) + Scalar(0.5) * (from_start < to_end ? from_start : to_end);
+  }
 
   capture_step::Command<Scalar> command_for_controller() const noexcept {
     return {filter_.current.vx * (Scalar(1) + step_scale_), filter_.current.vy};
@@ -417,9 +452,9 @@ class Walker {
       }
     }
     // The mass model's CoM offset for the next cycle, from the pose just commanded.
-    kinematics::FramePoses<Scalar, walker_frames> poses;
-    if (kinematics::forward_kinematics(body_.tree, targets_, poses) == Status::ok) {
-      const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body_.tree, poses, 0);
+    target_poses_valid_ = kinematics::forward_kinematics(body_.tree, targets_, target_poses_) == Status::ok;
+    if (target_poses_valid_) {
+      const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body_.tree, target_poses_, 0);
       if (com.status == Status::ok) params_.motion.com_in_torso = com.com_in_reference;
     }
   }
@@ -448,6 +483,8 @@ class Walker {
   Vec2 settle_from_ = Vec2::Zero();
   Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
+  kinematics::FramePoses<Scalar, walker_frames> target_poses_{};  ///< FK of targets_ (root: torso)
+  bool target_poses_valid_ = false;
 };
 
 using Walkerf = Walker<float>;

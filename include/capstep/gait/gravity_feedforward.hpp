@@ -1,0 +1,157 @@
+// Gravity-load feed-forward for position servos: a position servo of stiffness kp holds its joint
+// at q = q_target - tau / kp under a static load torque tau, so a loaded support leg sags (a
+// kid-size robot's knees by several degrees, which pitches the torso back). Raising each target
+// by tau(q_intended) / kp makes the servo settle at the intended angle. This generalises the
+// thesis' servo-lag correction (5.3.2: raise the target where it lags) from a measured error to a
+// predicted one; the load comes from the walker's mass model (thesis 2.4, F_com = sum F_c / sum m_c).
+//
+// Static joint torques with one sole fixed to the ground (the supporting foot). Let V(q) be the
+// potential energy M g (up . c) of the whole body with that sole held still. The torque a joint
+// must exert to hold the pose is tau_j = dV/dq_j (virtual work: tau_j dq_j = dV). For joint j with
+// world axis k_j through o_j, and a set X of links of mass M_X and first moment S_X = sum m_i c_i:
+//     G_j(X) = g up . (k_j x (S_X - M_X o_j))
+// A joint not between the root and the fixed sole moves its subtree B_j by +dq, so tau_j = G_j(B_j);
+// a joint on that path moves everything except B_j by -dq (the tree is rooted at the torso), so
+// tau_j = G_j(B_j) - G_j(all). (The same backward pass of subtree moments as the CoM Jacobian,
+// kinematics/com.hpp.) In double support each static solution with one sole fixed is an
+// equilibrium that puts the whole weight on that foot; their blend w tau(support) + (1 - w)
+// tau(other) shares it, w in [0, 1].
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
+
+#include "capstep/kinematics/forward.hpp"
+#include "capstep/kinematics/transform.hpp"
+#include "capstep/kinematics/tree.hpp"
+#include "capstep/scalar.hpp"
+#include "capstep/status.hpp"
+
+namespace capstep {
+namespace gait {
+
+/// Result of static_joint_torques().
+template <typename Scalar, int N>
+struct StaticTorques {
+  Eigen::Matrix<Scalar, N, 1> torque;  ///< [N m] each joint must exert; zero when status != ok
+  Status status;  ///< ok; invalid_parameter (incomplete or massless tree, bad frame);
+                  ///< invalid_input (NaN/Inf up vector, gravity or pose)
+};
+
+/// Joint torques [N m] that hold the pose `poses` (FK of the tree, root frame) against gravity
+/// `gravity` [m/s^2] with the frame `fixed_frame` (a sole) held still; `up_in_root` is the unit
+/// upward vertical in the root frame. See the file comment for the derivation.
+template <typename Scalar, int NumJoints, int NumFrames>
+[[nodiscard]] inline StaticTorques<Scalar, NumJoints> static_joint_torques(
+    const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+    const kinematics::FramePoses<Scalar, NumFrames>& poses, int fixed_frame,
+    const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity = Scalar(9.81)) noexcept {
+  using V3 = Eigen::Matrix<Scalar, 3, 1>;
+  StaticTorques<Scalar, NumJoints> out{Eigen::Matrix<Scalar, NumJoints, 1>::Zero(), Status::ok};
+  if (!tree.complete() || !tree.valid_frame(fixed_frame) || !(tree.total_mass() > Scalar(0))) {
+    out.status = Status::invalid_parameter;
+    return out;
+  }
+  if (!up_in_root.allFinite() || !std::isfinite(gravity)) {
+    out.status = Status::invalid_input;
+    return out;
+  }
+  std::array<Scalar, NumFrames> mass;
+  std::array<V3, NumFrames> moment;
+  for (int i = 0; i < NumFrames; ++i) {
+    if (!poses.root_from_frame[i].all_finite()) {
+      out.status = Status::invalid_input;
+      return out;
+    }
+    mass[i] = tree.frame(i).mass;
+    moment[i] = mass[i] * poses.root_from_frame[i].apply(tree.frame(i).com_in_frame);
+  }
+  for (int i = NumFrames - 1; i > 0; --i) {  // children have larger indices
+    mass[tree.frame(i).parent] += mass[i];
+    moment[tree.frame(i).parent] += moment[i];
+  }
+  std::array<bool, NumFrames> on_path{};
+  for (int i = fixed_frame; i > 0; i = tree.frame(i).parent) on_path[i] = true;
+  const V3 weight_up = gravity * up_in_root;
+  for (int i = 1; i < NumFrames; ++i) {
+    const int j = tree.frame(i).joint;
+    if (j < 0) continue;
+    const kinematics::Transform<Scalar>& X = poses.root_from_frame[i];
+    const V3 k = X.rotation * tree.frame(i).axis_in_frame;
+    Scalar tau = weight_up.dot(k.cross(moment[i] - mass[i] * X.translation));
+    if (on_path[i]) tau -= weight_up.dot(k.cross(moment[0] - mass[0] * X.translation));
+    out.torque[j] = tau;
+  }
+  return out;
+}
+
+template <typename Scalar>
+struct GravityFeedforwardParams {
+  Scalar stiffness = Scalar(20);            ///< servo position gain kp [N m/rad] (MX-28-like)
+  Scalar gravity = Scalar(9.81);            ///< [m/s^2]
+  Scalar max_offset = Scalar(0.15);         ///< bound of tau / kp per joint [rad]
+
+  bool valid() const noexcept {
+    return capstep::detail::all_finite(stiffness, gravity, max_offset) && stiffness > Scalar(0) &&
+           gravity >= Scalar(0) && max_offset >= Scalar(0);
+  }
+};
+
+/// Result of gravity_feedforward().
+template <typename Scalar, int N>
+struct GravityFeedforward {
+  Eigen::Matrix<Scalar, N, 1> target;  ///< intended + tau / kp, each offset bounded [rad]
+  Eigen::Matrix<Scalar, N, 1> torque;  ///< the predicted static torques [N m]
+  Status status;  ///< ok; invalid_parameter / invalid_input (then target = intended)
+};
+
+/// Targets for servos of stiffness params.stiffness that settle at `intended` [rad] under their
+/// static load, with the weight shared `support_share` : (1 - support_share) between the soles
+/// `support_sole` and `other_sole` (frames of the tree). `poses`: FK of `intended`; `up_in_root`:
+/// unit vertical in the root frame.
+template <typename Scalar, int NumJoints, int NumFrames>
+[[nodiscard]] inline GravityFeedforward<Scalar, NumJoints> gravity_feedforward(
+    const GravityFeedforwardParams<Scalar>& params,
+    const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+    const kinematics::FramePoses<Scalar, NumFrames>& poses, const Eigen::Matrix<Scalar, NumJoints, 1>& intended,
+    const Eigen::Matrix<Scalar, 3, 1>& up_in_root, int support_sole, int other_sole, Scalar support_share) noexcept {
+  GravityFeedforward<Scalar, NumJoints> out{intended, Eigen::Matrix<Scalar, NumJoints, 1>::Zero(), Status::ok};
+  if (!params.valid()) {
+    out.status = Status::invalid_parameter;
+    return out;
+  }
+  if (!std::isfinite(support_share) || !intended.allFinite()) {
+    out.status = Status::invalid_input;
+    out.target = intended.unaryExpr([](Scalar v) { return std::isfinite(v) ? v : Scalar(0); });
+    return out;
+  }
+  const Scalar w = capstep::detail::clamp(support_share, Scalar(0), Scalar(1));
+  const auto on_support = static_joint_torques(tree, poses, support_sole, up_in_root, params.gravity);
+  if (on_support.status != Status::ok) {
+    out.status = on_support.status;
+    return out;
+  }
+  out.torque = on_support.torque;
+  if (w < Scalar(1)) {
+    const auto on_other = static_joint_torques(tree, poses, other_sole, up_in_root, params.gravity);
+    if (on_other.status != Status::ok) {
+      out.status = on_other.status;
+      out.torque.setZero();
+      return out;
+    }
+    out.torque = w * on_support.torque + (Scalar(1) - w) * on_other.torque;
+  }
+  for (int i = 0; i < NumJoints; ++i) {
+    out.target[i] += capstep::detail::clamp(out.torque[i] / params.stiffness, -params.max_offset, params.max_offset);
+  }
+  return out;
+}
+
+using GravityFeedforwardParamsf = GravityFeedforwardParams<float>;
+using GravityFeedforwardParamsd = GravityFeedforwardParams<double>;
+
+}  // namespace gait
+}  // namespace capstep

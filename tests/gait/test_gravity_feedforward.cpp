@@ -1,0 +1,173 @@
+// Gravity-load feed-forward (include/capstep/gait/gravity_feedforward.hpp). Oracles: the static
+// torques against central differences of the potential energy with the sole held still (FK and
+// the CoM only, not the subtree moments), and the feed-forward against a sagging servo model
+// q_actual = q_target - tau(q_actual) / kp solved by fixed-point iteration.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "random.hpp"
+
+#include "capstep/gait/darwin_op.hpp"
+#include "capstep/gait/gravity_feedforward.hpp"
+#include "capstep/kinematics/com.hpp"
+
+using namespace capstep;
+using namespace capstep::gait;
+
+namespace {
+
+using Poses = kinematics::FramePoses<double, walker_frames>;
+
+Poses fk(const BodyModel<double>& body, const JointVector<double>& q) {
+  Poses poses;
+  REQUIRE(kinematics::forward_kinematics(body.tree, q, poses) == Status::ok);
+  return poses;
+}
+
+/// Potential energy [J] at q with the sole `sole` held where it is at q0 and gravity along
+/// -up_in_root(q0): everything is expressed in that sole's frame, which does not move.
+double potential(const BodyModel<double>& body, const JointVector<double>& q, int sole,
+                 const Eigen::Vector3d& up_in_sole, double g) {
+  const Poses poses = fk(body, q);
+  const auto com = kinematics::center_of_mass(body.tree, poses, sole);
+  REQUIRE(com.status == Status::ok);
+  return com.mass * g * up_in_sole.dot(com.com_in_reference);
+}
+
+/// A crouched walking-like pose with random perturbations [rad].
+JointVector<double> random_pose(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> d(-0.25, 0.25);
+  JointVector<double> q;
+  for (int side = 0; side < 2; ++side) {
+    const double base[6] = {0.0, 0.0, -0.5, 1.0, -0.5, 0.0};  // hip pitch, knee, ankle pitch bent
+    for (int k = 0; k < 6; ++k) q[6 * side + k] = base[k] + d(rng);
+  }
+  return q;
+}
+
+Eigen::Vector3d random_up(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> d(-0.3, 0.3);
+  return Eigen::Vector3d(d(rng), d(rng), 1.0).normalized();
+}
+
+}  // namespace
+
+TEST_CASE("gravity feed-forward: static torques are the gradient of the potential energy with the sole fixed", "[gait]") {
+  const BodyModel<double> body = darwin_op_body<double>();
+  REQUIRE(body.status == Status::ok);
+  auto rng = capstep_test::seeded_rng(51);
+  const double g = 9.81, h = 1e-5;
+  for (int trial = 0; trial < 20; ++trial) {
+    const JointVector<double> q0 = random_pose(rng);
+    const Eigen::Vector3d up_in_root = random_up(rng);
+    const Poses poses = fk(body, q0);
+    for (int side = 0; side < 2; ++side) {
+      const int sole = body.frames[side].sole;
+      const auto tau = static_joint_torques(body.tree, poses, sole, up_in_root, g);
+      REQUIRE(tau.status == Status::ok);
+      const Eigen::Vector3d up_in_sole = poses.root_from_frame[sole].rotation.transpose() * up_in_root;
+      for (int j = 0; j < walker_joints; ++j) {
+        JointVector<double> qp = q0, qm = q0;
+        qp[j] += h;
+        qm[j] -= h;
+        const double fd = (potential(body, qp, sole, up_in_sole, g) - potential(body, qm, sole, up_in_sole, g)) / (2 * h);
+        CAPTURE(trial, side, j, fd, tau.torque[j]);
+        // Central differences of a smooth function: truncation ~h^2 |V'''|, rounding ~1e-16 |V| / h.
+        CHECK(std::abs(tau.torque[j] - fd) < 1e-7);
+      }
+    }
+  }
+}
+
+TEST_CASE("gravity feed-forward: the loaded support leg carries the body weight and the swing leg only itself", "[gait]") {
+  const BodyModel<double> body = darwin_op_body<double>();
+  JointVector<double> q = JointVector<double>::Zero();
+  const Poses poses = fk(body, q);
+  const Eigen::Vector3d up(0, 0, 1);
+  const auto tau = static_joint_torques(body.tree, poses, body.frames[1].sole, up);
+  REQUIRE(tau.status == Status::ok);
+  // Right sole fixed, legs straight: the right hip roll holds everything not in the right leg
+  // below it about an axis through the hip; the torso CoM and the left leg are on the left of it
+  // (+y), so the torque is the moment of that weight, nonzero and the same sign as M g y.
+  const double right_hip_roll = tau.torque[7];
+  const double left_hip_roll = tau.torque[1];
+  CHECK(std::abs(right_hip_roll) > 0.3);   // > 2.5 kg * 9.81 m/s^2 * ~0.02 m
+  CHECK(std::abs(left_hip_roll) < 1e-12);  // a hanging straight leg: its CoM under its hip
+  // Straight legs in the vertical: no yaw torque anywhere.
+  CHECK(std::abs(tau.torque[0]) < 1e-12);
+  CHECK(std::abs(tau.torque[6]) < 1e-12);
+}
+
+TEST_CASE("gravity feed-forward: sagging servos driven by the fed-forward targets settle at the intended pose", "[gait]") {
+  const BodyModel<double> body = darwin_op_body<double>();
+  auto rng = capstep_test::seeded_rng(52);
+  GravityFeedforwardParamsd params;
+  params.stiffness = 20;  // MX-28-like [N m/rad]
+  params.max_offset = 1.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const JointVector<double> intended = random_pose(rng);
+    const Eigen::Vector3d up = random_up(rng);
+    const int support = trial % 2, support_sole = body.frames[support].sole, other_sole = body.frames[1 - support].sole;
+    const double share = trial < 10 ? 1.0 : 0.3 + 0.06 * (trial - 10);  // 0.3 .. 0.84
+    const auto ff = gravity_feedforward(params, body.tree, fk(body, intended), intended, up, support_sole, other_sole, share);
+    REQUIRE(ff.status == Status::ok);
+    // The servo model: at rest a servo holds q with kp (q_target - q) = tau(q), the torque its
+    // joint needs there (load shared as the feed-forward assumed). Fixed point of
+    // q = q_target - tau(q) / kp (a contraction: tau changes by far less than kp per radian).
+    JointVector<double> q = ff.target;
+    for (int it = 0; it < 200; ++it) {
+      const Poses poses = fk(body, q);
+      const auto a = static_joint_torques(body.tree, poses, support_sole, up);
+      const auto b = static_joint_torques(body.tree, poses, other_sole, up);
+      q = ff.target - (share * a.torque + (1 - share) * b.torque) / params.stiffness;
+    }
+    CAPTURE(trial, share);
+    CHECK((q - intended).cwiseAbs().maxCoeff() < 1e-10);
+    // Without the feed-forward the same servos sag visibly (so the check above is not vacuous).
+    const JointVector<double> offset = ff.target - intended;
+    CHECK(offset.cwiseAbs().maxCoeff() > 0.01);
+  }
+}
+
+TEST_CASE("gravity feed-forward: the offset is bounded and bad input gives finite targets and a status", "[gait]") {
+  const BodyModel<double> body = darwin_op_body<double>();
+  JointVector<double> q = JointVector<double>::Zero();
+  q[2] = q[8] = -0.6;
+  q[3] = q[9] = 1.2;
+  q[4] = q[10] = -0.6;
+  const Poses poses = fk(body, q);
+  const Eigen::Vector3d up(0.2, 0.0, 0.98);
+  GravityFeedforwardParamsd params;
+  params.max_offset = 0.01;
+  const auto ff = gravity_feedforward(params, body.tree, poses, q, up, body.frames[0].sole, body.frames[1].sole, 1.0);
+  REQUIRE(ff.status == Status::ok);
+  CHECK((ff.target - q).cwiseAbs().maxCoeff() <= 0.01 + 1e-15);
+  CHECK((ff.torque / params.stiffness).cwiseAbs().maxCoeff() > 0.01);  // the bound was active
+
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto bad_share = gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, poses, q, up, body.frames[0].sole,
+                                             body.frames[1].sole, nan);
+  CHECK(bad_share.status == Status::invalid_input);
+  CHECK(bad_share.target == q);
+  JointVector<double> q_nan = q;
+  q_nan[3] = nan;
+  const auto bad_q = gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, poses, q_nan, up, body.frames[0].sole,
+                                         body.frames[1].sole, 1.0);
+  CHECK(bad_q.status == Status::invalid_input);
+  CHECK(bad_q.target.allFinite());
+  const auto bad_up = gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, poses, q, Eigen::Vector3d(nan, 0, 1),
+                                          body.frames[0].sole, body.frames[1].sole, 1.0);
+  CHECK(bad_up.status == Status::invalid_input);
+  CHECK(bad_up.target == q);
+  GravityFeedforwardParamsd zero_kp;
+  zero_kp.stiffness = 0;
+  const auto bad_params = gravity_feedforward(zero_kp, body.tree, poses, q, up, body.frames[0].sole, body.frames[1].sole, 1.0);
+  CHECK(bad_params.status == Status::invalid_parameter);
+  CHECK(bad_params.target == q);
+  const auto bad_frame = static_joint_torques(body.tree, poses, walker_frames + 3, up);
+  CHECK(bad_frame.status == Status::invalid_parameter);
+  CHECK(bad_frame.torque.isZero());
+}
