@@ -112,6 +112,10 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"servo_stiffness", &p.gravity.stiffness},    {"gravity_max_offset", &p.gravity.max_offset},
       {"load_transfer", &p.load_transfer},
   };
+  if (name == "gravity_joint_mask") {
+    p.gravity.joint_mask = static_cast<std::uint32_t>(value);
+    return true;
+  }
   if (name == "heading_feedback" || name == "gravity_feedforward" || name == "servo_correction") {
     (name == "heading_feedback" ? p.heading_feedback
                                 : name == "gravity_feedforward" ? p.gravity_feedforward : p.servo_correction) = value != 0;

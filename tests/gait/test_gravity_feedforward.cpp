@@ -9,6 +9,7 @@
 #include <random>
 
 #include "random.hpp"
+#include "sag_servo.hpp"
 
 #include "capstep/gait/darwin_op.hpp"
 #include "capstep/gait/gravity_feedforward.hpp"
@@ -109,26 +110,18 @@ TEST_CASE("gravity feed-forward: sagging servos driven by the fed-forward target
   params.max_offset = 1.0;
   for (int trial = 0; trial < 20; ++trial) {
     const JointVector<double> intended = random_pose(rng);
-    const Eigen::Vector3d up = random_up(rng);
     const int support = trial % 2, support_sole = body.frames[support].sole, other_sole = body.frames[1 - support].sole;
     const double share = trial < 10 ? 1.0 : 0.3 + 0.06 * (trial - 10);  // 0.3 .. 0.84
-    const auto ff = gravity_feedforward(params, body.tree, fk(body, intended), intended, up, support_sole, other_sole, share);
+    const Poses poses = fk(body, intended);
+    const Eigen::Vector3d up = poses.root_from_frame[support_sole].rotation.col(2);  // support sole flat
+    const auto ff = gravity_feedforward(params, body.tree, poses, intended, up, support_sole, other_sole, share);
     REQUIRE(ff.status == Status::ok);
-    // The servo model: at rest a servo holds q with kp (q_target - q) = tau(q), the torque its
-    // joint needs there (load shared as the feed-forward assumed). Fixed point of
-    // q = q_target - tau(q) / kp (a contraction: tau changes by far less than kp per radian).
-    JointVector<double> q = ff.target;
-    for (int it = 0; it < 200; ++it) {
-      const Poses poses = fk(body, q);
-      const auto a = static_joint_torques(body.tree, poses, support_sole, up);
-      const auto b = static_joint_torques(body.tree, poses, other_sole, up);
-      q = ff.target - (share * a.torque + (1 - share) * b.torque) / params.stiffness;
-    }
+    const JointVector<double> q = capstep_test::sagged_pose(body, ff.target, support_sole, other_sole, share, 20.0);
     CAPTURE(trial, share);
     CHECK((q - intended).cwiseAbs().maxCoeff() < 1e-10);
     // Without the feed-forward the same servos sag visibly (so the check above is not vacuous).
-    const JointVector<double> offset = ff.target - intended;
-    CHECK(offset.cwiseAbs().maxCoeff() > 0.01);
+    const JointVector<double> plain = capstep_test::sagged_pose(body, intended, support_sole, other_sole, share, 20.0);
+    CHECK((plain - intended).cwiseAbs().maxCoeff() > 0.01);
   }
 }
 

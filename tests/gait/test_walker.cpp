@@ -7,32 +7,26 @@
 #include <limits>
 
 #include "alloc_counter.hpp"
+#include "sag_servo.hpp"
 
-#include "capstep/gait/walker.hpp"
+#include "capstep/gait/darwin_op.hpp"
 
 using namespace capstep;
 using namespace capstep::gait;
 
 namespace {
 
-/// A DARwIn-OP-class body: the library's default leg and link masses like the project's model.
-BodyModel<double> darwin_body() {
-  BodyModel<double> body = make_body_model(leg::LegParametersd{});
+/// The library's DARwIn-OP-class body and gait limits (gait/darwin_op.hpp).
+template <typename S = double>
+BodyModel<S> darwin_body() {
+  BodyModel<S> body = darwin_op_body<S>();
   REQUIRE(body.status == Status::ok);
-  const double masses[6] = {0.027, 0.167, 0.119, 0.070, 0.167, 0.079};
-  const Eigen::Vector3d coms[6] = {{0, 0, 0.01}, {0, 0, 0}, {0, 0, -0.0465}, {0, 0, -0.0465}, {0, 0, 0}, {0, 0, -0.025}};
-  for (int side = 0; side < 2; ++side)
-    for (int k = 0; k < 6; ++k) REQUIRE(body.tree.set_mass(body.frames[side].joint_frame[k], masses[k], coms[k]) == Status::ok);
-  REQUIRE(body.tree.set_mass(0, 1.64, Eigen::Vector3d(-0.005, 0, 0.095)) == Status::ok);
   return body;
 }
 
-WalkerParamsd darwin_params() {
-  WalkerParamsd p;
-  p.limits.com_height = 0.2;
-  p.limits.lateral_offset = 0.037;
-  p.limits.apex_offset = 0.03;
-  return p;
+template <typename S = double>
+WalkerParams<S> darwin_params() {
+  return darwin_op_walker_params<S>();
 }
 
 struct KinematicRun {
@@ -213,30 +207,6 @@ TEST_CASE("walker on a kinematic robot: stops to standing in a few steps", "[gai
 
 namespace {
 
-/// darwin_body() for either scalar type.
-template <typename S>
-BodyModel<S> darwin_body_as() {
-  BodyModel<S> body = make_body_model(leg::LegParameters<S>{});
-  REQUIRE(body.status == Status::ok);
-  const BodyModel<double> d = darwin_body();
-  for (int f = 0; f < walker_frames; ++f) {
-    const auto& frame = d.tree.frame(f);
-    if (frame.mass > 0) {
-      REQUIRE(body.tree.set_mass(f, static_cast<S>(frame.mass), frame.com_in_frame.template cast<S>()) == Status::ok);
-    }
-  }
-  return body;
-}
-
-template <typename S>
-WalkerParams<S> darwin_params_as() {
-  WalkerParams<S> p;
-  p.limits.com_height = S(0.2);
-  p.limits.lateral_offset = S(0.037);
-  p.limits.apex_offset = S(0.03);
-  return p;
-}
-
 template <typename S>
 S yaw_of(const Eigen::Matrix<S, 3, 3>& R) {
   return std::atan2(R(1, 0), R(0, 0));
@@ -247,8 +217,8 @@ S yaw_of(const Eigen::Matrix<S, 3, 3>& R) {
 /// torso's world heading, averaged over the last second.
 template <typename S>
 S heading_after_slip(bool feedback, S slip) {
-  const BodyModel<S> body = darwin_body_as<S>();
-  WalkerParams<S> p = darwin_params_as<S>();
+  const BodyModel<S> body = darwin_body<S>();
+  WalkerParams<S> p = darwin_params<S>();
   p.heading_feedback = feedback;
   Walker<S> walker(body, p);
   WalkerInput<S> in;
@@ -287,8 +257,8 @@ S heading_after_slip(bool feedback, S slip) {
 /// short of the planned steps).
 template <typename S>
 S planned_step_with_lagging_servos(S step_scale_gain, S vx) {
-  const BodyModel<S> body = darwin_body_as<S>();
-  WalkerParams<S> p = darwin_params_as<S>();
+  const BodyModel<S> body = darwin_body<S>();
+  WalkerParams<S> p = darwin_params<S>();
   p.step_scale_gain = step_scale_gain;
   Walker<S> walker(body, p);
   WalkerInput<S> in;
@@ -336,4 +306,50 @@ TEMPLATE_TEST_CASE("walker step-length correction: lagging servos get longer pla
   CHECK(corrected < S(1.35) * plain);
   // Walking in place there is no step to scale.
   CHECK(planned_step_with_lagging_servos<S>(S(0.05), S(0)) == planned_step_with_lagging_servos<S>(S(0), S(0)));
+}
+
+namespace {
+
+/// Stands for 3 s on servos of stiffness 20 N m/rad that sag under their static load (both soles
+/// flat, the weight shared equally, as the walker assumes while standing); returns how far the
+/// measured soles are from level and the CoM height above them is from the planned one [m].
+struct SaggedStance {
+  double sole_tilt = 0;         ///< angle between the soles' z axes and the torso's planned vertical [rad]
+  double com_height_error = 0;  ///< measured minus planned CoM height above the soles [m]
+};
+
+SaggedStance stand_on_sagging_servos(bool feedforward) {
+  const BodyModel<double> body = darwin_body();
+  WalkerParamsd params = darwin_params();
+  params.gravity_feedforward = feedforward;
+  params.gravity.stiffness = 20;
+  Walkerd walker(body, params);
+  WalkerInput<double> in;
+  WalkerOutput<double> out;
+  for (int k = 0; k < 300; ++k) {
+    out = walker.update(in);
+    in.joint_position = capstep_test::sagged_pose(body, out.joint_target, body.frames[1].sole, body.frames[0].sole, 0.5,
+                                                  20.0, 60);
+  }
+  REQUIRE(out.status == Status::ok);
+  kinematics::FramePoses<double, walker_frames> poses;
+  REQUIRE(kinematics::forward_kinematics(body.tree, in.joint_position, poses) == Status::ok);
+  const auto& right = poses.root_from_frame[body.frames[1].sole];
+  SaggedStance s;
+  // The planned torso is upright (torso_pitch 0): the soles' z axes should be the torso's z.
+  s.sole_tilt = std::acos(std::min(1.0, right.rotation.col(2).z()));
+  const Eigen::Vector3d com = kinematics::center_of_mass(body.tree, poses, body.frames[1].sole).com_in_reference;
+  s.com_height_error = com.z() - params.limits.com_height;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("walker gravity feed-forward: standing on sagging servos it holds the planned pose", "[gait]") {
+  const SaggedStance with = stand_on_sagging_servos(true);
+  const SaggedStance without = stand_on_sagging_servos(false);
+  CAPTURE(with.sole_tilt, with.com_height_error, without.sole_tilt, without.com_height_error);
+  CHECK(std::abs(with.com_height_error) < 1e-6);
+  CHECK(with.sole_tilt < 1e-6);
+  CHECK(std::abs(without.com_height_error) > 1e-3);  // the sag the feed-forward removes
 }

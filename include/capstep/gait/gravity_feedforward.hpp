@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross()
@@ -93,6 +94,7 @@ struct GravityFeedforwardParams {
   Scalar stiffness = Scalar(20);            ///< servo position gain kp [N m/rad] (MX-28-like)
   Scalar gravity = Scalar(9.81);            ///< [m/s^2]
   Scalar max_offset = Scalar(0.15);         ///< bound of tau / kp per joint [rad]
+  std::uint32_t joint_mask = 0xffffffffu;   ///< bit i set: joint i is fed forward (i < 32)
 
   bool valid() const noexcept {
     return capstep::detail::all_finite(stiffness, gravity, max_offset) && stiffness > Scalar(0) &&
@@ -145,6 +147,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
     out.torque = w * on_support.torque + (Scalar(1) - w) * on_other.torque;
   }
   for (int i = 0; i < NumJoints; ++i) {
+    if (i < 32 && ((params.joint_mask >> i) & 1u) == 0u) continue;
     out.target[i] += capstep::detail::clamp(out.torque[i] / params.stiffness, -params.max_offset, params.max_offset);
   }
   return out;

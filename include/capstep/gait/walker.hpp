@@ -131,6 +131,7 @@ struct WalkerOutput {
   Eigen::Matrix<Scalar, 2, 1> measured_com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support frame [m]
   Eigen::Matrix<Scalar, 2, 1> commanded_com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support frame [m]
   Eigen::Matrix<Scalar, 2, 1> measured_step = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< other sole in the support frame, FK [m]
+  JointVector<Scalar> load_torque = JointVector<Scalar>::Zero();  ///< predicted static torques (feed-forward on) [N m]
   int support = 1;      ///< support leg: 0 left, 1 right
   bool exchanged = false;
   Status status = Status::ok;  ///< first non-ok status of the parts this cycle
@@ -349,6 +350,7 @@ class Walker {
                                           support_share);
       if (ff.status != Status::ok && status == Status::ok) status = ff.status;
       out.joint_target += ff.target - targets_;
+      out.load_torque = ff.torque;
     }
     out.state = state;
     out.status = status;
