@@ -61,19 +61,17 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   // Tuned in this simulation (MX-28-like servos, 100 Hz): a lateral apex close to the exchange
   // location (alpha = 0.8 delta: short, quick steps), a high push-into-ground lift, the horizontal
   // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 2% per
-  // cycle. The servo-lag
-  // correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of the 3.5 cm asked,
-  // scuffs, and turning and side steps stall (README, simulation section). Heading feedback
-  // from the IMU makes up the feet's yaw slip.
+  // cycle, and the sagittal steps lengthened by the fraction servo lag takes off them (up to
+  // 30%). The servo-lag correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of
+  // the 3.5 cm asked, scuffs, and turning and side steps stall (README, simulation section).
+  // Heading feedback from the IMU makes up the feet's yaw slip.
   p.limits.apex_offset = 0.8 * p.limits.lateral_offset;
   p.motion.step_height = 0.035;
   p.motion.push_depth = 0.1;
   p.motion.swing_end = 0.7;
   p.measurement_weight = 0.02;
   p.lookahead = 0.02;
-  // With the gravity feed-forward below the steps no longer fall short: no step-length
-  // correction (0.03 lengthened forward 0.2 to 0.24 m/s).
-  p.step_scale_gain = 0;
+  p.step_scale_gain = 0.03;
   p.max_step_scale = 0.3;
   // The correction raises the servos' stiffness beyond its dead band by (1 + gain): bring the leg
   // servos' position gain (from the MJCF) up to 30 N*m/rad, no further. MX-28-like servos (20)
@@ -85,9 +83,22 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.servo_correction = servo_correction && p.servo.gain > 0;
   p.heading_feedback = true;  // the simulated IMU's yaw does not drift
   // Gravity-load feed-forward with the servos' own stiffness (a real robot knows its servos' P
-  // gain): the loaded support leg no longer sags.
+  // gain): the loaded support leg no longer sags. Like the correction above, for servos softer
+  // than 30 N*m/rad: on other_humanoid (kp 30) it makes the forward walk fall within 5 s (its
+  // swing leg saturates its 4 N*m servos; README, simulation section).
   p.gravity.stiffness = kp > 0 ? kp : p.gravity.stiffness;
-  p.gravity_feedforward = true;
+  p.gravity_feedforward = kp > 0 && kp < 30;
+  if (p.gravity_feedforward) {
+    // Retuned with it (a search over these six, README): the support load passes between the
+    // soles over 15% of the step at each end, the swing ends at 75% of the step, the measurement
+    // is pulled in at 1.5% per cycle, the CoM leads by 30 ms, and the step-length correction is
+    // weak (the steps no longer fall short; 0.03 lengthens forward 0.2 to 0.24 m/s).
+    p.load_transfer = 0.15;
+    p.motion.swing_end = 0.75;
+    p.measurement_weight = 0.015;
+    p.lookahead = 0.03;
+    p.step_scale_gain = 0.005;
+  }
   return p;
 }
 

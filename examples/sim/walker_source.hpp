@@ -23,7 +23,9 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
 /// unknown name. Names: apex_ratio (alpha / delta), com_height, step_height, push_depth,
 /// torso_pitch, swing_begin, swing_end, measurement_weight, lookahead, step_scale_gain,
 /// max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max, max_turn_per_step,
-/// servo_threshold, servo_gain, servo_max_correction, accel_x, max_step_scale, heading_feedback (0 or 1).
+/// servo_threshold, servo_gain, servo_max_correction, accel_x, max_step_scale, tilt_feedback_roll,
+/// tilt_feedback_pitch, servo_stiffness (the feed-forward's kp), gravity_max_offset, load_transfer,
+/// gravity_joint_mask (bit i: joint i), heading_feedback, gravity_feedforward, servo_correction (0 or 1).
 bool set_walker_param(capstep::gait::WalkerParamsd& params, const std::string& name, double value);
 
 class WalkerSource final : public JointTargetSource {
