@@ -82,24 +82,23 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.servo.gain = kp > 0 ? std::clamp(30.0 / kp - 1.0, 0.0, 0.5) : 0.0;
   p.servo_correction = servo_correction && p.servo.gain > 0;
   p.heading_feedback = true;  // the simulated IMU's yaw does not drift
-  // Gravity-load feed-forward with the servos' own stiffness (a real robot knows its servos' P
-  // gain): the loaded support leg no longer sags. Like the correction above, for servos softer
-  // than 30 N*m/rad: on other_humanoid (kp 30) it makes the forward walk fall within 5 s (its
-  // swing leg saturates its 4 N*m servos; README, simulation section).
+  // Gravity-load feed-forward (off by default, see use_gravity_feedforward): the servos' own
+  // stiffness, as a real robot knows its servos' P gain.
   p.gravity.stiffness = kp > 0 ? kp : p.gravity.stiffness;
-  p.gravity_feedforward = kp > 0 && kp < 30;
-  if (p.gravity_feedforward) {
-    // Retuned with it (a search over these six, README): the support load passes between the
-    // soles over 15% of the step at each end, the swing ends at 75% of the step, the measurement
-    // is pulled in at 1.5% per cycle, the CoM leads by 30 ms, and the step-length correction is
-    // weak (the steps no longer fall short; 0.03 lengthens forward 0.2 to 0.24 m/s).
-    p.load_transfer = 0.15;
-    p.motion.swing_end = 0.75;
-    p.measurement_weight = 0.015;
-    p.lookahead = 0.03;
-    p.step_scale_gain = 0.005;
-  }
   return p;
+}
+
+void use_gravity_feedforward(capstep::gait::WalkerParamsd& p) {
+  // Retuned with it (a search over these five, README): the support load passes between the
+  // soles over 15% of the step at each end, the swing ends at 75% of the step, the measurement
+  // is pulled in at 1.5% per cycle, the CoM leads by 30 ms, and the step-length correction is
+  // weak (the steps no longer fall short; 0.03 lengthens forward 0.2 to 0.24 m/s).
+  p.gravity_feedforward = true;
+  p.load_transfer = 0.15;
+  p.motion.swing_end = 0.75;
+  p.measurement_weight = 0.015;
+  p.lookahead = 0.03;
+  p.step_scale_gain = 0.005;
 }
 
 bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, double value) {
@@ -127,9 +126,16 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
     p.gravity.joint_mask = static_cast<std::uint32_t>(value);
     return true;
   }
-  if (name == "heading_feedback" || name == "gravity_feedforward" || name == "servo_correction") {
-    (name == "heading_feedback" ? p.heading_feedback
-                                : name == "gravity_feedforward" ? p.gravity_feedforward : p.servo_correction) = value != 0;
+  if (name == "gravity_feedforward") {
+    if (value != 0) {
+      use_gravity_feedforward(p);
+    } else {
+      p.gravity_feedforward = false;
+    }
+    return true;
+  }
+  if (name == "heading_feedback" || name == "servo_correction") {
+    (name == "heading_feedback" ? p.heading_feedback : p.servo_correction) = value != 0;
     return true;
   }
   if (name == "apex_ratio") {

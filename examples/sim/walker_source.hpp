@@ -19,13 +19,19 @@ capstep::gait::BodyModel<double> body_model_from(const Robot& robot);
 /// the servo-lag correction (thesis 5.3.2) on unless servo_correction is false.
 capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction = true);
 
+/// Switches on the gravity-load feed-forward (WalkerParams::gravity_feedforward, kp from the MJCF)
+/// with the parameters retuned for it (--set gravity_feedforward=1). It holds 0.3 m/s forward
+/// but takes pushes worse than the default (README, simulation section).
+void use_gravity_feedforward(capstep::gait::WalkerParamsd& params);
+
 /// Overrides one walker parameter by name (capstep_sim --set NAME=VALUE, for tuning); false for an
 /// unknown name. Names: apex_ratio (alpha / delta), com_height, step_height, push_depth,
 /// torso_pitch, swing_begin, swing_end, measurement_weight, lookahead, step_scale_gain,
 /// max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max, max_turn_per_step,
 /// servo_threshold, servo_gain, servo_max_correction, accel_x, max_step_scale, tilt_feedback_roll,
 /// tilt_feedback_pitch, servo_stiffness (the feed-forward's kp), gravity_max_offset, load_transfer,
-/// gravity_joint_mask (bit i: joint i), heading_feedback, gravity_feedforward, servo_correction (0 or 1).
+/// gravity_joint_mask (bit i: joint i), heading_feedback, servo_correction (0 or 1), gravity_feedforward (1:
+/// use_gravity_feedforward(), so later --set options override its parameters).
 bool set_walker_param(capstep::gait::WalkerParamsd& params, const std::string& name, double value);
 
 class WalkerSource final : public JointTargetSource {

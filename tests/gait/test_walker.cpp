@@ -137,7 +137,10 @@ TEST_CASE("walker: fall from the IMU, frozen, bad input: targets held, finite, s
 
 TEST_CASE("walker per-cycle update allocates nothing (float and double)", "[gait]") {
   const BodyModel<double> body = darwin_body();
-  Walkerd walker(body, darwin_params());
+  WalkerParamsd params = darwin_params();
+  params.gravity_feedforward = true;  // and its load transfer: every branch of the update
+  params.load_transfer = 0.15;
+  Walkerd walker(body, params);
   WalkerInput<double> in;
   in.walk_in_place = true;
   in.command.vx = 0.1;

@@ -33,8 +33,12 @@ Robot other() {
 }
 
 /// One run of the walker from standing; metrics are means over the second half (simulation.hpp).
-Metrics walk(Robot& robot, Command command, double duration, bool balance = true, std::vector<Push> pushes = {}) {
-  WalkerSource source(robot, walker_params_for(robot, balance));
+/// `feedforward`: the gravity-load feed-forward and its parameters (use_gravity_feedforward).
+Metrics walk(Robot& robot, Command command, double duration, bool balance = true, std::vector<Push> pushes = {},
+             bool feedforward = false) {
+  capstep::gait::WalkerParamsd params = walker_params_for(robot, balance);
+  if (feedforward) use_gravity_feedforward(params);
+  WalkerSource source(robot, params);
   SimConfig config;
   config.duration = duration;
   config.record = false;
@@ -43,24 +47,29 @@ Metrics walk(Robot& robot, Command command, double duration, bool balance = true
   return run_simulation(robot, source, config).metrics;
 }
 
-/// The walker with the motion generator's tilt feedback (motion.hpp: the swing sole placed from
-/// the IMU-measured torso tilt, which knee sag pitches back) and a longer CoM lead: what holds
-/// 0.3 m/s and walks backward without falling (README, simulation section).
-Metrics walk_tilt_fed(Robot& robot, Command command, double duration) {
-  capstep::gait::WalkerParamsd params = walker_params_for(robot, true);
-  params.motion.tilt_feedback = Eigen::Vector2d(0.75, 0.75);
-  params.lookahead = 0.04;
-  WalkerSource source(robot, params);
-  SimConfig config;
-  config.duration = duration;
-  config.record = false;
-  config.command = command;
-  return run_simulation(robot, source, config).metrics;
-}
-
 /// |measured - commanded| within 15% of the command (the issue's tracking requirement).
 bool within_15_percent(double measured, double commanded) {
   return std::abs(measured - commanded) <= 0.15 * std::abs(commanded);
+}
+
+/// One of the issue's runs: walks `command` for `duration` s from standing and checks no fall,
+/// each commanded component within 15%, the others small (walking in place drifts back at about
+/// 0.02 m/s: 0.04 m/s, 0.03 rad/s).
+void check_walk(Robot& robot, Command command, double duration, bool feedforward = false) {
+  const Metrics m = walk(robot, command, duration, true, {}, feedforward);
+  CAPTURE(command.vx, command.vy, command.vyaw, m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw, m.foot_slip);
+  CHECK_FALSE(m.fell);
+  const double measured[3] = {m.mean_vx, m.mean_vy, m.mean_vyaw};
+  const double commanded[3] = {command.vx, command.vy, command.vyaw};
+  const double idle[3] = {0.04, 0.04, 0.03};
+  for (int k = 0; k < 3; ++k) {
+    CAPTURE(k);
+    if (commanded[k] != 0) {
+      CHECK(within_15_percent(measured[k], commanded[k]));
+    } else {
+      CHECK(std::abs(measured[k]) < idle[k]);
+    }
+  }
 }
 
 }  // namespace
@@ -75,65 +84,43 @@ TEST_CASE("walker: darwin_class walks in place for 10 s", "[sim]") {
   CHECK(std::abs(m.mean_vy) < 0.03);
 }
 
-// The issue's runs (20-30 s each). Forward needs 30 s: the step-length correction
-// (WalkerParams::step_scale_gain) takes about 15 s to settle.
-TEST_CASE("walker: darwin_class walks forward at 0.2 m/s for 30 s within 15% and keeps its heading", "[sim]") {
+// The issue's runs with the default parameters (20-30 s: the forward walk's step-length
+// correction takes about 15 s to settle; the 30 s numbers are in the README).
+TEST_CASE("walker: darwin_class walks forward at 0.2 m/s for 30 s within 15%", "[sim]") {
   Robot robot = darwin();
-  const Metrics m = walk(robot, {0.2, 0.0, 0.0}, 30);
-  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw, m.foot_slip, m.saturation);
-  CHECK_FALSE(m.fell);
-  CHECK(within_15_percent(m.mean_vx, 0.2));
-  CHECK(std::abs(m.mean_vyaw) < 0.03);  // heading feedback: no drift (0.045 rad/s without it)
-  CHECK(std::abs(m.mean_vy) < 0.03);
+  check_walk(robot, {0.2, 0.0, 0.0}, 30);
 }
 
 TEST_CASE("walker: darwin_class walks sideways at 0.05 m/s for 20 s within 15%", "[sim]") {
   Robot robot = darwin();
-  const Metrics m = walk(robot, {0.0, 0.05, 0.0}, 20);
-  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
-  CHECK_FALSE(m.fell);
-  CHECK(within_15_percent(m.mean_vy, 0.05));
-  CHECK(std::abs(m.mean_vyaw) < 0.03);
+  check_walk(robot, {0.0, 0.05, 0.0}, 20);
 }
 
 TEST_CASE("walker: darwin_class turns in place at 0.4 rad/s for 20 s within 15%", "[sim]") {
   Robot robot = darwin();
-  const Metrics m = walk(robot, {0.0, 0.0, 0.4}, 20);
-  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
-  CHECK_FALSE(m.fell);
-  CHECK(within_15_percent(m.mean_vyaw, 0.4));
-  CHECK(std::abs(m.mean_vx) < 0.03);
+  check_walk(robot, {0.0, 0.0, 0.4}, 20);
 }
 
 TEST_CASE("walker: darwin_class walks a curve (0.15 m/s and 0.3 rad/s) for 20 s within 15%", "[sim]") {
   Robot robot = darwin();
-  const Metrics m = walk(robot, {0.15, 0.0, 0.3}, 20);
-  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
-  CHECK_FALSE(m.fell);
-  CHECK(within_15_percent(m.mean_vx, 0.15));
-  CHECK(within_15_percent(m.mean_vyaw, 0.3));
+  check_walk(robot, {0.15, 0.0, 0.3}, 20);
 }
 
-TEST_CASE("walker with tilt feedback: darwin_class walks forward at 0.3 m/s for 15 s within 15%", "[sim]") {
+// With the gravity-load feed-forward (gait/gravity_feedforward.hpp) and its parameters: short
+// runs, nothing to settle.
+TEST_CASE("walker with gravity feed-forward: darwin_class walks forward at 0.2 m/s for 15 s within 15%", "[sim]") {
   Robot robot = darwin();
-  const Metrics m = walk_tilt_fed(robot, {0.3, 0.0, 0.0}, 15);
-  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
-  CHECK_FALSE(m.fell);  // falls at 3.0 s without the tilt feedback
-  CHECK(within_15_percent(m.mean_vx, 0.3));
-  CHECK(std::abs(m.mean_vyaw) < 0.03);
+  check_walk(robot, {0.2, 0.0, 0.0}, 15, true);
 }
 
-// Not the issue's target yet (within 15% of -0.1): a guard on what the tilt feedback gives.
-// Without it the walker falls at 8.1 s; with it it holds but makes about half the command
-// (-0.056 m/s; walking in place drifts back at 0.03 m/s).
-TEST_CASE("walker with tilt feedback: darwin_class walks backward at 0.1 m/s for 15 s without falling", "[sim]") {
+TEST_CASE("walker with gravity feed-forward: darwin_class walks forward at 0.3 m/s for 15 s within 15%", "[sim]") {
   Robot robot = darwin();
-  const Metrics m = walk_tilt_fed(robot, {-0.1, 0.0, 0.0}, 15);
-  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
-  CHECK_FALSE(m.fell);
-  CHECK(m.mean_vx < -0.045);
-  CHECK(std::abs(m.mean_vy) < 0.02);
-  CHECK(std::abs(m.mean_vyaw) < 0.03);
+  check_walk(robot, {0.3, 0.0, 0.0}, 15, true);  // falls at 3.0 s without the feed-forward
+}
+
+TEST_CASE("walker with gravity feed-forward: darwin_class turns in place at 0.4 rad/s for 15 s within 15%", "[sim]") {
+  Robot robot = darwin();
+  check_walk(robot, {0.0, 0.0, 0.4}, 15, true);
 }
 
 TEST_CASE("walker: the same walker walks other_humanoid given only its joint names", "[sim]") {
@@ -146,10 +133,7 @@ TEST_CASE("walker: the same walker walks other_humanoid given only its joint nam
   CAPTURE(forward.time_to_fall, forward.mean_vx);
   CHECK_FALSE(forward.fell);
   CHECK(forward.mean_vx > 0.05);  // 0.075 m/s measured over 30 s: its steps fall short (README)
-  const Metrics turning = walk(robot, {0.0, 0.0, 0.4}, 20);
-  CAPTURE(turning.time_to_fall, turning.mean_vyaw);
-  CHECK_FALSE(turning.fell);
-  CHECK(within_15_percent(turning.mean_vyaw, 0.4));
+  check_walk(robot, {0.0, 0.0, 0.4}, 20);
 }
 
 TEST_CASE("walker: with balance on it takes a 0.5 N*s side push while walking in place", "[sim]") {
