@@ -44,7 +44,9 @@ struct StaticTorques {
 
 /// Joint torques [N m] that hold the pose `poses` (FK of the tree, root frame) against gravity
 /// `gravity` [m/s^2] with the frame `fixed_frame` (a sole) held still; `up_in_root` is the unit
-/// upward vertical in the root frame. See the file comment for the derivation.
+/// upward vertical in the root frame. See the file comment for the derivation. For a body whose
+/// links all accelerate with a (the quasi-static load of a walking robot), pass
+/// up_in_root = (g up + a) / g: the load per unit mass is gravity * up_in_root.
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline StaticTorques<Scalar, NumJoints> static_joint_torques(
     const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,

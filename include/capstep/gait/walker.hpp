@@ -95,6 +95,12 @@ struct WalkerParams {
   /// Phase window at each end of a step over which the weight passes between the soles for the
   /// feed-forward (the implicit double support of the push-into-ground lift); 0: none [1].
   Scalar load_transfer = Scalar(0);
+  /// The feed-forward's load includes the pendulum's acceleration: while stepping every link is
+  /// taken to accelerate with the CoM, a = C^2 (c - ZMP) (thesis 3.1 differentiated twice, C from
+  /// 3.7), so the load per unit mass is g up + a, which passes through the ZMP. Static gravity
+  /// alone (false) asks the support ankle for the torque that would hold the CoM over the foot,
+  /// which moves the real ZMP toward the CoM and fights the controller's plan.
+  bool inertial_load = true;
   Scalar shift_time = Scalar(0.8);        ///< [s] CoM shift at start and stop
   Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
@@ -342,8 +348,14 @@ class Walker {
       out.joint_target = targets_;
     }
     if (params_.gravity_feedforward && target_poses_valid_) {
-      // Vertical in the torso frame from the planned torso (the support frame is level).
-      const Vec3 up_in_torso = motion.torso_from_support.rotation.col(2);
+      // Load direction in the torso frame from the planned torso (the support frame is level):
+      // the vertical, plus the pendulum's acceleration over g (see WalkerParams::inertial_load).
+      Vec3 load_in_support = Vec3::UnitZ();
+      if (params_.inertial_load && mode_ == Mode::stepping && params_.gravity.gravity > Scalar(0)) {
+        const Vec2 a = gait_.C * gait_.C * (mi.com - step_.zmp);
+        if (a.allFinite()) load_in_support.template head<2>() = a / params_.gravity.gravity;
+      }
+      const Vec3 up_in_torso = motion.torso_from_support.rotation * load_in_support;
       const int support = support_index();
       const auto ff = gravity_feedforward(params_.gravity, body_.tree, target_poses_, targets_, up_in_torso,
                                           body_.frames[support].sole, body_.frames[1 - support].sole,
