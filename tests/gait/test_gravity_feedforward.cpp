@@ -125,6 +125,35 @@ TEST_CASE("gravity feed-forward: sagging servos driven by the fed-forward target
   }
 }
 
+TEST_CASE("gravity feed-forward: a load through the support ankle and the CoM asks the ankle for no torque", "[gait]") {
+  // The walker's inertial load (WalkerParams::inertial_load): g up + a with a = C^2 (c - ZMP)
+  // points from the ZMP to the CoM; with the ZMP under the ankle the ankle carries no moment.
+  // Massless foot links on the support side so that the whole body moves about the ankle.
+  BodyModel<double> body = darwin_op_body<double>();
+  const int support = 1;
+  for (int k = 4; k < 6; ++k) {
+    REQUIRE(body.tree.set_mass(body.frames[support].joint_frame[k], 0.0, Eigen::Vector3d::Zero()) == Status::ok);
+  }
+  auto rng = capstep_test::seeded_rng(53);
+  for (int trial = 0; trial < 10; ++trial) {
+    const JointVector<double> q = random_pose(rng);
+    const Poses poses = fk(body, q);
+    const Eigen::Vector3d ankle = poses.root_from_frame[body.frames[support].joint_frame[5]].translation;
+    REQUIRE((poses.root_from_frame[body.frames[support].joint_frame[4]].translation - ankle).norm() < 1e-12);
+    const Eigen::Vector3d com = kinematics::center_of_mass(body.tree, poses, 0).com_in_reference;
+    const Eigen::Vector3d along = (com - ankle).normalized();
+    const auto through = static_joint_torques(body.tree, poses, body.frames[support].sole, along);
+    const Eigen::Vector3d vertical = poses.root_from_frame[body.frames[support].sole].rotation.col(2);
+    const auto upright = static_joint_torques(body.tree, poses, body.frames[support].sole, vertical);
+    REQUIRE(through.status == Status::ok);
+    CAPTURE(trial, upright.torque[10], upright.torque[11]);
+    CHECK(std::abs(through.torque[10]) < 1e-12);  // support ankle pitch
+    CHECK(std::abs(through.torque[11]) < 1e-12);  // support ankle roll
+    // Under plain gravity the same pose loads the ankle (the CoM is not above it).
+    CHECK(std::abs(upright.torque[10]) + std::abs(upright.torque[11]) > 0.05);
+  }
+}
+
 TEST_CASE("gravity feed-forward: the offset is bounded and bad input gives finite targets and a status", "[gait]") {
   const BodyModel<double> body = darwin_op_body<double>();
   JointVector<double> q = JointVector<double>::Zero();
