@@ -60,17 +60,17 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.controller.balance = balance;
   // Tuned in this simulation (MX-28-like servos, 100 Hz): a lateral apex close to the exchange
   // location (alpha = 0.8 delta: short, quick steps), a high push-into-ground lift, the horizontal
-  // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 2% per
-  // cycle, and the sagittal steps lengthened by the fraction servo lag takes off them (up to
-  // 30%). The servo-lag correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of
+  // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 1.5%
+  // per cycle and placed 30 ms ahead on it, and the sagittal steps lengthened by the fraction
+  // servo lag takes off them (up to 30%). The servo-lag correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of
   // the 3.5 cm asked, scuffs, and turning and side steps stall (README, simulation section).
   // Heading feedback from the IMU makes up the feet's yaw slip.
   p.limits.apex_offset = 0.8 * p.limits.lateral_offset;
   p.motion.step_height = 0.035;
   p.motion.push_depth = 0.1;
   p.motion.swing_end = 0.7;
-  p.measurement_weight = 0.02;
-  p.lookahead = 0.02;
+  p.measurement_weight = 0.015;
+  p.lookahead = 0.03;
   p.step_scale_gain = 0.03;
   p.max_step_scale = 0.3;
   // The correction raises the servos' stiffness beyond its dead band by (1 + gain): bring the leg
@@ -82,22 +82,18 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.servo.gain = kp > 0 ? std::clamp(30.0 / kp - 1.0, 0.0, 0.5) : 0.0;
   p.servo_correction = servo_correction && p.servo.gain > 0;
   p.heading_feedback = true;  // the simulated IMU's yaw does not drift
-  // Gravity-load feed-forward (off by default, see use_gravity_feedforward): the servos' own
-  // stiffness, as a real robot knows its servos' P gain.
+  // Gravity-load feed-forward with the servos' own stiffness (a real robot knows its servos' P
+  // gain), for servos softer than 30 N*m/rad like the correction above: on other_humanoid (kp 30)
+  // it makes the forward walk fall (README, simulation section).
   p.gravity.stiffness = kp > 0 ? kp : p.gravity.stiffness;
+  if (kp > 0 && kp < 30) use_gravity_feedforward(p);
   return p;
 }
 
 void use_gravity_feedforward(capstep::gait::WalkerParamsd& p) {
-  // Retuned with it (a search over these five, README): the support load passes between the
-  // soles over 15% of the step at each end, the swing ends at 75% of the step, the measurement
-  // is pulled in at 1.5% per cycle, the CoM leads by 30 ms, and the step-length correction is
-  // weak (the steps no longer fall short; 0.03 lengthens forward 0.2 to 0.24 m/s).
+  // The loaded legs no longer sag, so the steps no longer fall short: a weak step-length
+  // correction (0.03 lengthens forward 0.2 to 0.225 m/s with it).
   p.gravity_feedforward = true;
-  p.load_transfer = 0.15;
-  p.motion.swing_end = 0.75;
-  p.measurement_weight = 0.015;
-  p.lookahead = 0.03;
   p.step_scale_gain = 0.005;
 }
 

@@ -16,12 +16,13 @@ namespace capstep_sim {
 capstep::gait::BodyModel<double> body_model_from(const Robot& robot);
 
 /// Walker parameters for a robot: CoM height from its standing pose, lateral offset from its hips;
-/// the servo-lag correction (thesis 5.3.2) on unless servo_correction is false.
+/// the servo-lag correction (thesis 5.3.2) on unless servo_correction is false; the gravity-load
+/// feed-forward for servos softer than 30 N*m/rad.
 capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction = true);
 
 /// Switches on the gravity-load feed-forward (WalkerParams::gravity_feedforward, kp from the MJCF)
-/// with the parameters retuned for it (--set gravity_feedforward=1). It holds 0.3 m/s forward
-/// but takes pushes worse than the default (README, simulation section).
+/// with the parameters retuned for it; walker_params_for() does for servos softer than
+/// 30 N*m/rad, --set gravity_feedforward=1 for any.
 void use_gravity_feedforward(capstep::gait::WalkerParamsd& params);
 
 /// Overrides one walker parameter by name (capstep_sim --set NAME=VALUE, for tuning); false for an
