@@ -2,7 +2,8 @@
 // (capstep::gait::Walker::update) on the DARwIn-OP-class body (capstep/gait/darwin_op.hpp):
 // command filter and state machine, CoM from the measured joint angles by FK and the mass model,
 // the capture-step controller (observer + balance + support exchange), motion generation (swing
-// foot and CoM along the curves) and the closed-form IK of both legs -> 12 joint targets.
+// foot and CoM along the curves), the closed-form IK of both legs and the gravity-load
+// feed-forward (as the simulation runs it) -> 12 joint targets.
 //
 // Inputs: the velocity command (vx, vy [m/s], vyaw [rad/s]) and a number of cycles (20..120) the
 // walker ran before, untimed, at 100 Hz from standing with perfect servos (measured = last
@@ -32,10 +33,18 @@ struct WalkerCycle {
                                                    angle, angle, angle, angle, angle, angle,
                                                    exact, exact, exact, exact};
 
+  /// The DARwIn-OP-class gait limits with the gravity-load feed-forward on (MX-28-like kp).
+  template <typename S>
+  static capstep::gait::WalkerParams<S> params() noexcept {
+    capstep::gait::WalkerParams<S> p = capstep::gait::darwin_op_walker_params<S>();
+    p.gravity_feedforward = true;
+    p.gravity.stiffness = S(20);
+    return p;
+  }
+
   template <typename S>
   struct State {
-    capstep::gait::Walker<S> walker{capstep::gait::darwin_op_body<S>(),
-                                    capstep::gait::darwin_op_walker_params<S>()};
+    capstep::gait::Walker<S> walker{capstep::gait::darwin_op_body<S>(), params<S>()};
     capstep::gait::WalkerInput<S> input{};
   };
 
@@ -49,8 +58,7 @@ struct WalkerCycle {
 
   template <typename S>
   static void prepare(const S* in, State<S>& state) noexcept {
-    state.walker = capstep::gait::Walker<S>(capstep::gait::darwin_op_body<S>(),
-                                            capstep::gait::darwin_op_walker_params<S>());
+    state.walker = capstep::gait::Walker<S>(capstep::gait::darwin_op_body<S>(), params<S>());
     state.input = input_for(in);
     const int cycles = static_cast<int>(in[3]);
     for (int k = 0; k < cycles; ++k) {
