@@ -15,7 +15,7 @@
 // tau_j = G_j(B_j) - G_j(all). (The same backward pass of subtree moments as the CoM Jacobian,
 // kinematics/com.hpp.) In double support each static solution with one sole fixed is an
 // equilibrium that puts the whole weight on that foot; their blend w tau(support) + (1 - w)
-// tau(other) shares it, w in [0, 1].
+// tau(other) shares it, w in [0, 1] (one pass: only the path terms differ).
 #pragma once
 
 #include <array>
@@ -42,6 +42,63 @@ struct StaticTorques {
                   ///< invalid_input (NaN/Inf up vector, gravity or pose)
 };
 
+namespace detail {
+
+/// Static torques with the weight shared `share_a` : (1 - share_a) between two fixed frames, in
+/// one pass: the subtree moments do not depend on which sole is fixed, only the path terms do.
+template <typename Scalar, int NumJoints, int NumFrames>
+inline StaticTorques<Scalar, NumJoints> shared_static_torques(
+    const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+    const kinematics::FramePoses<Scalar, NumFrames>& poses, int frame_a, int frame_b, Scalar share_a,
+    const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity) noexcept {
+  using V3 = Eigen::Matrix<Scalar, 3, 1>;
+  StaticTorques<Scalar, NumJoints> out{Eigen::Matrix<Scalar, NumJoints, 1>::Zero(), Status::ok};
+  if (!tree.complete() || !tree.valid_frame(frame_a) || !tree.valid_frame(frame_b) ||
+      !(tree.total_mass() > Scalar(0))) {
+    out.status = Status::invalid_parameter;
+    return out;
+  }
+  if (!up_in_root.allFinite() || !std::isfinite(gravity) || !std::isfinite(share_a)) {
+    out.status = Status::invalid_input;
+    return out;
+  }
+  std::array<Scalar, NumFrames> mass;
+  std::array<V3, NumFrames> moment;
+  for (int i = 0; i < NumFrames; ++i) {
+    mass[i] = tree.frame(i).mass;
+    moment[i] = mass[i] * poses.root_from_frame[i].apply(tree.frame(i).com_in_frame);
+  }
+  for (int i = NumFrames - 1; i > 0; --i) {  // children have larger indices
+    mass[tree.frame(i).parent] += mass[i];
+    moment[tree.frame(i).parent] += moment[i];
+  }
+  // Weight of the whole-body term of each joint: share_a on frame_a's path, 1 - share_a on
+  // frame_b's (both when the paths share the joint).
+  std::array<Scalar, NumFrames> path_weight{};
+  for (int i = frame_a; i > 0; i = tree.frame(i).parent) path_weight[i] += share_a;
+  for (int i = frame_b; i > 0; i = tree.frame(i).parent) path_weight[i] += Scalar(1) - share_a;
+  const V3 weight_up = gravity * up_in_root;
+  for (int i = 1; i < NumFrames; ++i) {
+    const int j = tree.frame(i).joint;
+    if (j < 0) continue;
+    const kinematics::TreeFrame<Scalar>& f = tree.frame(i);
+    const kinematics::Transform<Scalar>& X = poses.root_from_frame[i];
+    const V3 k = f.unit_axis >= 0 ? V3(f.axis_sign * X.rotation.col(f.unit_axis)) : V3(X.rotation * f.axis_in_frame);
+    // up . (k x r) = r . (up x k): one cross product for both terms.
+    const V3 lever = weight_up.cross(k);
+    Scalar tau = lever.dot(moment[i] - mass[i] * X.translation);
+    if (path_weight[i] != Scalar(0)) tau -= path_weight[i] * lever.dot(moment[0] - mass[0] * X.translation);
+    out.torque[j] = tau;
+  }
+  if (!out.torque.allFinite()) {  // a NaN/Inf pose
+    out.torque.setZero();
+    out.status = Status::invalid_input;
+  }
+  return out;
+}
+
+}  // namespace detail
+
 /// Joint torques [N m] that hold the pose `poses` (FK of the tree, root frame) against gravity
 /// `gravity` [m/s^2] with the frame `fixed_frame` (a sole) held still; `up_in_root` is the unit
 /// upward vertical in the root frame. See the file comment for the derivation. For a body whose
@@ -52,43 +109,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
     const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
     const kinematics::FramePoses<Scalar, NumFrames>& poses, int fixed_frame,
     const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity = Scalar(9.81)) noexcept {
-  using V3 = Eigen::Matrix<Scalar, 3, 1>;
-  StaticTorques<Scalar, NumJoints> out{Eigen::Matrix<Scalar, NumJoints, 1>::Zero(), Status::ok};
-  if (!tree.complete() || !tree.valid_frame(fixed_frame) || !(tree.total_mass() > Scalar(0))) {
-    out.status = Status::invalid_parameter;
-    return out;
-  }
-  if (!up_in_root.allFinite() || !std::isfinite(gravity)) {
-    out.status = Status::invalid_input;
-    return out;
-  }
-  std::array<Scalar, NumFrames> mass;
-  std::array<V3, NumFrames> moment;
-  for (int i = 0; i < NumFrames; ++i) {
-    if (!poses.root_from_frame[i].all_finite()) {
-      out.status = Status::invalid_input;
-      return out;
-    }
-    mass[i] = tree.frame(i).mass;
-    moment[i] = mass[i] * poses.root_from_frame[i].apply(tree.frame(i).com_in_frame);
-  }
-  for (int i = NumFrames - 1; i > 0; --i) {  // children have larger indices
-    mass[tree.frame(i).parent] += mass[i];
-    moment[tree.frame(i).parent] += moment[i];
-  }
-  std::array<bool, NumFrames> on_path{};
-  for (int i = fixed_frame; i > 0; i = tree.frame(i).parent) on_path[i] = true;
-  const V3 weight_up = gravity * up_in_root;
-  for (int i = 1; i < NumFrames; ++i) {
-    const int j = tree.frame(i).joint;
-    if (j < 0) continue;
-    const kinematics::Transform<Scalar>& X = poses.root_from_frame[i];
-    const V3 k = X.rotation * tree.frame(i).axis_in_frame;
-    Scalar tau = weight_up.dot(k.cross(moment[i] - mass[i] * X.translation));
-    if (on_path[i]) tau -= weight_up.dot(k.cross(moment[0] - mass[0] * X.translation));
-    out.torque[j] = tau;
-  }
-  return out;
+  return detail::shared_static_torques(tree, poses, fixed_frame, fixed_frame, Scalar(1), up_in_root, gravity);
 }
 
 template <typename Scalar>
@@ -133,21 +154,13 @@ template <typename Scalar, int NumJoints, int NumFrames>
     return out;
   }
   const Scalar w = capstep::detail::clamp(support_share, Scalar(0), Scalar(1));
-  const auto on_support = static_joint_torques(tree, poses, support_sole, up_in_root, params.gravity);
-  if (on_support.status != Status::ok) {
-    out.status = on_support.status;
+  const auto torques =
+      detail::shared_static_torques(tree, poses, support_sole, other_sole, w, up_in_root, params.gravity);
+  if (torques.status != Status::ok) {
+    out.status = torques.status;
     return out;
   }
-  out.torque = on_support.torque;
-  if (w < Scalar(1)) {
-    const auto on_other = static_joint_torques(tree, poses, other_sole, up_in_root, params.gravity);
-    if (on_other.status != Status::ok) {
-      out.status = on_other.status;
-      out.torque.setZero();
-      return out;
-    }
-    out.torque = w * on_support.torque + (Scalar(1) - w) * on_other.torque;
-  }
+  out.torque = torques.torque;
   for (int i = 0; i < NumJoints; ++i) {
     if (i < 32 && ((params.joint_mask >> i) & 1u) == 0u) continue;
     out.target[i] += capstep::detail::clamp(out.torque[i] / params.stiffness, -params.max_offset, params.max_offset);
