@@ -73,6 +73,12 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.lookahead = 0.03;
   p.step_scale_gain = 0.03;
   p.max_step_scale = 0.3;
+  // Walking backward the push-into-ground dip deepens to 25% of the lift and the swing lands by
+  // 60% of the step (linearly in V_x, fully at -0.1 m/s): -0.1 m/s then makes -0.096 instead of
+  // -0.053; forward, the deeper dip and early landing make 0.3 m/s and sideways walking fall.
+  p.backward_speed = 0.1;
+  p.backward_push_depth = 0.25;
+  p.backward_swing_end = 0.6;
   // The correction raises the servos' stiffness beyond its dead band by (1 + gain): bring the leg
   // servos' position gain (from the MJCF) up to 30 N*m/rad, no further. MX-28-like servos (20)
   // get the thesis' 0.5; stiffer ones (other_humanoid's XM430-like 30) none, where it only
@@ -116,7 +122,8 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"max_step_scale", &p.max_step_scale},        {"tilt_feedback_roll", &p.motion.tilt_feedback.x()},
       {"tilt_feedback_pitch", &p.motion.tilt_feedback.y()},
       {"servo_stiffness", &p.gravity.stiffness},    {"gravity_max_offset", &p.gravity.max_offset},
-      {"load_transfer", &p.load_transfer},
+      {"load_transfer", &p.load_transfer},          {"backward_speed", &p.backward_speed},
+      {"backward_push_depth", &p.backward_push_depth}, {"backward_swing_end", &p.backward_swing_end},
   };
   if (name == "gravity_joint_mask") {
     p.gravity.joint_mask = static_cast<std::uint32_t>(value);

@@ -356,3 +356,33 @@ TEST_CASE("walker gravity feed-forward: standing on sagging servos it holds the 
   CHECK(with.sole_tilt < 1e-6);
   CHECK(std::abs(without.com_height_error) > 1e-3);  // the sag the feed-forward removes
 }
+
+namespace {
+
+/// Joint targets after 3 s of walking at `vx` on a kinematic robot (perfect servos).
+JointVector<double> targets_after_walking(double vx, double backward_speed) {
+  const BodyModel<double> body = darwin_body();
+  WalkerParamsd params = darwin_params();
+  params.backward_speed = backward_speed;
+  Walkerd walker(body, params);
+  WalkerInput<double> in;
+  in.command.vx = vx;
+  WalkerOutput<double> out;
+  for (int k = 0; k < 300; ++k) {
+    out = walker.update(in);
+    REQUIRE(out.status == Status::ok);
+    in.joint_position = out.joint_target;
+  }
+  return out.joint_target;
+}
+
+}  // namespace
+
+TEST_CASE("walker backward gait scheduling: changes the backward gait and nothing forward", "[gait]") {
+  // Forward the scheduling is inert: bit for bit the same targets.
+  CHECK(targets_after_walking(0.1, 0.1) == targets_after_walking(0.1, 0.0));
+  // Backward the deeper push and earlier landing change the swing leg's targets.
+  const double change = (targets_after_walking(-0.1, 0.1) - targets_after_walking(-0.1, 0.0)).cwiseAbs().maxCoeff();
+  CAPTURE(change);
+  CHECK(change > 1e-3);
+}

@@ -108,17 +108,9 @@ TEST_CASE("walker: darwin_class walks a curve (0.15 m/s and 0.3 rad/s) for 20 s 
   check_walk(robot, {0.15, 0.0, 0.3}, 20);
 }
 
-// Not the issue's target yet (within 15% of -0.1): a guard. It fell at 8.1 s before the
-// feed-forward; now it holds but makes about half the command (walking in place drifts back
-// at 0.02 m/s).
-TEST_CASE("walker: darwin_class walks backward at 0.1 m/s for 20 s without falling", "[sim]") {
+TEST_CASE("walker: darwin_class walks backward at 0.1 m/s for 20 s within 15%", "[sim]") {
   Robot robot = darwin();
-  const Metrics m = walk(robot, {-0.1, 0.0, 0.0}, 20);
-  CAPTURE(m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw);
-  CHECK_FALSE(m.fell);
-  CHECK(m.mean_vx < -0.04);
-  CHECK(std::abs(m.mean_vy) < 0.02);
-  CHECK(std::abs(m.mean_vyaw) < 0.03);
+  check_walk(robot, {-0.1, 0.0, 0.0}, 20);  // fell at 8.1 s before the feed-forward and the backward scheduling
 }
 
 TEST_CASE("walker: the same walker walks other_humanoid given only its joint names", "[sim]") {

@@ -101,6 +101,13 @@ struct WalkerParams {
   /// alone (false) asks the support ankle for the torque that would hold the CoM over the foot,
   /// which moves the real ZMP toward the CoM and fights the controller's plan.
   bool inertial_load = true;
+  /// Gait scheduling for walking backward: as the filtered V_x goes from 0 to -backward_speed
+  /// [m/s], the push-into-ground depth and the swing's end phase move linearly to these values
+  /// (a deeper push and an earlier landing keep the backward steps from being cut short); off
+  /// when backward_speed is 0.
+  Scalar backward_speed = Scalar(0);
+  Scalar backward_push_depth = Scalar(0.25);
+  Scalar backward_swing_end = Scalar(0.6);
   Scalar shift_time = Scalar(0.8);        ///< [s] CoM shift at start and stop
   Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
@@ -338,7 +345,7 @@ class Walker {
     out.step = step_;
     out.support = support_index();
 
-    const MotionOutput<Scalar> motion = generate_motion(params_.motion, mi);
+    const MotionOutput<Scalar> motion = generate_motion(scheduled_motion(), mi);
     if (motion.status != Status::ok && status == Status::ok) status = motion.status;
     solve_legs(motion, status);
     if (params_.servo_correction) {
@@ -373,6 +380,17 @@ class Walker {
   enum class Mode { standing, starting, stepping, settling, standing_here };
 
   int support_index() const noexcept { return lambda_ > Scalar(0) ? 1 : 0; }  // lambda +1: right supports
+
+  /// The motion parameters for the current command (WalkerParams::backward_speed).
+  MotionParams<Scalar> scheduled_motion() const noexcept {
+    MotionParams<Scalar> m = params_.motion;
+    if (params_.backward_speed > Scalar(0) && filter_.current.vx < Scalar(0)) {
+      const Scalar s = capstep::detail::clamp(-filter_.current.vx / params_.backward_speed, Scalar(0), Scalar(1));
+      m.push_depth += s * (params_.backward_push_depth - m.push_depth);
+      m.swing_end += s * (params_.backward_swing_end - m.swing_end);
+    }
+    return m;
+  }
 
   /// Share of the weight on the support sole at step phase `phase`: half at the exchanges,
   /// rising (falling) with a smoothstep over the first (last) load_transfer of the step.
