@@ -31,7 +31,8 @@ void use_gravity_feedforward(capstep::gait::WalkerParamsd& params);
 /// max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max, max_turn_per_step,
 /// servo_threshold, servo_gain, servo_max_correction, accel_x, max_step_scale, tilt_feedback_roll,
 /// tilt_feedback_pitch, servo_stiffness (the feed-forward's kp), gravity_max_offset, load_transfer,
-/// gravity_joint_mask (bit i: joint i), heading_feedback, servo_correction (0 or 1), gravity_feedforward (1:
+/// gravity_joint_mask (bit i: joint i), backward_speed, backward_push_depth, backward_swing_end,
+/// heading_feedback, servo_correction (0 or 1), gravity_feedforward (1:
 /// use_gravity_feedforward(), so later --set options override its parameters).
 bool set_walker_param(capstep::gait::WalkerParamsd& params, const std::string& name, double value);
 
