@@ -60,20 +60,25 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.controller.balance = balance;
   // Tuned in this simulation (MX-28-like servos, 100 Hz): a lateral apex close to the exchange
   // location (alpha = 0.8 delta: short, quick steps), a high push-into-ground lift, the horizontal
-  // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 2% per
-  // cycle, and the sagittal steps lengthened by the fraction servo lag takes off them (up to
-  // 30%: larger commands make the forward walk unstable). The servo-lag
-  // correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of the 3.5 cm asked,
-  // scuffs, and turning and side steps stall (README, simulation section). Heading feedback
-  // from the IMU makes up the feet's yaw slip.
+  // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 1.5%
+  // per cycle and placed 30 ms ahead on it, and the sagittal steps lengthened by the fraction
+  // servo lag takes off them (up to 30%). The servo-lag correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of
+  // the 3.5 cm asked, scuffs, and turning and side steps stall (README, simulation section).
+  // Heading feedback from the IMU makes up the feet's yaw slip.
   p.limits.apex_offset = 0.8 * p.limits.lateral_offset;
   p.motion.step_height = 0.035;
   p.motion.push_depth = 0.1;
   p.motion.swing_end = 0.7;
-  p.measurement_weight = 0.02;
-  p.lookahead = 0.02;
+  p.measurement_weight = 0.015;
+  p.lookahead = 0.03;
   p.step_scale_gain = 0.03;
   p.max_step_scale = 0.3;
+  // Walking backward the push-into-ground dip deepens to 25% of the lift and the swing lands by
+  // 60% of the step (linearly in V_x, fully at -0.1 m/s): -0.1 m/s then makes -0.096 instead of
+  // -0.053; forward, the deeper dip and early landing make 0.3 m/s and sideways walking fall.
+  p.backward_speed = 0.1;
+  p.backward_push_depth = 0.25;
+  p.backward_swing_end = 0.6;
   // The correction raises the servos' stiffness beyond its dead band by (1 + gain): bring the leg
   // servos' position gain (from the MJCF) up to 30 N*m/rad, no further. MX-28-like servos (20)
   // get the thesis' 0.5; stiffer ones (other_humanoid's XM430-like 30) none, where it only
@@ -83,7 +88,19 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.servo.gain = kp > 0 ? std::clamp(30.0 / kp - 1.0, 0.0, 0.5) : 0.0;
   p.servo_correction = servo_correction && p.servo.gain > 0;
   p.heading_feedback = true;  // the simulated IMU's yaw does not drift
+  // Gravity-load feed-forward with the servos' own stiffness (a real robot knows its servos' P
+  // gain), for servos softer than 30 N*m/rad like the correction above: on other_humanoid (kp 30)
+  // it makes the forward walk fall (README, simulation section).
+  p.gravity.stiffness = kp > 0 ? kp : p.gravity.stiffness;
+  if (kp > 0 && kp < 30) use_gravity_feedforward(p);
   return p;
+}
+
+void use_gravity_feedforward(capstep::gait::WalkerParamsd& p) {
+  // The loaded legs no longer sag, so the steps no longer fall short: a weak step-length
+  // correction (0.03 lengthens forward 0.2 to 0.225 m/s with it).
+  p.gravity_feedforward = true;
+  p.step_scale_gain = 0.005;
 }
 
 bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, double value) {
@@ -104,9 +121,24 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"servo_max_correction", &p.servo.max_correction}, {"accel_x", &p.command.accel_x},
       {"max_step_scale", &p.max_step_scale},        {"tilt_feedback_roll", &p.motion.tilt_feedback.x()},
       {"tilt_feedback_pitch", &p.motion.tilt_feedback.y()},
+      {"servo_stiffness", &p.gravity.stiffness},    {"gravity_max_offset", &p.gravity.max_offset},
+      {"load_transfer", &p.load_transfer},          {"backward_speed", &p.backward_speed},
+      {"backward_push_depth", &p.backward_push_depth}, {"backward_swing_end", &p.backward_swing_end},
   };
-  if (name == "heading_feedback") {
-    p.heading_feedback = value != 0;
+  if (name == "gravity_joint_mask") {
+    p.gravity.joint_mask = static_cast<std::uint32_t>(value);
+    return true;
+  }
+  if (name == "gravity_feedforward") {
+    if (value != 0) {
+      use_gravity_feedforward(p);
+    } else {
+      p.gravity_feedforward = false;
+    }
+    return true;
+  }
+  if (name == "heading_feedback" || name == "servo_correction") {
+    (name == "heading_feedback" ? p.heading_feedback : p.servo_correction) = value != 0;
     return true;
   }
   if (name == "apex_ratio") {

@@ -19,7 +19,10 @@
 // heading_feedback (swing foot lands at the commanded heading, from the IMU and FK),
 // step_scale_gain (sagittal step shortfall measured by FK scales V_x), motion.tilt_feedback (the
 // swing sole placed from the torso tilt the IMU measures, motion.hpp) and the servo-lag target
-// correction of thesis 5.3.2 (servo_correction).
+// correction of thesis 5.3.2 (servo_correction). gravity_feedforward (off by default) raises
+// every target by its predicted static load over the servo stiffness (gravity_feedforward.hpp),
+// the weight on the support sole, shared with the other sole over load_transfer of the phase
+// around each exchange and during the CoM shifts.
 #pragma once
 
 #include <cmath>
@@ -30,6 +33,7 @@
 #include "capstep/capture_step/params.hpp"
 #include "capstep/curves.hpp"
 #include "capstep/gait/command.hpp"
+#include "capstep/gait/gravity_feedforward.hpp"
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/servo_correction.hpp"
 #include "capstep/gait/state_machine.hpp"
@@ -84,6 +88,26 @@ struct WalkerParams {
   StateMachineParams<Scalar> states{};
   ServoCorrectionParams<Scalar> servo{};
   bool servo_correction = false;          ///< thesis 5.3.2, off by default
+  /// Gravity-load feed-forward (gravity_feedforward.hpp): targets raised by tau / kp with
+  /// gravity.stiffness the servos' kp. Off by default.
+  bool gravity_feedforward = false;
+  GravityFeedforwardParams<Scalar> gravity{};
+  /// Phase window at each end of a step over which the weight passes between the soles for the
+  /// feed-forward (the implicit double support of the push-into-ground lift); 0: none [1].
+  Scalar load_transfer = Scalar(0);
+  /// The feed-forward's load includes the pendulum's acceleration: while stepping every link is
+  /// taken to accelerate with the CoM, a = C^2 (c - ZMP) (thesis 3.1 differentiated twice, C from
+  /// 3.7), so the load per unit mass is g up + a, which passes through the ZMP. Static gravity
+  /// alone (false) asks the support ankle for the torque that would hold the CoM over the foot,
+  /// which moves the real ZMP toward the CoM and fights the controller's plan.
+  bool inertial_load = true;
+  /// Gait scheduling for walking backward: as the filtered V_x goes from 0 to -backward_speed
+  /// [m/s], the push-into-ground depth and the swing's end phase move linearly to these values
+  /// (a deeper push and an earlier landing keep the backward steps from being cut short); off
+  /// when backward_speed is 0.
+  Scalar backward_speed = Scalar(0);
+  Scalar backward_push_depth = Scalar(0.25);
+  Scalar backward_swing_end = Scalar(0.6);
   Scalar shift_time = Scalar(0.8);        ///< [s] CoM shift at start and stop
   Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
@@ -120,6 +144,7 @@ struct WalkerOutput {
   Eigen::Matrix<Scalar, 2, 1> measured_com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support frame [m]
   Eigen::Matrix<Scalar, 2, 1> commanded_com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support frame [m]
   Eigen::Matrix<Scalar, 2, 1> measured_step = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< other sole in the support frame, FK [m]
+  JointVector<Scalar> load_torque = JointVector<Scalar>::Zero();  ///< predicted static torques (feed-forward on) [N m]
   int support = 1;      ///< support leg: 0 left, 1 right
   bool exchanged = false;
   Status status = Status::ok;  ///< first non-ok status of the parts this cycle
@@ -197,6 +222,7 @@ class Walker {
     last_exchanged_ = false;
 
     MotionInput<Scalar> mi;
+    Scalar support_share = Scalar(0.5);  // of the weight, on the support sole (feed-forward)
     switch (mode_) {
       case Mode::standing:
         mi = standing_input(Scalar(0));
@@ -207,6 +233,7 @@ class Walker {
         mi.swing_start = swing_start_;
         mi.swing_target = swing_start_;
         mi.com = settle_from_ + (Scalar(0.5) * swing_start_.position - settle_from_) * s;
+        support_share = Scalar(1) - Scalar(0.5) * s;
         if (shift_done(dt)) mode_ = Mode::standing_here;
         break;
       }
@@ -226,6 +253,7 @@ class Walker {
         mi.swing_start = swing_start_;
         mi.swing_target = swing_start_;
         mi.com = Scalar(0.5) * swing_start_.position + (apex - Scalar(0.5) * swing_start_.position) * s;
+        support_share = Scalar(0.5) + Scalar(0.5) * s;
         if (shift_done(dt)) {
           mode_ = Mode::stepping;
           const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
@@ -308,6 +336,7 @@ class Walker {
         mi.swing_target.yaw = swing_target_yaw_;
         mi.com = commanded_;
         mi.torso_tilt_error = tilt_error_;
+        support_share = stepping_support_share(step_.phase);
         break;
       }
     }
@@ -316,7 +345,7 @@ class Walker {
     out.step = step_;
     out.support = support_index();
 
-    const MotionOutput<Scalar> motion = generate_motion(params_.motion, mi);
+    const MotionOutput<Scalar> motion = generate_motion(scheduled_motion(), mi);
     if (motion.status != Status::ok && status == Status::ok) status = motion.status;
     solve_legs(motion, status);
     if (params_.servo_correction) {
@@ -324,6 +353,23 @@ class Walker {
       out.joint_target = c.target;
     } else {
       out.joint_target = targets_;
+    }
+    if (params_.gravity_feedforward && target_poses_valid_) {
+      // Load direction in the torso frame from the planned torso (the support frame is level):
+      // the vertical, plus the pendulum's acceleration over g (see WalkerParams::inertial_load).
+      Vec3 load_in_support = Vec3::UnitZ();
+      if (params_.inertial_load && mode_ == Mode::stepping && params_.gravity.gravity > Scalar(0)) {
+        const Vec2 a = gait_.C * gait_.C * (mi.com - step_.zmp);
+        if (a.allFinite()) load_in_support.template head<2>() = a / params_.gravity.gravity;
+      }
+      const Vec3 up_in_torso = motion.torso_from_support.rotation * load_in_support;
+      const int support = support_index();
+      const auto ff = gravity_feedforward(params_.gravity, body_.tree, target_poses_, targets_, up_in_torso,
+                                          body_.frames[support].sole, body_.frames[1 - support].sole,
+                                          support_share);
+      if (ff.status != Status::ok && status == Status::ok) status = ff.status;
+      out.joint_target += ff.target - targets_;
+      out.load_torque = ff.torque;
     }
     out.state = state;
     out.status = status;
@@ -334,6 +380,27 @@ class Walker {
   enum class Mode { standing, starting, stepping, settling, standing_here };
 
   int support_index() const noexcept { return lambda_ > Scalar(0) ? 1 : 0; }  // lambda +1: right supports
+
+  /// The motion parameters for the current command (WalkerParams::backward_speed).
+  MotionParams<Scalar> scheduled_motion() const noexcept {
+    MotionParams<Scalar> m = params_.motion;
+    if (params_.backward_speed > Scalar(0) && filter_.current.vx < Scalar(0)) {
+      const Scalar s = capstep::detail::clamp(-filter_.current.vx / params_.backward_speed, Scalar(0), Scalar(1));
+      m.push_depth += s * (params_.backward_push_depth - m.push_depth);
+      m.swing_end += s * (params_.backward_swing_end - m.swing_end);
+    }
+    return m;
+  }
+
+  /// Share of the weight on the support sole at step phase `phase`: half at the exchanges,
+  /// rising (falling) with a smoothstep over the first (last) load_transfer of the step.
+  Scalar stepping_support_share(Scalar phase) const noexcept {
+    const Scalar L = params_.load_transfer;
+    if (!(L > Scalar(0))) return Scalar(1);
+    const Scalar from_start = curves::smoothstep(phase / L).value;
+    const Scalar to_end = curves::smoothstep((Scalar(1) - phase) / L).value;
+    return Scalar(0.5) + Scalar(0.5) * (from_start < to_end ? from_start : to_end);
+  }
 
   capture_step::Command<Scalar> command_for_controller() const noexcept {
     return {filter_.current.vx * (Scalar(1) + step_scale_), filter_.current.vy};
@@ -417,9 +484,9 @@ class Walker {
       }
     }
     // The mass model's CoM offset for the next cycle, from the pose just commanded.
-    kinematics::FramePoses<Scalar, walker_frames> poses;
-    if (kinematics::forward_kinematics(body_.tree, targets_, poses) == Status::ok) {
-      const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body_.tree, poses, 0);
+    target_poses_valid_ = kinematics::forward_kinematics(body_.tree, targets_, target_poses_) == Status::ok;
+    if (target_poses_valid_) {
+      const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body_.tree, target_poses_, 0);
       if (com.status == Status::ok) params_.motion.com_in_torso = com.com_in_reference;
     }
   }
@@ -448,6 +515,8 @@ class Walker {
   Vec2 settle_from_ = Vec2::Zero();
   Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
+  kinematics::FramePoses<Scalar, walker_frames> target_poses_{};  ///< FK of targets_ (root: torso)
+  bool target_poses_valid_ = false;
 };
 
 using Walkerf = Walker<float>;
