@@ -60,19 +60,23 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.controller.balance = balance;
   // Tuned in this simulation (MX-28-like servos, 100 Hz): a lateral apex close to the exchange
   // location (alpha = 0.8 delta: short, quick steps), a high push-into-ground lift, the horizontal
-  // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 1.5%
-  // per cycle and placed 30 ms ahead on it, and the sagittal steps lengthened by the fraction
-  // servo lag takes off them (up to 30%). The servo-lag correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of
+  // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 7%
+  // per cycle (at 1.5%, a 0.67 s lag, the upright feed-forward gait rocks in pitch at about 1 Hz
+  // and other_humanoid's forward walk falls) and placed 30 ms ahead on it, the sagittal steps
+  // lengthened by the fraction servo lag takes off them (up to 30%), and V_y scaled by the
+  // lateral stride the feet really make (FK) against the command (7% per cycle makes sideways
+  // walking overshoot by 20-25% without it). The servo-lag correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of
   // the 3.5 cm asked, scuffs, and turning and side steps stall (README, simulation section).
   // Heading feedback from the IMU makes up the feet's yaw slip.
   p.limits.apex_offset = 0.8 * p.limits.lateral_offset;
   p.motion.step_height = 0.035;
   p.motion.push_depth = 0.1;
   p.motion.swing_end = 0.7;
-  p.measurement_weight = 0.015;
+  p.measurement_weight = 0.07;
   p.lookahead = 0.03;
   p.step_scale_gain = 0.03;
   p.max_step_scale = 0.3;
+  p.lateral_scale_gain = 0.05;
   // Walking backward the push-into-ground dip deepens to 25% of the lift and the swing lands by
   // 60% of the step (linearly in V_x, fully at -0.1 m/s): -0.1 m/s then makes -0.096 instead of
   // -0.053; forward, the deeper dip and early landing make 0.3 m/s and sideways walking fall.
@@ -89,10 +93,10 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   p.servo_correction = servo_correction && p.servo.gain > 0;
   p.heading_feedback = true;  // the simulated IMU's yaw does not drift
   // Gravity-load feed-forward with the servos' own stiffness (a real robot knows its servos' P
-  // gain), for servos softer than 30 N*m/rad like the correction above: on other_humanoid (kp 30)
-  // it makes the forward walk fall (README, simulation section).
+  // gain), for every position servo: other_humanoid's 30 N*m/rad ones sag too (its support hip
+  // roll by 0.075 rad under 2.3 N*m; without the feed-forward its sideways walk fell at 5.9 s).
   p.gravity.stiffness = kp > 0 ? kp : p.gravity.stiffness;
-  if (kp > 0 && kp < 30) use_gravity_feedforward(p);
+  if (kp > 0) use_gravity_feedforward(p);
   return p;
 }
 
@@ -113,7 +117,8 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"push_depth", &p.motion.push_depth},         {"torso_pitch", &p.motion.torso_pitch},
       {"swing_begin", &p.motion.swing_begin},       {"swing_end", &p.motion.swing_end},
       {"measurement_weight", &p.measurement_weight}, {"lookahead", &p.lookahead},
-      {"step_scale_gain", &p.step_scale_gain},          {"max_velocity_x", &p.limits.max_velocity_x},
+      {"step_scale_gain", &p.step_scale_gain},      {"lateral_scale_gain", &p.lateral_scale_gain},
+      {"max_velocity_x", &p.limits.max_velocity_x},
       {"max_velocity_y", &p.limits.max_velocity_y}, {"zmp_x_max", &p.limits.zmp_x_max},
       {"zmp_y_max", &p.limits.zmp_y_max},           {"step_x_max", &p.limits.step_x_max},
       {"max_turn_per_step", &p.max_turn_per_step},

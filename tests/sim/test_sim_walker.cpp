@@ -82,7 +82,7 @@ TEST_CASE("walker: darwin_class walks in place for 10 s", "[sim]") {
 }
 
 // The issue's runs (the 30 s numbers are in the README). Means are over the second half of a
-// run: the sideways walk and 0.3 m/s need 30 s to be within 15% (0.045 and 0.266 at 20 s).
+// run; the sideways walk and 0.3 m/s run the issue's full 30 s (0.048 and 0.328 at 20 s).
 TEST_CASE("walker: darwin_class walks forward at 0.2 m/s for 15 s within 15%", "[sim]") {
   Robot robot = darwin();
   check_walk(robot, {0.2, 0.0, 0.0}, 15);
@@ -119,8 +119,13 @@ TEST_CASE("walker: the same walker walks other_humanoid given only its joint nam
   CAPTURE(still.time_to_fall, still.footsteps);
   CHECK_FALSE(still.fell);
   CHECK(still.footsteps >= 30);
-  check_walk(robot, {0.1, 0.0, 0.0}, 30);  // 0.082 at 20 s: the step-length correction settles
+  check_walk(robot, {0.1, 0.0, 0.0}, 30);  // 0.092 at 20 s: the step-length correction settles
   check_walk(robot, {0.0, 0.0, 0.4}, 20);
+}
+
+TEST_CASE("walker: other_humanoid walks sideways at 0.05 m/s for 30 s within 15%", "[sim]") {
+  Robot robot = other();
+  check_walk(robot, {0.0, 0.05, 0.0}, 30);  // fell at 5.9 s before the feed-forward on its 30 N*m/rad servos
 }
 
 TEST_CASE("walker: with balance on it takes a 0.5 N*s side push while walking in place", "[sim]") {

@@ -119,6 +119,13 @@ struct WalkerParams {
   Scalar step_scale_gain = Scalar(0);
   Scalar max_step_scale = Scalar(0.3);
   Scalar min_scaled_step = Scalar(0.005);  ///< [m]
+  /// Lateral velocity correction: the lateral progress of each stride (the last two steps, whose
+  /// foot separations cancel), measured by FK at the exchanges, against the commanded V_y
+  /// integrated over the same two steps; each exchange adds lateral_scale_gain times the
+  /// fraction (commanded minus measured, over commanded, for a commanded stride of at least
+  /// min_scaled_step) to a scale, and the controller gets V_y (1 + scale), |scale| <=
+  /// max_step_scale. 0: off.
+  Scalar lateral_scale_gain = Scalar(0);
   /// Heading feedback from the IMU: each swing foot lands at the commanded heading (the integral
   /// of V_theta since walking started) instead of V_theta * step time from the support foot, so
   /// yaw slip of the feet is made up on the next steps. Needs an IMU whose yaw does not drift.
@@ -300,6 +307,22 @@ class Walker {
             const Scalar cap = params_.max_step_scale;
             step_scale_ = capstep::detail::clamp(step_scale_ + params_.step_scale_gain * shortfall, -cap, cap);
           }
+          if (params_.lateral_scale_gain > Scalar(0) && measured_step_valid_) {
+            const Scalar commanded = lateral_commanded_ + lateral_commanded_previous_;
+            const Scalar measured = measured_step_.y() + lateral_measured_previous_;
+            if (lateral_previous_valid_ && std::abs(commanded) >= params_.min_scaled_step) {
+              const Scalar shortfall = (commanded - measured) / commanded;
+              const Scalar cap = params_.max_step_scale;
+              lateral_scale_ =
+                  capstep::detail::clamp(lateral_scale_ + params_.lateral_scale_gain * shortfall, -cap, cap);
+            }
+            lateral_measured_previous_ = measured_step_.y();
+            lateral_commanded_previous_ = lateral_commanded_;
+            lateral_previous_valid_ = true;
+          } else {
+            lateral_previous_valid_ = false;
+          }
+          lateral_commanded_ = Scalar(0);
           // The new support foot is the old swing target; the old support becomes the swing start.
           const Scalar turn = swing_target_yaw_;
           const Transform new_from_old = Transform{kinematics::rotation_z(turn),
@@ -316,6 +339,7 @@ class Walker {
                                      : Scalar(2) * gait_.tau;
         last_step_time_ = step_time;
         heading_target_ += filter_.current.vyaw * dt;
+        lateral_commanded_ += filter_.current.vy * dt;
         Scalar turn = filter_.current.vyaw * step_time;
         if (params_.heading_feedback && std::isfinite(sole_heading_[measured_support])) {
           // Land the swing foot where the commanded heading will be at touchdown (see WalkerParams).
@@ -403,7 +427,7 @@ class Walker {
   }
 
   capture_step::Command<Scalar> command_for_controller() const noexcept {
-    return {filter_.current.vx * (Scalar(1) + step_scale_), filter_.current.vy};
+    return {filter_.current.vx * (Scalar(1) + step_scale_), filter_.current.vy * (Scalar(1) + lateral_scale_)};
   }
 
   /// Both feet down at the nominal width, CoM between them (support frame of the right foot).
@@ -507,6 +531,11 @@ class Walker {
   Vec2 commanded_ = Vec2::Zero();
   lipm::PlanarState<Scalar> model_{Vec2::Zero(), Vec2::Zero()};
   Scalar step_scale_ = Scalar(0);  ///< see WalkerParams::step_scale_gain
+  Scalar lateral_scale_ = Scalar(0);  ///< see WalkerParams::lateral_scale_gain
+  Scalar lateral_commanded_ = Scalar(0);           ///< V_y integrated since the last exchange [m]
+  Scalar lateral_commanded_previous_ = Scalar(0);  ///< the same over the step before [m]
+  Scalar lateral_measured_previous_ = Scalar(0);   ///< FK lateral step at the last exchange [m]
+  bool lateral_previous_valid_ = false;
   Vec2 measured_step_ = Vec2::Zero();
   bool measured_step_valid_ = false;
   Scalar last_step_time_ = Scalar(0);
