@@ -255,34 +255,78 @@ S heading_after_slip(bool feedback, S slip) {
   return heading_sum / static_cast<S>(heading_samples);
 }
 
-/// Mean planned sagittal step [m] over the last 5 of 15 s walking at vx on a kinematic robot with
-/// lagging servos (each cycle the joints cover 30% of the way to their targets, so the feet land
-/// short of the planned steps).
-template <typename S>
-S planned_step_with_lagging_servos(S step_scale_gain, S vx) {
-  const BodyModel<S> body = darwin_body<S>();
-  WalkerParams<S> p = darwin_params<S>();
-  p.step_scale_gain = step_scale_gain;
-  Walker<S> walker(body, p);
+/// 15 s of walking at `command` on a kinematic robot with lagging servos (each cycle the joints
+/// cover 30% of the way to their targets, so the feet land short of the planned steps); calls
+/// on_exchange(out) at each exchange of the last 5 s and returns the cycle time [s].
+template <typename S, typename OnExchange>
+S walk_on_lagging_servos(const WalkerParams<S>& p, const VelocityCommand<S>& command, OnExchange on_exchange) {
+  Walker<S> walker(darwin_body<S>(), p);
   WalkerInput<S> in;
   in.walk_in_place = true;
-  in.command.vx = vx;
-  S sum = S(0);
-  int steps = 0;
+  in.command = command;
   for (int k = 0; k < 1500; ++k) {
     const WalkerOutput<S> out = walker.update(in);
     REQUIRE(out.joint_target.allFinite());
-    if (k >= 1000 && out.exchanged) {
-      sum += out.step.last_step.x();
-      ++steps;
-    }
+    if (k >= 1000 && out.exchanged) on_exchange(k, out);
     in.joint_position += S(0.3) * (out.joint_target - in.joint_position);
   }
+  return in.dt;
+}
+
+/// Mean planned sagittal step [m] over the last 5 s walking at vx on lagging servos.
+template <typename S>
+S planned_step_with_lagging_servos(S step_scale_gain, S vx) {
+  WalkerParams<S> p = darwin_params<S>();
+  p.step_scale_gain = step_scale_gain;
+  S sum = S(0);
+  int steps = 0;
+  walk_on_lagging_servos<S>(p, {vx, S(0), S(0)}, [&](int, const WalkerOutput<S>& out) {
+    sum += out.step.last_step.x();
+    ++steps;
+  });
   REQUIRE(steps > 10);
   return sum / static_cast<S>(steps);
 }
 
+/// Lateral progress the feet make (FK of the lagging joints at the exchanges, an even number of
+/// steps so that the foot separations cancel) over the commanded V_y times the same time, over
+/// the last 5 s walking sideways at vy on lagging servos.
+template <typename S>
+S lateral_tracking_with_lagging_servos(S lateral_scale_gain, S vy) {
+  WalkerParams<S> p = darwin_params<S>();
+  p.lateral_scale_gain = lateral_scale_gain;
+  S progress = S(0);
+  S pending = S(0);
+  int start = -1;
+  int end = -1;
+  int steps = 0;
+  const S dt = walk_on_lagging_servos<S>(p, {S(0), vy, S(0)}, [&](int k, const WalkerOutput<S>& out) {
+    if (start < 0) {
+      start = k;
+      return;
+    }
+    pending += out.measured_step.y();
+    if (++steps % 2 == 0) {
+      progress += pending;
+      pending = S(0);
+      end = k;
+    }
+  });
+  REQUIRE(steps > 10);
+  return progress / (vy * dt * static_cast<S>(end - start));
+}
+
 }  // namespace
+
+TEMPLATE_TEST_CASE("walker lateral correction: the feet make the commanded sideways speed", "[gait]", float,
+                   double) {
+  using S = TestType;
+  const S plain = lateral_tracking_with_lagging_servos<S>(S(0), S(0.05));
+  const S corrected = lateral_tracking_with_lagging_servos<S>(S(0.05), S(0.05));
+  CAPTURE(plain, corrected);
+  CHECK(std::abs(corrected - S(1)) < std::abs(plain - S(1)));
+  CHECK(std::abs(corrected - S(1)) < S(0.02));  // plain overshoots by 5%
+}
 
 TEMPLATE_TEST_CASE("walker heading feedback: a yaw slip of the support foot is made up by the next steps", "[gait]",
                    float, double) {
