@@ -17,12 +17,12 @@ capstep::gait::BodyModel<double> body_model_from(const Robot& robot);
 
 /// Walker parameters for a robot: CoM height from its standing pose, lateral offset from its hips;
 /// the servo-lag correction (thesis 5.3.2) on unless servo_correction is false; the gravity-load
-/// feed-forward for servos softer than 30 N*m/rad.
+/// feed-forward with the servos' kp from the MJCF.
 capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction = true);
 
 /// Switches on the gravity-load feed-forward (WalkerParams::gravity_feedforward, kp from the MJCF)
-/// with the parameters retuned for it; walker_params_for() does for servos softer than
-/// 30 N*m/rad, --set gravity_feedforward=1 for any.
+/// with the parameters retuned for it; walker_params_for() calls it for every robot with position
+/// servos (--set gravity_feedforward=0 turns the feed-forward off).
 void use_gravity_feedforward(capstep::gait::WalkerParamsd& params);
 
 /// Overrides one walker parameter by name (capstep_sim --set NAME=VALUE, for tuning); false for an
