@@ -28,9 +28,13 @@ target_include_directories(capstep INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(capstep INTERFACE Eigen3::Eigen)
 
-# Flags for capstep's own code (tests, benchmarks, examples): warnings are errors.
+# Flags for capstep's own code (tests, benchmarks, examples). Warnings become errors only where
+# asked (the dev/asan presets and CI): a newer compiler's false positive must not stop a user's
+# build of the project.
+option(CAPSTEP_WARNINGS_AS_ERRORS "Treat warnings in capstep's own tests, benchmarks and examples as errors" OFF)
 add_library(capstep_warnings INTERFACE)
-target_compile_options(capstep_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+target_compile_options(capstep_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${CAPSTEP_WARNINGS_AS_ERRORS}>:-Werror>)
 
 if(CAPSTEP_INSTALL)
   include(CMakePackageConfigHelpers)
@@ -56,6 +60,30 @@ check_required_components(capstep)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/capstepConfig.cmake
                 ${CMAKE_CURRENT_BINARY_DIR}/capstepConfigVersion.cmake
           DESTINATION ${CMAKE_INSTALL_DATADIR}/capstep/cmake)
+endif()
+
+# Optional dependencies: only Eigen is needed for the headers, Eigen + Catch2 for the core tests.
+# What is missing is skipped with a message (CI installs everything).
+if(CAPSTEP_BUILD_BENCHMARKS)
+  find_package(benchmark 1.7 QUIET)
+  if(NOT benchmark_FOUND)
+    message(STATUS "capstep: Google Benchmark not found (Debian: libbenchmark-dev): benchmarks skipped")
+    set(CAPSTEP_BUILD_BENCHMARKS OFF)
+  endif()
+endif()
+if(CAPSTEP_BUILD_TESTS)
+  find_package(Catch2 2.13 QUIET)
+  if(NOT Catch2_FOUND)
+    message(STATUS "capstep: Catch2 2.13 not found (Debian: catch2): tests skipped")
+    set(CAPSTEP_BUILD_TESTS OFF)
+  endif()
+endif()
+if(CAPSTEP_BUILD_TESTS OR CAPSTEP_BUILD_BENCHMARKS)
+  # orocos KDL: the peer of the kinematics cross-check test and benchmarks.
+  find_package(orocos_kdl QUIET)
+  if(NOT orocos_kdl_FOUND)
+    message(STATUS "capstep: orocos KDL not found (Debian: liborocos-kdl-dev): KDL comparisons skipped")
+  endif()
 endif()
 
 if(CAPSTEP_BUILD_TESTS OR CAPSTEP_BUILD_BENCHMARKS)

@@ -45,14 +45,30 @@ capstep_add_test(test_capture_observer capture_step/test_observer.cpp)
 capstep_add_test(test_capture_controller capture_step/test_controller.cpp)
 capstep_add_test(test_capture_capturability capture_step/test_capturability.cpp)
 # Kinematics, IK, leg IK, stability (issue 4); KDL only for the cross-check test.
-find_package(orocos_kdl REQUIRED)
-capstep_add_test(test_kinematics kinematics/test_kinematics.cpp kinematics/test_kinematics_kdl.cpp)
-target_include_directories(test_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics
-                           ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
+capstep_add_test(test_kinematics kinematics/test_kinematics.cpp)
+target_include_directories(test_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
+if(orocos_kdl_FOUND)
+  target_sources(test_kinematics PRIVATE kinematics/test_kinematics_kdl.cpp)
+  target_include_directories(test_kinematics PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
+endif()
 capstep_add_test(test_leg kinematics/test_leg.cpp)
 target_include_directories(test_leg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
-capstep_add_test(test_ik kinematics/test_ik.cpp)
+# The IK tests: one binary, split by concern into units that build in parallel. Each solver type
+# is instantiated once, in its own generated unit (the list of CAPSTEP_TEST_IK_SOLVERS in
+# kinematics/ik_test_support.hpp, where the test units declare them extern).
+set(ik_instance_sources)
+foreach(solver IN ITEMS "float, 6, 8, 4, 12" "double, 6, 8, 4, 12" "float, 6, 8, 4, 6" "double, 6, 8, 4, 6"
+                        "float, 7, 9, 4, 12" "double, 7, 9, 4, 12" "float, 12, 15, 4, 12" "double, 12, 15, 4, 12")
+  string(MAKE_C_IDENTIFIER "${solver}" id)
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/ik_instances/ik_instance_${id}.cpp)
+  file(CONFIGURE OUTPUT ${src} CONTENT
+       "#include \"ik_test_support.hpp\"\ntemplate class capstep::ik::IkSolver<${solver}>;\n")
+  list(APPEND ik_instance_sources ${src})
+endforeach()
+capstep_add_test(test_ik kinematics/test_ik_dls.cpp kinematics/test_ik_leg.cpp
+                 kinematics/test_ik_hierarchy.cpp kinematics/test_ik_stretched.cpp
+                 kinematics/test_ik_limits.cpp kinematics/test_ik_biped.cpp ${ik_instance_sources})
 target_include_directories(test_ik PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
 capstep_add_test(test_stability kinematics/test_stability.cpp)
 target_include_directories(test_stability PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)

@@ -17,8 +17,9 @@ capstep_install_deps() {
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
-# Dynamixel driver (examples/dynamixel/fuzz.sh): the libFuzzer target is built with clang.
-CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST clang libclang-rt-14-dev"
+# The suite's second compiler (asan-clang preset) and the Dynamixel parser's libFuzzer target
+# (examples/dynamixel/fuzz.sh); `time` for tests/compile_times.sh.
+CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST clang-14 libclang-rt-14-dev time"
 # The MuJoCo simulation (examples/sim, tests labelled `sim`).
 CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST libmujoco-dev"
 # ARM (bench/arm/cortex-m7 and bench/arm/aarch64-tests): cross compilers, QEMU, and the arm64

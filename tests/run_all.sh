@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The whole test run, on a fresh Debian 12 machine: installs what is missing, then
-#  1. builds everything (dev preset: Debug, Eigen's asserts on) and runs every ctest case,
-#  2. builds and runs the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
-#  3. (part of 1) compiles every public header alone with -fno-exceptions -fno-rtti -Werror,
+#  1. builds everything (dev preset: GCC, Debug, Eigen's asserts on) and runs every ctest case,
+#  2. builds every target in the release preset (GCC, -O3, what users build and benchmarks use),
+#  3. builds and runs the suite again with clang under AddressSanitizer + UndefinedBehaviorSanitizer,
+#     (warnings are errors in all three: CAPSTEP_WARNINGS_AS_ERRORS),
+#     and (part of 1) compiles every public header alone with -fno-exceptions -fno-rtti,
 #  4. fuzzes the Dynamixel packet parser with libFuzzer (clang) for a bounded time,
 #  5. installs the package and builds a downstream find_package(capstep) project against it.
 set -euo pipefail
@@ -21,11 +23,15 @@ cmake --build --preset dev -j "$jobs"
 step "tests (dev)"
 ctest --preset dev -j "$jobs"
 
-step "build (asan+ubsan)"
-cmake --preset asan >/dev/null
-cmake --build --preset asan -j "$jobs"
-step "tests (asan+ubsan)"
-ctest --preset asan -j "$jobs"
+step "build (release, every target)"
+cmake --preset release -DCAPSTEP_WARNINGS_AS_ERRORS=ON >/dev/null
+cmake --build --preset release -j "$jobs"
+
+step "build (clang, asan+ubsan)"
+cmake --preset asan-clang >/dev/null
+cmake --build --preset asan-clang -j "$jobs"
+step "tests (clang, asan+ubsan)"
+ctest --preset asan-clang -j "$jobs"
 
 step "fuzz: Dynamixel parser (libFuzzer, ${CAPSTEP_FUZZ_SECONDS:-60} s)"
 bash examples/dynamixel/fuzz.sh "${CAPSTEP_FUZZ_SECONDS:-60}"

@@ -49,7 +49,6 @@ if(CAPSTEP_BUILD_TESTS)
 endif()
 
 if(CAPSTEP_BUILD_BENCHMARKS)
-  find_package(benchmark 1.7 REQUIRED)
   add_executable(capstep_dxl_bench bench/bench_dynamixel.cpp)
   target_link_libraries(capstep_dxl_bench PRIVATE capstep_dxl_transport capstep_alloc_counter
                         benchmark::benchmark_main capstep_warnings)

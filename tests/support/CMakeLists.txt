@@ -15,7 +15,7 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
 endif()
 
 if(CAPSTEP_BUILD_TESTS)
-  find_package(Catch2 2.13 REQUIRED)
+  # Catch2 was found at the top level; RapidCheck's properties are interleaved with the tests.
   find_package(rapidcheck REQUIRED)
   # Catch2's main is compiled once and shared by every test executable.
   add_library(capstep_test_main OBJECT test_main.cpp)
