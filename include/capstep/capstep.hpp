@@ -1,4 +1,11 @@
 // capstep: header-only capture-step gait mathematics for biped robots. Umbrella header.
+//
+// "Thesis" and the section and equation numbers in capstep's comments (e.g. "thesis 3.7",
+// "3.22 sign fixed") refer to: Robert Schmidt, "Development of a stable robot walking algorithm
+// using center-of-gravity control", Bachelor thesis in Computing in Science, Department of
+// Informatics, University of Hamburg, 2015. It builds on M. Missura and S. Behnke, "Balanced
+// walking with capture steps", RoboCup Symposium 2014, and "Omnidirectional capture steps for
+// bipedal walking", 2013.
 #pragma once
 
 #include "capstep/status.hpp"

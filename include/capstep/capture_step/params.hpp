@@ -50,8 +50,10 @@ struct Limits {
   SpeedRelation speed_relation = SpeedRelation::corrected;
   bool adjust_step_timing = true;          ///< balance may step earlier to keep S in the limits
   /// Shortest support phase the robot can step in [s]; 0 (default): no bound, as in the thesis.
-  /// Push recovery depends on it above all (README: the lateral sweep); a robot with a nominal
-  /// step time 2 tau shorter than this one would report step_overdue every step.
+  /// Push recovery depends on it above all: a push toward the support side just after an
+  /// exchange can only be caught by a step no sooner than this (capturability.hpp gives the
+  /// bounds). A robot with a nominal step time 2 tau shorter than this one would report
+  /// step_overdue every step.
   Scalar min_step_time = Scalar(0);
   int max_iterations = 64;                 ///< bound of the fixed-point solves
 };

@@ -1,7 +1,7 @@
 // The walker's velocity command (V_x, V_y, V_theta) with limits and acceleration limits: the
 // commanded gait velocity changes by at most a * dt per cycle, so a step command starts and
 // stops the walk over a few steps. Not in the thesis (its motion process takes the command as
-// is); part of the reference walker (issue 5).
+// is); part of the reference walker (walker.hpp).
 #pragma once
 
 #include <cmath>

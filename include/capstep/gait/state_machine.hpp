@@ -1,6 +1,7 @@
 // The walker's state machine: standing, walking, stopping, fallen, plus the "frozen" flag of the
-// thesis' motion process (hold the current posture, ignore commands). Issue 5; the thesis has no
-// explicit state machine.
+// thesis' motion process (4.2.2: a flag under which nothing moves; hold the current posture,
+// ignore commands). Thesis 4.2.2 calls the motion process a state machine but lists no states;
+// these are capstep's.
 //
 //   standing --walk request--> walking --no request--> stopping --stop_steps exchanges--> standing
 //   stopping --walk request--> walking

@@ -1,5 +1,5 @@
 // The reference walker: capstep's components composed into one per-cycle update, joint angles and
-// IMU in, 12 joint targets out (issue 5).
+// IMU in, 12 joint targets out.
 //
 //   measured q --FK + mass model + IMU tilt--> CoM relative to the support sole (observer input)
 //   command --rate limits--> capture_step::Controller --ZMP, footstep, remaining time, phase-->

@@ -8,7 +8,7 @@
 //   dq_i = dq_{i-1} + Jt_i^# et_i,            Jt^# = Jt^T (Jt Jt^T + lambda^2 I)^-1 (dls.hpp)
 //   P_i  = P_{i-1} - Jt_i^# Jt_i
 //   dq   = dq_L + P_L g,   g = limit-avoidance gradient (pushes joints out of the margin band)
-// This is the recursive form of DESIGN.md. It departs from the thesis' 2.3, which adds
+// This recursive form departs from the thesis' 2.3, which adds
 // N_{i-1} J_i^# e_i: that projects each lower task's own solution but neither compensates it for
 // the higher tasks' motion (e_i - J_i dq_{i-1}) nor inverts the projected Jacobian J_i N_{i-1},
 // so the lower task is not solved optimally in the room the higher ones leave. The thesis form

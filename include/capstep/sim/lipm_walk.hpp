@@ -3,7 +3,7 @@
 // instantaneous CoM velocity changes, Gaussian noise on the measured CoM position. Used by the
 // capstep_lipm_walk example and the closed-loop tests. No heap.
 //
-// Rules (also in the README):
+// Rules:
 //  * fell: at a support exchange the true CoM state, relative to the new support foot, is not
 //    capturable (capture_step::capturability: no sequence of steps, each no sooner than
 //    min_step_time after the previous exchange, landing within the step limits without crossing
