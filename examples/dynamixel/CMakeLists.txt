@@ -31,7 +31,7 @@ target_compile_options(capstep_dxl_header_check PRIVATE -fno-exceptions -fno-rtt
 
 if(CAPSTEP_BUILD_TESTS)
   capstep_add_test(test_dynamixel_codec tests/test_codec.cpp tests/test_parser.cpp
-                   tests/fuzz_parser.cpp tests/test_fuzz_target.cpp)
+                   tests/fuzz_parser.cpp tests/test_fuzz_target.cpp tests/test_servo_rules.cpp)
   target_link_libraries(test_dynamixel_codec PRIVATE capstep_dxl_codec)
   target_compile_definitions(test_dynamixel_codec PRIVATE
     CAPSTEP_DXL_VECTORS="${CMAKE_CURRENT_SOURCE_DIR}/tests/vectors.txt"

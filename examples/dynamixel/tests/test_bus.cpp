@@ -20,7 +20,9 @@
 #include "alloc_counter.hpp"
 #include "dxl/bus.hpp"
 #include "dxl/control_table.hpp"
+#include "dxl/parser.hpp"
 #include "dxl/serial_port.hpp"
+#include "oracle.hpp"
 #include "sim_process.hpp"
 
 using namespace capstep::dxl;
@@ -296,6 +298,195 @@ TEST_CASE("bus: Protocol 1.0 MX-28 sync write and bulk read, with a dead servo",
 }
 
 namespace {
+using Bytes = std::vector<std::uint8_t>;
+
+/// Sends `request` as it stands (no codec in between) and returns the status packet that
+/// comes back, empty if none does within `wait_ms`.
+Bytes exchange(SerialPort& port, Protocol protocol, const Bytes& request, int wait_ms = 1000) {
+  port.discard_input();
+  REQUIRE(port.write_all(request.data(), request.size(), monotonic_ns() + 100000000) == Status::ok);
+  static Parser<> parser(protocol, true);
+  static Packet reply;
+  parser = Parser<>(protocol, true);
+  Bytes got;
+  const std::int64_t deadline = monotonic_ns() + std::int64_t{wait_ms} * 1000000;
+  std::uint8_t buf[256];
+  for (;;) {
+    const ReadResult r = port.read_some(buf, sizeof buf, deadline);
+    if (r.status != Status::ok) return {};
+    got.insert(got.end(), buf, buf + r.size);
+    parser.push(buf, r.size);
+    for (ParseEvent ev = parser.next(reply); ev != ParseEvent::need_more; ev = parser.next(reply)) {
+      if (ev == ParseEvent::packet) return got;
+    }
+  }
+}
+
+/// What a servo sends back with no data: the e-manual's status packet, CRC from the oracle.
+Bytes status_p2(std::uint8_t id, std::uint8_t error) {
+  return capstep_dxl_test::packet_reference(id, {instruction::status, error});
+}
+
+/// A Protocol 2.0 instruction built by the test oracle (for the malformed ones the codec
+/// refuses to encode).
+Bytes request_p2(std::uint8_t id, std::uint8_t inst, Bytes params) {
+  params.insert(params.begin(), inst);
+  return capstep_dxl_test::packet_reference(id, params);
+}
+
+/// Protocol 1.0 packet: FF FF ID LEN CODE params CHK, checksum written out here.
+Bytes packet_p1(std::uint8_t id, std::uint8_t code, const Bytes& params) {
+  Bytes p = {0xFF, 0xFF, id, static_cast<std::uint8_t>(params.size() + 2), code};
+  p.insert(p.end(), params.begin(), params.end());
+  unsigned sum = 0;
+  for (std::size_t i = 2; i < p.size(); ++i) sum += p[i];
+  p.push_back(static_cast<std::uint8_t>(~sum & 0xFF));
+  return p;
+}
+
+constexpr int kNoReplyMs = 150;  // a reply takes well under 1 ms of wire time at 1 Mbps
+}  // namespace
+
+TEST_CASE("sim: clear as the e-manual sends it, and malformed instructions get its error status", "[dxl][bus][sim]") {
+  Rig rig(3, {});
+  SerialPort& port = rig.port;
+  const Bytes ok = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x04, 0x00, 0x55, 0x00, 0xA1, 0x0C};  // e-manual
+  REQUIRE(status_p2(1, 0) == ok);
+  // Clear, both kinds.
+  const Bytes multi_turn_clear = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10, 0x01, 0x44, 0x58, 0x4C, 0x22, 0xB1, 0xDC};
+  CHECK(exchange(port, Protocol::v2, multi_turn_clear) == ok);
+  CHECK(exchange(port, Protocol::v2, request_p2(1, instruction::clear, {0x02, 0x45, 0x52, 0x43, 0x4C})) == ok);
+  // Issue 12: what `capstep_dxl encode clear 1` used to send. A servo takes no clear without
+  // P1 and its fixed bytes: data length error.
+  const Bytes bare_clear = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x10, 0x7F, 0x4E};
+  CHECK(exchange(port, Protocol::v2, bare_clear) == status_p2(1, error_number_p2::data_length));
+  CHECK(exchange(port, Protocol::v2, request_p2(1, instruction::clear, {0x01, 0x45, 0x52, 0x43, 0x4C})) ==
+        status_p2(1, error_number_p2::data_range));  // the other kind's fixed bytes
+  CHECK(exchange(port, Protocol::v2, request_p2(1, instruction::clear, {0x03, 0x44, 0x58, 0x4C, 0x22})) ==
+        status_p2(1, error_number_p2::data_range));  // reserved P1
+  // Factory reset and reboot: the e-manual's packets, then a bad mode and stray parameters.
+  const Bytes factory_reset = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x04, 0x00, 0x06, 0x01, 0xA1, 0xE6};
+  CHECK(exchange(port, Protocol::v2, factory_reset) == ok);
+  CHECK(exchange(port, Protocol::v2, request_p2(2, instruction::factory_reset, {0x07})) ==
+        status_p2(2, error_number_p2::data_range));
+  CHECK(exchange(port, Protocol::v2, request_p2(2, instruction::factory_reset, {})) ==
+        status_p2(2, error_number_p2::data_length));
+  const Bytes reboot = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x08, 0x2F, 0x4E};
+  CHECK(exchange(port, Protocol::v2, reboot) == ok);
+  CHECK(exchange(port, Protocol::v2, request_p2(2, instruction::reboot, {0x00})) ==
+        status_p2(2, error_number_p2::data_length));
+  CHECK(exchange(port, Protocol::v2, request_p2(2, instruction::ping, {0x00})) ==
+        status_p2(2, error_number_p2::data_length));
+  // Read and write: layout, zero length, and an address past the control table.
+  CHECK(exchange(port, Protocol::v2, request_p2(2, instruction::read, {0x84, 0x00, 0x04})) ==
+        status_p2(2, error_number_p2::data_length));
+  CHECK(exchange(port, Protocol::v2, request_p2(2, instruction::read, {0x84, 0x00, 0x00, 0x00})) ==
+        status_p2(2, error_number_p2::data_range));
+  CHECK(exchange(port, Protocol::v2, request_p2(2, instruction::write, {0x74, 0x00})) ==
+        status_p2(2, error_number_p2::data_length));
+  CHECK(exchange(port, Protocol::v2, request_p2(2, instruction::write, {0xFE, 0x00, 0x01, 0x02, 0x03})) ==
+        status_p2(2, error_number_p2::data_range));
+  CHECK(exchange(port, Protocol::v2, request_p2(2, instruction::reg_write, {0xFE, 0x00, 0x01, 0x02, 0x03})) ==
+        status_p2(2, error_number_p2::data_range));
+  // Action: with nothing registered an instruction error (e-manual); after the e-manual's reg
+  // write (200 to goal velocity, 104) it carries the write out.
+  const Bytes action = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x05, 0x02, 0xCE};
+  CHECK(exchange(port, Protocol::v2, action) == status_p2(1, error_number_p2::instruction));
+  const Bytes reg_write = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x09, 0x00, 0x04, 0x68, 0x00, 0xC8, 0x00, 0x00, 0x00, 0xAE, 0x8E};
+  CHECK(exchange(port, Protocol::v2, reg_write) == ok);
+  CHECK(exchange(port, Protocol::v2, action) == ok);
+  std::uint8_t velocity[4] = {};
+  REQUIRE(rig.bus.read(1, 104, 4, velocity).status == Status::ok);
+  CHECK(read_le(velocity, 4) == 200);
+  CHECK(exchange(port, Protocol::v2, request_p2(3, instruction::backup, {0x01, 0x43, 0x54, 0x52, 0x4C})) ==
+        status_p2(3, error_number_p2::instruction));
+  // Broadcast group instructions get no status; a malformed one changes nothing.
+  std::uint8_t goal[4] = {};
+  REQUIRE(rig.bus.read(1, 116, 4, goal).status == Status::ok);
+  const std::uint32_t goal_before = read_le(goal, 4);
+  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::sync_write,
+                                                {0x74, 0x00, 0x04, 0x00, 0x01, 0x96, 0x00, 0x00, 0x00, 0x02}),
+                 kNoReplyMs)
+            .empty());
+  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::bulk_write,
+                                                {0x01, 0x74, 0x00, 0x04, 0x00, 0x96, 0x00, 0x00, 0x00, 0x02}),
+                 kNoReplyMs)
+            .empty());
+  REQUIRE(rig.bus.read(1, 116, 4, goal).status == Status::ok);
+  CHECK(read_le(goal, 4) == goal_before);
+  // Group reads of zero bytes: nobody answers.
+  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::sync_read, {0x84, 0x00, 0x00, 0x00, 0x01}), kNoReplyMs)
+            .empty());
+  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::bulk_read, {0x01, 0x84, 0x00, 0x00, 0x00}), kNoReplyMs)
+            .empty());
+  // The e-manual's sync read is still answered, first by ID 1 with its 4 bytes.
+  const Bytes sync_read = {0xFF, 0xFF, 0xFD, 0x00, 0xFE, 0x09, 0x00, 0x82, 0x84, 0x00, 0x04, 0x00, 0x01, 0x02, 0xCE, 0xFA};
+  const Bytes first = exchange(port, Protocol::v2, sync_read);
+  static Packet reply;
+  REQUIRE(p2::decode(first.data(), first.size(), reply).error == p2::DecodeError::none);
+  CHECK(reply.id == 1);
+  CHECK(reply.error == 0);
+  CHECK(reply.param_count == 4);
+}
+
+TEST_CASE("sim: multi-turn clear only while stopped, error clear ends a hardware-error shutdown", "[dxl][bus][sim]") {
+  Rig rig(2, {"--tau", "0.02", "--fault", "alert:1"});
+  const std::uint8_t on = 1;
+  REQUIRE(rig.bus.write(2, 64, &on, 1).status == Status::ok);
+  std::uint8_t goal[4];
+  write_le(3 * 4096 + 100, goal, 4);  // three turns and a bit
+  REQUIRE(rig.bus.write(2, 116, goal, 4).status == Status::ok);
+  std::uint8_t out[32];
+  const Encoded clear = p2::encode_clear(2, p2::ClearKind::multi_turn, out, sizeof out);
+  REQUIRE(clear.status == Status::ok);
+  const Bytes request(out, out + clear.size);
+  CHECK(exchange(rig.port, Protocol::v2, request) == status_p2(2, error_number_p2::result_fail));  // moving
+  usleep(400000);  // 20 time constants: stopped
+  CHECK(exchange(rig.port, Protocol::v2, request) == status_p2(2, 0));
+  std::uint8_t present[4] = {};
+  REQUIRE(rig.bus.read(2, 132, 4, present).status == Status::ok);
+  CHECK(std::abs(read_le_signed(present, 4) - 100) <= 2);
+  REQUIRE(rig.bus.read(2, 116, 4, present).status == Status::ok);
+  CHECK(read_le_signed(present, 4) == 100);  // the goal moved with it: the servo stays put
+  // Servo 1 is in hardware-error shutdown (overheating); error clear ends it, so its reply
+  // already carries no alert.
+  std::uint8_t hardware_error = 0;
+  REQUIRE(rig.bus.read(1, 70, 1, &hardware_error).status == Status::ok);
+  REQUIRE(hardware_error == hardware_error_bit::overheating);
+  const Encoded error_clear = p2::encode_clear(1, p2::ClearKind::error, out, sizeof out);
+  REQUIRE(error_clear.status == Status::ok);
+  CHECK(exchange(rig.port, Protocol::v2, Bytes(out, out + error_clear.size)) == status_p2(1, 0));
+  const ServoReply after = rig.bus.read(1, 70, 1, &hardware_error);
+  REQUIRE(after.status == Status::ok);
+  CHECK(hardware_error == 0);
+  CHECK(!after.alert(Protocol::v2));
+}
+
+TEST_CASE("sim: Protocol 1.0 factory reset as the e-manual sends it, malformed ones refused", "[dxl][bus][sim][p1]") {
+  Rig rig(2, {"--protocol", "1", "--model", "mx28", "--first-id", "0"}, test_config(Protocol::v1));
+  const Bytes factory_reset = {0xFF, 0xFF, 0x00, 0x02, 0x06, 0xF7};
+  const Bytes reset_ok = {0xFF, 0xFF, 0x00, 0x02, 0x00, 0xFD};
+  CHECK(packet_p1(0, instruction::factory_reset, {}) == factory_reset);
+  CHECK(exchange(rig.port, Protocol::v1, factory_reset) == reset_ok);
+  // 1.0's reset takes no mode; reboot and clear are not 1.0 instructions: instruction error.
+  CHECK(exchange(rig.port, Protocol::v1, packet_p1(0, instruction::factory_reset, {0xFF})) ==
+        packet_p1(0, error_bit_p1::instruction, {}));
+  CHECK(exchange(rig.port, Protocol::v1, packet_p1(1, instruction::reboot, {})) ==
+        packet_p1(1, error_bit_p1::instruction, {}));
+  CHECK(exchange(rig.port, Protocol::v1, packet_p1(1, instruction::clear, {0x01, 0x44, 0x58, 0x4C, 0x22})) ==
+        packet_p1(1, error_bit_p1::instruction, {}));
+  CHECK(exchange(rig.port, Protocol::v1, packet_p1(1, instruction::read, {0x24})) ==
+        packet_p1(1, error_bit_p1::instruction, {}));
+  // Out of range: the range bit.
+  CHECK(exchange(rig.port, Protocol::v1, packet_p1(1, instruction::read, {0x24, 0x00})) ==
+        packet_p1(1, error_bit_p1::range, {}));
+  CHECK(exchange(rig.port, Protocol::v1, packet_p1(1, instruction::write, {0xFF, 0x01, 0x02})) ==
+        packet_p1(1, error_bit_p1::range, {}));
+  // The e-manual's read (1 byte at 43): answered with data.
+  CHECK(exchange(rig.port, Protocol::v1, {0xFF, 0xFF, 0x01, 0x04, 0x02, 0x2B, 0x01, 0xCC}).size() == 7);
+}
+
+namespace {
 std::string run(const std::string& command, int* exit_code) {
   std::string out;
   FILE* p = popen(command.c_str(), "r");
@@ -339,6 +530,11 @@ TEST_CASE("tool: scan lists the live servos, decode rejects what is not one vali
   CHECK(out == "FF FF 01 05 03 0C 64 AA DC\n");
   run(tool + " encode read 1 132 2>/dev/null", &code);
   CHECK(code != 0);
+  out = run(tool + " encode clear 1", &code);
+  CHECK(out == "FF FF FD 00 01 08 00 10 01 44 58 4C 22 B1 DC\n");
+  out = run(tool + " --protocol 1 encode factory-reset 0", &code);
+  CHECK(code == 0);
+  CHECK(out == "FF FF 00 02 06 F7\n");
 }
 
 namespace {

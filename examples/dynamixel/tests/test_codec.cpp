@@ -67,7 +67,7 @@ TEST_CASE("CRC-16 matches the check value and a bitwise oracle", "[dxl][crc]") {
 
 TEST_CASE("every e-manual vector encodes byte-exactly and decodes back", "[dxl][vectors]") {
   const auto vectors = capstep_dxl_test::load_vectors(CAPSTEP_DXL_VECTORS);
-  REQUIRE(vectors.size() == 11);
+  REQUIRE(vectors.size() == 27);
   for (const auto& v : vectors) {
     INFO(v.line);
     Bytes encoded;
@@ -107,6 +107,44 @@ TEST_CASE("e-manual vectors carry the documented values", "[dxl][vectors]") {
   REQUIRE(p1::decode_exact(p1_ping_reply.data(), p1_ping_reply.size(), true, p).error == p2::DecodeError::none);
   CHECK(p.error == 0);
   CHECK(p.param_count == 0);
+}
+
+TEST_CASE("clear carries P1 and its fixed bytes, both kinds", "[dxl][vectors][clear]") {
+  std::uint8_t out[32];
+  // Multi-turn clear, the e-manual's example packet.
+  Encoded e = p2::encode_clear(1, p2::ClearKind::multi_turn, out, sizeof out);
+  REQUIRE(e.status == Status::ok);
+  const Bytes multi_turn = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10, 0x01, 0x44, 0x58, 0x4C, 0x22, 0xB1, 0xDC};
+  CHECK(Bytes(out, out + e.size) == multi_turn);
+  CHECK(capstep_dxl_test::packet_reference(1, {0x10, 0x01, 0x44, 0x58, 0x4C, 0x22}) == multi_turn);
+  // Error clear: P1 0x02 and "ERCL"; its CRC from the bitwise oracle.
+  e = p2::encode_clear(1, p2::ClearKind::error, out, sizeof out);
+  REQUIRE(e.status == Status::ok);
+  const Bytes error_clear = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10, 0x02, 0x45, 0x52, 0x43, 0x4C, 0xD5, 0xEB};
+  CHECK(Bytes(out, out + e.size) == error_clear);
+  CHECK(capstep_dxl_test::packet_reference(1, {0x10, 0x02, 0x45, 0x52, 0x43, 0x4C}) == error_clear);
+  Bytes cli_bytes;
+  REQUIRE(cli::encode(Protocol::v2, {"clear", "1", "error"}, cli_bytes) == nullptr);
+  CHECK(cli_bytes == error_clear);
+  // The packet that used to go out (no parameters) is what a bare `clear 1` must not send.
+  REQUIRE(cli::encode(Protocol::v2, {"clear", "1"}, cli_bytes) == nullptr);
+  CHECK(cli_bytes == multi_turn);
+  CHECK(cli::encode(Protocol::v2, {"clear", "1", "position"}, cli_bytes) != nullptr);
+  CHECK(cli::encode(Protocol::v1, {"clear", "1"}, cli_bytes) != nullptr);  // 2.0 only
+  // A P1 that is no kind, and IDs that are not targets, are refused.
+  CHECK(p2::encode_clear(1, static_cast<p2::ClearKind>(0x03), out, sizeof out).status == Status::invalid_parameter);
+  CHECK(p2::encode_clear(0xFD, p2::ClearKind::multi_turn, out, sizeof out).status == Status::invalid_parameter);
+  CHECK(p2::encode_clear(1, p2::ClearKind::multi_turn, out, 14).status == Status::invalid_parameter);
+}
+
+TEST_CASE("Protocol 1.0 factory reset has no parameter", "[dxl][vectors][p1]") {
+  std::uint8_t out[16];
+  const Encoded e = p1::encode_factory_reset(0, out, sizeof out);
+  REQUIRE(e.status == Status::ok);
+  CHECK(Bytes(out, out + e.size) == Bytes{0xFF, 0xFF, 0x00, 0x02, 0x06, 0xF7});
+  Bytes cli_bytes;
+  CHECK(cli::encode(Protocol::v1, {"factory-reset", "0", "FF"}, cli_bytes) != nullptr);  // no MODE in 1.0
+  CHECK(p1::encode_factory_reset(0xFF, out, sizeof out).status == Status::invalid_parameter);
 }
 
 TEST_CASE("a corrupted vector byte is always rejected", "[dxl][vectors]") {

@@ -16,6 +16,9 @@
 // sync/bulk read in request order, each after the previous reply (or the request) ended; a
 // silent servo's turn is skipped. A request that arrives while replies are still due collides
 // with them on the half-duplex bus: those replies are lost.
+// Instructions: each is checked as a servo checks it (servo_rules.hpp) before anything is done;
+// a malformed one is answered with the e-manual's error status by the servo it names (a
+// broadcast gets none) and changes nothing.
 // Motion: present position follows the goal with a first-order lag (time constant --tau) while
 // torque is on; velocity is its derivative, current (load on MX-28) proportional to the lag.
 // --rt: SCHED_FIFO (best effort), so the emulated timing holds on a loaded machine.
@@ -45,6 +48,7 @@
 #include "dxl/protocol1.hpp"
 #include "dxl/protocol2.hpp"
 #include "realtime.hpp"
+#include "servo_rules.hpp"
 
 namespace {
 
@@ -187,9 +191,15 @@ class Simulator {
     s.table[ct_.torque_enable.address] = 0;
   }
 
+  /// ERR for a Protocol 2.0 error number (1.0 gets the matching bit), with the alert.
   std::uint8_t error_byte(const Servo& s, std::uint8_t number) const {
     if (v2()) return static_cast<std::uint8_t>((s.alert ? 0x80 : 0) | number);
-    return static_cast<std::uint8_t>((s.alert ? error_bit_p1::overheating : 0) | number);
+    return static_cast<std::uint8_t>((s.alert ? error_bit_p1::overheating : 0) | sim::p1_error_bits(number));
+  }
+
+  void clear_alert(Servo& s) {
+    s.alert = false;
+    if (ct_.hardware_error_status.size) s.table[ct_.hardware_error_status.address] = 0;
   }
 
   /// Advances the first-order motion to now and refreshes the present registers.
@@ -197,13 +207,24 @@ class Simulator {
     const double dt = static_cast<double>(now - s.last_ns) * 1e-9;
     s.last_ns = now;
     if (dt <= 0) return;
-    const double goal = ct_.protocol == Protocol::v1
-                            ? static_cast<double>(get(s, ct_.goal_position))
-                            : static_cast<double>(static_cast<std::int32_t>(get(s, ct_.goal_position)));
+    const double goal = goal_ticks(s);
     const double before = s.position;
     if (s.table[ct_.torque_enable.address] != 0) s.position += (goal - s.position) * (1 - std::exp(-dt / tau_));
     s.velocity = (s.position - before) / dt;
     update_present(s, goal - s.position);
+  }
+
+  double goal_ticks(const Servo& s) const {
+    return ct_.protocol == Protocol::v1
+               ? static_cast<double>(get(s, ct_.goal_position))
+               : static_cast<double>(static_cast<std::int32_t>(get(s, ct_.goal_position)));
+  }
+
+  /// Whether the servo moves now: the lag's own speed, (goal - position) / tau, as the
+  /// velocity register averages over the time since the last request.
+  bool moving(const Servo& s) const {
+    const double speed = std::abs(goal_ticks(s) - s.position) / tau_;  // [ticks/s]
+    return s.table[ct_.torque_enable.address] != 0 && speed > 1.0;
   }
 
   void update_present(Servo& s, double lag_ticks) {
@@ -260,7 +281,7 @@ class Simulator {
   void read_reply(Servo& s, unsigned address, unsigned length) {
     advance(s, slot_end_ns_);
     if (address + length > table_size) {
-      status(s, v2() ? 4 : error_bit_p1::range, nullptr, 0);
+      status(s, error_number_p2::data_range, nullptr, 0);
       return;
     }
     status(s, 0, s.table + address, length);
@@ -286,6 +307,9 @@ class Simulator {
     const std::uint8_t* a = p.params;
     const unsigned n = p.param_count;
     const bool broadcast = p.id == broadcast_id_p2;
+    if (p.is_status) return;  // another servo's reply: nothing for a servo to do
+    // A servo checks the whole instruction before it acts on any part of it.
+    if (const std::uint8_t error = sim::check_instruction(ct_.protocol, p)) return refuse(error);
     auto u16 = [&](unsigned at) { return static_cast<unsigned>(read_le(a + at, 2)); };
     switch (p.instruction) {
       case instruction::ping:
@@ -302,36 +326,39 @@ class Simulator {
       case instruction::read: {
         Servo* s = find(p.id);
         if (s == nullptr || !answers(*s, true)) return;
-        if (v2() ? n != 4 : n != 2) return status(*s, v2() ? 5 : error_bit_p1::instruction, nullptr, 0);
         return v2() ? read_reply(*s, u16(0), u16(2)) : read_reply(*s, a[0], a[1]);
       }
       case instruction::write:
       case instruction::reg_write: {
         const unsigned head = v2() ? 2 : 1;
-        if (n <= head) return;
         const unsigned address = v2() ? u16(0) : a[0];
+        const unsigned size = n - head;
+        const bool fits = address + size <= table_size;
         for (Servo& s : servos_) {
           if (!broadcast && s.id != p.id) continue;
-          if (p.instruction == instruction::write) {
-            apply_write(s, address, a + head, n - head);
-          } else if (address + (n - head) <= table_size) {
-            std::memcpy(s.pending, a + head, n - head);
+          if (fits && p.instruction == instruction::write) {
+            apply_write(s, address, a + head, size);
+          } else if (fits) {
+            std::memcpy(s.pending, a + head, size);
             s.pending_address = static_cast<int>(address);
-            s.pending_size = static_cast<int>(n - head);
+            s.pending_size = static_cast<int>(size);
           }
-          if (!broadcast && answers(s, false)) status(s, 0, nullptr, 0);
+          if (!broadcast && answers(s, false)) status(s, fits ? 0 : error_number_p2::data_range, nullptr, 0);
         }
         return;
       }
       case instruction::action:
         for (Servo& s : servos_) {
           if (!broadcast && s.id != p.id) continue;
-          if (s.pending_address >= 0) {
+          const bool registered = s.pending_address >= 0;
+          if (registered) {
             apply_write(s, static_cast<unsigned>(s.pending_address), s.pending,
                         static_cast<unsigned>(s.pending_size));
           }
           s.pending_address = -1;
-          if (!broadcast && answers(s, false)) status(s, 0, nullptr, 0);
+          // e-manual: an action with no reg write before it is an instruction error.
+          const std::uint8_t result = registered ? 0 : error_number_p2::instruction;
+          if (!broadcast && answers(s, false)) status(s, result, nullptr, 0);
         }
         return;
       case instruction::reboot:
@@ -339,35 +366,33 @@ class Simulator {
       case instruction::clear: {
         Servo* s = find(p.id);
         if (s == nullptr) return;
-        if (p.instruction != instruction::clear) {
-          s->alert = false;
-          if (ct_.hardware_error_status.size) s->table[ct_.hardware_error_status.address] = 0;
+        std::uint8_t result = 0;
+        if (p.instruction == instruction::clear) {
+          result = clear(*s, a[0]);
+        } else {
+          clear_alert(*s);
           s->table[ct_.torque_enable.address] = 0;
         }
-        if (answers(*s, false)) status(*s, 0, nullptr, 0);
+        if (answers(*s, false)) status(*s, result, nullptr, 0);
         return;
       }
       case instruction::sync_write: {
         const unsigned head = v2() ? 4 : 2;
-        if (n < head) return;
         const unsigned address = v2() ? u16(0) : a[0];
         const unsigned length = v2() ? u16(2) : a[1];
-        if (length == 0) return;
         for (unsigned at = head; at + 1 + length <= n; at += 1 + length) {
           if (Servo* s = find(a[at])) apply_write(*s, address, a + at + 1, length);
         }
         return;
       }
       case instruction::bulk_write:
-        for (unsigned at = 0; at + 5 <= n;) {
+        for (unsigned at = 0; at < n;) {  // the layout was checked: the blocks end at n
           const unsigned length = u16(at + 3);
-          if (at + 5 + length > n) break;
           if (Servo* s = find(a[at])) apply_write(*s, u16(at + 1), a + at + 5, length);
           at += 5 + length;
         }
         return;
       case instruction::sync_read:
-        if (!v2() || n < 5) return;
         for (unsigned i = 4; i < n; ++i) {
           if (Servo* s = find(a[i])) read_reply(*s, u16(0), u16(2));
         }
@@ -387,10 +412,38 @@ class Simulator {
       case instruction::fast_bulk_read:
         if (v2()) fast_read(p.instruction == instruction::fast_sync_read);
         return;
-      default:
-        if (Servo* s = find(p.id)) status(*s, 2, nullptr, 0);  // instruction error
+      default:  // check_instruction() refused every other instruction
         return;
     }
+  }
+
+  /// A malformed instruction: the servo it names answers the error and does nothing. A
+  /// broadcast gets no status (e-manual), and a group instruction whose layout is wrong
+  /// cannot be trusted to name servos: nobody answers it.
+  void refuse(std::uint8_t error) {
+    Servo* s = find(packet_.id);  // no servo has the broadcast ID
+    if (s == nullptr) return;
+    const bool is_read = packet_.instruction == instruction::read;
+    if (packet_.instruction == instruction::ping || answers(*s, is_read)) status(*s, error, nullptr, 0);
+  }
+
+  /// Clear, its parameters checked. Multi-turn clear brings the present position back into
+  /// one turn, and only while the servo stands still (else result fail, e-manual); the goal
+  /// moves by the same turns so the servo stays where it is. Error clear ends a hardware-error
+  /// shutdown as a reboot would, without the reboot.
+  std::uint8_t clear(Servo& s, std::uint8_t kind) {
+    advance(s, slot_end_ns_);
+    if (kind == static_cast<std::uint8_t>(p2::ClearKind::error)) {
+      clear_alert(s);
+      return 0;
+    }
+    if (moving(s)) return error_number_p2::result_fail;
+    const double turns = std::floor(s.position / 4096.0);
+    const auto goal = static_cast<std::int32_t>(get(s, ct_.goal_position));
+    s.position -= 4096.0 * turns;
+    put(s, ct_.goal_position, static_cast<std::uint32_t>(goal - static_cast<std::int32_t>(4096 * turns)));
+    update_present(s, 0);
+    return 0;
   }
 
   /// One combined reply; each servo's block is written when it would have left the wire.

@@ -7,11 +7,12 @@
 //
 // encode instructions (IDs, addresses, lengths decimal; data bytes hex, one argument each):
 //   ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... | action ID |
-//   reboot ID | factory-reset ID [MODE] | clear ID | sync-read ADDR LEN ID,ID,... |
+//   reboot ID | factory-reset ID [MODE] | clear ID [multi-turn|error] | sync-read ADDR LEN ID,ID,... |
 //   sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... |
 //   bulk-read ID:ADDR:LEN... | fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... |
 //   status ID ERR HEX...
-// Protocol 1.0 has ping, read, write, reg-write, action, sync-write, bulk-read and status.
+// Protocol 1.0 has ping, read, write, reg-write, action, factory-reset ID (no MODE: 1.0's reset
+// has no parameter), sync-write, bulk-read and status.
 // decode: Protocol 1.0 status and instruction packets look alike; the byte after LEN is taken as
 // an instruction when it is a 1.0 instruction code, else as a status ERR (--status or
 // --instruction forces either).
@@ -287,7 +288,8 @@ int usage(int code) {
                "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
                "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R] [--rt]\n"
                "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
-               "  action ID | reboot ID | factory-reset ID [MODE] | clear ID | sync-read ADDR LEN ID,ID,... |\n"
+               "  action ID | reboot ID | factory-reset ID [MODE] | clear ID [multi-turn|error] |\n"
+               "  sync-read ADDR LEN ID,ID,... |\n"
                "  sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... | bulk-read ID:ADDR:LEN... |\n"
                "  fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... | status ID ERR HEX...\n");
   return code;

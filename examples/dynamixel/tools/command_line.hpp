@@ -169,15 +169,22 @@ inline const char* encode(Protocol protocol, const std::vector<std::string>& a, 
       e = v2 ? p2::encode_reg_write(i8, static_cast<std::uint16_t>(address), data.data(), data.size(), buf, sizeof buf)
              : p1::encode_instruction(i8, instruction::reg_write, params.data(), params.size(), buf, sizeof buf);
     }
-  } else if ((inst == "action" || inst == "reboot" || inst == "clear") && a.size() == 2 && id_at(1)) {
+  } else if ((inst == "action" || inst == "reboot") && a.size() == 2 && id_at(1)) {
     const auto i8 = static_cast<std::uint8_t>(id);
     if (inst == "action") {
       e = v2 ? p2::encode_action(i8, buf, sizeof buf)
              : p1::encode_instruction(i8, instruction::action, nullptr, 0, buf, sizeof buf);
     } else if (v2) {
-      e = inst == "reboot" ? p2::encode_reboot(i8, buf, sizeof buf)
-                           : p2::encode_instruction(i8, instruction::clear, nullptr, 0, buf, sizeof buf);
+      e = p2::encode_reboot(i8, buf, sizeof buf);
     }
+  } else if (inst == "clear" && v2 && (a.size() == 2 || a.size() == 3) && id_at(1)) {
+    // Multi-turn clear unless told otherwise: it is what `clear ID` has always meant.
+    p2::ClearKind kind = p2::ClearKind::multi_turn;
+    if (a.size() == 3 && a[2] == "error") kind = p2::ClearKind::error;
+    else if (a.size() == 3 && a[2] != "multi-turn") return "encode: clear ID [multi-turn|error]";
+    e = p2::encode_clear(static_cast<std::uint8_t>(id), kind, buf, sizeof buf);
+  } else if (inst == "factory-reset" && !v2 && a.size() == 2 && id_at(1)) {
+    e = p1::encode_factory_reset(static_cast<std::uint8_t>(id), buf, sizeof buf);
   } else if (inst == "factory-reset" && v2 && (a.size() == 2 || a.size() == 3) && id_at(1)) {
     std::uint8_t mode = 0xFF;
     if (a.size() == 3 && !parse_hex_byte(a[2], mode)) return "encode: factory-reset MODE is hex (FF, 01, 02)";

@@ -83,16 +83,27 @@ struct ErrorP2 {
 constexpr ErrorP2 decode_error_p2(std::uint8_t err) noexcept {
   return {(err & 0x80u) != 0, static_cast<std::uint8_t>(err & 0x7Fu)};
 }
+/// Protocol 2.0 status error numbers (ERR bits 0-6).
+namespace error_number_p2 {
+inline constexpr std::uint8_t none = 0;
+inline constexpr std::uint8_t result_fail = 1;   ///< could not carry it out (e.g. clear while moving)
+inline constexpr std::uint8_t instruction = 2;   ///< undefined instruction, or action without reg write
+inline constexpr std::uint8_t crc = 3;
+inline constexpr std::uint8_t data_range = 4;    ///< a value (or address) outside what is allowed
+inline constexpr std::uint8_t data_length = 5;   ///< fewer (or more) bytes than the instruction takes
+inline constexpr std::uint8_t data_limit = 6;
+inline constexpr std::uint8_t access = 7;
+}  // namespace error_number_p2
 constexpr const char* error_number_name_p2(std::uint8_t number) noexcept {
   switch (number) {
-    case 0: return "none";
-    case 1: return "result_fail";
-    case 2: return "instruction_error";
-    case 3: return "crc_error";
-    case 4: return "data_range_error";
-    case 5: return "data_length_error";
-    case 6: return "data_limit_error";
-    case 7: return "access_error";
+    case error_number_p2::none: return "none";
+    case error_number_p2::result_fail: return "result_fail";
+    case error_number_p2::instruction: return "instruction_error";
+    case error_number_p2::crc: return "crc_error";
+    case error_number_p2::data_range: return "data_range_error";
+    case error_number_p2::data_length: return "data_length_error";
+    case error_number_p2::data_limit: return "data_limit_error";
+    case error_number_p2::access: return "access_error";
     default: return "unknown";
   }
 }

@@ -97,6 +97,12 @@ inline Encoded encode_write(std::uint8_t id, std::uint8_t address, const std::ui
   return detail::emit(id, instruction::write, pieces, 2, out, capacity);
 }
 
+/// Factory reset: Protocol 1.0's has no parameters (no mode: everything is reset, ID too).
+inline Encoded encode_factory_reset(std::uint8_t id, std::uint8_t* out,
+                                    std::size_t capacity) noexcept {
+  return encode_instruction(id, instruction::factory_reset, nullptr, 0, out, capacity);
+}
+
 /// Sync write: params ADDR LEN then ID data per servo; `data` holds count * length bytes.
 inline Encoded encode_sync_write(std::uint8_t address, std::uint8_t length,
                                  const std::uint8_t* ids, const std::uint8_t* data,

@@ -188,6 +188,33 @@ inline Encoded encode_factory_reset(std::uint8_t id, std::uint8_t mode, std::uin
   return encode_instruction(id, instruction::factory_reset, &mode, 1, out, capacity);
 }
 
+/// What Clear (0x10) resets: its P1. Each kind must be followed by its fixed four bytes, so a
+/// stray byte cannot clear anything.
+enum class ClearKind : std::uint8_t {
+  multi_turn = 0x01,  ///< present position back into one turn (0-4095); only while stopped
+  error = 0x02,       ///< error clear
+};
+inline constexpr std::size_t clear_key_bytes = 4;
+inline constexpr std::uint8_t clear_multi_turn_key[clear_key_bytes] = {0x44, 0x58, 0x4C, 0x22};
+inline constexpr std::uint8_t clear_error_key[clear_key_bytes] = {0x45, 0x52, 0x43, 0x4C};
+
+/// The fixed bytes that follow Clear's P1, nullptr for a P1 that is no ClearKind.
+constexpr const std::uint8_t* clear_key(std::uint8_t p1) noexcept {
+  return p1 == static_cast<std::uint8_t>(ClearKind::multi_turn) ? clear_multi_turn_key
+         : p1 == static_cast<std::uint8_t>(ClearKind::error)    ? clear_error_key
+                                                                 : nullptr;
+}
+
+/// Clear: P1 = kind, then its fixed four bytes.
+inline Encoded encode_clear(std::uint8_t id, ClearKind kind, std::uint8_t* out,
+                            std::size_t capacity) noexcept {
+  const std::uint8_t p1 = static_cast<std::uint8_t>(kind);
+  const std::uint8_t* key = clear_key(p1);
+  if (key == nullptr) return detail::bad;
+  const std::uint8_t params[1 + clear_key_bytes] = {p1, key[0], key[1], key[2], key[3]};
+  return encode_instruction(id, instruction::clear, params, sizeof params, out, capacity);
+}
+
 namespace detail {
 inline Encoded encode_group_read(std::uint8_t inst, std::uint16_t address, std::uint16_t length,
                                  const std::uint8_t* ids, std::size_t count, std::uint8_t* out,
