@@ -68,7 +68,8 @@ foreach(solver IN ITEMS "float, 6, 8, 4, 12" "double, 6, 8, 4, 12" "float, 6, 8,
 endforeach()
 capstep_add_test(test_ik kinematics/test_ik_dls.cpp kinematics/test_ik_leg.cpp
                  kinematics/test_ik_hierarchy.cpp kinematics/test_ik_stretched.cpp
-                 kinematics/test_ik_limits.cpp kinematics/test_ik_biped.cpp ${ik_instance_sources})
+                 kinematics/test_ik_limits.cpp kinematics/test_ik_biped.cpp kinematics/svd_oracle.cpp
+                 ${ik_instance_sources})
 target_include_directories(test_ik PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
 capstep_add_test(test_stability kinematics/test_stability.cpp)
 target_include_directories(test_stability PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)

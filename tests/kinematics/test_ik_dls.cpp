@@ -1,9 +1,9 @@
 // Prioritised DLS IK: the DLS step against an SVD oracle.
 #include <catch2/catch.hpp>
 
-#include <Eigen/SVD>
 
 #include "ik_test_support.hpp"
+#include "svd_oracle.hpp"
 
 namespace kin = capstep::kinematics;
 namespace ik = capstep::ik;
@@ -21,22 +21,25 @@ TEMPLATE_TEST_CASE("dls_step equals the SVD form sum sigma/(sigma^2+lambda^2) u^
     Eigen::Matrix<S, 6, 6> J;
     for (int i = 0; i < 36; ++i) J.data()[i] = uniform<S>(rng, -0.2, 0.2);
     // Make it near singular in a third of the cases: shrink one singular value.
-    Eigen::JacobiSVD<Eigen::Matrix<S, 6, 6>> svd0(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix<S, 6, 1> sv = svd0.singularValues();
+    const Svd<S> svd0 = svd_of(J);
+    Eigen::Matrix<S, 6, 1> sv = svd0.singular_values;
     if (n % 3 == 0) sv[5] = S(std::pow(10.0, uniform<double>(rng, -6, -2.2)));
-    J = svd0.matrixU() * sv.asDiagonal() * svd0.matrixV().transpose();
+    const Eigen::Matrix<S, 6, 6> U0 = svd0.U, V0 = svd0.V;
+    J = U0 * sv.asDiagonal() * V0.transpose();
     Eigen::Matrix<S, 6, 1> e;
     for (int i = 0; i < 6; ++i) e[i] = uniform<S>(rng, -0.05, 0.05);
     const auto step = ik::dls_step(J, e, p);
     REQUIRE(step.status == Status::ok);
-    Eigen::JacobiSVD<Eigen::Matrix<S, 6, 6>> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Svd<S> svd = svd_of(J);
+    const Eigen::Matrix<S, 6, 1> sigma = svd.singular_values;
+    const Eigen::Matrix<S, 6, 6> U = svd.U, V = svd.V;
     const S lambda2 = step.damping * step.damping;
     Eigen::Matrix<S, 6, 1> oracle = Eigen::Matrix<S, 6, 1>::Zero();
     for (int i = 0; i < 6; ++i) {
-      const S s = svd.singularValues()[i];
-      oracle += (s / (s * s + lambda2)) * svd.matrixU().col(i).dot(e) * svd.matrixV().col(i);
+      const S s = sigma[i];
+      oracle += (s / (s * s + lambda2)) * U.col(i).dot(e) * V.col(i);
     }
-    const S sigma_min = svd.singularValues()[5];
+    const S sigma_min = sigma[5];
     INFO("case " << n << " sigma_min " << sigma_min << " estimate " << step.sigma_min << " lambda " << step.damping);
     CHECK((step.dq - oracle).norm() <= tol * (S(1) + oracle.norm()));
     // The factorisation carries a tiny shift (dls.hpp): sigma below sqrt(shift) is not resolved,
@@ -45,7 +48,7 @@ TEMPLATE_TEST_CASE("dls_step equals the SVD form sum sigma/(sigma^2+lambda^2) u^
                     std::numeric_limits<S>::epsilon() * (J * J.transpose()).trace();
     // The estimate is an upper bound, tight when sigma_min is well separated.
     if (sigma_min * sigma_min > S(100) * shift) CHECK(step.sigma_min >= sigma_min * (S(1) - S(1e-3)));
-    if (sigma_min < S(0.1) * svd.singularValues()[4] && sigma_min * sigma_min > S(100) * shift) {
+    if (sigma_min < S(0.1) * sigma[4] && sigma_min * sigma_min > S(100) * shift) {
       CHECK(step.sigma_min == Approx(sigma_min).epsilon(0.02));
     }
     if (sigma_min > S(1.5) * p.singular_threshold) CHECK(lambda2 <= shift * S(1.0001));

@@ -1,9 +1,9 @@
 // Prioritised DLS IK: null-space invariance, the lower task's optimum, the recursive form vs the thesis' projection.
 #include <catch2/catch.hpp>
 
-#include <Eigen/SVD>
 
 #include "ik_test_support.hpp"
+#include "svd_oracle.hpp"
 
 namespace kin = capstep::kinematics;
 namespace ik = capstep::ik;
@@ -45,10 +45,9 @@ TEMPLATE_TEST_CASE("ik: a lower priority never changes a higher task's error to 
       J12.template topRows<3>() = J_pos_q;
       J12.template bottomRows<2>() = rows.J.template topRows<2>();
     }
-    Eigen::JacobiSVD<Eigen::Matrix<S, 5, 7>> svd12(J12);
-    Eigen::JacobiSVD<Eigen::Matrix<S, 3, 7>> svd1(J_pos_q);
-    if (svd1.singularValues()[2] < S(3) * o.damping.singular_threshold ||
-        svd12.singularValues()[4] < S(3) * o.damping.singular_threshold) continue;
+    const Eigen::Matrix<S, 5, 1> sigma12 = svd_of(J12).singular_values;
+    const Eigen::Matrix<S, 3, 1> sigma1 = svd_of(J_pos_q).singular_values;
+    if (sigma1[2] < S(3) * o.damping.singular_threshold || sigma12[4] < S(3) * o.damping.singular_threshold) continue;
     ++tested;
     ik::IkSolver<S, 7, 9> solver;
     const auto d1 = solver.step(arm, s1, q, o);
@@ -57,7 +56,7 @@ TEMPLATE_TEST_CASE("ik: a lower priority never changes a higher task's error to 
     REQUIRE(d123.status == Status::ok);
     INFO("case " << n << " q " << q.transpose());
     // Rounding in the solves grows with the condition number squared (normal equations).
-    const S cond = svd12.singularValues()[0] / svd12.singularValues()[4];
+    const S cond = sigma12[0] / sigma12[4];
     const S scale = (S(1) + d123.dq.norm()) * std::max(tol, S(100) * std::numeric_limits<S>::epsilon() * cond * cond);
     CAPTURE(cond);
     CHECK((J_pos_q * (d12.dq - d1.dq)).norm() < scale);
@@ -101,8 +100,7 @@ TEMPLATE_TEST_CASE("ik: the lowest task reaches its optimum in the room the high
     Eigen::Matrix<S, 5, 7> J12;
     J12.template topRows<3>() = J_pos_q;
     J12.template bottomRows<2>() = rows.J.template topRows<2>();
-    Eigen::JacobiSVD<Eigen::Matrix<S, 5, 7>> svd(J12, Eigen::ComputeFullV);
-    const Eigen::Matrix<S, 7, 2> null_basis = svd.matrixV().template rightCols<2>();
+    const Eigen::Matrix<S, 7, 2> null_basis = svd_of(J12).V.rightCols(2);
     const Eigen::Matrix<S, 7, 1> posture_error = stack.posture_reference - q;
     CAPTURE(posture_error.transpose(), (null_basis.transpose() * posture_error).transpose());
     CHECK((null_basis.transpose() * posture_error).norm() < (is_float<S>() ? S(1e-3) : S(1e-6)) * (S(1) + posture_error.norm()));
@@ -137,12 +135,12 @@ TEMPLATE_TEST_CASE("ik: the recursive form solves the lower task better than the
     (void)ik::detail::evaluate_task(arm, poses, stack.tasks[1], q, stack.posture_reference, true, r2);
     const Eigen::Matrix<S, 3, 7> J1 = r1.J.template topRows<3>(), J2 = r2.J.template topRows<3>();
     const Eigen::Matrix<S, 3, 1> e1 = r1.e.template head<3>(), e2 = r2.e.template head<3>();
-    Eigen::JacobiSVD<Eigen::Matrix<S, 3, 7>> svd1(J1);
-    if (svd1.singularValues()[2] < S(3) * o.damping.singular_threshold) continue;
+    const Eigen::Matrix<S, 3, 1> sigma1 = svd_of(J1).singular_values;
+    if (sigma1[2] < S(3) * o.damping.singular_threshold) continue;
     const S res_rec = (e2 - J2 * rec.dq).norm(), res_the = (e2 - J2 * the.dq).norm();
     INFO("case " << n << " recursive residual " << res_rec << " thesis residual " << res_the);
     // Both keep the first task (it is not damped here), up to rounding ~ eps cond^2...
-    const S cond = svd1.singularValues()[0] / svd1.singularValues()[2];
+    const S cond = sigma1[0] / sigma1[2];
     const S tol1 = (S(1) + e1.norm()) * std::max(is_float<S>() ? S(1e-5) : S(1e-9), S(100) * std::numeric_limits<S>::epsilon() * cond * cond);
     CHECK((e1 - J1 * rec.dq).norm() < tol1);
     CHECK((e1 - J1 * the.dq).norm() < tol1);

@@ -1,11 +1,10 @@
 // Prioritised DLS IK: FK(IK(target)) = target, numeric = analytic leg IK, thesis 5.1.2's example.
 #include <catch2/catch.hpp>
 
-#include <Eigen/SVD>
-
 #include <capstep/leg/leg_ik.hpp>
 
 #include "ik_test_support.hpp"
+#include "svd_oracle.hpp"
 
 namespace kin = capstep::kinematics;
 namespace ik = capstep::ik;
@@ -48,7 +47,7 @@ TEMPLATE_TEST_CASE("ik: FK(IK(target)) = target and numeric IK = analytic leg IK
       (void)kin::forward_kinematics(model.tree, analytic.q, poses);
       kin::PoseJacobian<S, 6> J;
       (void)kin::jacobian_pose(model.tree, poses, model.frames.sole, 0, kin::Vector3<S>::Zero(), J);
-      const S sigma_min = Eigen::JacobiSVD<kin::PoseJacobian<S, 6>>(J).singularValues()[5];
+      const S sigma_min = svd_of(J).singular_values[5];
       const S task_error = (reached.translation - target.translation).norm() +
                            kin::rotation_log<S>(target.rotation * reached.rotation.transpose()).norm();
       CAPTURE(sigma_min, task_error);
