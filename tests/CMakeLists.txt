@@ -73,6 +73,9 @@ endif()
 # The walker (issue 5): command limits, state machine, servo correction; the motion generator and
 # the walker once their headers are in the tree (they need capture_step/ and kinematics/, leg/).
 capstep_add_test(test_gait gait/test_gait.cpp)
+# The robot description (issue 11): servo <-> canonical joint space, the body it builds, the leg
+# geometry check.
+capstep_add_test(test_robot robot/test_description.cpp)
 if(EXISTS ${PROJECT_SOURCE_DIR}/include/capstep/gait/walker.hpp)
   target_sources(test_gait PRIVATE gait/test_motion.cpp gait/test_walker.cpp gait/test_darwin_op.cpp
                  gait/test_gravity_feedforward.cpp)

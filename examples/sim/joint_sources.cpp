@@ -15,31 +15,37 @@ Eigen::Vector3d sole_under_hip(const LegDimensions& dim, double hip_height) {
 
 }  // namespace
 
-bool joint_targets_for(const std::array<LegDimensions, 2>& legs, const FootPlacement& feet,
-                       JointVector& targets) noexcept {
+LegLayout leg_layout(const Robot& robot) {
+  return {{robot.legs[left].dimensions, robot.legs[right].dimensions}, robot.description};
+}
+
+bool joint_targets_for(const LegLayout& layout, const FootPlacement& feet, JointVector& targets) noexcept {
   bool reachable = true;
+  capstep::robot::LegJointVector<double> canonical, servo;
   for (int side = 0; side < 2; ++side) {
-    const LegAngles angles = leg_angles_for_sole(legs[side], feet.sole_from_hip[side], feet.yaw[side]);
+    const LegAngles angles = leg_angles_for_sole(layout.legs[side], feet.sole_from_hip[side], feet.yaw[side]);
     reachable = reachable && angles.reachable;
-    for (int k = 0; k < kJointsPerLeg; ++k) targets[side * kJointsPerLeg + k] = angles.q[k];
+    for (int k = 0; k < kJointsPerLeg; ++k) canonical[side * kJointsPerLeg + k] = angles.q[k];
   }
+  (void)capstep::robot::canonical_to_servo(layout.description, canonical, servo);
+  for (int i = 0; i < kLegJoints; ++i) targets[i] = servo[i];
   return reachable;
 }
 
-StandingSource::StandingSource(const std::array<LegDimensions, 2>& legs, double hip_height) noexcept {
+StandingSource::StandingSource(const LegLayout& layout, double hip_height) noexcept {
   FootPlacement feet;
-  for (int side = 0; side < 2; ++side) feet.sole_from_hip[side] = sole_under_hip(legs[side], hip_height);
-  (void)joint_targets_for(legs, feet, pose_);
+  for (int side = 0; side < 2; ++side) feet.sole_from_hip[side] = sole_under_hip(layout.legs[side], hip_height);
+  (void)joint_targets_for(layout, feet, pose_);
 }
 
 void StandingSource::update(double, const SensorFrame&, const Command&, JointVector& targets) noexcept {
   targets = pose_;
 }
 
-OpenLoopGait::OpenLoopGait(const std::array<LegDimensions, 2>& legs, const OpenLoopGaitParams& params) noexcept
-    : legs_(legs), params_(params) {
+OpenLoopGait::OpenLoopGait(const LegLayout& layout, const OpenLoopGaitParams& params) noexcept
+    : layout_(layout), params_(params) {
   if (!(params_.hip_height > 0)) {
-    params_.hip_height = 0.92 * std::min(stretched_length(legs[left]), stretched_length(legs[right]));
+    params_.hip_height = 0.92 * std::min(stretched_length(layout.legs[left]), stretched_length(layout.legs[right]));
   }
 }
 
@@ -75,7 +81,7 @@ FootPlacement OpenLoopGait::placement(double t, const Command& command) const no
         progress = -(0.5 + ds) + (1 + 2 * ds) * swing_smooth;
       }
     }
-    Eigen::Vector3d sole = sole_under_hip(legs_[side], p.hip_height);
+    Eigen::Vector3d sole = sole_under_hip(layout_.legs[side], p.hip_height);
     sole.x() += stride_x * progress;
     sole.y() += stride_y * progress + sway;
     if (!supporting) sole.z() += lift;
@@ -86,7 +92,7 @@ FootPlacement OpenLoopGait::placement(double t, const Command& command) const no
 }
 
 void OpenLoopGait::update(double dt, const SensorFrame&, const Command& command, JointVector& targets) noexcept {
-  (void)joint_targets_for(legs_, placement(time_, command), targets);
+  (void)joint_targets_for(layout_, placement(time_, command), targets);
   time_ += dt;
 }
 

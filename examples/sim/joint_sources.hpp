@@ -53,16 +53,22 @@ struct FootPlacement {
   std::array<double, 2> yaw{};                   ///< [rad]
 };
 
-/// Joint targets for a foot placement from the closed-form leg geometry; false if a leg was out
-/// of reach (it is then stretched toward the target).
-bool joint_targets_for(const std::array<LegDimensions, 2>& legs, const FootPlacement& feet,
-                       JointVector& targets) noexcept;
+/// The leg dimensions of both legs and the robot's description: what the placeholder sources need.
+struct LegLayout {
+  std::array<LegDimensions, 2> legs;
+  capstep::robot::RobotDescription<double> description;
+};
+LegLayout leg_layout(const Robot& robot);
+
+/// Servo targets for a foot placement from the closed-form leg geometry, mapped to the servos by
+/// the description; false if a leg was out of reach (it is then stretched toward the target).
+bool joint_targets_for(const LegLayout& layout, const FootPlacement& feet, JointVector& targets) noexcept;
 
 /// Standing still: both soles level under their hips, knees bent so the hip sits `hip_height`
 /// [m] above the soles.
 class StandingSource final : public JointTargetSource {
  public:
-  StandingSource(const std::array<LegDimensions, 2>& legs, double hip_height) noexcept;
+  StandingSource(const LegLayout& layout, double hip_height) noexcept;
   const char* name() const noexcept override { return "standing"; }
   void update(double dt, const SensorFrame& sensors, const Command& command,
               JointVector& targets) noexcept override;
@@ -88,7 +94,7 @@ struct OpenLoopGaitParams {
 /// walker.
 class OpenLoopGait final : public JointTargetSource {
  public:
-  OpenLoopGait(const std::array<LegDimensions, 2>& legs, const OpenLoopGaitParams& params) noexcept;
+  OpenLoopGait(const LegLayout& layout, const OpenLoopGaitParams& params) noexcept;
   const char* name() const noexcept override { return "open_loop"; }
   void update(double dt, const SensorFrame& sensors, const Command& command,
               JointVector& targets) noexcept override;
@@ -97,7 +103,7 @@ class OpenLoopGait final : public JointTargetSource {
   const OpenLoopGaitParams& params() const noexcept { return params_; }
 
  private:
-  std::array<LegDimensions, 2> legs_;
+  LegLayout layout_;
   OpenLoopGaitParams params_;
   double time_ = 0;
 };

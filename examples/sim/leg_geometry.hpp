@@ -26,7 +26,8 @@
 
 namespace capstep_sim {
 
-/// Joint angles of one leg [rad] in the model's own axis signs, and whether the target was
+/// Canonical joint angles of one leg [rad] (capstep's axes; the robot's description maps them to
+/// its servos, capstep/robot/description.hpp), and whether the target was
 /// reachable (if not, the leg is stretched toward it, stopping 1 mm short of the singularity).
 struct LegAngles {
   std::array<double, kJointsPerLeg> q{};
@@ -58,9 +59,7 @@ inline LegAngles leg_angles_for_sole(const LegDimensions& dim, const Eigen::Vect
   const double kappa = M_PI - std::acos(cos_knee);
   const double a1 = std::acos(cos_a1);
   const double hip_pitch_angle = -(beta + a1);
-  const std::array<double, kJointsPerLeg> canonical = {yaw, phi, hip_pitch_angle, kappa,
-                                                       -(hip_pitch_angle + kappa), -phi};
-  for (int k = 0; k < kJointsPerLeg; ++k) out.q[k] = dim.axis_sign[k] * canonical[k];
+  out.q = {yaw, phi, hip_pitch_angle, kappa, -(hip_pitch_angle + kappa), -phi};
   return out;
 }
 

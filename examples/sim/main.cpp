@@ -143,15 +143,12 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-std::array<LegDimensions, 2> dimensions(const Robot& robot) {
-  return {robot.legs[left].dimensions, robot.legs[right].dimensions};
-}
-
 std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& robot) {
-  const auto dims = dimensions(robot);
+  const LegLayout layout = leg_layout(robot);
+  const auto& dims = layout.legs;
   if (o.source == "standing") {
     const double leg = std::min(dims[0].thigh + dims[0].shin, dims[1].thigh + dims[1].shin);
-    return std::make_unique<StandingSource>(dims, 0.95 * leg + dims[0].ankle_to_sole);
+    return std::make_unique<StandingSource>(layout, 0.95 * leg + dims[0].ankle_to_sole);
   }
 #ifdef CAPSTEP_SIM_HAVE_WALKER
   if (o.source == "walker") {
@@ -161,7 +158,7 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
     return std::make_unique<WalkerSource>(robot, params);
   }
 #endif
-  return std::make_unique<OpenLoopGait>(dims, OpenLoopGaitParams{});
+  return std::make_unique<OpenLoopGait>(layout, OpenLoopGaitParams{});
 }
 
 /// Largest impulse [N*s] in `direction_deg` (a force for 0.1 s, 2.5 s into walking in place) that
@@ -198,10 +195,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "capstep_sim: %s\n", error.c_str());
     return 1;
   }
-  for (const Leg& leg : robot.legs) {
-    if (!leg.dimensions.closed_form_layout) {
-      std::fprintf(stderr, "capstep_sim: the placeholder sources need hip axes meeting in one point and ankle "
-                           "axes in another, with joint axes along the torso's x/y/z at the zero pose\n");
+  for (int side = 0; side < 2; ++side) {
+    const LegDimensions& dim = robot.legs[side].dimensions;
+    if (!dim.closed_form_layout) {
+      std::fprintf(stderr, "capstep_sim: %s; the closed-form leg (walker and placeholders) needs the hip axes "
+                           "meeting in one point and the ankle axes in another within 1 mm, with the joint axes "
+                           "along the torso's x/y/z at the zero pose\n",
+                   describe_geometry_issue(side, dim.geometry).c_str());
       return 1;
     }
   }

@@ -21,17 +21,97 @@ bool is_collision_geom(const mjModel* m, int geom) {
   return m->geom_contype[geom] != 0 || m->geom_conaffinity[geom] != 0;
 }
 
-/// Distance from point p to the line through a with unit direction u.
-double distance_to_line(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& u) {
-  const Eigen::Vector3d d = p - a;
-  return (d - d.dot(u) * u).norm();
+}  // namespace
+
+std::string leg_joint_label(int side, int joint) {
+  static const char* const names[kJointsPerLeg] = {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"};
+  return std::string(side == left ? "left " : "right ") + (joint >= 0 && joint < kJointsPerLeg ? names[joint] : "?");
 }
 
-}  // namespace
+std::string describe_geometry_issue(int side, const capstep::robot::LegGeometryCheck<double>& g) {
+  using capstep::robot::LegGeometryIssue;
+  char text[256];
+  const std::string who = leg_joint_label(side, g.joint);
+  const std::string other = g.other >= 0 ? leg_joint_label(side, g.other) : std::string();
+  switch (g.issue) {
+    case LegGeometryIssue::none: return "none";
+    case LegGeometryIssue::bad_axis:
+      std::snprintf(text, sizeof text, "%s: zero or non-finite joint axis", who.c_str());
+      break;
+    case LegGeometryIssue::not_aligned:
+      std::snprintf(text, sizeof text, "%s: axis %.2f deg off the torso's x/y/z at the zero pose", who.c_str(),
+                    g.miss * 180 / M_PI);
+      break;
+    case LegGeometryIssue::axes_miss:
+      std::snprintf(text, sizeof text, "%s axis misses the %s axis by %.2f mm (tolerance 1 mm)", who.c_str(),
+                    other.c_str(), g.miss * 1e3);
+      break;
+    case LegGeometryIssue::not_parallel:
+      std::snprintf(text, sizeof text, "%s axis is %.2f deg from parallel to the %s axis", who.c_str(),
+                    g.miss * 180 / M_PI, other.c_str());
+      break;
+    case LegGeometryIssue::offset:
+      std::snprintf(text, sizeof text, "%s centre is %.2f mm off the line below the %s centre (a leg offset)",
+                    who.c_str(), g.miss * 1e3, other.c_str());
+      break;
+  }
+  return text;
+}
 
 std::array<std::string, kLegJoints> default_leg_joint_names() {
   return {"l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch", "l_ankle_roll",
           "r_hip_yaw", "r_hip_roll", "r_hip_pitch", "r_knee", "r_ankle_pitch", "r_ankle_roll"};
+}
+
+void Robot::build_description(const mjModel* m) {
+  capstep::robot::RobotDescription<double>& d = description;
+  for (int i = 0; i < kLegJoints; ++i) {
+    const JointInfo& j = joint(i);
+    capstep::robot::ServoJoint<double>& servo = d.joints[i];
+    servo.axis_sign = legs[i / kJointsPerLeg].dimensions.geometry.axis_sign[i % kJointsPerLeg];
+    servo.zero_offset = m->qpos0[j.qpos_adr];
+    servo.lower = j.limited ? j.range_lower : -std::numeric_limits<double>::infinity();
+    servo.upper = j.limited ? j.range_upper : std::numeric_limits<double>::infinity();
+    const int a = j.actuator_id;
+    if (m->actuator_ctrllimited[a]) {
+      servo.lower = std::max(servo.lower, m->actuator_ctrlrange[2 * a]);
+      servo.upper = std::min(servo.upper, m->actuator_ctrlrange[2 * a + 1]);
+    }
+    servo.stiffness = m->actuator_gainprm[mjNGAIN * a];
+  }
+  const LegDimensions& dim = legs[left].dimensions;
+  d.leg.hip_in_root = dim.hip_in_torso;
+  d.leg.thigh_length = dim.thigh;
+  d.leg.shin_length = dim.shin;
+  d.leg.sole_in_ankle = dim.sole_in_ankle;
+  d.foot_size = 2 * legs[left].sole.half_size;
+  // Each body's mass goes to the frame of the deepest leg joint above it (the torso otherwise),
+  // its CoM relative to that frame's origin in capstep's leg (leg_model.hpp: the hip centre for
+  // the hip joints, the knee below it, the ankle below that; the right leg mirrors the left).
+  std::array<double, kLegJoints + 1> mass{};  // [kLegJoints]: the torso
+  std::array<Eigen::Vector3d, kLegJoints + 1> moment;
+  moment.fill(Eigen::Vector3d::Zero());
+  for (int b : robot_bodies) {
+    int frame = kLegJoints;
+    for (int i = kLegJoints - 1; i >= 0 && frame == kLegJoints; --i) {  // deepest joint first
+      if (is_descendant(m, b, joint(i).body_id)) frame = i;
+    }
+    mass[frame] += m->body_mass[b];
+    moment[frame] += m->body_mass[b] * body_com_zero[b];
+  }
+  for (int f = 0; f <= kLegJoints; ++f) {
+    capstep::robot::LinkMass<double>& link = f == kLegJoints ? d.torso : d.links[f];
+    link.mass = mass[f];
+    if (!(mass[f] > 0)) continue;
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+    if (f < kLegJoints) {
+      const int k = f % kJointsPerLeg;
+      origin = d.leg.hip_for(f < kJointsPerLeg ? capstep::leg::Side::left : capstep::leg::Side::right);
+      if (k >= knee) origin.z() -= d.leg.thigh_length;
+      if (k >= ankle_pitch) origin.z() -= d.leg.shin_length;
+    }
+    link.com = moment[f] / mass[f] - origin;
+  }
 }
 
 Robot::Robot(Robot&& other) noexcept { *this = std::move(other); }
@@ -54,6 +134,10 @@ Robot& Robot::operator=(Robot&& other) noexcept {
     qpos_initial = std::move(other.qpos_initial);
     foot_geoms = std::move(other.foot_geoms);
     nonfoot_geoms = std::move(other.nonfoot_geoms);
+    body_com_zero = std::move(other.body_com_zero);
+    robot_bodies = std::move(other.robot_bodies);
+    torso_from_imu = other.torso_from_imu;
+    description = other.description;
   }
   return *this;
 }
@@ -151,11 +235,11 @@ bool Robot::load(const std::string& model_path, const std::array<std::string, kL
     }
   }
 
-  // The zero pose: model qpos0, torso upright at the origin, leg joints at 0.
+  // The zero pose: model qpos0 (each joint at its ref, the pose the MJCF's bodies are written
+  // in), torso upright at the origin.
   qpos_initial.assign(m->qpos0, m->qpos0 + m->nq);
   mju_copy(data->qpos, m->qpos0, m->nq);
   for (int i = 0; i < 7; ++i) data->qpos[torso_qpos_adr + i] = (i == 3 ? 1.0 : 0.0);
-  for (int index = 0; index < kLegJoints; ++index) data->qpos[joint(index).qpos_adr] = 0.0;
   mj_kinematics(model, data);
   const Eigen::Vector3d torso_pos = to_vec3(data->xpos + 3 * torso_body);
   const Eigen::Matrix3d torso_rot = to_mat3(data->xmat + 9 * torso_body);
@@ -217,31 +301,18 @@ bool Robot::load(const std::string& model_path, const std::array<std::string, kL
     sole.foot_from_sole = foot_rot.transpose();  // sole axes = torso axes at the zero pose
 
     LegDimensions& dim = leg.dimensions;
-    const auto& J = leg.joints;
-    dim.hip_in_torso = J[hip_pitch].anchor_in_torso;
-    dim.ankle_in_torso = J[ankle_pitch].anchor_in_torso;
-    dim.thigh = (J[knee].anchor_in_torso - J[hip_pitch].anchor_in_torso).norm();
-    dim.shin = (J[ankle_pitch].anchor_in_torso - J[knee].anchor_in_torso).norm();
+    capstep::robot::LegAxes<double> axes;
+    for (int k = 0; k < kJointsPerLeg; ++k) axes.joint[k] = {leg.joints[k].anchor_in_torso, leg.joints[k].axis_in_torso};
+    dim.geometry = capstep::robot::check_leg_geometry(axes);
+    dim.closed_form_layout = dim.geometry.status == capstep::Status::ok;
+    dim.hip_in_torso = dim.geometry.hip_centre;
+    dim.ankle_in_torso = dim.geometry.ankle_centre;
+    dim.thigh = dim.geometry.thigh;
+    dim.shin = dim.geometry.shin;
     dim.ankle_to_sole = dim.ankle_in_torso.z() - lowest_centre.z();
     dim.sole_in_ankle = lowest_centre - dim.ankle_in_torso;
-    const Eigen::Vector3d canonical[kJointsPerLeg] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(),
-                                                       Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitY(),
-                                                       Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()};
-    bool aligned = true;
-    for (int k = 0; k < kJointsPerLeg; ++k) {
-      const double dot = J[k].axis_in_torso.dot(canonical[k]);
-      dim.axis_sign[k] = dot >= 0 ? 1 : -1;
-      aligned = aligned && std::fabs(dot) > 1 - 1e-9;
-    }
-    constexpr double tol = 1e-9;
-    const Eigen::Vector3d hip = dim.hip_in_torso, ankle = dim.ankle_in_torso;
-    const Eigen::Vector3d knee_pos = J[knee].anchor_in_torso;
-    dim.closed_form_layout =
-        aligned && distance_to_line(hip, J[hip_yaw].anchor_in_torso, J[hip_yaw].axis_in_torso) < tol &&
-        distance_to_line(hip, J[hip_roll].anchor_in_torso, J[hip_roll].axis_in_torso) < tol &&
-        distance_to_line(ankle, J[ankle_roll].anchor_in_torso, J[ankle_roll].axis_in_torso) < tol &&
-        (knee_pos - hip).head<2>().norm() < tol && (ankle - knee_pos).head<2>().norm() < tol;
   }
+  build_description(m);
   for (int g = 0; g < m->ngeom; ++g) {
     const int b = m->geom_bodyid[g];
     if (!is_collision_geom(m, g) || !is_descendant(m, b, torso_body)) continue;

@@ -12,6 +12,9 @@
 
 #include <mujoco/mujoco.h>
 
+#include "capstep/robot/description.hpp"
+#include "capstep/robot/leg_geometry.hpp"
+
 namespace capstep_sim {
 
 constexpr int kJointsPerLeg = 6;
@@ -53,17 +56,19 @@ struct Sole {
   Eigen::Vector2d half_size = Eigen::Vector2d::Zero();       ///< sole half length, width [m]
 };
 
-/// Leg dimensions at the zero pose, in the torso frame, for closed-form leg geometry.
+/// Leg dimensions at the zero pose, in the torso frame, for closed-form leg geometry: measured
+/// from the joint axis LINES (capstep/robot/leg_geometry.hpp), wherever the anchors sit on them.
 struct LegDimensions {
-  Eigen::Vector3d hip_in_torso = Eigen::Vector3d::Zero();    ///< hip pitch anchor [m]
-  Eigen::Vector3d ankle_in_torso = Eigen::Vector3d::Zero();  ///< ankle pitch anchor [m]
+  Eigen::Vector3d hip_in_torso = Eigen::Vector3d::Zero();    ///< hip centre (hip axes' closest point) [m]
+  Eigen::Vector3d ankle_in_torso = Eigen::Vector3d::Zero();  ///< ankle centre (ankle axes' closest point) [m]
   double thigh = 0;          ///< hip to knee [m]
   double shin = 0;           ///< knee to ankle [m]
   double ankle_to_sole = 0;  ///< ankle to sole plane, vertical [m]
   Eigen::Vector3d sole_in_ankle = Eigen::Vector3d::Zero();  ///< sole centre - ankle, torso axes
-  /// Sign of each joint's axis against the canonical one (yaw +z, roll +x, pitch +y): +1 or -1.
-  std::array<int, kJointsPerLeg> axis_sign{};
-  bool closed_form_layout = false;  ///< hip axes meet in one point, ankle axes in another
+  /// The check of the leg's axes (1 mm, 1 mrad); its axis_sign holds each joint's sign against
+  /// the canonical axis, its issue/joint/miss what is wrong when not ok.
+  capstep::robot::LegGeometryCheck<double> geometry{};
+  bool closed_form_layout = false;  ///< geometry.status == ok
 };
 
 struct Leg {
@@ -102,10 +107,24 @@ class Robot {
   std::vector<Eigen::Vector3d> body_com_zero;  ///< each body's CoM at the zero pose, torso frame [m]
   std::vector<int> robot_bodies;     ///< bodies of the robot (the torso's subtree)
   Eigen::Quaterniond torso_from_imu = Eigen::Quaterniond::Identity();  ///< IMU site in the torso
+  /// The robot as capstep sees it, from the MJCF: each leg joint's axis sign (from the geometry
+  /// check), zero offset (the joint's ref, qpos0), limits (joint range within the actuator's
+  /// ctrlrange) and stiffness (the actuator's kp); the left leg's geometry; every body's mass
+  /// lumped into the leg frame that moves it (the torso for the rest); the left sole's size.
+  capstep::robot::RobotDescription<double> description{};
 
   /// Joint index (0..11) -> JointInfo.
   const JointInfo& joint(int index) const { return legs[index / kJointsPerLeg].joints[index % kJointsPerLeg]; }
+
+ private:
+  void build_description(const mjModel* m);
 };
+
+/// "left hip_pitch": a leg joint's name for messages.
+std::string leg_joint_label(int side, int joint);
+
+/// What is wrong with a leg's geometry, naming the joints and the miss in mm (or degrees).
+std::string describe_geometry_issue(int side, const capstep::robot::LegGeometryCheck<double>& check);
 
 /// MuJoCo's arrays as Eigen values: a 3-vector and a row-major 3x3 matrix.
 inline Eigen::Vector3d to_vec3(const mjtNum* p) { return Eigen::Vector3d(p[0], p[1], p[2]); }

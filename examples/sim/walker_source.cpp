@@ -6,44 +6,7 @@
 namespace capstep_sim {
 
 capstep::gait::BodyModel<double> body_model_from(const Robot& robot) {
-  const LegDimensions& dim = robot.legs[left].dimensions;
-  capstep::leg::LegParametersd leg;
-  leg.hip_in_root = dim.hip_in_torso;
-  leg.thigh_length = dim.thigh;
-  leg.shin_length = dim.shin;
-  leg.sole_in_ankle = dim.sole_in_ankle;
-  capstep::gait::BodyModel<double> body = capstep::gait::make_body_model(leg);
-  if (body.status != capstep::Status::ok) return body;
-  const mjModel* m = robot.model;
-  // Frame of each leg joint k of each side, and its anchor at the zero pose (torso frame).
-  std::array<double, capstep::gait::walker_frames> mass{};
-  std::array<Eigen::Vector3d, capstep::gait::walker_frames> moment;
-  moment.fill(Eigen::Vector3d::Zero());
-  for (int b : robot.robot_bodies) {
-    int frame = 0;  // torso unless a leg joint moves the body
-    for (int side = 0; side < 2 && frame == 0; ++side) {
-      for (int k = kJointsPerLeg - 1; k >= 0; --k) {  // the deepest joint above the body
-        int a = b;
-        while (a > 0 && a != robot.legs[side].joints[k].body_id) a = m->body_parentid[a];
-        if (a == robot.legs[side].joints[k].body_id) {
-          frame = body.frames[side].joint_frame[k];
-          break;
-        }
-      }
-    }
-    mass[frame] += m->body_mass[b];
-    moment[frame] += m->body_mass[b] * robot.body_com_zero[b];
-  }
-  for (int f = 0; f < capstep::gait::walker_frames; ++f) {
-    if (!(mass[f] > 0)) continue;
-    // Leg frames are aligned with the torso at the zero pose, with their origin at the joint.
-    Eigen::Vector3d frame_origin = Eigen::Vector3d::Zero();
-    for (int side = 0; side < 2; ++side)
-      for (int k = 0; k < kJointsPerLeg; ++k)
-        if (body.frames[side].joint_frame[k] == f) frame_origin = robot.legs[side].joints[k].anchor_in_torso;
-    (void)body.tree.set_mass(f, mass[f], moment[f] / mass[f] - frame_origin);
-  }
-  return body;
+  return capstep::gait::make_body_model(robot.description);
 }
 
 capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction) {
@@ -88,7 +51,7 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   // get the thesis' 0.5; stiffer ones (other_humanoid's XM430-like 30) none, where it only
   // destabilises the gait.
   double kp = 0;
-  for (int i = 0; i < kLegJoints; ++i) kp += robot.model->actuator_gainprm[mjNGAIN * robot.joint(i).actuator_id] / kLegJoints;
+  for (const auto& servo : robot.description.joints) kp += servo.stiffness / kLegJoints;
   p.servo.gain = kp > 0 ? std::clamp(30.0 / kp - 1.0, 0.0, 0.5) : 0.0;
   p.servo_correction = servo_correction && p.servo.gain > 0;
   p.heading_feedback = true;  // the simulated IMU's yaw does not drift
@@ -160,13 +123,26 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
 }
 
 WalkerSource::WalkerSource(const Robot& robot, const capstep::gait::WalkerParamsd& params) noexcept
-    : walker_(body_model_from(robot), params), imu_from_torso_(robot.torso_from_imu.conjugate()) {}
+    : walker_(body_model_from(robot), params),
+      description_(robot.description),
+      imu_from_torso_(robot.torso_from_imu.conjugate()) {}
+
+void WalkerSource::to_servo(const capstep::gait::JointVector<double>& canonical, JointVector& targets) noexcept {
+  capstep::gait::JointVector<double> servo;
+  for (int i = 0; i < kLegJoints; ++i) servo[i] = targets[i];
+  (void)capstep::robot::canonical_to_servo(description_, canonical, servo);
+  for (int i = 0; i < kLegJoints; ++i) targets[i] = servo[i];
+}
 
 void WalkerSource::update(double dt, const SensorFrame& sensors, const Command& command,
                           JointVector& targets) noexcept {
   capstep::gait::WalkerInput<double> in;
   in.dt = dt > 0 ? dt : 0.01;
-  for (int i = 0; i < kLegJoints; ++i) in.joint_position[i] = sensors.joint_position[i];
+  // Servo angles -> capstep's canonical joint space (a non-finite reading keeps the last one).
+  capstep::gait::JointVector<double> measured;
+  for (int i = 0; i < kLegJoints; ++i) measured[i] = sensors.joint_position[i];
+  (void)capstep::robot::servo_to_canonical(description_, measured, measured_canonical_);
+  in.joint_position = measured_canonical_;
   in.world_from_torso = (sensors.world_from_imu * imu_from_torso_).toRotationMatrix();
   in.command = {command.vx, command.vy, command.vyaw};
   in.walk_in_place = true;
@@ -177,11 +153,11 @@ void WalkerSource::update(double dt, const SensorFrame& sensors, const Command& 
     in.command = {};
     in.dt = 0.01;
     const auto out = probe.update(in);
-    for (int i = 0; i < kLegJoints; ++i) targets[i] = out.joint_target[i];
+    to_servo(out.joint_target, targets);
     return;
   }
   last_ = walker_.update(in);
-  for (int i = 0; i < kLegJoints; ++i) targets[i] = last_.joint_target[i];
+  to_servo(last_.joint_target, targets);
 }
 
 }  // namespace capstep_sim

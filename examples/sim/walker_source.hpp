@@ -5,14 +5,15 @@
 #include <string>
 
 #include "capstep/gait/walker.hpp"
+#include "capstep/robot/description.hpp"
 #include "joint_sources.hpp"
 #include "robot.hpp"
 
 namespace capstep_sim {
 
-/// The walker's body model from the MJCF: leg parameters from the left leg's dimensions (the
-/// right leg mirrors it), each body's mass lumped into the leg frame that moves it (the torso
-/// frame for everything else, arms and head included).
+/// The walker's body model from the MJCF: make_body_model of the robot's description (leg
+/// parameters from the left leg's dimensions, the right leg mirrors it; each body's mass lumped
+/// into the leg frame that moves it, the torso frame for everything else, arms and head included).
 capstep::gait::BodyModel<double> body_model_from(const Robot& robot);
 
 /// Walker parameters for a robot: CoM height from its standing pose, lateral offset from its hips;
@@ -36,6 +37,8 @@ void use_gravity_feedforward(capstep::gait::WalkerParamsd& params);
 /// use_gravity_feedforward(), so later --set options override its parameters).
 bool set_walker_param(capstep::gait::WalkerParamsd& params, const std::string& name, double value);
 
+/// The walker on the robot's servos: measured angles go to the walker in capstep's canonical
+/// joint space and its targets back to servo space, both through the robot's description.
 class WalkerSource final : public JointTargetSource {
  public:
   WalkerSource(const Robot& robot, const capstep::gait::WalkerParamsd& params) noexcept;
@@ -45,11 +48,15 @@ class WalkerSource final : public JointTargetSource {
   const capstep::gait::WalkerOutput<double>& last() const noexcept { return last_; }
 
  private:
+  /// Canonical targets -> servo targets (clamped to the servo limits; a non-finite target keeps
+  /// the entry of `targets`).
+  void to_servo(const capstep::gait::JointVector<double>& canonical, JointVector& targets) noexcept;
+
   capstep::gait::Walkerd walker_;
+  capstep::robot::RobotDescription<double> description_;
+  capstep::gait::JointVector<double> measured_canonical_ = capstep::gait::JointVector<double>::Zero();
   Eigen::Quaterniond imu_from_torso_;
   capstep::gait::WalkerOutput<double> last_{};
-  JointVector standing_{};
-  bool started_ = false;
 };
 
 }  // namespace capstep_sim

@@ -56,9 +56,7 @@ Robot load_robot(const ModelCase& model) {
   return robot;
 }
 
-std::array<LegDimensions, 2> dims(const Robot& robot) {
-  return {robot.legs[left].dimensions, robot.legs[right].dimensions};
-}
+LegLayout dims(const Robot& robot) { return leg_layout(robot); }
 
 double stand_height(const LegDimensions& d) { return 0.95 * (d.thigh + d.shin) + d.ankle_to_sole; }
 
@@ -106,6 +104,78 @@ TEST_CASE("other_humanoid model: found by its own joint names, its own dimension
   CHECK(error.find("l_hip_yaw") != std::string::npos);
 }
 
+std::array<std::string, kLegJoints> maker_leg_joint_names() {
+  return {"l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ank_pitch", "l_ank_roll",
+          "r_hip_yaw", "r_hip_roll", "r_hip_pitch", "r_knee", "r_ank_pitch", "r_ank_roll"};
+}
+
+TEST_CASE("maker_convention model: loads with only its joint names, signs and offsets found", "[sim]") {
+  const Robot robot = load_robot({"maker_convention.xml", maker_leg_joint_names()});
+  // As written in the model: the right leg's yaw -z, roll -x, pitch joints -y; the left ankle
+  // roll -x; the left knee reads 0.1 and the right hip pitch -0.05 at the zero pose.
+  const int signs[kLegJoints] = {1, 1, 1, 1, 1, -1, -1, -1, -1, -1, -1, 1};
+  for (int i = 0; i < kLegJoints; ++i) {
+    CAPTURE(i);
+    CHECK(robot.description.joints[i].axis_sign == signs[i]);
+    CHECK(robot.description.joints[i].stiffness == 21.0);
+    CHECK(robot.joint(i).force_limit == 5.0);
+    const double offset = i == knee ? 0.1 : (i == kJointsPerLeg + hip_pitch ? -0.05 : 0.0);
+    CHECK(robot.description.joints[i].zero_offset == offset);
+  }
+  // Servo-space limits: the right knee's range is mirrored with its axis.
+  CHECK(robot.description.joints[kJointsPerLeg + knee].lower == -2.4);
+  CHECK(robot.description.joints[kJointsPerLeg + knee].upper == 0.1);
+  for (int side = 0; side < 2; ++side) {
+    const LegDimensions& d = robot.legs[side].dimensions;
+    CAPTURE(side);
+    INFO(describe_geometry_issue(side, d.geometry));
+    REQUIRE(d.closed_form_layout);
+    // The hip centre from the axis lines, not the anchors (hip pitch 19 mm outward, roll 22 mm
+    // behind): the left roll line passes 0.3 mm outward, the centre moves by less than that.
+    const Eigen::Vector3d hip(0.005, side == left ? 0.052 : -0.052, -0.03);
+    CHECK((d.hip_in_torso - hip).norm() < (side == left ? 3e-4 : 1e-12));
+    CHECK(d.thigh == Approx(0.128).margin(1e-12));
+    CHECK(d.shin == Approx(0.122).margin(1e-12));
+    CHECK(d.ankle_to_sole == Approx(0.038).margin(1e-12));
+  }
+  CHECK(robot.description.leg.thigh_length == Approx(0.128).margin(1e-12));
+  CHECK(robot.description.total_mass() == Approx(robot.total_mass).epsilon(1e-12));
+  CHECK(robot.description.foot_size.x() == Approx(0.13));
+}
+
+TEST_CASE("maker_convention model: the standing pose holds 5 s through the description's mapping", "[sim]") {
+  Robot robot = load_robot({"maker_convention.xml", maker_leg_joint_names()});
+  StandingSource source(dims(robot), stand_height(robot.legs[left].dimensions));
+  SimConfig config;
+  config.duration = 5;
+  const SimResult r = run_simulation(robot, source, config);
+  CHECK_FALSE(r.metrics.fell);
+  CHECK(r.metrics.com_height_max - r.metrics.com_height_min < 2e-3);
+}
+
+TEST_CASE("a leg whose hip axes miss by 5 mm is refused, naming the joints and the miss", "[sim]") {
+  std::ifstream in(kModelDir + "/maker_convention.xml");
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string anchor = "pos=\"-0.022 0.0003 0\"";
+  const std::size_t at = xml.find(anchor);
+  REQUIRE(at != std::string::npos);
+  xml.replace(at, anchor.size(), "pos=\"-0.022 0.005 0\"");
+  const std::string path = "/tmp/capstep_test_maker_convention_5mm.xml";
+  {
+    std::ofstream out(path);
+    out << xml;
+  }
+  Robot robot;
+  std::string error;
+  REQUIRE(robot.load(path, maker_leg_joint_names(), error));
+  std::remove(path.c_str());
+  const LegDimensions& d = robot.legs[left].dimensions;
+  CHECK_FALSE(d.closed_form_layout);
+  CHECK(robot.legs[right].dimensions.closed_form_layout);
+  CHECK(describe_geometry_issue(left, d.geometry) ==
+        "left hip_roll axis misses the left hip_yaw axis by 5.00 mm (tolerance 1 mm)");
+}
+
 TEST_CASE("closed-form leg geometry puts the sole where MuJoCo's FK finds it", "[sim]") {
   auto rng = capstep_test::seeded_rng(501);
   for (const ModelCase& model : kModels) {
@@ -125,10 +195,16 @@ TEST_CASE("closed-form leg geometry puts the sole where MuJoCo's FK finds it", "
       const LegAngles angles = leg_angles_for_sole(dim, sole_from_hip, yaw);
       CAPTURE(model.file, side, yaw, sole_from_hip.transpose());
       if (!angles.reachable) continue;  // a corner of the box beyond the stretched leg
-      ++checked;
       mju_copy(d->qpos, m->qpos0, m->nq);
       for (int i = 0; i < 7; ++i) d->qpos[robot.torso_qpos_adr + i] = (i == 3 ? 1.0 : 0.0);
-      for (int k = 0; k < kJointsPerLeg; ++k) d->qpos[robot.legs[side].joints[k].qpos_adr] = angles.q[k];
+      bool within_limits = true;
+      for (int k = 0; k < kJointsPerLeg; ++k) {  // canonical -> servo, the description's mapping
+        const auto& servo = robot.description.joints[side * kJointsPerLeg + k];
+        within_limits = within_limits &&
+                        servo.to_servo(angles.q[k], d->qpos[robot.legs[side].joints[k].qpos_adr]) == capstep::Status::ok;
+      }
+      if (!within_limits) continue;
+      ++checked;
       mj_kinematics(m, d);
       const Sole& sole = robot.legs[side].sole;
       const Eigen::Matrix3d R_torso = to_mat3(d->xmat + 9 * robot.torso_body);

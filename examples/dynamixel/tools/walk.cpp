@@ -5,9 +5,9 @@
 //                    [--torque-off-on-exit] [--no-stdin] [--turnaround-us US]
 //
 // Sequence: ping every mapped servo, torque on, soft start from the present pose to the walker's
-// standing pose (smoothstep over --soft-start seconds), then the control loop at --rate: present
-// positions -> walker -> joint targets -> limits -> direction/offset -> ticks -> sync write, sync
-// read; velocity commands from the command line and, live, from stdin (one "vx vy vyaw" line at a
+// standing pose (smoothstep over --soft-start seconds, in servo space), then the control loop at
+// --rate: present positions -> the map's robot description (sign, offset) -> walker -> joint
+// targets -> description (sign, offset, servo limits) -> ticks -> sync write, sync read; velocity commands from the command line and, live, from stdin (one "vx vy vyaw" line at a
 // time); a live status line on stderr (achieved cycle rate, walker state, steps, bus errors).
 // SIGINT/SIGTERM (or --duration) stops: the command goes to zero, the walker stops to standing
 // (at most 5 s), the pose is held for 0.5 s, torque is switched off only with
@@ -32,8 +32,10 @@
 #include <string>
 #include <vector>
 
+#include "capstep/gait/body_model.hpp"
 #include "capstep/gait/darwin_op.hpp"
 #include "capstep/gait/walker.hpp"
+#include "capstep/robot/description.hpp"
 #include "dxl/bus.hpp"
 #include "dxl/clock.hpp"
 #include "dxl/control_table.hpp"
@@ -44,17 +46,65 @@ namespace {
 using namespace capstep::dxl;
 using capstep::Status;
 
+constexpr const char* kLegJointNames[6] = {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ank_pitch", "ank_roll"};
+
+/// "l_hip_yaw" .. "r_ank_roll" for walker joint k (0..11).
+std::string leg_joint_name(int k) { return std::string(k < 6 ? "l_" : "r_") + kLegJointNames[k % 6]; }
+
+/// The walker joint index of a map name, -1 for a joint that is not a leg joint.
+int leg_joint_index(const std::string& name) {
+  for (int k = 0; k < capstep::gait::walker_joints; ++k) {
+    if (name == leg_joint_name(k)) return k;
+  }
+  return -1;
+}
+
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
+/// One servo of the map. Its angle in the joint convention the walker uses (capstep's canonical
+/// axes for the leg joints) maps to the servo's angle through `servo` (sign, zero offset, limits
+/// in servo space; capstep/robot/description.hpp, equation (1)).
 struct Joint {
   std::string name;
   std::uint8_t id;
-  int direction;
-  double zero_offset_rad, min_rad, max_rad, initial_rad;
+  capstep::robot::ServoJoint<double> servo;
+  double initial_rad;  ///< [rad] joint convention
 };
 
-bool load_map(const std::string& path, std::vector<Joint>& joints) {
+/// Reads a joint map: one servo a line (name id direction zero_offset_rad min_rad max_rad
+/// initial_rad; min/max in the joint convention, turned into servo-space limits here) and, optionally,
+/// "body KEY VALUES" lines describing the robot (defaults: capstep's DARwIn-OP-class description):
+///   body hip_in_torso X Y Z      left hip centre [m]     body thigh L / body shin L     [m]
+///   body sole_in_ankle X Y Z     left sole centre [m]    body foot_size LENGTH WIDTH    [m]
+///   body torso M CX CY CZ        [kg], CoM [m]           body link JOINT M CX CY CZ     [kg], [m]
+///   body stiffness KP            every leg servo's kp [N*m/rad]
+bool parse_body_line(std::istringstream& ss, capstep::robot::RobotDescription<double>& d) {
+  std::string key;
+  if (!(ss >> key)) return false;
+  auto vec3 = [&](Eigen::Vector3d& v) { return static_cast<bool>(ss >> v.x() >> v.y() >> v.z()); };
+  if (key == "hip_in_torso") return vec3(d.leg.hip_in_root);
+  if (key == "sole_in_ankle") return vec3(d.leg.sole_in_ankle);
+  if (key == "thigh") return static_cast<bool>(ss >> d.leg.thigh_length);
+  if (key == "shin") return static_cast<bool>(ss >> d.leg.shin_length);
+  if (key == "foot_size") return static_cast<bool>(ss >> d.foot_size.x() >> d.foot_size.y());
+  if (key == "torso") return static_cast<bool>(ss >> d.torso.mass) && vec3(d.torso.com);
+  if (key == "stiffness") {
+    double kp = 0;
+    if (!(ss >> kp)) return false;
+    for (auto& j : d.joints) j.stiffness = kp;
+    return true;
+  }
+  if (key == "link") {
+    std::string joint;
+    if (!(ss >> joint)) return false;
+    const int k = leg_joint_index(joint);
+    return k >= 0 && static_cast<bool>(ss >> d.links[k].mass) && vec3(d.links[k].com);
+  }
+  return false;
+}
+
+bool load_map(const std::string& path, std::vector<Joint>& joints, capstep::robot::RobotDescription<double>& body) {
   std::ifstream in(path);
   if (!in) return false;
   std::string line;
@@ -65,65 +115,86 @@ bool load_map(const std::string& path, std::vector<Joint>& joints) {
     Joint j;
     int id = 0;
     if (!(ss >> j.name)) continue;
-    if (!(ss >> id >> j.direction >> j.zero_offset_rad >> j.min_rad >> j.max_rad >> j.initial_rad) ||
-        id < 0 || id > 252 || (j.direction != 1 && j.direction != -1) || !(j.min_rad <= j.max_rad)) {
+    if (j.name == "body") {
+      if (!parse_body_line(ss, body)) {
+        std::fprintf(stderr, "capstep_dxl_walk: bad body line: %s\n", line.c_str());
+        return false;
+      }
+      continue;
+    }
+    double min_rad = 0, max_rad = 0;
+    if (!(ss >> id >> j.servo.axis_sign >> j.servo.zero_offset >> min_rad >> max_rad >> j.initial_rad) ||
+        id < 0 || id > 252 || (j.servo.axis_sign != 1 && j.servo.axis_sign != -1) || !(min_rad <= max_rad)) {
       std::fprintf(stderr, "capstep_dxl_walk: bad joint map line: %s\n", line.c_str());
       return false;
     }
+    const double a = j.servo.axis_sign * min_rad + j.servo.zero_offset, b = j.servo.axis_sign * max_rad + j.servo.zero_offset;
+    j.servo.lower = std::min(a, b);
+    j.servo.upper = std::max(a, b);
     j.id = static_cast<std::uint8_t>(id);
     joints.push_back(j);
   }
-  return !joints.empty() && joints.size() <= 32;
+  return !joints.empty() && joints.size() <= 32 && body.validate() == Status::ok;
 }
 
 struct Command {
   double vx = 0, vy = 0, vyaw = 0;  // [m/s], [m/s], [rad/s]
 };
 
-/// The joint targets: capstep's reference walker (capstep/gait/walker.hpp) on the DARwIn-OP-class
-/// body of capstep/gait/darwin_op.hpp (the library's default leg, link masses of a 2.9 kg robot). Leg joints are found in the
-/// map by name (l_/r_ + hip_yaw, hip_roll, hip_pitch, knee, ank_pitch, ank_roll); the map's
-/// direction and zero offset turn capstep's joint angles into servo angles. Joints that are not
-/// leg joints (arms, head) hold their initial pose. The bus has no IMU: the torso is taken as
-/// upright, so a fall is not detected here; give the walker your IMU's orientation.
+/// The joint targets: capstep's reference walker (capstep/gait/walker.hpp) on the map's robot
+/// description (its "body" lines over capstep/gait/darwin_op.hpp's DARwIn-OP-class defaults).
+/// Leg joints are found in the map by name (l_/r_ + hip_yaw, hip_roll, hip_pitch, knee,
+/// ank_pitch, ank_roll); their sign, zero offset and limits become the description's servos, which
+/// map the servos' angles to the walker's canonical joint space and its targets back. Joints that
+/// are not leg joints (arms, head) hold their initial pose. The bus has no IMU: the torso is taken
+/// as upright, so a fall is not detected here; give the walker your IMU's orientation.
 class WalkerTargetSource {
  public:
-  static constexpr const char* leg_joint_names[6] = {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ank_pitch", "ank_roll"};
-
-  /// Empty string when every leg joint is in the map, else the first missing name.
-  std::string bind(const std::vector<Joint>& joints) {
+  /// Empty string when every leg joint is in the map, else the first missing name. Builds the
+  /// walker on `description` with the map's leg servos.
+  std::string bind(const std::vector<Joint>& joints, capstep::robot::RobotDescription<double> description) {
     for (int k = 0; k < capstep::gait::walker_joints; ++k) {
-      const std::string name = std::string(k < 6 ? "l_" : "r_") + leg_joint_names[k % 6];
       walker_index_of_[k] = -1;
       for (std::size_t i = 0; i < joints.size(); ++i) {
-        if (joints[i].name == name) walker_index_of_[k] = static_cast<int>(i);
+        if (leg_joint_index(joints[i].name) == k) walker_index_of_[k] = static_cast<int>(i);
       }
-      if (walker_index_of_[k] < 0) return name;
+      if (walker_index_of_[k] < 0) return leg_joint_name(k);
+      const double kp = description.joints[k].stiffness;
+      description.joints[k] = joints[walker_index_of_[k]].servo;
+      description.joints[k].stiffness = kp;
     }
+    description_ = description;
+    capstep::gait::WalkerParams<double> params = capstep::gait::darwin_op_walker_params<double>();
+    params.limits.lateral_offset = std::fabs(description.leg.hip_in_root.y() + description.leg.sole_in_ankle.y());
+    walker_ = capstep::gait::Walkerd(capstep::gait::make_body_model(description), params);
     return {};
   }
 
-  /// One control cycle. measured_rad: joint angles read back (capstep convention), NaN where a
-  /// servo did not answer; out_rad: every joint's target.
-  void update(double dt, const Command& cmd, const std::vector<Joint>& joints, const double* measured_rad,
-              double* out_rad) {
+  /// One control cycle. servo_rad: every servo's angle read back, NaN where a servo did not
+  /// answer; out_servo_rad: every servo's target.
+  void update(double dt, const Command& cmd, const std::vector<Joint>& joints, const double* servo_rad,
+              double* out_servo_rad) {
     capstep::gait::WalkerInput<double> in;
     in.dt = dt;
-    for (int k = 0; k < capstep::gait::walker_joints; ++k) {
-      const double q = measured_rad[walker_index_of_[k]];
-      in.joint_position(k) = std::isfinite(q) ? q : last_.joint_target(k);
-    }
+    capstep::gait::JointVector<double> measured;
+    for (int k = 0; k < capstep::gait::walker_joints; ++k) measured[k] = servo_rad[walker_index_of_[k]];
+    in.joint_position = last_.joint_target;  // a servo that did not answer: its last target
+    (void)capstep::robot::servo_to_canonical(description_, measured, in.joint_position);
     in.command = capstep::gait::VelocityCommand<double>{cmd.vx, cmd.vy, cmd.vyaw};
     last_ = walker_.update(in);
     if (last_.exchanged) ++steps_;
-    for (std::size_t i = 0; i < joints.size(); ++i) out_rad[i] = joints[i].initial_rad;
-    for (int k = 0; k < capstep::gait::walker_joints; ++k) out_rad[walker_index_of_[k]] = last_.joint_target(k);
+    for (std::size_t i = 0; i < joints.size(); ++i) (void)joints[i].servo.to_servo(joints[i].initial_rad, out_servo_rad[i]);
+    capstep::gait::JointVector<double> target;
+    for (int k = 0; k < capstep::gait::walker_joints; ++k) target[k] = out_servo_rad[walker_index_of_[k]];
+    (void)capstep::robot::canonical_to_servo(description_, last_.joint_target, target);
+    for (int k = 0; k < capstep::gait::walker_joints; ++k) out_servo_rad[walker_index_of_[k]] = target[k];
   }
 
   capstep::gait::WalkerState state() const { return last_.state; }
   long steps() const { return steps_; }
 
  private:
+  capstep::robot::RobotDescription<double> description_ = capstep::gait::darwin_op_description<double>();
   capstep::gait::Walkerd walker_{capstep::gait::darwin_op_body<double>(),
                                  capstep::gait::darwin_op_walker_params<double>()};
   capstep::gait::WalkerOutput<double> last_{};
@@ -131,12 +202,13 @@ class WalkerTargetSource {
   long steps_ = 0;
 };
 
-std::int32_t joint_to_ticks(const Joint& j, double angle_rad) {
-  const double limited = std::min(j.max_rad, std::max(j.min_rad, std::isfinite(angle_rad) ? angle_rad : j.initial_rad));
-  return Unitsd::rad_to_ticks(j.direction * limited + j.zero_offset_rad);
-}
-double ticks_to_joint(const Joint& j, std::int32_t ticks) {
-  return (Unitsd::ticks_to_rad(ticks) - j.zero_offset_rad) * j.direction;
+/// A servo angle [rad] as goal ticks, clamped to the servo's limits (a non-finite angle: the
+/// servo's initial pose).
+std::int32_t servo_to_ticks(const Joint& j, double servo_rad) {
+  double initial = 0;
+  (void)j.servo.to_servo(j.initial_rad, initial);
+  const double u = std::isfinite(servo_rad) ? std::min(j.servo.upper, std::max(j.servo.lower, servo_rad)) : initial;
+  return Unitsd::rad_to_ticks(u);
 }
 
 /// Reads complete "vx vy vyaw" lines available on stdin without blocking.
@@ -208,12 +280,13 @@ int main(int argc, char** argv) {
     return usage();
   }
   std::vector<Joint> joints;
-  if (!load_map(map_path, joints)) {
+  capstep::robot::RobotDescription<double> body = capstep::gait::darwin_op_description<double>();
+  if (!load_map(map_path, joints, body)) {
     std::fprintf(stderr, "capstep_dxl_walk: cannot read joint map %s\n", map_path.c_str());
     return 2;
   }
   static WalkerTargetSource source;  // static: the walker's state stays off the stack
-  const std::string missing_leg_joint = source.bind(joints);
+  const std::string missing_leg_joint = source.bind(joints, body);
   if (!missing_leg_joint.empty()) {
     std::fprintf(stderr, "capstep_dxl_walk: joint map %s lacks the leg joint %s\n", map_path.c_str(),
                  missing_leg_joint.c_str());
@@ -259,13 +332,13 @@ int main(int argc, char** argv) {
   std::uint8_t on[32], goals[32 * 4], present[32 * 4];
   std::fill(on, on + 32, 1);
   ServoReply replies[32];
-  double start_rad[32], target_rad[32];
+  double start_rad[32], target_rad[32];  // servo space [rad]
   // Start from where the servos are (a servo that does not answer starts at its initial pose).
   (void)bus.sync_read(ct.present_position.address, psize, ids, n, present, replies);
   for (std::size_t i = 0; i < n; ++i) {
-    start_rad[i] = replies[i].status == Status::ok
-                       ? ticks_to_joint(joints[i], static_cast<std::int32_t>(read_le(present + psize * i, psize)))
-                       : joints[i].initial_rad;
+    (void)joints[i].servo.to_servo(joints[i].initial_rad, start_rad[i]);
+    if (replies[i].status == Status::ok)
+      start_rad[i] = Unitsd::ticks_to_rad(static_cast<std::int32_t>(read_le(present + psize * i, psize)));
   }
   if (bus.sync_write(ct.torque_enable.address, 1, ids, n, on) != Status::ok) {
     std::fprintf(stderr, "capstep_dxl_walk: torque-on write failed\n");
@@ -304,13 +377,13 @@ int main(int argc, char** argv) {
     const double s = blend * blend * (3 - 2 * blend);  // smoothstep
     for (std::size_t i = 0; i < n; ++i) {
       const double q = start_rad[i] + s * (target_rad[i] - start_rad[i]);
-      write_le(static_cast<std::uint32_t>(joint_to_ticks(joints[i], q)), goals + gsize * i, gsize);
+      write_le(static_cast<std::uint32_t>(servo_to_ticks(joints[i], q)), goals + gsize * i, gsize);
     }
     (void)bus.sync_write(ct.goal_position.address, gsize, ids, n, goals);
     (void)bus.sync_read(ct.present_position.address, psize, ids, n, present, replies);
     for (std::size_t i = 0; i < n; ++i) {
       measured_rad[i] = replies[i].status == Status::ok
-                            ? ticks_to_joint(joints[i], static_cast<std::int32_t>(read_le(present + psize * i, psize)))
+                            ? Unitsd::ticks_to_rad(static_cast<std::int32_t>(read_le(present + psize * i, psize)))
                             : std::numeric_limits<double>::quiet_NaN();
     }
     ++cycles;

@@ -32,6 +32,7 @@
 #include "capstep/capture_step/controller.hpp"
 #include "capstep/capture_step/params.hpp"
 #include "capstep/curves.hpp"
+#include "capstep/gait/body_model.hpp"
 #include "capstep/gait/command.hpp"
 #include "capstep/gait/gravity_feedforward.hpp"
 #include "capstep/gait/motion.hpp"
@@ -48,36 +49,6 @@
 
 namespace capstep {
 namespace gait {
-
-inline constexpr int walker_joints = 12;  ///< left hip yaw .. ankle roll, then the right leg
-inline constexpr int walker_frames = 15;  ///< torso + 2 x (6 joint frames + sole)
-
-template <typename Scalar>
-using JointVector = Eigen::Matrix<Scalar, walker_joints, 1>;
-
-/// The robot as the walker sees it: leg geometry and a mass model (torso + both legs).
-template <typename Scalar>
-struct BodyModel {
-  kinematics::KinematicTree<Scalar, walker_joints, walker_frames> tree;
-  leg::LegParameters<Scalar> leg;
-  leg::LegFrames frames[2];  ///< [0] left, [1] right
-  Status status = Status::invalid_parameter;
-};
-
-/// Builds the tree (torso root, left leg, right leg; joints 0..5 left, 6..11 right). Set the link
-/// masses afterwards with tree.set_mass(frames[side].joint_frame[k], ...) and the torso's
-/// (everything not in a leg) with tree.set_mass(0, ...).
-template <typename Scalar>
-[[nodiscard]] inline BodyModel<Scalar> make_body_model(const leg::LegParameters<Scalar>& leg_params) noexcept {
-  BodyModel<Scalar> body;
-  body.leg = leg_params;
-  body.frames[0] = leg::add_leg(body.tree, 0, leg_params, leg::Side::left);
-  body.frames[1] = leg::add_leg(body.tree, 0, leg_params, leg::Side::right);
-  body.status = body.frames[0].status == Status::ok && body.frames[1].status == Status::ok && body.tree.complete()
-                    ? Status::ok
-                    : Status::invalid_parameter;
-  return body;
-}
 
 template <typename Scalar>
 struct WalkerParams {

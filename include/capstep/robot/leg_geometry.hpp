@@ -1,0 +1,186 @@
+// A leg's real geometry from its joint axes: checks that a leg as its maker modelled it (each
+// joint an axis line through an anchor, torso frame, zero pose) has the layout capstep's closed-
+// form leg (leg_model.hpp) assumes, within a tolerance, and measures it.
+//
+// Makers put a joint's anchor where its servo sits, anywhere along the axis, so the check
+// compares axis LINES, never anchor points. Lines p = a_i + t u_i, p = a_j + s u_j (u unit):
+//   d_ij = |(a_j - a_i) . (u_i x u_j)| / |u_i x u_j|          (skew lines)
+//   d_ij = |(a_j - a_i) x u_i|                                 (parallel lines)           (1)
+// The hip centre is the point closest to the three hip lines, the ankle centre to the two ankle
+// lines, in the least-squares sense:  sum_i (I - u_i u_i^T) p = sum_i (I - u_i u_i^T) a_i   (2)
+// The knee centre is the point of the knee line closest to the hip centre. The closed form needs
+// each axis along its canonical one (yaw z, roll x, pitch y; either sign), the hip lines meeting,
+// the ankle lines meeting, the knee and ankle pitch axes parallel to the hip pitch axis (they are
+// all along y), the knee and ankle centres straight below the hip centre.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "capstep/kinematics/transform.hpp"
+#include "capstep/leg/leg_model.hpp"
+#include "capstep/status.hpp"
+
+namespace capstep {
+namespace robot {
+
+/// A joint's axis line at the zero pose, torso frame.
+template <typename Scalar>
+struct AxisLine {
+  kinematics::Vector3<Scalar> anchor = kinematics::Vector3<Scalar>::Zero();  ///< a point on it [m]
+  kinematics::Vector3<Scalar> axis = kinematics::Vector3<Scalar>::UnitZ();   ///< direction (any length > 0)
+};
+
+/// The six joints of one leg, hip yaw .. ankle roll (leg::LegJoint order).
+template <typename Scalar>
+struct LegAxes {
+  AxisLine<Scalar> joint[6];
+};
+
+enum class LegGeometryIssue : int {
+  none = 0,
+  bad_axis,       ///< a non-finite anchor or a zero / non-finite axis
+  not_aligned,    ///< an axis is not along its canonical one; miss is the angle [rad]
+  axes_miss,      ///< two hip lines or the two ankle lines miss each other; miss by (1) [m]
+  not_parallel,   ///< the knee or ankle pitch axis is not parallel to hip pitch; miss [rad]
+  offset,         ///< the knee or ankle centre is not below the hip centre; miss [m]
+};
+
+constexpr const char* to_string(LegGeometryIssue issue) noexcept {
+  switch (issue) {
+    case LegGeometryIssue::none: return "none";
+    case LegGeometryIssue::bad_axis: return "bad_axis";
+    case LegGeometryIssue::not_aligned: return "not_aligned";
+    case LegGeometryIssue::axes_miss: return "axes_miss";
+    case LegGeometryIssue::not_parallel: return "not_parallel";
+    case LegGeometryIssue::offset: return "offset";
+  }
+  return "unknown";
+}
+
+/// Tolerances of check_leg_geometry.
+template <typename Scalar>
+struct LegGeometryTolerance {
+  Scalar distance = Scalar(1e-3);  ///< [m] line misses (1) and centre offsets
+  Scalar angle = Scalar(1e-3);     ///< [rad] axis alignment and parallelism
+};
+
+/// The check's verdict and the leg as measured (centres and lengths valid when status is ok,
+/// else as far as measured).
+template <typename Scalar>
+struct LegGeometryCheck {
+  Status status = Status::invalid_parameter;  ///< ok, invalid_input (bad_axis), invalid_parameter
+  LegGeometryIssue issue = LegGeometryIssue::none;
+  int joint = -1;        ///< the joint at fault (leg::LegJoint), -1 when ok
+  int other = -1;        ///< the joint it is measured against, -1 when none
+  Scalar miss = Scalar(0);  ///< the measured miss, [m] or [rad] (see issue)
+  int axis_sign[6] = {1, 1, 1, 1, 1, 1};  ///< each axis against its canonical one
+  kinematics::Vector3<Scalar> hip_centre = kinematics::Vector3<Scalar>::Zero();    ///< (2) [m]
+  kinematics::Vector3<Scalar> knee_centre = kinematics::Vector3<Scalar>::Zero();   ///< [m]
+  kinematics::Vector3<Scalar> ankle_centre = kinematics::Vector3<Scalar>::Zero();  ///< (2) [m]
+  Scalar thigh = Scalar(0);  ///< hip centre to knee centre [m]
+  Scalar shin = Scalar(0);   ///< knee centre to ankle centre [m]
+};
+
+namespace detail {
+
+/// Distance between two lines with unit directions, (1).
+template <typename Scalar>
+Scalar line_distance(const AxisLine<Scalar>& a, const AxisLine<Scalar>& b) noexcept {
+  const kinematics::Vector3<Scalar> d = b.anchor - a.anchor;
+  const kinematics::Vector3<Scalar> n = a.axis.cross(b.axis);
+  const Scalar sin_angle = n.norm();
+  if (sin_angle > Scalar(1e-6)) return std::fabs(d.dot(n)) / sin_angle;
+  return d.cross(a.axis).norm();
+}
+
+/// The point closest to three lines with unit directions not all parallel, (2).
+template <typename Scalar>
+kinematics::Vector3<Scalar> closest_point(const AxisLine<Scalar> (&lines)[3]) noexcept {
+  Eigen::Matrix<Scalar, 3, 3> A = Eigen::Matrix<Scalar, 3, 3>::Zero();
+  kinematics::Vector3<Scalar> b = kinematics::Vector3<Scalar>::Zero();
+  for (const AxisLine<Scalar>& line : lines) {
+    const Eigen::Matrix<Scalar, 3, 3> P = Eigen::Matrix<Scalar, 3, 3>::Identity() - line.axis * line.axis.transpose();
+    A += P;
+    b += P * line.anchor;
+  }
+  return A.partialPivLu().solve(b);
+}
+
+/// The point closest to two non-parallel lines with unit directions: the midpoint of their common
+/// perpendicular, (2) for two lines (whose A is singular along u_1 x u_2).
+template <typename Scalar>
+kinematics::Vector3<Scalar> closest_point(const AxisLine<Scalar>& a, const AxisLine<Scalar>& b) noexcept {
+  const kinematics::Vector3<Scalar> w = a.anchor - b.anchor;
+  const Scalar c = a.axis.dot(b.axis), den = Scalar(1) - c * c;
+  const Scalar da = a.axis.dot(w), db = b.axis.dot(w);
+  const Scalar t = (c * db - da) / den, s = (db - c * da) / den;  // a.anchor + t u_a, b.anchor + s u_b
+  return (a.anchor + t * a.axis + b.anchor + s * b.axis) / Scalar(2);
+}
+
+template <typename Scalar>
+kinematics::Vector3<Scalar> closest_on_line(const AxisLine<Scalar>& line,
+                                            const kinematics::Vector3<Scalar>& p) noexcept {
+  return line.anchor + (p - line.anchor).dot(line.axis) * line.axis;
+}
+
+}  // namespace detail
+
+/// Checks and measures one leg (see the file comment); the first fault in chain order is reported.
+template <typename Scalar>
+[[nodiscard]] inline LegGeometryCheck<Scalar> check_leg_geometry(
+    const LegAxes<Scalar>& axes, const LegGeometryTolerance<Scalar>& tolerance = {}) noexcept {
+  using V = kinematics::Vector3<Scalar>;
+  using namespace leg;
+  LegGeometryCheck<Scalar> out;
+  const V canonical[6] = {V::UnitZ(), V::UnitX(), V::UnitY(), V::UnitY(), V::UnitY(), V::UnitX()};
+  AxisLine<Scalar> line[6];
+  auto fail = [&](LegGeometryIssue issue, int joint, int other, Scalar miss) {
+    out.issue = issue;
+    out.joint = joint;
+    out.other = other;
+    out.miss = miss;
+    out.status = issue == LegGeometryIssue::bad_axis ? Status::invalid_input : Status::invalid_parameter;
+    return out;
+  };
+  for (int k = 0; k < 6; ++k) {
+    const Scalar n = axes.joint[k].axis.norm();
+    if (!axes.joint[k].anchor.allFinite() || !std::isfinite(n) || !(n > Scalar(0)))
+      return fail(LegGeometryIssue::bad_axis, k, -1, Scalar(0));
+    line[k] = {axes.joint[k].anchor, axes.joint[k].axis / n};
+    const Scalar dot = line[k].axis.dot(canonical[k]);
+    out.axis_sign[k] = dot >= Scalar(0) ? 1 : -1;
+    const Scalar angle = line[k].axis.cross(canonical[k]).norm();
+    if (!(angle <= tolerance.angle) || dot == Scalar(0))
+      return fail(LegGeometryIssue::not_aligned, k, -1, std::asin(angle < Scalar(1) ? angle : Scalar(1)));
+  }
+  const int pairs[4][2] = {{hip_yaw, hip_roll}, {hip_yaw, hip_pitch}, {hip_roll, hip_pitch},
+                           {ankle_pitch, ankle_roll}};
+  for (const auto& p : pairs) {
+    const Scalar d = detail::line_distance(line[p[0]], line[p[1]]);
+    if (!(d <= tolerance.distance)) return fail(LegGeometryIssue::axes_miss, p[1], p[0], d);
+  }
+  for (int k : {int(knee), int(ankle_pitch)}) {
+    const Scalar angle = line[k].axis.cross(line[hip_pitch].axis).norm();
+    if (!(angle <= tolerance.angle)) return fail(LegGeometryIssue::not_parallel, k, hip_pitch, angle);
+  }
+  const AxisLine<Scalar> hip_lines[3] = {line[hip_yaw], line[hip_roll], line[hip_pitch]};
+  out.hip_centre = detail::closest_point(hip_lines);
+  out.ankle_centre = detail::closest_point(line[ankle_pitch], line[ankle_roll]);
+  out.knee_centre = detail::closest_on_line(line[knee], out.hip_centre);
+  const V thigh = out.knee_centre - out.hip_centre, shin = out.ankle_centre - out.knee_centre;
+  out.thigh = -thigh.z();
+  out.shin = -shin.z();
+  const Scalar knee_offset = thigh.template head<2>().norm(), ankle_offset = shin.template head<2>().norm();
+  if (!(knee_offset <= tolerance.distance) || !(out.thigh > Scalar(0)))
+    return fail(LegGeometryIssue::offset, knee, hip_pitch, knee_offset);
+  if (!(ankle_offset <= tolerance.distance) || !(out.shin > Scalar(0)))
+    return fail(LegGeometryIssue::offset, ankle_pitch, knee, ankle_offset);
+  out.status = Status::ok;
+  return out;
+}
+
+}  // namespace robot
+}  // namespace capstep
