@@ -8,8 +8,10 @@ function(capstep_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE capstep_test_main capstep_alloc_counter capstep::capstep
                         capstep_warnings)
+  # --warn NoTests: a ctest entry whose name matches no test case (e.g. a name that ctest split
+  # at a ';') fails instead of passing silently.
   catch_discover_tests(${name}
-    TEST_PREFIX "${name}: "
+    TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests
     PROPERTIES ENVIRONMENT "RC_PARAMS=${CAPSTEP_RC_PARAMS}" TIMEOUT 300)
 endfunction()
 
@@ -83,7 +85,7 @@ if(TARGET capstep_sim_core)
   endif()
   target_link_libraries(test_sim PRIVATE capstep_test_main capstep_alloc_counter capstep_sim_core
                         capstep_warnings)
-  catch_discover_tests(test_sim TEST_PREFIX "test_sim: "
+  catch_discover_tests(test_sim TEST_PREFIX "test_sim: " EXTRA_ARGS --warn NoTests
     PROPERTIES ENVIRONMENT "RC_PARAMS=${CAPSTEP_RC_PARAMS}" TIMEOUT 300 LABELS sim)
 endif()
 
