@@ -44,6 +44,9 @@ capstep_add_test(test_capture_balance capture_step/test_balance.cpp)
 capstep_add_test(test_capture_observer capture_step/test_observer.cpp)
 capstep_add_test(test_capture_controller capture_step/test_controller.cpp)
 capstep_add_test(test_capture_capturability capture_step/test_capturability.cpp)
+# Extreme finite inputs over every lipm / capture_step / curves function: finite outputs, a
+# documented status; the large-T^ balance and the overflow-free forms against long double.
+capstep_add_test(test_extreme_inputs test_extreme_inputs.cpp)
 # Kinematics, IK, leg IK, stability (issue 4); KDL only for the cross-check test.
 find_package(orocos_kdl REQUIRED)
 capstep_add_test(test_kinematics kinematics/test_kinematics.cpp kinematics/test_kinematics_kdl.cpp)

@@ -25,6 +25,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -73,34 +74,61 @@ namespace detail {
 /// cosh(Ct) and sinh(Ct) from one expm1 of |Ct|: accurate for small Ct (no 1 - 1 cancellation
 /// in sinh), one transcendental call instead of two. Evaluated at |Ct| and signed by parity,
 /// since for Ct << 0 the sum 1 + expm1(Ct) would cancel.
+///
+/// Saturation: where e^{|Ct|} overflows the Scalar (|Ct| > log(max), 709.8 in double, 88.7 in
+/// float) the pair is e^{|Ct| - ln 2} (exact to rounding there, since e^{-2|Ct|} < eps), and where
+/// even that overflows, cosh = max(), sinh = +-max() and `saturated` is set: the true values are
+/// out of range, and a caller that scales a state by them must report Status::overflow. Callers
+/// that only need ratios use tanh_sech(), which never saturates.
 template <typename Scalar>
 struct HyperbolicPair {
   Scalar cosh;
   Scalar sinh;
+  bool saturated;  ///< cosh(Ct) > max(): cosh and |sinh| are max(), not the true values
 };
 
 template <typename Scalar>
 inline HyperbolicPair<Scalar> cosh_sinh(Scalar Ct) noexcept {
-  const Scalar em = std::expm1(std::fabs(Ct));  // e^{|Ct|} - 1 >= 0
+  const Scalar ax = std::fabs(Ct);
+  const Scalar em = std::expm1(ax);  // e^{|Ct|} - 1 >= 0; +inf beyond log(max)
+  if (!(em <= std::numeric_limits<Scalar>::max())) {  // overflowed (or |Ct| is NaN)
+    const Scalar half = std::exp(ax - Scalar(0.693147180559945309417232121458176568L));
+    const bool saturated = !(half <= std::numeric_limits<Scalar>::max());
+    const Scalar mag = saturated ? std::numeric_limits<Scalar>::max() : half;
+    return {mag, Ct < Scalar(0) ? -mag : mag, saturated};
+  }
   const Scalar e = Scalar(1) + em;
   const Scalar half_em = Scalar(0.5) * em;
   const Scalar sinh_abs = half_em * (Scalar(1) + Scalar(1) / e);
-  return {Scalar(1) + half_em * (em / e), Ct < Scalar(0) ? -sinh_abs : sinh_abs};
+  return {Scalar(1) + half_em * (em / e), Ct < Scalar(0) ? -sinh_abs : sinh_abs, false};
+}
+
+/// tanh(Ct) and sech(Ct) = 1/cosh(Ct): the ratio forms of the closed forms, finite for every Ct
+/// (tanh -> +-1, sech -> 0 as |Ct| -> inf; sech = 2q/(1 + q^2), q = e^{-|Ct|}, has no
+/// cancellation at either end).
+template <typename Scalar>
+struct HyperbolicRatios {
+  Scalar tanh;
+  Scalar sech;
+};
+
+template <typename Scalar>
+inline HyperbolicRatios<Scalar> tanh_sech(Scalar Ct) noexcept {
+  const Scalar q = std::exp(-std::fabs(Ct));
+  return {std::tanh(Ct), Scalar(2) * q / (Scalar(1) + q * q)};
+}
+
+/// x clamped to [-max(), max()]: the saturated value of a result whose true value is out of the
+/// Scalar's range (NaN stays NaN).
+template <typename Scalar>
+inline Scalar saturate(Scalar x) noexcept {
+  const Scalar big = std::numeric_limits<Scalar>::max();
+  return capstep::detail::clamp(x, -big, big);
 }
 
 template <typename Scalar>
 inline bool valid_constant(Scalar C) noexcept {
   return std::isfinite(C) && C > Scalar(0);
-}
-
-/// Propagation without input checks, for callers that validated already (thesis 3.1, 3.2).
-template <typename Scalar>
-inline PendulumState<Scalar> propagate_unchecked(Scalar C, const PendulumState<Scalar>& state,
-                                                 Scalar zmp, Scalar dt) noexcept {
-  const HyperbolicPair<Scalar> h = cosh_sinh(C * dt);
-  const Scalar u0 = state.position - zmp;
-  const Scalar w0 = state.velocity / C;
-  return {zmp + u0 * h.cosh + w0 * h.sinh, C * (u0 * h.sinh + w0 * h.cosh)};
 }
 
 }  // namespace detail
@@ -109,7 +137,8 @@ inline PendulumState<Scalar> propagate_unchecked(Scalar C, const PendulumState<S
 template <typename Scalar, typename State>
 struct Propagated {
   State state;    ///< the state after dt; the input state when status != ok
-  Status status;  ///< ok, invalid_input (NaN/Inf), invalid_parameter (C), overflow
+  Status status;  ///< ok, invalid_input (NaN/Inf), invalid_parameter (C), overflow (the state
+                  ///< after dt is out of the Scalar's range, e.g. |C dt| beyond ~log(max))
 };
 
 /// The state after dt [s] (dt < 0 propagates backwards) with the ZMP held at `zmp` [m].
@@ -121,8 +150,11 @@ template <typename Scalar>
   if (!capstep::detail::all_finite(state.position, state.velocity, zmp, dt)) {
     return {state, Status::invalid_input};
   }
-  const PendulumState<Scalar> next = detail::propagate_unchecked(C, state, zmp, dt);
-  if (!capstep::detail::all_finite(next.position, next.velocity)) {
+  const detail::HyperbolicPair<Scalar> h = detail::cosh_sinh(C * dt);
+  const Scalar u0 = state.position - zmp;
+  const Scalar w0 = state.velocity / C;
+  const PendulumState<Scalar> next{zmp + u0 * h.cosh + w0 * h.sinh, C * (u0 * h.sinh + w0 * h.cosh)};
+  if (h.saturated || !capstep::detail::all_finite(next.position, next.velocity)) {
     return {state, Status::overflow};
   }
   return {next, Status::ok};
@@ -143,7 +175,7 @@ template <typename Scalar>
   const Eigen::Matrix<Scalar, 2, 1> u0 = state.position - zmp;
   const Eigen::Matrix<Scalar, 2, 1> w0 = state.velocity / C;
   PlanarState<Scalar> next{zmp + u0 * h.cosh + w0 * h.sinh, C * (u0 * h.sinh + w0 * h.cosh)};
-  if (!next.position.allFinite() || !next.velocity.allFinite()) {
+  if (h.saturated || !next.position.allFinite() || !next.velocity.allFinite()) {
     return {state, Status::overflow};
   }
   return {next, Status::ok};
@@ -162,7 +194,8 @@ struct Crossing {
 template <typename Scalar>
 struct Crossings {
   Crossing<Scalar> root[2];
-  Status status;  ///< ok if at least one root exists; never_reached, invalid_input/_parameter
+  Status status;  ///< ok if at least one root exists; never_reached, invalid_input/_parameter,
+                  ///< overflow (the state or target is out of the range these squares fit in)
 };
 
 namespace detail {
@@ -173,11 +206,16 @@ inline Crossing<Scalar> no_crossing() noexcept {
 }
 
 /// A root E = e^{Ct} of one of the quadratics; it is a crossing only for finite E > 0.
+/// E = num / den; where that quotient leaves the Scalar's normal range (E > max or < min: |Ct|
+/// beyond ~log(max)) the time is log|num| - log|den| instead, so a crossing that far away is
+/// still found.
 template <typename Scalar>
-inline Crossing<Scalar> crossing_from_exponential(Scalar C, Scalar E, Scalar position,
+inline Crossing<Scalar> crossing_from_exponential(Scalar C, Scalar num, Scalar den, Scalar position,
                                                   Scalar velocity) noexcept {
-  if (!(E > Scalar(0)) || !std::isfinite(E)) return no_crossing<Scalar>();
-  const Scalar t = std::log(E) / C;
+  const Scalar E = num / den;
+  if (!(E > Scalar(0))) return no_crossing<Scalar>();
+  const bool normal = E <= std::numeric_limits<Scalar>::max() && E >= std::numeric_limits<Scalar>::min();
+  const Scalar t = normal ? std::log(E) / C : (std::log(std::fabs(num)) - std::log(std::fabs(den))) / C;
   if (!std::isfinite(t)) return no_crossing<Scalar>();
   return {true, t, position, velocity};
 }
@@ -208,13 +246,39 @@ inline Crossings<Scalar> failed(Status status) noexcept {
   return {{no_crossing<Scalar>(), no_crossing<Scalar>()}, status};
 }
 
+/// The roots E of 3.3/3.4 depend only on the ratios of u0, w0 and the target: when their largest
+/// magnitude is outside the range whose squares are safe, all three are scaled by the same power
+/// of two (exact), and `scale` is what the position/velocity outputs are multiplied back by.
+template <typename Scalar>
+inline Scalar rescale(Scalar& u0, Scalar& w0, Scalar& target) noexcept {
+  const Scalar m = std::fmax(std::fabs(u0), std::fmax(std::fabs(w0), std::fabs(target)));
+  const Scalar safe_hi = std::sqrt(std::numeric_limits<Scalar>::max()) / Scalar(8);
+  const Scalar safe_lo = std::sqrt(std::numeric_limits<Scalar>::min()) / capstep::detail::epsilon<Scalar>();
+  if (!(m > safe_hi || (m < safe_lo && m > Scalar(0))) || !std::isfinite(m)) return Scalar(1);
+  const int e = std::ilogb(m);
+  u0 = std::scalbn(u0, -e);
+  w0 = std::scalbn(w0, -e);
+  target = std::scalbn(target, -e);
+  return std::scalbn(Scalar(1), e);
+}
+
+/// The quadratics of 3.3/3.4 square the state: a state, target or discriminant that is not finite
+/// after that is an overflow, not a "never reached".
+template <typename Scalar>
+inline bool quadratic_overflows(Scalar u0, Scalar w0, Scalar target, Scalar discriminant,
+                                Scalar magnitude) noexcept {
+  return !capstep::detail::all_finite(u0, w0, target, u0 + w0, u0 - w0, discriminant, magnitude);
+}
+
 }  // namespace detail
 
 /// When the CoM passes `target_position` [m] (thesis 3.3, with the ZMP offset). Both roots,
 /// each with the velocity at that crossing: one crosses with velocity +C s, the other with -C s,
 /// s = sqrt(u*^2 - c1 c2). status never_reached when the target lies beyond the turning point
 /// (no real root) or is approached only asymptotically; a root at a past time is still returned
-/// (exists, negative time): use earliest_crossing() to pick a future one.
+/// (exists, negative time): use earliest_crossing() to pick a future one. overflow (no roots) when
+/// (x - z), x'/C, the target or the speed at the crossing are out of the Scalar's range (states
+/// whose squares would overflow or underflow are rescaled by a power of two first).
 template <typename Scalar>
 [[nodiscard]] inline Crossings<Scalar> time_to_position(Scalar C, const PendulumState<Scalar>& state,
                                                         Scalar zmp, Scalar target_position) noexcept {
@@ -222,9 +286,10 @@ template <typename Scalar>
   if (!capstep::detail::all_finite(state.position, state.velocity, zmp, target_position)) {
     return detail::failed<Scalar>(Status::invalid_input);
   }
-  const Scalar u0 = state.position - zmp;
-  const Scalar w0 = state.velocity / C;
-  const Scalar ut = target_position - zmp;
+  Scalar u0 = state.position - zmp;
+  Scalar w0 = state.velocity / C;
+  Scalar ut = target_position - zmp;
+  const Scalar scale = detail::rescale(u0, w0, ut);
   const Scalar c1 = u0 + w0;
   const Scalar c2 = u0 - w0;
   if (c1 == Scalar(0) && c2 == Scalar(0)) {  // at rest on the ZMP: only the ZMP is "reached"
@@ -233,26 +298,29 @@ template <typename Scalar>
     return {{now, detail::no_crossing<Scalar>()}, Status::ok};
   }
   // u*^2 - c1 c2 = (u* - u0)(u* + u0) + w0^2: no cancellation between u*^2 and u0^2.
-  const Scalar discriminant = detail::tangent_as_zero(
-      (target_position - state.position) * (ut + u0) + w0 * w0, ut * ut + u0 * u0 + w0 * w0);
+  const Scalar magnitude = ut * ut + u0 * u0 + w0 * w0;
+  // u* - u0 = target - x, scaled like the rest (exact when unscaled).
+  const Scalar raw = (scale == Scalar(1) ? target_position - state.position : ut - u0) * (ut + u0) +
+                     w0 * w0;
+  if (detail::quadratic_overflows(u0, w0, ut, raw, magnitude)) {
+    return detail::failed<Scalar>(Status::overflow);
+  }
+  const Scalar discriminant = detail::tangent_as_zero(raw, magnitude);
   if (!(discriminant >= Scalar(0))) return detail::never<Scalar>();
   const Scalar s = std::sqrt(discriminant);
   const Scalar q = ut >= Scalar(0) ? ut + s : ut - s;  // |q| = |ut| + s, no cancellation
   if (q == Scalar(0)) return detail::never<Scalar>();  // reaches the ZMP only as t -> +-inf
   // c1 E^2 - 2 ut E + c2 = 0: roots q/c1 and c2/q. The root (ut + s)/c1 crosses with +C s.
-  const Scalar E_q = q / c1;
-  const Scalar E_other = c2 / q;
-  const Scalar E_plus = ut >= Scalar(0) ? E_q : E_other;
-  const Scalar E_minus = ut >= Scalar(0) ? E_other : E_q;
-  const Scalar speed = C * s;
-  return detail::sorted(
-      detail::crossing_from_exponential(C, E_plus, target_position, speed),
-      detail::crossing_from_exponential(C, E_minus, target_position, -speed));
+  const Scalar speed = C * s * scale;
+  if (!std::isfinite(speed)) return detail::failed<Scalar>(Status::overflow);
+  const Scalar v_q = ut >= Scalar(0) ? speed : -speed;
+  return detail::sorted(detail::crossing_from_exponential(C, q, c1, target_position, v_q),
+                        detail::crossing_from_exponential(C, c2, q, target_position, -v_q));
 }
 
 /// When the CoM velocity equals `target_velocity` [m/s] (thesis 3.4, corrected: the root is
 /// sqrt(x'^2/(C^2 c1^2) + c2/c1)). Both roots, each with the position at that crossing
-/// (z + r and z - r, r = sqrt(w*^2 + c1 c2)).
+/// (z + r and z - r, r = sqrt(w*^2 + c1 c2)). Statuses as time_to_position().
 template <typename Scalar>
 [[nodiscard]] inline Crossings<Scalar> time_to_velocity(Scalar C, const PendulumState<Scalar>& state,
                                                         Scalar zmp, Scalar target_velocity) noexcept {
@@ -260,9 +328,10 @@ template <typename Scalar>
   if (!capstep::detail::all_finite(state.position, state.velocity, zmp, target_velocity)) {
     return detail::failed<Scalar>(Status::invalid_input);
   }
-  const Scalar u0 = state.position - zmp;
-  const Scalar w0 = state.velocity / C;
-  const Scalar wt = target_velocity / C;
+  Scalar u0 = state.position - zmp;
+  Scalar w0 = state.velocity / C;
+  Scalar wt = target_velocity / C;
+  const Scalar scale = detail::rescale(u0, w0, wt);
   const Scalar c1 = u0 + w0;
   const Scalar c2 = u0 - w0;
   if (c1 == Scalar(0) && c2 == Scalar(0)) {  // at rest on the ZMP: velocity stays 0
@@ -271,19 +340,25 @@ template <typename Scalar>
     return {{now, detail::no_crossing<Scalar>()}, Status::ok};
   }
   // w*^2 + c1 c2 = (w* - w0)(w* + w0) + u0^2.
-  const Scalar discriminant = detail::tangent_as_zero(
-      (target_velocity - state.velocity) / C * (wt + w0) + u0 * u0, wt * wt + w0 * w0 + u0 * u0);
+  const Scalar magnitude = wt * wt + w0 * w0 + u0 * u0;
+  const Scalar raw =
+      (scale == Scalar(1) ? (target_velocity - state.velocity) / C : wt - w0) * (wt + w0) + u0 * u0;
+  if (detail::quadratic_overflows(u0, w0, wt, raw, magnitude)) {
+    return detail::failed<Scalar>(Status::overflow);
+  }
+  const Scalar discriminant = detail::tangent_as_zero(raw, magnitude);
   if (!(discriminant >= Scalar(0))) return detail::never<Scalar>();
   const Scalar r = std::sqrt(discriminant);
   const Scalar q = wt >= Scalar(0) ? wt + r : wt - r;
+  const Scalar radius = r * scale;
   if (q == Scalar(0)) return detail::never<Scalar>();
   // c1 E^2 - 2 w* E - c2 = 0: roots q/c1 and -c2/q. The root (w* + r)/c1 is at u = +r.
-  const Scalar E_q = q / c1;
-  const Scalar E_other = -c2 / q;
-  const Scalar E_plus = wt >= Scalar(0) ? E_q : E_other;
-  const Scalar E_minus = wt >= Scalar(0) ? E_other : E_q;
-  return detail::sorted(detail::crossing_from_exponential(C, E_plus, zmp + r, target_velocity),
-                        detail::crossing_from_exponential(C, E_minus, zmp - r, target_velocity));
+  if (!capstep::detail::all_finite(zmp + radius, zmp - radius)) {
+    return detail::failed<Scalar>(Status::overflow);
+  }
+  const Scalar r_q = wt >= Scalar(0) ? radius : -radius;
+  return detail::sorted(detail::crossing_from_exponential(C, q, c1, zmp + r_q, target_velocity),
+                        detail::crossing_from_exponential(C, -c2, q, zmp - r_q, target_velocity));
 }
 
 /// Which crossings earliest_crossing() may pick.
@@ -325,38 +400,63 @@ template <typename Scalar>
           crossings.status == Status::ok ? Status::never_reached : crossings.status};
 }
 
+namespace detail {
+
+/// The C the status-less helpers below use: C itself when valid, else 1 (pendulum_constant()'s
+/// fallback), so their outputs stay finite for every finite input.
+template <typename Scalar>
+inline Scalar constant_or_one(Scalar C) noexcept {
+  return valid_constant(C) ? C : Scalar(1);
+}
+
+}  // namespace detail
+
+// The four helpers below have no status. For finite inputs their outputs are finite: a C <= 0 is
+// taken as 1, and a value beyond the Scalar's range saturates at +-max() (detail::saturate). A NaN
+// or Inf input propagates to the output.
+
 /// Orbital energy E = x'^2/2 - C^2 (x - z)^2 / 2 [m^2/s^2], conserved while the ZMP is held.
-/// E > 0: the CoM passes over the ZMP; E < 0: it turns around before it.
+/// E > 0: the CoM passes over the ZMP; E < 0: it turns around before it. Evaluated as
+/// 2 (x'/2 - C u/2)(x'/2 + C u/2), u = x - z: no cancellation of the squares, no overflow of the
+/// factors.
 template <typename Scalar>
 [[nodiscard]] inline Scalar orbital_energy(Scalar C, const PendulumState<Scalar>& state,
                                            Scalar zmp) noexcept {
-  const Scalar u = state.position - zmp;
-  return Scalar(0.5) * (state.velocity * state.velocity - C * C * u * u);
+  const Scalar half_v = Scalar(0.5) * state.velocity;
+  const Scalar half_cu = Scalar(0.5) * detail::constant_or_one(C) * (state.position - zmp);
+  return detail::saturate(Scalar(2) * ((half_v - half_cu) * (half_v + half_cu)));
 }
 
 /// Capture point / divergent component of motion xi = x + x'/C [m]; xi' = C (xi - z).
 template <typename Scalar>
 [[nodiscard]] inline Scalar capture_point(Scalar C, const PendulumState<Scalar>& state) noexcept {
-  return state.position + state.velocity / C;
+  return detail::saturate(state.position + state.velocity / detail::constant_or_one(C));
 }
 
 /// Both axes' capture point [m].
 template <typename Scalar>
 [[nodiscard]] inline Eigen::Matrix<Scalar, 2, 1> capture_point(Scalar C,
                                                                const PlanarState<Scalar>& state) noexcept {
-  return state.position + state.velocity / C;
+  const Scalar c = detail::constant_or_one(C);
+  return Eigen::Matrix<Scalar, 2, 1>(
+      detail::saturate(state.position.x() + state.velocity.x() / c),
+      detail::saturate(state.position.y() + state.velocity.y() / c));
 }
 
 /// Rate of the capture point, xi' = C (xi - z) [m/s]: it diverges from the ZMP.
 template <typename Scalar>
 [[nodiscard]] inline Scalar capture_point_velocity(Scalar C, const PendulumState<Scalar>& state,
                                                    Scalar zmp) noexcept {
-  return C * (capture_point(C, state) - zmp);
+  const Scalar c = detail::constant_or_one(C);
+  return detail::saturate(c * (capture_point(c, state) - zmp));
 }
 
 /// The velocity apex: where x' = 0 and the CoM turns around (the lateral apex, at alpha in the
-/// capture-step gait). Exists only while the CoM does not pass over the ZMP (orbital energy < 0)
-/// and moves toward it; `time` may be negative when the apex is behind.
+/// capture-step gait). Exists (status ok) exactly when the CoM does not pass over the ZMP
+/// (orbital energy < 0, or at rest), whichever way it moves: `time` > 0 while it moves toward the
+/// ZMP (the apex is ahead), < 0 while it moves away (the apex is behind), 0 at the apex. A
+/// caller that wants the coming apex checks time > 0. never_reached for orbital energy >= 0
+/// with x' != 0; other statuses as time_to_velocity().
 template <typename Scalar>
 [[nodiscard]] inline EarliestCrossing<Scalar> velocity_apex(Scalar C, const PendulumState<Scalar>& state,
                                                             Scalar zmp) noexcept {
@@ -366,7 +466,8 @@ template <typename Scalar>
 }
 
 /// The position apex: where the CoM passes over the ZMP (the sagittal apex, minimum speed).
-/// Exists only for orbital energy >= 0; reports the next passage, or the last one if it is behind.
+/// Exists only for orbital energy >= 0; reports the next passage, or the last one if it is behind
+/// (negative time). Statuses as time_to_position().
 template <typename Scalar>
 [[nodiscard]] inline EarliestCrossing<Scalar> position_apex(Scalar C, const PendulumState<Scalar>& state,
                                                             Scalar zmp) noexcept {

@@ -5,17 +5,27 @@
 // All quantities are in the support frame (params.hpp). With w = x'/C:
 //  * lateral ZMP (3.22 corrected): x(T^) = s_y under Z gives
 //        Z_y = (s_y - c_y cosh(C T^) - w_y sinh(C T^)) / (1 - cosh(C T^));
-//    the thesis prints the negative of this. Singular as T^ -> 0 and meaningless for T^ <= 0
-//    (overdue): the ratio is evaluated against the ZMP limit first, so it saturates at the limit
-//    on the side that drives the CoM toward s_y, never dividing by ~0.
+//    the thesis prints the negative of this. Divided through by cosh(C T^) it is the ratio form
+//        Z_y = (c_y + w_y tanh(C T^) - s_y sech(C T^)) / (tanh(C T^) tanh(C T^/2)),
+//    ((cosh - 1)/cosh = tanh tanh(/2)), finite for every T^: as T^ -> inf it tends to the capture
+//    point c_y + w_y (the CoM then waits on the ZMP and leaves for s_y at T^), never to inf/inf.
+//    Singular as T^ -> 0 and meaningless for T^ <= 0 (overdue): the ratio is evaluated against
+//    the ZMP limit first, so it saturates at the limit on the side that drives the CoM toward s_y,
+//    never dividing by ~0.
 //  * remaining time T (3.24 with its brackets fixed, via lipm::time_to_position): the crossing of
-//    s_y moving outward (velocity sign lambda), not the earliest root. T = 0 (exchange now) if the
+//    s_y moving outward (velocity sign lambda), not the earliest root. When Z_y is not clamped the
+//    CoM crosses s_y at T^ by construction, with (substituting Z_y into y'(T^))
+//        y'(T^) = C (s_y - c_y) / tanh(C T^/2) - c_y';
+//    if that is outward it is the outward crossing (a pendulum passes a point at most twice, in
+//    opposite directions), so T = T^ without root finding, which for large C T^ would lose the
+//    crossing to rounding (c_1 = c_y + w_y - Z_y ~ e^{-C T^}). T = 0 (exchange now) if the
 //    CoM is already beyond s_y moving outward, the time of the lateral apex if it is beyond s_y
 //    moving inward and turns around before reaching it. If under Z_y it would fall back over the foot,
 //    Z_y goes to the inner limit (driving the CoM outward the most); if even then it never gets
 //    there, T = 0 with status never_reached: stepping at once (foot at the inner step limit)
 //    turns that motion into the new step's outward motion.
 //  * sagittal ZMP (3.25, capture-point form): xi(T) = Z + (xi_0 - Z) e^{CT} = s_x + s_x'/C.
+//  * T is capped at 30/C (a standstill; keeps e^{CT} finite in float).
 //  * end-of-step state (3.26-3.29) = lipm::propagate under the clamped Z for T. Departures: it is
 //    relative to the foot (the thesis' 3.26/3.28 omit "+Z", i.e. give it relative to the ZMP,
 //    which S = F + c' cannot use), and 3.28's c_y/C is w_y.
@@ -141,7 +151,8 @@ struct Balance {
   bool exchange_now;                          ///< T == 0: exchange support this cycle
   Viability<Scalar> viability;                ///< of the state after stepping to S
   Status status;  ///< ok, step_overdue (T^ <= 0), never_reached (forced), not_capturable,
-                  ///< invalid_input (NaN/Inf: ZMP 0, reference footstep)
+                  ///< invalid_input (NaN/Inf: ZMP 0, reference footstep), overflow (a state so
+                  ///< large that propagating it leaves the Scalar's range: c' = the input state)
 };
 
 /// Jacobians with respect to the CoM state ordered (c_x, c_y, c_x', c_y').
@@ -211,8 +222,10 @@ inline StepPlan<Scalar> plan_step(const Params<Scalar>& params, const Reference<
   // Sagittal ZMP, 3.25: Z = (xi_s - E xi_0) / (1 - E), E = e^{CT}.
   const Scalar E = std::exp(C * T);
   const Scalar den_x = -std::expm1(C * T);
-  const Scalar xi0 = c.position.x() + c.velocity.x() / C;
-  const Scalar xis = ref.exchange.position.x() + ref.exchange.velocity.x() / C;
+  // Capture points saturate at +-max() (lipm::capture_point), so xi_s - E xi_0 is never inf - inf.
+  const Scalar xi0 = lipm::capture_point(C, lipm::PendulumState<Scalar>{c.position.x(), c.velocity.x()});
+  const Scalar xis = lipm::capture_point(
+      C, lipm::PendulumState<Scalar>{ref.exchange.position.x(), ref.exchange.velocity.x()});
   const Saturated<Scalar> zx = ratio_clamped(xis - E * xi0, den_x, L.zmp_x_max);
   p.zmp = Vec2(zx.value, zmp_y);
   p.zmp_x_clamped = zx.clamped;
@@ -278,7 +291,8 @@ inline Eigen::Matrix<Scalar, 2, 1> step_excess(const Limits<Scalar>& L, Scalar l
 /// Balance for one cycle (3.22-3.32; see the file comment for the derivation and departures).
 /// `com_in_support`: measured CoM state; `remaining_nominal_time` T^ [s] (3.23: set at the
 /// exchange, counted down; may be <= 0); `support_side` lambda. Optional outputs (null = not
-/// wanted): d S / d state (2x4) and d T / d state (1x4); rows of clamped outputs are zero.
+/// wanted): d S / d state (2x4) and d T / d state (1x4); rows of clamped outputs are zero, and
+/// so are rows whose derivatives are out of the Scalar's range (huge states).
 /// `earliest_exchange` [s]: the exchange cannot happen sooner (the controller passes what is
 /// left of limits.min_step_time); T is raised to it where needed.
 ///
@@ -324,18 +338,21 @@ template <typename Scalar>
   const Scalar s_y = ref.exchange.position.y();
   const bool overdue = !(remaining_nominal_time > Scalar(0));
 
-  // --- Lateral ZMP, 3.22 corrected: Z = -(s - c ch - w sh) / (ch - 1), ch - 1 = 2 sinh^2(CT/2).
+  // --- Lateral ZMP, 3.22 corrected, in its ratio form (file comment): num / den with
+  // num = (s - c ch - w sh)/ch and den = -(ch - 1)/ch = -tanh(CT) tanh(CT/2).
   const Scalar t_nom = overdue ? Scalar(0) : remaining_nominal_time;
-  const lipm::detail::HyperbolicPair<Scalar> hn = lipm::detail::cosh_sinh(C * t_nom);
-  const Scalar sh_half = std::sinh(Scalar(0.5) * C * t_nom);
-  const Scalar ch_m1 = Scalar(2) * sh_half * sh_half;
-  const Scalar num_y = s_y - c.position.y() * hn.cosh - c.velocity.y() / C * hn.sinh;
-  detail::Saturated<Scalar> zy = detail::ratio_clamped(num_y, -ch_m1, L.zmp_y_max);
+  const lipm::detail::HyperbolicRatios<Scalar> hn = lipm::detail::tanh_sech(C * t_nom);
+  const Scalar tanh_half = std::tanh(Scalar(0.5) * C * t_nom);
+  const Scalar den_y = hn.tanh * tanh_half;  // (ch - 1)/ch >= 0
+  // w_y saturates (tiny C), so w_y tanh is never inf * 0.
+  const Scalar w_y = lipm::detail::saturate(c.velocity.y() / C);
+  const Scalar num_y = s_y * hn.sech - c.position.y() - w_y * hn.tanh;
+  detail::Saturated<Scalar> zy = detail::ratio_clamped(num_y, -den_y, L.zmp_y_max);
   out.zmp_y_clamped = zy.clamped;
   Vec4 dZy = Vec4::Zero();
-  if (!zy.clamped && ch_m1 > Scalar(0)) {
-    dZy(1) = hn.cosh / ch_m1;
-    dZy(3) = hn.sinh / (C * ch_m1);
+  if (!zy.clamped && den_y > Scalar(0)) {
+    dZy(1) = Scalar(1) / den_y;               // ch / (ch - 1)
+    dZy(3) = Scalar(1) / (C * tanh_half);     // sh / (C (ch - 1))
   }
 
   // --- Remaining time: the outward crossing of s_y under Z_y (3.24 corrected).
@@ -343,8 +360,15 @@ template <typename Scalar>
   const lipm::CrossingDirection outward = lambda > Scalar(0)
                                               ? lipm::CrossingDirection::velocity_positive
                                               : lipm::CrossingDirection::velocity_negative;
+  // Unclamped: the crossing at T^ itself, if outward (file comment); dT/dstate = 0 there, since
+  // Z_y moves with the state to keep it at T^.
+  const Scalar v_at_nominal =
+      den_y > Scalar(0) ? C * (s_y - c.position.y()) / tanh_half - c.velocity.y() : Scalar(0);
+  const bool at_nominal = !zy.clamped && den_y > Scalar(0) && lambda * v_at_nominal > Scalar(0) &&
+                          std::isfinite(v_at_nominal);
   lipm::EarliestCrossing<Scalar> cross =
-      lipm::earliest_crossing(lipm::time_to_position(C, lat, zy.value, s_y), outward);
+      at_nominal ? lipm::EarliestCrossing<Scalar>{{true, t_nom, s_y, v_at_nominal}, Status::ok}
+                 : lipm::earliest_crossing(lipm::time_to_position(C, lat, zy.value, s_y), outward);
   if (cross.status != Status::ok && zy.value != -lambda * L.zmp_y_max) {
     // Under Z_y the CoM would fall back over the foot: the ZMP goes to the inner limit, which
     // drives the CoM outward the most; only if even that cannot bring it to s_y is the exchange
@@ -358,13 +382,16 @@ template <typename Scalar>
       dZy.setZero();
     }
   }
+  // A crossing more than 30/C away (~5 s for h = 0.25 m) is capped below: it keeps e^{CT} finite
+  // in float, and such a step is a standstill anyway; dT is 0 there.
+  const Scalar T_cap = Scalar(30) / C;
   Scalar T = Scalar(0);
   bool forced = false;
   Vec4 dT = Vec4::Zero();
   if (cross.status == Status::ok) {
     T = cross.crossing.time;
     const Scalar v_cross = cross.crossing.velocity;
-    if (std::fabs(v_cross) > capstep::detail::epsilon<Scalar>()) {
+    if (!at_nominal && T <= T_cap && std::fabs(v_cross) > capstep::detail::epsilon<Scalar>()) {
       // Implicit function G(T, state) = y(T) - s = 0, dG/dT = y'(T).
       const lipm::detail::HyperbolicPair<Scalar> ht = lipm::detail::cosh_sinh(C * T);
       Vec4 dG = (Scalar(1) - ht.cosh) * dZy;
@@ -382,7 +409,7 @@ template <typename Scalar>
         T = apex.crossing.time;
         const lipm::detail::HyperbolicPair<Scalar> ht = lipm::detail::cosh_sinh(C * T);
         const Scalar acc = C * C * (apex.crossing.position - zy.value);
-        if (std::fabs(acc) > capstep::detail::epsilon<Scalar>()) {
+        if (T <= T_cap && std::fabs(acc) > capstep::detail::epsilon<Scalar>()) {
           Vec4 dv = -C * ht.sinh * dZy;
           dv(1) += C * ht.sinh;
           dv(3) += ht.cosh;
@@ -393,9 +420,6 @@ template <typename Scalar>
   } else {
     forced = true;  // it falls back over the foot: step at once
   }
-  // A crossing more than 30/C away (~5 s for h = 0.25 m) is capped: it keeps e^{CT} finite in
-  // float, and such a step is a standstill anyway.
-  const Scalar T_cap = Scalar(30) / C;
   if (T > T_cap) {
     T = T_cap;
     dT.setZero();
@@ -468,6 +492,8 @@ template <typename Scalar>
   out.footstep_clamped = detail::clamp_footstep(L, lambda, out.footstep) || !plan.moving_outward;
   out.footstep_from_com = out.footstep - out.end_of_step.position;
 
+  // Derivatives of a state so large that they leave the Scalar's range are reported as zero rows.
+  if (!dT.allFinite()) dT.setZero();
   if (J_time_state != nullptr) *J_time_state = dT;
   if (J_footstep_state != nullptr) {
     for (int a = 0; a < 2; ++a) {
@@ -475,6 +501,7 @@ template <typename Scalar>
       J_footstep_state->row(a) = clamped_axis
                                      ? Vec4::Zero().eval()
                                      : (plan.dS_dstate.row(a) + plan.dS_dT(a) * dT).eval();
+      if (!J_footstep_state->row(a).allFinite()) J_footstep_state->row(a).setZero();
     }
   }
 

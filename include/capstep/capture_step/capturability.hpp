@@ -50,7 +50,8 @@ struct Capturability {
   Scalar margin_y;  ///< [m] min(e_A* - e, e_B* + e); negative: lost laterally
 };
 
-/// The capturable set's bounds for `limits` (see the file comment) [m]; +inf for t_min = 0.
+/// The capturable set's bounds for `limits` (see the file comment) [m]; saturated at max() (no
+/// bound) for t_min = 0 or a bound beyond the Scalar's range.
 template <typename Scalar>
 struct CapturableBounds {
   Scalar sagittal;       ///< d_x*
@@ -60,27 +61,31 @@ struct CapturableBounds {
 
 /// With `earliest_step` [s] (clamped to [0, min_step_time]; NaN: min_step_time) the bounds for a
 /// state whose first step can land no sooner than that (mid-step); the default is a state at an
-/// exchange.
+/// exchange. Evaluated in q = 1/E = e^{-C t_min}, q_1 = 1/E_1, so that no e^{Ct} overflows:
+/// d_x* = z_x + l_x q / (1 - q), e_A* = z_y + q (l_max - l_min q) / ((1 - q)(1 + q)),
+/// e_B* = z_y + (e_A* - l_min - z_y) q, and the mid-step forms with q_1 in place of 1/E_1.
 template <typename Scalar>
 [[nodiscard]] inline CapturableBounds<Scalar> capturable_bounds(
     const Params<Scalar>& params,
     Scalar earliest_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
   const Limits<Scalar>& L = params.limits;
-  const Scalar Em1 = std::expm1(params.C * L.min_step_time);  // E - 1 >= 0
-  if (!(Em1 > Scalar(0))) {
-    const Scalar inf = std::numeric_limits<Scalar>::infinity();
-    return {inf, inf, inf};
+  const Scalar one_minus_q = -std::expm1(-params.C * L.min_step_time);  // 1 - 1/E >= 0
+  if (!(one_minus_q > Scalar(0))) {
+    const Scalar big = std::numeric_limits<Scalar>::max();
+    return {big, big, big};
   }
-  const Scalar E = Em1 + Scalar(1);
-  const Scalar sag = L.zmp_x_max + L.step_x_max / Em1;
-  const Scalar a = L.zmp_y_max + (E * L.step_y_max - L.step_y_min) / (Em1 * (E + Scalar(1)));
-  const Scalar b = L.zmp_y_max + (a - L.step_y_min - L.zmp_y_max) / E;
+  const Scalar q = Scalar(1) - one_minus_q;
+  using lipm::detail::saturate;
+  const Scalar sag = saturate(L.zmp_x_max + L.step_x_max * q / one_minus_q);
+  const Scalar a = saturate(L.zmp_y_max + q * (L.step_y_max - L.step_y_min * q) /
+                                              (one_minus_q * (Scalar(1) + q)));
+  const Scalar b = saturate(L.zmp_y_max + (a - L.step_y_min - L.zmp_y_max) * q);
   if (!(earliest_step < L.min_step_time)) return {sag, a, b};  // at an exchange (or NaN)
   const Scalar t1 = earliest_step > Scalar(0) ? earliest_step : Scalar(0);
-  const Scalar E1 = std::exp(params.C * t1);
-  return {L.zmp_x_max + (sag + L.step_x_max - L.zmp_x_max) / E1,
-          L.zmp_y_max + (b + L.step_y_max - L.zmp_y_max) / E1,
-          L.zmp_y_max + (a - L.step_y_min - L.zmp_y_max) / E1};
+  const Scalar q1 = std::exp(-params.C * t1);
+  return {saturate(L.zmp_x_max + (sag + L.step_x_max - L.zmp_x_max) * q1),
+          saturate(L.zmp_y_max + (b + L.step_y_max - L.zmp_y_max) * q1),
+          saturate(L.zmp_y_max + (a - L.step_y_min - L.zmp_y_max) * q1)};
 }
 
 /// Whether `state_in_support` (CoM relative to the support foot, swing side `support_side`) can
@@ -99,9 +104,11 @@ template <typename Scalar>
   const Scalar mx = b.sagittal - std::fabs(d.x());
   const Scalar ma = b.toward_swing - e, mb = b.toward_support + e;
   const Scalar my = ma < mb ? ma : mb;
-  // Infinite bounds (t_min = 0) give an infinite margin; keep it finite for callers that log it.
+  // Unbounded sets (t_min = 0) give a huge margin, and a huge state a huge negative one; keep
+  // both to +-1e6 m for callers that log them.
   const Scalar big = Scalar(1e6);
-  return {mx >= Scalar(0) && my >= Scalar(0), mx < big ? mx : big, my < big ? my : big};
+  return {mx >= Scalar(0) && my >= Scalar(0), capstep::detail::clamp(mx, -big, big),
+          capstep::detail::clamp(my, -big, big)};
 }
 
 using Capturabilityf = Capturability<float>;

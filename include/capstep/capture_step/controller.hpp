@@ -150,8 +150,9 @@ class Controller {
     } else {
       advance(m, last_.zmp, dt);
     }
-    nominal_remaining_ -= rest;
-    elapsed_ += rest;
+    // Saturated, so that dt of any finite size keeps the bookkeeping finite (overdue, phase 1).
+    nominal_remaining_ = lipm::detail::saturate(nominal_remaining_ - rest);
+    elapsed_ = lipm::detail::saturate(elapsed_ + rest);
 
     Status meas_status = Status::ok;
     if (m.has_velocity) {

@@ -45,28 +45,39 @@ class MotionObserver {
   }
 
   /// Pendulum prediction over dt [s] with the ZMP `zmp` [m] held (same frame as the state).
+  /// Where lipm::propagate fails (bad C, NaN, overflow) the estimate is kept; an invalid C is not
+  /// taken over for the correction (the last valid one, initially 1, is).
   void predict(Scalar C, const Vec2& zmp, Scalar dt) noexcept {
     const auto next = lipm::propagate(C, state_, zmp, dt);
     if (next.status == Status::ok) state_ = next.state;
-    C_ = C;
-    pending_dt_ += dt;
+    if (lipm::detail::valid_constant(C)) C_ = C;
+    add_pending(dt);
   }
 
-  /// Prediction over dt [s] with a measured CoM acceleration [m/s^2] held.
+  /// Prediction over dt [s] with a measured CoM acceleration [m/s^2] held; the estimate is kept
+  /// if the result would not be finite (NaN/Inf input or overflow).
   void predict_with_acceleration(const Vec2& acceleration, Scalar dt) noexcept {
     if (acceleration.allFinite() && std::isfinite(dt)) {
-      state_.position += state_.velocity * dt + Scalar(0.5) * dt * dt * acceleration;
-      state_.velocity += dt * acceleration;
+      const lipm::PlanarState<Scalar> next{
+          state_.position + state_.velocity * dt + Scalar(0.5) * dt * dt * acceleration,
+          state_.velocity + dt * acceleration};
+      if (next.position.allFinite() && next.velocity.allFinite()) state_ = next;
     }
     pending_kinematic_ = true;
-    pending_dt_ += dt;
+    add_pending(dt);
   }
 
-  /// Re-expresses the estimate in a frame whose origin is `new_origin` in the current one.
-  void shift_origin(const Vec2& new_origin) noexcept { state_.position -= new_origin; }
+  /// Re-expresses the estimate in a frame whose origin is `new_origin` in the current one (a
+  /// coordinate beyond the Scalar's range saturates at +-max(); a NaN/Inf origin is ignored).
+  void shift_origin(const Vec2& new_origin) noexcept {
+    if (!new_origin.allFinite()) return;
+    state_.position = Vec2(lipm::detail::saturate(state_.position.x() - new_origin.x()),
+                           lipm::detail::saturate(state_.position.y() - new_origin.y()));
+  }
 
   /// Correction with the measured CoM position [m] after the predictions since the last one.
-  /// invalid_input for a NaN/Inf measurement (the prediction is kept).
+  /// invalid_input for a NaN/Inf measurement, overflow when the corrected state would leave the
+  /// Scalar's range (in both cases the prediction is kept).
   Status correct(const Vec2& measured_position) noexcept {
     const Scalar dt = pending_dt_;
     const bool kinematic = pending_kinematic_;
@@ -74,19 +85,24 @@ class MotionObserver {
     pending_kinematic_ = false;
     if (!measured_position.allFinite()) return Status::invalid_input;
     if (!(dt > Scalar(0))) return Status::ok;
-    Scalar phi11 = Scalar(1), phi12 = dt, phi22 = Scalar(1);
-    if (!kinematic) {
-      const lipm::detail::HyperbolicPair<Scalar> h = lipm::detail::cosh_sinh(C_ * dt);
-      phi11 = h.cosh;
-      phi12 = h.sinh / C_;
-      phi22 = h.cosh;
-    }
     const Scalar r = std::exp(-bandwidth_ * dt);
-    const Scalar k1 = Scalar(1) - r * r;
-    const Scalar k2 = (r * r * phi11 + phi22 - Scalar(2) * r) / phi12;
+    const Scalar one_minus_r = -std::expm1(-bandwidth_ * dt);
+    const Scalar k1 = one_minus_r * (Scalar(1) + r);  // 1 - r^2
+    // Kinematic: Phi = [1 dt; 0 1], k2 = (1 - r)^2 / dt. Pendulum: Phi11 = Phi22 = cosh(C dt),
+    // Phi12 = sinh(C dt)/C; divided through by cosh, with 1 - sech = tanh(C dt) tanh(C dt/2),
+    //     k2 = C (1 - r)^2 / tanh(C dt) + 2 C r tanh(C dt/2):
+    // no cancellation, finite for every dt > 0 (-> C (1 + r^2) as dt -> inf, where cosh overflows).
+    Scalar k2 = one_minus_r * one_minus_r / dt;
+    if (!kinematic) {
+      const Scalar x = C_ * dt;
+      k2 = C_ * one_minus_r * one_minus_r / std::tanh(x) +
+           Scalar(2) * C_ * r * std::tanh(Scalar(0.5) * x);
+    }
     const Vec2 innovation = measured_position - state_.position;
-    state_.position += k1 * innovation;
-    state_.velocity += k2 * innovation;
+    const lipm::PlanarState<Scalar> next{state_.position + k1 * innovation,
+                                         state_.velocity + k2 * innovation};
+    if (!next.position.allFinite() || !next.velocity.allFinite()) return Status::overflow;
+    state_ = next;
     return Status::ok;
   }
 
@@ -101,6 +117,11 @@ class MotionObserver {
   Scalar bandwidth() const noexcept { return bandwidth_; }
 
  private:
+  /// Time since the last correction, saturated at +-max() (finite dt only).
+  void add_pending(Scalar dt) noexcept {
+    if (std::isfinite(dt)) pending_dt_ = lipm::detail::saturate(pending_dt_ + dt);
+  }
+
   Scalar bandwidth_;
   Scalar C_ = Scalar(1);
   lipm::PlanarState<Scalar> state_;

@@ -127,7 +127,8 @@ inline bool positive_finite(Scalar x) noexcept {
 /// Derives alpha, delta, omega, sigma, tau from `limits` (3.8, 3.10-3.15). Departures from the
 /// thesis: omega solves the corrected speed relation unless limits.speed_relation == thesis.
 /// invalid_parameter for non-positive or non-finite limits, alpha >= delta, ZMP limits that do not
-/// fit the step limits; then the outputs are those of the default limits.
+/// fit the step limits, or limits whose gait is out of the Scalar's range (tau, omega or sigma not
+/// finite and positive); then the outputs are those of the default limits.
 template <typename Scalar>
 [[nodiscard]] inline Params<Scalar> make_params(const Limits<Scalar>& limits = Limits<Scalar>{}) noexcept {
   const Limits<Scalar>& L = limits;
@@ -155,13 +156,21 @@ template <typename Scalar>
   // sigma = C tau V_x^max / sinh(C tau) (3.15): the apex speed whose symmetric step, apex to
   // exchange in tau, covers s_x = tau V_x^max (3.14).
   const Scalar ct = p.C * p.tau;
-  p.sigma = ct * L.max_velocity_x / std::sinh(ct);
+  p.sigma = L.max_velocity_x * (ct > Scalar(0) ? ct / std::sinh(ct) : Scalar(1));  // -> V as ct -> 0
   const detail::ExchangeLocation<Scalar> w = detail::exchange_location_for_speed(
       p.C, p.alpha, p.delta, L.max_velocity_y, L.speed_relation, L.max_iterations);
   p.omega = w.location;
   p.tau_omega = w.half_time;
   p.iterations = w.iterations;
   p.status = w.status;
+  // A gait out of the Scalar's range (e.g. the speed at an exchange location of 1e38 m in float:
+  // lipm::time_to_position reports overflow, tau = 0) is an invalid parameter set too.
+  if (!(p.tau > Scalar(0)) || !(p.tau_omega > Scalar(0)) || !std::isfinite(Scalar(2) * p.omega) ||
+      !std::isfinite(p.sigma)) {
+    Params<Scalar> fallback = make_params(Limits<Scalar>{});
+    fallback.status = Status::invalid_parameter;
+    return fallback;
+  }
   return p;
 }
 

@@ -88,7 +88,9 @@ template <typename Scalar>
   const Scalar sinh_xi = std::sinh(C * tau_xi);
   Scalar v = L.speed_relation == SpeedRelation::thesis
                  ? params.sigma * used.vx / L.max_velocity_x                // 3.18, 3.19
-                 : used.vx * C * (params.tau + tau_xi) / (sinh_delta + sinh_xi);
+                 : used.vx * (sinh_delta + sinh_xi > Scalar(0)  // -> V_x as C tau -> 0
+                                  ? C * (params.tau + tau_xi) / (sinh_delta + sinh_xi)
+                                  : Scalar(1));
   // The longer of the two steps, 2 v/C sinh(C max(tau)), must fit the sagittal step limit.
   const Scalar v_max = L.step_x_max * C / (Scalar(2) * (sinh_xi > sinh_delta ? sinh_xi : sinh_delta));
   if (std::fabs(v) > v_max) {
@@ -107,7 +109,8 @@ template <typename Scalar>
   out.exchange.position.y() = lambda * exit;
   out.half_step_time = tau_out;
   out.apex_velocity_x = v;
-  out.footstep = Scalar(2) * out.exchange.position;
+  out.footstep = Eigen::Matrix<Scalar, 2, 1>(lipm::detail::saturate(Scalar(2) * out.exchange.position.x()),
+                                             lipm::detail::saturate(Scalar(2) * out.exchange.position.y()));
   out.command = used;
   out.command_clamped = clamped;
   return out;

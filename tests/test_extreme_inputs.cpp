@@ -1,0 +1,365 @@
+// Extreme finite inputs for every public function of lipm, capture_step and curves: outputs stay
+// finite and the status is one the function documents. Plus the large-T^ balance (ratio form of
+// 3.22 and the crossing at T^) against long-double evaluations of the direct forms, and the
+// velocity apex's stated sign rule. Float and double throughout.
+#include <cmath>
+#include <cstdint>
+#include <initializer_list>
+#include <limits>
+
+#include <catch2/catch.hpp>
+#include <rapidcheck/catch.h>
+
+#include <capstep/capture_step/balance.hpp>
+#include <capstep/capture_step/capturability.hpp>
+#include <capstep/capture_step/controller.hpp>
+#include <capstep/capture_step/observer.hpp>
+#include <capstep/capture_step/params.hpp>
+#include <capstep/capture_step/reference.hpp>
+#include <capstep/curves.hpp>
+#include <capstep/lipm.hpp>
+
+#include "generators.hpp"
+
+using namespace capstep;
+using namespace capstep::capture_step;
+
+namespace {
+
+using Real = long double;
+
+/// Any finite Scalar, weighted toward the extremes: 0, +-max, +-lowest normal, +-denorm_min,
+/// +-m 10^k over the whole exponent range, and walking-sized values.
+template <typename S>
+rc::Gen<S> extreme() {
+  return rc::gen::exec([] {
+    using L = std::numeric_limits<S>;
+    const S sign = *rc::gen::element(S(-1), S(1));
+    switch (*rc::gen::inRange(0, 6)) {
+      case 0: return sign * *rc::gen::element(S(0), L::max(), L::min(), L::denorm_min(), S(1));
+      case 1: return *capstep_test::gen_real<S>(-1.0, 1.0);
+      default: {
+        const int lo = L::min_exponent10 - L::digits10, hi = L::max_exponent10;
+        const int k = *rc::gen::inRange(lo, hi + 1);
+        const Real m = Real(*capstep_test::gen_real<double>(1.0, 10.0));
+        const Real v = m * std::pow(Real(10), Real(k));
+        return sign * (v > Real(L::max()) ? L::max() : S(v));
+      }
+    }
+  });
+}
+
+/// The same, but > 0 (a time, C, a height, a limit).
+template <typename S>
+rc::Gen<S> extreme_positive() {
+  return rc::gen::map(extreme<S>(), [](S x) {
+    const S a = std::fabs(x);
+    return a > S(0) ? a : std::numeric_limits<S>::denorm_min();
+  });
+}
+
+template <typename S>
+Eigen::Matrix<S, 2, 1> extreme_vec() {
+  return Eigen::Matrix<S, 2, 1>(*extreme<S>(), *extreme<S>());
+}
+
+template <typename S>
+lipm::PlanarState<S> extreme_state() {
+  return {extreme_vec<S>(), extreme_vec<S>()};
+}
+
+bool one_of(Status s, std::initializer_list<Status> allowed) {
+  for (Status a : allowed) {
+    if (s == a) return true;
+  }
+  return false;
+}
+
+template <typename S>
+bool finite(const lipm::PlanarState<S>& s) {
+  return s.position.allFinite() && s.velocity.allFinite();
+}
+
+template <typename S>
+bool finite(const lipm::Crossing<S>& c) {
+  return capstep::detail::all_finite(c.time, c.position, c.velocity);
+}
+
+template <typename S>
+bool finite(const Viability<S>& v) {
+  return capstep::detail::all_finite(v.margin, v.time_window);
+}
+
+/// Limits with each field, at random, the default or an extreme value of either sign.
+template <typename S>
+Limits<S> extreme_limits() {
+  Limits<S> L;
+  for (S* field : {&L.com_height, &L.max_velocity_x, &L.max_velocity_y, &L.lateral_offset,
+                   &L.apex_offset, &L.zmp_x_max, &L.zmp_y_max, &L.step_x_max, &L.step_y_min,
+                   &L.step_y_max, &L.gravity, &L.min_step_time}) {
+    if (*rc::gen::inRange(0, 4) == 0) *field = *extreme<S>();
+  }
+  L.adjust_step_timing = *rc::gen::arbitrary<bool>();
+  L.speed_relation = *rc::gen::element(SpeedRelation::corrected, SpeedRelation::thesis);
+  return L;
+}
+
+template <typename S>
+bool finite(const Params<S>& p) {
+  return capstep::detail::all_finite(p.C, p.alpha, p.delta, p.omega, p.sigma, p.tau, p.tau_omega);
+}
+
+template <typename S>
+bool finite(const Reference<S>& r) {
+  return finite(r.exchange) && r.footstep.allFinite() &&
+         capstep::detail::all_finite(r.half_step_time, r.apex_velocity_x, r.command.vx,
+                                     r.command.vy);
+}
+
+/// 0 when finite, inside the foot's ZMP and the step limits, with a status balance() documents;
+/// else the number of the first check that fails (shown by RC_ASSERT's expansion).
+template <typename S>
+int balance_defect(const Params<S>& p, S lambda, const Balance<S>& b) {
+  const Limits<S>& L = p.limits;
+  const bool checks[] = {
+      b.zmp.allFinite(), std::isfinite(b.remaining_time), b.remaining_time >= S(0),
+      finite(b.end_of_step), b.footstep_from_com.allFinite(), b.footstep.allFinite(),
+      finite(b.viability), std::fabs(b.zmp.x()) <= L.zmp_x_max, std::fabs(b.zmp.y()) <= L.zmp_y_max,
+      std::fabs(b.footstep.x()) <= L.step_x_max, lambda * b.footstep.y() >= L.step_y_min,
+      lambda * b.footstep.y() <= L.step_y_max,
+      one_of(b.status, {Status::ok, Status::step_overdue, Status::never_reached,
+                        Status::not_capturable, Status::overflow})};
+  for (int i = 0; i < int(sizeof(checks) / sizeof(checks[0])); ++i) {
+    if (!checks[i]) return i + 1;
+  }
+  return 0;
+}
+
+template <typename S>
+bool finite(const ControllerOutput<S>& o) {
+  return o.zmp.allFinite() && o.footstep.allFinite() && std::isfinite(o.remaining_time) &&
+         finite(o.end_of_step) && finite(o.com_estimate) && o.phase >= S(0) && o.phase <= S(1) &&
+         std::fabs(o.support_side) == S(1) && o.last_step.allFinite() && finite(o.viability) &&
+         one_of(o.status, {Status::ok, Status::step_overdue, Status::never_reached,
+                           Status::not_capturable, Status::overflow, Status::invalid_input});
+}
+
+template <typename S>
+bool finite(const curves::CurveSample<S>& c) {
+  return capstep::detail::all_finite(c.value, c.first_derivative, c.second_derivative) &&
+         one_of(c.status, {Status::ok, Status::invalid_parameter});
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("extreme inputs: cosh_sinh saturates explicitly, tanh_sech never does",
+                   "[extreme][lipm]", float, double) {
+  using S = TestType;
+  using L = std::numeric_limits<S>;
+  const S log_max = std::log(L::max());
+  for (S x : {S(1e6), S(-1e6), L::max(), -L::max(), log_max + S(1), -(log_max + S(1))}) {
+    CAPTURE(x);
+    const auto h = lipm::detail::cosh_sinh(x);
+    CHECK(h.saturated);
+    CHECK(h.cosh == L::max());
+    CHECK(h.sinh == (x < 0 ? -L::max() : L::max()));
+    const auto r = lipm::detail::tanh_sech(x);
+    CHECK(r.tanh == (x < 0 ? S(-1) : S(1)));
+    CHECK(r.sech >= S(0));  // 2 e^{-|x|}: denormal or 0 here
+    CHECK(Real(r.sech) <= 2.001L * std::exp(-std::fabs(Real(x))));
+  }
+  // Between log(max) and log(2 max) e^{|x|} overflows but cosh does not: the true value.
+  const S x = log_max + S(0.5);
+  const auto h = lipm::detail::cosh_sinh(x);
+  CHECK_FALSE(h.saturated);
+  CHECK(std::isfinite(h.cosh));
+  // e^{x - ln 2}: the rounding of x - ln 2 (half an ulp of x) and of exp.
+  const double rel = 2 * double(L::epsilon()) * double(x) + 4 * double(L::epsilon());
+  CHECK(double(Real(h.cosh) / std::cosh(Real(x))) == Approx(1.0).epsilon(rel));
+  CHECK(h.sinh == h.cosh);
+  // |C t| up to 1e6 through propagate: overflow, the input state, never a NaN.
+  const S C = lipm::pendulum_constant(S(0.25)).C;
+  const lipm::PendulumState<S> s{S(0.02), S(0.3)};
+  for (S Ct : {S(100), S(709), S(710), S(1e4), S(1e6)}) {
+    CAPTURE(Ct);
+    for (S sign : {S(1), S(-1)}) {
+      const auto out = lipm::propagate(C, s, S(0), sign * Ct / C);
+      CHECK(std::isfinite(out.state.position));
+      CHECK(std::isfinite(out.state.velocity));
+      CHECK(one_of(out.status, {Status::ok, Status::overflow}));
+      if (Ct > S(2) * log_max) CHECK(out.status == Status::overflow);
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("balance: a nominal time of minutes gives the limit T^ -> inf, not NaN",
+                   "[extreme][capture_step][balance]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  const Params<S> p = make_params<S>();
+  const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, S(1));
+  // Falling toward the support side: under the inner ZMP limit it still never reaches s_y, so
+  // the exchange is forced, for T^ = 100 s as for 120 s (the cosh(C T^) of the latter overflows).
+  const lipm::PlanarState<S> falling{V(S(0), S(-0.01)), V(S(0), S(-0.1))};
+  const Balance<S> at100 = balance(p, ref, falling, S(100), S(1));
+  for (S Th : {S(113), S(113.5), S(114), S(120), S(3600), S(1e30), std::numeric_limits<S>::max()}) {
+    CAPTURE(Th);
+    const Balance<S> b = balance(p, ref, falling, Th, S(1));
+    CHECK(b.status == Status::never_reached);
+    CHECK(b.zmp.allFinite());
+    CHECK(b.zmp.y() == -p.limits.zmp_y_max);
+    CHECK(b.zmp.y() == at100.zmp.y());
+    CHECK(b.remaining_time == S(0));
+    CHECK(b.footstep == at100.footstep);
+  }
+}
+
+TEMPLATE_TEST_CASE("balance: Z_y and T are continuous in T^ between 113 s and 114 s",
+                   "[extreme][capture_step][balance]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  const Params<S> p = make_params<S>();
+  const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, S(1));
+  const S xi_limit = p.limits.zmp_y_max;
+  // Outward beyond the outer limit (Z_y = +limit), inside the limits (Z_y -> capture point),
+  // falling inward (forced), and fast outward.
+  const lipm::PlanarState<S> states[] = {{V(S(0), S(0.01)), V(S(0), S(0.1))},
+                                         {V(S(0), S(0.02)), V(S(0), S(-0.05))},
+                                         {V(S(0), S(-0.01)), V(S(0), S(-0.1))},
+                                         {V(S(0), S(0)), V(S(0), S(0.2))}};
+  for (const auto& c : states) {
+    CAPTURE(c.position.y(), c.velocity.y());
+    const Balance<S> first = balance(p, ref, c, S(113), S(1));
+    // T^ -> inf: Z_y tends to the lateral capture point, clamped to the foot.
+    const S xi = lipm::capture_point(p.C, c).y();
+    CHECK(Real(first.zmp.y()) ==
+          Approx(double(capstep::detail::clamp(xi, -xi_limit, xi_limit))).margin(1e-6));
+    for (int i = 0; i <= 100; ++i) {
+      const S Th = S(113) + S(i) / S(100);
+      CAPTURE(Th);
+      const Balance<S> b = balance(p, ref, c, Th, S(1));
+      CHECK(b.status == first.status);
+      CHECK(std::fabs(b.zmp.y() - first.zmp.y()) <= S(1e-6));
+      CHECK(std::fabs(b.remaining_time - first.remaining_time) <= S(1e-4));
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("balance: the ratio form of 3.22 and the crossing at T^ agree with the direct "
+                   "forms in long double", "[extreme][capture_step][balance][oracle]", float,
+                   double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  Limits<S> L;
+  L.adjust_step_timing = false;  // T = T^ (capped) is the claim; no footstep-limit timing
+  const Params<S> p = make_params(L);
+  rc::prop("ratio form", [&p] {
+    const S lambda = *rc::gen::element(S(-1), S(1));
+    const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, lambda);
+    // Capture point within the foot, so that Z_y (-> it for large T^) is mostly unclamped.
+    const S y0 = lambda * *capstep_test::gen_real<S>(-0.01, 0.04);
+    const S xi = lambda * *capstep_test::gen_real<S>(-0.012, 0.012);
+    const lipm::PlanarState<S> c{V(S(0), y0), V(S(0), p.C * (xi - y0))};
+    // C T^ up to 2000: cosh(C T^) fits in long double (not in double beyond 709.8).
+    const S Th = std::pow(S(10), *capstep_test::gen_real<S>(0.5, std::log10(2000.0))) / p.C;
+    const Balance<S> b = balance(p, ref, c, Th, lambda);
+    RC_ASSERT(b.zmp.allFinite());
+    const Real x = Real(p.C) * Real(Th), ch = std::cosh(x), sh = std::sinh(x);
+    const Real cy = Real(c.position.y()), wy = Real(c.velocity.y()) / Real(p.C);
+    const Real sy = Real(ref.exchange.position.y());
+    const Real Z = (cy * ch + wy * sh - sy) / (ch - 1);  // 3.22 corrected, direct form
+    RC_PRE(std::fabs(Z) < Real(p.limits.zmp_y_max) * Real(0.999));
+    // Unclamped: the CoM under Z crosses s_y at T^ with y'(T^) = C ((c - Z) sh + w ch).
+    const Real v = Real(p.C) * ((cy - Z) * sh + wy * ch);
+    RC_PRE(Real(lambda) * v > Real(0.01));  // outward at T^: the balance keeps Z
+    const Real tol = 64 * Real(std::numeric_limits<S>::epsilon()) * (std::fabs(cy) + std::fabs(wy) + std::fabs(sy)) /
+                     (1 - 1 / ch);
+    RC_ASSERT(!b.zmp_y_clamped);
+    RC_ASSERT(std::fabs(Real(b.zmp.y()) - Z) <= tol);
+    const S T_cap = S(30) / p.C;
+    RC_ASSERT(b.remaining_time == (Th < T_cap ? Th : T_cap));
+  });
+}
+
+TEMPLATE_TEST_CASE("observer: the overflow-free gain equals the direct form and stays finite",
+                   "[extreme][capture_step][observer][oracle]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  const S C = lipm::pendulum_constant(S(0.25)).C;
+  const S w = S(60);
+  for (S dt : {S(1e-4), S(1e-3), S(0.01), S(0.1), S(1), S(200), S(1e5), std::numeric_limits<S>::max()}) {
+    CAPTURE(dt);
+    MotionObserver<S> obs(w);
+    obs.reset({V(S(0), S(0)), V(S(0), S(0))});
+    obs.predict(C, V(S(0), S(0)), dt);  // at rest on the ZMP: the prediction stays at 0
+    REQUIRE(obs.correct(V(S(1e-3), S(0))) == Status::ok);
+    const Real x = Real(C) * Real(dt), r = std::exp(-Real(w) * Real(dt));
+    // k2 = (r^2 Phi11 + Phi22 - 2 r) / Phi12 (observer.hpp), Phi from cosh/sinh in long double;
+    // beyond long double's cosh range its limit C (1 + r^2).
+    const Real k2 = x < 11000 ? (r * r * std::cosh(x) + std::cosh(x) - 2 * r) / (std::sinh(x) / Real(C))
+                              : Real(C) * (1 + r * r);
+    // The library's form has no cancellation: a few roundings of each of its two terms.
+    const double rel = 64 * double(std::numeric_limits<S>::epsilon());
+    CHECK(std::isfinite(obs.state().velocity.x()));
+    CHECK(Real(obs.state().velocity.x()) == Approx(double(k2 * Real(1e-3))).epsilon(rel));
+    CHECK(Real(obs.state().position.x()) == Approx(double((1 - r * r) * Real(1e-3))).epsilon(rel));
+  }
+}
+
+TEMPLATE_TEST_CASE("capturability: the bounds in e^{-Ct} equal the direct forms and stay finite",
+                   "[extreme][capture_step][capturability][oracle]", float, double) {
+  using S = TestType;
+  for (S t_min : {S(1e-6), S(0.05), S(0.2), S(1), S(20), S(1e4), std::numeric_limits<S>::max()}) {
+    CAPTURE(t_min);
+    Limits<S> L;
+    L.min_step_time = t_min;
+    const Params<S> p = make_params(L);
+    REQUIRE(p.status == Status::ok);
+    const CapturableBounds<S> b = capturable_bounds(p);
+    CHECK(capstep::detail::all_finite(b.sagittal, b.toward_swing, b.toward_support));
+    const Real x = Real(p.C) * Real(t_min);
+    if (x > 11000) {  // e^x beyond long double: the limits z + 0
+      CHECK(b.sagittal == L.zmp_x_max);
+      CHECK(b.toward_swing == L.zmp_y_max);
+      CHECK(b.toward_support == L.zmp_y_max);
+      continue;
+    }
+    // The direct forms of the file comment, in long double.
+    const Real E = std::exp(x), zx = Real(L.zmp_x_max), zy = Real(L.zmp_y_max);
+    const Real sag = zx + Real(L.step_x_max) / (E - 1);
+    const Real a = zy + (E * Real(L.step_y_max) - Real(L.step_y_min)) / ((E - 1) * (E + 1));
+    const Real bb = zy + (a - Real(L.step_y_min) - zy) / E;
+    const double rel = 1e3 * double(std::numeric_limits<S>::epsilon());
+    CHECK(Real(b.sagittal) == Approx(double(sag)).epsilon(rel));
+    CHECK(Real(b.toward_swing) == Approx(double(a)).epsilon(rel));
+    CHECK(Real(b.toward_support) == Approx(double(bb)).epsilon(rel));
+  }
+}
+
+TEMPLATE_TEST_CASE("lipm velocity_apex: exists exactly for orbital energy < 0; ahead while moving "
+                   "toward the ZMP, behind while moving away", "[lipm][apex]", float, double) {
+  using S = TestType;
+  rc::prop("apex sign rule", [] {
+    const S C = lipm::pendulum_constant(*capstep_test::gen_real<S>(0.1, 1.0)).C;
+    const lipm::PendulumState<S> s{*capstep_test::gen_real<S>(-0.1, 0.1),
+                                   *capstep_test::gen_real<S>(-0.6, 0.6)};
+    const S zmp = *capstep_test::gen_real<S>(-0.05, 0.05);
+    const Real u = Real(s.position) - Real(zmp), v = Real(s.velocity);
+    const Real energy = (v * v - Real(C) * Real(C) * u * u) / 2;  // long double, own formula
+    const Real scale = std::fabs(u) * Real(C) + std::fabs(v);
+    const Real tol = 64 * Real(std::numeric_limits<S>::epsilon()) * scale * scale;
+    RC_PRE(std::fabs(energy) > tol);
+    const auto apex = lipm::velocity_apex(C, s, zmp);
+    RC_ASSERT((apex.status == Status::ok) == (energy < 0));
+    if (energy > 0) return;
+    RC_PRE(s.velocity != S(0));
+    const bool toward = u * v < 0;
+    RC_ASSERT((apex.crossing.time > S(0)) == toward);
+    RC_ASSERT((apex.crossing.time < S(0)) == !toward);
+    // The apex is where the orbit turns: |x - z| = sqrt(-2E)/C, on the CoM's side.
+    RC_ASSERT(std::fabs(Real(apex.crossing.position) - Real(zmp) -
+                        (u > 0 ? 1 : -1) * std::sqrt(-2 * energy) / Real(C)) <=
+              1e3 * Real(std::numeric_limits<S>::epsilon()) * (std::fabs(u) + std::fabs(v) / Real(C)) +
+                  std::sqrt(tol) / Real(C));
+  });
+}
