@@ -192,6 +192,152 @@ TEMPLATE_TEST_CASE("extreme inputs: cosh_sinh saturates explicitly, tanh_sech ne
   }
 }
 
+TEMPLATE_TEST_CASE("extreme inputs: every lipm function keeps finite outputs and a documented "
+                   "status", "[extreme][lipm]", float, double) {
+  using S = TestType;
+  rc::prop("lipm", [] {
+    // C from an extreme pendulum, or any finite value (also <= 0).
+    const auto pc = lipm::pendulum_constant(*extreme<S>(), *extreme<S>());
+    RC_ASSERT(std::isfinite(pc.C));
+    RC_ASSERT(one_of(pc.status, {Status::ok, Status::invalid_parameter}));
+    RC_ASSERT(pc.C > S(0));
+    const S C = *rc::gen::arbitrary<bool>() ? pc.C : *extreme<S>();
+    const lipm::PendulumState<S> s{*extreme<S>(), *extreme<S>()};
+    const S zmp = *extreme<S>(), dt = *extreme<S>(), target = *extreme<S>();
+
+    const auto p1 = lipm::propagate(C, s, zmp, dt);
+    RC_ASSERT(capstep::detail::all_finite(p1.state.position, p1.state.velocity));
+    RC_ASSERT(one_of(p1.status, {Status::ok, Status::invalid_parameter, Status::overflow}));
+    const lipm::PlanarState<S> planar = extreme_state<S>();
+    const auto p2 = lipm::propagate(C, planar, extreme_vec<S>(), dt);
+    RC_ASSERT(finite(p2.state));
+    RC_ASSERT(one_of(p2.status, {Status::ok, Status::invalid_parameter, Status::overflow}));
+
+    const std::initializer_list<Status> inverse_status = {
+        Status::ok, Status::never_reached, Status::invalid_parameter, Status::overflow};
+    for (const lipm::Crossings<S>& roots :
+         {lipm::time_to_position(C, s, zmp, target), lipm::time_to_velocity(C, s, zmp, target)}) {
+      RC_ASSERT(finite(roots.root[0]));
+      RC_ASSERT(finite(roots.root[1]));
+      RC_ASSERT(one_of(roots.status, inverse_status));
+      RC_ASSERT((roots.status == Status::ok) == roots.root[0].exists);
+      for (lipm::CrossingDirection d :
+           {lipm::CrossingDirection::any, lipm::CrossingDirection::velocity_positive,
+            lipm::CrossingDirection::velocity_negative, lipm::CrossingDirection::position_positive,
+            lipm::CrossingDirection::position_negative}) {
+        const auto e = lipm::earliest_crossing(roots, d, *extreme<S>());
+        RC_ASSERT(finite(e.crossing));
+        RC_ASSERT(one_of(e.status, inverse_status));
+        RC_ASSERT(e.status != Status::ok || e.crossing.time >= S(0));
+      }
+    }
+    for (const lipm::EarliestCrossing<S>& apex :
+         {lipm::velocity_apex(C, s, zmp), lipm::position_apex(C, s, zmp)}) {
+      RC_ASSERT(finite(apex.crossing));
+      RC_ASSERT(one_of(apex.status, inverse_status));
+    }
+    RC_ASSERT(std::isfinite(lipm::orbital_energy(C, s, zmp)));
+    RC_ASSERT(std::isfinite(lipm::capture_point(C, s)));
+    RC_ASSERT(lipm::capture_point(C, planar).allFinite());
+    RC_ASSERT(std::isfinite(lipm::capture_point_velocity(C, s, zmp)));
+  });
+}
+
+TEMPLATE_TEST_CASE("extreme inputs: params, reference, balance, viability and capturability stay "
+                   "finite", "[extreme][capture_step]", float, double) {
+  using S = TestType;
+  rc::prop("capture_step", [] {
+    const Params<S> p = make_params(extreme_limits<S>());
+    RC_ASSERT(finite(p));
+    RC_ASSERT(one_of(p.status, {Status::ok, Status::invalid_parameter, Status::not_converged}));
+    RC_ASSERT(p.C > S(0));
+    const S side = *extreme<S>();
+    const S lambda = capstep::detail::sign_nonzero(side);
+    const Reference<S> ref = reference(p, Command<S>{*extreme<S>(), *extreme<S>()}, side);
+    RC_ASSERT(finite(ref));
+    RC_ASSERT(one_of(ref.status, {Status::ok, Status::not_converged}));
+
+    const lipm::PlanarState<S> com = extreme_state<S>();
+    const S T_nominal = *extreme<S>(), earliest = *extreme<S>();
+    FootstepJacobian<S> J;
+    TimeJacobian<S> JT;
+    const Balance<S> b = balance(p, ref, com, T_nominal, side, &J, &JT, earliest);
+    RC_ASSERT(balance_defect(p, lambda, b) == 0);
+    RC_ASSERT(J.allFinite());
+    RC_ASSERT(JT.allFinite());
+    RC_ASSERT(balance_defect(p, lambda, balance(p, ref, com, T_nominal, side)) == 0);
+
+    RC_ASSERT(finite(viability(p, com, side)));
+    const CapturableBounds<S> cb = capturable_bounds(p, earliest);
+    RC_ASSERT(capstep::detail::all_finite(cb.sagittal, cb.toward_swing, cb.toward_support));
+    const CapturableBounds<S> cb0 = capturable_bounds(p);
+    RC_ASSERT(capstep::detail::all_finite(cb0.sagittal, cb0.toward_swing, cb0.toward_support));
+    const Capturability<S> cap = capturability(p, com, side, earliest);
+    RC_ASSERT(capstep::detail::all_finite(cap.margin_x, cap.margin_y));
+  });
+}
+
+TEMPLATE_TEST_CASE("extreme inputs: observer and controller stay finite over random call sequences",
+                   "[extreme][capture_step]", float, double) {
+  using S = TestType;
+  rc::prop("observer", [] {
+    MotionObserver<S> obs(*extreme<S>());
+    RC_ASSERT(std::isfinite(obs.bandwidth()));
+    obs.reset(extreme_state<S>());
+    for (int i = 0; i < 8; ++i) {
+      switch (*rc::gen::inRange(0, 5)) {
+        case 0: obs.predict(*extreme<S>(), extreme_vec<S>(), *extreme<S>()); break;
+        case 1: obs.predict_with_acceleration(extreme_vec<S>(), *extreme<S>()); break;
+        case 2: obs.shift_origin(extreme_vec<S>()); break;
+        case 3: RC_ASSERT(one_of(obs.correct(extreme_vec<S>()), {Status::ok, Status::overflow})); break;
+        default: obs.set_measured(extreme_state<S>()); break;
+      }
+      RC_ASSERT(finite(obs.state()));
+    }
+  });
+  rc::prop("controller", [] {
+    const Params<S> p = make_params(extreme_limits<S>());
+    ControllerConfig<S> cfg;
+    cfg.balance = *rc::gen::arbitrary<bool>();
+    cfg.observer_bandwidth = *extreme<S>();
+    Controller<S> ctl(p, cfg);
+    RC_ASSERT(finite(ctl.reset(*extreme<S>(), extreme_state<S>(),
+                               Command<S>{*extreme<S>(), *extreme<S>()}, *extreme<S>(),
+                               *extreme<S>())));
+    for (int i = 0; i < 6; ++i) {
+      Measurement<S> m;
+      m.com_position = extreme_vec<S>();
+      m.com_velocity = extreme_vec<S>();
+      m.com_acceleration = extreme_vec<S>();
+      m.has_velocity = *rc::gen::arbitrary<bool>();
+      m.has_acceleration = *rc::gen::arbitrary<bool>();
+      const ControllerOutput<S> out =
+          ctl.update(*extreme<S>(), m, Command<S>{*extreme<S>(), *extreme<S>()});
+      RC_ASSERT(finite(out));
+      RC_ASSERT(std::isfinite(ctl.remaining_nominal_time()));
+      RC_ASSERT(finite(ctl.current_reference()));
+      RC_ASSERT(std::fabs(ctl.support_side()) == S(1));
+      RC_ASSERT(finite(ctl.params()));
+    }
+  });
+}
+
+TEMPLATE_TEST_CASE("extreme inputs: every curve stays finite", "[extreme][curves]", float, double) {
+  using S = TestType;
+  rc::prop("curves", [] {
+    const S phase = *extreme<S>(), a = *extreme<S>(), b = *extreme<S>();
+    RC_ASSERT(finite(curves::smoothstep(phase)));
+    RC_ASSERT(finite(curves::quintic(phase)));
+    RC_ASSERT(finite(curves::linear_sine_blend(phase, a)));
+    RC_ASSERT(finite(curves::sagittal(phase, a)));
+    RC_ASSERT(finite(curves::sagittal(phase)));
+    RC_ASSERT(finite(curves::lateral(phase)));
+    RC_ASSERT(finite(curves::lift(phase)));
+    RC_ASSERT(finite(curves::push_lift(phase, a, b)));
+    RC_ASSERT(finite(curves::push_lift(phase, a)));
+  });
+}
+
 TEMPLATE_TEST_CASE("balance: a nominal time of minutes gives the limit T^ -> inf, not NaN",
                    "[extreme][capture_step][balance]", float, double) {
   using S = TestType;
