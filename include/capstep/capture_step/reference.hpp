@@ -87,15 +87,17 @@ template <typename Scalar>
   const Scalar sinh_delta = std::sinh(C * params.tau);
   const Scalar sinh_xi = std::sinh(C * tau_xi);
   Scalar v = L.speed_relation == SpeedRelation::thesis
-                 ? params.sigma * used.vx / L.max_velocity_x                // 3.18, 3.19
+                 ? params.sigma * (used.vx / L.max_velocity_x)              // 3.18, 3.19
                  : used.vx * (sinh_delta + sinh_xi > Scalar(0)  // -> V_x as C tau -> 0
                                   ? C * (params.tau + tau_xi) / (sinh_delta + sinh_xi)
                                   : Scalar(1));
   // The longer of the two steps, 2 v/C sinh(C max(tau)), must fit the sagittal step limit.
+  // (|used.vx / V_x^max| <= 1 and the ratio in the corrected form is <= 1, so |v| <= max(sigma,
+  // V_x^max) is finite; v_max may underflow to 0, then v and V_x are clamped to 0.)
   const Scalar v_max = L.step_x_max * C / (Scalar(2) * (sinh_xi > sinh_delta ? sinh_xi : sinh_delta));
   if (std::fabs(v) > v_max) {
     const Scalar scale = v_max / std::fabs(v);
-    v *= scale;
+    v = std::copysign(v_max, v);
     used.vx *= scale;
     clamped = true;
   }
