@@ -418,12 +418,15 @@ inline Scalar constant_or_one(Scalar C) noexcept {
 /// Orbital energy E = x'^2/2 - C^2 (x - z)^2 / 2 [m^2/s^2], conserved while the ZMP is held.
 /// E > 0: the CoM passes over the ZMP; E < 0: it turns around before it. Evaluated as
 /// 2 (x'/2 - C u/2)(x'/2 + C u/2), u = x - z: no cancellation of the squares, no overflow of the
-/// factors.
+/// factors (u/2 is formed as x/2 - z/2 where x - z itself overflows).
 template <typename Scalar>
 [[nodiscard]] inline Scalar orbital_energy(Scalar C, const PendulumState<Scalar>& state,
                                            Scalar zmp) noexcept {
   const Scalar half_v = Scalar(0.5) * state.velocity;
-  const Scalar half_cu = Scalar(0.5) * detail::constant_or_one(C) * (state.position - zmp);
+  const Scalar u = state.position - zmp;
+  const Scalar half_u =
+      std::isfinite(u) ? Scalar(0.5) * u : Scalar(0.5) * state.position - Scalar(0.5) * zmp;
+  const Scalar half_cu = detail::constant_or_one(C) * half_u;
   return detail::saturate(Scalar(2) * ((half_v - half_cu) * (half_v + half_cu)));
 }
 
