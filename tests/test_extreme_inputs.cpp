@@ -150,6 +150,18 @@ bool finite(const curves::CurveSample<S>& c) {
          one_of(c.status, {Status::ok, Status::invalid_parameter});
 }
 
+/// Params and the reference of a gait standing still (V = 0) on a step with support side lambda.
+template <typename S>
+struct Gait {
+  Params<S> params;
+  Reference<S> reference;
+};
+
+template <typename S>
+Gait<S> standing_gait(const Params<S>& p = make_params<S>(), S lambda = S(1)) {
+  return {p, reference(p, Command<S>{S(0), S(0)}, lambda)};
+}
+
 }  // namespace
 
 TEMPLATE_TEST_CASE("extreme inputs: cosh_sinh saturates explicitly, tanh_sech never does",
@@ -342,8 +354,7 @@ TEMPLATE_TEST_CASE("balance: a nominal time of minutes gives the limit T^ -> inf
                    "[extreme][capture_step][balance]", float, double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 2, 1>;
-  const Params<S> p = make_params<S>();
-  const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, S(1));
+  const auto [p, ref] = standing_gait<S>();
   // Falling toward the support side: under the inner ZMP limit it still never reaches s_y, so
   // the exchange is forced, for T^ = 100 s as for 120 s (the cosh(C T^) of the latter overflows).
   const lipm::PlanarState<S> falling{V(S(0), S(-0.01)), V(S(0), S(-0.1))};
@@ -364,8 +375,7 @@ TEMPLATE_TEST_CASE("balance: Z_y and T are continuous in T^ between 113 s and 11
                    "[extreme][capture_step][balance]", float, double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 2, 1>;
-  const Params<S> p = make_params<S>();
-  const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, S(1));
+  const auto [p, ref] = standing_gait<S>();
   const S xi_limit = p.limits.zmp_y_max;
   // Outward beyond the outer limit (Z_y = +limit), inside the limits (Z_y -> capture point),
   // falling inward (forced), and fast outward.
@@ -401,7 +411,7 @@ TEMPLATE_TEST_CASE("balance: the ratio form of 3.22 and the crossing at T^ agree
   const Params<S> p = make_params(L);
   rc::prop("ratio form", [&p] {
     const S lambda = *rc::gen::element(S(-1), S(1));
-    const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, lambda);
+    const Reference<S> ref = standing_gait(p, lambda).reference;
     // Capture point within the foot, so that Z_y (-> it for large T^) is mostly unclamped.
     const S y0 = lambda * *capstep_test::gen_real<S>(-0.01, 0.04);
     const S xi = lambda * *capstep_test::gen_real<S>(-0.012, 0.012);
