@@ -350,6 +350,64 @@ TEMPLATE_TEST_CASE("extreme inputs: every curve stays finite", "[extreme][curves
   });
 }
 
+TEMPLATE_TEST_CASE("lipm orbital_energy: x - z beyond the Scalar's range, against long double",
+                   "[extreme][lipm][oracle]", float, double) {
+  using S = TestType;
+  const S big = std::numeric_limits<S>::max();
+  struct Case {
+    S C, x, v, z;
+  };
+  // x - z overflows. C (x - z) of a few thousand: E in range (first two); E itself beyond the
+  // range (last three, saturated).
+  const S small_C = S(1e3) / big;
+  for (const Case& k : {Case{small_C, big, S(0), -big}, Case{small_C, -big, S(3), big},
+                        Case{small_C, big / 2, big / 4, -big}, Case{S(1), big, S(0), -big},
+                        Case{std::numeric_limits<S>::denorm_min(), -big, -big, big}}) {
+    CAPTURE(k.C, k.x, k.v, k.z);
+    const Real u = Real(k.x) - Real(k.z), v = Real(k.v), C = Real(k.C);
+    const Real exact = (v * v - C * C * u * u) / 2;
+    const S e = lipm::orbital_energy(k.C, lipm::PendulumState<S>{k.x, k.v}, k.z);
+    REQUIRE(std::isfinite(e));
+    if (std::fabs(exact) > Real(big)) {
+      CHECK(e == (exact > 0 ? big : -big));  // saturated
+    } else {
+      CHECK(double(Real(e) / exact) == Approx(1.0).epsilon(8 * double(std::numeric_limits<S>::epsilon())));
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("reference: an apex speed sigma V_x beyond the Scalar's range is clamped to the "
+                   "step limit, not NaN", "[extreme][capture_step][reference]", float, double) {
+  using S = TestType;
+  for (SpeedRelation relation : {SpeedRelation::thesis, SpeedRelation::corrected}) {
+    CAPTURE(int(relation));
+    Limits<S> L;
+    L.speed_relation = relation;
+    // sigma V_x^max ~ 0.8 (1.5)^2 max(): overflows (3.18) unless formed as sigma (V_x / V_x^max).
+    L.max_velocity_x = S(1.5) * std::sqrt(std::numeric_limits<S>::max());
+    const Params<S> huge = make_params(L);
+    REQUIRE(huge.status == Status::ok);
+    L.max_velocity_x = S(10);  // also far beyond what the step limit allows
+    const Params<S> fast = make_params(L);
+    REQUIRE(fast.status == Status::ok);
+    for (S lambda : {S(1), S(-1)}) {
+      const Reference<S> a = reference(huge, Command<S>{huge.limits.max_velocity_x, S(0)}, lambda);
+      const Reference<S> b = reference(fast, Command<S>{S(10), S(0)}, lambda);
+      CAPTURE(lambda, a.apex_velocity_x, b.apex_velocity_x);
+      REQUIRE(finite(a));
+      CHECK(a.status == Status::ok);
+      CHECK(a.command_clamped);
+      CHECK(b.command_clamped);
+      // Both at the step limit: the same apex speed and exchange state, a step of step_x_max.
+      CHECK(a.apex_velocity_x == b.apex_velocity_x);
+      CHECK(a.apex_velocity_x > S(0));
+      CHECK(a.exchange.position == b.exchange.position);
+      CHECK(a.exchange.velocity == b.exchange.velocity);
+      CHECK(double(a.footstep.x()) == Approx(double(L.step_x_max)).epsilon(1e-5));
+    }
+  }
+}
+
 TEMPLATE_TEST_CASE("balance: a nominal time of minutes gives the limit T^ -> inf, not NaN",
                    "[extreme][capture_step][balance]", float, double) {
   using S = TestType;
