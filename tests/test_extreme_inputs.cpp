@@ -550,8 +550,8 @@ TEMPLATE_TEST_CASE("capturability: the bounds in e^{-Ct} equal the direct forms 
   }
 }
 
-TEMPLATE_TEST_CASE("lipm velocity_apex: exists exactly for orbital energy < 0; ahead while moving "
-                   "toward the ZMP, behind while moving away", "[lipm][apex]", float, double) {
+TEMPLATE_TEST_CASE("lipm velocity_apex: exists exactly for orbital energy < 0: ahead while moving "
+                   "toward the ZMP and behind while moving away", "[lipm][apex]", float, double) {
   using S = TestType;
   rc::prop("apex sign rule", [] {
     const S C = lipm::pendulum_constant(*capstep_test::gen_real<S>(0.1, 1.0)).C;

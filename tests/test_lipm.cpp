@@ -492,7 +492,7 @@ TEMPLATE_TEST_CASE("lipm bad input gives a status and finite outputs", "[lipm][r
   REQUIRE(capstep::lipm::time_to_velocity(C, rest, S(0), S(0.1)).status == Status::never_reached);
 }
 
-TEMPLATE_TEST_CASE("lipm thesis 3.4 as printed is wrong; the corrected root is right", "[lipm][thesis]",
+TEMPLATE_TEST_CASE("lipm thesis 3.4 as printed is wrong: the corrected root is right", "[lipm][thesis]",
                    float, double) {
   using S = TestType;
   // A state whose velocity crossing we know by construction: propagate, then ask for x'(t).
