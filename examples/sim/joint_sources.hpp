@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -34,6 +35,14 @@ struct Command {
   double vyaw = 0;  ///< [rad/s] counter-clockwise
 };
 
+/// One command component a source does not walk as commanded: beyond one of its limits.
+struct CommandClamp {
+  const char* component = "";  ///< "vx", "vy" or "vyaw"
+  double commanded = 0;        ///< [m/s] or [rad/s]
+  double used = 0;             ///< what the source walks instead
+  const char* limit = "";      ///< the parameter that limits it
+};
+
 class JointTargetSource {
  public:
   virtual ~JointTargetSource() = default;
@@ -44,6 +53,8 @@ class JointTargetSource {
   /// The joint angles the source wants reached, when they differ from the targets it sends
   /// (a servo correction); the harness measures tracking against these.
   virtual const JointVector* desired() const noexcept { return nullptr; }
+  /// The components of `command` the source will clamp to its limits (none: it has none).
+  virtual std::vector<CommandClamp> command_clamps(const Command&) const { return {}; }
 };
 
 /// Placement of both soles relative to their hips (torso axes) and their yaw, as the two

@@ -1,15 +1,21 @@
 // capstep_sim: drives a MuJoCo humanoid with a joint-target source and reports what happened.
 //
 //   capstep_sim [--model FILE.xml] [--leg-joints 12 names] [--vx M_S] [--vy M_S] [--vyaw RAD_S]
-//               [--duration S] [--rate HZ] [--balance on|off] [--push T:FX:FY:DUR]...
-//               [--noise on|off] [--seed N] [--json] [--csv FILE] [--plot FILE] [--gif FILE]
-//               [--source standing|open_loop] [--servo-correction on|off] [--set NAME=VALUE]...
+//               [--schedule T:VX:VY:VYAW,...] [--duration S] [--rate HZ] [--balance on|off]
+//               [--push T:FX:FY:DUR]... [--noise on|off] [--seed N] [--json] [--csv FILE]
+//               [--plot FILE] [--gif FILE] [--source standing|open_loop] [--servo-correction on|off]
+//               [--set NAME=VALUE]...
 //   capstep_sim --push-sweep [--json]
+//   capstep_sim --help
 //
 // The joint targets come from capstep's walker (gait/walker.hpp, the default) or from a placeholder
 // source: `standing` (closed-form leg geometry) or `open_loop` (sinusoidal stepping without
 // feedback, to validate the model); --balance has no effect on those. --servo-correction is on by
 // default for the walker. --set overrides one walker parameter (walker_source.hpp lists them).
+// --schedule changes the command during the run; the JSON then has each segment's mean velocity
+// (after a settling window, simulation.hpp). A command beyond the walker's limits is reported
+// (stderr, JSON command_clamped) and walked clamped, as the walker clamps it.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -47,37 +53,97 @@ struct Options {
   std::vector<std::pair<std::string, double>> settings;  ///< --set NAME=VALUE (walker parameters)
 };
 
-[[noreturn]] void usage(const char* message) {
-  std::fprintf(stderr,
-               "capstep_sim: %s\n"
-               "usage: capstep_sim [--model FILE.xml] [--leg-joints 12 names] [--vx M_S] [--vy M_S]\n"
-               "                   [--vyaw RAD_S] [--duration S] [--rate HZ] [--balance on|off]\n"
-               "                   [--push T:FX:FY:DUR]... [--noise on|off] [--seed N] [--json]\n"
-               "                   [--csv FILE] [--plot FILE] [--gif FILE] [--source standing|open_loop]\n"
-               "                   [--servo-correction on|off] [--set NAME=VALUE]...\n"
-               "       capstep_sim --push-sweep [--json]\n",
-               message);
+const char kUsage[] =
+    "usage: capstep_sim [--model FILE.xml] [--leg-joints 12 names] [--vx M_S] [--vy M_S]\n"
+    "                   [--vyaw RAD_S] [--schedule T:VX:VY:VYAW,...] [--duration S] [--rate HZ]\n"
+    "                   [--balance on|off] [--push T:FX:FY:DUR]... [--noise on|off] [--seed N]\n"
+    "                   [--json] [--csv FILE] [--plot FILE] [--gif FILE]\n"
+    "                   [--source standing|open_loop] [--servo-correction on|off] [--set NAME=VALUE]...\n"
+    "       capstep_sim --push-sweep [--json]\n"
+    "       capstep_sim --help\n"
+    "\n"
+    "  --leg-joints N1 ... N12   the MJCF's leg joints, space- or comma-separated: hip yaw, hip roll,\n"
+    "                            hip pitch, knee, ankle pitch, ankle roll, left leg first\n"
+    "  --vx/--vy/--vyaw          the walking command [m/s, m/s, rad/s] of the whole run\n"
+    "  --schedule T:VX:VY:VYAW,...  the command from time T [s] on, T strictly increasing;\n"
+    "                            zero before the first T (e.g. 0:0:0:0,2:0.1:0:0,8:0:0:0)\n"
+    "  --duration S              simulated time, default 20 s\n"
+    "  --push T:FX:FY:DUR        a force [N] on the torso at T [s] for DUR [s]\n"
+    "  --json                    metrics (and per-segment mean velocities) as JSON on stdout\n"
+    "  --set NAME=VALUE          a walker parameter (examples/sim/walker_source.hpp)\n"
+    "docs/simulation.md describes every option.\n";
+
+/// Bad command line: the message and the usage on stderr, exit code 2.
+[[noreturn]] void usage(const std::string& message) {
+  std::fprintf(stderr, "capstep_sim: %s\n%s", message.c_str(), kUsage);
   std::exit(2);
 }
 
-double parse_number(const char* text, const char* option) {
+/// A whole string as a number; false if it is not one (or has trailing characters).
+bool to_number(const std::string& text, double& value) {
   char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !std::isfinite(v)) usage((std::string("bad number for ") + option).c_str());
+  value = std::strtod(text.c_str(), &end);
+  return !text.empty() && end != text.c_str() && *end == '\0';
+}
+
+std::string format_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  for (std::size_t at; (at = text.find(separator, from)) != std::string::npos; from = at + 1)
+    out.push_back(text.substr(from, at - from));
+  out.push_back(text.substr(from));
+  return out;
+}
+
+/// --schedule T:VX:VY:VYAW,...: finite numbers, T >= 0 strictly increasing.
+std::vector<ScheduleEntry> parse_schedule(const std::string& text) {
+  std::vector<ScheduleEntry> out;
+  const std::vector<std::string> entries = split(text, ',');
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const std::string& entry = entries[k];
+    auto fail = [&](const std::string& why) {
+      usage("--schedule entry " + std::to_string(k + 1) + " '" + entry + "': " + why);
+    };
+    const std::vector<std::string> fields = split(entry, ':');
+    if (fields.size() != 4) fail("takes T:VX:VY:VYAW (s, m/s, m/s, rad/s), got " + std::to_string(fields.size()) + " fields");
+    const char* names[4] = {"T", "VX", "VY", "VYAW"};
+    double v[4];
+    for (int f = 0; f < 4; ++f) {
+      if (!to_number(fields[f], v[f])) fail(std::string(names[f]) + " is not a number");
+      if (!std::isfinite(v[f])) fail(std::string(names[f]) + " is not finite");
+    }
+    if (v[0] < 0) fail("T is negative");
+    if (!out.empty() && !(v[0] > out.back().start))
+      fail("T is not after the previous entry's " + format_number(out.back().start) + " s");
+    out.push_back({v[0], Command{v[1], v[2], v[3]}});
+  }
+  return out;
+}
+
+double parse_number(const char* text, const char* option) {
+  double v = 0;
+  if (!to_number(text, v) || !std::isfinite(v)) usage(std::string("bad number for ") + option);
   return v;
 }
 
 bool parse_on_off(const char* text, const char* option) {
   if (std::strcmp(text, "on") == 0) return true;
   if (std::strcmp(text, "off") == 0) return false;
-  usage((std::string(option) + " takes on or off").c_str());
+  usage(std::string(option) + " takes on or off");
 }
 
 Options parse(int argc, char** argv) {
   Options o;
   o.config.duration = 20;
+  bool single_command = false;  // --vx, --vy or --vyaw given
   auto value = [&](int& i) -> const char* {
-    if (i + 1 >= argc) usage((std::string(argv[i]) + " needs a value").c_str());
+    if (i + 1 >= argc) usage(std::string(argv[i]) + " needs a value");
     return argv[++i];
   };
   for (int i = 1; i < argc; ++i) {
@@ -85,13 +151,21 @@ Options parse(int argc, char** argv) {
     if (a == "--model") {
       o.model = value(i);
     } else if (a == "--leg-joints") {
-      for (int k = 0; k < kLegJoints; ++k) o.leg_joints[k] = value(i);
-    } else if (a == "--vx") {
-      o.config.command.vx = parse_number(value(i), "--vx");
-    } else if (a == "--vy") {
-      o.config.command.vy = parse_number(value(i), "--vy");
-    } else if (a == "--vyaw") {
-      o.config.command.vyaw = parse_number(value(i), "--vyaw");
+      // Names up to the next option, each argument possibly a comma-separated list.
+      std::vector<std::string> names;
+      for (; i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0; ++i)
+        for (const std::string& name : split(argv[i + 1], ','))
+          if (!name.empty()) names.push_back(name);
+      if (names.size() != static_cast<std::size_t>(kLegJoints))
+        usage("--leg-joints takes " + std::to_string(kLegJoints) +
+              " joint names (space- or comma-separated), got " + std::to_string(names.size()));
+      std::copy(names.begin(), names.end(), o.leg_joints.begin());
+    } else if (a == "--vx" || a == "--vy" || a == "--vyaw") {
+      double& v = a == "--vx" ? o.config.command.vx : a == "--vy" ? o.config.command.vy : o.config.command.vyaw;
+      v = parse_number(value(i), a.c_str());
+      single_command = true;
+    } else if (a == "--schedule") {
+      o.config.schedule = parse_schedule(value(i));
     } else if (a == "--duration") {
       o.config.duration = parse_number(value(i), "--duration");
       if (!(o.config.duration > 0)) usage("--duration must be positive");
@@ -135,11 +209,18 @@ Options parse(int argc, char** argv) {
     } else if (a == "--push-sweep") {
       o.push_sweep = true;
     } else if (a == "--help" || a == "-h") {
-      usage("help");
+      std::fputs(kUsage, stdout);
+      std::exit(0);
     } else {
-      usage(("unknown argument " + a).c_str());
+      usage((a.rfind("-", 0) == 0 ? "unknown option " : "unexpected argument ") + a + " (--help lists the options)");
     }
   }
+  if (single_command && !o.config.schedule.empty())
+    usage("--schedule replaces --vx/--vy/--vyaw (give the command as a schedule entry 0:VX:VY:VYAW)");
+  if (!o.config.schedule.empty() && !(o.config.schedule.back().start < o.config.duration))
+    usage("--schedule entry " + std::to_string(o.config.schedule.size()) + " starts at " +
+          format_number(o.config.schedule.back().start) + " s, not before the end of the run (--duration " +
+          format_number(o.config.duration) + " s)");
   return o;
 }
 
@@ -154,7 +235,7 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
   if (o.source == "walker") {
     capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.servo_correction != 0);
     for (const auto& [name, v] : o.settings)
-      if (!set_walker_param(params, name, v)) usage(("--set: unknown walker parameter " + name).c_str());
+      if (!set_walker_param(params, name, v)) usage("--set: unknown walker parameter " + name);
     return std::make_unique<WalkerSource>(robot, params);
   }
 #endif
@@ -170,6 +251,7 @@ double max_impulse(const Options& o, Robot& robot, double direction_deg) {
     trial.config.duration = run;
     trial.config.record = false;
     trial.config.command = Command{};
+    trial.config.schedule.clear();
     const double force = impulse / push_duration, a = direction_deg * M_PI / 180;
     trial.config.pushes = {Push{push_time, force * std::cos(a), force * std::sin(a), push_duration}};
     auto source = make_source(trial, robot);
@@ -234,6 +316,18 @@ int main(int argc, char** argv) {
   // The walker corrects its own targets (WalkerParams::servo_correction); placeholders get a wrapper.
   const bool wrap = o.source != "walker" && o.servo_correction == 1;
   JointTargetSource& driver = wrap ? static_cast<JointTargetSource&>(corrected) : *source;
+  // Commands beyond the source's limits: reported, the source clamps them as it always does.
+  const std::vector<ScheduleEntry> schedule = effective_schedule(o.config);
+  std::vector<std::vector<CommandClamp>> clamps;
+  for (const ScheduleEntry& entry : schedule) {
+    clamps.push_back(source->command_clamps(entry.command));
+    for (const CommandClamp& c : clamps.back()) {
+      const char* unit = std::strcmp(c.component, "vyaw") == 0 ? "rad/s" : "m/s";
+      std::fprintf(stderr, "capstep_sim: command %s %g %s%s clamped to %g %s (%s)\n", c.component, c.commanded, unit,
+                   schedule.size() > 1 ? (" from " + format_number(entry.start) + " s").c_str() : "", c.used, unit,
+                   c.limit);
+    }
+  }
   const SimResult result = run_simulation(robot, driver, o.config);
   const Metrics& m = result.metrics;
   std::fprintf(stderr,
@@ -255,6 +349,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "capstep_sim: cannot write %s\n", o.gif.c_str());
     status = 1;
   }
-  if (o.json) std::printf("%s\n", metrics_json(m, source->name()).c_str());
+  if (schedule.size() > 1) {
+    for (const SegmentMetrics& seg : m.segments)
+      std::fprintf(stderr, "segment %.2f-%.2f s: command vx %g vy %g vyaw %g; mean from %.2f s: vx %.3f vy %.3f m/s, vyaw %.3f rad/s\n",
+                   seg.start, seg.end, seg.command.vx, seg.command.vy, seg.command.vyaw, seg.measured_from,
+                   seg.mean_vx, seg.mean_vy, seg.mean_vyaw);
+  }
+  if (o.json) std::printf("%s\n", metrics_json(m, source->name(), clamps).c_str());
   return status;
 }

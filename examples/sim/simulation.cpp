@@ -63,6 +63,17 @@ class Loop {
     M.com_height_max = -1e9;
     Eigen::Vector2d heading_displacement = Eigen::Vector2d::Zero();
     double yaw_change = 0;
+    const std::vector<ScheduleEntry> schedule = effective_schedule(config_);
+    M.segments.resize(schedule.size());
+    std::vector<Eigen::Vector3d> segment_motion(schedule.size(), Eigen::Vector3d::Zero());  // x, y, yaw
+    for (std::size_t k = 0; k < schedule.size(); ++k) {
+      SegmentMetrics& seg = M.segments[k];
+      seg.start = schedule[k].start;
+      seg.end = k + 1 < schedule.size() ? schedule[k + 1].start : config_.duration;
+      seg.command = schedule[k].command;
+      seg.measured_from = seg.start + std::min(kSegmentSettling, 0.5 * (seg.end - seg.start));
+    }
+    std::size_t segment = 0;
     std::array<bool, 2> loaded{false, false};
     std::array<Eigen::Vector3d, 2> previous_sole{sole_world(left), sole_world(right)};
 
@@ -70,8 +81,9 @@ class Loop {
     JointVector targets{};
     for (int cycle = 0; cycle < cycles; ++cycle) {
       const double t = d_->time;
+      while (segment + 1 < schedule.size() && t >= schedule[segment + 1].start) ++segment;
       const SensorFrame sensors = read_sensors(t);
-      source_.update(dt, sensors, config_.command, targets);
+      source_.update(dt, sensors, schedule[segment].command, targets);
       apply_targets(targets);
       const Eigen::Vector3d com_before = com();
       const double yaw_before = torso_yaw();
@@ -83,13 +95,20 @@ class Loop {
       const double now = d_->time;
       const Eigen::Vector3d com_after = com();
 
-      // Metrics over the second half of the run.
+      // CoM displacement in the heading frame and yaw change of this cycle, for the means over the
+      // second half of the run and over each segment's measured window.
+      const Eigen::Vector2d delta = (com_after - com_before).head<2>();
+      const double cy = std::cos(yaw_before), sy = std::sin(yaw_before);
+      const Eigen::Vector2d heading_delta(cy * delta.x() + sy * delta.y(), -sy * delta.x() + cy * delta.y());
+      const double yaw_delta = wrap_angle(torso_yaw() - yaw_before);
+      SegmentMetrics& seg = M.segments[segment];
+      if (!M.fell && t >= seg.measured_from) {
+        segment_motion[segment] += Eigen::Vector3d(heading_delta.x(), heading_delta.y(), yaw_delta);
+        seg.measured += dt;
+      }
       if (t >= half && !M.fell) {
-        const double yaw = torso_yaw();
-        const Eigen::Vector2d delta = (com_after - com_before).head<2>();
-        const double c = std::cos(yaw_before), s = std::sin(yaw_before);
-        heading_displacement += Eigen::Vector2d(c * delta.x() + s * delta.y(), -s * delta.x() + c * delta.y());
-        yaw_change += wrap_angle(yaw - yaw_before);
+        heading_displacement += heading_delta;
+        yaw_change += yaw_delta;
         sum_height += com_after.z();
         ++height_samples;
         M.com_height_min = std::min(M.com_height_min, com_after.z());
@@ -152,6 +171,14 @@ class Loop {
     } else {
       M.com_height_min = M.com_height_max = 0;
     }
+    for (std::size_t k = 0; k < schedule.size(); ++k) {
+      SegmentMetrics& seg = M.segments[k];
+      const Eigen::Vector3d mean = seg.measured > 0 ? Eigen::Vector3d(segment_motion[k] / seg.measured)
+                                                    : Eigen::Vector3d::Constant(std::nan(""));
+      seg.mean_vx = mean.x();
+      seg.mean_vy = mean.y();
+      seg.mean_vyaw = mean.z();
+    }
     M.saturation = servo_samples > 0 ? static_cast<double>(saturated) / static_cast<double>(servo_samples) : 0;
     M.foot_slip = slip_time > 0 ? slip_distance / slip_time : 0;
     M.tracking_rms = tracking_samples > 0 ? std::sqrt(tracking_sq / static_cast<double>(tracking_samples)) : 0;
@@ -168,7 +195,7 @@ class Loop {
     for (int i = 0; i < 7; ++i) d_->qpos[q0 + i] = (i == 3 ? 1.0 : 0.0);
     d_->qpos[q0 + 2] = 1.0;
     JointVector pose{};
-    source_.update(0.0, SensorFrame{}, config_.command, pose);
+    source_.update(0.0, SensorFrame{}, effective_schedule(config_).front().command, pose);
     for (int i = 0; i < kLegJoints; ++i) d_->qpos[robot_.joint(i).qpos_adr] = pose[i];
     mj_kinematics(m_, d_);
     double lowest = 1e9;
@@ -358,6 +385,14 @@ class Loop {
 };
 
 }  // namespace
+
+std::vector<ScheduleEntry> effective_schedule(const SimConfig& config) {
+  if (config.schedule.empty()) return {ScheduleEntry{0.0, config.command}};
+  std::vector<ScheduleEntry> out;
+  if (config.schedule.front().start > 0) out.push_back(ScheduleEntry{0.0, Command{}});
+  out.insert(out.end(), config.schedule.begin(), config.schedule.end());
+  return out;
+}
 
 SimResult run_simulation(Robot& robot, JointTargetSource& source, const SimConfig& config) {
   Loop loop(robot, source, config);

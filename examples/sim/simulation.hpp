@@ -31,10 +31,19 @@ struct SensorNoise {
   double orientation = 0.005;      ///< [rad] small random rotation of the IMU orientation
 };
 
+/// One entry of a command schedule: the command from `start` [s] until the next entry's start.
+struct ScheduleEntry {
+  double start = 0;  ///< [s]
+  Command command;
+};
+
 struct SimConfig {
   double duration = 10;   ///< [s] simulated
   double rate = 100;      ///< [Hz] control cycles; physics steps per cycle = 1/(rate*timestep)
-  Command command;
+  Command command;        ///< the command of the whole run when `schedule` is empty
+  /// Command changes during the run (capstep_sim --schedule), start times strictly increasing;
+  /// before the first entry's start the command is zero. Empty: `command` from 0 s.
+  std::vector<ScheduleEntry> schedule;
   std::vector<Push> pushes;
   bool noise = false;
   SensorNoise noise_sigma;
@@ -75,6 +84,29 @@ struct Footstep {
   double yaw = 0;                                  ///< [rad]
 };
 
+/// The schedule as it runs: `config.schedule`, or `config.command` from 0 s when that is empty, with
+/// a zero command from 0 s prepended when the first entry starts later.
+std::vector<ScheduleEntry> effective_schedule(const SimConfig& config);
+
+/// One schedule segment: its command and the mean velocity measured over it.
+struct SegmentMetrics {
+  double start = 0, end = 0;  ///< [s] the segment (end: the next entry's start, or the run's end)
+  Command command;            ///< as commanded (before any limit of the source)
+  /// Start of the measured window [s]: the segment's start plus its settling window,
+  /// min(kSegmentSettling, half the segment).
+  double measured_from = 0;
+  double measured = 0;        ///< [s] measured before a fall or the end; 0: no means (NaN)
+  double mean_vx = 0, mean_vy = 0;  ///< heading frame [m/s]
+  double mean_vyaw = 0;             ///< [rad/s]
+};
+
+/// Settling window [s] skipped at the start of each segment before its mean velocity is measured.
+/// The walker's command filter ramps V_x at 0.4 m/s^2 (0.1 m/s in 0.25 s, a stop from 0.3 m/s in
+/// 0.75 s) and V_theta at 1.5 rad/s^2 (0.8 rad/s in 0.53 s); the CoM then takes a few steps (0.2 s
+/// each) to follow the new footsteps. 1 s covers both, so the mean is that of the new gait rather
+/// than of the transition; a segment shorter than 2 s skips its first half instead.
+constexpr double kSegmentSettling = 1.0;
+
 struct Metrics {
   bool fell = false;
   double time_to_fall = 0;   ///< [s], meaningful when fell
@@ -90,6 +122,7 @@ struct Metrics {
   double foot_slip = 0;      ///< mean horizontal sole speed while it bears >= 30% weight [m/s]
   double tracking_rms = 0;   ///< RMS of desired - measured angle over the leg joints [rad]
   int footsteps = 0;
+  std::vector<SegmentMetrics> segments;  ///< one per effective_schedule() entry
 };
 
 struct SimResult {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace capstep_sim {
 
@@ -124,8 +125,38 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
 
 WalkerSource::WalkerSource(const Robot& robot, const capstep::gait::WalkerParamsd& params) noexcept
     : walker_(body_model_from(robot), params),
+      command_limits_(params.command),
+      max_turn_per_step_(params.max_turn_per_step),
       description_(robot.description),
       imu_from_torso_(robot.torso_from_imu.conjugate()) {}
+
+std::vector<CommandClamp> WalkerSource::command_clamps(const Command& command) const {
+  // Stage 1, the command filter's bound: with the rate limit out of the way (one long step) its
+  // `current` is the target clamped as the walker's filter clamps it.
+  capstep::gait::CommandFilterd filter{command_limits_, {}};
+  (void)filter.update({command.vx, command.vy, command.vyaw}, 1e6);
+  const capstep::gait::VelocityCommandd filtered = filter.current;
+  // Stage 2, the capture-step reference of the filtered command (either support side: its limits
+  // are symmetric); for V_theta the turn per nominal step.
+  const capstep::capture_step::Paramsd& gait = walker_.gait_params();
+  const auto reference = capstep::capture_step::reference(gait, {filtered.vx, filtered.vy}, 1.0);
+  const double turn_limit = max_turn_per_step_ / (2 * gait.tau);  // [rad/s] at the nominal step time
+  const double turn = std::clamp(filtered.vyaw, -turn_limit, turn_limit);
+
+  std::vector<CommandClamp> out;
+  // The limit named is the one that sets the final value: stage 2's where it changed it.
+  auto report = [&](const char* component, double commanded, double first, double final_value,
+                    const char* first_limit, const char* second_limit) {
+    if (final_value == commanded) return;
+    out.push_back({component, commanded, final_value, final_value != first ? second_limit : first_limit});
+  };
+  const bool at_max_x = std::fabs(reference.command.vx) == gait.limits.max_velocity_x;
+  report("vx", command.vx, filtered.vx, reference.command.vx, command.vx > 0 ? "max_forward" : "max_backward",
+         at_max_x ? "max_velocity_x" : "step_x_max");
+  report("vy", command.vy, filtered.vy, reference.command.vy, "max_lateral", "max_velocity_y");
+  report("vyaw", command.vyaw, filtered.vyaw, turn, "max_turn", "max_turn_per_step");
+  return out;
+}
 
 void WalkerSource::to_servo(const capstep::gait::JointVector<double>& canonical, JointVector& targets) noexcept {
   capstep::gait::JointVector<double> servo;

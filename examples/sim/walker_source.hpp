@@ -46,6 +46,14 @@ class WalkerSource final : public JointTargetSource {
   void update(double dt, const SensorFrame& sensors, const Command& command,
               JointVector& targets) noexcept override;
   const capstep::gait::WalkerOutput<double>& last() const noexcept { return last_; }
+  /// Where the walker limits `command`, reported without changing what it walks: the command
+  /// filter's bounds (WalkerParams::command: max_forward, max_backward, max_lateral, max_turn;
+  /// gait/command.hpp), then the capture-step reference's (capture_step/reference.hpp: V_x^max and
+  /// V_y^max, max_velocity_x/y, and V_x scaled down until the nominal steps fit step_x_max), and
+  /// for V_theta the turn per nominal step (max_turn_per_step over 2 tau). The walker's own
+  /// corrections (step-length and lateral scales) can push a command inside these limits against
+  /// them; those are the walker's business and not reported.
+  std::vector<CommandClamp> command_clamps(const Command& command) const override;
 
  private:
   /// Canonical targets -> servo targets (clamped to the servo limits; a non-finite target keeps
@@ -53,6 +61,8 @@ class WalkerSource final : public JointTargetSource {
   void to_servo(const capstep::gait::JointVector<double>& canonical, JointVector& targets) noexcept;
 
   capstep::gait::Walkerd walker_;
+  capstep::gait::CommandLimitsd command_limits_;
+  double max_turn_per_step_ = 0;  ///< [rad]
   capstep::robot::RobotDescription<double> description_;
   capstep::gait::JointVector<double> measured_canonical_ = capstep::gait::JointVector<double>::Zero();
   Eigen::Quaterniond imu_from_torso_;

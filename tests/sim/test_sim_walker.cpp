@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "alloc_counter.hpp"
 
@@ -148,6 +149,68 @@ TEST_CASE("walker: walking forward at 0.2 m/s it takes 0.5 N*s pushes from four 
   const Metrics off = walk(robot, {0.2, 0.0, 0.0}, 20, false, {Push{10.0, 0.0, 5.0, 0.1}});
   CAPTURE(off.time_to_fall);
   CHECK(off.fell);
+}
+
+// capstep_sim --schedule: walking in place, then forward at 0.2 m/s, then walking in place again
+// (a zero command walks in place in the harness). Each segment's mean, after its settling window
+// (kSegmentSettling), meets the acceptance of the single-command runs above: the commanded
+// component within 15%, the idle ones within the walking-in-place drift bounds.
+TEST_CASE("walker: a command schedule start, walk forward, stop: segment means follow the commands", "[sim]") {
+  Robot robot = darwin();
+  WalkerSource source(robot, walker_params_for(robot, true));
+  SimConfig config;
+  config.duration = 10;
+  config.record = false;
+  config.schedule = {{2.0, {0.2, 0.0, 0.0}}, {7.0, {}}};  // zero before 2 s: a segment of its own
+  const Metrics m = run_simulation(robot, source, config).metrics;
+  CAPTURE(m.time_to_fall);
+  CHECK_FALSE(m.fell);
+  REQUIRE(m.segments.size() == 3);
+  const double starts[3] = {0, 2, 7}, ends[3] = {2, 7, 10}, vx[3] = {0, 0.2, 0};
+  for (int k = 0; k < 3; ++k) {
+    const SegmentMetrics& s = m.segments[k];
+    CAPTURE(k, s.mean_vx, s.mean_vy, s.mean_vyaw, s.measured);
+    CHECK(s.start == starts[k]);
+    CHECK(s.end == ends[k]);
+    CHECK(s.command.vx == vx[k]);
+    CHECK(s.measured_from == starts[k] + kSegmentSettling);
+    CHECK(s.measured == Approx(ends[k] - starts[k] - kSegmentSettling).margin(0.015));
+    if (vx[k] != 0) {
+      CHECK(within_15_percent(s.mean_vx, vx[k]));
+    } else {
+      CHECK(std::abs(s.mean_vx) < 0.04);
+    }
+    CHECK(std::abs(s.mean_vy) < 0.04);
+    CHECK(std::abs(s.mean_vyaw) < 0.05);
+  }
+}
+
+TEST_CASE("walker: a command beyond the walker's limits is reported with the limit that applies", "[sim]") {
+  Robot robot = darwin();
+  capstep::gait::WalkerParamsd params = walker_params_for(robot, true);
+  WalkerSource source(robot, params);
+  CHECK(source.command_clamps({0.2, 0.04, 0.4}).empty());
+  CHECK(source.command_clamps({-0.15, -0.05, -0.8}).empty());
+  auto single = [&](const Command& c, const char* component, double used, const char* limit) {
+    const std::vector<CommandClamp> clamps = source.command_clamps(c);
+    CAPTURE(c.vx, c.vy, c.vyaw, component);
+    REQUIRE(clamps.size() == 1);
+    CHECK(std::string(clamps[0].component) == component);
+    CHECK(clamps[0].used == Approx(used));
+    CHECK(std::string(clamps[0].limit) == limit);
+  };
+  single({0.0, 0.08, 0.0}, "vy", 0.05, "max_velocity_y");   // capture_step::Limits (derived gait)
+  single({0.0, -0.2, 0.0}, "vy", -0.05, "max_velocity_y");  // beyond both: the tighter one sets it
+  single({0.4, 0.0, 0.0}, "vx", 0.3, "max_forward");        // gait::CommandLimits (the filter)
+  single({-0.2, 0.0, 0.0}, "vx", -0.15, "max_backward");
+  single({0.0, 0.0, 1.0}, "vyaw", 0.8, "max_turn");
+  // A lower V_x^max (--set max_velocity_x=0.2) is the reference's clamp.
+  params.limits.max_velocity_x = 0.2;
+  WalkerSource slower(robot, params);
+  const std::vector<CommandClamp> clamps = slower.command_clamps({0.25, 0.0, 0.0});
+  REQUIRE(clamps.size() == 1);
+  CHECK(clamps[0].used == Approx(0.2));
+  CHECK(std::string(clamps[0].limit) == "max_velocity_x");
 }
 
 TEST_CASE("walker: the per-cycle update allocates nothing", "[sim]") {

@@ -1,0 +1,147 @@
+// capstep_sim's command line, the program run as a subprocess (CAPSTEP_SIM_EXE, set by
+// examples/sim/CMakeLists.txt): --help, unknown options, --schedule and --leg-joints parsing, the
+// reported command clamping. Runs are short (0.5-1 s simulated).
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <string>
+
+namespace {
+
+struct Run {
+  int status = -1;  ///< exit code, -1 if the program did not exit normally
+  std::string out, err;
+};
+
+/// capstep_sim with `arguments` (shell words), its stdout and stderr.
+Run run_sim(const std::string& arguments) {
+  const std::string err_path = "test_sim_cli_" + std::to_string(::getpid()) + ".stderr";
+  const std::string command = std::string("'") + CAPSTEP_SIM_EXE + "' " + arguments + " 2>" + err_path;
+  Run r;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  char buffer[4096];
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) r.out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream f(err_path);
+  r.err.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  std::remove(err_path.c_str());
+  return r;
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+const char* const kOtherJoints[] = {"LeftHipYaw",  "LeftHipRoll",  "LeftHipPitch",  "LeftKnee",
+                                    "LeftAnklePitch", "LeftAnkleRoll", "RightHipYaw", "RightHipRoll",
+                                    "RightHipPitch", "RightKnee", "RightAnklePitch", "RightAnkleRoll"};
+
+std::string joined(int count, char separator) {
+  std::string s;
+  for (int k = 0; k < count; ++k) s += (k > 0 ? std::string(1, separator) : std::string()) + kOtherJoints[k];
+  return s;
+}
+
+/// The JSON line without its wall-clock fields (they differ between two identical runs).
+std::string without_wall_time(const std::string& json) {
+  return std::regex_replace(json, std::regex(R"re("(wall_s|realtime_factor)":[^,]*,)re"), "");
+}
+
+}  // namespace
+
+TEST_CASE("capstep_sim: --help prints the usage on stdout and exits 0", "[sim]") {
+  const Run r = run_sim("--help");
+  CAPTURE(r.out, r.err);
+  CHECK(r.status == 0);
+  CHECK(contains(r.out, "usage: capstep_sim"));
+  CHECK(contains(r.out, "--schedule T:VX:VY:VYAW"));
+}
+
+TEST_CASE("capstep_sim: an unknown option exits 2 with a message", "[sim]") {
+  const Run r = run_sim("--bogus");
+  CAPTURE(r.err);
+  CHECK(r.status == 2);
+  CHECK(contains(r.err, "capstep_sim: unknown option --bogus"));
+}
+
+TEST_CASE("capstep_sim: --schedule entries are checked (numbers, fields, increasing times)", "[sim]") {
+  struct Case {
+    const char* schedule;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"0:0:0:0,3:x:0:0", "capstep_sim: --schedule entry 2 '3:x:0:0': VX is not a number"},
+      {"0:0:0:0,3:0:0:0,2:0.1:0:0", "capstep_sim: --schedule entry 3 '2:0.1:0:0': T is not after the previous entry's 3 s"},
+      {"1:0:0:0,1:0.1:0:0", "capstep_sim: --schedule entry 2 '1:0.1:0:0': T is not after the previous entry's 1 s"},
+      {"0:0:inf:0", "capstep_sim: --schedule entry 1 '0:0:inf:0': VY is not finite"},
+      {"0:0:0", "capstep_sim: --schedule entry 1 '0:0:0': takes T:VX:VY:VYAW"},
+      {"0:0:0:0,", "capstep_sim: --schedule entry 2 '': takes T:VX:VY:VYAW"},
+      {"-1:0:0:0", "capstep_sim: --schedule entry 1 '-1:0:0:0': T is negative"},
+  };
+  for (const Case& c : cases) {
+    const Run r = run_sim(std::string("--schedule '") + c.schedule + "' --json");
+    CAPTURE(c.schedule, r.err);
+    CHECK(r.status == 2);
+    CHECK(contains(r.err, c.message));
+    CHECK(r.out.empty());
+  }
+  const Run late = run_sim("--schedule 0:0:0:0,2:0.1:0:0 --duration 1");
+  CAPTURE(late.err);
+  CHECK(late.status == 2);
+  CHECK(contains(late.err, "--schedule entry 2 starts at 2 s, not before the end of the run (--duration 1 s)"));
+  const Run both = run_sim("--vx 0.1 --schedule 0:0:0:0");
+  CHECK(both.status == 2);
+  CHECK(contains(both.err, "--schedule replaces --vx/--vy/--vyaw"));
+}
+
+TEST_CASE("capstep_sim: --schedule reports each segment's command and mean velocity in the JSON", "[sim]") {
+  const Run r = run_sim("--schedule 0.5:0.1:0:0 --duration 1 --json");
+  CAPTURE(r.out, r.err);
+  REQUIRE(r.status == 0);
+  // The zero command before the first entry is a segment of its own; 0.25 s settling each.
+  const std::regex segments(
+      R"re("segments":\[\{"start":0,"end":0\.5,"vx":0,"vy":0,"vyaw":0,"command_clamped":false,"measured_from":0\.25,)re"
+      R"re("measured_s":[0-9.e-]+,"mean_vx":[-0-9.e]+,"mean_vy":[-0-9.e]+,"mean_vyaw":[-0-9.e]+\},)re"
+      R"re(\{"start":0\.5,"end":1,"vx":0\.1,"vy":0,"vyaw":0,"command_clamped":false,"measured_from":0\.75,)re");
+  CHECK(std::regex_search(r.out, segments));
+  CHECK(contains(r.out, "\"command_clamped\":false,\"command_clamps\":[]"));
+}
+
+TEST_CASE("capstep_sim: --leg-joints takes 12 names space- or comma-separated, no other count", "[sim]") {
+  const std::string model = std::string("--model '") + CAPSTEP_SIM_MODEL_DIR + "/other_humanoid.xml' ";
+  const Run spaced = run_sim(model + "--leg-joints " + joined(12, ' ') + " --duration 0.5 --json");
+  const Run commas = run_sim(model + "--leg-joints " + joined(12, ',') + " --duration 0.5 --json");
+  CAPTURE(spaced.err, commas.err);
+  REQUIRE(spaced.status == 0);
+  REQUIRE(commas.status == 0);
+  CHECK(contains(spaced.out, "\"fell\":false"));
+  CHECK(without_wall_time(spaced.out) == without_wall_time(commas.out));
+  // A wrong count, comma-separated and followed by an option (which once was taken for a name).
+  for (const std::string& names : {joined(11, ','), joined(11, ' '), joined(12, ',') + ",Extra"}) {
+    const Run r = run_sim(model + "--leg-joints " + names + " --json");
+    CAPTURE(names, r.err);
+    CHECK(r.status == 2);
+    CHECK(contains(r.err, "--leg-joints takes 12 joint names (space- or comma-separated), got " +
+                              std::string(names.size() > joined(12, ',').size() ? "13" : "11")));
+  }
+}
+
+TEST_CASE("capstep_sim: a command beyond the walker's limits is reported, not silently changed", "[sim]") {
+  // V_y^max is 0.05 m/s (capture_step::Limits::max_velocity_y); the filter's max_lateral 0.1.
+  const Run r = run_sim("--vy 0.08 --duration 0.5 --json");
+  CAPTURE(r.out, r.err);
+  REQUIRE(r.status == 0);
+  CHECK(contains(r.err, "capstep_sim: command vy 0.08 m/s clamped to 0.05 m/s (max_velocity_y)"));
+  CHECK(contains(r.out, "\"command_clamped\":true,\"command_clamps\":[{\"start\":0,\"component\":\"vy\","
+                        "\"commanded\":0.08,\"used\":0.05,\"limit\":\"max_velocity_y\"}]"));
+  const Run within = run_sim("--vy 0.04 --duration 0.5 --json");
+  CHECK(within.status == 0);
+  CHECK(contains(within.out, "\"command_clamped\":false"));
+  CHECK_FALSE(contains(within.err, "clamped"));
+}
