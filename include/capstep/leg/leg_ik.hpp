@@ -15,6 +15,10 @@
 // Out of reach (|r| > t + s, or |r| < |t - s|) cos q4 is clamped: the leg points at the target
 // with the knee stretched (or folded), the sole orientation is still exact, and the ankle ends at
 // the reachable point closest to the target ankle position; the clamp is continuous in the target.
+// Within reach_tolerance(t, s) = 16 eps (t + s) of the stretched (or folded) length the target
+// counts as reached (status ok, reach_error 0): a target made by FK at exactly q4 = 0 lands up to
+// a few eps (t + s) beyond t + s by rounding alone (at most 3.4 eps (t + s) measured over 1e5
+// random stretched poses, in float and double), and cos q4 is clamped to 1 there.
 #pragma once
 
 #include <cmath>
@@ -36,6 +40,13 @@ struct LegIkResult {
   Scalar reach_error;             ///< distance of the ankle from its target [m] (0 when reachable)
   Status status;                  ///< ok, unreachable (closest pose), invalid_input, invalid_parameter
 };
+
+/// How far [m] beyond the stretched length t + s (or short of the folded |t - s|) a target still
+/// counts as reachable: 16 eps (t + s), the rounding of the FK and of |r| (see above).
+template <typename Scalar>
+constexpr Scalar reach_tolerance(Scalar thigh, Scalar shin) noexcept {
+  return Scalar(16) * capstep::detail::epsilon<Scalar>() * (thigh + shin);
+}
 
 /// The six joint angles that put the sole at `root_from_sole` (a rotation and a position [m]
 /// in the root frame the leg hangs from).
@@ -63,9 +74,12 @@ template <typename Scalar>
   const Scalar L = std::sqrt(L2);
   Scalar cos_knee = (L2 - t * t - s * s) / (Scalar(2) * t * s);
   if (cos_knee > Scalar(1) || cos_knee < Scalar(-1)) {
+    const Scalar excess = cos_knee > Scalar(0) ? L - (t + s) : std::abs(t - s) - L;
     cos_knee = capstep::detail::clamp(cos_knee, Scalar(-1), Scalar(1));
-    out.reach_error = cos_knee > Scalar(0) ? L - (t + s) : std::abs(t - s) - L;
-    out.status = Status::unreachable;
+    if (excess > reach_tolerance(t, s)) {
+      out.reach_error = excess;
+      out.status = Status::unreachable;
+    }
   }
   const Scalar q4 = std::acos(cos_knee);
   // Principal branch |q6| <= pi/2: u_z takes the sign of r_z (the other branch, q6 + pi with
