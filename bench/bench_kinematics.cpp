@@ -5,15 +5,18 @@
 //   BM_jacobian_kdl / BM_jacobian_capstep   the 6x6 sole Jacobian (each includes its FK)
 //   BM_ik_solve_kdl / BM_ik_solve_capstep   a whole numeric solve (KDL: ChainIkSolverPos_NR with
 //                                           ChainIkSolverVel_wdls; capstep: ik::IkSolver)
+//   BM_ik_solve_capstep_posture             the README's two-level stack: the same sole pose at
+//                                           priority 0, ik::posture_task(1, 0.01) at priority 1
 //   BM_ik_solve_analytic                    the closed-form leg::leg_ik
 // Targets: a fixed seeded ring of reachable sole poses, one in four with the knee within 0.05 rad
 // of stretched; every solve starts from the target's joint angles plus up to +-0.1 rad of noise,
 // as a walking cycle's warm start would. Both numeric solvers get no joint limits (KDL's NR has
-// none) and at most 100 iterations. A solve counts as a `success` when the sole ends within
+// none; the knee limit leg::add_leg sets is lifted) and at most 100 iterations. A solve counts as a `success` when the sole ends within
 // 1e-6 m and 1e-5 rad of its target, checked afterwards with capstep's FK for both solvers
 // (KDL's NR has one eps for translation and rotation: 1e-6, at least as strict as both).
 // Counters: `allocs` (heap allocations per call), `success` (fraction), `iterations` (per solve).
 #include <cstddef>
+#include <limits>
 #include <random>
 
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -63,6 +66,8 @@ struct LegBench {
   Case cases[kCases];
 
   LegBench() : frames(capstep_test::build_leg(tree, leg::Side::left)), chain(capstep_test::to_kdl_chain(tree, frames.sole)) {
+    const double unlimited = std::numeric_limits<double>::max();
+    (void)tree.set_joint_limits(frames.first_joint + leg::knee, -unlimited, unlimited);
     std::mt19937_64 rng(20261215u);
     std::uniform_real_distribution<double> noise(-0.1, 0.1);
     for (std::size_t n = 0; n < kCases; ++n) {
@@ -186,9 +191,13 @@ struct KdlSolve {
   KDL::JntArray q{6};
 };
 
+/// capstep's solver on the sole pose task alone (Levels = 1) or with the README's posture task
+/// below it (Levels = 2; posture reference: the zero pose).
+template <int Levels>
 struct CapstepSolve {
   explicit CapstepSolve(const LegBench& b) : bench(b) {
     (void)stack.add(ik::pose_task<double>(b.frames.sole, 0, b.cases[0].target));
+    if (Levels == 2) (void)stack.add(ik::posture_task<double>(1, 0.01));
     options.max_iterations = kMaxIterations;
     options.position_tolerance = kPositionTolerance;
     options.orientation_tolerance = kOrientationTolerance;
@@ -202,8 +211,8 @@ struct CapstepSolve {
   }
   Q result() const { return q; }
   const LegBench& bench;
-  ik::IkSolver<double, 6, 8, 1, 6> solver;
-  ik::TaskStack<double, 6, 1> stack;
+  ik::IkSolver<double, 6, 8, Levels, 6> solver;
+  ik::TaskStack<double, 6, Levels> stack;
   ik::SolveOptions<double> options;
   Q q;
 };
@@ -243,7 +252,8 @@ void run_solves(benchmark::State& state) {
 }
 
 void BM_ik_solve_kdl(benchmark::State& state) { run_solves<KdlSolve>(state); }
-void BM_ik_solve_capstep(benchmark::State& state) { run_solves<CapstepSolve>(state); }
+void BM_ik_solve_capstep(benchmark::State& state) { run_solves<CapstepSolve<1>>(state); }
+void BM_ik_solve_capstep_posture(benchmark::State& state) { run_solves<CapstepSolve<2>>(state); }
 void BM_ik_solve_analytic(benchmark::State& state) { run_solves<AnalyticSolve>(state); }
 
 }  // namespace
@@ -254,4 +264,5 @@ BENCHMARK(BM_jacobian_kdl);
 BENCHMARK(BM_jacobian_capstep);
 BENCHMARK(BM_ik_solve_kdl);
 BENCHMARK(BM_ik_solve_capstep);
+BENCHMARK(BM_ik_solve_capstep_posture);
 BENCHMARK(BM_ik_solve_analytic);

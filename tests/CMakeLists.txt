@@ -52,8 +52,15 @@ target_include_directories(test_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/k
 target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
 capstep_add_test(test_leg kinematics/test_leg.cpp)
 target_include_directories(test_leg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
+capstep_add_test(test_leg_ik_stretch kinematics/test_leg_ik_stretch.cpp)
+target_include_directories(test_leg_ik_stretch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
 capstep_add_test(test_ik kinematics/test_ik.cpp)
 target_include_directories(test_ik PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
+# Strict priority of the numeric IK (pose + posture + limits on the README body), double only.
+capstep_add_test(test_ik_priority kinematics/test_ik_priority.cpp)
+target_include_directories(test_ik_priority PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
+# Two 12-joint solves per property case: Eigen at -O0 would take minutes for ctest's 500 cases.
+set_source_files_properties(kinematics/test_ik_priority.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 capstep_add_test(test_stability kinematics/test_stability.cpp)
 target_include_directories(test_stability PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
 

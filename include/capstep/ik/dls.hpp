@@ -144,6 +144,17 @@ struct DampedFactor {
   bool ok;                 ///< false only for non-finite input
 };
 
+/// The tiny shift every factorisation of A = J J^T (leading n x n block) gets: it keeps the
+/// factorisation of a rank-deficient A defined and perturbs an undamped solve by
+/// shift / sigma^2 <= 1e-9 + eps trace(A) / epsilon^2 relative.
+template <typename Scalar, int MaxRows>
+inline Scalar factor_shift(const Eigen::Matrix<Scalar, MaxRows, MaxRows>& A, int n,
+                           const DampingParameters<Scalar>& p) noexcept {
+  Scalar trace = Scalar(0);
+  for (int i = 0; i < n; ++i) trace += A(i, i);  // the leading n x n block only
+  return Scalar(1e-9) * p.singular_threshold * p.singular_threshold + capstep::detail::epsilon<Scalar>() * trace;
+}
+
 /// Factors A = J J^T + lambda^2 I with lambda^2 from the rule above; `residual` = |e|, `scale`
 /// multiplies the rule's lambda^2 (the solver's trust-region factor, 1 for a plain step).
 template <typename Scalar, int MaxRows>
@@ -155,11 +166,7 @@ inline DampedFactor<Scalar> damped_factor(const Eigen::Matrix<Scalar, MaxRows, M
   const Scalar kappa_e = p.residual_gain * residual;
   const Scalar lmax2 =
       scale * (p.max_damping * p.max_damping < kappa_e ? p.max_damping * p.max_damping : kappa_e);
-  // A tiny shift keeps the factorisation of a rank-deficient A defined; it perturbs an undamped
-  // solve by shift / sigma^2 <= 1e-9 + eps trace(A) / epsilon^2 relative.
-  Scalar trace = Scalar(0);
-  for (int i = 0; i < n; ++i) trace += A(i, i);  // the leading n x n block only
-  const Scalar shift = Scalar(1e-9) * eps2 + capstep::detail::epsilon<Scalar>() * trace;
+  const Scalar shift = factor_shift<Scalar, MaxRows>(A, n, p);
   if (!f.factor(A, n, shift)) {
     const Scalar fallback = shift + p.max_damping * p.max_damping;
     if (!f.factor(A, n, fallback)) return {fallback, Scalar(0), false};

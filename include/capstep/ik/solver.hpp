@@ -3,29 +3,45 @@
 // kept by clamping plus a limit-avoidance term, warm start, stop criteria and a status.
 //
 // One iteration at q, with levels i = 1..L in priority order (J_i, e_i: weighted task rows):
-//   dq_0 = (clamped joints' steps), P_0 = S (identity with clamped joints' entries zeroed)
-//   Jt_i = J_i P_{i-1},  et_i = e_i - J_i dq_{i-1}
+//   dq_1 = dq_fixed + Jt_1^# (e_1 - J_1 dq_fixed),  Jt_1 = J_1 S   (S: identity, clamped joints zeroed)
+//   Jt_i = J_i P_{i-1},  et_i = e_i - J_i dq_{i-1}                    (i > 1)
 //   dq_i = dq_{i-1} + Jt_i^# et_i,            Jt^# = Jt^T (Jt Jt^T + lambda^2 I)^-1 (dls.hpp)
-//   P_i  = P_{i-1} - Jt_i^# Jt_i
+//   P_0 = S,  P_i = P_{i-1} - Jt_i^T (Jt_i Jt_i^T + shift I)^-1 Jt_i
 //   dq   = dq_L + P_L g,   g = limit-avoidance gradient (pushes joints out of the margin band)
 // This is the recursive form of DESIGN.md. It departs from the thesis' 2.3, which adds
 // N_{i-1} J_i^# e_i: that projects each lower task's own solution but neither compensates it for
 // the higher tasks' motion (e_i - J_i dq_{i-1}) nor inverts the projected Jacobian J_i N_{i-1},
 // so the lower task is not solved optimally in the room the higher ones leave. The thesis form
-// is kept as Hierarchy::thesis_projection. With lambda = 0 (away from singularities) P_i is the
-// exact null-space projector, so J_k dq does not depend on the tasks below k.
+// is kept as Hierarchy::thesis_projection.
+// The projectors P_i take the factorisation's tiny shift only (dls.hpp), never the step's
+// damping lambda: a damped projector keeps the fraction lambda^2 / (sigma^2 + lambda^2) of each
+// direction of singular value sigma < epsilon, and the next level, which inverts J P, scales
+// that leak back up to full size - near a singularity of a higher task (a knee close to
+// stretched) the lower one moved that task's joints as if nothing were above it. With the
+// shifted projector J_k dq does not depend on the tasks below k up to shift / sigma^2 (what is
+// left, and the projector's rounding, is taken back by one correction step of the top level).
 // Trust region (Levenberg-Marquardt style): the rule's lambda^2 is multiplied by mu, set from the
 // gain ratio rho = (actual decrease of the top priority's weighted |e|^2) / (decrease its
 // linearisation predicted for the step taken, |e|^2 - |e - J dq|^2) (Marquardt's rule, as in
 // Madsen, Nielsen & Tingleff 2004, 2.2): rho > 3/4 (the model is good) shrinks mu x1/4, down to
 // 1e-4; rho < 1/4 grows it x2; a step that raised the error is undone and retaken with mu x4, up
-// to 16. So the top task's error never increases (no oscillation), near a singular target the
-// damping does not keep the iteration crawling once the steps prove good, and where the model is
-// poor (the stretched knee's second-order shortening) mu settles instead of alternating between
-// a rejected small and an accepted large damping, which wasted every other iteration.
-// Joint limits: after each step, joints that would leave [lower, upper] are clamped at the limit
-// and removed from S, and the step is recomputed for the others (at most NumJoints passes); so
-// q never leaves the limits, and the other joints take over what the clamped ones cannot do.
+// to 16, and the lower levels' part cut to a quarter (off after three cuts in a row). So the top
+// task's error never increases (no oscillation), near a singular target the damping does not
+// keep the iteration crawling once the steps prove good, and where the model is poor (the
+// stretched knee's second-order shortening) mu settles instead of alternating between a rejected
+// small and an accepted large damping, which wasted every other iteration. The lower levels'
+// cut matters at a singular top task only: a first-order null direction there (bending the
+// stretched knee with the hip and ankle) can still cost the top task at second order.
+// Joint limits: the top level decides which joints are clamped, from its own step: joints it
+// would take out of [lower, upper] are clamped at the limit and removed from S, and the level is
+// recomputed for the others (at most NumJoints passes). A lower level never clamps a joint for
+// the ones above: a joint it would push out of its limits leaves its room instead (P loses that
+// joint's direction, P - P e_j e_j^T P / P_jj) and it is re-solved. So q never leaves the limits,
+// the other joints take over what the clamped ones cannot do, and a joint resting on a limit
+// that a lower task pushes against is still free for the top task to move off it.
+// Stop: `ok` once every geometric task is within its tolerance and, with a posture task, the
+// lower levels' part of the last step was below lower_step_tolerance (they are at their optimum
+// in the room left) or the top task has stalled.
 #pragma once
 
 #include <array>
@@ -76,11 +92,16 @@ struct SolveOptions {
   /// 1e-6 in float, whose rounding noise in |e|^2 is ~1e-7 relative).
   Scalar progress_tolerance = sizeof(Scalar) < sizeof(double) ? Scalar(1e-6) : Scalar(1e-9);
   Scalar max_step = Scalar(0.5);             ///< [rad] max |dq| per iteration (scaled down above)
+  /// [rad] with a posture task in the stack, the solve ends `ok` once the geometric tasks are
+  /// within their tolerances and the lower priorities' part of the last step (what they moved
+  /// in the room the higher ones leave) was below this: they are at their optimum to first order.
+  Scalar lower_step_tolerance = Scalar(1e-6);
   /// [rad] band inside the limits where the avoidance term pushes joints out, through the null
-  /// space of all tasks. Off (0) by default: a damped task leaves a partial null space (P has
-  /// eigenvalues lambda^2 / (sigma^2 + lambda^2) near singularities), so a target that needs a
-  /// joint at its limit - the stretched knee - would only be reached up to that leak. Use it for
-  /// redundant chains; clamping alone already keeps every limit.
+  /// space of all tasks. Off (0) by default: a task at a singularity leaves a null direction
+  /// that is one to first order only (bending the stretched knee with the hip and ankle shortens
+  /// the leg at second order), so a target that needs a joint at its limit - the stretched knee -
+  /// would be pushed off it until the trust region cuts the push. Use it for redundant chains;
+  /// clamping alone already keeps every limit.
   Scalar limit_margin = Scalar(0);
   Scalar limit_gain = Scalar(0.5);           ///< fraction of the band intrusion undone per step
   /// [rad] once, when the iteration stalls away from the targets with joints resting on a limit,
@@ -147,6 +168,7 @@ class IkSolver {
     bool stalled = false;
     bool escaped = false;
     mu_ = Scalar(1);
+    lower_scale_ = Scalar(1);
     Scalar previous_error = std::numeric_limits<Scalar>::max();
     JointVector q_previous = q;
     Scalar best_error = std::numeric_limits<Scalar>::max();
@@ -156,13 +178,19 @@ class IkSolver {
       kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
       evaluate(tree, stack, q, false);
       if (top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>()) &&
-          mu_ < Scalar(16) && it < options.max_iterations) {
-        // The last step made the top task worse: undo it, retake it more damped.
+          (mu_ < Scalar(16) || (lower_scale_ > Scalar(0) && level_count_ > 1)) && it < options.max_iterations) {
+        // The last step made the top task worse: undo it, retake it more damped, and with the
+        // lower levels' part cut to a quarter (after three cuts in a row: off for this solve).
+        // Their part lies in the top level's null space to first order only: where the top task
+        // is singular (the stretched knee) a first-order null direction can still cost it at
+        // second order, and that must not be traded against a lower priority.
         mu_ = mu_ < Scalar(4) ? Scalar(4) * mu_ : Scalar(16);
+        lower_scale_ = lower_scale_ > Scalar(0.1) ? Scalar(0.25) * lower_scale_ : Scalar(0);
         q = q_previous;
         kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
         evaluate(tree, stack, q, false);
       } else {
+        lower_scale_ = lower_scale_ < Scalar(0.25) ? Scalar(4) * lower_scale_ : Scalar(1);
         if (top_error_ < (Scalar(1) - options.progress_tolerance) * previous_error) {
           // Gain ratio of the accepted step (predicted_decrease_ > 0 whenever the error fell).
           const Scalar gain = (previous_error - top_error_) / predicted_decrease_;
@@ -188,13 +216,15 @@ class IkSolver {
       result.orientation_error = orientation_error_;
       const bool geometric_ok = position_error_ <= options.position_tolerance &&
                                 orientation_error_ <= options.orientation_tolerance;
-      if (geometric_ok && (!has_posture_ || stalled)) return result;
+      const bool lower_settled = it > 0 && lower_step_ < options.lower_step_tolerance;
+      if (geometric_ok && (!has_posture_ || lower_settled || stalled)) return result;
       if (stalled && !geometric_ok && !escaped && options.limit_escape > Scalar(0)) {
         escaped = true;
         if (escape_limits(tree, q, options.limit_escape)) {
           stalled = false;
           previous_error = best_error = std::numeric_limits<Scalar>::max();  // a deliberate jump
           mu_ = Scalar(1);
+          lower_scale_ = Scalar(1);
           continue;  // re-evaluate at the moved q (counts as an iteration)
         }
       }
@@ -227,6 +257,7 @@ class IkSolver {
     }
     kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
     evaluate(tree, stack, q, true);
+    lower_scale_ = Scalar(1);
     compute_step(tree, stack, q, options, out.dq);
     return out;
   }
@@ -240,7 +271,7 @@ class IkSolver {
   Status validate(const Tree& tree, const Stack& stack, const SolveOptions<Scalar>& o) const noexcept {
     if (!tree.complete() || stack.count < 0 || stack.count > MaxTasks || o.max_iterations < 0 ||
         !(o.position_tolerance > Scalar(0)) || !(o.orientation_tolerance > Scalar(0)) ||
-        !(o.step_tolerance >= Scalar(0)) || !(o.progress_tolerance >= Scalar(0)) || !(o.max_step > Scalar(0)) || !(o.limit_margin >= Scalar(0)) ||
+        !(o.step_tolerance >= Scalar(0)) || !(o.lower_step_tolerance >= Scalar(0)) || !(o.progress_tolerance >= Scalar(0)) || !(o.max_step > Scalar(0)) || !(o.limit_margin >= Scalar(0)) ||
         !(o.limit_gain >= Scalar(0)) || !(o.limit_escape >= Scalar(0)) || !(o.damping.singular_threshold > Scalar(0)) ||
         !(o.damping.max_damping >= Scalar(0)) || !(o.damping.residual_gain >= Scalar(0)) ||
         !std::isfinite(o.max_step)) {
@@ -325,83 +356,23 @@ class IkSolver {
       if (q[j] > hi[j] - o.limit_margin) g[j] = o.limit_gain * (hi[j] - o.limit_margin - q[j]);
       avoid = avoid || g[j] != Scalar(0);
     }
+    // The top level decides which joints are clamped, from its own step alone: joints its step
+    // takes out of their limits are clamped there and removed from S, and the level is re-solved
+    // in the others (at most NumJoints passes). A lower level never clamps a joint for the top one.
     JointVector free = JointVector::Ones();
     JointVector dq_fixed = JointVector::Zero();
-    // The projector is needed by lower levels and by the avoidance term only (one level: P_0 = S
-    // acts on steps that are already zero in the clamped joints).
-    const bool projector = level_count_ > 1 || avoid;
+    JointVector level_step;
+    int m = 0;
     for (int pass = 0; pass <= NumJoints; ++pass) {
-      dq = dq_fixed;
-      if (projector) {
-        P_.setZero();
-        P_.diagonal() = free;
-      }
-      for (int l = 0; l < level_count_; ++l) {
-        int m = 0;
-        for (int i = 0; i < stack.count; ++i) {
-          if (stack.tasks[i].priority != levels_[l]) continue;
-          const Rows& r = rows_[i];
-          for (int k = 0; k < r.rows; ++k, ++m) {
-            if (l == 0 || thesis) {
-              Jt_.row(m) = r.J.row(k).cwiseProduct(free.transpose());
-              et_[m] = r.e[k] - r.J.row(k).dot(thesis ? dq_fixed : dq);
-            } else {
-              Jt_.row(m) = r.J.row(k) * P_;
-              et_[m] = r.e[k] - r.J.row(k).dot(dq);
-            }
-          }
-        }
-        if (m == MaxRows) {  // a full level (one pose task): fixed-size, vectorised products
-          A_.noalias() = Jt_ * Jt_.transpose();
-        } else {
-          for (int a = 0; a < m; ++a) {
-            for (int b = 0; b <= a; ++b) A_(a, b) = Jt_.row(a).dot(Jt_.row(b));
-          }
-        }
-        const Scalar residual = et_.head(m).norm();
-        // The trust-region factor is measured on the top level and scales its damping only: lower
-        // levels keep the rule's damping, which also bounds their steps along directions where
-        // Jt is only the rounding noise of the projector (float: ~eps cond(A) of the level above).
-        detail::SymmetricFactor<Scalar, MaxRows>& factor_ = factors_[l];
-        (void)detail::damped_factor<Scalar, MaxRows>(A_, m, residual, o.damping, factor_,
-                                                     l == 0 ? mu_ : Scalar(1));
-        y_.head(m) = et_.head(m);
-        factor_.solve_in_place(y_);
-        JointVector level_step = JointVector::Zero();
-        if (m == MaxRows) {
-          level_step.noalias() = Jt_.transpose() * y_;
-        } else {
-          for (int a = 0; a < m; ++a) level_step += y_[a] * Jt_.row(a).transpose();
-        }
-        dq += thesis && l > 0 ? JointVector(P_ * level_step) : level_step;  // P_0 level_step = level_step
-        if (l == 0 && level_count_ > 1 && !thesis) {
-          top_rows_ = m;
-          Jt_top_.topRows(m) = Jt_.topRows(m);
-        }
-        if (l + 1 < level_count_ || avoid) {
-          // Z = (Jt Jt^T + lambda^2)^-1 Jt, then P -= Jt^T Z (thesis: P -= P Jt^T Z).
-          for (int j = 0; j < NumJoints; ++j) {
-            for (int a = 0; a < m; ++a) y_[a] = Jt_(a, j);
-            factor_.solve_in_place(y_);
-            for (int a = 0; a < m; ++a) Z_(a, j) = y_[a];
-          }
-          Eigen::Matrix<Scalar, NumJoints, NumJoints> JtZ = Eigen::Matrix<Scalar, NumJoints, NumJoints>::Zero();
-          for (int a = 0; a < m; ++a) JtZ += Jt_.row(a).transpose() * Z_.row(a);
-          if (thesis) {
-            P_ -= P_ * JtZ;
-          } else {
-            P_ -= JtZ;
-          }
-        }
-      }
-      if (avoid) dq += P_ * g.cwiseProduct(free);
-      if (level_count_ > 1 && !thesis) correct_top_level(stack, dq);
+      m = load_level(stack, 0, free, dq_fixed);
+      solve_level(m, o, 0, level_step);
+      dq = dq_fixed + level_step;
       const Scalar largest = dq.cwiseAbs().maxCoeff();
-      if (largest > o.max_step) dq *= o.max_step / largest;
+      const Scalar scale = largest > o.max_step ? o.max_step / largest : Scalar(1);
       bool clamped = false;
       for (int j = 0; j < NumJoints; ++j) {
         if (free[j] == Scalar(0)) continue;
-        const Scalar next = q[j] + dq[j];
+        const Scalar next = q[j] + scale * dq[j];
         if (next < lo[j] || next > hi[j]) {
           free[j] = Scalar(0);
           dq_fixed[j] = (next < lo[j] ? lo[j] : hi[j]) - q[j];
@@ -410,7 +381,145 @@ class IkSolver {
       }
       if (!clamped) break;
     }
-    if (!dq.allFinite()) dq.setZero();
+    // The projector is needed by lower levels and by the avoidance term only.
+    if (level_count_ > 1 || avoid) {
+      P_.setZero();
+      P_.diagonal() = free;
+      if (level_count_ > 1 && !thesis) {
+        top_rows_ = m;
+        Jt_top_.topRows(m) = Jt_.topRows(m);
+      }
+      project_out_level(m, o, thesis);
+    }
+    const JointVector dq_top = dq;
+    for (int l = 1; l < level_count_; ++l) {
+      // A joint this level pushes out of its limits leaves the room of this level and of the
+      // levels below (P loses that joint's direction), and the level is re-solved: a lower level
+      // only moves joints the higher ones left free, within their limits.
+      for (int pass = 0; pass <= NumJoints; ++pass) {
+        m = load_level(stack, l, free, dq_fixed, thesis ? nullptr : &P_, &dq);
+        solve_level(m, o, l, level_step);
+        if (thesis) level_step = P_ * level_step;
+        bool removed = false;
+        for (int j = 0; j < NumJoints; ++j) {
+          const Scalar next = q[j] + dq[j] + level_step[j];
+          const bool out = (next < lo[j] && level_step[j] < Scalar(0)) || (next > hi[j] && level_step[j] > Scalar(0));
+          if (out && remove_from_room(j)) removed = true;
+        }
+        if (!removed) break;
+      }
+      dq += level_step;
+      if (l + 1 < level_count_ || avoid) project_out_level(m, o, thesis);
+    }
+    if (avoid) dq += P_ * g.cwiseProduct(free);
+    if (lower_scale_ != Scalar(1)) dq = dq_top + lower_scale_ * (dq - dq_top);
+    if (level_count_ > 1 && !thesis) correct_top_level(stack, dq, dq_top);
+    // What the lower levels moved, after the correction took back what leaked into the top level.
+    lower_step_ = level_count_ > 1 || avoid ? (dq - dq_top).cwiseAbs().maxCoeff() : Scalar(0);
+    const Scalar largest = dq.cwiseAbs().maxCoeff();
+    if (largest > o.max_step) {
+      dq *= o.max_step / largest;
+      lower_step_ *= o.max_step / largest;
+    }
+    if (!dq.allFinite()) {
+      dq.setZero();
+      lower_step_ = std::numeric_limits<Scalar>::max();
+    }
+  }
+
+  /// Loads level l's rows into Jt_ and et_; returns their count. Without `P` (the top level, and
+  /// every level of the thesis' form): Jt = J S and et = e - J dq_fixed; with it: Jt = J P and
+  /// et = e - J dq (the recursive form).
+  int load_level(const Stack& stack, int l, const JointVector& free, const JointVector& dq_fixed,
+                 const Eigen::Matrix<Scalar, NumJoints, NumJoints>* P = nullptr,
+                 const JointVector* dq = nullptr) noexcept {
+    int m = 0;
+    for (int i = 0; i < stack.count; ++i) {
+      if (stack.tasks[i].priority != levels_[l]) continue;
+      const Rows& r = rows_[i];
+      for (int k = 0; k < r.rows; ++k, ++m) {
+        if (P == nullptr) {
+          Jt_.row(m) = r.J.row(k).cwiseProduct(free.transpose());
+          et_[m] = r.e[k] - r.J.row(k).dot(dq_fixed);
+        } else {
+          Jt_.row(m) = r.J.row(k) * (*P);
+          et_[m] = r.e[k] - r.J.row(k).dot(*dq);
+        }
+      }
+    }
+    if (m == MaxRows) {  // a full level (one pose task): fixed-size, vectorised products
+      A_.noalias() = Jt_ * Jt_.transpose();
+    } else {
+      for (int a = 0; a < m; ++a) {
+        for (int b = 0; b <= a; ++b) A_(a, b) = Jt_.row(a).dot(Jt_.row(b));
+      }
+    }
+    return m;
+  }
+
+  /// The damped step of the loaded level, Jt^T (Jt Jt^T + lambda^2 I)^-1 et.
+  void solve_level(int m, const SolveOptions<Scalar>& o, int l, JointVector& level_step) noexcept {
+    const Scalar residual = et_.head(m).norm();
+    // The trust-region factor is measured on the top level and scales its damping only: lower
+    // levels keep the rule's damping, which also bounds their steps along directions where
+    // Jt is only the rounding noise of the projector (float: ~eps cond(A) of the level above).
+    detail::SymmetricFactor<Scalar, MaxRows>& factor = factors_[l];
+    damping_squared_ = detail::damped_factor<Scalar, MaxRows>(A_, m, residual, o.damping, factor,
+                                                              l == 0 ? mu_ : Scalar(1)).damping_squared;
+    y_.head(m) = et_.head(m);
+    factor.solve_in_place(y_);
+    level_step.setZero();
+    if (m == MaxRows) {
+      level_step.noalias() = Jt_.transpose() * y_;
+    } else {
+      for (int a = 0; a < m; ++a) level_step += y_[a] * Jt_.row(a).transpose();
+    }
+    level_factor_ = &factor;
+  }
+
+  /// P -= Jt^T (Jt Jt^T + shift I)^-1 Jt for the loaded level (thesis: P -= P Jt^T (...)^-1 Jt):
+  /// with the factorisation's tiny shift only, never the step's damping. A damped projector
+  /// I - Jt^T (Jt Jt^T + lambda^2 I)^-1 Jt keeps the fraction lambda^2 / (sigma^2 + lambda^2) of
+  /// each direction of singular value sigma, and the lower level's step, which inverts J P,
+  /// scales that leak back up to its full size: near a singularity (the bending knee) the lower
+  /// level moved the higher level's joints as if unprojected.
+  void project_out_level(int m, const SolveOptions<Scalar>& o, bool thesis) noexcept {
+    const detail::SymmetricFactor<Scalar, MaxRows>* factor = level_factor_;
+    const Scalar shift = detail::factor_shift<Scalar, MaxRows>(A_, m, o.damping);
+    if (!(damping_squared_ == shift)) {  // the step was damped: factor A + shift I alone
+      if (!projector_factor_.factor(A_, m, shift)) return;  // non-finite: leave P (the step is discarded)
+      factor = &projector_factor_;
+    }
+    for (int j = 0; j < NumJoints; ++j) {
+      for (int a = 0; a < m; ++a) y_[a] = Jt_(a, j);
+      factor->solve_in_place(y_);
+      for (int a = 0; a < m; ++a) Z_(a, j) = y_[a];
+    }
+    Eigen::Matrix<Scalar, NumJoints, NumJoints> JtZ = Eigen::Matrix<Scalar, NumJoints, NumJoints>::Zero();
+    for (int a = 0; a < m; ++a) JtZ += Jt_.row(a).transpose() * Z_.row(a);
+    if (thesis) {
+      P_ -= P_ * JtZ;
+    } else {
+      P_ -= JtZ;
+    }
+  }
+
+  /// Removes joint j's direction from the room P (the projector onto the room's intersection with
+  /// e_j's orthogonal complement, P - P e_j e_j^T P / P_jj); false when P leaves j no room.
+  bool remove_from_room(int j) noexcept {
+    const Scalar pjj = P_(j, j);
+    if (!(pjj > Scalar(1e3) * capstep::detail::epsilon<Scalar>())) {
+      const bool had = P_.col(j).cwiseAbs().maxCoeff() > Scalar(0) || P_.row(j).cwiseAbs().maxCoeff() > Scalar(0);
+      P_.col(j).setZero();
+      P_.row(j).setZero();
+      return had;
+    }
+    const JointVector column = P_.col(j);
+    const Eigen::Matrix<Scalar, 1, NumJoints> row = P_.row(j);
+    P_.noalias() -= (column / pjj) * row;
+    P_.col(j).setZero();  // exactly, not up to rounding
+    P_.row(j).setZero();
+    return true;
   }
 
   /// |e|^2 - |e - J dq|^2 over the top level's rows: the decrease of its weighted squared error
@@ -431,13 +540,17 @@ class IkSolver {
   /// Removes what the lower levels' steps leaked into the top level's linearised error: P is
   /// exact only up to rounding (~eps cond(J J^T) of the top level, 1e-3 in float for a biped's
   /// CoM + foot + torso stack), and that leak alone kept float solves from converging. One
-  /// refinement with the top level's own factorisation: dq += Jt_0^# (e_0 - J_0 dq).
-  void correct_top_level(const Stack& stack, JointVector& dq) noexcept {
+  /// refinement with the top level's own factorisation: dq += Jt_0^# (-J_0 (dq - dq_top)), with
+  /// dq_top the top level's own step. Only the leak: the top step's own damping residual
+  /// e_0 - J_0 dq_top is left alone, or the top level would take a less damped step than the
+  /// trust region chose for it (and than the same task alone takes).
+  void correct_top_level(const Stack& stack, JointVector& dq, const JointVector& dq_top) noexcept {
     int m = 0;
+    const JointVector leak = dq - dq_top;
     for (int i = 0; i < stack.count; ++i) {
       if (stack.tasks[i].priority != levels_[0]) continue;
       const Rows& r = rows_[i];
-      for (int k = 0; k < r.rows; ++k, ++m) y_[m] = r.e[k] - r.J.row(k).dot(dq);
+      for (int k = 0; k < r.rows; ++k, ++m) y_[m] = -r.J.row(k).dot(leak);
     }
     factors_[0].solve_in_place(y_);
     for (int a = 0; a < top_rows_; ++a) dq += y_[a] * Jt_top_.row(a).transpose();
@@ -459,6 +572,11 @@ class IkSolver {
   Eigen::Matrix<Scalar, MaxRows, MaxRows> A_;
   detail::RowsMatrix<Scalar, MaxRows, NumJoints> Z_;
   Eigen::Matrix<Scalar, NumJoints, NumJoints> P_;
+  detail::SymmetricFactor<Scalar, MaxRows> projector_factor_;  // A + shift I, when the step was damped
+  const detail::SymmetricFactor<Scalar, MaxRows>* level_factor_ = nullptr;  // the last solve_level()'s
+  Scalar damping_squared_ = Scalar(0);  // lambda^2 of the last solve_level()
+  Scalar lower_scale_ = Scalar(1);  // share of the lower levels' part taken (cut after rejected steps)
+  Scalar lower_step_ = Scalar(0);       // max |dq| the lower levels (and the avoidance) added to the last step
   // One factorisation per level: level 0's serves correct_top_level(), and each keeps its own
   // inverse-iteration vector for the next iteration's warm start (dls.hpp).
   std::array<detail::SymmetricFactor<Scalar, MaxRows>, MaxTasks> factors_;

@@ -65,6 +65,15 @@ struct LegFrames {
 
 /// Appends one leg (6 revolute frames + the sole) below `parent`; the hip sits at
 /// params.hip_for(side) in `parent`. Link masses can be set afterwards with set_mass().
+///
+/// Default joint limits: the knee in [0, pi], the others unlimited (set the robot's own with
+/// tree.set_joint_limits(first_joint + k, ...)). Why the knee: the leg length
+/// |r|^2 = t^2 + s^2 + 2 t s cos q4 (leg_ik.hpp) is even in q4, so every reachable sole pose has
+/// two knee solutions, +q4 and the hyper-extended mirror -q4 (with q5 and the hip angles
+/// adjusted). leg_ik() returns q4 = acos(...) in [0, pi], and a numeric IK from a warm start near
+/// the stretched knee (q4 = 0, where both branches meet) would otherwise cross to the mirror
+/// branch, which no humanoid knee can take; q4 > pi would fold the shin through the thigh. The
+/// other joints' ranges are the robot's; no geometric argument bounds them.
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline LegFrames add_leg(kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
                                        int parent, const LegParameters<Scalar>& params,
@@ -84,6 +93,8 @@ template <typename Scalar, int NumJoints, int NumFrames>
     if (id.status != Status::ok) return out;
     out.joint_frame[k] = at = id.frame;
   }
+  const Scalar pi = Scalar(3.14159265358979323846);
+  if (tree.set_joint_limits(out.first_joint + knee, Scalar(0), pi) != Status::ok) return out;
   const kinematics::FrameId sole = tree.add_fixed(at, translation(params.sole_for(side)));
   if (sole.status != Status::ok) return out;
   out.sole = sole.frame;

@@ -1,0 +1,231 @@
+// Strict priority in the prioritised IK (ik/solver.hpp, thesis 2.3): a lower level (here the
+// posture task) never spoils the top one. The README's stack - the left sole's pose at priority
+// 0, ik::posture_task(1, w) - on the README body (two legs from the torso), double only.
+//   - the fixed case where the posture once parked the knee on its limit and the pose ended
+//     `unreachable`, and the same body without explicit limits (leg::add_leg's default knee
+//     limit keeps leg::leg_ik's branch);
+//   - a property over random stacks (posture weight and reference, joint limits, warm start,
+//     knees on their limits): the stack ends `ok` and its top error is no worse than the pose
+//     task's alone, in about as many iterations.
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <vector>
+
+#include <Eigen/SVD>
+#include <catch2/catch.hpp>
+#include <rapidcheck/catch.h>
+
+#include <capstep/ik/solver.hpp>
+#include <capstep/leg/leg_ik.hpp>
+#include <capstep/leg/leg_model.hpp>
+
+#include "generators.hpp"
+
+namespace kin = capstep::kinematics;
+namespace ik = capstep::ik;
+namespace leg = capstep::leg;
+using capstep::Status;
+
+namespace {
+
+using Q = Eigen::Matrix<double, 12, 1>;
+using Q6 = Eigen::Matrix<double, 6, 1>;
+
+/// The README body: 12 joints, 15 frames, the torso as root; add_leg's default limits.
+struct Body {
+  kin::KinematicTree<double, 12, 15> tree;
+  leg::LegParametersd params;
+  leg::LegFrames left, right;
+  Body()
+      : left(leg::add_leg(tree, 0, params, leg::Side::left)),
+        right(leg::add_leg(tree, 0, params, leg::Side::right)) {}
+  kin::Transform<double> left_sole(const Q& q) const {
+    kin::FramePoses<double, 15> poses;
+    (void)kin::forward_kinematics(tree, q, poses);
+    return poses.root_from_frame[left.sole];
+  }
+};
+
+struct Solved {
+  ik::IkResult<double> result;
+  Q q;
+  double position_error;     // of the sole pose at the returned q [m]
+  double orientation_error;  // [rad]
+};
+
+/// Solves the left sole's pose (priority 0), with the posture task at priority 1 when
+/// posture_weight > 0.
+Solved solve(const Body& body, const kin::Transform<double>& target, const Q& start, double posture_weight,
+             const Q& reference = Q::Zero()) {
+  ik::TaskStack<double, 12, 4> stack;
+  (void)stack.add(ik::pose_task<double>(body.left.sole, 0, target, 0));
+  if (posture_weight > 0) (void)stack.add(ik::posture_task<double>(1, posture_weight));
+  stack.posture_reference = reference;
+  ik::IkSolver<double, 12, 15> solver;
+  Solved s{{}, start, 0, 0};
+  s.result = solver.solve(body.tree, stack, s.q);
+  const kin::Transform<double> X = body.left_sole(s.q);
+  s.position_error = (X.translation - target.translation).norm();
+  s.orientation_error = kin::rotation_log<double>(target.rotation * X.rotation.transpose()).norm();
+  return s;
+}
+
+/// The left sole's 6 x 6 Jacobian at the left leg's angles q6: its smallest singular value and
+/// trace(J J^T).
+struct SoleJacobian {
+  double sigma_min, trace;
+};
+SoleJacobian sole_jacobian(const Body& body, const Q6& q6) {
+  Q q = Q::Zero();
+  q.head<6>() = q6;
+  kin::FramePoses<double, 15> poses;
+  (void)kin::forward_kinematics(body.tree, q, poses);
+  kin::PoseJacobian<double, 12> J;
+  (void)kin::jacobian_pose(body.tree, poses, body.left.sole, 0, kin::Vector3<double>::Zero(), J);
+  const Eigen::Matrix<double, 6, 6> J_left = J.leftCols<6>();
+  return {Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>>(J_left).singularValues()[5], J_left.squaredNorm()};
+}
+
+/// Largest joint-angle distance the sole's pose error allows from the closed form's angles:
+/// |dq| <= |dx| / sigma_min of the sole Jacobian there (twice, for the linearisation).
+double joint_bound(const Body& body, const Q6& analytic, const Solved& s) {
+  return 2 * (s.position_error + s.orientation_error) / sole_jacobian(body, analytic).sigma_min + 1e-12;
+}
+
+Q left_leg(double yaw, double roll, double pitch, double knee, double ankle_pitch, double ankle_roll) {
+  Q q = Q::Zero();
+  q.head<6>() << yaw, roll, pitch, knee, ankle_pitch, ankle_roll;
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("ik priority: the posture at priority 1 leaves the pose at priority 0 its knee", "[ik][priority]") {
+  Body body;
+  for (const leg::LegFrames& f : {body.left, body.right}) {
+    REQUIRE(body.tree.set_joint_limits(f.first_joint + leg::knee, 0.0, 2.3) == Status::ok);
+  }
+  // The knee needs 0.11 rad; the posture reference (0) pulls it onto its limit (0), where the
+  // knee has no first-order effect on the leg length.
+  const Q q_true = left_leg(-0.36, 0.07, -1.08, 0.11, -0.46, -0.37);
+  const kin::Transform<double> target = body.left_sole(q_true);
+  Q start = q_true;
+  start[leg::knee] = 0.21;
+  const Solved alone = solve(body, target, start, 0);
+  const Solved stacked = solve(body, target, start, 0.01);
+  INFO("alone: " << capstep::to_string(alone.result.status) << " in " << alone.result.iterations
+                 << ", stacked: " << capstep::to_string(stacked.result.status) << " in "
+                 << stacked.result.iterations << ", knee " << stacked.q[leg::knee] << ", error "
+                 << stacked.position_error);
+  REQUIRE(alone.result.status == Status::ok);
+  CHECK(stacked.result.status == Status::ok);
+  CHECK(stacked.position_error <= 1e-6);
+  CHECK(stacked.orientation_error <= 1e-5);
+  // The same leg angles as the closed form (the leg is not redundant), in as many iterations as
+  // the pose alone: with the right leg already at its reference the posture has nothing to do.
+  const leg::LegIkResult<double> analytic = leg::leg_ik(body.params, leg::Side::left, target);
+  REQUIRE(analytic.status == Status::ok);
+  CHECK((stacked.q.head<6>() - analytic.q).cwiseAbs().maxCoeff() <= joint_bound(body, analytic.q, stacked));
+  CHECK(stacked.q.tail<6>().cwiseAbs().maxCoeff() == 0.0);
+  CHECK(stacked.result.iterations <= alone.result.iterations);
+  // Strictly: the posture's steps lie in the pose's null space, so the left leg takes the pose
+  // task's own path, up to the projector's factorisation shift eps trace(J J^T) (dls.hpp): it
+  // leaves the fraction shift / sigma_min^2 of the posture's pull (here 0.21 rad on the knee)
+  // per iteration in the pose's weakest direction.
+  const SoleJacobian J = sole_jacobian(body, analytic.q);
+  const double leak = stacked.result.iterations * std::numeric_limits<double>::epsilon() * J.trace /
+                      (J.sigma_min * J.sigma_min) * 0.21;
+  CAPTURE((stacked.q - alone.q).transpose(), J.sigma_min, leak);
+  CHECK((stacked.q - alone.q).cwiseAbs().maxCoeff() <= leak);
+}
+
+TEST_CASE("ik priority: leg::add_leg's default knee limit keeps the numeric IK on leg_ik's branch", "[ik][priority]") {
+  const Body body;  // no explicit limits
+  for (const leg::LegFrames& f : {body.left, body.right}) {
+    CHECK(body.tree.lower_limits()[f.first_joint + leg::knee] == 0.0);
+    CHECK(body.tree.upper_limits()[f.first_joint + leg::knee] == Approx(3.14159265358979323846).epsilon(1e-15));
+  }
+  const Q q_true = left_leg(-0.36, 0.07, -1.08, 0.11, -0.46, -0.37);
+  const kin::Transform<double> target = body.left_sole(q_true);
+  Q start = q_true;
+  start[leg::knee] = 0.21;
+  const Solved stacked = solve(body, target, start, 0.01);
+  const leg::LegIkResult<double> analytic = leg::leg_ik(body.params, leg::Side::left, target);
+  INFO(capstep::to_string(stacked.result.status) << " knee " << stacked.q[leg::knee] << " leg_ik knee "
+                                                 << analytic.q[leg::knee]);
+  CHECK(stacked.result.status == Status::ok);
+  CHECK(stacked.q[leg::knee] >= 0.0);
+  CHECK((stacked.q.head<6>() - analytic.q).cwiseAbs().maxCoeff() <= joint_bound(body, analytic.q, stacked));
+}
+
+TEST_CASE("ik priority: a lower priority never raises the top task's error (random stacks, limits, warm starts)", "[ik][priority]") {
+  rc::prop("pose (priority 0) + posture (priority 1) + joint limits on a reachable target", [] {
+    // Every random choice is one of these uniforms in [0, 1] (printed on failure).
+    const std::vector<double> u = *rc::gen::container<std::vector<double>>(96, capstep_test::gen_real<double>(0, 1));
+    std::size_t k = 0;
+    const auto draw = [&](double lo, double hi) { return lo + (hi - lo) * u.at(k++); };
+    Body body;
+    // Target angles: both legs in a human-like range; one left knee in four within 0.05 rad of
+    // stretched, one in ten exactly stretched.
+    const double lo_range[6] = {-0.8, -0.5, -1.2, 0.05, -1.0, -0.5};
+    const double hi_range[6] = {0.8, 0.5, 0.8, 2.3, 1.0, 0.5};
+    Q q_true;
+    for (int j = 0; j < 12; ++j) q_true[j] = draw(lo_range[j % 6], hi_range[j % 6]);
+    const double knee_kind = draw(0, 1);
+    if (knee_kind < 0.25) q_true[leg::knee] = knee_kind < 0.1 ? 0.0 : draw(0, 0.05);
+    // Limits around them: each side 0 to 0.6 rad away (0: the target needs the joint on its
+    // limit), the knee never below 0.
+    Q lo, hi;
+    for (int j = 0; j < 12; ++j) {
+      const double below = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
+      const double above = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
+      lo[j] = q_true[j] - below;
+      hi[j] = q_true[j] + above;
+      if (j % 6 == leg::knee) lo[j] = std::max(0.0, lo[j]);
+      RC_ASSERT(body.tree.set_joint_limits(j, lo[j], hi[j]) == Status::ok);
+    }
+    // Posture: a random in-limit reference, weight log-uniform in [1e-3, 1].
+    Q reference;
+    for (int j = 0; j < 12; ++j) reference[j] = draw(lo[j], hi[j]);
+    const double weight = std::pow(10.0, draw(-3, 0));
+    // Warm start: the target angles +-0.1 rad within the limits; the right leg anywhere within
+    // them. One in four: the left knee on its lower limit, where the reference may push it.
+    Q start;
+    for (int j = 0; j < 12; ++j) {
+      start[j] = j < 6 ? q_true[j] + draw(-0.1, 0.1) : draw(lo[j], hi[j]);
+      start[j] = std::min(hi[j], std::max(lo[j], start[j]));
+    }
+    if (draw(0, 1) < 0.25) start[leg::knee] = lo[leg::knee];
+    const kin::Transform<double> target = body.left_sole(q_true);
+    const Solved alone = solve(body, target, start, 0);
+    const Solved stacked = solve(body, target, start, weight, reference);
+    RC_LOG() << std::setprecision(17) << "q_true " << q_true.transpose() << "\nlower " << lo.transpose() << "\nupper " << hi.transpose()
+             << "\nreference " << reference.transpose() << " weight " << weight << "\nstart " << start.transpose()
+             << "\nalone " << capstep::to_string(alone.result.status) << " it " << alone.result.iterations << " error "
+             << alone.position_error << " m " << alone.orientation_error << " rad\nstacked "
+             << capstep::to_string(stacked.result.status) << " it " << stacked.result.iterations << " error "
+             << stacked.position_error << " m " << stacked.orientation_error << " rad, q " << stacked.q.transpose()
+             << "\n";
+    const ik::SolveOptions<double> o;
+    // The pose alone may end `unreachable` at a stretched knee held by tight limits (a limit of
+    // the single-task iteration, not of the hierarchy): the stack must then do no worse.
+    if (alone.result.status == Status::ok) RC_ASSERT(stacked.result.status == Status::ok);
+    RC_TAG(alone.result.status == Status::ok ? "pose alone ok" : "pose alone not ok");
+    // No worse: within the tolerances where the pose alone is, and otherwise at a squared pose
+    // error (what the iteration minimises, unit weights) no larger, up to the relative progress
+    // below which both iterations stop (SolveOptions::progress_tolerance).
+    if (alone.result.status == Status::ok) {
+      RC_ASSERT(stacked.position_error <= o.position_tolerance);
+      RC_ASSERT(stacked.orientation_error <= o.orientation_tolerance);
+    } else {
+      const auto squared = [](const Solved& x) {
+        return x.position_error * x.position_error + x.orientation_error * x.orientation_error;
+      };
+      RC_ASSERT(squared(stacked) <= squared(alone) * (1 + 2 * o.progress_tolerance));
+    }
+    RC_ASSERT((stacked.q.array() >= lo.array()).all());
+    RC_ASSERT((stacked.q.array() <= hi.array()).all());
+  });
+}
