@@ -25,8 +25,10 @@
 // linearisation predicted for the step taken, |e|^2 - |e - J dq|^2) (Marquardt's rule, as in
 // Madsen, Nielsen & Tingleff 2004, 2.2): rho > 3/4 (the model is good) shrinks mu x1/4, down to
 // 1e-4; rho < 1/4 grows it x2; a step that raised the error is undone and retaken with mu x4, up
-// to 16, and the lower levels' part cut to a quarter (off after three cuts in a row). So the top
-// task's error never increases (no oscillation), near a singular target the damping does not
+// to 16, and the lower levels' part cut to a quarter (off after three cuts in a row); with
+// lower levels a rise that leaves the top level within its tolerances is kept (their
+// second-order cost in a redundant chain, which the next top step takes back). So the top
+// task's error never increases beyond its tolerances (no oscillation), near a singular target the damping does not
 // keep the iteration crawling once the steps prove good, and where the model is poor (the
 // stretched knee's second-order shortening) mu settles instead of alternating between a rejected
 // small and an accepted large damping, which wasted every other iteration. The lower levels'
@@ -177,7 +179,12 @@ class IkSolver {
       // Errors only: the Jacobians are needed only when a step follows (not at the last q).
       kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
       evaluate(tree, stack, q, false);
-      if (top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>()) &&
+      const bool rose = top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>());
+      // With lower levels, a rise that leaves the top level within its tolerances is their
+      // second-order cost in a redundant chain, which the next step's top level takes back.
+      const bool top_within = top_position_error_ <= options.position_tolerance &&
+                              top_orientation_error_ <= options.orientation_tolerance;
+      if (rose && !(level_count_ > 1 && top_within) &&
           (mu_ < Scalar(16) || (lower_scale_ > Scalar(0) && level_count_ > 1)) && it < options.max_iterations) {
         // The last step made the top task worse: undo it, retake it more damped, and with the
         // lower levels' part cut to a quarter (after three cuts in a row: off for this solve).
@@ -216,7 +223,8 @@ class IkSolver {
       result.orientation_error = orientation_error_;
       const bool geometric_ok = position_error_ <= options.position_tolerance &&
                                 orientation_error_ <= options.orientation_tolerance;
-      const bool lower_settled = it > 0 && lower_step_ < options.lower_step_tolerance;
+      // (Not while the lower levels are cut off: then only the top level's stall ends the solve.)
+      const bool lower_settled = it > 0 && lower_scale_ > Scalar(0) && lower_step_ < options.lower_step_tolerance;
       if (geometric_ok && (!has_posture_ || lower_settled || stalled)) return result;
       if (stalled && !geometric_ok && !escaped && options.limit_escape > Scalar(0)) {
         escaped = true;
@@ -316,13 +324,18 @@ class IkSolver {
   /// Task rows at the current poses, the error norms and the priority levels.
   void evaluate(const Tree& tree, const Stack& stack, const JointVector& q, bool with_jacobian) noexcept {
     position_error_ = orientation_error_ = top_error_ = Scalar(0);
+    top_position_error_ = top_orientation_error_ = Scalar(0);
     has_posture_ = false;
     int top = stack.count > 0 ? stack.tasks[0].priority : 0;
     for (int i = 1; i < stack.count; ++i) top = stack.tasks[i].priority < top ? stack.tasks[i].priority : top;
     for (int i = 0; i < stack.count; ++i) {
       (void)detail::evaluate_task(tree, poses_, stack.tasks[i], q, stack.posture_reference, with_jacobian,
                                   rows_[i]);
-      if (stack.tasks[i].priority == top) top_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
+      if (stack.tasks[i].priority == top) {
+        top_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
+        if (rows_[i].position_error > top_position_error_) top_position_error_ = rows_[i].position_error;
+        if (rows_[i].orientation_error > top_orientation_error_) top_orientation_error_ = rows_[i].orientation_error;
+      }
       if (rows_[i].position_error > position_error_) position_error_ = rows_[i].position_error;
       if (rows_[i].orientation_error > orientation_error_) orientation_error_ = rows_[i].orientation_error;
       if (stack.tasks[i].kind == TaskKind::posture) has_posture_ = true;
@@ -414,8 +427,10 @@ class IkSolver {
     if (avoid) dq += P_ * g.cwiseProduct(free);
     if (lower_scale_ != Scalar(1)) dq = dq_top + lower_scale_ * (dq - dq_top);
     if (level_count_ > 1 && !thesis) correct_top_level(stack, dq, dq_top);
-    // What the lower levels moved, after the correction took back what leaked into the top level.
+    // What the lower levels moved, after the correction took back what leaked into the top level
+    // (before their cut: the stop rule asks whether they are at their optimum).
     lower_step_ = level_count_ > 1 || avoid ? (dq - dq_top).cwiseAbs().maxCoeff() : Scalar(0);
+    if (lower_scale_ > Scalar(0)) lower_step_ /= lower_scale_;
     const Scalar largest = dq.cwiseAbs().maxCoeff();
     if (largest > o.max_step) {
       dq *= o.max_step / largest;
@@ -564,6 +579,8 @@ class IkSolver {
   Scalar position_error_ = Scalar(0);
   Scalar orientation_error_ = Scalar(0);
   Scalar top_error_ = Scalar(0);  // weighted squared error of the top priority level
+  Scalar top_position_error_ = Scalar(0);     // largest of the top level's tasks [m]
+  Scalar top_orientation_error_ = Scalar(0);  // [rad]
   Scalar mu_ = Scalar(1);         // trust-region factor on lambda^2
   Scalar predicted_decrease_ = Scalar(0);  // of top_error_ by the last step, linearised
   detail::RowsMatrix<Scalar, MaxRows, NumJoints> Jt_;
