@@ -59,6 +59,8 @@ if(orocos_kdl_FOUND)
 endif()
 capstep_add_test(test_leg kinematics/test_leg.cpp)
 target_include_directories(test_leg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
+capstep_add_test(test_leg_ik_stretch kinematics/test_leg_ik_stretch.cpp)
+target_include_directories(test_leg_ik_stretch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
 # The IK tests: one binary, split by concern into units that build in parallel. Each solver type
 # is instantiated once, in its own generated unit (the list of CAPSTEP_TEST_IK_SOLVERS in
 # kinematics/ik_test_support.hpp, where the test units declare them extern).
@@ -76,6 +78,11 @@ capstep_add_test(test_ik kinematics/test_ik_dls.cpp kinematics/test_ik_leg.cpp
                  kinematics/test_ik_limits.cpp kinematics/test_ik_biped.cpp kinematics/svd_oracle.cpp
                  ${ik_instance_sources})
 target_include_directories(test_ik PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
+# Strict priority of the numeric IK (pose + posture + limits on the README body), double only.
+capstep_add_test(test_ik_priority kinematics/test_ik_priority.cpp)
+target_include_directories(test_ik_priority PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
+# Two 12-joint solves per property case: Eigen at -O0 would take minutes for ctest's 500 cases.
+set_source_files_properties(kinematics/test_ik_priority.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 capstep_add_test(test_stability kinematics/test_stability.cpp)
 target_include_directories(test_stability PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kinematics)
 
