@@ -32,6 +32,14 @@ target_compile_options(capstep_dxl_header_check PRIVATE -fno-exceptions -fno-rtt
 if(CAPSTEP_BUILD_TESTS)
   capstep_add_test(test_dynamixel_codec tests/test_codec.cpp tests/test_parser.cpp
                    tests/fuzz_parser.cpp tests/test_fuzz_target.cpp tests/test_servo_rules.cpp)
+  # GCC 12 at -O3 reports false positives inside std::vector's insert and operator[] after it has
+  # inlined the tests' packet builders (-Warray-bounds and -Wstringop-overread: oracle.hpp's packet_reference;
+  # -Wstringop-overflow: test_parser.cpp's bad[bad.size() - 1] on a non-empty copy). Silenced
+  # for these two units only, and for GCC only.
+  set_source_files_properties(tests/test_codec.cpp PROPERTIES
+    COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds;-Wno-stringop-overread>")
+  set_source_files_properties(tests/test_parser.cpp PROPERTIES
+    COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-Wno-stringop-overflow>")
   target_link_libraries(test_dynamixel_codec PRIVATE capstep_dxl_codec)
   target_compile_definitions(test_dynamixel_codec PRIVATE
     CAPSTEP_DXL_VECTORS="${CMAKE_CURRENT_SOURCE_DIR}/tests/vectors.txt"

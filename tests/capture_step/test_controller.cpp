@@ -318,7 +318,13 @@ TEST_CASE("controller: the end-of-step target is where the plant exchanges and t
   cfg.add_push(2.1, 0.2, -0.1);  // the prediction must hold after a push too (same ZMP held)
   const double dt = 1.0 / cfg.rate;
   const double C = make_params(cfg.limits).C;
+  // Eigen members have no default value: zero them. (GCC 12 at -O3 otherwise reports a false
+  // -Wmaybe-uninitialized for the reads below, which have_prev guards.)
   ControllerOutput<double> prev{};
+  prev.zmp.setZero();
+  prev.footstep.setZero();
+  prev.last_step.setZero();
+  prev.end_of_step = prev.com_estimate = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   bool have_prev = false;
   double worst = 0;
   int phase_drops = 0, phase_rises = 0, exchanges = 0;

@@ -91,7 +91,7 @@ TEST_CASE("description: the 4 sign/offset combinations of one joint, by hand", "
   }
 }
 
-TEST_CASE("description: targets clamp in servo space and say which; non-finite inputs are reported", "[robot]") {
+TEST_CASE("description: targets clamp in servo space and say which, non-finite inputs are reported", "[robot]") {
   const double offsets[leg_joint_count] = {0, 0, 0, 0.5, 0, 0, 0, 0, 0, 0.5, 0, 0};
   RobotDescription<double> d = mirrored_description<double>(offsets);
   for (ServoJoint<double>& j : d.joints) {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Compiler launcher for tests/compile_times.sh: `time_compile.sh LOG compiler args...` runs the
-# compile under /usr/bin/time and appends "cpu_s wall_s maxrss_kB source" to LOG.
+# compile under /usr/bin/time and appends "cpu_s wall_s maxrss_kB source build_dir" to LOG.
 log=$1
 shift
 src=?
@@ -14,5 +14,5 @@ stats=$(mktemp)
 rc=$?
 read -r user sys wall mem <"$stats" || true
 rm -f "$stats"
-awk -v u="$user" -v s="$sys" -v w="$wall" -v m="$mem" -v f="$src" 'BEGIN {printf "%.2f %s %s %s\n", u + s, w, m, f}' >>"$log"
+awk -v u="$user" -v s="$sys" -v w="$wall" -v m="$mem" -v f="$src" -v d="$PWD" 'BEGIN {printf "%.2f %s %s %s %s\n", u + s, w, m, f, d}' >>"$log"
 exit $rc
