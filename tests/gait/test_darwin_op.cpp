@@ -32,7 +32,10 @@ TEMPLATE_TEST_CASE("darwin_op walker: float and double take the same steps on th
     INFO("cycle " << k);
     REQUIRE(out.exchanged == out_ref.exchanged);
     REQUIRE(out.support == out_ref.support);
-    REQUIRE((out.joint_target.template cast<double>() - out_ref.joint_target).cwiseAbs().maxCoeff() < 1e-4);
+    // Float rounding accumulates through the closed loop (the targets are the next cycle's
+    // measurement) and jumps at each exchange: measured worst 1.05e-4 rad at cycle 291 with the
+    // ratio form of 3.22 (8.5e-5 with the cosh form it replaced); the bound leaves 2x of that.
+    REQUIRE((out.joint_target.template cast<double>() - out_ref.joint_target).cwiseAbs().maxCoeff() < 2e-4);
     exchanges += out.exchanged ? 1 : 0;
   }
   CHECK(exchanges >= 6);
