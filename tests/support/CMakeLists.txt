@@ -24,5 +24,5 @@ if(CAPSTEP_BUILD_TESTS)
   target_include_directories(capstep_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   # Catch2's own main instantiates libstdc++'s <regex>, where GCC 12 with sanitizers and -O2
   # reports a known false -Wmaybe-uninitialized inside std::function (not capstep code).
-  target_compile_options(capstep_test_main PRIVATE -Wno-maybe-uninitialized)
+  target_compile_options(capstep_test_main PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()
