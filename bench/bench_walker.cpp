@@ -7,6 +7,7 @@
 
 #include "bench_support.hpp"
 #include "capstep/gait/motion.hpp"
+#include "capstep/gait/darwin_op.hpp"
 #include "capstep/gait/walker.hpp"
 
 namespace {
@@ -50,6 +51,52 @@ void BM_walker_update(benchmark::State& state) {
 }
 BENCHMARK(BM_walker_update<float>);
 BENCHMARK(BM_walker_update<double>);
+
+/// The DARwIn-OP-class description with its legs' axis lines, the left hip roll axis 3 mm
+/// outward: the body is modelled from the axes and the walker solves the legs numerically.
+template <typename S>
+gait::BodyModel<S> numeric_leg_body() {
+  robot::RobotDescription<S> d = gait::darwin_op_description<S>();
+  d.has_leg_axes = true;
+  using V = Eigen::Matrix<S, 3, 1>;
+  for (int side = 0; side < 2; ++side) {
+    const leg::Side sd = side == 0 ? leg::Side::left : leg::Side::right;
+    const V hip = d.leg.hip_for(sd), knee = hip - d.leg.thigh_length * V::UnitZ(),
+            ankle = knee - d.leg.shin_length * V::UnitZ();
+    const V point[6] = {hip, hip, hip, knee, ankle, ankle};
+    const V axis[6] = {V::UnitZ(), V::UnitX(), V::UnitY(), V::UnitY(), V::UnitY(), V::UnitX()};
+    for (int k = 0; k < 6; ++k) d.leg_axes[side].joint[k] = {point[k], axis[k]};
+    d.sole_in_torso[side] = ankle + d.leg.sole_for(sd);
+  }
+  d.leg_axes[0].joint[leg::hip_roll].anchor.y() += S(0.003);
+  return gait::make_body_model(d);
+}
+
+/// BM_walker_update on legs the closed form does not fit (numeric IK, both soles in one solve).
+template <typename S>
+void BM_walker_update_numeric_legs(benchmark::State& state) {
+  gait::WalkerParams<S> params;
+  params.limits.com_height = S(0.2);
+  params.limits.apex_offset = S(0.03);
+  const gait::BodyModel<S> body = numeric_leg_body<S>();
+  if (body.status != Status::ok || body.closed_form_legs) {
+    state.SkipWithError("the body is not on the numeric-IK path");
+    return;
+  }
+  gait::Walker<S> walker(body, params);
+  gait::WalkerInput<S> in;
+  in.walk_in_place = true;
+  in.command.vx = S(0.1);
+  for (int k = 0; k < 200; ++k) in.joint_position = walker.update(in).joint_target;  // walking
+  capstep_bench::AllocationMeter meter;
+  for (auto _ : state) {
+    const gait::WalkerOutput<S> out = walker.update(in);
+    in.joint_position = out.joint_target;
+    benchmark::DoNotOptimize(in.joint_position);
+  }
+  meter.report(state);
+}
+BENCHMARK(BM_walker_update_numeric_legs<double>);
 
 template <typename S>
 void BM_motion_generate(benchmark::State& state) {

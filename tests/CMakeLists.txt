@@ -104,8 +104,8 @@ endif()
 capstep_add_test(test_gait gait/test_gait.cpp)
 # The robot description (issue 11): servo <-> canonical joint space, the body it builds, the leg
 # geometry check.
-capstep_add_test(test_robot robot/test_description.cpp)
+capstep_add_test(test_robot robot/test_description.cpp robot/test_leg_axes.cpp)
 if(EXISTS ${PROJECT_SOURCE_DIR}/include/capstep/gait/walker.hpp)
-  target_sources(test_gait PRIVATE gait/test_motion.cpp gait/test_walker.cpp gait/test_darwin_op.cpp
+  target_sources(test_gait PRIVATE gait/test_motion.cpp gait/test_walker.cpp gait/test_darwin_op.cpp gait/test_derive_params.cpp
                  gait/test_gravity_feedforward.cpp)
 endif()

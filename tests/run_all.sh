@@ -15,7 +15,7 @@ source tests/deps.sh
 capstep_install_deps $CAPSTEP_DEPS_CORE $CAPSTEP_DEPS_TEST
 
 jobs=$(nproc)
-step() { printf '\n=== capstep: %s ===\n' "$*"; }
+step() { printf '\n=== capstep: %s (at %d s) ===\n' "$*" "$SECONDS"; }
 
 step "build (dev)"
 cmake --preset dev >/dev/null

@@ -6,6 +6,7 @@
 //               [--plot FILE] [--gif FILE] [--source standing|open_loop] [--servo-correction on|off]
 //               [--set NAME=VALUE]...
 //   capstep_sim --push-sweep [--json]
+//   capstep_sim --walk-table [--seeds N] [--model ... --leg-joints ...]
 //   capstep_sim --help
 //
 // The joint targets come from capstep's walker (gait/walker.hpp, the default) or from a placeholder
@@ -43,6 +44,8 @@ struct Options {
   bool balance = true;
   bool json = false;
   bool push_sweep = false;
+  bool walk_table = false;
+  int table_seeds = 0;  ///< --seeds: noisy runs per command of the walk table (seeds 1..N, 60 s)
   std::string csv, plot, gif;
 #ifdef CAPSTEP_SIM_HAVE_WALKER
   std::string source = "walker";
@@ -60,6 +63,7 @@ const char kUsage[] =
     "                   [--json] [--csv FILE] [--plot FILE] [--gif FILE]\n"
     "                   [--source standing|open_loop] [--servo-correction on|off] [--set NAME=VALUE]...\n"
     "       capstep_sim --push-sweep [--json]\n"
+    "       capstep_sim --walk-table [--seeds N] [--model FILE.xml --leg-joints ...]\n"
     "       capstep_sim --help\n"
     "\n"
     "  --leg-joints N1 ... N12   the MJCF's leg joints, space- or comma-separated: hip yaw, hip roll,\n"
@@ -71,6 +75,8 @@ const char kUsage[] =
     "  --push T:FX:FY:DUR        a force [N] on the torso at T [s] for DUR [s]\n"
     "  --json                    metrics (and per-segment mean velocities) as JSON on stdout\n"
     "  --set NAME=VALUE          a walker parameter (examples/sim/walker_source.hpp)\n"
+    "  --walk-table              the walk table: 30 s per command, no fall and each commanded\n"
+    "                            component within 15%; --seeds N adds 60 s noisy runs, seeds 1..N\n"
     "docs/simulation.md describes every option.\n";
 
 /// Bad command line: the message and the usage on stderr, exit code 2.
@@ -208,6 +214,12 @@ Options parse(int argc, char** argv) {
       o.settings.emplace_back(text.substr(0, eq), parse_number(text.c_str() + eq + 1, "--set"));
     } else if (a == "--push-sweep") {
       o.push_sweep = true;
+    } else if (a == "--walk-table") {
+      o.walk_table = true;
+    } else if (a == "--seeds") {
+      const double n = parse_number(value(i), "--seeds");
+      if (!(n >= 0 && n <= 100 && n == std::floor(n))) usage("--seeds must be a whole number in [0, 100]");
+      o.table_seeds = static_cast<int>(n);
     } else if (a == "--help" || a == "-h") {
       std::fputs(kUsage, stdout);
       std::exit(0);
@@ -233,7 +245,8 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
   }
 #ifdef CAPSTEP_SIM_HAVE_WALKER
   if (o.source == "walker") {
-    capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.servo_correction != 0);
+    capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.servo_correction != 0, o.config.rate);
+    if (o.servo_correction == 1) params.servo_correction = true;  // asked for, though the derivation leaves it off
     for (const auto& [name, v] : o.settings)
       if (!set_walker_param(params, name, v)) usage("--set: unknown walker parameter " + name);
     return std::make_unique<WalkerSource>(robot, params);
@@ -267,6 +280,45 @@ double max_impulse(const Options& o, Robot& robot, double direction_deg) {
   return lo;
 }
 
+/// The walk table (issue 11): each command 30 s without noise, then (--seeds N) 60 s with sensor
+/// noise for seeds 1..N; a run passes when it does not fall and each commanded component's mean
+/// velocity is within 15% of the command. Prints a Markdown table; exit status 0 when all pass.
+int walk_table(const Options& o, Robot& robot) {
+  const Command commands[] = {{0.1, 0, 0},   {0.2, 0, 0},   {-0.1, 0, 0},  {-0.15, 0, 0}, {0, 0.05, 0},
+                              {0, -0.05, 0}, {0, 0, 0.4},   {0, 0, -0.4},  {0.15, 0, 0.3}};
+  std::printf("%s\n\n| command vx vy vyaw | seed | fell [s] | mean vx | mean vy | mean vyaw | worst error | pass |\n"
+              "| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+              o.model.substr(o.model.find_last_of('/') + 1).c_str());
+  int runs = 0, passed = 0;
+  for (const Command& c : commands) {
+    for (int seed = 0; seed <= o.table_seeds; ++seed) {
+      Options trial = o;
+      trial.config.command = c;
+      trial.config.schedule.clear();
+      trial.config.record = false;
+      trial.config.noise = seed > 0;
+      trial.config.seed = static_cast<std::uint64_t>(seed);
+      trial.config.duration = seed > 0 ? 60 : 30;
+      auto source = make_source(trial, robot);
+      const Metrics m = run_simulation(robot, *source, trial.config).metrics;
+      const SegmentMetrics& seg = m.segments.back();
+      double worst = 0;  // largest relative error of a commanded component
+      const double pairs[3][2] = {{c.vx, seg.mean_vx}, {c.vy, seg.mean_vy}, {c.vyaw, seg.mean_vyaw}};
+      for (const auto& pr : pairs)
+        if (pr[0] != 0) worst = std::max(worst, std::isfinite(pr[1]) ? std::fabs(pr[1] - pr[0]) / std::fabs(pr[0]) : 1e9);
+      const bool pass = !m.fell && worst <= 0.15;
+      ++runs;
+      passed += pass ? 1 : 0;
+      std::printf("| %g %g %g | %s | %s | %.3f | %.3f | %.3f | %.0f%% | %s |\n", c.vx, c.vy, c.vyaw,
+                  seed > 0 ? std::to_string(seed).c_str() : "-", m.fell ? format_number(m.time_to_fall).c_str() : "-",
+                  seg.mean_vx, seg.mean_vy, seg.mean_vyaw, 100 * std::min(worst, 9.99), pass ? "yes" : "**no**");
+      std::fflush(stdout);
+    }
+  }
+  std::printf("\n%d of %d runs pass\n", passed, runs);
+  return passed == runs ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -279,17 +331,22 @@ int main(int argc, char** argv) {
   }
   for (int side = 0; side < 2; ++side) {
     const LegDimensions& dim = robot.legs[side].dimensions;
-    if (!dim.closed_form_layout) {
-      std::fprintf(stderr, "capstep_sim: %s; the closed-form leg (walker and placeholders) needs the hip axes "
-                           "meeting in one point and the ankle axes in another within 1 mm, with the joint axes "
-                           "along the torso's x/y/z at the zero pose\n",
+    if (dim.closed_form_layout) continue;
+    if (o.source == "walker") {  // the walker models such a leg from its axes (numeric IK)
+      std::fprintf(stderr, "capstep_sim: %s: the walker solves the legs with the numeric IK\n",
                    describe_geometry_issue(side, dim.geometry).c_str());
-      return 1;
+      continue;
     }
+    std::fprintf(stderr, "capstep_sim: %s; the placeholder sources need the closed-form leg: hip axes meeting "
+                         "in one point and ankle axes in another within 1 mm, joint axes along the torso's x/y/z "
+                         "at the zero pose\n",
+                 describe_geometry_issue(side, dim.geometry).c_str());
+    return 1;
   }
   std::fprintf(stderr, "capstep_sim: %s, %.3f kg, source '%s'%s\n", o.model.c_str(), robot.total_mass,
                o.source.c_str(), o.source == "walker" ? "" : " (placeholder, not the capture-step walker)");
 
+  if (o.walk_table) return walk_table(o, robot);
   if (o.push_sweep) {
     std::string out = "{\"sweep\":[";
     for (int k = 0; k < 8; ++k) {

@@ -79,6 +79,17 @@ void Robot::build_description(const mjModel* m) {
     }
     servo.stiffness = m->actuator_gainprm[mjNGAIN * a];
   }
+  // Each leg's axis lines as the MJCF mounts them, along the canonical directions: the walker
+  // models a leg the closed form does not fit from these and solves it numerically.
+  d.has_leg_axes = true;
+  for (int side = 0; side < 2; ++side) {
+    const Leg& leg = legs[side];
+    for (int k = 0; k < kJointsPerLeg; ++k) {
+      const JointInfo& j = leg.joints[k];
+      d.leg_axes[side].joint[k] = {j.anchor_in_torso, double(leg.dimensions.geometry.axis_sign[k]) * j.axis_in_torso};
+    }
+    d.sole_in_torso[side] = leg.dimensions.ankle_in_torso + leg.dimensions.sole_in_ankle;
+  }
   const LegDimensions& dim = legs[left].dimensions;
   d.leg.hip_in_root = dim.hip_in_torso;
   d.leg.thigh_length = dim.thigh;

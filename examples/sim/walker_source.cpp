@@ -10,57 +10,16 @@ capstep::gait::BodyModel<double> body_model_from(const Robot& robot) {
   return capstep::gait::make_body_model(robot.description);
 }
 
-capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction) {
-  capstep::gait::WalkerParamsd p;
-  const LegDimensions& dim = robot.legs[left].dimensions;
-  const double leg = dim.thigh + dim.shin;
-  // CoM height: hip 90% of the leg length above the ankle, plus the whole-body CoM's height
-  // above the hips at the zero pose (from the MJCF masses).
-  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
-  for (int b : robot.robot_bodies) moment += robot.model->body_mass[b] * robot.body_com_zero[b];
-  const double com_above_hip = moment.z() / robot.total_mass - dim.hip_in_torso.z();
-  p.limits.com_height = 0.9 * leg + dim.ankle_to_sole + com_above_hip;
-  p.limits.lateral_offset = std::fabs(dim.hip_in_torso.y() + dim.sole_in_ankle.y());
-  p.controller.balance = balance;
-  // Tuned in this simulation (MX-28-like servos, 100 Hz): a lateral apex close to the exchange
-  // location (alpha = 0.8 delta: short, quick steps), a high push-into-ground lift, the horizontal
-  // swing done by 70% of the step, the measured CoM pulled into the walker's pendulum at 7%
-  // per cycle (at 1.5%, a 0.67 s lag, the upright feed-forward gait rocks in pitch at about 1 Hz
-  // and other_humanoid's forward walk falls) and placed 30 ms ahead on it, the sagittal steps
-  // lengthened by the fraction servo lag takes off them (up to 30%), and V_y scaled by the
-  // lateral stride the feet really make (FK) against the command (7% per cycle makes sideways
-  // walking overshoot by 20-25% without it). The servo-lag correction (thesis 5.3.2) is on: without it the swing foot lifts 1.3 of
-  // the 3.5 cm asked, scuffs, and turning and side steps stall (README, simulation section).
-  // Heading feedback from the IMU makes up the feet's yaw slip.
-  p.limits.apex_offset = 0.8 * p.limits.lateral_offset;
-  p.motion.step_height = 0.035;
-  p.motion.push_depth = 0.1;
-  p.motion.swing_end = 0.7;
-  p.measurement_weight = 0.07;
-  p.lookahead = 0.03;
-  p.step_scale_gain = 0.03;
-  p.max_step_scale = 0.3;
-  p.lateral_scale_gain = 0.05;
-  // Walking backward the push-into-ground dip deepens to 25% of the lift and the swing lands by
-  // 60% of the step (linearly in V_x, fully at -0.1 m/s): -0.1 m/s then makes -0.096 instead of
-  // -0.053; forward, the deeper dip and early landing make 0.3 m/s and sideways walking fall.
-  p.backward_speed = 0.1;
-  p.backward_push_depth = 0.25;
-  p.backward_swing_end = 0.6;
-  // The correction raises the servos' stiffness beyond its dead band by (1 + gain): bring the leg
-  // servos' position gain (from the MJCF) up to 30 N*m/rad, no further. MX-28-like servos (20)
-  // get the thesis' 0.5; stiffer ones (other_humanoid's XM430-like 30) none, where it only
-  // destabilises the gait.
-  double kp = 0;
-  for (const auto& servo : robot.description.joints) kp += servo.stiffness / kLegJoints;
-  p.servo.gain = kp > 0 ? std::clamp(30.0 / kp - 1.0, 0.0, 0.5) : 0.0;
-  p.servo_correction = servo_correction && p.servo.gain > 0;
-  p.heading_feedback = true;  // the simulated IMU's yaw does not drift
-  // Gravity-load feed-forward with the servos' own stiffness (a real robot knows its servos' P
-  // gain), for every position servo: other_humanoid's 30 N*m/rad ones sag too (its support hip
-  // roll by 0.075 rad under 2.3 N*m; without the feed-forward its sideways walk fell at 5.9 s).
-  p.gravity.stiffness = kp > 0 ? kp : p.gravity.stiffness;
-  if (kp > 0) use_gravity_feedforward(p);
+capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction,
+                                               double control_rate) {
+  // Everything from the library's derivation (gait/derive_params.hpp); the simulated IMU's yaw
+  // does not drift, so heading feedback is on.
+  capstep::gait::RobotSetup<double> setup;
+  setup.control_rate = control_rate;
+  setup.imu_heading = true;
+  setup.balance = balance;
+  capstep::gait::WalkerParamsd p = capstep::gait::derive_walker_params(robot.description, setup).params;
+  p.servo_correction = p.servo_correction && servo_correction;
   return p;
 }
 
@@ -82,8 +41,7 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"swing_begin", &p.motion.swing_begin},       {"swing_end", &p.motion.swing_end},
       {"measurement_weight", &p.measurement_weight}, {"lookahead", &p.lookahead},
       {"step_scale_gain", &p.step_scale_gain},      {"lateral_scale_gain", &p.lateral_scale_gain},
-      {"max_velocity_x", &p.limits.max_velocity_x},
-      {"max_velocity_y", &p.limits.max_velocity_y}, {"zmp_x_max", &p.limits.zmp_x_max},
+      {"zmp_x_max", &p.limits.zmp_x_max},
       {"zmp_y_max", &p.limits.zmp_y_max},           {"step_x_max", &p.limits.step_x_max},
       {"max_turn_per_step", &p.max_turn_per_step},
       {"servo_threshold", &p.servo.threshold},      {"servo_gain", &p.servo.gain},
@@ -108,6 +66,11 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
   }
   if (name == "heading_feedback" || name == "servo_correction") {
     (name == "heading_feedback" ? p.heading_feedback : p.servo_correction) = value != 0;
+    return true;
+  }
+  if (name == "max_velocity_x" || name == "max_velocity_y") {  // the filter's bound follows (D6)
+    (name == "max_velocity_x" ? p.limits.max_velocity_x : p.limits.max_velocity_y) = value;
+    (name == "max_velocity_x" ? p.command.max_forward : p.command.max_lateral) = value;
     return true;
   }
   if (name == "apex_ratio") {

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "capstep/gait/derive_params.hpp"
 #include "capstep/gait/walker.hpp"
 #include "capstep/robot/description.hpp"
 #include "joint_sources.hpp"
@@ -16,10 +17,11 @@ namespace capstep_sim {
 /// into the leg frame that moves it, the torso frame for everything else, arms and head included).
 capstep::gait::BodyModel<double> body_model_from(const Robot& robot);
 
-/// Walker parameters for a robot: CoM height from its standing pose, lateral offset from its hips;
-/// the servo-lag correction (thesis 5.3.2) on unless servo_correction is false; the gravity-load
-/// feed-forward with the servos' kp from the MJCF.
-capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction = true);
+/// Walker parameters for a robot: capstep::gait::derive_walker_params of its description (from the
+/// MJCF), with heading feedback (the simulated IMU does not drift); the servo-lag correction
+/// (thesis 5.3.2) where the derivation turns it on, unless servo_correction is false.
+capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction = true,
+                                               double control_rate = 100);
 
 /// Switches on the gravity-load feed-forward (WalkerParams::gravity_feedforward, kp from the MJCF)
 /// with the parameters retuned for it; walker_params_for() calls it for every robot with position

@@ -37,3 +37,4 @@
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/body_model.hpp"
 #include "capstep/gait/walker.hpp"
+#include "capstep/gait/derive_params.hpp"

@@ -11,7 +11,10 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "alloc_counter.hpp"
+#include "capstep/gait/body_model.hpp"
 #include "random.hpp"
 
 #include "gif.hpp"
@@ -125,15 +128,22 @@ TEST_CASE("maker_convention model: loads with only its joint names, signs and of
   // Servo-space limits: the right knee's range is mirrored with its axis.
   CHECK(robot.description.joints[kJointsPerLeg + knee].lower == -2.4);
   CHECK(robot.description.joints[kJointsPerLeg + knee].upper == 0.1);
+  // The left hip roll line passes 3 mm outward of the yaw line: that leg is not the closed form
+  // (the walker models both legs from their axes); the right one is.
+  CHECK_FALSE(robot.legs[left].dimensions.closed_form_layout);
+  CHECK(describe_geometry_issue(left, robot.legs[left].dimensions.geometry) ==
+        "left hip_roll axis misses the left hip_yaw axis by 3.00 mm (tolerance 1 mm)");
+  CHECK(robot.legs[right].dimensions.closed_form_layout);
+  CHECK(robot.description.has_leg_axes);
+  CHECK_FALSE(capstep::gait::make_body_model(robot.description).closed_form_legs);
   for (int side = 0; side < 2; ++side) {
     const LegDimensions& d = robot.legs[side].dimensions;
     CAPTURE(side);
     INFO(describe_geometry_issue(side, d.geometry));
-    REQUIRE(d.closed_form_layout);
     // The hip centre from the axis lines, not the anchors (hip pitch 19 mm outward, roll 22 mm
-    // behind): the left roll line passes 0.3 mm outward, the centre moves by less than that.
+    // behind); on the left the least-squares point of three lines that miss by 3 mm.
     const Eigen::Vector3d hip(0.005, side == left ? 0.052 : -0.052, -0.03);
-    CHECK((d.hip_in_torso - hip).norm() < (side == left ? 3e-4 : 1e-12));
+    CHECK((d.hip_in_torso - hip).norm() < (side == left ? 3e-3 : 1e-12));
     CHECK(d.thigh == Approx(0.128).margin(1e-12));
     CHECK(d.shin == Approx(0.122).margin(1e-12));
     CHECK(d.ankle_to_sole == Approx(0.038).margin(1e-12));
@@ -143,8 +153,32 @@ TEST_CASE("maker_convention model: loads with only its joint names, signs and of
   CHECK(robot.description.foot_size.x() == Approx(0.13));
 }
 
+/// maker_convention.xml with its left hip roll anchor at `anchor` (a temporary copy, loaded).
+Robot maker_with_hip_roll_anchor(const std::string& anchor) {
+  std::ifstream in(kModelDir + "/maker_convention.xml");
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string as_written = "pos=\"-0.022 0.003 0\"";
+  const std::size_t at = xml.find(as_written);
+  REQUIRE(at != std::string::npos);
+  xml.replace(at, as_written.size(), "pos=\"" + anchor + "\"");
+  const std::string path = "/tmp/capstep_test_maker_convention_" + std::to_string(::getpid()) + ".xml";
+  {
+    std::ofstream out(path);
+    out << xml;
+  }
+  Robot robot;
+  std::string error;
+  const bool loaded = robot.load(path, maker_leg_joint_names(), error);
+  std::remove(path.c_str());
+  INFO(error);
+  REQUIRE(loaded);
+  return robot;
+}
+
 TEST_CASE("maker_convention model: the standing pose holds 5 s through the description's mapping", "[sim]") {
-  Robot robot = load_robot({"maker_convention.xml", maker_leg_joint_names()});
+  // The closed-form placeholder needs hip axes that meet: the left roll anchor 0.3 mm outward.
+  Robot robot = maker_with_hip_roll_anchor("-0.022 0.0003 0");
+  REQUIRE(robot.legs[left].dimensions.closed_form_layout);
   StandingSource source(dims(robot), stand_height(robot.legs[left].dimensions));
   SimConfig config;
   config.duration = 5;
@@ -153,22 +187,8 @@ TEST_CASE("maker_convention model: the standing pose holds 5 s through the descr
   CHECK(r.metrics.com_height_max - r.metrics.com_height_min < 2e-3);
 }
 
-TEST_CASE("a leg whose hip axes miss by 5 mm is refused, naming the joints and the miss", "[sim]") {
-  std::ifstream in(kModelDir + "/maker_convention.xml");
-  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string anchor = "pos=\"-0.022 0.0003 0\"";
-  const std::size_t at = xml.find(anchor);
-  REQUIRE(at != std::string::npos);
-  xml.replace(at, anchor.size(), "pos=\"-0.022 0.005 0\"");
-  const std::string path = "/tmp/capstep_test_maker_convention_5mm.xml";
-  {
-    std::ofstream out(path);
-    out << xml;
-  }
-  Robot robot;
-  std::string error;
-  REQUIRE(robot.load(path, maker_leg_joint_names(), error));
-  std::remove(path.c_str());
+TEST_CASE("a leg whose hip axes miss by 5 mm fails the closed-form check, naming the joints and the miss", "[sim]") {
+  const Robot robot = maker_with_hip_roll_anchor("-0.022 0.005 0");
   const LegDimensions& d = robot.legs[left].dimensions;
   CHECK_FALSE(d.closed_form_layout);
   CHECK(robot.legs[right].dimensions.closed_form_layout);

@@ -133,13 +133,14 @@ TEST_CASE("capstep_sim: --leg-joints takes 12 names space- or comma-separated, n
 }
 
 TEST_CASE("capstep_sim: a command beyond the walker's limits is reported, not silently changed", "[sim]") {
-  // V_y^max is 0.05 m/s (capture_step::Limits::max_velocity_y); the filter's max_lateral 0.1.
+  // V_y^max is 0.05 m/s (capture_step::Limits::max_velocity_y), and derive_walker_params makes the
+  // command filter's max_lateral the same bound.
   const Run r = run_sim("--vy 0.08 --duration 0.5 --json");
   CAPTURE(r.out, r.err);
   REQUIRE(r.status == 0);
-  CHECK(contains(r.err, "capstep_sim: command vy 0.08 m/s clamped to 0.05 m/s (max_velocity_y)"));
+  CHECK(contains(r.err, "capstep_sim: command vy 0.08 m/s clamped to 0.05 m/s (max_lateral)"));
   CHECK(contains(r.out, "\"command_clamped\":true,\"command_clamps\":[{\"start\":0,\"component\":\"vy\","
-                        "\"commanded\":0.08,\"used\":0.05,\"limit\":\"max_velocity_y\"}]"));
+                        "\"commanded\":0.08,\"used\":0.05,\"limit\":\"max_lateral\"}]"));
   const Run within = run_sim("--vy 0.04 --duration 0.5 --json");
   CHECK(within.status == 0);
   CHECK(contains(within.out, "\"command_clamped\":false"));

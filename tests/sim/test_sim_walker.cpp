@@ -33,6 +33,11 @@ Robot other() {
                "RightHipYaw", "RightHipRoll", "RightHipPitch", "RightKnee", "RightAnklePitch", "RightAnkleRoll"});
 }
 
+Robot maker() {
+  return load("maker_convention.xml", {"l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ank_pitch", "l_ank_roll",
+                                       "r_hip_yaw", "r_hip_roll", "r_hip_pitch", "r_knee", "r_ank_pitch", "r_ank_roll"});
+}
+
 /// One run of the walker from standing; metrics are means over the second half (simulation.hpp).
 Metrics walk(Robot& robot, Command command, double duration, bool balance = true, std::vector<Push> pushes = {}) {
   WalkerSource source(robot, walker_params_for(robot, balance));
@@ -124,6 +129,13 @@ TEST_CASE("walker: the same walker walks other_humanoid given only its joint nam
   check_walk(robot, {0.0, 0.0, 0.4}, 20);
 }
 
+TEST_CASE("walker: maker_convention (mirrored axes, zero offsets, 3 mm hip miss: numeric IK legs) turns and side-steps",
+          "[sim]") {
+  Robot robot = maker();
+  check_walk(robot, {0.0, 0.0, 0.4}, 20);
+  check_walk(robot, {0.0, -0.05, 0.0}, 30);
+}
+
 TEST_CASE("walker: other_humanoid walks sideways at 0.05 m/s for 30 s within 15%", "[sim]") {
   Robot robot = other();
   check_walk(robot, {0.0, 0.05, 0.0}, 30);  // fell at 5.9 s before the feed-forward on its 30 N*m/rad servos
@@ -199,8 +211,9 @@ TEST_CASE("walker: a command beyond the walker's limits is reported with the lim
     CHECK(clamps[0].used == Approx(used));
     CHECK(std::string(clamps[0].limit) == limit);
   };
-  single({0.0, 0.08, 0.0}, "vy", 0.05, "max_velocity_y");   // capture_step::Limits (derived gait)
-  single({0.0, -0.2, 0.0}, "vy", -0.05, "max_velocity_y");  // beyond both: the tighter one sets it
+  // The filter's max_lateral is the gait's V_y^max (derive_walker_params, D6): the filter names it.
+  single({0.0, 0.08, 0.0}, "vy", 0.05, "max_lateral");
+  single({0.0, -0.2, 0.0}, "vy", -0.05, "max_lateral");
   single({0.4, 0.0, 0.0}, "vx", 0.3, "max_forward");        // gait::CommandLimits (the filter)
   single({-0.2, 0.0, 0.0}, "vx", -0.15, "max_backward");
   single({0.0, 0.0, 1.0}, "vyaw", 0.8, "max_turn");

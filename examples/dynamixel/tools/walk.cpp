@@ -34,6 +34,7 @@
 
 #include "capstep/gait/body_model.hpp"
 #include "capstep/gait/darwin_op.hpp"
+#include "capstep/gait/derive_params.hpp"
 #include "capstep/gait/walker.hpp"
 #include "capstep/robot/description.hpp"
 #include "dxl/bus.hpp"
@@ -150,23 +151,25 @@ struct Command {
 /// as upright, so a fall is not detected here; give the walker your IMU's orientation.
 class WalkerTargetSource {
  public:
-  /// Empty string when every leg joint is in the map, else the first missing name. Builds the
-  /// walker on `description` with the map's leg servos.
+  /// Builds the walker on `description` with the map's leg servos and the parameters derived from
+  /// it. Empty string on success, else what is wrong (the first missing leg joint, or no gait).
   std::string bind(const std::vector<Joint>& joints, capstep::robot::RobotDescription<double> description) {
     for (int k = 0; k < capstep::gait::walker_joints; ++k) {
       walker_index_of_[k] = -1;
       for (std::size_t i = 0; i < joints.size(); ++i) {
         if (leg_joint_index(joints[i].name) == k) walker_index_of_[k] = static_cast<int>(i);
       }
-      if (walker_index_of_[k] < 0) return leg_joint_name(k);
+      if (walker_index_of_[k] < 0) return "lacks the leg joint " + leg_joint_name(k);
       const double kp = description.joints[k].stiffness;
       description.joints[k] = joints[walker_index_of_[k]].servo;
       description.joints[k].stiffness = kp;
     }
     description_ = description;
-    capstep::gait::WalkerParams<double> params = capstep::gait::darwin_op_walker_params<double>();
-    params.limits.lateral_offset = std::fabs(description.leg.hip_in_root.y() + description.leg.sole_in_ankle.y());
-    walker_ = capstep::gait::Walkerd(capstep::gait::make_body_model(description), params);
+    // Every walker parameter from the description (gait/derive_params.hpp); no IMU here, so no
+    // heading feedback.
+    const capstep::gait::DerivedWalkerParams<double> derived = capstep::gait::derive_walker_params(description);
+    if (derived.status != capstep::Status::ok) return "describes a robot for which derive_walker_params finds no gait";
+    walker_ = capstep::gait::Walkerd(capstep::gait::make_body_model(description), derived.params);
     return {};
   }
 
@@ -286,10 +289,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   static WalkerTargetSource source;  // static: the walker's state stays off the stack
-  const std::string missing_leg_joint = source.bind(joints, body);
-  if (!missing_leg_joint.empty()) {
-    std::fprintf(stderr, "capstep_dxl_walk: joint map %s lacks the leg joint %s\n", map_path.c_str(),
-                 missing_leg_joint.c_str());
+  const std::string bind_error = source.bind(joints, body);
+  if (!bind_error.empty()) {
+    std::fprintf(stderr, "capstep_dxl_walk: joint map %s %s\n", map_path.c_str(), bind_error.c_str());
     return 2;
   }
   const Protocol protocol = protocol_number == 1 ? Protocol::v1 : Protocol::v2;
@@ -365,7 +367,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "capstep_dxl_walk: stopping to standing\n");
     }
     if (stop_at >= 0 && hold_at < 0 && (source.state() == capstep::gait::WalkerState::standing || now >= stop_at)) {
-      hold_at = now + 500000000;  // standing: hold the pose for 0.5 s
+      // Standing: hold the pose for 1 s. The walker's state is standing once its last step lands;
+      // the CoM then shifts back between the feet for WalkerParams::shift_time (0.8 s).
+      hold_at = now + 1000000000;
       std::fprintf(stderr, "capstep_dxl_walk: %s, holding the pose\n", capstep::gait::to_string(source.state()));
     }
     if (hold_at >= 0 && now >= hold_at) break;

@@ -11,8 +11,9 @@
   - Anchors where the servos sit, along the axes: hip yaw 20 mm above the hip centre, hip roll
     22 mm behind it, hip pitch 19 mm outward along the pitch axis, knee 15 mm and ankle pitch
     12 mm along the pitch axis, ankle roll 25 mm ahead of the ankle centre.
-  - The left hip roll axis passes 0.3 mm outward of the hip yaw axis (a CAD tolerance): the hip
-    axes miss each other by 0.3 mm, within capstep's 1 mm.
+  - The left hip roll axis passes 3 mm outward of the hip yaw axis: the left hip axes miss each
+    other by 3 mm, beyond the closed-form leg's 1 mm, so the walker models the legs from their
+    axes and solves them with the numeric IK.
   - Joint ranges in each servo's own sense: the right pitch joints' ranges are mirrored.
   - Servo zero offsets (joint ref): the left knee reads 0.1 rad and the right hip pitch -0.05 rad
     at the straight zero pose the bodies are written in.
@@ -52,7 +53,7 @@
         <joint name="l_hip_yaw" pos="0 0 0.02" axis="0 0 1" range="-1.2 1.2"/>
         <inertial pos="0 0 0.015" mass="0.05" diaginertia="2e-5 2e-5 2e-5"/>
         <body name="l_hip_roll_link" pos="0 0 0">
-          <joint name="l_hip_roll" pos="-0.022 0.0003 0" axis="1 0 0" range="-1.0 1.0"/>
+          <joint name="l_hip_roll" pos="-0.022 0.003 0" axis="1 0 0" range="-1.0 1.0"/>
           <inertial pos="-0.01 0 -0.005" mass="0.20" diaginertia="8e-5 1.5e-4 1.4e-4"/>
           <body name="l_thigh_link" pos="0 0 0">
             <joint name="l_hip_pitch" pos="0 0.019 0" axis="0 1 0" range="-1.8 1.3"/>

@@ -38,6 +38,8 @@
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/servo_correction.hpp"
 #include "capstep/gait/state_machine.hpp"
+#include "capstep/ik/solver.hpp"
+#include "capstep/ik/task.hpp"
 #include "capstep/kinematics/com.hpp"
 #include "capstep/kinematics/forward.hpp"
 #include "capstep/kinematics/transform.hpp"
@@ -469,13 +471,31 @@ class Walker {
 
   void solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept {
     const int support = support_index();
-    for (int side = 0; side < 2; ++side) {
-      const Transform& torso_from_sole = side == support ? motion.torso_from_support : motion.torso_from_swing;
-      const leg::LegIkResult<Scalar> ik =
-          leg::leg_ik(body_.leg, side == 0 ? leg::Side::left : leg::Side::right, torso_from_sole);
-      if (ik.status != Status::ok && status == Status::ok) status = ik.status;
-      if (ik.status == Status::ok || ik.status == Status::unreachable) {
-        targets_.template segment<6>(6 * side) = ik.q;
+    if (!body_.closed_form_legs) {
+      // Legs modelled from their axes (BodyModel::closed_form_legs): each sole pose on its own
+      // leg's tree by the numeric IK, warm-started from the last targets.
+      ik::SolveOptions<Scalar> options;
+      options.max_iterations = 20;
+      for (int side = 0; side < 2; ++side) {
+        const Transform& torso_from_sole = side == support ? motion.torso_from_support : motion.torso_from_swing;
+        ik::TaskStack<Scalar, 6, 1> stack;
+        (void)stack.add(ik::pose_task<Scalar>(body_.leg_tree_frames[side].sole, 0, torso_from_sole));
+        Eigen::Matrix<Scalar, 6, 1> q = targets_.template segment<6>(6 * side);
+        const ik::IkResult<Scalar> r = numeric_ik_.solve(body_.leg_trees[side], stack, q, options);
+        if (r.status != Status::ok && status == Status::ok) status = r.status;
+        if (r.status != Status::invalid_input && r.status != Status::invalid_parameter) {
+          targets_.template segment<6>(6 * side) = q;
+        }
+      }
+    } else {
+      for (int side = 0; side < 2; ++side) {
+        const Transform& torso_from_sole = side == support ? motion.torso_from_support : motion.torso_from_swing;
+        const leg::LegIkResult<Scalar> ik =
+            leg::leg_ik(body_.leg, side == 0 ? leg::Side::left : leg::Side::right, torso_from_sole);
+        if (ik.status != Status::ok && status == Status::ok) status = ik.status;
+        if (ik.status == Status::ok || ik.status == Status::unreachable) {
+          targets_.template segment<6>(6 * side) = ik.q;
+        }
       }
     }
     // The mass model's CoM offset for the next cycle, from the pose just commanded.
@@ -516,6 +536,9 @@ class Walker {
   Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
   kinematics::FramePoses<Scalar, walker_frames> target_poses_{};  ///< FK of targets_ (root: torso)
+  /// Legs not in closed form (BodyModel::leg_trees): one pose task of 6 rows per leg. MaxRows 6
+  /// keeps every product below Eigen's GEMM threshold (no blocking workspace, which may use the heap).
+  ik::IkSolver<Scalar, 6, 8, 1, 6> numeric_ik_{};
   bool target_poses_valid_ = false;
 };
 

@@ -18,6 +18,7 @@
 
 #include "capstep/kinematics/transform.hpp"
 #include "capstep/leg/leg_model.hpp"
+#include "capstep/robot/leg_geometry.hpp"
 #include "capstep/status.hpp"
 
 namespace capstep {
@@ -71,6 +72,15 @@ struct RobotDescription {
   LinkMass<Scalar> torso{};                      ///< everything above the hips (arms, head)
   /// Sole length (x) and width (y) [m], centred at leg.sole_in_ankle.
   Eigen::Matrix<Scalar, 2, 1> foot_size{Scalar(0.104), Scalar(0.066)};
+  /// Optional: each leg's joint axis lines as mounted ([0] left, [1] right; torso frame, zero
+  /// pose; each axis along the joint's canonical direction, the servo's axis times axis_sign) and
+  /// its sole centre. With them, a leg the closed form does not fit (check_leg_geometry fails:
+  /// axes that miss by more than 1 mm, a knee offset, tilted axes) is modelled from its axes and
+  /// solved by the numeric IK (gait/body_model.hpp); `leg` then describes it approximately (for
+  /// the gait limits, and as the frame origins the link centres are given from).
+  bool has_leg_axes = false;
+  LegAxes<Scalar> leg_axes[2]{};
+  kinematics::Vector3<Scalar> sole_in_torso[2] = {kinematics::Vector3<Scalar>::Zero(), kinematics::Vector3<Scalar>::Zero()};
 
   /// ok, or invalid_parameter (a bad servo, leg, mass or foot size).
   Status validate() const noexcept {
@@ -79,6 +89,9 @@ struct RobotDescription {
     for (int i = 0; i < leg_joint_count; ++i) {
       ok = ok && joints[i].valid() && std::isfinite(links[i].mass) && links[i].mass >= Scalar(0) &&
            links[i].com.allFinite();
+      const AxisLine<Scalar>& line = leg_axes[i / 6].joint[i % 6];
+      ok = ok && (!has_leg_axes || (line.anchor.allFinite() && line.axis.allFinite() && line.axis.norm() > Scalar(0) &&
+                                    sole_in_torso[i / 6].allFinite()));
     }
     return ok ? Status::ok : Status::invalid_parameter;
   }

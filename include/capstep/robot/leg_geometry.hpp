@@ -20,6 +20,7 @@
 #include <Eigen/LU>
 
 #include "capstep/kinematics/transform.hpp"
+#include "capstep/kinematics/tree.hpp"
 #include "capstep/leg/leg_model.hpp"
 #include "capstep/status.hpp"
 
@@ -67,8 +68,9 @@ struct LegGeometryTolerance {
   Scalar angle = Scalar(1e-3);     ///< [rad] axis alignment and parallelism
 };
 
-/// The check's verdict and the leg as measured (centres and lengths valid when status is ok,
-/// else as far as measured).
+/// The check's verdict and the leg as measured (centres and lengths: exact when status is ok;
+/// least-squares estimates when only the misses, parallelism or offsets fail; zero when an axis
+/// is bad or not aligned).
 template <typename Scalar>
 struct LegGeometryCheck {
   Status status = Status::invalid_parameter;  ///< ok, invalid_input (bad_axis), invalid_parameter
@@ -156,6 +158,15 @@ template <typename Scalar>
     if (!(angle <= tolerance.angle) || dot == Scalar(0))
       return fail(LegGeometryIssue::not_aligned, k, -1, std::asin(angle < Scalar(1) ? angle : Scalar(1)));
   }
+  // The centres and lengths first, so a leg that fails below is still measured (the numeric IK
+  // takes such a leg; its nominal centres and lengths describe it approximately).
+  const AxisLine<Scalar> hip_lines[3] = {line[hip_yaw], line[hip_roll], line[hip_pitch]};
+  out.hip_centre = detail::closest_point(hip_lines);
+  out.ankle_centre = detail::closest_point(line[ankle_pitch], line[ankle_roll]);
+  out.knee_centre = detail::closest_on_line(line[knee], out.hip_centre);
+  const V thigh = out.knee_centre - out.hip_centre, shin = out.ankle_centre - out.knee_centre;
+  out.thigh = -thigh.z();
+  out.shin = -shin.z();
   const int pairs[4][2] = {{hip_yaw, hip_roll}, {hip_yaw, hip_pitch}, {hip_roll, hip_pitch},
                            {ankle_pitch, ankle_roll}};
   for (const auto& p : pairs) {
@@ -166,18 +177,42 @@ template <typename Scalar>
     const Scalar angle = line[k].axis.cross(line[hip_pitch].axis).norm();
     if (!(angle <= tolerance.angle)) return fail(LegGeometryIssue::not_parallel, k, hip_pitch, angle);
   }
-  const AxisLine<Scalar> hip_lines[3] = {line[hip_yaw], line[hip_roll], line[hip_pitch]};
-  out.hip_centre = detail::closest_point(hip_lines);
-  out.ankle_centre = detail::closest_point(line[ankle_pitch], line[ankle_roll]);
-  out.knee_centre = detail::closest_on_line(line[knee], out.hip_centre);
-  const V thigh = out.knee_centre - out.hip_centre, shin = out.ankle_centre - out.knee_centre;
-  out.thigh = -thigh.z();
-  out.shin = -shin.z();
   const Scalar knee_offset = thigh.template head<2>().norm(), ankle_offset = shin.template head<2>().norm();
   if (!(knee_offset <= tolerance.distance) || !(out.thigh > Scalar(0)))
     return fail(LegGeometryIssue::offset, knee, hip_pitch, knee_offset);
   if (!(ankle_offset <= tolerance.distance) || !(out.shin > Scalar(0)))
     return fail(LegGeometryIssue::offset, ankle_pitch, knee, ankle_offset);
+  out.status = Status::ok;
+  return out;
+}
+
+/// Adds a leg to `tree` from its axis lines as mounted (torso frame, zero pose; parent: the torso
+/// frame): each joint frame at its anchor, aligned with the torso at the zero pose, turning about
+/// its axis (the canonical direction, unit or not); the sole frame at sole_in_root. For legs the
+/// closed form does not fit; the numeric IK solves them. The knee is limited to [0, pi] (the
+/// leg's natural bend, as leg::add_leg does).
+template <typename Scalar, int NumJoints, int NumFrames>
+[[nodiscard]] inline leg::LegFrames add_leg_from_axes(kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+                                                      int parent, const LegAxes<Scalar>& axes,
+                                                      const kinematics::Vector3<Scalar>& sole_in_root) noexcept {
+  leg::LegFrames out{{-1, -1, -1, -1, -1, -1}, -1, tree.joint_count(), Status::invalid_parameter};
+  if (!sole_in_root.allFinite()) return out;
+  kinematics::Vector3<Scalar> at_point = kinematics::Vector3<Scalar>::Zero();  // the parent frame's origin
+  int at = parent;
+  for (int k = 0; k < 6; ++k) {
+    const AxisLine<Scalar>& line = axes.joint[k];
+    if (!line.anchor.allFinite()) return out;
+    const kinematics::FrameId id =
+        tree.add_revolute(at, kinematics::translation<Scalar>(line.anchor - at_point), line.axis);
+    if (id.status != Status::ok) return out;
+    out.joint_frame[k] = at = id.frame;
+    at_point = line.anchor;
+  }
+  const Scalar pi = Scalar(3.14159265358979323846);
+  if (tree.set_joint_limits(out.first_joint + leg::knee, Scalar(0), pi) != Status::ok) return out;
+  const kinematics::FrameId sole = tree.add_fixed(at, kinematics::translation<Scalar>(sole_in_root - at_point));
+  if (sole.status != Status::ok) return out;
+  out.sole = sole.frame;
   out.status = Status::ok;
   return out;
 }

@@ -1,0 +1,136 @@
+// The walker's parameters derived from a robot description (robot/description.hpp): what a team
+// that vendors capstep gets without tuning. Each value below says where it comes from: a formula
+// on the description, or the measured reason for a constant (capstep's MuJoCo harness on three
+// kid-size models with different masses, leg lengths, feet and servos; docs/simulation.md).
+//
+//   com_height      h = c_z - s_z at the stance pose: each ankle straight below its hip at 0.9 l,
+//                   l = thigh + shin (knees bent enough to step), soles flat; c the whole-body
+//                   CoM and s the soles, by leg IK and FK of the body model. The legs' own masses
+//                   rise as the knees bend, so h is not the zero pose's CoM offset plus 0.9 l (D1)
+//   lateral_offset  delta = |hip_y + sole_y|: each sole under its hip (the feet at hip width) (D2)
+//   apex_offset     alpha = 0.8 delta: short, quick steps (the lateral apex close to the
+//                   exchange; at 0.5 delta the steps get long and slow and sideways walking falls) (D3)
+//   zmp_x_max       0.577 of the sole's half length, zmp_y_max 0.455 of its half width: the CoP kept
+//                   in the sole's central part with compliant servos (the fractions that walk the
+//                   DARwIn-OP-class model, 0.03 and 0.015 m on its 0.104 x 0.066 m sole)     (D4)
+//   step_x_max      0.65 l: the longest sagittal step the leg reaches from the bent stance   (D5)
+//   command limits  the filter's max_lateral is the gait's V_y^max and max_forward its V_x^max,
+//                   so one bound applies to each component                                  (D6)
+//   servo lag       servo_correction (thesis 5.3.2) off: with the feed-forward (D8) it changes
+//                   nothing measurable on the DARwIn-OP-class model (kp 20), the formula of
+//                   servo.gain below gives 0 for stiffer servos (kp 30), and on the kp 21 model
+//                   it makes walking in place drift back at 0.04 m/s and 0.2 m/s fall at 5.2 s.
+//                   servo.gain = clamp(30/kp - 1, 0, 0.5) is set for a user who switches it on (D7)
+//   feed-forward    gravity_feedforward with the servos' mean kp, whenever kp is known: every
+//                   position servo sags under the support leg's load (tau / kp)            (D8)
+//   step length     step_scale_gain 0.005 with the feed-forward, 0.03 without (the loaded leg
+//                   no longer sags, so the steps no longer fall short; 0.03 overshoots then) (D9)
+//   lateral stride  lateral_scale_gain 0.05 (V_y from the stride FK measures)              (D10)
+//   CoM measurement measurement_weight w = 1 - 0.93^(100 Hz / rate): 7% per cycle at 100 Hz, a
+//                   0.14 s time constant at any rate (at a 0.67 s one the gait rocks in pitch) (D11)
+//   lookahead       0.04 s: the placed CoM leads the pendulum by about the servos' lag        (D12)
+//   tilt feedback   (roll 0.3, pitch 0.75) of the measured torso tilt: compliant servos pitch the
+//                   torso and a torso-relative swing leg then lands short or long; without it the
+//                   maker_convention model (kp 21) falls walking forward at 0.1 m/s        (D13)
+//   backward gait   push_depth 0.1 -> 0.25 and swing_end 0.7 -> 0.6 as V_x goes 0 -> -0.1 m/s  (D14)
+//   heading         heading_feedback when the setup's IMU yaw does not drift                 (D15)
+//   swing           step_height 0.035 m, the horizontal swing done by 70% of the step: at 0.025 m the
+//                   compliant legs' sag eats the lift and maker_convention falls at 2.1 s  (D16)
+#pragma once
+
+#include <cmath>
+
+#include "capstep/gait/body_model.hpp"
+#include "capstep/gait/walker.hpp"
+#include "capstep/kinematics/com.hpp"
+#include "capstep/kinematics/forward.hpp"
+#include "capstep/leg/leg_ik.hpp"
+#include "capstep/robot/description.hpp"
+#include "capstep/status.hpp"
+
+namespace capstep {
+namespace gait {
+
+/// What the description does not say about the robot's controller.
+template <typename Scalar>
+struct RobotSetup {
+  Scalar control_rate = Scalar(100);  ///< [Hz] walker updates per second
+  bool imu_heading = false;           ///< the IMU's yaw does not drift: heading feedback (D15)
+  bool balance = true;                ///< the capture-step balance (false: reference steps only)
+  Scalar stance_leg_fraction = Scalar(0.9);  ///< hips above the ankles standing, of the leg length (D1)
+};
+
+template <typename Scalar>
+struct DerivedWalkerParams {
+  WalkerParams<Scalar> params{};
+  /// ok; invalid_parameter (the description fails validate(), its body model cannot be built, a
+  /// non-positive control rate, or the derived gait limits are infeasible)
+  Status status = Status::invalid_parameter;
+};
+
+/// Every WalkerParams value from `description` and `setup` (D1-D16 above).
+template <typename Scalar>
+[[nodiscard]] inline DerivedWalkerParams<Scalar> derive_walker_params(
+    const robot::RobotDescription<Scalar>& description, const RobotSetup<Scalar>& setup = {}) noexcept {
+  DerivedWalkerParams<Scalar> out;
+  WalkerParams<Scalar>& p = out.params;
+  const BodyModel<Scalar> body = make_body_model(description);
+  if (body.status != Status::ok || !std::isfinite(setup.control_rate) || !(setup.control_rate > Scalar(0)) ||
+      !(setup.stance_leg_fraction > Scalar(0) && setup.stance_leg_fraction < Scalar(1))) {
+    return out;
+  }
+  const leg::LegParameters<Scalar>& leg = description.leg;
+  const Scalar leg_length = leg.thigh_length + leg.shin_length;
+  // D1: the stance pose, then its CoM height above the soles.
+  JointVector<Scalar> stance = JointVector<Scalar>::Zero();
+  for (int side = 0; side < 2; ++side) {
+    const leg::Side s = side == 0 ? leg::Side::left : leg::Side::right;
+    const kinematics::Vector3<Scalar> ankle =
+        leg.hip_for(s) - setup.stance_leg_fraction * leg_length * kinematics::Vector3<Scalar>::UnitZ();
+    const leg::LegIkResult<Scalar> ik = leg::leg_ik(leg, s, kinematics::translation<Scalar>(ankle + leg.sole_for(s)));
+    if (ik.status != Status::ok) return out;
+    stance.template segment<6>(6 * side) = ik.q;
+  }
+  kinematics::FramePoses<Scalar, walker_frames> poses;
+  if (kinematics::forward_kinematics(body.tree, stance, poses) != Status::ok) return out;
+  const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body.tree, poses, 0);
+  if (com.status != Status::ok) return out;
+  const Scalar sole_z = poses.root_from_frame[body.frames[0].sole].translation.z();
+
+  capture_step::Limits<Scalar>& L = p.limits;
+  L.com_height = com.com_in_reference.z() - sole_z;                                                          // D1
+  L.lateral_offset = std::abs(leg.hip_in_root.y() + leg.sole_in_ankle.y());                                    // D2
+  L.apex_offset = Scalar(0.8) * L.lateral_offset;                                                              // D3
+  L.zmp_x_max = Scalar(0.03 / 0.052) * Scalar(0.5) * description.foot_size.x();                                       // D4
+  L.zmp_y_max = Scalar(0.015 / 0.033) * Scalar(0.5) * description.foot_size.y();
+  L.step_x_max = Scalar(0.65) * leg_length;                                                                    // D5
+  p.command.max_forward = L.max_velocity_x;                                                                    // D6
+  p.command.max_lateral = L.max_velocity_y;
+  p.controller.balance = setup.balance;
+
+  Scalar kp = Scalar(0);
+  for (const robot::ServoJoint<Scalar>& servo : description.joints) kp += servo.stiffness / Scalar(robot::leg_joint_count);
+  p.servo.gain = kp > Scalar(0) ? capstep::detail::clamp(Scalar(30) / kp - Scalar(1), Scalar(0), Scalar(0.5))
+                                : Scalar(0);                                                                   // D7
+  p.servo_correction = false;
+  p.gravity_feedforward = kp > Scalar(0);                                                                      // D8
+  if (p.gravity_feedforward) p.gravity.stiffness = kp;
+  p.step_scale_gain = p.gravity_feedforward ? Scalar(0.005) : Scalar(0.03);                                    // D9
+  p.max_step_scale = Scalar(0.3);
+  p.lateral_scale_gain = Scalar(0.05);                                                                         // D10
+  p.measurement_weight = Scalar(1) - std::pow(Scalar(0.93), Scalar(100) / setup.control_rate);               // D11
+  p.lookahead = Scalar(0.04);                                                                                  // D12
+  p.motion.tilt_feedback = Eigen::Matrix<Scalar, 2, 1>(Scalar(0.3), Scalar(0.75));                             // D13
+  p.backward_speed = Scalar(0.1);                                                                              // D14
+  p.backward_push_depth = Scalar(0.25);
+  p.backward_swing_end = Scalar(0.6);
+  p.heading_feedback = setup.imu_heading;                                                                      // D15
+  p.motion.step_height = Scalar(0.035);                                                                        // D16
+  p.motion.push_depth = Scalar(0.1);
+  p.motion.swing_end = Scalar(0.7);
+  out.status = capture_step::make_params(L).status == Status::ok ? Status::ok : Status::invalid_parameter;
+  return out;
+}
+
+}  // namespace gait
+}  // namespace capstep

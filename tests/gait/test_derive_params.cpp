@@ -1,0 +1,195 @@
+// The walker's parameters derived from a robot description (capstep/gait/derive_params.hpp), on
+// random kid-size descriptions: each derived value against an independent computation from the
+// description (no leg IK or FK: the stance pose by the law of cosines, the masses summed by hand), the gait it gives standing and walking in
+// place on a kinematic robot, rate invariance of the CoM measurement's time constant, bad input.
+#include <catch2/catch.hpp>
+#include <rapidcheck/catch.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "generators.hpp"
+
+#include "capstep/gait/darwin_op.hpp"
+#include "capstep/gait/derive_params.hpp"
+
+using namespace capstep;
+using namespace capstep::gait;
+using capstep_test::gen_real;
+
+namespace {
+
+/// A random kid-size robot: leg lengths, hip placement, sole, masses, servo stiffness and
+/// mounting (signs, offsets) drawn independently; uniform(lo, hi) draws one number.
+template <typename Uniform>
+robot::RobotDescription<double> random_description(Uniform&& uniform) {
+  robot::RobotDescription<double> d = darwin_op_description<double>();
+  d.leg.thigh_length = uniform(0.07, 0.2);
+  d.leg.shin_length = uniform(0.07, 0.2);
+  d.leg.hip_in_root = {uniform(-0.01, 0.01), uniform(0.025, 0.07), uniform(-0.06, 0.0)};
+  d.leg.sole_in_ankle = {uniform(-0.01, 0.015), uniform(0.0, 0.008), -uniform(0.02, 0.05)};
+  d.foot_size = {uniform(0.08, 0.16), uniform(0.05, 0.1)};
+  const double kp = uniform(5, 60);
+  for (int i = 0; i < robot::leg_joint_count; ++i) {
+    d.links[i].mass *= uniform(0.5, 2.0);
+    d.links[i].com += Eigen::Vector3d(uniform(-0.01, 0.01), uniform(-0.01, 0.01), uniform(-0.02, 0.02));
+    d.joints[i].axis_sign = uniform(0.0, 1.0) < 0.5 ? -1 : 1;
+    d.joints[i].zero_offset = uniform(-0.3, 0.3);
+    d.joints[i].lower = -4;
+    d.joints[i].upper = 4;
+    d.joints[i].stiffness = kp;
+  }
+  d.torso.mass = uniform(0.8, 3.0);
+  d.torso.com = {uniform(-0.02, 0.02), 0, uniform(0.03, 0.15)};
+  return d;
+}
+
+robot::RobotDescription<double> random_description() {
+  return random_description([](double lo, double hi) { return *gen_real<double>(lo, hi); });
+}
+
+/// D1's CoM height by hand, without leg IK or FK: in each leg's sagittal plane the ankle lies
+/// D = 0.9 l straight below the hip; the law of cosines gives the thigh's forward tilt a and the
+/// shin's backward tilt b (knee ahead of the hip-ankle line, canonical q_knee = a + b > 0); the
+/// hip links keep their zero-pose centres, the thigh turns by R_y(-a), the shin by R_y(b), the
+/// foot links stay level. z of R_y(phi) v is -sin(phi) v_x + cos(phi) v_z.
+double stance_com_height(const robot::RobotDescription<double>& d) {
+  const double t = d.leg.thigh_length, s = d.leg.shin_length, D = 0.9 * (t + s);
+  const double a = std::acos((t * t + D * D - s * s) / (2 * t * D));
+  const double b = std::acos((s * s + D * D - t * t) / (2 * s * D));
+  const double hip_z = d.leg.hip_in_root.z(), knee_z = hip_z - t * std::cos(a), ankle_z = hip_z - D;
+  auto turned_z = [](double phi, const Eigen::Vector3d& v) { return -std::sin(phi) * v.x() + std::cos(phi) * v.z(); };
+  double mass = d.torso.mass, moment_z = d.torso.mass * d.torso.com.z();
+  for (int i = 0; i < robot::leg_joint_count; ++i) {
+    const Eigen::Vector3d& c = d.links[i].com;
+    double z = 0;
+    switch (i % 6) {
+      case leg::hip_yaw: case leg::hip_roll: z = hip_z + c.z(); break;
+      case leg::hip_pitch: z = hip_z + turned_z(-a, c); break;
+      case leg::knee: z = knee_z + turned_z(b, c); break;
+      default: z = ankle_z + c.z(); break;  // ankle pitch and roll: the foot, level
+    }
+    mass += d.links[i].mass;
+    moment_z += d.links[i].mass * z;
+  }
+  return moment_z / mass - (ankle_z + d.leg.sole_in_ankle.z());
+}
+
+}  // namespace
+
+TEST_CASE("derive_walker_params: each value from the description (D1-D8, D11), on random robots", "[gait]") {
+  rc::prop("derived limits agree with an independent computation and give a feasible gait", [] {
+    const robot::RobotDescription<double> d = random_description();
+    RC_PRE(d.validate() == Status::ok);
+    const DerivedWalkerParams<double> derived = derive_walker_params(d);
+    RC_ASSERT(derived.status == Status::ok);
+    const WalkerParamsd& p = derived.params;
+    const double l = d.leg.thigh_length + d.leg.shin_length;
+    RC_ASSERT(std::abs(p.limits.com_height - stance_com_height(d)) < 1e-12);
+    const double delta = std::abs(d.leg.hip_in_root.y() + d.leg.sole_in_ankle.y());
+    RC_ASSERT(std::abs(p.limits.lateral_offset - delta) < 1e-15);
+    RC_ASSERT(p.limits.apex_offset < p.limits.lateral_offset);
+    RC_ASSERT(p.limits.zmp_x_max > 0.0);
+    RC_ASSERT(p.limits.zmp_x_max < 0.5 * d.foot_size.x());  // the CoP stays inside the sole
+    RC_ASSERT(p.limits.zmp_y_max < 0.5 * d.foot_size.y());
+    RC_ASSERT(p.limits.step_x_max < l);
+    RC_ASSERT(p.command.max_lateral == p.limits.max_velocity_y);  // one bound per component (D6)
+    RC_ASSERT(p.command.max_forward == p.limits.max_velocity_x);
+    RC_ASSERT(p.gravity_feedforward);  // kp is known
+    RC_ASSERT(std::abs(p.gravity.stiffness - d.joints[0].stiffness) < 1e-12 * d.joints[0].stiffness);
+    RC_ASSERT(capture_step::make_params(p.limits).status == Status::ok);
+  });
+}
+
+TEST_CASE("derive_walker_params: the derived gait stands and walks in place on random robots", "[gait]") {
+  // 12 seeded robots (a walker run costs too much for a RapidCheck property's hundreds of cases).
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    std::mt19937 rng(seed);
+    const robot::RobotDescription<double> d =
+        random_description([&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); });
+    CAPTURE(seed, d.leg.thigh_length, d.leg.shin_length, d.leg.hip_in_root.transpose(), d.torso.mass);
+    REQUIRE(d.validate() == Status::ok);
+    const DerivedWalkerParams<double> derived = derive_walker_params(d);
+    REQUIRE(derived.status == Status::ok);
+    const BodyModel<double> body = make_body_model(d);
+    Walkerd walker(body, derived.params);
+    WalkerInput<double> in;
+    WalkerOutput<double> out;
+    for (int k = 0; k < 30; ++k) {  // standing (kinematic robot: perfect servos)
+      out = walker.update(in);
+      in.joint_position = out.joint_target;
+    }
+    CHECK(out.status == Status::ok);
+    CHECK(out.state == WalkerState::standing);
+    in.walk_in_place = true;
+    int exchanges = 0;
+    Status worst = Status::ok;
+    bool finite = true;
+    for (int k = 0; k < 300; ++k) {  // 3 s in place
+      out = walker.update(in);
+      in.joint_position = out.joint_target;
+      finite = finite && out.joint_target.allFinite();
+      if (out.status != Status::ok) worst = out.status;
+      exchanges += out.exchanged ? 1 : 0;
+    }
+    CHECK(finite);
+    CHECK(worst == Status::ok);
+    CHECK(exchanges >= 4);
+  }
+}
+
+TEST_CASE("derive_walker_params: the CoM measurement's time constant does not depend on the rate (D11)", "[gait]") {
+  const robot::RobotDescription<double> d = darwin_op_description<double>();
+  for (const double rate : {50.0, 100.0, 200.0, 333.0, 1000.0}) {
+    RobotSetup<double> setup;
+    setup.control_rate = rate;
+    const DerivedWalkerParams<double> derived = derive_walker_params(d, setup);
+    REQUIRE(derived.status == Status::ok);
+    // The fraction of an initial error left after one second of updates.
+    const double left_after_1s = std::pow(1.0 - derived.params.measurement_weight, rate);
+    CAPTURE(rate, derived.params.measurement_weight);
+    CHECK(left_after_1s == Approx(std::pow(0.93, 100.0)).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("derive_walker_params: bad descriptions and setups are refused with finite defaults", "[gait]") {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  robot::RobotDescription<double> d = darwin_op_description<double>();
+  REQUIRE(derive_walker_params(d).status == Status::ok);
+  RobotSetup<double> setup;
+  for (const double rate : {0.0, -100.0, nan, std::numeric_limits<double>::infinity()}) {
+    setup.control_rate = rate;
+    const DerivedWalkerParams<double> derived = derive_walker_params(d, setup);
+    CAPTURE(rate);
+    CHECK(derived.status == Status::invalid_parameter);
+    CHECK(std::isfinite(derived.params.limits.com_height));
+  }
+  d.links[3].mass = nan;
+  CHECK(derive_walker_params(d).status == Status::invalid_parameter);
+  d = darwin_op_description<double>();
+  d.leg.thigh_length = 0;
+  CHECK(derive_walker_params(d).status == Status::invalid_parameter);
+  d = darwin_op_description<double>();
+  d.leg.hip_in_root.y() = 0;  // feet under the torso's centre: no lateral offset, no gait
+  d.leg.sole_in_ankle.y() = 0;
+  CHECK(derive_walker_params(d).status == Status::invalid_parameter);
+}
+
+TEST_CASE("derive_walker_params: float and double agree, and the derivation allocates nothing", "[gait]") {
+  const robot::RobotDescription<double> dd = darwin_op_description<double>();
+  const robot::RobotDescription<float> df = darwin_op_description<float>();
+  DerivedWalkerParams<double> pd;
+  const std::size_t allocations = capstep_test::count_allocations([&] { pd = derive_walker_params(dd); });
+  CHECK(allocations == 0);
+  const DerivedWalkerParams<float> pf = derive_walker_params(df);
+  REQUIRE(pd.status == Status::ok);
+  REQUIRE(pf.status == Status::ok);
+  CHECK(double(pf.params.limits.com_height) == Approx(pd.params.limits.com_height).epsilon(1e-6));
+  CHECK(double(pf.params.limits.zmp_x_max) == Approx(pd.params.limits.zmp_x_max).epsilon(1e-6));
+  CHECK(double(pf.params.measurement_weight) == Approx(pd.params.measurement_weight).epsilon(1e-5));
+  // The DARwIn-OP-class sole, 0.104 x 0.066 m: the ZMP limits of the gait that walks it (D4).
+  CHECK(pd.params.limits.zmp_x_max == Approx(0.03).epsilon(1e-12));
+  CHECK(pd.params.limits.zmp_y_max == Approx(0.015).epsilon(1e-12));
+}
