@@ -90,6 +90,27 @@ if(CAPSTEP_BUILD_TESTS OR CAPSTEP_BUILD_BENCHMARKS)
   # Counting operator new / malloc, shared by the tests and the benchmarks' `allocs` counter.
   add_subdirectory(tests/support)
 endif()
+if(CAPSTEP_BUILD_TESTS OR CAPSTEP_BUILD_BENCHMARKS OR CAPSTEP_BUILD_EXAMPLES)
+  # The walker and its stages compiled once, for float and double, in units that build in
+  # parallel; every test, benchmark and example unit linking this declares them extern
+  # (CAPSTEP_EXTERN_TEMPLATES, gait/walker.hpp) instead of compiling them again. The consumers
+  # count Eigen's allocations (EIGEN_RUNTIME_NO_MALLOC): the instances are compiled the same way.
+  set(instance_sources)
+  foreach(scalar IN ITEMS float double)
+    foreach(part IN ITEMS LEG_SOLVER DETAIL_WALKER DERIVE_PARAMS)
+      string(TOLOWER "${part}_${scalar}" id)
+      set(src ${CMAKE_CURRENT_BINARY_DIR}/walker_instances/${id}.cpp)
+      file(CONFIGURE OUTPUT ${src} CONTENT "#include <capstep/gait/derive_params.hpp>
+#include <capstep/gait/walker.hpp>
+CAPSTEP_${part}_INSTANCES(, ${scalar})
+")
+      list(APPEND instance_sources ${src})
+    endforeach()
+  endforeach()
+  add_library(capstep_walker_instances STATIC ${instance_sources})
+  target_link_libraries(capstep_walker_instances PUBLIC capstep::capstep PRIVATE capstep_warnings)
+  target_compile_definitions(capstep_walker_instances PUBLIC CAPSTEP_EXTERN_TEMPLATES EIGEN_RUNTIME_NO_MALLOC)
+endif()
 if(CAPSTEP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

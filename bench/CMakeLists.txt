@@ -17,5 +17,6 @@ endif()
 # Interpolation curves.
 target_sources(capstep_bench PRIVATE bench_curves.cpp)
 
-# The walker (issue 5): per-cycle update and motion generator.
+# The walker: per-cycle update and motion generator (the walker compiled once, CMakeLists.txt).
 target_sources(capstep_bench PRIVATE bench_walker.cpp)
+target_link_libraries(capstep_bench PRIVATE capstep_walker_instances)

@@ -89,23 +89,18 @@ target_include_directories(test_stability PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/ki
 # The MuJoCo simulation harness (examples/sim), label `sim`; only with libmujoco-dev installed.
 include(${PROJECT_SOURCE_DIR}/examples/sim/sim_core.cmake)
 if(TARGET capstep_sim_core)
-  add_executable(test_sim sim/test_sim.cpp)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/include/capstep/gait/walker.hpp)
-    target_sources(test_sim PRIVATE sim/test_sim_walker.cpp)
-  endif()
+  add_executable(test_sim sim/test_sim.cpp sim/test_sim_walker.cpp)
   target_link_libraries(test_sim PRIVATE capstep_test_main capstep_alloc_counter capstep_sim_core
                         capstep_warnings)
   catch_discover_tests(test_sim TEST_PREFIX "test_sim: " EXTRA_ARGS --warn NoTests
     PROPERTIES ENVIRONMENT "RC_PARAMS=${CAPSTEP_RC_PARAMS}" TIMEOUT 300 LABELS sim)
 endif()
 
-# The walker (issue 5): command limits, state machine, servo correction; the motion generator and
-# the walker once their headers are in the tree (they need capture_step/ and kinematics/, leg/).
-capstep_add_test(test_gait gait/test_gait.cpp)
-# The robot description (issue 11): servo <-> canonical joint space, the body it builds, the leg
-# geometry check.
+# The walker and its parts: command limits, state machine, servo correction, motion generator,
+# the stages, the walker, the parameter derivation (the walker compiled once, CMakeLists.txt).
+capstep_add_test(test_gait gait/test_gait.cpp gait/test_motion.cpp gait/test_walker.cpp gait/test_darwin_op.cpp
+                 gait/test_derive_params.cpp gait/test_gravity_feedforward.cpp gait/test_stages.cpp)
+target_link_libraries(test_gait PRIVATE capstep_walker_instances)
+# The robot description: servo <-> canonical joint space, the body it builds, the leg geometry check.
 capstep_add_test(test_robot robot/test_description.cpp robot/test_leg_axes.cpp)
-if(EXISTS ${PROJECT_SOURCE_DIR}/include/capstep/gait/walker.hpp)
-  target_sources(test_gait PRIVATE gait/test_motion.cpp gait/test_walker.cpp gait/test_darwin_op.cpp gait/test_derive_params.cpp
-                 gait/test_gravity_feedforward.cpp)
-endif()
+target_link_libraries(test_robot PRIVATE capstep_walker_instances)

@@ -11,10 +11,10 @@ add_executable(capstep_dxl tools/capstep_dxl.cpp)
 target_link_libraries(capstep_dxl PRIVATE capstep_dxl_transport capstep_warnings)
 add_executable(capstep_dxl_bus_sim tools/bus_sim.cpp)
 target_link_libraries(capstep_dxl_bus_sim PRIVATE capstep_dxl_codec capstep_warnings util)
-# The walker on servos. Until capstep's reference walker exists, its joint targets come from a
-# clearly named placeholder source (see tools/walk.cpp).
+# capstep's walker on servos (the walker compiled once, CMakeLists.txt).
 add_executable(capstep_dxl_walk tools/walk.cpp)
-target_link_libraries(capstep_dxl_walk PRIVATE capstep_dxl_transport capstep::capstep capstep_warnings)
+target_link_libraries(capstep_dxl_walk PRIVATE capstep_dxl_transport capstep::capstep capstep_walker_instances
+                      capstep_warnings)
 
 # Every driver header compiles alone with -fno-exceptions -fno-rtti (like capstep's own).
 file(GLOB CAPSTEP_DXL_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/dxl/*.hpp)

@@ -11,8 +11,8 @@
 //
 // The joint targets come from capstep's walker (gait/walker.hpp, the default) or from a placeholder
 // source: `standing` (closed-form leg geometry) or `open_loop` (sinusoidal stepping without
-// feedback, to validate the model); --balance has no effect on those. --servo-correction is on by
-// default for the walker. --set overrides one walker parameter (walker_source.hpp lists them).
+// feedback, to validate the model); --balance has no effect on those. --servo-correction on wraps
+// any source in the servo-lag target correction of thesis 5.3.2 (off by default). --set overrides one walker parameter (walker_source.hpp lists them).
 // --schedule changes the command during the run; the JSON then has each segment's mean velocity
 // (after a settling window, simulation.hpp). A command beyond the walker's limits is reported
 // (stderr, JSON command_clamped) and walked clamped, as the walker clamps it.
@@ -29,9 +29,7 @@
 #include "outputs.hpp"
 #include "robot.hpp"
 #include "simulation.hpp"
-#ifdef CAPSTEP_SIM_HAVE_WALKER
 #include "walker_source.hpp"
-#endif
 
 namespace {
 
@@ -47,12 +45,8 @@ struct Options {
   bool walk_table = false;
   int table_seeds = 0;  ///< --seeds: noisy runs per command of the walk table (seeds 1..N, 60 s)
   std::string csv, plot, gif;
-#ifdef CAPSTEP_SIM_HAVE_WALKER
   std::string source = "walker";
-#else
-  std::string source = "open_loop";
-#endif
-  int servo_correction = -1;  ///< --servo-correction: -1 unset (on for the walker, off otherwise)
+  bool servo_correction = false;  ///< --servo-correction: thesis 5.3.2 around the source
   std::vector<std::pair<std::string, double>> settings;  ///< --set NAME=VALUE (walker parameters)
 };
 
@@ -202,11 +196,8 @@ Options parse(int argc, char** argv) {
       o.source = value(i);
       if (o.source != "standing" && o.source != "open_loop" && o.source != "walker")
         usage("--source is walker, standing or open_loop");
-#ifndef CAPSTEP_SIM_HAVE_WALKER
-      if (o.source == "walker") usage("this build has no walker (its headers are not in the tree yet)");
-#endif
     } else if (a == "--servo-correction") {
-      o.servo_correction = parse_on_off(value(i), "--servo-correction") ? 1 : 0;
+      o.servo_correction = parse_on_off(value(i), "--servo-correction");
     } else if (a == "--set") {
       const std::string text = value(i);
       const std::size_t eq = text.find('=');
@@ -243,15 +234,12 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
     const double leg = std::min(dims[0].thigh + dims[0].shin, dims[1].thigh + dims[1].shin);
     return std::make_unique<StandingSource>(layout, 0.95 * leg + dims[0].ankle_to_sole);
   }
-#ifdef CAPSTEP_SIM_HAVE_WALKER
   if (o.source == "walker") {
-    capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.servo_correction != 0, o.config.rate);
-    if (o.servo_correction == 1) params.servo_correction = true;  // asked for, though the derivation leaves it off
+    capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.config.rate);
     for (const auto& [name, v] : o.settings)
       if (!set_walker_param(params, name, v)) usage("--set: unknown walker parameter " + name);
     return std::make_unique<WalkerSource>(robot, params);
   }
-#endif
   return std::make_unique<OpenLoopGait>(layout, OpenLoopGaitParams{});
 }
 
@@ -370,8 +358,7 @@ int main(int argc, char** argv) {
   o.config.record = !o.csv.empty() || !o.plot.empty() || !o.gif.empty();
   auto source = make_source(o, robot);
   ServoCorrected corrected(*source, capstep::gait::ServoCorrectionParamsd{});
-  // The walker corrects its own targets (WalkerParams::servo_correction); placeholders get a wrapper.
-  const bool wrap = o.source != "walker" && o.servo_correction == 1;
+  const bool wrap = o.servo_correction;
   JointTargetSource& driver = wrap ? static_cast<JointTargetSource&>(corrected) : *source;
   // Commands beyond the source's limits: reported, the source clamps them as it always does.
   const std::vector<ScheduleEntry> schedule = effective_schedule(o.config);

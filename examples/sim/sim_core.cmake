@@ -12,18 +12,14 @@ if(CAPSTEP_MUJOCO_INCLUDE_DIR AND CAPSTEP_MUJOCO_LIBRARY)
     ${CMAKE_CURRENT_LIST_DIR}/joint_sources.cpp
     ${CMAKE_CURRENT_LIST_DIR}/simulation.cpp
     ${CMAKE_CURRENT_LIST_DIR}/outputs.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/gif.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/gif.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/walker_source.cpp)
   target_include_directories(capstep_sim_core PUBLIC ${CMAKE_CURRENT_LIST_DIR} ${CAPSTEP_MUJOCO_INCLUDE_DIR})
-  target_link_libraries(capstep_sim_core PUBLIC capstep::capstep ${CAPSTEP_MUJOCO_LIBRARY} PRIVATE capstep_warnings)
+  target_link_libraries(capstep_sim_core PUBLIC capstep::capstep capstep_walker_instances ${CAPSTEP_MUJOCO_LIBRARY}
+                        PRIVATE capstep_warnings)
   # The tests count allocations with Eigen's run-time check armed: compile the harness the same way.
   target_compile_definitions(capstep_sim_core PUBLIC EIGEN_RUNTIME_NO_MALLOC
     CAPSTEP_SIM_MODEL_DIR="${CMAKE_CURRENT_LIST_DIR}/models")
-  # capstep's walker drives the robot once its headers are in the tree (they need the capture-step
-  # controller and the kinematics/leg IK); until then only the placeholder sources exist.
-  if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/../../include/capstep/gait/walker.hpp)
-    target_sources(capstep_sim_core PRIVATE ${CMAKE_CURRENT_LIST_DIR}/walker_source.cpp)
-    target_compile_definitions(capstep_sim_core PUBLIC CAPSTEP_SIM_HAVE_WALKER=1)
-  endif()
 else()
   set(CAPSTEP_HAVE_MUJOCO OFF)
   message(STATUS "capstep: libmujoco-dev not found, the simulation (capstep_sim, sim tests) is skipped")

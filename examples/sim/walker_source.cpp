@@ -10,17 +10,14 @@ capstep::gait::BodyModel<double> body_model_from(const Robot& robot) {
   return capstep::gait::make_body_model(robot.description);
 }
 
-capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction,
-                                               double control_rate) {
+capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, double control_rate) {
   // Everything from the library's derivation (gait/derive_params.hpp); the simulated IMU's yaw
   // does not drift, so heading feedback is on.
   capstep::gait::RobotSetup<double> setup;
   setup.control_rate = control_rate;
   setup.imu_heading = true;
   setup.balance = balance;
-  capstep::gait::WalkerParamsd p = capstep::gait::derive_walker_params(robot.description, setup).params;
-  p.servo_correction = p.servo_correction && servo_correction;
-  return p;
+  return capstep::gait::derive_walker_params(robot.description, setup).params;
 }
 
 void use_gravity_feedforward(capstep::gait::WalkerParamsd& p) {
@@ -44,8 +41,7 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"zmp_x_max", &p.limits.zmp_x_max},
       {"zmp_y_max", &p.limits.zmp_y_max},           {"step_x_max", &p.limits.step_x_max},
       {"max_turn_per_step", &p.max_turn_per_step},
-      {"servo_threshold", &p.servo.threshold},      {"servo_gain", &p.servo.gain},
-      {"servo_max_correction", &p.servo.max_correction}, {"accel_x", &p.command.accel_x},
+      {"accel_x", &p.command.accel_x},
       {"max_step_scale", &p.max_step_scale},        {"tilt_feedback_roll", &p.motion.tilt_feedback.x()},
       {"tilt_feedback_pitch", &p.motion.tilt_feedback.y()},
       {"servo_stiffness", &p.gravity.stiffness},    {"gravity_max_offset", &p.gravity.max_offset},
@@ -64,8 +60,8 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
     }
     return true;
   }
-  if (name == "heading_feedback" || name == "servo_correction") {
-    (name == "heading_feedback" ? p.heading_feedback : p.servo_correction) = value != 0;
+  if (name == "heading_feedback") {
+    p.heading_feedback = value != 0;
     return true;
   }
   if (name == "max_velocity_x" || name == "max_velocity_y") {  // the filter's bound follows (D6)

@@ -18,10 +18,8 @@ namespace capstep_sim {
 capstep::gait::BodyModel<double> body_model_from(const Robot& robot);
 
 /// Walker parameters for a robot: capstep::gait::derive_walker_params of its description (from the
-/// MJCF), with heading feedback (the simulated IMU does not drift); the servo-lag correction
-/// (thesis 5.3.2) where the derivation turns it on, unless servo_correction is false.
-capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, bool servo_correction = true,
-                                               double control_rate = 100);
+/// MJCF), with heading feedback (the simulated IMU does not drift).
+capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, double control_rate = 100);
 
 /// Switches on the gravity-load feed-forward (WalkerParams::gravity_feedforward, kp from the MJCF)
 /// with the parameters retuned for it; walker_params_for() calls it for every robot with position
@@ -32,10 +30,10 @@ void use_gravity_feedforward(capstep::gait::WalkerParamsd& params);
 /// unknown name. Names: apex_ratio (alpha / delta), com_height, step_height, push_depth,
 /// torso_pitch, swing_begin, swing_end, measurement_weight, lookahead, step_scale_gain,
 /// max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max, max_turn_per_step,
-/// servo_threshold, servo_gain, servo_max_correction, accel_x, max_step_scale, tilt_feedback_roll,
+/// accel_x, max_step_scale, tilt_feedback_roll,
 /// tilt_feedback_pitch, servo_stiffness (the feed-forward's kp), gravity_max_offset, load_transfer,
 /// gravity_joint_mask (bit i: joint i), backward_speed, backward_push_depth, backward_swing_end,
-/// heading_feedback, servo_correction (0 or 1), gravity_feedforward (1:
+/// heading_feedback (0 or 1), gravity_feedforward (1:
 /// use_gravity_feedforward(), so later --set options override its parameters).
 bool set_walker_param(capstep::gait::WalkerParamsd& params, const std::string& name, double value);
 

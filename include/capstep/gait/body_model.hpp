@@ -47,7 +47,7 @@ struct BodyModel {
 /// masses afterwards with tree.set_mass(frames[side].joint_frame[k], ...) and the torso's
 /// (everything not in a leg) with tree.set_mass(0, ...).
 template <typename Scalar>
-[[nodiscard]] inline BodyModel<Scalar> make_body_model(const leg::LegParameters<Scalar>& leg_params) noexcept {
+[[nodiscard]] BodyModel<Scalar> make_body_model(const leg::LegParameters<Scalar>& leg_params) noexcept {
   BodyModel<Scalar> body;
   body.leg = leg_params;
   body.frames[0] = leg::add_leg(body.tree, 0, leg_params, leg::Side::left);
@@ -64,7 +64,7 @@ template <typename Scalar>
 /// (robot::add_leg_from_axes) and closed_form_legs is false. status: ok, or invalid_parameter
 /// (description.validate() fails, or a tree cannot be built).
 template <typename Scalar>
-[[nodiscard]] inline BodyModel<Scalar> make_body_model(const robot::RobotDescription<Scalar>& description) noexcept {
+[[nodiscard]] BodyModel<Scalar> make_body_model(const robot::RobotDescription<Scalar>& description) noexcept {
   if (description.validate() != Status::ok) return BodyModel<Scalar>{};
   BodyModel<Scalar> body;
   bool closed_form = true;

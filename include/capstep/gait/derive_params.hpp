@@ -16,11 +16,10 @@
 //   step_x_max      0.65 l: the longest sagittal step the leg reaches from the bent stance   (D5)
 //   command limits  the filter's max_lateral is the gait's V_y^max and max_forward its V_x^max,
 //                   so one bound applies to each component                                  (D6)
-//   servo lag       servo_correction (thesis 5.3.2) off: with the feed-forward (D8) it changes
-//                   nothing measurable on the DARwIn-OP-class model (kp 20), the formula of
-//                   servo.gain below gives 0 for stiffer servos (kp 30), and on the kp 21 model
-//                   it makes walking in place drift back at 0.04 m/s and 0.2 m/s fall at 5.2 s.
-//                   servo.gain = clamp(30/kp - 1, 0, 0.5) is set for a user who switches it on (D7)
+//   servo lag       no target correction (thesis 5.3.2; gait::correct_servo_targets stays a
+//                   component of its own): with the feed-forward (D8) it changed nothing
+//                   measurable on the DARwIn-OP-class model (kp 20), and on the kp 21 model it
+//                   made walking in place drift back at 0.04 m/s and 0.2 m/s fall at 5.2 s  (D7)
 //   feed-forward    gravity_feedforward with the servos' mean kp, whenever kp is known: every
 //                   position servo sags under the support leg's load (tau / kp)            (D8)
 //   step length     step_scale_gain 0.005 with the feed-forward, 0.03 without (the loaded leg
@@ -41,7 +40,7 @@
 #include <cmath>
 
 #include "capstep/gait/body_model.hpp"
-#include "capstep/gait/walker.hpp"
+#include "capstep/gait/walker_params.hpp"
 #include "capstep/kinematics/com.hpp"
 #include "capstep/kinematics/forward.hpp"
 #include "capstep/leg/leg_ik.hpp"
@@ -70,7 +69,7 @@ struct DerivedWalkerParams {
 
 /// Every WalkerParams value from `description` and `setup` (D1-D16 above).
 template <typename Scalar>
-[[nodiscard]] inline DerivedWalkerParams<Scalar> derive_walker_params(
+[[nodiscard]] DerivedWalkerParams<Scalar> derive_walker_params(
     const robot::RobotDescription<Scalar>& description, const RobotSetup<Scalar>& setup = {}) noexcept {
   DerivedWalkerParams<Scalar> out;
   WalkerParams<Scalar>& p = out.params;
@@ -110,9 +109,6 @@ template <typename Scalar>
 
   Scalar kp = Scalar(0);
   for (const robot::ServoJoint<Scalar>& servo : description.joints) kp += servo.stiffness / Scalar(robot::leg_joint_count);
-  p.servo.gain = kp > Scalar(0) ? capstep::detail::clamp(Scalar(30) / kp - Scalar(1), Scalar(0), Scalar(0.5))
-                                : Scalar(0);                                                                   // D7
-  p.servo_correction = false;
   p.gravity_feedforward = kp > Scalar(0);                                                                      // D8
   if (p.gravity_feedforward) p.gravity.stiffness = kp;
   p.step_scale_gain = p.gravity_feedforward ? Scalar(0.005) : Scalar(0.03);                                    // D9
@@ -134,3 +130,13 @@ template <typename Scalar>
 
 }  // namespace gait
 }  // namespace capstep
+
+/// Explicit instantiation for one Scalar (see walker.hpp, CAPSTEP_EXTERN_TEMPLATES).
+#define CAPSTEP_DERIVE_PARAMS_INSTANCES(EXTERN, S)                                                  \
+  EXTERN template capstep::gait::DerivedWalkerParams<S> capstep::gait::derive_walker_params<S>(     \
+      const capstep::robot::RobotDescription<S>&, const capstep::gait::RobotSetup<S>&) noexcept;
+
+#ifdef CAPSTEP_EXTERN_TEMPLATES
+CAPSTEP_DERIVE_PARAMS_INSTANCES(extern, float)
+CAPSTEP_DERIVE_PARAMS_INSTANCES(extern, double)
+#endif

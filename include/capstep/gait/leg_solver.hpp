@@ -1,0 +1,82 @@
+// The walker's leg IK stage: both legs' joint angles that put each sole at its pose in the torso
+// frame, for a BodyModel. Closed-form legs (BodyModel::closed_form_legs) are solved by
+// leg::leg_ik (thesis 4.3); legs modelled from their axis lines by the numeric IK (ik/solver.hpp),
+// one pose task per leg on the leg's own 6-joint tree, warm-started from the previous angles.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "capstep/gait/body_model.hpp"
+#include "capstep/ik/solver.hpp"
+#include "capstep/ik/task.hpp"
+#include "capstep/kinematics/transform.hpp"
+#include "capstep/leg/leg_ik.hpp"
+#include "capstep/status.hpp"
+
+namespace capstep {
+namespace gait {
+
+/// Holds the numeric IK's workspace (no heap); one per walker.
+template <typename Scalar>
+class LegSolver {
+ public:
+  using Transform = kinematics::Transform<Scalar>;
+
+  /// Sets both legs of `joint_angles` (in: the warm start, out: the solution) so that the sole of
+  /// leg `side` (0 left, 1 right) is at torso_from_sole[side]. A leg whose solve fails with
+  /// invalid_input or invalid_parameter keeps its angles; an unreachable pose gets the closest
+  /// angles the solver found. Returns the first non-ok status of the two legs.
+  Status solve(const BodyModel<Scalar>& body, const Transform (&torso_from_sole)[2],
+               JointVector<Scalar>& joint_angles) noexcept;
+
+  /// The numeric IK's iteration limit per leg and cycle: at 100 Hz the warm start is a cycle old
+  /// and 2-4 iterations converge; the limit bounds the worst case.
+  int max_iterations = 20;
+
+ private:
+  /// MaxRows 6 keeps every product below Eigen's GEMM threshold (no blocking workspace, which
+  /// may use the heap).
+  ik::IkSolver<Scalar, 6, 8, 1, 6> numeric_{};
+};
+
+template <typename Scalar>
+Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (&torso_from_sole)[2],
+                                JointVector<Scalar>& joint_angles) noexcept {
+  Status status = Status::ok;
+  for (int side = 0; side < 2; ++side) {
+    Status leg_status;
+    if (body.closed_form_legs) {
+      const leg::LegIkResult<Scalar> ik =
+          leg::leg_ik(body.leg, side == 0 ? leg::Side::left : leg::Side::right, torso_from_sole[side]);
+      leg_status = ik.status;
+      if (ik.status == Status::ok || ik.status == Status::unreachable) {
+        joint_angles.template segment<6>(6 * side) = ik.q;
+      }
+    } else {
+      ik::SolveOptions<Scalar> options;
+      options.max_iterations = max_iterations;
+      ik::TaskStack<Scalar, 6, 1> stack;
+      (void)stack.add(ik::pose_task<Scalar>(body.leg_tree_frames[side].sole, 0, torso_from_sole[side]));
+      Eigen::Matrix<Scalar, 6, 1> q = joint_angles.template segment<6>(6 * side);
+      leg_status = numeric_.solve(body.leg_trees[side], stack, q, options).status;
+      if (leg_status != Status::invalid_input && leg_status != Status::invalid_parameter) {
+        joint_angles.template segment<6>(6 * side) = q;
+      }
+    }
+    if (leg_status != Status::ok && status == Status::ok) status = leg_status;
+  }
+  return status;
+}
+
+}  // namespace gait
+}  // namespace capstep
+
+/// Explicit instantiation of this stage for one Scalar (see walker.hpp, CAPSTEP_EXTERN_TEMPLATES).
+#define CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S)              \
+  EXTERN template class capstep::ik::IkSolver<S, 6, 8, 1, 6>; \
+  EXTERN template class capstep::gait::LegSolver<S>;
+
+#ifdef CAPSTEP_EXTERN_TEMPLATES
+CAPSTEP_LEG_SOLVER_INSTANCES(extern, float)
+CAPSTEP_LEG_SOLVER_INSTANCES(extern, double)
+#endif

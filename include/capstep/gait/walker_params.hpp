@@ -1,0 +1,70 @@
+// The walker's parameters (gait::Walker, walker.hpp): the gait limits, the parts' parameters and
+// the optional feedbacks. gait::derive_walker_params (derive_params.hpp) sets every value from a
+// robot description; the defaults here are the components' own.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "capstep/capture_step/controller.hpp"
+#include "capstep/capture_step/params.hpp"
+#include "capstep/gait/command.hpp"
+#include "capstep/gait/gravity_feedforward.hpp"
+#include "capstep/gait/motion.hpp"
+#include "capstep/gait/state_machine.hpp"
+
+namespace capstep {
+namespace gait {
+
+template <typename Scalar>
+struct WalkerParams {
+  capture_step::Limits<Scalar> limits{};  ///< gait limits; limits.com_height is used throughout
+  capture_step::ControllerConfig<Scalar> controller{};  ///< .balance switches the balance off
+  MotionParams<Scalar> motion{};          ///< motion.com_height is set to limits.com_height
+  CommandLimits<Scalar> command{};
+  StateMachineParams<Scalar> states{};
+  /// Gravity-load feed-forward (gravity_feedforward.hpp): targets raised by tau / kp with
+  /// gravity.stiffness the servos' kp. Off by default.
+  bool gravity_feedforward = false;
+  GravityFeedforwardParams<Scalar> gravity{};
+  /// Phase window at each end of a step over which the weight passes between the soles for the
+  /// feed-forward (the implicit double support of the push-into-ground lift); 0: none [1].
+  Scalar load_transfer = Scalar(0);
+  /// The feed-forward's load includes the pendulum's acceleration: while stepping every link is
+  /// taken to accelerate with the CoM, a = C^2 (c - ZMP) (thesis 3.1 differentiated twice, C from
+  /// 3.7), so the load per unit mass is g up + a, which passes through the ZMP. Static gravity
+  /// alone (false) asks the support ankle for the torque that would hold the CoM over the foot,
+  /// which moves the real ZMP toward the CoM and fights the controller's plan.
+  bool inertial_load = true;
+  /// Gait scheduling for walking backward: as the filtered V_x goes from 0 to -backward_speed
+  /// [m/s], the push-into-ground depth and the swing's end phase move linearly to these values
+  /// (a deeper push and an earlier landing keep the backward steps from being cut short); off
+  /// when backward_speed is 0.
+  Scalar backward_speed = Scalar(0);
+  Scalar backward_push_depth = Scalar(0.25);
+  Scalar backward_swing_end = Scalar(0.6);
+  Scalar shift_time = Scalar(0.8);        ///< [s] CoM shift at start and stop
+  Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
+  Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
+  Scalar lookahead = Scalar(0.02);        ///< [s] the placed CoM leads the pendulum by this
+  /// Step-length correction: servo lag shortens the sagittal steps by a fraction of the planned
+  /// step; each exchange adds step_scale_gain times that fraction (planned minus measured by FK,
+  /// over planned, for planned steps of at least min_scaled_step) to a scale, and the controller
+  /// gets V_x (1 + scale), |scale| <= max_step_scale. Walking in place or sideways is unaffected.
+  Scalar step_scale_gain = Scalar(0);
+  Scalar max_step_scale = Scalar(0.3);
+  Scalar min_scaled_step = Scalar(0.005);  ///< [m]
+  /// Lateral velocity correction: the lateral progress of each stride (the last two steps, whose
+  /// foot separations cancel), measured by FK at the exchanges, against the commanded V_y
+  /// integrated over the same two steps; each exchange adds lateral_scale_gain times the
+  /// fraction (commanded minus measured, over commanded, for a commanded stride of at least
+  /// min_scaled_step) to a scale, and the controller gets V_y (1 + scale), |scale| <=
+  /// max_step_scale. 0: off.
+  Scalar lateral_scale_gain = Scalar(0);
+  /// Heading feedback from the IMU: each swing foot lands at the commanded heading (the integral
+  /// of V_theta since walking started) instead of V_theta * step time from the support foot, so
+  /// yaw slip of the feet is made up on the next steps. Needs an IMU whose yaw does not drift.
+  bool heading_feedback = false;
+};
+
+}  // namespace gait
+}  // namespace capstep

@@ -1,0 +1,264 @@
+// The walker's stages alone: the CoM estimate (com_estimator.hpp), the leg IK stage
+// (leg_solver.hpp) and the stride feedbacks (stride_feedback.hpp). Seeded random cases; a
+// failing case prints its input.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "alloc_counter.hpp"
+
+#include "capstep/gait/com_estimator.hpp"
+#include "capstep/gait/darwin_op.hpp"
+#include "capstep/gait/leg_solver.hpp"
+#include "capstep/gait/stride_feedback.hpp"
+#include "capstep/kinematics/forward.hpp"
+
+using namespace capstep;
+using namespace capstep::gait;
+using V2 = Eigen::Vector2d;
+using V3 = Eigen::Vector3d;
+using M3 = Eigen::Matrix3d;
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+double uniform(std::mt19937& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+
+/// Both soles flat and parallel to the torso at these positions in the torso frame (leg::leg_ik).
+JointVector<double> soles_at(const BodyModel<double>& body, const V3& left, const V3& right) {
+  JointVector<double> q;
+  const V3 at[2] = {left, right};
+  for (int side = 0; side < 2; ++side) {
+    const leg::LegIkResult<double> ik =
+        leg::leg_ik(body.leg, side == 0 ? leg::Side::left : leg::Side::right, kinematics::translation<double>(at[side]));
+    REQUIRE(ik.status == Status::ok);
+    q.segment<6>(6 * side) = ik.q;
+  }
+  return q;
+}
+
+/// The whole-body CoM in the torso frame, summed link by link from the tree's masses and the FK
+/// poses (the test's own weighted mean, not kinematics::center_of_mass).
+V3 com_by_links(const BodyModel<double>& body, const JointVector<double>& q) {
+  kinematics::FramePoses<double, walker_frames> poses;
+  REQUIRE(kinematics::forward_kinematics(body.tree, q, poses) == Status::ok);
+  V3 sum = V3::Zero();
+  double mass = 0;
+  for (int f = 0; f < body.tree.frame_count(); ++f) {
+    const kinematics::TreeFrame<double>& frame = body.tree.frame(f);
+    const kinematics::Transform<double>& pose = poses.root_from_frame[f];
+    sum += frame.mass * (pose.rotation * frame.com_in_frame + pose.translation);
+    mass += frame.mass;
+  }
+  return sum / mass;
+}
+
+}  // namespace
+
+TEST_CASE("estimate_com: the CoM over the support sole in its level frame, for any IMU yaw, roll and pitch",
+          "[gait][stages]") {
+  const BodyModel<double> body = darwin_op_body<double>();
+  REQUIRE(body.status == Status::ok);
+  std::mt19937 rng(20261217);
+  for (int n = 0; n < 2000; ++n) {
+    // Soles flat under the hips, lowered and moved a little; the torso tilted and turned by the IMU.
+    const V3 left = body.leg.hip_for(leg::Side::left) + body.leg.sole_for(leg::Side::left) +
+                    V3(uniform(rng, -0.04, 0.04), uniform(rng, -0.01, 0.02), -uniform(rng, 0.15, 0.18));
+    const V3 right = body.leg.hip_for(leg::Side::right) + body.leg.sole_for(leg::Side::right) +
+                     V3(uniform(rng, -0.04, 0.04), uniform(rng, -0.02, 0.01), -uniform(rng, 0.15, 0.18));
+    const double roll = uniform(rng, -0.5, 0.5), pitch = uniform(rng, -0.5, 0.5), yaw = uniform(rng, -3.1, 3.1);
+    const int support = n % 2;
+    INFO("case " << n << ": left sole " << left.transpose() << ", right sole " << right.transpose() << ", rpy "
+                 << roll << " " << pitch << " " << yaw << ", support " << support);
+    const JointVector<double> q = soles_at(body, left, right);
+    const M3 world_from_torso = kinematics::rotation_rpy(roll, pitch, yaw);
+    ComEstimate<double> e;
+    CHECK(capstep_test::count_allocations([&] { e = estimate_com(body, q, world_from_torso, support); }) == 0);
+    REQUIRE(e.status == Status::ok);
+    // The soles are parallel to the torso: each sole's heading is the IMU's yaw, and the torso's
+    // tilt in that heading's level frame is the IMU's roll and pitch.
+    for (const double heading : e.sole_heading) CHECK(std::abs(heading - yaw) < 1e-9);
+    CHECK(std::abs(e.torso_tilt.x() - roll) < 1e-9);
+    CHECK(std::abs(e.torso_tilt.y() - pitch) < 1e-9);
+    // The CoM: the world offset from the support sole with the yaw taken out.
+    const V3 sole = support == 0 ? left : right, other = support == 0 ? right : left;
+    const V3 expected = kinematics::rotation_z(-yaw) * (world_from_torso * (com_by_links(body, q) - sole));
+    CHECK((e.com_in_support - expected.head<2>()).norm() < 1e-9);
+    // The support sole from the other, both parallel to the torso.
+    CHECK((e.support_sole_in_other - (sole - other).head<2>()).norm() < 1e-9);
+  }
+}
+
+TEST_CASE("estimate_com: invalid joints, IMU or support side give invalid_input and NaN, no crash", "[gait][stages]") {
+  const BodyModel<double> body = darwin_op_body<double>();
+  const JointVector<double> q = JointVector<double>::Zero();
+  const M3 upright = M3::Identity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  JointVector<double> bad_q = q;
+  bad_q[3] = nan;
+  M3 bad_imu = M3::Identity();
+  bad_imu(1, 2) = std::numeric_limits<double>::infinity();
+  const ComEstimate<double> cases[] = {estimate_com(body, bad_q, upright, 0), estimate_com(body, q, bad_imu, 1),
+                                       estimate_com(body, q, upright, 2), estimate_com(body, q, upright, -1)};
+  for (const ComEstimate<double>& e : cases) {
+    CHECK(e.status == Status::invalid_input);
+    CHECK(std::isnan(e.com_in_support.x()));
+    CHECK(e.torso_tilt.allFinite());
+  }
+  CHECK(estimate_com(body, q, upright, 1).status == Status::ok);
+}
+
+TEST_CASE("LegSolver: the closed form and the numeric IK both put the soles at reachable poses",
+          "[gait][stages]") {
+  // The DARwIn-OP-class body in closed form, and the same legs from axis lines whose anchors sit
+  // along the axes with the left hip roll axis 3 mm off (the numeric IK; BodyModel::closed_form_legs).
+  robot::RobotDescription<double> d = darwin_op_description<double>();
+  const BodyModel<double> closed = make_body_model(d);
+  const double slide[6] = {0.02, -0.022, 0.019, 0.015, 0.012, 0.025};
+  d.has_leg_axes = true;
+  for (int side = 0; side < 2; ++side) {
+    const leg::Side s = side == 0 ? leg::Side::left : leg::Side::right;
+    const V3 hip = d.leg.hip_for(s), knee = hip - d.leg.thigh_length * V3::UnitZ(),
+             ankle = knee - d.leg.shin_length * V3::UnitZ();
+    const V3 point[6] = {hip, hip, hip, knee, ankle, ankle};
+    const V3 axis[6] = {V3::UnitZ(), V3::UnitX(), V3::UnitY(), V3::UnitY(), V3::UnitY(), V3::UnitX()};
+    for (int k = 0; k < 6; ++k) d.leg_axes[side].joint[k] = {point[k] + slide[k] * axis[k], axis[k]};
+    d.sole_in_torso[side] = ankle + d.leg.sole_for(s);
+  }
+  d.leg_axes[0].joint[leg::hip_roll].anchor.y() += 0.003;
+  const BodyModel<double> numeric = make_body_model(d);
+  REQUIRE(closed.status == Status::ok);
+  REQUIRE(numeric.status == Status::ok);
+  REQUIRE(closed.closed_form_legs);
+  REQUIRE_FALSE(numeric.closed_form_legs);
+
+  std::mt19937 rng(17);
+  for (const BodyModel<double>* body : {&closed, &numeric}) {
+    LegSolver<double> solver;
+    for (int n = 0; n < 300; ++n) {
+      // Targets: FK of random angles in a walking range; warm start: those angles +- 0.05 rad.
+      JointVector<double> q_true;
+      for (int side = 0; side < 2; ++side) {
+        const double knee = uniform(rng, 0.3, 1.6);
+        q_true.segment<6>(6 * side) << uniform(rng, -0.3, 0.3), uniform(rng, -0.2, 0.2), -knee / 2 + uniform(rng, -0.3, 0.3),
+            knee, -knee / 2 + uniform(rng, -0.3, 0.3), uniform(rng, -0.2, 0.2);
+      }
+      kinematics::FramePoses<double, walker_frames> poses;
+      REQUIRE(kinematics::forward_kinematics(body->tree, q_true, poses) == Status::ok);
+      const kinematics::Transform<double> targets[2] = {poses.root_from_frame[body->frames[0].sole],
+                                                        poses.root_from_frame[body->frames[1].sole]};
+      JointVector<double> q = q_true;
+      for (int i = 0; i < walker_joints; ++i) q[i] += uniform(rng, -0.05, 0.05);
+      INFO((body->closed_form_legs ? "closed form" : "numeric") << " case " << n << ": q " << q_true.transpose());
+      Status status = Status::invalid_input;
+      CHECK(capstep_test::count_allocations([&] { status = solver.solve(*body, targets, q); }) == 0);
+      REQUIRE(status == Status::ok);
+      REQUIRE(kinematics::forward_kinematics(body->tree, q, poses) == Status::ok);
+      for (int side = 0; side < 2; ++side) {
+        const kinematics::Transform<double>& reached = poses.root_from_frame[body->frames[side].sole];
+        // `ok` means within the numeric IK's tolerances (ik::SolveOptions: 1e-6 m, 1e-5 rad); the
+        // closed form is exact to rounding.
+        const double position_bound = body->closed_form_legs ? 1e-9 : 1e-6;
+        const double orientation_bound = body->closed_form_legs ? 1e-9 : 1e-5;
+        CHECK((reached.translation - targets[side].translation).norm() < position_bound);
+        CHECK(kinematics::rotation_log(Eigen::Matrix3d(reached.rotation.transpose() * targets[side].rotation)).norm() <
+              orientation_bound);
+      }
+    }
+    // A non-finite pose: that leg keeps its angles, the other is solved, the status says so.
+    JointVector<double> q = JointVector<double>::Zero();
+    q[3] = q[9] = 0.5;
+    const JointVector<double> before = q;
+    kinematics::Transform<double> bad[2] = {kinematics::translation<double>(V3::Constant(std::nan(""))),
+                                            kinematics::translation<double>(d.sole_in_torso[1] + V3(0, 0, 0.02))};
+    CHECK(solver.solve(*body, bad, q) == Status::invalid_input);
+    CHECK(q.head<6>() == before.head<6>());
+    CHECK(q.allFinite());
+  }
+}
+
+TEST_CASE("StrideFeedback: steps that fall short scale the command up to the cap", "[gait][stages]") {
+  WalkerParams<double> p;
+  p.step_scale_gain = 0.1;
+  p.max_step_scale = 0.3;
+  StrideFeedback<double> f;
+  VelocityCommand<double> v;
+  v.vx = 0.1;
+  double scale = 0;
+  for (int n = 0; n < 40; ++n) {
+    f.exchange(p, V2(0.05, -0.07), V2(0.04, -0.07), true);  // 20% short
+    scale = std::min(scale + 0.1 * 0.2, 0.3);
+    INFO("exchange " << n);
+    CHECK(f.step_scale() == Approx(scale).margin(1e-12));
+  }
+  CHECK(f.step_scale() == Approx(0.3));
+  CHECK(f.command(v).vx == Approx(0.13));
+  // Steps below min_scaled_step (walking in place), or not measured, leave the scale alone.
+  f.exchange(p, V2(0.001, 0.07), V2(0.1, 0.07), true);
+  f.exchange(p, V2(0.05, 0.07), V2(0.0, 0.07), false);
+  CHECK(f.step_scale() == Approx(0.3));
+  // Long steps take it back down.
+  for (int n = 0; n < 100; ++n) f.exchange(p, V2(0.05, 0.07), V2(0.06, 0.07), true);
+  CHECK(f.step_scale() == Approx(-0.3));
+}
+
+TEST_CASE("StrideFeedback: the lateral stride of two steps against V_y integrated over them", "[gait][stages]") {
+  WalkerParams<double> p;
+  p.lateral_scale_gain = 0.5;
+  StrideFeedback<double> f;
+  VelocityCommand<double> v;
+  v.vy = 0.04;
+  // Steps of 0.5 s: V_y 0.04 asks 0.02 m per step, 0.04 per stride; the feet make 0.03 per stride
+  // (the separation +-0.07 cancels over the two steps).
+  const double dt = 0.01;
+  const double lateral[2] = {0.07 + 0.015, -0.07 + 0.015};
+  for (int step = 0; step < 4; ++step) {
+    for (int k = 0; k < 50; ++k) (void)f.advance(p, v, dt, 0.5, 0.5 - k * dt, 0.0);
+    f.exchange(p, V2(0, lateral[step % 2]), V2(0, lateral[step % 2]), true);
+    INFO("step " << step);
+    // The first exchange has no previous step; from the second on each adds 0.5 x 25% short.
+    CHECK(f.lateral_scale() == Approx(std::min(0.125 * step, 0.3)).margin(1e-9));
+  }
+  CHECK(f.command(v).vy == Approx(0.04 * (1 + 0.3)));  // capped at max_step_scale
+}
+
+TEST_CASE("StrideFeedback: the swing foot lands at the commanded heading with heading feedback", "[gait][stages]") {
+  WalkerParams<double> p;
+  p.max_turn_per_step = 0.3;
+  VelocityCommand<double> v;
+  v.vyaw = 0.4;
+  StrideFeedback<double> open, closed;
+  p.heading_feedback = false;
+  // Without feedback: V_theta times the step time, whatever the feet did.
+  CHECK(open.advance(p, v, 0.01, 0.5, 0.2, 1.0) == Approx(0.2));
+  p.heading_feedback = true;
+  closed.start(0.0);
+  // The support foot turned only 0.05 of the commanded 0.1: the landing yaw makes up the rest and
+  // adds V_theta over the remaining time.
+  for (int k = 0; k < 25; ++k) (void)closed.advance(p, v, 0.01, 0.5, 0.3, 0.0);
+  const double yaw = closed.advance(p, v, 0.01, 0.5, 0.2, 0.05);
+  CHECK(closed.heading_target() == Approx(0.104));
+  CHECK(yaw == Approx((0.104 - 0.05) + 0.4 * 0.2));
+  // An unknown heading (NaN) falls back to the open loop; a large lag is capped, without wind-up.
+  CHECK(closed.advance(p, v, 0.01, 0.5, 0.2, std::nan("")) == Approx(0.2));
+  const double capped = closed.advance(p, v, 0.01, 0.5, 0.0, -2.0);
+  CHECK(capped == Approx(0.3));
+  CHECK(closed.heading_target() == Approx(-2.0 + 0.3));
+}
+
+TEST_CASE("StrideFeedback::wrap_angle: into -pi up to pi, a multiple of 2 pi away", "[gait][stages]") {
+  std::mt19937 rng(3);
+  for (int n = 0; n < 10000; ++n) {
+    const double a = uniform(rng, -50, 50);
+    const double w = StrideFeedback<double>::wrap_angle(a);
+    INFO("a = " << a);
+    CHECK(w >= -pi);
+    CHECK(w < pi);
+    const double turns = (a - w) / (2 * pi);
+    CHECK(std::abs(turns - std::round(turns)) < 1e-9);
+  }
+}
