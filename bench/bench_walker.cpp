@@ -25,16 +25,25 @@ gait::BodyModel<S> bench_body() {
   return body;
 }
 
+/// The walker after 2 s of walking under `in` with perfect servos. Not inlined:
+/// bench/walker_stages.sh leaves its construction and these updates out of its counts by name.
+template <typename S>
+[[gnu::noinline]] gait::Walker<S> warmed_up(const gait::BodyModel<S>& body, const gait::WalkerParams<S>& params,
+                                             gait::WalkerInput<S>& in) {
+  gait::Walker<S> walker(body, params);
+  for (int k = 0; k < 200; ++k) in.joint_position = walker.update(in).joint_target;
+  return walker;
+}
+
 template <typename S>
 void BM_walker_update(benchmark::State& state) {
   gait::WalkerParams<S> params;
   params.limits.com_height = S(0.2);
   params.limits.apex_offset = S(0.03);
-  gait::Walker<S> walker(bench_body<S>(), params);
   gait::WalkerInput<S> in;
   in.walk_in_place = true;
   in.command.vx = S(0.1);
-  for (int k = 0; k < 200; ++k) in.joint_position = walker.update(in).joint_target;  // walking
+  gait::Walker<S> walker = warmed_up(bench_body<S>(), params, in);
   capstep_bench::InputRing<Eigen::Matrix<S, 3, 3>> imu;
   for (std::size_t i = 0; i < 64; ++i) {
     const S a = S(0.02) * std::sin(S(i));
@@ -51,6 +60,27 @@ void BM_walker_update(benchmark::State& state) {
 }
 BENCHMARK(BM_walker_update<float>);
 BENCHMARK(BM_walker_update<double>);
+
+/// The Cortex-M7 harness' cycle (bench/arm/cases/walker_cycle.hpp): the DARwIn-OP-class body and
+/// gait limits with the gravity-load feed-forward on (kp 20), walking forward at 0.1 m/s.
+template <typename S>
+void BM_walker_update_feedforward(benchmark::State& state) {
+  gait::WalkerParams<S> params = gait::darwin_op_walker_params<S>();
+  params.gravity_feedforward = true;
+  params.gravity.stiffness = S(20);
+  gait::WalkerInput<S> in;
+  in.command.vx = S(0.1);
+  gait::Walker<S> walker = warmed_up(gait::darwin_op_body<S>(), params, in);
+  capstep_bench::AllocationMeter meter;
+  for (auto _ : state) {
+    const gait::WalkerOutput<S> out = walker.update(in);
+    in.joint_position = out.joint_target;
+    benchmark::DoNotOptimize(in.joint_position);
+  }
+  meter.report(state);
+}
+BENCHMARK(BM_walker_update_feedforward<float>);
+BENCHMARK(BM_walker_update_feedforward<double>);
 
 /// The DARwIn-OP-class description with its legs' axis lines, the left hip roll axis 3 mm
 /// outward: the body is modelled from the axes and the walker solves the legs numerically.
@@ -72,7 +102,7 @@ gait::BodyModel<S> numeric_leg_body() {
   return gait::make_body_model(d);
 }
 
-/// BM_walker_update on legs the closed form does not fit (numeric IK, both soles in one solve).
+/// BM_walker_update on legs the closed form does not fit (numeric IK, one solve per leg).
 template <typename S>
 void BM_walker_update_numeric_legs(benchmark::State& state) {
   gait::WalkerParams<S> params;
@@ -83,11 +113,10 @@ void BM_walker_update_numeric_legs(benchmark::State& state) {
     state.SkipWithError("the body is not on the numeric-IK path");
     return;
   }
-  gait::Walker<S> walker(body, params);
   gait::WalkerInput<S> in;
   in.walk_in_place = true;
   in.command.vx = S(0.1);
-  for (int k = 0; k < 200; ++k) in.joint_position = walker.update(in).joint_target;  // walking
+  gait::Walker<S> walker = warmed_up(body, params, in);
   capstep_bench::AllocationMeter meter;
   for (auto _ : state) {
     const gait::WalkerOutput<S> out = walker.update(in);
@@ -96,6 +125,7 @@ void BM_walker_update_numeric_legs(benchmark::State& state) {
   }
   meter.report(state);
 }
+BENCHMARK(BM_walker_update_numeric_legs<float>);
 BENCHMARK(BM_walker_update_numeric_legs<double>);
 
 template <typename S>
