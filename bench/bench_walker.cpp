@@ -35,6 +35,18 @@ template <typename S>
   return walker;
 }
 
+/// The timed loop: one update per iteration, perfect servos.
+template <typename S>
+void timed_updates(benchmark::State& state, gait::Walker<S>& walker, gait::WalkerInput<S>& in) {
+  capstep_bench::AllocationMeter meter;
+  for (auto _ : state) {
+    const gait::WalkerOutput<S> out = walker.update(in);
+    in.joint_position = out.joint_target;
+    benchmark::DoNotOptimize(in.joint_position);
+  }
+  meter.report(state);
+}
+
 template <typename S>
 void BM_walker_update(benchmark::State& state) {
   gait::WalkerParams<S> params;
@@ -71,13 +83,7 @@ void BM_walker_update_feedforward(benchmark::State& state) {
   gait::WalkerInput<S> in;
   in.command.vx = S(0.1);
   gait::Walker<S> walker = warmed_up(gait::darwin_op_body<S>(), params, in);
-  capstep_bench::AllocationMeter meter;
-  for (auto _ : state) {
-    const gait::WalkerOutput<S> out = walker.update(in);
-    in.joint_position = out.joint_target;
-    benchmark::DoNotOptimize(in.joint_position);
-  }
-  meter.report(state);
+  timed_updates(state, walker, in);
 }
 BENCHMARK(BM_walker_update_feedforward<float>);
 BENCHMARK(BM_walker_update_feedforward<double>);
@@ -117,13 +123,7 @@ void BM_walker_update_numeric_legs(benchmark::State& state) {
   in.walk_in_place = true;
   in.command.vx = S(0.1);
   gait::Walker<S> walker = warmed_up(body, params, in);
-  capstep_bench::AllocationMeter meter;
-  for (auto _ : state) {
-    const gait::WalkerOutput<S> out = walker.update(in);
-    in.joint_position = out.joint_target;
-    benchmark::DoNotOptimize(in.joint_position);
-  }
-  meter.report(state);
+  timed_updates(state, walker, in);
 }
 BENCHMARK(BM_walker_update_numeric_legs<float>);
 BENCHMARK(BM_walker_update_numeric_legs<double>);
