@@ -88,10 +88,13 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
   rc::prop("random input sequences", [] {
     WalkerStateMachine<S> sm;
     sm.params.stop_steps = *rc::gen::inRange(0, 4);
+    sm.params.shift_time = *rc::gen::element(S(0), S(0.05), S(0.8));
     int exchanges_while_stopping = 0;
+    S shift_time_so_far = S(0), last_shift_dt = S(0);  // the test's own clock of the current shift
     const auto steps = *rc::gen::inRange(1, 300);
     for (int k = 0; k < steps; ++k) {
       StateInput<S> in;
+      in.dt = *rc::gen::weightedElement<S>({{8, S(0.01)}, {1, S(0.004)}, {1, S(0)}});
       in.walk_request = *rc::gen::arbitrary<bool>();
       in.support_exchanged = *rc::gen::arbitrary<bool>();
       in.frozen = *rc::gen::weightedElement<bool>({{1, true}, {6, false}});
@@ -101,6 +104,7 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
       const WalkerState before = sm.state();
       const StateUpdate u = sm.update(in);
       const WalkerState after = u.state;
+      const bool shift = after == WalkerState::starting || after == WalkerState::settling;
       RC_ASSERT(after == sm.state());
       RC_ASSERT(u.changed == (after != before));
       RC_ASSERT(sm.frozen() == in.frozen);
@@ -112,41 +116,88 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
       }
       if (before == WalkerState::fallen && after != WalkerState::fallen) {
         RC_ASSERT(in.reset && !in.frozen && in.torso_tilt < sm.params.upright_tilt);
-        RC_ASSERT(after == WalkerState::standing);
+        RC_ASSERT(after == WalkerState::settling);  // the CoM back between the feet first
       }
       if (in.frozen && after != WalkerState::fallen) RC_ASSERT(after == before);
-      if (after == WalkerState::walking && before != WalkerState::walking) RC_ASSERT(in.walk_request);
+      // Walking starts with the start's shift, and only on a request.
+      if (before == WalkerState::standing && after != before && after != WalkerState::fallen) {
+        RC_ASSERT(after == WalkerState::starting);
+        RC_ASSERT(in.walk_request);
+      }
+      if (after == WalkerState::walking && before != WalkerState::walking) {
+        RC_ASSERT(before == WalkerState::starting || before == WalkerState::stopping);
+        RC_ASSERT(in.walk_request);
+      }
       if (before == WalkerState::walking && after == WalkerState::stopping) RC_ASSERT(!in.walk_request);
+      // A shift runs to its end: it leaves only for a fall, or once its time is up.
+      if ((before == WalkerState::starting || before == WalkerState::settling) && after != before &&
+          after != WalkerState::fallen) {
+        RC_ASSERT(shift_time_so_far + S(0.5) * last_shift_dt >= sm.params.shift_time);
+        RC_ASSERT(after == (before == WalkerState::starting ? (in.walk_request ? WalkerState::walking
+                                                                               : WalkerState::stopping)
+                                                            : WalkerState::standing));
+      }
       RC_ASSERT(!(before == WalkerState::walking && after == WalkerState::standing));
-      RC_ASSERT(!(before == WalkerState::standing && after == WalkerState::stopping));
+      RC_ASSERT(!(before == WalkerState::standing && after == WalkerState::walking));
       if (before == WalkerState::stopping && !in.frozen && in.support_exchanged && !in.walk_request)
         ++exchanges_while_stopping;
-      if (before == WalkerState::stopping && after == WalkerState::standing) {
+      if (before == WalkerState::stopping && after == WalkerState::settling) {
         RC_ASSERT(exchanges_while_stopping >= sm.params.stop_steps);
       }
       if (after != WalkerState::stopping) exchanges_while_stopping = 0;
+      // The shift's clock: the sum of this shift's dt, the entering update's included; done once
+      // it is within half a step of shift_time.
+      if (shift && (after != before || !in.frozen)) {
+        shift_time_so_far = (after != before ? S(0) : shift_time_so_far) + in.dt;
+        last_shift_dt = in.dt;
+        RC_ASSERT(sm.shift_elapsed() == shift_time_so_far);
+        RC_ASSERT(u.shift_done == (shift_time_so_far + S(0.5) * in.dt >= sm.params.shift_time));
+      } else {
+        RC_ASSERT(!u.shift_done);
+      }
     }
   });
 }
 
-TEST_CASE("state machine: walk, stop over two steps, fall, reset", "[gait]") {
+TEST_CASE("state machine: start, walk, stop over two steps, settle, fall, reset", "[gait]") {
   WalkerStateMachined sm;
+  sm.params.shift_time = 0.03;
   StateInput<double> in;
+  in.dt = 0.01;
   CHECK(sm.update(in).state == WalkerState::standing);
+  in.walk_request = true;
+  StateUpdate u = sm.update(in);
+  CHECK(u.state == WalkerState::starting);
+  CHECK(sm.shift_elapsed() == Approx(0.01));
+  CHECK_FALSE(u.shift_done);
+  CHECK(sm.update(in).state == WalkerState::starting);
+  in.walk_request = false;  // the start runs to its end anyway
+  u = sm.update(in);
+  CHECK(u.state == WalkerState::starting);
+  CHECK(u.shift_done);  // 0.03 s: the walker takes its last start step now
+  CHECK(sm.update(in).state == WalkerState::stopping);  // the request was withdrawn
   in.walk_request = true;
   CHECK(sm.update(in).state == WalkerState::walking);
   in.walk_request = false;
   CHECK(sm.update(in).state == WalkerState::stopping);
   in.support_exchanged = true;
   CHECK(sm.update(in).state == WalkerState::stopping);
+  u = sm.update(in);
+  CHECK(u.state == WalkerState::settling);  // two steps: the CoM shifts back
+  CHECK(sm.update(in).state == WalkerState::settling);
+  in.walk_request = true;  // a request during the settle waits for its end
+  CHECK(sm.update(in).shift_done);
   CHECK(sm.update(in).state == WalkerState::standing);
+  in.walk_request = false;
   in.torso_tilt = 1.0;
   CHECK(sm.update(in).state == WalkerState::fallen);
   in.torso_tilt = 0.05;
   CHECK(sm.update(in).state == WalkerState::fallen);  // no reset
   in.reset = true;
-  CHECK(sm.update(in).state == WalkerState::standing);
+  CHECK(sm.update(in).state == WalkerState::settling);
   CHECK(std::string(to_string(WalkerState::stopping)) == "stopping");
+  CHECK(std::string(to_string(WalkerState::starting)) == "starting");
+  CHECK(std::string(to_string(WalkerState::settling)) == "settling");
 }
 
 TEMPLATE_TEST_CASE("servo correction: dead band, sign, bound, continuity", "[gait]", float, double) {

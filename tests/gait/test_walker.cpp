@@ -182,7 +182,7 @@ TEST_CASE("walker on a kinematic robot: stops to standing in a few steps", "[gai
   REQUIRE(walker.state() == WalkerState::walking);
   // No request: stopping, then standing after stop_steps support exchanges, then the CoM shift.
   WalkerInput<double> in;
-  int cycles_to_standing = -1, exchanges = 0;
+  int cycles_to_standing = -1, exchanges = 0, settling_cycles = 0;
   WalkerOutput<double> out;
   kinematics::FramePoses<double, walker_frames> poses;
   in.joint_position = walker.update(WalkerInput<double>{}).joint_target;  // the walk's last pose
@@ -190,11 +190,14 @@ TEST_CASE("walker on a kinematic robot: stops to standing in a few steps", "[gai
     out = walker.update(in);
     in.joint_position = out.joint_target;
     if (out.exchanged) ++exchanges;
+    if (out.state == WalkerState::settling) ++settling_cycles;
     if (cycles_to_standing < 0 && out.state == WalkerState::standing) cycles_to_standing = k;
   }
-  CAPTURE(cycles_to_standing, exchanges);
+  CAPTURE(cycles_to_standing, exchanges, settling_cycles);
   CHECK(out.state == WalkerState::standing);
   CHECK(cycles_to_standing > 0);
+  // The state says standing only once the CoM is back between the feet: a shift_time of settling.
+  CHECK(settling_cycles == static_cast<int>(std::lround(params.states.shift_time / in.dt)));
   CHECK(exchanges >= params.states.stop_steps);
   CHECK(exchanges <= params.states.stop_steps + 1);  // the seeding cycle above may hold one
   // Both soles down and level, the CoM between them at the CoM height.

@@ -367,9 +367,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "capstep_dxl_walk: stopping to standing\n");
     }
     if (stop_at >= 0 && hold_at < 0 && (source.state() == capstep::gait::WalkerState::standing || now >= stop_at)) {
-      // Standing: hold the pose for 1 s. The walker's state is standing once its last step lands;
-      // the CoM then shifts back between the feet for WalkerParams::shift_time (0.8 s).
-      hold_at = now + 1000000000;
+      // Standing (the walker reports it once the CoM is back between the feet): hold the pose 0.5 s.
+      hold_at = now + 500000000;
       std::fprintf(stderr, "capstep_dxl_walk: %s, holding the pose\n", capstep::gait::to_string(source.state()));
     }
     if (hold_at >= 0 && now >= hold_at) break;

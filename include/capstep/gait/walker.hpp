@@ -11,10 +11,10 @@
 // under the commanded ZMP (lipm::propagate): with stiff position servos the CoM then follows the
 // pendulum the controller plans with, so the real ZMP is close to the commanded one. The mass
 // model's CoM offset in the torso is refreshed every cycle from FK of the previous targets.
-// States (state_machine.hpp): standing (both feet down, CoM between them), a start that shifts the
-// CoM quasi-statically to the first support foot's lateral apex, walking, stopping (walk in place
-// for stop_steps steps, then the CoM shifts back between the feet), fallen and frozen (hold the
-// last targets). Turning: each swing foot lands turned by V_theta times the step time; the torso
+// States (state_machine.hpp, the walker's only state): standing (both feet down, CoM between
+// them), starting (the CoM shifts quasi-statically to the first support foot's lateral apex),
+// walking, stopping (walk in place for stop_steps steps), settling (the CoM shifts back between
+// the feet), fallen and frozen (hold the last targets). Turning: each swing foot lands turned by V_theta times the step time; the torso
 // takes half of each turn (motion.hpp). The controller itself is planar and does not rotate its
 // frame at an exchange: the measurement, taken in the turned support frame, corrects it.
 // The feedbacks on what the servos really did (not in the thesis) are off by default and on where
@@ -98,8 +98,6 @@ class Walker {
   WalkerOutput<Scalar> update(const WalkerInput<Scalar>& in) noexcept;
 
  private:
-  enum class Mode { standing, starting, stepping, settling, standing_here };
-
   int support_index() const noexcept { return lambda_ > Scalar(0) ? 1 : 0; }  // lambda +1: right supports
 
   /// The motion parameters for the current command (WalkerParams::backward_speed).
@@ -132,11 +130,6 @@ class Walker {
     return mi;
   }
 
-  /// The shift ends on the cycle nearest to shift_time: half a cycle of slack, so a shift time
-  /// that is a multiple of the cycle ends on the same cycle in float and in double (summing dt
-  /// in float lands just below or above the multiple).
-  bool shift_done(Scalar dt) const noexcept { return mode_time_ + Scalar(0.5) * dt >= params_.shift_time; }
-
   lipm::PlanarState<Scalar> propagate_or_hold(const lipm::PlanarState<Scalar>& x, const Vec2& zmp,
                                               Scalar t) const noexcept {
     if (!(t > Scalar(0))) return x;
@@ -150,7 +143,7 @@ class Walker {
                                      WalkerOutput<Scalar>& out, Status& status) noexcept;
   void solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept;
   void add_feedforward(const MotionInput<Scalar>& mi, const MotionOutput<Scalar>& motion, Scalar support_share,
-                       WalkerOutput<Scalar>& out, Status& status) noexcept;
+                       bool stepping, WalkerOutput<Scalar>& out, Status& status) noexcept;
 
   BodyModel<Scalar> body_;
   WalkerParams<Scalar> params_;
@@ -162,8 +155,6 @@ class Walker {
   LegSolver<Scalar> legs_{};
   capture_step::ControllerOutput<Scalar> step_{};
   JointVector<Scalar> targets_ = JointVector<Scalar>::Zero();
-  Mode mode_ = Mode::standing;
-  Scalar mode_time_ = Scalar(0);
   Scalar lambda_ = Scalar(1);
   Scalar swing_target_yaw_ = Scalar(0);
   GroundPose<Scalar> swing_start_{};
@@ -207,6 +198,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
                     filter_.current.vyaw != Scalar(0) ||
                     in.command.vx != Scalar(0) || in.command.vy != Scalar(0) || in.command.vyaw != Scalar(0);
   si.torso_tilt = R.allFinite() ? std::acos(up) : std::numeric_limits<Scalar>::quiet_NaN();
+  si.dt = dt;
   si.frozen = in.frozen;
   si.reset = in.reset;
   si.support_exchanged = last_exchanged_;
@@ -222,73 +214,58 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   }
 
   // Measured CoM relative to the support sole; relative to the next support foot when the
-  // controller exchanges during this cycle.
-  const bool exchanging = mode_ == Mode::stepping && step_.remaining_time <= dt;
+  // controller, running since last cycle, exchanges during this one.
+  const bool was_stepping = before == WalkerState::walking || before == WalkerState::stopping ||
+                            (before == WalkerState::starting && state != WalkerState::starting);
+  const bool exchanging = was_stepping && step_.remaining_time <= dt;
   const int measured_support = exchanging ? 1 - support_index() : support_index();
   const Vec2 measured = measure(in, measured_support);
   out.measured_com = measured;
   out.measured_step = measured_step_;
-
-  if (state == WalkerState::walking && (before == WalkerState::standing || mode_ == Mode::standing)) {
-    mode_ = Mode::starting;
-    mode_time_ = Scalar(0);
-  }
-  if (state == WalkerState::standing && mode_ == Mode::stepping) {
-    mode_ = Mode::settling;
-    mode_time_ = Scalar(0);
-    settle_from_ = commanded_;
-  }
   last_exchanged_ = false;
 
   MotionInput<Scalar> mi;
   Scalar support_share = Scalar(0.5);  // of the weight, on the support sole (feed-forward)
-  switch (mode_) {
-    case Mode::standing:
+  // The controller runs from the last cycle of the start on (it is reset there).
+  bool stepping = false;
+  switch (state) {
+    case WalkerState::standing:
+    case WalkerState::fallen:  // returned above
       mi = standing_input();
       break;
-    case Mode::settling: {
-      mode_time_ += dt;
-      const Scalar s = curves::smoothstep(mode_time_ / params_.shift_time).value;
+    case WalkerState::settling: {
+      if (su.changed) settle_from_ = commanded_;
+      const Scalar s = curves::smoothstep(states_.shift_elapsed() / states_.params.shift_time).value;
       mi.swing_start = swing_start_;
       mi.swing_target = swing_start_;
       mi.com = settle_from_ + (Scalar(0.5) * swing_start_.position - settle_from_) * s;
       support_share = Scalar(1) - Scalar(0.5) * s;
-      if (shift_done(dt)) mode_ = Mode::standing_here;
       break;
     }
-    case Mode::standing_here:
-      mi.swing_start = swing_start_;
-      mi.swing_target = swing_start_;
-      mi.com = Scalar(0.5) * swing_start_.position;
-      if (state == WalkerState::walking) {
-        mode_ = Mode::starting;
-        mode_time_ = Scalar(0);
-      }
-      break;
-    case Mode::starting: {
-      mode_time_ += dt;
-      const Scalar s = curves::smoothstep(mode_time_ / params_.shift_time).value;
+    case WalkerState::starting: {
+      const Scalar s = curves::smoothstep(states_.shift_elapsed() / states_.params.shift_time).value;
       const Vec2 apex(Scalar(0), lambda_ * gait_.alpha);  // the first step's lateral apex
       mi.swing_start = swing_start_;
       mi.swing_target = swing_start_;
       mi.com = Scalar(0.5) * swing_start_.position + (apex - Scalar(0.5) * swing_start_.position) * s;
       support_share = Scalar(0.5) + Scalar(0.5) * s;
-      if (shift_done(dt)) {
-        mode_ = Mode::stepping;
+      if (su.shift_done) {
         const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
         step_ = controller_.reset(lambda_, at_apex, stride_.command(filter_.current));
         stride_.start(sole_heading_[support_index()]);
         model_ = at_apex;
-        commanded_ = apex;
         mi.com = apex;
+        stepping = true;
       }
       break;
     }
-    case Mode::stepping:
+    case WalkerState::walking:
+    case WalkerState::stopping:
       mi = stepping_input(dt, measured, measured_support, support_share, out, status);
+      stepping = true;
       break;
   }
-  if (mode_ != Mode::stepping) commanded_ = mi.com;
+  if (state != WalkerState::walking && state != WalkerState::stopping) commanded_ = mi.com;
   out.commanded_com = mi.com;
   out.step = step_;
   out.support = support_index();
@@ -297,7 +274,9 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   if (motion.status != Status::ok && status == Status::ok) status = motion.status;
   solve_legs(motion, status);
   out.joint_target = targets_;
-  if (params_.gravity_feedforward && target_poses_valid_) add_feedforward(mi, motion, support_share, out, status);
+  if (params_.gravity_feedforward && target_poses_valid_) {
+    add_feedforward(mi, motion, support_share, stepping, out, status);
+  }
   out.state = state;
   out.status = status;
   return out;
@@ -400,11 +379,12 @@ void Walker<Scalar>::solve_legs(const MotionOutput<Scalar>& motion, Status& stat
 
 template <typename Scalar>
 void Walker<Scalar>::add_feedforward(const MotionInput<Scalar>& mi, const MotionOutput<Scalar>& motion,
-                                     Scalar support_share, WalkerOutput<Scalar>& out, Status& status) noexcept {
+                                     Scalar support_share, bool stepping, WalkerOutput<Scalar>& out,
+                                     Status& status) noexcept {
   // Load direction in the torso frame from the planned torso (the support frame is level): the
   // vertical, plus the pendulum's acceleration over g (see WalkerParams::inertial_load).
   Vec3 load_in_support = Vec3::UnitZ();
-  if (params_.inertial_load && mode_ == Mode::stepping && params_.gravity.gravity > Scalar(0)) {
+  if (params_.inertial_load && stepping && params_.gravity.gravity > Scalar(0)) {
     const Vec2 a = gait_.C * gait_.C * (mi.com - step_.zmp);
     if (a.allFinite()) load_in_support.template head<2>() = a / params_.gravity.gravity;
   }

@@ -21,7 +21,7 @@ struct WalkerParams {
   capture_step::ControllerConfig<Scalar> controller{};  ///< .balance switches the balance off
   MotionParams<Scalar> motion{};          ///< motion.com_height is set to limits.com_height
   CommandLimits<Scalar> command{};
-  StateMachineParams<Scalar> states{};
+  StateMachineParams<Scalar> states{};    ///< states.shift_time: the CoM shifts at start and stop
   /// Gravity-load feed-forward (gravity_feedforward.hpp): targets raised by tau / kp with
   /// gravity.stiffness the servos' kp. Off by default.
   bool gravity_feedforward = false;
@@ -42,7 +42,6 @@ struct WalkerParams {
   Scalar backward_speed = Scalar(0);
   Scalar backward_push_depth = Scalar(0.25);
   Scalar backward_swing_end = Scalar(0.6);
-  Scalar shift_time = Scalar(0.8);        ///< [s] CoM shift at start and stop
   Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
   Scalar lookahead = Scalar(0.02);        ///< [s] the placed CoM leads the pendulum by this
