@@ -577,3 +577,25 @@ TEMPLATE_TEST_CASE("lipm velocity_apex: exists exactly for orbital energy < 0: a
                   std::sqrt(tol) / Real(C));
   });
 }
+
+// capstep::detail::all_finite (scalar.hpp), used by every finiteness check of the library,
+// against Eigen's allFinite() as the oracle: matrices of extreme finite values with an infinity
+// or NaN injected at a random coefficient, scalars mixed in.
+TEMPLATE_TEST_CASE("extreme inputs: all_finite agrees with Eigen's allFinite", "[extreme][scalar]", float,
+                   double) {
+  using S = TestType;
+  rc::prop("all_finite", [] {
+    using L = std::numeric_limits<S>;
+    Eigen::Matrix<S, 3, 4> m;
+    for (int k = 0; k < m.size(); ++k) m(k) = *extreme<S>();
+    const int injected = *rc::gen::inRange(-1, static_cast<int>(m.size()));  // -1: none
+    if (injected >= 0) m(injected) = *rc::gen::element(L::infinity(), -L::infinity(), L::quiet_NaN());
+    const S scalar = *extreme<S>();
+    RC_ASSERT(capstep::detail::all_finite(m) == m.allFinite());
+    RC_ASSERT(capstep::detail::all_finite(m.col(1)) == m.col(1).allFinite());
+    RC_ASSERT(capstep::detail::all_finite(m.template topRows<2>()) == m.template topRows<2>().allFinite());
+    RC_ASSERT(capstep::detail::all_finite(scalar, m, Eigen::Matrix<S, 2, 1>(scalar, S(0))) == m.allFinite());
+    const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> dynamic = m;
+    RC_ASSERT(capstep::detail::all_finite(dynamic) == (injected < 0));
+  });
+}

@@ -26,7 +26,7 @@ template <typename Scalar>
     const Eigen::Matrix<Scalar, 3, 1>& com,
     const detail::non_deduced<Eigen::Matrix<Scalar, 3, 1>>& com_acceleration,
     detail::non_deduced<Scalar> gravity = standard_gravity<Scalar>) noexcept {
-  if (!com.allFinite() || !com_acceleration.allFinite() || !std::isfinite(gravity)) {
+  if (!capstep::detail::all_finite(com, com_acceleration) || !std::isfinite(gravity)) {
     const Eigen::Matrix<Scalar, 2, 1> fallback =
         com.template head<2>().allFinite() ? Eigen::Matrix<Scalar, 2, 1>(com.template head<2>())
                                            : Eigen::Matrix<Scalar, 2, 1>::Zero();

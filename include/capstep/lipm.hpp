@@ -160,22 +160,41 @@ template <typename Scalar>
   return {next, Status::ok};
 }
 
-/// Both axes over dt [s] with the ZMP at `zmp` (x, y) [m]; one expm1 serves both axes.
+/// cosh(Ct) and sinh(Ct) of the last Ct asked for, recomputed only when Ct changes: a control
+/// loop with a fixed period (or a fixed lookahead) propagates by the same C dt every cycle.
+/// The values are those of a fresh evaluation, bit for bit.
+template <typename Scalar>
+class PropagationCache {
+ public:
+  const detail::HyperbolicPair<Scalar>& at(Scalar Ct) noexcept {
+    if (!(Ct == Ct_)) {  // also true while Ct_ is the initial NaN
+      pair_ = detail::cosh_sinh(Ct);
+      Ct_ = Ct;
+    }
+    return pair_;
+  }
+
+ private:
+  Scalar Ct_ = std::numeric_limits<Scalar>::quiet_NaN();
+  detail::HyperbolicPair<Scalar> pair_{Scalar(1), Scalar(0), false};
+};
+
+/// Both axes over dt [s] with the ZMP at `zmp` (x, y) [m]; one expm1 serves both axes, none
+/// when `cache` holds C dt already.
 template <typename Scalar>
 [[nodiscard]] inline Propagated<Scalar, PlanarState<Scalar>> propagate(
     Scalar C, const PlanarState<Scalar>& state,
     const capstep::detail::non_deduced<Eigen::Matrix<Scalar, 2, 1>>& zmp,
-    capstep::detail::non_deduced<Scalar> dt) noexcept {
+    capstep::detail::non_deduced<Scalar> dt, PropagationCache<Scalar>* cache = nullptr) noexcept {
   if (!detail::valid_constant(C)) return {state, Status::invalid_parameter};
-  if (!state.position.allFinite() || !state.velocity.allFinite() || !zmp.allFinite() ||
-      !std::isfinite(dt)) {
+  if (!capstep::detail::all_finite(state.position, state.velocity, zmp, dt)) {
     return {state, Status::invalid_input};
   }
-  const detail::HyperbolicPair<Scalar> h = detail::cosh_sinh(C * dt);
+  const detail::HyperbolicPair<Scalar> h = cache != nullptr ? cache->at(C * dt) : detail::cosh_sinh(C * dt);
   const Eigen::Matrix<Scalar, 2, 1> u0 = state.position - zmp;
   const Eigen::Matrix<Scalar, 2, 1> w0 = state.velocity / C;
   PlanarState<Scalar> next{zmp + u0 * h.cosh + w0 * h.sinh, C * (u0 * h.sinh + w0 * h.cosh)};
-  if (h.saturated || !next.position.allFinite() || !next.velocity.allFinite()) {
+  if (h.saturated || !capstep::detail::all_finite(next.position, next.velocity)) {
     return {state, Status::overflow};
   }
   return {next, Status::ok};

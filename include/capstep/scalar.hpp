@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace capstep {
 
@@ -27,12 +28,25 @@ constexpr Scalar epsilon() noexcept {
 }
 
 template <typename Scalar>
-inline bool all_finite(Scalar a) noexcept {
+inline std::enable_if_t<std::is_arithmetic<Scalar>::value, bool> all_finite(Scalar a) noexcept {
   return std::isfinite(a);
 }
-template <typename Scalar, typename... Rest>
-inline bool all_finite(Scalar a, Rest... rest) noexcept {
-  return std::isfinite(a) && all_finite(rest...);
+/// Every coefficient of an Eigen matrix or expression finite. Branch-free: x * 0 is 0 for a
+/// finite x and NaN for an infinite or NaN one. Inlined for fixed sizes, where Eigen's
+/// allFinite() became an out-of-line call per check (x86 callgrind: 770 instructions of a walker
+/// update went to those calls).
+template <typename Matrix>
+inline auto all_finite(const Matrix& m) noexcept -> decltype(m.coeff(0, 0), m.rows(), m.cols(), bool()) {
+  using Scalar = std::decay_t<decltype(m.coeff(0, 0))>;
+  Scalar zero_if_finite = Scalar(0);
+  for (decltype(m.cols()) c = 0; c < m.cols(); ++c) {
+    for (decltype(m.rows()) r = 0; r < m.rows(); ++r) zero_if_finite += m.coeff(r, c) * Scalar(0);
+  }
+  return zero_if_finite == Scalar(0);
+}
+template <typename First, typename Second, typename... Rest>
+inline bool all_finite(const First& a, const Second& b, const Rest&... rest) noexcept {
+  return all_finite(a) && all_finite(b, rest...);
 }
 
 template <typename Scalar>

@@ -433,3 +433,21 @@ TEST_CASE("walker backward gait scheduling: changes the backward gait and nothin
   CAPTURE(change);
   CHECK(change > 1e-3);
 }
+
+TEST_CASE("walker: the command filter's speed bounds are capped by the gait's V^max", "[gait]") {
+  const BodyModel<double> body = darwin_body();
+  WalkerParams<double> params = darwin_params();
+  params.limits.max_velocity_x = 0.25;
+  params.limits.max_velocity_y = 0.04;
+  params.command.max_forward = 0.4;   // above V_x^max: capped
+  params.command.max_backward = 0.1;  // below: kept
+  params.command.max_lateral = 0.1;   // above V_y^max: capped
+  const Walkerd walker(body, params);
+  CHECK(walker.command_limits().max_forward == 0.25);
+  CHECK(walker.command_limits().max_backward == 0.1);
+  CHECK(walker.command_limits().max_lateral == 0.04);
+  CHECK(walker.command_limits().max_turn == params.command.max_turn);
+  // The defaults of both structs agree.
+  CHECK(CommandLimits<double>{}.max_forward == capture_step::Limits<double>{}.max_velocity_x);
+  CHECK(CommandLimits<double>{}.max_lateral == capture_step::Limits<double>{}.max_velocity_y);
+}

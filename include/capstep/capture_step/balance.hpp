@@ -110,7 +110,7 @@ template <typename Scalar>
                                                  const lipm::PlanarState<Scalar>& state_in_support,
                                                  Scalar support_side) noexcept {
   const Limits<Scalar>& L = params.limits;
-  if (!state_in_support.position.allFinite() || !state_in_support.velocity.allFinite()) {
+  if (!capstep::detail::all_finite(state_in_support.position, state_in_support.velocity)) {
     return {false, -Scalar(1), -Scalar(1)};
   }
   const Scalar C = params.C;
@@ -322,13 +322,13 @@ template <typename Scalar>
   if (J_time_state != nullptr) J_time_state->setZero();
 
   const lipm::PlanarState<Scalar>& c = com_in_support;
-  if (!c.position.allFinite() || !c.velocity.allFinite() ||
-      !std::isfinite(remaining_nominal_time) || !ref.exchange.position.allFinite() ||
-      !ref.exchange.velocity.allFinite()) {
+  if (!capstep::detail::all_finite(c.position, c.velocity) ||
+      !std::isfinite(remaining_nominal_time) || !capstep::detail::all_finite(ref.exchange.position) ||
+      !capstep::detail::all_finite(ref.exchange.velocity)) {
     out.zmp.setZero();
     out.remaining_time = Scalar(2) * params.tau;
     out.end_of_step = ref.exchange;
-    out.footstep = ref.footstep.allFinite() ? ref.footstep : Vec2(Scalar(0), lambda * L.step_y_min);
+    out.footstep = capstep::detail::all_finite(ref.footstep) ? ref.footstep : Vec2(Scalar(0), lambda * L.step_y_min);
     out.footstep_clamped = detail::clamp_footstep(L, lambda, out.footstep);
     out.footstep_from_com = out.footstep - out.end_of_step.position;
     out.viability = {false, Scalar(0), Scalar(0)};
@@ -493,7 +493,7 @@ template <typename Scalar>
   out.footstep_from_com = out.footstep - out.end_of_step.position;
 
   // Derivatives of a state so large that they leave the Scalar's range are reported as zero rows.
-  if (!dT.allFinite()) dT.setZero();
+  if (!capstep::detail::all_finite(dT)) dT.setZero();
   if (J_time_state != nullptr) *J_time_state = dT;
   if (J_footstep_state != nullptr) {
     for (int a = 0; a < 2; ++a) {
@@ -501,7 +501,7 @@ template <typename Scalar>
       J_footstep_state->row(a) = clamped_axis
                                      ? Vec4::Zero().eval()
                                      : (plan.dS_dstate.row(a) + plan.dS_dT(a) * dT).eval();
-      if (!J_footstep_state->row(a).allFinite()) J_footstep_state->row(a).setZero();
+      if (!capstep::detail::all_finite(J_footstep_state->row(a))) J_footstep_state->row(a).setZero();
     }
   }
 

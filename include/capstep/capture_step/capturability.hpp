@@ -95,7 +95,7 @@ template <typename Scalar>
 [[nodiscard]] inline Capturability<Scalar> capturability(
     const Params<Scalar>& params, const lipm::PlanarState<Scalar>& state_in_support,
     Scalar support_side, Scalar earliest_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
-  if (!state_in_support.position.allFinite() || !state_in_support.velocity.allFinite()) {
+  if (!capstep::detail::all_finite(state_in_support.position, state_in_support.velocity)) {
     return {false, -Scalar(1), -Scalar(1)};
   }
   const CapturableBounds<Scalar> b = capturable_bounds(params, earliest_step);

@@ -156,7 +156,7 @@ class Controller {
 
     Status meas_status = Status::ok;
     if (m.has_velocity) {
-      if (m.com_position.allFinite() && m.com_velocity.allFinite()) {
+      if (capstep::detail::all_finite(m.com_position, m.com_velocity)) {
         observer_.set_measured(lipm::PlanarState<Scalar>{m.com_position, m.com_velocity});
       } else {
         meas_status = Status::invalid_input;
@@ -176,7 +176,7 @@ class Controller {
 
  private:
   void advance(const Measurement<Scalar>& m, const Vec2& zmp, Scalar dt) noexcept {
-    if (m.has_acceleration && m.com_acceleration.allFinite()) {
+    if (m.has_acceleration && capstep::detail::all_finite(m.com_acceleration)) {
       observer_.predict_with_acceleration(m.com_acceleration, dt);
     } else {
       observer_.predict(params_.C, zmp, dt);
@@ -219,7 +219,7 @@ class Controller {
       out.viability = viability(params_, lipm::PlanarState<Scalar>{end.state.position - out.footstep,
                                                                    end.state.velocity},
                                 -lambda_);
-      out.status = !est.position.allFinite() || !est.velocity.allFinite() ? Status::invalid_input
+      out.status = !capstep::detail::all_finite(est.position, est.velocity) ? Status::invalid_input
                    : end.status != Status::ok                              ? end.status
                    : !out.viability.viable                                 ? Status::not_capturable
                                                                            : Status::ok;

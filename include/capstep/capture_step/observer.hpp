@@ -57,11 +57,11 @@ class MotionObserver {
   /// Prediction over dt [s] with a measured CoM acceleration [m/s^2] held; the estimate is kept
   /// if the result would not be finite (NaN/Inf input or overflow).
   void predict_with_acceleration(const Vec2& acceleration, Scalar dt) noexcept {
-    if (acceleration.allFinite() && std::isfinite(dt)) {
+    if (capstep::detail::all_finite(acceleration) && std::isfinite(dt)) {
       const lipm::PlanarState<Scalar> next{
           state_.position + state_.velocity * dt + Scalar(0.5) * dt * dt * acceleration,
           state_.velocity + dt * acceleration};
-      if (next.position.allFinite() && next.velocity.allFinite()) state_ = next;
+      if (capstep::detail::all_finite(next.position, next.velocity)) state_ = next;
     }
     pending_kinematic_ = true;
     add_pending(dt);
@@ -70,7 +70,7 @@ class MotionObserver {
   /// Re-expresses the estimate in a frame whose origin is `new_origin` in the current one (a
   /// coordinate beyond the Scalar's range saturates at +-max(); a NaN/Inf origin is ignored).
   void shift_origin(const Vec2& new_origin) noexcept {
-    if (!new_origin.allFinite()) return;
+    if (!capstep::detail::all_finite(new_origin)) return;
     state_.position = Vec2(lipm::detail::saturate(state_.position.x() - new_origin.x()),
                            lipm::detail::saturate(state_.position.y() - new_origin.y()));
   }
@@ -83,7 +83,7 @@ class MotionObserver {
     const bool kinematic = pending_kinematic_;
     pending_dt_ = Scalar(0);
     pending_kinematic_ = false;
-    if (!measured_position.allFinite()) return Status::invalid_input;
+    if (!capstep::detail::all_finite(measured_position)) return Status::invalid_input;
     if (!(dt > Scalar(0))) return Status::ok;
     const Scalar r = std::exp(-bandwidth_ * dt);
     const Scalar one_minus_r = -std::expm1(-bandwidth_ * dt);
@@ -101,14 +101,14 @@ class MotionObserver {
     const Vec2 innovation = measured_position - state_.position;
     const lipm::PlanarState<Scalar> next{state_.position + k1 * innovation,
                                          state_.velocity + k2 * innovation};
-    if (!next.position.allFinite() || !next.velocity.allFinite()) return Status::overflow;
+    if (!capstep::detail::all_finite(next.position, next.velocity)) return Status::overflow;
     state_ = next;
     return Status::ok;
   }
 
   /// Replaces the estimate by a full measured state (no filtering), e.g. from motion capture.
   void set_measured(const lipm::PlanarState<Scalar>& state) noexcept {
-    if (state.position.allFinite() && state.velocity.allFinite()) state_ = state;
+    if (capstep::detail::all_finite(state.position, state.velocity)) state_ = state;
     pending_dt_ = Scalar(0);
     pending_kinematic_ = false;
   }

@@ -52,7 +52,7 @@ ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVecto
   using Transform = kinematics::Transform<Scalar>;
   ComEstimate<Scalar> e;
   kinematics::FramePoses<Scalar, walker_frames> poses;
-  if (support < 0 || support > 1 || !world_from_torso.allFinite() ||
+  if (support < 0 || support > 1 || !capstep::detail::all_finite(world_from_torso) ||
       kinematics::forward_kinematics(body.tree, joint_position, poses) != Status::ok) {
     return e;
   }

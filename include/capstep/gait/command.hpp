@@ -20,19 +20,22 @@ struct VelocityCommand {
   Scalar vyaw = Scalar(0);  ///< counter-clockwise [rad/s]
 };
 
-/// Bounds of the command and of its rate of change.
+/// Bounds of the command and of its rate of change. The speed bounds default to the default
+/// gait's (capture_step::Limits: V_x^max 0.3, V_y^max 0.05 m/s); the walker never lets them
+/// exceed its own gait's V^max, so the filter, not the controller, is what clamps a command.
 template <typename Scalar>
 struct CommandLimits {
   Scalar max_forward = Scalar(0.3);    ///< [m/s]
   Scalar max_backward = Scalar(0.15);  ///< [m/s], a positive number
-  Scalar max_lateral = Scalar(0.1);    ///< |vy| [m/s]
+  Scalar max_lateral = Scalar(0.05);   ///< |vy| [m/s]
   Scalar max_turn = Scalar(0.8);       ///< |vyaw| [rad/s]
   Scalar accel_x = Scalar(0.4);        ///< [m/s^2]
   Scalar accel_y = Scalar(0.3);        ///< [m/s^2]
   Scalar accel_yaw = Scalar(1.5);      ///< [rad/s^2]
 
   bool valid() const noexcept {
-    return capstep::detail::all_finite(max_forward, max_backward, max_lateral, max_turn, accel_x, accel_y, accel_yaw) &&
+    return capstep::detail::all_finite(max_forward, max_backward, max_lateral, max_turn, accel_x, accel_y,
+                                       accel_yaw) &&
            max_forward >= Scalar(0) && max_backward >= Scalar(0) && max_lateral >= Scalar(0) &&
            max_turn >= Scalar(0) && accel_x > Scalar(0) && accel_y > Scalar(0) && accel_yaw > Scalar(0);
   }

@@ -25,6 +25,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross()
 
+#include "capstep/kinematics/com.hpp"
 #include "capstep/kinematics/forward.hpp"
 #include "capstep/kinematics/transform.hpp"
 #include "capstep/kinematics/tree.hpp"
@@ -49,8 +50,8 @@ namespace detail {
 template <typename Scalar, int NumJoints, int NumFrames>
 inline StaticTorques<Scalar, NumJoints> shared_static_torques(
     const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-    const kinematics::FramePoses<Scalar, NumFrames>& poses, int frame_a, int frame_b, Scalar share_a,
-    const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity) noexcept {
+    const kinematics::FramePoses<Scalar, NumFrames>& poses, const kinematics::LinkMoments<Scalar, NumFrames>& moments,
+    int frame_a, int frame_b, Scalar share_a, const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity) noexcept {
   using V3 = Eigen::Matrix<Scalar, 3, 1>;
   StaticTorques<Scalar, NumJoints> out{Eigen::Matrix<Scalar, NumJoints, 1>::Zero(), Status::ok};
   if (!tree.complete() || !tree.valid_frame(frame_a) || !tree.valid_frame(frame_b) ||
@@ -58,7 +59,7 @@ inline StaticTorques<Scalar, NumJoints> shared_static_torques(
     out.status = Status::invalid_parameter;
     return out;
   }
-  if (!up_in_root.allFinite() || !std::isfinite(gravity) || !std::isfinite(share_a)) {
+  if (!capstep::detail::all_finite(up_in_root) || !std::isfinite(gravity) || !std::isfinite(share_a)) {
     out.status = Status::invalid_input;
     return out;
   }
@@ -66,7 +67,7 @@ inline StaticTorques<Scalar, NumJoints> shared_static_torques(
   std::array<V3, NumFrames> moment;
   for (int i = 0; i < NumFrames; ++i) {
     mass[i] = tree.frame(i).mass;
-    moment[i] = mass[i] * poses.root_from_frame[i].apply(tree.frame(i).com_in_frame);
+    moment[i] = moments.moment[i];
   }
   for (int i = NumFrames - 1; i > 0; --i) {  // children have larger indices
     mass[tree.frame(i).parent] += mass[i];
@@ -90,7 +91,7 @@ inline StaticTorques<Scalar, NumJoints> shared_static_torques(
     if (path_weight[i] != Scalar(0)) tau -= path_weight[i] * lever.dot(moment[0] - mass[0] * X.translation);
     out.torque[j] = tau;
   }
-  if (!out.torque.allFinite()) {  // a NaN/Inf pose
+  if (!capstep::detail::all_finite(out.torque)) {  // a NaN/Inf pose
     out.torque.setZero();
     out.status = Status::invalid_input;
   }
@@ -109,7 +110,9 @@ template <typename Scalar, int NumJoints, int NumFrames>
     const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
     const kinematics::FramePoses<Scalar, NumFrames>& poses, int fixed_frame,
     const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity = Scalar(9.81)) noexcept {
-  return detail::shared_static_torques(tree, poses, fixed_frame, fixed_frame, Scalar(1), up_in_root, gravity);
+  kinematics::LinkMoments<Scalar, NumFrames> moments;
+  kinematics::link_moments(tree, poses, moments);
+  return detail::shared_static_torques(tree, poses, moments, fixed_frame, fixed_frame, Scalar(1), up_in_root, gravity);
 }
 
 template <typename Scalar>
@@ -136,26 +139,27 @@ struct GravityFeedforward {
 /// Targets for servos of stiffness params.stiffness that settle at `intended` [rad] under their
 /// static load, with the weight shared `support_share` : (1 - support_share) between the soles
 /// `support_sole` and `other_sole` (frames of the tree). `poses`: FK of `intended`; `up_in_root`:
-/// unit vertical in the root frame.
+/// unit vertical in the root frame; `moments`: kinematics::link_moments of `poses`.
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline GravityFeedforward<Scalar, NumJoints> gravity_feedforward(
     const GravityFeedforwardParams<Scalar>& params,
     const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-    const kinematics::FramePoses<Scalar, NumFrames>& poses, const Eigen::Matrix<Scalar, NumJoints, 1>& intended,
-    const Eigen::Matrix<Scalar, 3, 1>& up_in_root, int support_sole, int other_sole, Scalar support_share) noexcept {
+    const kinematics::FramePoses<Scalar, NumFrames>& poses, const kinematics::LinkMoments<Scalar, NumFrames>& moments,
+    const Eigen::Matrix<Scalar, NumJoints, 1>& intended, const Eigen::Matrix<Scalar, 3, 1>& up_in_root,
+    int support_sole, int other_sole, Scalar support_share) noexcept {
   GravityFeedforward<Scalar, NumJoints> out{intended, Eigen::Matrix<Scalar, NumJoints, 1>::Zero(), Status::ok};
   if (!params.valid()) {
     out.status = Status::invalid_parameter;
     return out;
   }
-  if (!std::isfinite(support_share) || !intended.allFinite()) {
+  if (!std::isfinite(support_share) || !capstep::detail::all_finite(intended)) {
     out.status = Status::invalid_input;
     out.target = intended.unaryExpr([](Scalar v) { return std::isfinite(v) ? v : Scalar(0); });
     return out;
   }
   const Scalar w = capstep::detail::clamp(support_share, Scalar(0), Scalar(1));
   const auto torques =
-      detail::shared_static_torques(tree, poses, support_sole, other_sole, w, up_in_root, params.gravity);
+      detail::shared_static_torques(tree, poses, moments, support_sole, other_sole, w, up_in_root, params.gravity);
   if (torques.status != Status::ok) {
     out.status = torques.status;
     return out;
@@ -166,6 +170,19 @@ template <typename Scalar, int NumJoints, int NumFrames>
     out.target[i] += capstep::detail::clamp(out.torque[i] / params.stiffness, -params.max_offset, params.max_offset);
   }
   return out;
+}
+
+/// As above, the link moments computed from `poses`.
+template <typename Scalar, int NumJoints, int NumFrames>
+[[nodiscard]] inline GravityFeedforward<Scalar, NumJoints> gravity_feedforward(
+    const GravityFeedforwardParams<Scalar>& params,
+    const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+    const kinematics::FramePoses<Scalar, NumFrames>& poses, const Eigen::Matrix<Scalar, NumJoints, 1>& intended,
+    const Eigen::Matrix<Scalar, 3, 1>& up_in_root, int support_sole, int other_sole, Scalar support_share) noexcept {
+  kinematics::LinkMoments<Scalar, NumFrames> moments;
+  kinematics::link_moments(tree, poses, moments);
+  return gravity_feedforward(params, tree, poses, moments, intended, up_in_root, support_sole, other_sole,
+                             support_share);
 }
 
 using GravityFeedforwardParamsf = GravityFeedforwardParams<float>;

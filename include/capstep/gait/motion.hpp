@@ -75,7 +75,7 @@ struct MotionParams {
   bool valid() const noexcept {
     return capstep::detail::all_finite(com_height, step_height, push_depth, torso_pitch, sagittal_slope,
                                        swing_begin, swing_end) &&
-           com_in_torso.allFinite() && tilt_feedback.allFinite() && com_height > Scalar(0) &&
+           capstep::detail::all_finite(com_in_torso, tilt_feedback) && com_height > Scalar(0) &&
            step_height >= Scalar(0) &&
            push_depth >= Scalar(0) && push_depth <= Scalar(1) && swing_begin >= Scalar(0) &&
            swing_end <= Scalar(1) && swing_begin < swing_end && tilt_feedback.minCoeff() >= Scalar(0) &&
@@ -127,9 +127,8 @@ inline Scalar lift_height(const MotionParams<Scalar>& params, Scalar phase) noex
 
 template <typename Scalar>
 inline bool finite_input(const MotionInput<Scalar>& in) noexcept {
-  return std::isfinite(in.phase) && in.swing_start.position.allFinite() && in.swing_target.position.allFinite() &&
-         std::isfinite(in.swing_start.yaw) && std::isfinite(in.swing_target.yaw) && in.com.allFinite() &&
-         in.torso_tilt_error.allFinite();
+  return capstep::detail::all_finite(in.phase, in.swing_start.position, in.swing_target.position,
+                                     in.swing_start.yaw, in.swing_target.yaw, in.com, in.torso_tilt_error);
 }
 
 }  // namespace detail

@@ -93,6 +93,8 @@ class Walker {
 
   const capture_step::Params<Scalar>& gait_params() const noexcept { return gait_; }
   WalkerState state() const noexcept { return states_.state(); }
+  /// The command filter's bounds: WalkerParams::command, each speed capped by the gait's V^max.
+  const CommandLimits<Scalar>& command_limits() const noexcept { return filter_.limits; }
 
   /// One control cycle: the measured joints and IMU of `in` to the next joint targets.
   WalkerOutput<Scalar> update(const WalkerInput<Scalar>& in) noexcept;
@@ -130,10 +132,10 @@ class Walker {
     return mi;
   }
 
-  lipm::PlanarState<Scalar> propagate_or_hold(const lipm::PlanarState<Scalar>& x, const Vec2& zmp,
-                                              Scalar t) const noexcept {
+  lipm::PlanarState<Scalar> propagate_or_hold(const lipm::PlanarState<Scalar>& x, const Vec2& zmp, Scalar t,
+                                              lipm::PropagationCache<Scalar>* cache = nullptr) const noexcept {
     if (!(t > Scalar(0))) return x;
-    const auto next = lipm::propagate(gait_.C, x, zmp, t);
+    const auto next = lipm::propagate(gait_.C, x, zmp, t, cache);
     return next.status == Status::ok ? next.state : x;
   }
 
@@ -167,6 +169,9 @@ class Walker {
   Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
   kinematics::FramePoses<Scalar, walker_frames> target_poses_{};  ///< FK of targets_ (root: torso)
+  kinematics::LinkMoments<Scalar, walker_frames> target_moments_{};  ///< of target_poses_
+  lipm::PropagationCache<Scalar> cycle_cosh_sinh_{};      ///< the pendulum over dt (a fixed period)
+  lipm::PropagationCache<Scalar> lookahead_cosh_sinh_{};  ///< the placed CoM over lookahead
   bool target_poses_valid_ = false;
 };
 
@@ -176,6 +181,12 @@ Walker<Scalar>::Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>
       controller_(gait_, params.controller) {
   params_.motion.com_height = params_.limits.com_height;
   filter_.limits = params_.command;
+  // One bound per component: the gait's V^max caps the filter's (capture_step::reference would
+  // clamp a faster command again, silently).
+  CommandLimits<Scalar>& F = filter_.limits;
+  F.max_forward = F.max_forward < params_.limits.max_velocity_x ? F.max_forward : params_.limits.max_velocity_x;
+  F.max_backward = F.max_backward < params_.limits.max_velocity_x ? F.max_backward : params_.limits.max_velocity_x;
+  F.max_lateral = F.max_lateral < params_.limits.max_velocity_y ? F.max_lateral : params_.limits.max_velocity_y;
   states_.params = params_.states;
   stand_pose();
 }
@@ -187,17 +198,17 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
                                                                   ? Status::invalid_parameter
                                                                   : Status::ok;
   const Scalar dt = std::isfinite(in.dt) && in.dt > Scalar(0) ? in.dt : Scalar(0);
-  if (dt == Scalar(0) || !in.joint_position.allFinite()) status = Status::invalid_input;
+  if (dt == Scalar(0) || !capstep::detail::all_finite(in.joint_position)) status = Status::invalid_input;
   (void)filter_.update(in.command, dt > Scalar(0) ? dt : Scalar(1e-3));
 
   // The torso tilt from the IMU, for the state machine.
   const Mat3& R = in.world_from_torso;
-  const Scalar up = R.allFinite() ? capstep::detail::clamp(R(2, 2), Scalar(-1), Scalar(1)) : Scalar(1);
+  const Scalar up = capstep::detail::all_finite(R) ? capstep::detail::clamp(R(2, 2), Scalar(-1), Scalar(1)) : Scalar(1);
   StateInput<Scalar> si;
   si.walk_request = in.walk_in_place || filter_.current.vx != Scalar(0) || filter_.current.vy != Scalar(0) ||
                     filter_.current.vyaw != Scalar(0) ||
                     in.command.vx != Scalar(0) || in.command.vy != Scalar(0) || in.command.vyaw != Scalar(0);
-  si.torso_tilt = R.allFinite() ? std::acos(up) : std::numeric_limits<Scalar>::quiet_NaN();
+  si.torso_tilt = capstep::detail::all_finite(R) ? std::acos(up) : std::numeric_limits<Scalar>::quiet_NaN();
   si.dt = dt;
   si.frozen = in.frozen;
   si.reset = in.reset;
@@ -299,11 +310,11 @@ typename Walker<Scalar>::Vec2 Walker<Scalar>::measure(const WalkerInput<Scalar>&
     return e.com_in_support;  // NaN: the pendulum runs on without a measurement
   }
   measured_step_ = e.support_sole_in_other;
-  measured_step_valid_ = measured_step_.allFinite();
+  measured_step_valid_ = capstep::detail::all_finite(measured_step_);
   sole_heading_[0] = e.sole_heading[0];
   sole_heading_[1] = e.sole_heading[1];
   tilt_error_ = Vec2(e.torso_tilt.x(), e.torso_tilt.y() - params_.motion.torso_pitch);
-  if (!tilt_error_.allFinite()) tilt_error_.setZero();
+  if (!capstep::detail::all_finite(tilt_error_)) tilt_error_.setZero();
   return e.com_in_support;
 }
 
@@ -323,9 +334,11 @@ MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Vec2& measur
     model_ = lipm::PlanarState<Scalar>{p.template head<2>(), v.template head<2>()};
     model_ = propagate_or_hold(model_, Vec2::Zero(), dt - t_x);
   } else {
-    model_ = propagate_or_hold(model_, step_.zmp, dt);
+    model_ = propagate_or_hold(model_, step_.zmp, dt, &cycle_cosh_sinh_);
   }
-  if (measured.allFinite()) model_.position += params_.measurement_weight * (measured - model_.position);
+  if (capstep::detail::all_finite(measured)) {
+    model_.position += params_.measurement_weight * (measured - model_.position);
+  }
   capture_step::Measurement<Scalar> m;
   m.com_position = model_.position;
   m.com_velocity = model_.velocity;
@@ -350,7 +363,7 @@ MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Vec2& measur
   swing_target_yaw_ = stride_.advance(params_, filter_.current, dt, step_time, step_.remaining_time,
                                       sole_heading_[measured_support]);
   // The CoM a little ahead on the pendulum (servo lag).
-  commanded_ = propagate_or_hold(model_, step_.zmp, params_.lookahead).position;
+  commanded_ = propagate_or_hold(model_, step_.zmp, params_.lookahead, &lookahead_cosh_sinh_).position;
   MotionInput<Scalar> mi;
   mi.phase = step_.phase;
   mi.swing_start = swing_start_;
@@ -372,7 +385,9 @@ void Walker<Scalar>::solve_legs(const MotionOutput<Scalar>& motion, Status& stat
   // The mass model's CoM offset for the next cycle, from the pose just commanded.
   target_poses_valid_ = kinematics::forward_kinematics(body_.tree, targets_, target_poses_) == Status::ok;
   if (target_poses_valid_) {
-    const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body_.tree, target_poses_, 0);
+    kinematics::link_moments(body_.tree, target_poses_, target_moments_);  // shared with the feed-forward
+    const kinematics::CenterOfMass<Scalar> com =
+        kinematics::center_of_mass(body_.tree, target_poses_, target_moments_, 0);
     if (com.status == Status::ok) params_.motion.com_in_torso = com.com_in_reference;
   }
 }
@@ -386,12 +401,13 @@ void Walker<Scalar>::add_feedforward(const MotionInput<Scalar>& mi, const Motion
   Vec3 load_in_support = Vec3::UnitZ();
   if (params_.inertial_load && stepping && params_.gravity.gravity > Scalar(0)) {
     const Vec2 a = gait_.C * gait_.C * (mi.com - step_.zmp);
-    if (a.allFinite()) load_in_support.template head<2>() = a / params_.gravity.gravity;
+    if (capstep::detail::all_finite(a)) load_in_support.template head<2>() = a / params_.gravity.gravity;
   }
   const Vec3 up_in_torso = motion.torso_from_support.rotation * load_in_support;
   const int support = support_index();
-  const auto ff = gravity_feedforward(params_.gravity, body_.tree, target_poses_, targets_, up_in_torso,
-                                      body_.frames[support].sole, body_.frames[1 - support].sole, support_share);
+  const auto ff = gravity_feedforward(params_.gravity, body_.tree, target_poses_, target_moments_, targets_,
+                                      up_in_torso, body_.frames[support].sole, body_.frames[1 - support].sole,
+                                      support_share);
   if (ff.status != Status::ok && status == Status::ok) status = ff.status;
   out.joint_target += ff.target - targets_;
   out.load_torque = ff.torque;

@@ -226,7 +226,7 @@ template <typename Scalar, int Rows, int NumJoints>
     const DampingParameters<Scalar>& damping = {}) noexcept {
   DlsStep<Scalar, NumJoints> out{Eigen::Matrix<Scalar, NumJoints, 1>::Zero(), Scalar(0), Scalar(0),
                                  Status::ok};
-  if (!J.allFinite() || !e.allFinite()) {
+  if (!capstep::detail::all_finite(J, e)) {
     out.status = Status::invalid_input;
     return out;
   }

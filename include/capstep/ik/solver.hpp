@@ -342,7 +342,7 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solv
     result.status = valid;
     return result;
   }
-  if (!q.allFinite()) {
+  if (!capstep::detail::all_finite(q)) {
     q = clamp_to_limits(tree, stack.posture_reference);
     result.status = Status::invalid_input;
     return result;
@@ -441,7 +441,7 @@ IkStep<Scalar, NumJoints> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRo
                                              const SolveOptions<Scalar>& options) noexcept {
   IkStep<Scalar, NumJoints> out{JointVector::Zero(), validate(tree, stack, options)};
   if (out.status != Status::ok) return out;
-  if (!q.allFinite()) {
+  if (!capstep::detail::all_finite(q)) {
     out.status = Status::invalid_input;
     return out;
   }
@@ -462,10 +462,10 @@ Status IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::validate(const
       !std::isfinite(o.max_step)) {
     return Status::invalid_parameter;
   }
-  if (!stack.posture_reference.allFinite()) return Status::invalid_input;
+  if (!capstep::detail::all_finite(stack.posture_reference)) return Status::invalid_input;
   for (int i = 0; i < stack.count; ++i) {
     const Task<Scalar>& t = stack.tasks[i];
-    if (!t.target.all_finite() || !t.point_in_frame.allFinite()) return Status::invalid_input;
+    if (!t.target.all_finite() || !capstep::detail::all_finite(t.point_in_frame)) return Status::invalid_input;
     if (!detail::task_valid(t, NumFrames)) return Status::invalid_parameter;
     int rows = 0;  // rows of this task's level
     for (int k = 0; k < stack.count; ++k) {
@@ -592,7 +592,7 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(con
     dq *= o.max_step / largest;
     lower_step_ *= o.max_step / largest;
   }
-  if (!dq.allFinite()) {
+  if (!capstep::detail::all_finite(dq)) {
     dq.setZero();
     lower_step_ = std::numeric_limits<Scalar>::max();
   }

@@ -162,7 +162,7 @@ inline bool task_valid(const Task<Scalar>& t, int frame_count) noexcept {
                           t.reference >= 0 && t.reference < frame_count);
   return frames_ok && t.priority >= 0 && std::isfinite(t.weight) && t.weight >= Scalar(0) &&
          std::isfinite(t.rotation_weight) && t.rotation_weight >= Scalar(0) &&
-         t.point_in_frame.allFinite() && t.target.all_finite();
+         capstep::detail::all_finite(t.point_in_frame) && t.target.all_finite();
 }
 
 /// Two unit vectors orthogonal to the unit vector d and to each other.

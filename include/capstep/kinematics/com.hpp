@@ -30,21 +30,45 @@ struct CenterOfMass {
   Status status;                     ///< ok, invalid_parameter (bad frame, no mass)
 };
 
-/// Whole-body centre of mass, expressed in `reference`.
+/// Each frame's first moment m_i c_i (its mass times its link CoM in the root): the terms of the
+/// CoM, of its Jacobian and of the static joint torques (gait/gravity_feedforward.hpp), computed
+/// once per FK pass where several of them are needed.
+template <typename Scalar, int NumFrames>
+struct LinkMoments {
+  std::array<Vector3<Scalar>, NumFrames> moment{};  ///< [kg m], root frame
+};
+
+template <typename Scalar, int NumJoints, int NumFrames>
+inline void link_moments(const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+                         const FramePoses<Scalar, NumFrames>& poses, LinkMoments<Scalar, NumFrames>& out) noexcept {
+  for (int i = 0; i < NumFrames; ++i) {
+    out.moment[i] = tree.frame(i).mass * poses.root_from_frame[i].apply(tree.frame(i).com_in_frame);
+  }
+}
+
+/// Whole-body centre of mass, expressed in `reference`, from the link moments of `poses`.
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline CenterOfMass<Scalar> center_of_mass(
-    const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-    const FramePoses<Scalar, NumFrames>& poses, int reference = 0) noexcept {
+    const KinematicTree<Scalar, NumJoints, NumFrames>& tree, const FramePoses<Scalar, NumFrames>& poses,
+    const LinkMoments<Scalar, NumFrames>& moments, int reference = 0) noexcept {
   const Scalar M = tree.total_mass();
   if (!tree.complete() || !tree.valid_frame(reference) || !(M > Scalar(0))) {
     return {Vector3<Scalar>::Zero(), M, Status::invalid_parameter};
   }
   Vector3<Scalar> moment = Vector3<Scalar>::Zero();
-  for (int i = 0; i < NumFrames; ++i) {
-    moment += tree.frame(i).mass * poses.root_from_frame[i].apply(tree.frame(i).com_in_frame);
-  }
+  for (int i = 0; i < NumFrames; ++i) moment += moments.moment[i];
   const Vector3<Scalar> com_in_root = moment / M;
   return {poses.root_from_frame[reference].inverse().apply(com_in_root), M, Status::ok};
+}
+
+/// Whole-body centre of mass, expressed in `reference`.
+template <typename Scalar, int NumJoints, int NumFrames>
+[[nodiscard]] inline CenterOfMass<Scalar> center_of_mass(
+    const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+    const FramePoses<Scalar, NumFrames>& poses, int reference = 0) noexcept {
+  LinkMoments<Scalar, NumFrames> moments;
+  link_moments(tree, poses, moments);
+  return center_of_mass(tree, poses, moments, reference);
 }
 
 /// 3 x N Jacobian of the whole-body CoM expressed in `reference`. Zero and invalid_parameter
@@ -58,12 +82,11 @@ template <typename Scalar, int NumJoints, int NumFrames>
   if (!tree.complete() || !tree.valid_frame(reference) || !(M > Scalar(0))) {
     return Status::invalid_parameter;
   }
-  std::array<Vector3<Scalar>, NumFrames> subtree_moment;
+  LinkMoments<Scalar, NumFrames> links;
+  link_moments(tree, poses, links);
+  std::array<Vector3<Scalar>, NumFrames>& subtree_moment = links.moment;
   std::array<Scalar, NumFrames> subtree_mass;
-  for (int i = 0; i < NumFrames; ++i) {
-    subtree_mass[i] = tree.frame(i).mass;
-    subtree_moment[i] = subtree_mass[i] * poses.root_from_frame[i].apply(tree.frame(i).com_in_frame);
-  }
+  for (int i = 0; i < NumFrames; ++i) subtree_mass[i] = tree.frame(i).mass;
   for (int i = NumFrames - 1; i > 0; --i) {
     const int p = tree.frame(i).parent;
     subtree_mass[p] += subtree_mass[i];

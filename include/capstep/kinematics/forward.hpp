@@ -68,7 +68,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
                                                const Eigen::Matrix<Scalar, NumJoints, 1>& q,
                                                FramePoses<Scalar, NumFrames>& poses) noexcept {
   if (!tree.complete()) return Status::invalid_parameter;
-  if (!q.allFinite()) return Status::invalid_input;
+  if (!capstep::detail::all_finite(q)) return Status::invalid_input;
   detail::forward_kinematics_unchecked(tree, q, poses);
   return Status::ok;
 }

@@ -93,7 +93,7 @@ template <int MaxVertices, typename Scalar>
   }
   std::array<Vector2<Scalar>, MaxVertices> sorted;
   for (int i = 0; i < count; ++i) {
-    if (!points[i].allFinite()) {
+    if (!capstep::detail::all_finite(points[i])) {
       out.status = Status::invalid_input;
       return out;
     }
@@ -178,8 +178,8 @@ template <typename Scalar, int MaxVertices>
                                                           const Vector2<Scalar>& point) noexcept {
   const int n = polygon.count;
   if (n < 1 || n > MaxVertices) return {Scalar(0), false, Status::invalid_parameter};
-  bool finite = point.allFinite();
-  for (int i = 0; i < n; ++i) finite = finite && polygon.vertex[i].allFinite();
+  bool finite = capstep::detail::all_finite(point);
+  for (int i = 0; i < n; ++i) finite = finite && capstep::detail::all_finite(polygon.vertex[i]);
   if (!finite) return {Scalar(0), false, Status::invalid_input};
   if (n == 1) {
     const Scalar d = (point - polygon.vertex[0]).norm();
@@ -253,7 +253,7 @@ template <typename Scalar>
   bool finite = std::isfinite(gravity), negative = false;
   for (int i = 0; i < count; ++i) {
     const PointMass<Scalar>& m = masses[i];
-    finite = finite && std::isfinite(m.mass) && m.position.allFinite() && m.acceleration.allFinite();
+    finite = finite && std::isfinite(m.mass) && capstep::detail::all_finite(m.position, m.acceleration);
     if (!finite) break;
     negative = negative || m.mass < Scalar(0);
     const Scalar vertical = m.mass * (m.acceleration.z() + gravity);  // contact force share [N]
@@ -268,13 +268,13 @@ template <typename Scalar>
     return out;
   }
   if (total_mass > Scalar(0)) out.zmp = weighted / total_mass;
-  if (!out.zmp.allFinite()) out.zmp.setZero();
+  if (!capstep::detail::all_finite(out.zmp)) out.zmp.setZero();
   if (negative || !(total_mass > Scalar(0)) || !(force > Scalar(0))) {
     out.status = Status::invalid_parameter;
     return out;
   }
   const Vector2<Scalar> zmp = moment / force;
-  if (!zmp.allFinite()) {
+  if (!capstep::detail::all_finite(zmp)) {
     out.status = Status::invalid_parameter;  // force underflowed against the moments
     return out;
   }

@@ -55,7 +55,7 @@ struct Transform {
     return Transform{Rt, -(Rt * translation)};
   }
 
-  bool all_finite() const noexcept { return rotation.allFinite() && translation.allFinite(); }
+  bool all_finite() const noexcept { return capstep::detail::all_finite(rotation, translation); }
 };
 
 using Transformf = Transform<float>;

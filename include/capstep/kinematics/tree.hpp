@@ -85,7 +85,7 @@ class KinematicTree {
   /// Mass [kg] and centre of mass [m] of an existing frame's link (the root's too).
   [[nodiscard]] Status set_mass(int frame, Scalar mass, const Vector3<Scalar>& com_in_frame) noexcept {
     if (frame < 0 || frame >= frame_count_ || !std::isfinite(mass) || !(mass >= Scalar(0)) ||
-        !com_in_frame.allFinite()) {
+        !capstep::detail::all_finite(com_in_frame)) {
       return Status::invalid_parameter;
     }
     frames_[frame].mass = mass;
@@ -127,7 +127,7 @@ class KinematicTree {
               const Vector3<Scalar>& axis, Scalar mass, const Vector3<Scalar>& com) noexcept {
     if (frame_count_ >= NumFrames || parent < 0 || parent >= frame_count_ ||
         !parent_from_frame.all_finite() || !std::isfinite(mass) || !(mass >= Scalar(0)) ||
-        !com.allFinite()) {
+        !capstep::detail::all_finite(com)) {
       return {-1, Status::invalid_parameter};
     }
     TreeFrame<Scalar>& f = frames_[frame_count_];

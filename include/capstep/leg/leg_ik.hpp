@@ -96,7 +96,7 @@ template <typename Scalar>
   const Scalar q2 = std::atan2(M(2, 1), std::sqrt(M(0, 1) * M(0, 1) + M(1, 1) * M(1, 1)));
   const Scalar q3 = std::atan2(-M(2, 0), M(2, 2));
   out.q << q1, q2, q3, q4, q5, q6;
-  if (!out.q.allFinite()) {  // cannot happen for finite input; keep the promise anyway
+  if (!capstep::detail::all_finite(out.q)) {  // cannot happen for finite input; keep the promise anyway
     out.q.setZero();
     out.status = Status::overflow;
   }

@@ -47,7 +47,7 @@ struct LegParameters {
     return {sole_in_ankle.x(), Scalar(static_cast<int>(side)) * sole_in_ankle.y(), sole_in_ankle.z()};
   }
   bool valid() const noexcept {
-    return hip_in_root.allFinite() && sole_in_ankle.allFinite() && std::isfinite(thigh_length) &&
+    return capstep::detail::all_finite(hip_in_root, sole_in_ankle) && std::isfinite(thigh_length) &&
            std::isfinite(shin_length) && thigh_length > Scalar(0) && shin_length > Scalar(0);
   }
 };

@@ -84,14 +84,14 @@ struct RobotDescription {
 
   /// ok, or invalid_parameter (a bad servo, leg, mass or foot size).
   Status validate() const noexcept {
-    bool ok = leg.valid() && foot_size.allFinite() && foot_size.minCoeff() > Scalar(0) &&
-              std::isfinite(torso.mass) && torso.mass >= Scalar(0) && torso.com.allFinite();
+    bool ok = leg.valid() && capstep::detail::all_finite(foot_size) && foot_size.minCoeff() > Scalar(0) &&
+              std::isfinite(torso.mass) && torso.mass >= Scalar(0) && capstep::detail::all_finite(torso.com);
     for (int i = 0; i < leg_joint_count; ++i) {
       ok = ok && joints[i].valid() && std::isfinite(links[i].mass) && links[i].mass >= Scalar(0) &&
-           links[i].com.allFinite();
+           capstep::detail::all_finite(links[i].com);
       const AxisLine<Scalar>& line = leg_axes[i / 6].joint[i % 6];
-      ok = ok && (!has_leg_axes || (line.anchor.allFinite() && line.axis.allFinite() && line.axis.norm() > Scalar(0) &&
-                                    sole_in_torso[i / 6].allFinite()));
+      ok = ok && (!has_leg_axes || (capstep::detail::all_finite(line.anchor, line.axis, sole_in_torso[i / 6]) &&
+                                    line.axis.norm() > Scalar(0)));
     }
     return ok ? Status::ok : Status::invalid_parameter;
   }

@@ -149,7 +149,7 @@ template <typename Scalar>
   };
   for (int k = 0; k < 6; ++k) {
     const Scalar n = axes.joint[k].axis.norm();
-    if (!axes.joint[k].anchor.allFinite() || !std::isfinite(n) || !(n > Scalar(0)))
+    if (!capstep::detail::all_finite(axes.joint[k].anchor) || !std::isfinite(n) || !(n > Scalar(0)))
       return fail(LegGeometryIssue::bad_axis, k, -1, Scalar(0));
     line[k] = {axes.joint[k].anchor, axes.joint[k].axis / n};
     const Scalar dot = line[k].axis.dot(canonical[k]);
@@ -196,12 +196,12 @@ template <typename Scalar, int NumJoints, int NumFrames>
                                                       int parent, const LegAxes<Scalar>& axes,
                                                       const kinematics::Vector3<Scalar>& sole_in_root) noexcept {
   leg::LegFrames out{{-1, -1, -1, -1, -1, -1}, -1, tree.joint_count(), Status::invalid_parameter};
-  if (!sole_in_root.allFinite()) return out;
+  if (!capstep::detail::all_finite(sole_in_root)) return out;
   kinematics::Vector3<Scalar> at_point = kinematics::Vector3<Scalar>::Zero();  // the parent frame's origin
   int at = parent;
   for (int k = 0; k < 6; ++k) {
     const AxisLine<Scalar>& line = axes.joint[k];
-    if (!line.anchor.allFinite()) return out;
+    if (!capstep::detail::all_finite(line.anchor)) return out;
     const kinematics::FrameId id =
         tree.add_revolute(at, kinematics::translation<Scalar>(line.anchor - at_point), line.axis);
     if (id.status != Status::ok) return out;

@@ -227,7 +227,7 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
           plant.com.velocity += cfg.pushes[i].dv;
         }
       }
-      if ((plant.com.position - plant.foot).norm() > Scalar(0.5) || !plant.com.position.allFinite()) {
+      if ((plant.com.position - plant.foot).norm() > Scalar(0.5) || !capstep::detail::all_finite(plant.com.position)) {
         res.fell = true;
         res.fell_time = t_cmd + s;
       }
