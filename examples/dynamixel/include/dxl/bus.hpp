@@ -8,7 +8,15 @@
 // the retry policy then re-reads only the servos that failed, one by one. Replies to a sync or
 // bulk read come in request order, so once the last servo has answered nothing else will: the
 // read ends there instead of at the deadline. After a transaction with missing replies the next
-// one first waits for a quiet line (bounded), so a late reply is never taken for a fresh one.
+// one first waits for a quiet line (bounded), so a late reply is never taken for a fresh one;
+// a read that ended on the last servo's reply has nothing in flight and needs no such wait.
+//
+// Health (HealthPolicy): each group read is one control cycle. A servo silent for N cycles in a
+// row is marked absent: group reads leave it out of the request and report its slot `absent`
+// at no wire cost, and it is re-probed with a single read of its slot every K cycles, at most
+// one probe per cycle, with a short timeout (its wire time plus one USB frame). A cycle budget
+// (the control period) bounds the retries and drains: what has not arrived in time is reported
+// missing, and a cycle overruns its budget by at most one probe timeout.
 // Nothing here allocates.
 #pragma once
 
@@ -32,6 +40,7 @@ struct ServoReply {
   Status status = Status::timeout;  ///< ok (it answered), timeout, or invalid_packet (bad CRC/size)
   std::uint8_t error = 0;           ///< the status packet's ERR byte (valid when status == ok);
                                     ///< check data_ok(): an error reply carries no data
+  bool absent = false;              ///< not asked: marked absent by the health policy (status timeout)
   /// The servo answered and its data is usable: 2.0 error number 0 (the alert bit only says
   /// "read Hardware Error Status"); 1.0: no bit other than overheating/overload/voltage.
   bool data_ok(Protocol protocol) const noexcept {
@@ -53,6 +62,28 @@ struct ServoStats {
   std::uint32_t alerts = 0;        ///< replies with the hardware-error alert
   std::uint32_t error_replies = 0; ///< replies with an error number (1.0: instruction/range/checksum bits)
   std::uint32_t retries = 0;       ///< individual re-reads after a failed group read
+  std::uint32_t probes = 0;        ///< re-probes while absent
+  std::uint32_t absences = 0;      ///< times marked absent
+  std::uint32_t skipped = 0;       ///< group slots not asked because the servo was absent
+};
+
+/// A servo's standing in the group reads (indexed by ID).
+struct ServoHealth {
+  std::uint16_t consecutive_misses = 0;  ///< group read cycles in a row without a reply
+  bool absent = false;
+  std::uint32_t next_probe_cycle = 0;    ///< while absent: the cycle its re-probe is due
+};
+
+/// When a servo counts as absent and how it is re-probed. Defaults follow from the wire:
+/// probe timeout = probe request + reply wire time + return delay + one 1 ms USB frame (an
+/// adapter whose latency timer is 1 ms delivers within it); K = the cycles over which one
+/// failed probe costs at most `probe_share_percent` of a cycle's wire time.
+struct HealthPolicy {
+  std::uint16_t absent_after_misses = 3;  ///< N: silent group cycles in a row (0: never absent)
+  std::uint16_t reprobe_cycles = 0;       ///< K (0: derived as above, at least N)
+  std::uint32_t probe_timeout_us = 0;     ///< 0: derived as above
+  std::uint32_t usb_frame_us = 1000;      ///< the adapter's delivery latency in the derived timeout
+  std::uint8_t probe_share_percent = 5;   ///< for the derived K
 };
 
 struct RetryPolicy {
@@ -65,6 +96,10 @@ struct BusConfig {
   std::uint32_t return_delay_us = 500;  ///< the servos' Return Delay Time (e-manual default 500 us)
   std::uint32_t turnaround_us = 3000;   ///< margin per transaction (USB latency, scheduling)
   RetryPolicy retry{};
+  HealthPolicy health{};
+  /// Time a group read (one control cycle) may take, from its call to its return, retries and
+  /// drains included (0: no budget). Set it to the control period or what the loop leaves for the bus.
+  std::uint32_t cycle_budget_us = 0;
 };
 
 /// Summary of a group read.
@@ -72,6 +107,8 @@ struct GroupResult {
   Status status;          ///< ok if every servo answered (after retries), else timeout/invalid_packet
   std::uint16_t ok_count;  ///< servos whose data is usable (ServoReply::data_ok)
   std::uint16_t retried;   ///< individual re-reads made
+  std::uint16_t absent = 0;  ///< slots not asked (servo marked absent)
+  std::uint16_t probed = 0;  ///< re-probes made (at most one per cycle)
 };
 
 struct PingResult {
@@ -82,6 +119,8 @@ struct PingResult {
 
 template <typename Port, std::size_t MaxServos = 64>
 class Bus {
+  static_assert(MaxServos <= 255, "slots are indexed by one byte");
+
  public:
   Bus(Port& port, const BusConfig& config) noexcept
       : port_(port), config_(config), parser_(config.protocol, true) {}
@@ -155,9 +194,7 @@ class Bus {
                         std::size_t count, std::uint8_t* data_out, ServoReply* replies) noexcept {
     if (!group_args_ok(ids, count, data_out, replies) || length == 0) return bad_group();
     for (std::size_t i = 0; i < count; ++i) items_[i] = {ids[i], address, length};
-    if (!v2()) return bulk_read(items_, count, data_out, replies);
-    const Encoded e = p2::encode_sync_read(address, length, ids, count, tx_, sizeof tx_);
-    return run_group(e, items_, count, data_out, replies, false);
+    return group(v2() ? Kind::sync : Kind::bulk, items_, count, data_out, replies);
   }
 
   /// Fast sync read (2.0, X-series firmware 45+): one combined reply, see fast_reply.hpp.
@@ -166,28 +203,46 @@ class Bus {
                              ServoReply* replies) noexcept {
     if (!v2() || !group_args_ok(ids, count, data_out, replies) || length == 0) return bad_group();
     for (std::size_t i = 0; i < count; ++i) items_[i] = {ids[i], address, length};
-    const Encoded e = p2::encode_fast_sync_read(address, length, ids, count, tx_, sizeof tx_);
-    return run_group(e, items_, count, data_out, replies, true);
+    return group(Kind::fast_sync, items_, count, data_out, replies);
   }
 
   /// Bulk read: item i's data goes to data_out at the sum of the earlier items' lengths.
   GroupResult bulk_read(const BulkReadItem* items, std::size_t count, std::uint8_t* data_out,
                         ServoReply* replies) noexcept {
     if (!group_args_ok(items, count, data_out, replies)) return bad_group();
-    const Encoded e = v2() ? p2::encode_bulk_read(items, count, tx_, sizeof tx_)
-                           : p1::encode_bulk_read(items, count, tx_, sizeof tx_);
-    return run_group(e, items, count, data_out, replies, false);
+    return group(Kind::bulk, items, count, data_out, replies);
   }
 
   /// Fast bulk read (2.0): one combined reply.
   GroupResult fast_bulk_read(const BulkReadItem* items, std::size_t count, std::uint8_t* data_out,
                              ServoReply* replies) noexcept {
     if (!v2() || !group_args_ok(items, count, data_out, replies)) return bad_group();
-    const Encoded e = p2::encode_fast_bulk_read(items, count, tx_, sizeof tx_);
-    return run_group(e, items, count, data_out, replies, true);
+    return group(Kind::fast_bulk, items, count, data_out, replies);
+  }
+
+  const ServoHealth& health(std::uint8_t id) const noexcept { return health_[id]; }
+  /// Group read cycles so far (each group read is one).
+  std::uint32_t cycles() const noexcept { return cycle_; }
+  /// The short timeout [ns] of a re-probe reading `length` bytes (HealthPolicy).
+  std::int64_t probe_timeout_ns(std::uint16_t length) const noexcept {
+    if (config_.health.probe_timeout_us > 0) return std::int64_t{config_.health.probe_timeout_us} * 1000;
+    return wire_time_ns(v2() ? 14 : 8, config_.baud) + reply_time_ns(status_bytes(length)) + frame_ns();
+  }
+  /// K: cycles between two re-probes of one absent servo, for a group whose replies take
+  /// `group_reply_ns` on the wire (HealthPolicy).
+  std::uint32_t reprobe_cycles(std::uint16_t length, std::int64_t group_reply_ns) const noexcept {
+    const HealthPolicy& h = config_.health;
+    if (h.reprobe_cycles > 0) return h.reprobe_cycles;
+    const std::int64_t share_ns = group_reply_ns * (h.probe_share_percent > 0 ? h.probe_share_percent : 1) / 100;
+    std::int64_t k = share_ns > 0 ? (probe_timeout_ns(length) + share_ns - 1) / share_ns : 1000;
+    if (k < h.absent_after_misses) k = h.absent_after_misses;
+    return static_cast<std::uint32_t>(k < 1 ? 1 : (k > 1000 ? 1000 : k));
   }
 
  private:
+  enum class Kind : std::uint8_t { sync, fast_sync, bulk, fast_bulk };
+  static constexpr std::int64_t no_limit = INT64_MAX;
+
   bool v2() const noexcept { return config_.protocol == Protocol::v2; }
   std::size_t status_bytes(std::size_t data) const noexcept {
     return v2() ? p2::overhead_bytes + 1 + data : p1::header_bytes + 2 + data;
@@ -195,6 +250,7 @@ class Bus {
   std::int64_t margin_ns() const noexcept {
     return static_cast<std::int64_t>(config_.turnaround_us) * 1000;
   }
+  std::int64_t frame_ns() const noexcept { return std::int64_t{config_.health.usb_frame_us} * 1000; }
   std::int64_t reply_time_ns(std::size_t bytes) const noexcept {
     return static_cast<std::int64_t>(config_.return_delay_us) * 1000 +
            wire_time_ns(bytes, config_.baud);
@@ -209,53 +265,76 @@ class Bus {
   /// After a transaction that ended without every reply, a late reply may still be on its way
   /// (USB latency timers buffer for up to 16 ms): wait until the line has been quiet for a
   /// window (bounded) so it cannot be taken for an answer to the next request.
-  void drain_late_replies() noexcept {
+  /// The drain ends by `limit` (the cycle's end) even if the line is not quiet yet; it is then
+  /// tried again before the next transaction.
+  void drain_late_replies(std::int64_t limit) noexcept {
     std::int64_t quiet = margin_ns();  // what a late reply can lag by, as for the deadlines
     quiet = quiet < 1000000 ? 1000000 : (quiet > 20000000 ? 20000000 : quiet);
-    const std::int64_t give_up = monotonic_ns() + 4 * quiet;
-    while (monotonic_ns() < give_up) {
-      if (port_.read_some(rx_, sizeof rx_, monotonic_ns() + quiet).status != Status::ok) break;
+    std::int64_t give_up = monotonic_ns() + 4 * quiet;
+    const bool cut = give_up > limit;
+    if (cut) give_up = limit;
+    for (;;) {
+      const std::int64_t now = monotonic_ns();
+      if (now >= give_up) break;
+      const std::int64_t until = now + quiet < give_up ? now + quiet : give_up;
+      if (port_.read_some(rx_, sizeof rx_, until).status != Status::ok) {
+        if (until == now + quiet) dirty_ = false;  // a whole quiet window
+        return;
+      }
     }
-    dirty_ = false;
+    if (!cut) dirty_ = false;  // bounded as before: give up on a chattering line
   }
 
-  /// Sends the request and starts a fresh reception (stale input dropped).
-  Status send(const Encoded& e, std::int64_t& deadline, std::int64_t expected_reply_ns) noexcept {
+  /// Sends the request and starts a fresh reception (stale input dropped). The reply deadline
+  /// is the wire time plus `margin`, cut to `limit` but never below the wire time plus one USB
+  /// frame (less could not hold even a live servo's reply).
+  Status send(const Encoded& e, std::int64_t& deadline, std::int64_t expected_reply_ns,
+              std::int64_t margin, std::int64_t limit) noexcept {
     if (e.status != Status::ok) return e.status;
-    if (dirty_) drain_late_replies();
+    if (dirty_) drain_late_replies(limit);
     port_.discard_input();
     parser_.clear();
     const std::int64_t start = monotonic_ns();
     const std::int64_t tx_time = wire_time_ns(e.size, config_.baud);
-    deadline = start + tx_time + expected_reply_ns + margin_ns();
+    deadline = start + tx_time + expected_reply_ns + margin;
+    const std::int64_t floor = start + tx_time + expected_reply_ns + frame_ns();
+    if (deadline > limit) deadline = limit > floor ? limit : floor;
     return port_.write_all(tx_, e.size, start + tx_time + margin_ns());
   }
 
   /// One request, one reply from `id` carrying `length` data bytes into `out`.
   ServoReply single(const Encoded& e, std::uint8_t id, std::uint16_t length, std::uint8_t* out,
-                    std::size_t reply_bytes) noexcept {
+                    std::size_t reply_bytes, std::int64_t margin, std::int64_t limit) noexcept {
     if (id == broadcast_id_p2) return {Status::invalid_parameter, 0};  // replies would collide
     const BulkReadItem item{id, 0, length};
+    const std::size_t offset = 0;
     ServoReply reply{};
     std::int64_t deadline = 0;
-    const Status s = send(e, deadline, reply_time_ns(reply_bytes));
+    const Status s = send(e, deadline, reply_time_ns(reply_bytes), margin, limit);
     if (s != Status::ok) return {s, 0};
-    collect(&item, 1, deadline, out, &reply);
+    collect(&item, &offset, 1, deadline, out, &reply);
     account(&item, &reply, 1);
     return reply;
+  }
+  ServoReply single(const Encoded& e, std::uint8_t id, std::uint16_t length, std::uint8_t* out,
+                    std::size_t reply_bytes) noexcept {
+    return single(e, id, length, out, reply_bytes, margin_ns(), no_limit);
+  }
+
+  /// A single read of one slot, bounded by `margin` and `limit` (retries and probes).
+  ServoReply read_slot(const BulkReadItem& item, std::uint8_t* out, std::int64_t margin,
+                       std::int64_t limit) noexcept {
+    const Encoded e = v2() ? p2::encode_read(item.id, item.address, item.length, tx_, sizeof tx_)
+                           : p1::encode_read(item.id, static_cast<std::uint8_t>(item.address),
+                                             static_cast<std::uint8_t>(item.length), tx_, sizeof tx_);
+    return single(e, item.id, item.length, out, status_bytes(item.length), margin, limit);
   }
 
   /// Receives status packets for items[0..count) in order until all are in, the last one has
   /// answered, or the deadline passes.
-  void collect(const BulkReadItem* items, std::size_t count, std::int64_t deadline,
-               std::uint8_t* data_out, ServoReply* replies) noexcept {
-    std::size_t offsets[MaxServos];
-    std::size_t total = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-      offsets[i] = total;
-      total += items[i].length;
-      replies[i] = ServoReply{};
-    }
+  void collect(const BulkReadItem* items, const std::size_t* offsets, std::size_t count,
+               std::int64_t deadline, std::uint8_t* data_out, ServoReply* replies) noexcept {
+    for (std::size_t i = 0; i < count; ++i) replies[i] = ServoReply{};
     std::size_t answered = 0;
     bool last_done = false;
     bool timed_out = false;
@@ -302,6 +381,9 @@ class Bus {
         }
       }
     }
+    // Ended on the deadline: a late reply may still be on its way. Ended on the last servo's
+    // reply: replies come in request order, so nothing else is in flight.
+    if (timed_out && !last_done && answered < count) dirty_ = true;
   }
 
   static std::size_t find_pending(const BulkReadItem* items, const ServoReply* replies,
@@ -313,16 +395,12 @@ class Bus {
   }
 
   /// Receives a fast sync/bulk read reply.
-  void collect_fast(const BulkReadItem* items, std::size_t count, std::int64_t deadline,
-                    std::uint8_t* data_out, ServoReply* replies) noexcept {
-    std::size_t offsets[MaxServos];
+  void collect_fast(const BulkReadItem* items, const std::size_t* offsets, std::size_t count,
+                    std::int64_t deadline, std::uint8_t* data_out, ServoReply* replies) noexcept {
     std::uint16_t lengths[MaxServos];
     std::uint8_t ids[MaxServos];
     fast::BlockState states[MaxServos];
-    std::size_t total = 0;
     for (std::size_t i = 0; i < count; ++i) {
-      offsets[i] = total;
-      total += items[i].length;
       lengths[i] = items[i].length;
       ids[i] = items[i].id;
       replies[i] = ServoReply{};
@@ -334,7 +412,10 @@ class Bus {
       const std::size_t room = sizeof fast_rx_ - held;
       if (room == 0) break;
       const auto r = port_.read_some(fast_rx_ + held, room, deadline);
-      if (r.status != Status::ok) break;
+      if (r.status != Status::ok) {
+        dirty_ = true;  // ended on the deadline: the rest may still come
+        break;
+      }
       held += r.size;
       // Drop anything before the reply's header (FF FF FD 00 FE).
       std::size_t start = 0;
@@ -369,39 +450,50 @@ class Bus {
     return true;
   }
 
-  GroupResult run_group(const Encoded& e, const BulkReadItem* items, std::size_t count,
-                        std::uint8_t* data_out, ServoReply* replies, bool fast_reply) noexcept {
-    std::int64_t expected_ns = 0;
+  /// One control cycle: the group read of the present servos, retries within the budget,
+  /// health, and at most one re-probe of an absent servo.
+  GroupResult group(Kind kind, const BulkReadItem* items, std::size_t count, std::uint8_t* data_out,
+                    ServoReply* replies) noexcept {
+    const std::int64_t cycle_start = monotonic_ns();
+    const std::int64_t cycle_end =
+        config_.cycle_budget_us > 0 ? cycle_start + std::int64_t{config_.cycle_budget_us} * 1000 : no_limit;
+    ++cycle_;
+    const bool fast_reply = kind == Kind::fast_sync || kind == Kind::fast_bulk;
+    GroupResult result{Status::ok, 0, 0};
+    std::int64_t all_replies_ns = 0;  // the group's reply wire time, absent servos included
+    std::size_t offset = 0, asked = 0;
     for (std::size_t i = 0; i < count; ++i) {
-      expected_ns += reply_time_ns(fast_reply ? items[i].length + fast::block_overhead
-                                              : status_bytes(items[i].length));
-    }
-    if (fast_reply) expected_ns += wire_time_ns(fast::header_bytes, config_.baud);
-    std::int64_t deadline = 0;
-    const Status s = send(e, deadline, expected_ns);
-    if (s != Status::ok) {
-      for (std::size_t i = 0; i < count; ++i) replies[i] = {s, 0};
-      return {s, 0, 0};
-    }
-    if (fast_reply) {
-      collect_fast(items, count, deadline, data_out, replies);
-    } else {
-      collect(items, count, deadline, data_out, replies);
-    }
-    account(items, replies, count);
-    // Retry policy: re-read only the servos that failed, one at a time.
-    std::uint16_t retried = 0;
-    std::size_t offset = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-      for (std::uint8_t attempt = 0;
-           replies[i].status != Status::ok && attempt < config_.retry.max_retries; ++attempt) {
-        ++stats_[items[i].id].retries;
-        ++retried;
-        replies[i] = read(items[i].id, items[i].address, items[i].length, data_out + offset);
-      }
+      all_replies_ns += reply_time_ns(status_bytes(items[i].length));
+      offsets_[i] = offset;
       offset += items[i].length;
+      if (health_[items[i].id].absent) {
+        replies[i] = ServoReply{Status::timeout, 0, true};
+        ++stats_[items[i].id].skipped;
+        ++result.absent;
+        continue;
+      }
+      asked_[asked] = items[i];
+      asked_offsets_[asked] = offsets_[i];
+      asked_index_[asked] = static_cast<std::uint8_t>(i);
+      ++asked;
     }
-    GroupResult result{Status::ok, 0, retried};
+    if (asked > 0) {
+      read_asked(kind, asked, cycle_end, data_out, fast_reply);
+      for (std::size_t j = 0; j < asked; ++j) {
+        // Retry policy: re-read only the servos that failed, one at a time, while a short
+        // timeout still fits in the cycle.
+        for (std::uint8_t attempt = 0; asked_replies_[j].status != Status::ok && attempt < config_.retry.max_retries &&
+                                       monotonic_ns() + probe_timeout_ns(asked_[j].length) <= cycle_end;
+             ++attempt) {
+          ++stats_[asked_[j].id].retries;
+          ++result.retried;
+          asked_replies_[j] = read_slot(asked_[j], data_out + asked_offsets_[j], margin_ns(), cycle_end);
+        }
+        replies[asked_index_[j]] = asked_replies_[j];
+        note_cycle(asked_[j].id, asked_replies_[j], reprobe_cycles(asked_[j].length, all_replies_ns));
+      }
+    }
+    result.probed = probe(items, count, data_out, replies, all_replies_ns);
     for (std::size_t i = 0; i < count; ++i) {
       if (replies[i].data_ok(config_.protocol)) ++result.ok_count;
       if (replies[i].status == Status::ok) {
@@ -413,9 +505,90 @@ class Bus {
     return result;
   }
 
+  /// The group request for the asked servos, replies into asked_replies_.
+  void read_asked(Kind kind, std::size_t asked, std::int64_t cycle_end, std::uint8_t* data_out,
+                  bool fast_reply) noexcept {
+    std::int64_t expected_ns = 0;
+    for (std::size_t j = 0; j < asked; ++j) {
+      expected_ns += reply_time_ns(fast_reply ? asked_[j].length + fast::block_overhead
+                                              : status_bytes(asked_[j].length));
+    }
+    if (fast_reply) expected_ns += wire_time_ns(fast::header_bytes, config_.baud);
+    std::int64_t deadline = 0;
+    const Status s = send(encode_group(kind, asked), deadline, expected_ns, margin_ns(), cycle_end);
+    if (s != Status::ok) {
+      for (std::size_t j = 0; j < asked; ++j) asked_replies_[j] = {s, 0};
+      return;
+    }
+    if (fast_reply) {
+      collect_fast(asked_, asked_offsets_, asked, deadline, data_out, asked_replies_);
+    } else {
+      collect(asked_, asked_offsets_, asked, deadline, data_out, asked_replies_);
+    }
+    account(asked_, asked_replies_, asked);
+  }
+
+  Encoded encode_group(Kind kind, std::size_t asked) noexcept {
+    for (std::size_t j = 0; j < asked; ++j) asked_ids_[j] = asked_[j].id;
+    switch (kind) {
+      case Kind::sync:
+        return p2::encode_sync_read(asked_[0].address, asked_[0].length, asked_ids_, asked, tx_, sizeof tx_);
+      case Kind::fast_sync:
+        return p2::encode_fast_sync_read(asked_[0].address, asked_[0].length, asked_ids_, asked, tx_, sizeof tx_);
+      case Kind::bulk:
+        return v2() ? p2::encode_bulk_read(asked_, asked, tx_, sizeof tx_)
+                    : p1::encode_bulk_read(asked_, asked, tx_, sizeof tx_);
+      case Kind::fast_bulk: return p2::encode_fast_bulk_read(asked_, asked, tx_, sizeof tx_);
+    }
+    return {0, Status::invalid_parameter};
+  }
+
+  /// A group cycle's outcome for a servo that was asked: silent cycles in a row make it absent.
+  void note_cycle(std::uint8_t id, const ServoReply& reply, std::uint32_t reprobe) noexcept {
+    ServoHealth& h = health_[id];
+    if (reply.status != Status::timeout) return;  // it answered (account() reset the count)
+    if (h.consecutive_misses < 0xFFFF) ++h.consecutive_misses;
+    const std::uint16_t n = config_.health.absent_after_misses;
+    if (n > 0 && h.consecutive_misses >= n && !h.absent) {
+      h.absent = true;
+      h.next_probe_cycle = cycle_ + reprobe;
+      ++stats_[id].absences;
+    }
+  }
+
+  /// Re-probes the absent servo of this group whose probe is most overdue (at most one per
+  /// cycle, so a cycle carries at most one short timeout). Returns the probes made (0 or 1).
+  std::uint16_t probe(const BulkReadItem* items, std::size_t count, std::uint8_t* data_out,
+                      ServoReply* replies, std::int64_t all_replies_ns) noexcept {
+    std::size_t pick = count;
+    for (std::size_t i = 0; i < count; ++i) {
+      const ServoHealth& h = health_[items[i].id];
+      if (!h.absent || static_cast<std::int32_t>(cycle_ - h.next_probe_cycle) < 0) continue;
+      if (pick == count || static_cast<std::int32_t>(h.next_probe_cycle - health_[items[pick].id].next_probe_cycle) < 0) pick = i;
+    }
+    if (pick == count) return 0;
+    const BulkReadItem& item = items[pick];
+    ++stats_[item.id].probes;
+    // A missed probe leaves no late-reply drain: the absent servo is in no request until its next
+    // probe, and replies are matched by ID, so its late reply can only be dropped.
+    const bool was_dirty = dirty_;
+    const std::int64_t wire_ns = wire_time_ns(v2() ? 14 : 8, config_.baud) + reply_time_ns(status_bytes(item.length));
+    const std::int64_t margin = probe_timeout_ns(item.length) - wire_ns;
+    const ServoReply r = read_slot(item, data_out + offsets_[pick], margin > 0 ? margin : 0, no_limit);
+    dirty_ = was_dirty;
+    if (r.status == Status::timeout) {
+      health_[item.id].next_probe_cycle = cycle_ + reprobe_cycles(item.length, all_replies_ns);
+      return 1;
+    }
+    replies[pick] = r;  // back: account() re-admitted it
+    return 1;
+  }
+
   void account(const BulkReadItem* items, const ServoReply* replies, std::size_t count) noexcept {
     for (std::size_t i = 0; i < count; ++i) {
-      if (replies[i].status != Status::ok) dirty_ = true;
+      if (replies[i].status == Status::ok || replies[i].status == Status::invalid_packet) {
+        health_[items[i].id] = ServoHealth{};  // it answered: present
+      }
       ServoStats& s = stats_[items[i].id];
       ++s.requests;
       switch (replies[i].status) {
@@ -436,7 +609,15 @@ class Bus {
   bool dirty_ = false;  ///< the last transaction ended with replies missing
   Packet packet_{};
   BulkReadItem items_[MaxServos] = {};
+  BulkReadItem asked_[MaxServos] = {};        ///< this cycle's request: the present servos
+  std::uint8_t asked_ids_[MaxServos] = {};
+  std::size_t asked_offsets_[MaxServos] = {};  ///< their data offsets in the caller's buffer
+  std::uint8_t asked_index_[MaxServos] = {};   ///< their slots in the caller's arrays
+  ServoReply asked_replies_[MaxServos] = {};
+  std::size_t offsets_[MaxServos] = {};
+  std::uint32_t cycle_ = 0;
   ServoStats stats_[256] = {};
+  ServoHealth health_[256] = {};
   std::uint8_t tx_[max_packet_bytes] = {};
   std::uint8_t rx_[512] = {};
   std::uint8_t fast_rx_[max_packet_bytes] = {};
