@@ -10,6 +10,7 @@
 //   delay:ID:US   answer US microseconds late
 //   alert:ID      hardware error (overheating): alert bit in every status, torque off
 //   dead:ID       never answer
+//   dead:ID:T0[:T1]  silent from T0 until T1 seconds after the start (no T1: for good)
 // Timing: a request of n bytes ends n * 10 / baud after its first byte arrived; each servo
 // answers after its Return Delay Time (register, 2 us units; --return-delay sets it) and its
 // reply is written to the pty when its last byte would have left the wire. Servos answer a
@@ -63,6 +64,7 @@ struct Fault {
   FaultKind kind;
   int id;
   double value;
+  double until = -1;  ///< dead: revived at this time [s] (negative: never)
 };
 
 constexpr std::size_t table_size = 256;
@@ -78,7 +80,8 @@ struct Servo {
   std::int64_t last_ns = 0;
   double drop_p = 0, crc_p = 0;
   std::int64_t extra_delay_ns = 0;
-  bool alert = false, dead = false;
+  bool alert = false;
+  std::int64_t dead_from_ns = -1, dead_until_ns = -1;  ///< silent in [from, until); -1 until: for good
 };
 
 struct Chunk {
@@ -91,7 +94,7 @@ class Simulator {
  public:
   Simulator(const ControlTable& ct, int servos, int first_id, std::uint32_t baud,
             int return_delay_us, double tau, std::uint64_t seed, const std::vector<Fault>& faults)
-      : ct_(ct), baud_(baud), tau_(tau), rng_(seed), parser_(ct.protocol, false) {
+      : ct_(ct), baud_(baud), tau_(tau), rng_(seed), parser_(ct.protocol, false), start_ns_(monotonic_ns()) {
     for (int i = 0; i < servos; ++i) {
       Servo s;
       s.id = static_cast<std::uint8_t>(first_id + i);
@@ -104,7 +107,10 @@ class Simulator {
           case FaultKind::crc: s.crc_p = f.value; break;
           case FaultKind::delay: s.extra_delay_ns = static_cast<std::int64_t>(f.value * 1000); break;
           case FaultKind::alert: s.alert = true; break;
-          case FaultKind::dead: s.dead = true; break;
+          case FaultKind::dead:
+            s.dead_from_ns = start_ns_ + static_cast<std::int64_t>(f.value * 1e9);
+            s.dead_until_ns = f.until < 0 ? -1 : start_ns_ + static_cast<std::int64_t>(f.until * 1e9);
+            break;
         }
       }
       if (s.alert) raise_alert(s);
@@ -251,11 +257,16 @@ class Simulator {
     return nullptr;
   }
 
+  /// Silent at the time of the current slot (a dead fault's window).
+  bool dead(const Servo& s) const {
+    return s.dead_from_ns >= 0 && slot_end_ns_ >= s.dead_from_ns && (s.dead_until_ns < 0 || slot_end_ns_ < s.dead_until_ns);
+  }
+
   bool chance(double p) { return p > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < p; }
 
   /// Schedules `bytes` as servo `s`'s reply after the current slot.
   void reply(Servo& s, std::vector<std::uint8_t> bytes) {
-    if (s.dead || chance(s.drop_p)) return;
+    if (dead(s) || chance(s.drop_p)) return;
     if (chance(s.crc_p)) bytes.back() ^= 0x5A;
     const std::int64_t start = slot_end_ns_ + return_delay_ns(s) + s.extra_delay_ns;
     slot_end_ns_ = start + wire_time_ns(bytes.size(), baud_);
@@ -477,7 +488,7 @@ class Simulator {
     bool first = true;
     for (const Ask& q : asks) {
       Servo* s = q.servo;
-      if (s == nullptr || s->dead || chance(s->drop_p)) continue;
+      if (s == nullptr || dead(*s) || chance(s->drop_p)) continue;
       advance(*s, slot_end_ns_);
       const std::size_t at = builder.add_block(error_byte(*s, 0), s->id, s->table + q.address, q.length);
       const std::size_t end = at + 2 + q.length + 2;
@@ -502,16 +513,23 @@ class Simulator {
   Packet packet_{};
   std::vector<Servo> servos_;
   std::deque<Chunk> out_;
+  std::int64_t start_ns_;
   std::int64_t request_start_ns_ = 0, slot_end_ns_ = 0, bus_free_ns_ = 0, last_request_end_ns_ = 0;
 };
 
 bool parse_fault(const char* text, Fault& f) {
   char kind[16] = {};
   int id = -1;
-  double value = -1;
-  const int got = std::sscanf(text, "%15[a-z]:%d:%lf", kind, &id, &value);
+  double value = -1, until = -1;
+  const int got = std::sscanf(text, "%15[a-z]:%d:%lf:%lf", kind, &id, &value, &until);
   if (got < 2 || id < 0 || id > 252) return false;
   const std::string k = kind;
+  if (k == "dead" && got >= 3) {
+    if (value < 0 || (got == 4 && !(until > value))) return false;
+    f = {FaultKind::dead, id, value, got == 4 ? until : -1.0};
+    return true;
+  }
+  if (got == 4) return false;  // a window is for dead only
   if (k == "drop") f = {FaultKind::drop, id, got == 3 ? value : 1.0};
   else if (k == "crc") f = {FaultKind::crc, id, got == 3 ? value : 1.0};
   else if (k == "delay" && got == 3) f = {FaultKind::delay, id, value};
@@ -525,7 +543,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: capstep_dxl_bus_sim [--servos N] [--first-id ID] [--baud B] [--model xm430|mx28]\n"
                "       [--protocol 1|2] [--return-delay US] [--tau S] [--seed S] [--fault KIND:ID[:VALUE]]... [--rt]\n"
-               "faults: drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID\n");
+               "faults: drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]] (seconds)\n");
   return 2;
 }
 
