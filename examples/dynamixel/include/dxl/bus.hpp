@@ -264,9 +264,9 @@ class Bus {
 
   /// After a transaction that ended without every reply, a late reply may still be on its way
   /// (USB latency timers buffer for up to 16 ms): wait until the line has been quiet for a
-  /// window (bounded) so it cannot be taken for an answer to the next request.
-  /// The drain ends by `limit` (the cycle's end) even if the line is not quiet yet; it is then
-  /// tried again before the next transaction.
+  /// window (bounded) so it cannot be taken for an answer to the next request. The window counts
+  /// from the last byte or the missed deadline, so time spent between transactions counts; the
+  /// wait ends by `limit` (the cycle's end) even if the window is not over, to go on next time.
   void drain_late_replies(std::int64_t limit) noexcept {
     std::int64_t quiet = margin_ns();  // what a late reply can lag by, as for the deadlines
     quiet = quiet < 1000000 ? 1000000 : (quiet > 20000000 ? 20000000 : quiet);
@@ -274,15 +274,28 @@ class Bus {
     const bool cut = give_up > limit;
     if (cut) give_up = limit;
     for (;;) {
+      const std::int64_t quiet_end = quiet_since_ns_ + quiet;
       const std::int64_t now = monotonic_ns();
-      if (now >= give_up) break;
-      const std::int64_t until = now + quiet < give_up ? now + quiet : give_up;
-      if (port_.read_some(rx_, sizeof rx_, until).status != Status::ok) {
-        if (until == now + quiet) dirty_ = false;  // a whole quiet window
-        return;
+      const bool window = quiet_end <= give_up;  // the window can end before giving up
+      if (now >= quiet_end) break;               // a whole quiet window
+      if (now < give_up) {
+        if (port_.read_some(rx_, sizeof rx_, window ? quiet_end : give_up).status == Status::ok) {
+          quiet_since_ns_ = monotonic_ns();
+          continue;
+        }
+        if (window) break;  // quiet until the window's end
       }
+      if (cut) return;  // out of budget: drain on before the next transaction
+      break;            // bounded as before: give up on a chattering line
     }
-    if (!cut) dirty_ = false;  // bounded as before: give up on a chattering line
+    dirty_ = false;
+  }
+
+  /// A transaction ended on its deadline with replies missing (a probe's miss excepted, see probe()).
+  void mark_dirty() noexcept {
+    if (probing_) return;
+    dirty_ = true;
+    quiet_since_ns_ = monotonic_ns();
   }
 
   /// Sends the request and starts a fresh reception (stale input dropped). The reply deadline
@@ -383,7 +396,7 @@ class Bus {
     }
     // Ended on the deadline: a late reply may still be on its way. Ended on the last servo's
     // reply: replies come in request order, so nothing else is in flight.
-    if (timed_out && !last_done && answered < count) dirty_ = true;
+    if (timed_out && !last_done && answered < count) mark_dirty();
   }
 
   static std::size_t find_pending(const BulkReadItem* items, const ServoReply* replies,
@@ -413,7 +426,7 @@ class Bus {
       if (room == 0) break;
       const auto r = port_.read_some(fast_rx_ + held, room, deadline);
       if (r.status != Status::ok) {
-        dirty_ = true;  // ended on the deadline: the rest may still come
+        mark_dirty();  // ended on the deadline: the rest may still come
         break;
       }
       held += r.size;
@@ -493,7 +506,7 @@ class Bus {
         note_cycle(asked_[j].id, asked_replies_[j], reprobe_cycles(asked_[j].length, all_replies_ns));
       }
     }
-    result.probed = probe(items, count, data_out, replies, all_replies_ns);
+    result.probed = probe(items, count, data_out, replies, all_replies_ns, cycle_end);
     for (std::size_t i = 0; i < count; ++i) {
       if (replies[i].data_ok(config_.protocol)) ++result.ok_count;
       if (replies[i].status == Status::ok) {
@@ -559,7 +572,7 @@ class Bus {
   /// Re-probes the absent servo of this group whose probe is most overdue (at most one per
   /// cycle, so a cycle carries at most one short timeout). Returns the probes made (0 or 1).
   std::uint16_t probe(const BulkReadItem* items, std::size_t count, std::uint8_t* data_out,
-                      ServoReply* replies, std::int64_t all_replies_ns) noexcept {
+                      ServoReply* replies, std::int64_t all_replies_ns, std::int64_t cycle_end) noexcept {
     std::size_t pick = count;
     for (std::size_t i = 0; i < count; ++i) {
       const ServoHealth& h = health_[items[i].id];
@@ -571,11 +584,11 @@ class Bus {
     ++stats_[item.id].probes;
     // A missed probe leaves no late-reply drain: the absent servo is in no request until its next
     // probe, and replies are matched by ID, so its late reply can only be dropped.
-    const bool was_dirty = dirty_;
+    probing_ = true;
     const std::int64_t wire_ns = wire_time_ns(v2() ? 14 : 8, config_.baud) + reply_time_ns(status_bytes(item.length));
     const std::int64_t margin = probe_timeout_ns(item.length) - wire_ns;
-    const ServoReply r = read_slot(item, data_out + offsets_[pick], margin > 0 ? margin : 0, no_limit);
-    dirty_ = was_dirty;
+    const ServoReply r = read_slot(item, data_out + offsets_[pick], margin > 0 ? margin : 0, cycle_end);
+    probing_ = false;
     if (r.status == Status::timeout) {
       health_[item.id].next_probe_cycle = cycle_ + reprobe_cycles(item.length, all_replies_ns);
       return 1;
@@ -607,6 +620,8 @@ class Bus {
   BusConfig config_;
   Parser<> parser_;
   bool dirty_ = false;  ///< the last transaction ended with replies missing
+  bool probing_ = false;
+  std::int64_t quiet_since_ns_ = 0;  ///< while dirty_: the last byte or missed deadline [monotonic ns]
   Packet packet_{};
   BulkReadItem items_[MaxServos] = {};
   BulkReadItem asked_[MaxServos] = {};        ///< this cycle's request: the present servos
