@@ -99,6 +99,7 @@ struct PortArgs {
   unsigned long servos = 0, first_id = 1, cycles = 2000, read_len = 4, turnaround_us = 10000;
   unsigned long max_id = 253;
   unsigned long retries = 1;
+  unsigned long budget_us = 0, absent_after = 3, reprobe_cycles = 0;
   bool realtime = false;
 };
 
@@ -121,6 +122,9 @@ bool parse_port_args(const std::vector<std::string>& a, PortArgs& p) {
     else if (k == "--turnaround-us") ok = parse_uint(v, 1000000, p.turnaround_us);
     else if (k == "--retries") ok = parse_uint(v, 10, p.retries);
     else if (k == "--max-id") ok = parse_uint(v, 253, p.max_id);
+    else if (k == "--budget-us") ok = parse_uint(v, 1000000, p.budget_us);
+    else if (k == "--absent-after") ok = parse_uint(v, 1000, p.absent_after);
+    else if (k == "--reprobe-cycles") ok = parse_uint(v, 1000, p.reprobe_cycles);
     else return false;
     if (!ok) return false;
   }
@@ -207,6 +211,9 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
   config.baud = static_cast<std::uint32_t>(p.baud);
   config.turnaround_us = static_cast<std::uint32_t>(p.turnaround_us);
   config.retry.max_retries = static_cast<std::uint8_t>(p.retries);
+  config.cycle_budget_us = static_cast<std::uint32_t>(p.budget_us);
+  config.health.absent_after_misses = static_cast<std::uint16_t>(p.absent_after);
+  config.health.reprobe_cycles = static_cast<std::uint16_t>(p.reprobe_cycles);
   static Bus<SerialPort> bus(port, config);
   bus.set_config(config);
   std::uint8_t ids[64];
@@ -230,14 +237,19 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
   std::uint8_t data[64 * 10];
   ServoReply replies[64];
   struct Run {
-    double hz = 0;
-    unsigned long cycles = 0, failed_reads = 0, retried = 0;
+    double hz = 0, hz_after_detection = 0, max_cycle_ms = 0;
+    unsigned long cycles = 0, failed_reads = 0, retried = 0, probes = 0;
+    std::string events;  // health transitions: {"id", "cycle", "t_s", "absent"}
   };
   auto run = [&](bool fast) {
     Run r;
     bus.reset_stats();
+    bool was_absent[64] = {};
     const std::int64_t t0 = monotonic_ns();
+    std::int64_t detected_ns = -1;
+    unsigned long detected_cycle = 0;
     for (unsigned long c = 0; c < p.cycles; ++c) {
+      const std::int64_t cycle_start = monotonic_ns();
       for (std::size_t i = 0; i < n; ++i) {
         const double angle = 0.3 * std::sin(0.01 * static_cast<double>(c) + 0.5 * static_cast<double>(i));
         write_le(static_cast<std::uint32_t>(Unitsd::rad_to_ticks(angle)), goals + i * goal_size, goal_size);
@@ -247,9 +259,29 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
                                  : bus.sync_read(read_address, read_len, ids, n, data, replies);
       r.failed_reads += n - g.ok_count;
       r.retried += g.retried;
+      r.probes += g.probed;
+      const std::int64_t now = monotonic_ns();
+      r.max_cycle_ms = std::max(r.max_cycle_ms, static_cast<double>(now - cycle_start) * 1e-6);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (bus.health(ids[i]).absent == was_absent[i]) continue;
+        was_absent[i] = !was_absent[i];
+        if (was_absent[i] && detected_ns < 0) {
+          detected_ns = now;
+          detected_cycle = c + 1;
+        }
+        char event[96];
+        std::snprintf(event, sizeof event, "%s{\"id\":%u, \"cycle\":%lu, \"t_s\":%.3f, \"absent\":%s}",
+                      r.events.empty() ? "" : ", ", ids[i], c + 1, static_cast<double>(now - t0) * 1e-9,
+                      was_absent[i] ? "true" : "false");
+        r.events += event;
+      }
     }
+    const std::int64_t end = monotonic_ns();
     r.cycles = p.cycles;
-    r.hz = static_cast<double>(p.cycles) / (static_cast<double>(monotonic_ns() - t0) * 1e-9);
+    r.hz = static_cast<double>(p.cycles) / (static_cast<double>(end - t0) * 1e-9);
+    if (detected_ns >= 0 && end > detected_ns) {
+      r.hz_after_detection = static_cast<double>(p.cycles - detected_cycle) / (static_cast<double>(end - detected_ns) * 1e-9);
+    }
     return r;
   };
   const Budget budget = wire_budget(protocol, n, read_len);
@@ -267,6 +299,13 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
               n, p.baud, v2 ? 2 : 1, read_len, config.return_delay_us, sync.cycles, sync.hz,
               static_cast<double>(p.baud) / (bits * static_cast<double>(budget.sync_cycle)), budget.sync_cycle,
               sync.failed_reads, sync.retried, timeouts, crc, alerts);
+  std::printf(", \"sync_max_cycle_ms\":%.2f, \"probes\":%lu, \"reprobe_cycles\":%u, \"probe_timeout_us\":%.0f",
+              sync.max_cycle_ms, sync.probes, bus.reprobe_cycles(read_len, static_cast<std::int64_t>(n) *
+                                                    (std::int64_t{config.return_delay_us} * 1000 +
+                                                     wire_time_ns((v2 ? 11u : 6u) + read_len, config.baud))),
+              static_cast<double>(bus.probe_timeout_ns(read_len)) * 1e-3);
+  if (sync.hz_after_detection > 0) std::printf(", \"sync_hz_after_detection\":%.1f", sync.hz_after_detection);
+  std::printf(", \"health_events\":[%s]", sync.events.c_str());
   if (v2) {
     const Run fast = run(true);
     std::printf(", \"fast_sync_read_hz\":%.1f, \"fast_wire_limit_hz\":%.1f, \"fast_bytes_per_cycle\":%zu, "
@@ -287,6 +326,7 @@ int usage(int code) {
                "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B] [--max-id ID] [--turnaround-us US]\n"
                "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
                "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R] [--rt]\n"
+               "                   [--budget-us US] [--absent-after N] [--reprobe-cycles K]\n"
                "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
                "  action ID | reboot ID | factory-reset ID [MODE] | clear ID [multi-turn|error] |\n"
                "  sync-read ADDR LEN ID,ID,... |\n"
