@@ -3,6 +3,7 @@
 //   capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]
 //                    [--soft-start S] [--vx V --vy V --vyaw W] [--duration S]
 //                    [--torque-off-on-exit] [--no-stdin] [--turnaround-us US]
+//                    [--stale-cycles N] [--bus-budget-us US]
 //
 // Sequence: ping every mapped servo, torque on, soft start from the present pose to the walker's
 // standing pose (smoothstep over --soft-start seconds, in servo space), then the control loop at
@@ -12,7 +13,15 @@
 // SIGINT/SIGTERM (or --duration) stops: the command goes to zero, the walker stops to standing
 // (at most 5 s), the pose is held for 0.5 s, torque is switched off only with
 // --torque-off-on-exit. The last line on stdout is one JSON object (cycles, seconds, servos,
-// missing, steps, state).
+// missing, steps, state, walker_state, fault_joint, stale).
+//
+// Per-joint validity: a servo whose reading is missing (timeout, absent, error reply) or whose
+// status reports a hardware-error shutdown (alert: torque off) is stale; for --stale-cycles
+// cycles its last measurement stands in. A leg servo stale beyond that puts the tool in
+// fault_hold (latched): the walker stops stepping and every servo holds its last target until
+// the stop. An arm or head servo stale beyond that is reported and walking goes on. The sync read
+// gets --bus-budget-us per cycle (default 80% of the period; the rest is the walker's and the
+// sync write's), so a dead servo cannot stretch the period.
 //
 // The joint targets come from capstep's reference walker (WalkerTargetSource below), fed with the
 // joint angles read back from the servos every cycle.
@@ -245,7 +254,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]\n"
                "       [--soft-start S] [--vx V --vy V --vyaw W] [--duration S] [--torque-off-on-exit] [--no-stdin]\n"
-               "       [--turnaround-us US]\n");
+               "       [--turnaround-us US] [--stale-cycles N] [--bus-budget-us US]\n");
   return 2;
 }
 
@@ -256,7 +265,7 @@ int main(int argc, char** argv) {
   long baud = 1000000;
   int protocol_number = 2;
   double rate = 100, soft_start = 2.0, duration = -1;
-  long turnaround_us = 10000;
+  long turnaround_us = 10000, stale_cycles = -1, bus_budget_us = -1;
   bool torque_off_on_exit = false, use_stdin = true;
   Command cmd;
   for (int i = 1; i < argc; ++i) {
@@ -273,15 +282,22 @@ int main(int argc, char** argv) {
     else if (a == "--soft-start") soft_start = std::atof(v);
     else if (a == "--duration") duration = std::atof(v);
     else if (a == "--turnaround-us") turnaround_us = std::atol(v);
+    else if (a == "--stale-cycles") stale_cycles = std::atol(v);
+    else if (a == "--bus-budget-us") bus_budget_us = std::atol(v);
     else if (a == "--vx") cmd.vx = std::atof(v);
     else if (a == "--vy") cmd.vy = std::atof(v);
     else if (a == "--vyaw") cmd.vyaw = std::atof(v);
     else return usage();
   }
   if (port_path.empty() || map_path.empty() || baud <= 0 || !(rate > 0 && rate <= 2000) ||
-      (protocol_number != 1 && protocol_number != 2) || !(soft_start >= 0) || turnaround_us < 0) {
+      (protocol_number != 1 && protocol_number != 2) || !(soft_start >= 0) || turnaround_us < 0 ||
+      stale_cycles < -1 || stale_cycles > 100000 || bus_budget_us < -1 || bus_budget_us > 10000000) {
     return usage();
   }
+  // Default: 50 ms of stale readings (a step lasts ~0.3 s), and never fewer than the bus needs
+  // to mark a dead servo absent.
+  if (stale_cycles < 0) stale_cycles = std::max<long>(3, std::lround(0.05 * rate));
+  if (bus_budget_us < 0) bus_budget_us = std::lround(0.8e6 / rate);
   std::vector<Joint> joints;
   capstep::robot::RobotDescription<double> body = capstep::gait::darwin_op_description<double>();
   if (!load_map(map_path, joints, body)) {
@@ -309,6 +325,7 @@ int main(int argc, char** argv) {
   config.baud = static_cast<std::uint32_t>(baud);
   config.turnaround_us = static_cast<std::uint32_t>(turnaround_us);
   static Bus<SerialPort> bus(port, config);
+  config.cycle_budget_us = static_cast<std::uint32_t>(bus_budget_us);  // from the control loop on
   struct sigaction sa{};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
@@ -348,6 +365,7 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "capstep_dxl_walk: %zu servos, torque on, soft start %.1f s (joint targets: capstep gait::Walker)\n",
                n, soft_start);
+  bus.set_config(config);
 
   const std::int64_t period = static_cast<std::int64_t>(1e9 / rate);
   const double dt = 1.0 / rate;
@@ -356,8 +374,11 @@ int main(int argc, char** argv) {
   long cycles = 0, window_cycles = 0;
   std::string pending;
   bool stdin_open = use_stdin;
-  double measured_rad[32];
-  for (std::size_t i = 0; i < n; ++i) measured_rad[i] = start_rad[i];
+  double measured_rad[32], last_rad[32];
+  long stale[32] = {};  // cycles in a row without a valid reading (or in shutdown)
+  for (std::size_t i = 0; i < n; ++i) measured_rad[i] = last_rad[i] = start_rad[i];
+  int fault_joint = -1;  // the leg joint that put the tool in fault_hold
+  auto state_name = [&] { return fault_joint >= 0 ? "fault_hold" : capstep::gait::to_string(source.state()); };
   while (true) {
     const std::int64_t now = monotonic_ns();
     const double t = static_cast<double>(now - t0) * 1e-9;
@@ -366,28 +387,51 @@ int main(int argc, char** argv) {
       cmd = Command{};
       std::fprintf(stderr, "capstep_dxl_walk: stopping to standing\n");
     }
-    if (stop_at >= 0 && hold_at < 0 && (source.state() == capstep::gait::WalkerState::standing || now >= stop_at)) {
-      // Standing (the walker reports it once the CoM is back between the feet): hold the pose 0.5 s.
+    if (stop_at >= 0 && hold_at < 0 &&
+        (fault_joint >= 0 || source.state() == capstep::gait::WalkerState::standing || now >= stop_at)) {
+      // Standing (the walker reports it once the CoM is back between the feet), or already
+      // holding after a fault: hold the pose 0.5 s.
       hold_at = now + 500000000;
-      std::fprintf(stderr, "capstep_dxl_walk: %s, holding the pose\n", capstep::gait::to_string(source.state()));
+      std::fprintf(stderr, "capstep_dxl_walk: %s, holding the pose\n", state_name());
     }
     if (hold_at >= 0 && now >= hold_at) break;
     poll_stdin(cmd, pending, stdin_open);
     if (stop_at >= 0) cmd = Command{};
-    const bool soft_starting = t < soft_start;
-    source.update(dt, soft_starting ? Command{} : cmd, joints, measured_rad, target_rad);
-    const double blend = soft_start > 0 ? std::min(1.0, t / soft_start) : 1.0;
-    const double s = blend * blend * (3 - 2 * blend);  // smoothstep
-    for (std::size_t i = 0; i < n; ++i) {
-      const double q = start_rad[i] + s * (target_rad[i] - start_rad[i]);
-      write_le(static_cast<std::uint32_t>(servo_to_ticks(joints[i], q)), goals + gsize * i, gsize);
+    if (fault_joint < 0) {  // fault_hold: the goals stay as last written
+      const bool soft_starting = t < soft_start;
+      source.update(dt, soft_starting ? Command{} : cmd, joints, measured_rad, target_rad);
+      const double blend = soft_start > 0 ? std::min(1.0, t / soft_start) : 1.0;
+      const double s = blend * blend * (3 - 2 * blend);  // smoothstep
+      for (std::size_t i = 0; i < n; ++i) {
+        const double q = start_rad[i] + s * (target_rad[i] - start_rad[i]);
+        write_le(static_cast<std::uint32_t>(servo_to_ticks(joints[i], q)), goals + gsize * i, gsize);
+      }
     }
     (void)bus.sync_write(ct.goal_position.address, gsize, ids, n, goals);
     (void)bus.sync_read(ct.present_position.address, psize, ids, n, present, replies);
     for (std::size_t i = 0; i < n; ++i) {
-      measured_rad[i] = replies[i].status == Status::ok
-                            ? Unitsd::ticks_to_rad(static_cast<std::int32_t>(read_le(present + psize * i, psize)))
-                            : std::numeric_limits<double>::quiet_NaN();
+      const bool reading = replies[i].data_ok(protocol);
+      if (reading) last_rad[i] = Unitsd::ticks_to_rad(static_cast<std::int32_t>(read_le(present + psize * i, psize)));
+      const bool valid = reading && !replies[i].alert(protocol);  // alert: hardware-error shutdown, torque off
+      const long before = stale[i];
+      stale[i] = valid ? 0 : stale[i] + 1;
+      // Within the bound the last measurement stands in; beyond it the walker gets NaN (its last target).
+      measured_rad[i] = stale[i] <= stale_cycles ? last_rad[i] : std::numeric_limits<double>::quiet_NaN();
+      const bool leg = leg_joint_index(joints[i].name) >= 0;
+      const char* why = replies[i].absent ? "absent" : reading ? "in shutdown (hardware error)" : "not answering";
+      if (stale[i] == stale_cycles + 1) {
+        std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) %s for %ld cycles%s\n", ids[i], joints[i].name.c_str(),
+                     why, stale[i], leg ? "" : ": not a leg joint, walking on");
+      } else if (valid && before > stale_cycles) {
+        std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) back after %ld cycles\n", ids[i], joints[i].name.c_str(), before);
+      }
+      if (leg && fault_joint < 0 && stale[i] > stale_cycles) {
+        fault_joint = static_cast<int>(i);
+        std::fprintf(stderr,
+                     "capstep_dxl_walk: fault_hold: leg servo %u (%s) lost while %s; the walker stops stepping and "
+                     "every servo holds its last target\n",
+                     ids[i], joints[i].name.c_str(), capstep::gait::to_string(source.state()));
+      }
     }
     ++cycles;
     ++window_cycles;
@@ -399,9 +443,10 @@ int main(int argc, char** argv) {
         alerts += bus.stats(ids[i]).alerts;
       }
       const double hz = static_cast<double>(window_cycles) / (static_cast<double>(now - window_start) * 1e-9);
-      std::fprintf(stderr, "capstep_dxl_walk: %.1f Hz (target %.0f) | cmd %.2f %.2f %.2f | %s, %ld steps | timeouts %u crc %u alerts %u\n",
-                   hz, rate, cmd.vx, cmd.vy, cmd.vyaw, capstep::gait::to_string(source.state()), source.steps(),
-                   timeouts, crc, alerts);
+      int absent = 0;
+      for (std::size_t i = 0; i < n; ++i) absent += bus.health(ids[i]).absent ? 1 : 0;
+      std::fprintf(stderr, "capstep_dxl_walk: %.1f Hz (target %.0f) | cmd %.2f %.2f %.2f | %s, %ld steps | timeouts %u crc %u alerts %u absent %d\n",
+                   hz, rate, cmd.vx, cmd.vy, cmd.vyaw, state_name(), source.steps(), timeouts, crc, alerts, absent);
       window_start = now;
       window_cycles = 0;
       report_at = now + 500000000;
@@ -420,8 +465,14 @@ int main(int argc, char** argv) {
     (void)bus.sync_write(ct.torque_enable.address, 1, ids, n, off);
     std::fprintf(stderr, "capstep_dxl_walk: torque off\n");
   }
-  std::printf("{\"cycles\":%ld, \"seconds\":%.3f, \"servos\":%zu, \"missing\":%d, \"steps\":%ld, \"state\":\"%s\"}\n",
-              cycles, static_cast<double>(monotonic_ns() - t0) * 1e-9, n, missing, source.steps(),
-              capstep::gait::to_string(source.state()));
+  std::string stale_names;  // joints stale beyond the bound at the end
+  for (std::size_t i = 0; i < n; ++i) {
+    if (stale[i] > stale_cycles) stale_names += (stale_names.empty() ? "\"" : ", \"") + joints[i].name + "\"";
+  }
+  const std::string fault = fault_joint >= 0 ? "\"" + joints[static_cast<std::size_t>(fault_joint)].name + "\"" : "null";
+  std::printf("{\"cycles\":%ld, \"seconds\":%.3f, \"servos\":%zu, \"missing\":%d, \"steps\":%ld, \"state\":\"%s\", "
+              "\"walker_state\":\"%s\", \"fault_joint\":%s, \"stale\":[%s]}\n",
+              cycles, static_cast<double>(monotonic_ns() - t0) * 1e-9, n, missing, source.steps(), state_name(),
+              capstep::gait::to_string(source.state()), fault.c_str(), stale_names.c_str());
   return 0;
 }
