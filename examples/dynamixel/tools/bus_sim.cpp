@@ -608,11 +608,11 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
-  std::printf("%s\n", name);
-  std::fflush(stdout);
-
+  // Built before the path is printed: fault times count from before a client can connect.
   Simulator sim(*ct, servos, first_id, static_cast<std::uint32_t>(baud), return_delay_us, tau, seed,
                 faults);
+  std::printf("%s\n", name);
+  std::fflush(stdout);
   std::uint8_t buf[4096];
   while (!g_stop) {
     auto& out = sim.out();

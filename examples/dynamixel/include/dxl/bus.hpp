@@ -304,11 +304,12 @@ class Bus {
   Status send(const Encoded& e, std::int64_t& deadline, std::int64_t expected_reply_ns,
               std::int64_t margin, std::int64_t limit) noexcept {
     if (e.status != Status::ok) return e.status;
-    if (dirty_) drain_late_replies(limit);
+    const std::int64_t tx_time = wire_time_ns(e.size, config_.baud);
+    // The drain leaves the time this transaction needs before `limit`.
+    if (dirty_) drain_late_replies(limit == no_limit ? no_limit : limit - tx_time - expected_reply_ns - frame_ns());
     port_.discard_input();
     parser_.clear();
     const std::int64_t start = monotonic_ns();
-    const std::int64_t tx_time = wire_time_ns(e.size, config_.baud);
     deadline = start + tx_time + expected_reply_ns + margin;
     const std::int64_t floor = start + tx_time + expected_reply_ns + frame_ns();
     if (deadline > limit) deadline = limit > floor ? limit : floor;
