@@ -14,6 +14,8 @@
 #include <cstdlib>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -668,4 +670,212 @@ TEST_CASE("walk: stdin velocity commands and a safe stop on SIGTERM with torque 
   std::uint8_t torque = 1;
   REQUIRE(bus.read(9, 64, 1, &torque).status == Status::ok);
   CHECK(torque == 0);
+}
+
+namespace {
+/// Health policy for the simulator tests: a USB frame of 20 ms in the probe timeout, so a live
+/// servo's probe reply is caught on a loaded machine (the logic under test is the same).
+BusConfig health_config(std::uint16_t reprobe_cycles, std::uint8_t retries = 1) {
+  BusConfig c = test_config(Protocol::v2, retries);
+  c.health.absent_after_misses = 3;
+  c.health.reprobe_cycles = reprobe_cycles;
+  c.health.usb_frame_us = 20000;
+  return c;
+}
+
+double elapsed_s(std::int64_t since_ns) { return static_cast<double>(monotonic_ns() - since_ns) * 1e-9; }
+}  // namespace
+
+TEST_CASE("bus health: a dead servo is detected, skipped, re-probed and re-admitted", "[dxl][bus][health]") {
+  constexpr std::uint16_t k = 5;
+  // Servo 3 silent for the first 1.5 s of the simulator's run (it starts before the rig exists).
+  Rig rig(6, {"--fault", "dead:3:0:1.5"}, health_config(k));
+  const std::int64_t t0 = monotonic_ns();
+  const auto ids = ids_1_to(6);
+  std::uint8_t data[24];
+  ServoReply replies[6];
+  // Detection: absent after exactly N silent cycles; the others answer every cycle.
+  int cycles = 0;
+  while (!rig.bus.health(3).absent && cycles < 10) {
+    const GroupResult g = rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
+    ++cycles;
+    CHECK(g.ok_count == 5);
+    CHECK(!replies[2].absent);
+  }
+  REQUIRE(rig.bus.health(3).absent);
+  CHECK(cycles == 3);
+  CHECK(rig.bus.stats(3).absences == 1);
+  // Skipped: while absent, every request to servo 3 is a probe, one every K cycles.
+  const ServoStats before = rig.bus.stats(3);
+  int absent_cycles = 0, probed = 0;
+  while (elapsed_s(t0) < 1.0) {
+    const GroupResult g = rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
+    ++absent_cycles;
+    probed += g.probed;
+    CHECK(g.probed <= 1);
+    CHECK(g.ok_count == 5);
+    CHECK(replies[2].status == Status::timeout);
+    CHECK(replies[2].absent);  // a failed probe leaves the slot absent
+  }
+  const ServoStats during = rig.bus.stats(3);
+  REQUIRE(absent_cycles >= 2 * k);
+  CHECK(during.probes - before.probes == static_cast<std::uint32_t>(probed));
+  CHECK(during.timeouts - before.timeouts == during.probes - before.probes);  // no group-read timeouts
+  CHECK(during.skipped - before.skipped == static_cast<std::uint32_t>(absent_cycles));
+  CHECK(probed >= absent_cycles / k - 1);
+  CHECK(probed <= absent_cycles / k + 1);
+  CHECK(rig.bus.health(3).absent);
+  // Revived (the simulator's clock started before t0): back within one re-probe period.
+  while (elapsed_s(t0) < 1.7) usleep(10000);
+  int back_after = 0;
+  while (rig.bus.health(3).absent && back_after <= 2 * k) {
+    rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
+    ++back_after;
+  }
+  CHECK(back_after <= k);
+  CHECK(replies[2].data_ok(Protocol::v2));  // the probe's data is that cycle's reading
+  const GroupResult g = rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
+  CHECK(g.ok_count == 6);
+  CHECK(g.absent == 0);
+  CHECK(rig.bus.stats(3).skipped == during.skipped + static_cast<std::uint32_t>(back_after));  // asked again
+}
+
+TEST_CASE("bus health: the derived re-probe period keeps a failed probe within its share of the wire time",
+          "[dxl][bus][health]") {
+  SerialPort port;  // never opened: nothing is sent
+  Bus<SerialPort> bus(port, test_config());
+  for (std::uint32_t baud : {57600u, 1000000u, 4000000u}) {
+    for (std::uint32_t delay_us : {0u, 500u}) {
+      BusConfig c = test_config();
+      c.baud = baud;
+      c.return_delay_us = delay_us;
+      bus.set_config(c);
+      const std::int64_t group_ns = 20 * (std::int64_t{delay_us} * 1000 + wire_time_ns(15, baud));
+      const std::uint32_t k = bus.reprobe_cycles(4, group_ns);
+      const double probe_ns = static_cast<double>(bus.probe_timeout_ns(4));
+      INFO("baud " << baud << " return delay " << delay_us << " K " << k);
+      // The probe: request and reply on the wire, the return delay and one USB frame.
+      CHECK(bus.probe_timeout_ns(4) ==
+            wire_time_ns(14, baud) + wire_time_ns(15, baud) + std::int64_t{delay_us} * 1000 + 1000000);
+      CHECK(k >= c.health.absent_after_misses);
+      CHECK(probe_ns / k <= 0.05 * static_cast<double>(group_ns) + 1.0);
+      // ... and K is the smallest such period (unless N sets it).
+      if (k > c.health.absent_after_misses) CHECK(probe_ns / (k - 1) > 0.05 * static_cast<double>(group_ns));
+    }
+  }
+}
+
+TEST_CASE("bus health: a cycle never exceeds its budget by more than one short timeout", "[dxl][bus][health]") {
+  // Servo 3 dead, the last one (6) drops half its replies, so reads end on deadlines; retries
+  // and the margin (60 ms each) would take far longer than the 12 ms budget.
+  BusConfig config = health_config(4, 3);
+  config.turnaround_us = 60000;
+  config.health.usb_frame_us = 1000;
+  const std::vector<std::string> faults = {"--fault", "dead:3", "--fault", "drop:6:0.5", "--seed", "3"};
+  const auto ids = ids_1_to(6);
+  std::uint8_t data[24];
+  ServoReply replies[6];
+  auto run = [&](std::uint32_t budget_us, std::vector<double>& cycle_ms, int& last_missing) {
+    BusConfig c = config;
+    c.cycle_budget_us = budget_us;
+    Rig rig(6, faults, c);
+    for (int cycle = 0; cycle < 30; ++cycle) {
+      const std::int64_t t = monotonic_ns();
+      rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
+      cycle_ms.push_back(static_cast<double>(monotonic_ns() - t) * 1e-6);
+      CHECK(replies[0].data_ok(Protocol::v2));
+      last_missing += replies[5].status == Status::ok ? 0 : 1;
+    }
+    return rig.bus.probe_timeout_ns(4);
+  };
+  std::vector<double> bounded, unbounded;
+  int missing_bounded = 0, missing_unbounded = 0;
+  const double budget_ms = 12;
+  const double probe_ms = static_cast<double>(run(12000, bounded, missing_bounded)) * 1e-6;
+  run(0, unbounded, missing_unbounded);
+  std::sort(bounded.begin(), bounded.end());
+  INFO("bounded cycles [ms]: median " << bounded[15] << " max " << bounded.back() << ", probe " << probe_ms);
+  // Wide slack for a loaded machine, still far below one 60 ms margin.
+  CHECK(bounded[15] <= budget_ms + probe_ms + 5);
+  CHECK(bounded.back() <= budget_ms + probe_ms + 30);
+  CHECK(missing_bounded > 0);  // what did not arrive in time is missing for that cycle
+  // Without a budget the first cycles wait out the 60 ms margin (the dead servo's retries).
+  CHECK(*std::max_element(unbounded.begin(), unbounded.end()) >= 60);
+}
+
+namespace {
+/// A joint map: the OP3 legs plus `extra` lines, written to a temporary file.
+std::string map_with(const std::string& extra) {
+  std::ifstream in(CAPSTEP_DXL_MAPS "/op3.txt");
+  std::stringstream text;
+  text << in.rdbuf() << extra;
+  char path[] = "/tmp/capstep_dxl_map_XXXXXX";
+  const int fd = mkstemp(path);
+  REQUIRE(fd >= 0);
+  const std::string s = text.str();
+  REQUIRE(write(fd, s.data(), s.size()) == static_cast<ssize_t>(s.size()));
+  close(fd);
+  return path;
+}
+
+long json_number(const std::string& json, const std::string& key) {
+  const std::size_t at = json.find("\"" + key + "\":");
+  return at == std::string::npos ? -1 : std::strtol(json.c_str() + at + key.size() + 3, nullptr, 10);
+}
+
+/// The steps count in the fault_hold line on stderr, -1 without one.
+long steps_at_fault(const std::string& err) {
+  const std::size_t at = err.find("fault_hold: leg servo");
+  if (at == std::string::npos) return -1;
+  const std::size_t after = err.find(" after ", at);
+  return after == std::string::npos ? -1 : std::strtol(err.c_str() + after + 7, nullptr, 10);
+}
+}  // namespace
+
+TEST_CASE("walk: a dead or shut-down leg servo makes the walker hold its pose, a dead arm servo does not stop it",
+          "[dxl][walk][health]") {
+  const std::vector<std::string> common = {"--map", "", "--rate", "50", "--soft-start", "0.3", "--vx", "0.1",
+                                           "--duration", "3.0", "--no-stdin", "--turnaround-us", "40000"};
+  auto walk = [&](int servos, const std::string& map, const std::string& fault) {
+    SimProcess sim(CAPSTEP_DXL_SIM, sim_args(servos, {"--first-id", "7", "--tau", "0.02", "--fault", fault}));
+    REQUIRE(!sim.path().empty());
+    std::vector<std::string> args = common;
+    args[1] = map;
+    args.insert(args.begin(), {"--port", sim.path()});
+    return run_walk(args, {}, 0);
+  };
+  // fault_hold by `joint` for `why` (the stderr report), and no step after it.
+  auto check_fault_hold = [](const WalkRun& r, const std::string& joint, const std::string& why) {
+    INFO(r.err << r.out);
+    REQUIRE(r.code == 0);
+    CHECK(r.out.find("\"state\":\"fault_hold\"") != std::string::npos);
+    CHECK(r.out.find("\"fault_joint\":\"" + joint + "\"") != std::string::npos);
+    CHECK(r.err.find(why) != std::string::npos);
+    const long at_fault = steps_at_fault(r.err);
+    REQUIRE(at_fault >= 0);
+    CHECK(json_number(r.out, "steps") == at_fault);  // stopped stepping
+  };
+  SECTION("the right knee dies mid-run: fault_hold, no more steps, the loop keeps its rate") {
+    const WalkRun r = walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "dead:13:1.5");
+    check_fault_hold(r, "r_knee", "servo 13 (r_knee) absent");
+    // A dead servo costing a 40 ms timeout a cycle would hold the loop under 25 Hz.
+    CHECK(json_number(r.out, "cycles") >= 0.6 * 50 * 3.0);
+  }
+  SECTION("a leg servo in hardware-error shutdown (torque off): fault_hold") {
+    check_fault_hold(walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "alert:15"), "r_ank_pitch",
+                     "servo 15 (r_ank_pitch) in shutdown");
+  }
+  SECTION("an arm servo dies: reported, and the walk goes on to its normal stop") {
+    const std::string map = map_with("l_sho_pitch    19     1        0.0             -1.5     1.5      0.0\n");
+    const WalkRun r = walk(13, map, "dead:19:1.0");
+    std::remove(map.c_str());
+    INFO(r.err << r.out);
+    REQUIRE(r.code == 0);
+    CHECK(r.err.find("servo 19 (l_sho_pitch) absent") != std::string::npos);
+    CHECK(r.err.find("not a leg joint, walking on") != std::string::npos);
+    CHECK(r.out.find("\"fault_joint\":null") != std::string::npos);
+    CHECK(r.out.find("\"stale\":[\"l_sho_pitch\"]") != std::string::npos);
+    CHECK(r.out.find("\"state\":\"standing\"") != std::string::npos);
+    CHECK(json_number(r.out, "steps") >= 4);
+  }
 }

@@ -428,9 +428,9 @@ int main(int argc, char** argv) {
       if (leg && fault_joint < 0 && stale[i] > stale_cycles) {
         fault_joint = static_cast<int>(i);
         std::fprintf(stderr,
-                     "capstep_dxl_walk: fault_hold: leg servo %u (%s) lost while %s; the walker stops stepping and "
-                     "every servo holds its last target\n",
-                     ids[i], joints[i].name.c_str(), capstep::gait::to_string(source.state()));
+                     "capstep_dxl_walk: fault_hold: leg servo %u (%s) lost while %s after %ld steps; the walker "
+                     "stops stepping and every servo holds its last target\n",
+                     ids[i], joints[i].name.c_str(), capstep::gait::to_string(source.state()), source.steps());
       }
     }
     ++cycles;
