@@ -239,12 +239,14 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
   struct Run {
     double hz = 0, hz_after_detection = 0, max_cycle_ms = 0;
     unsigned long cycles = 0, failed_reads = 0, retried = 0, probes = 0;
-    std::string events;  // health transitions: {"id", "cycle", "t_s", "absent"}
+    std::string events;  // health transitions: {"id", "cycle", "t_s", "absent"[, "failed_probe_cycle"]}
   };
   auto run = [&](bool fast) {
     Run r;
     bus.reset_stats();
     bool was_absent[64] = {};
+    std::uint32_t probes_before[64] = {};
+    unsigned long failed_probe_cycle[64] = {};  // the last probe that found the servo still absent
     const std::int64_t t0 = monotonic_ns();
     std::int64_t detected_ns = -1;
     unsigned long detected_cycle = 0;
@@ -263,16 +265,25 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
       const std::int64_t now = monotonic_ns();
       r.max_cycle_ms = std::max(r.max_cycle_ms, static_cast<double>(now - cycle_start) * 1e-6);
       for (std::size_t i = 0; i < n; ++i) {
+        const bool probed = bus.stats(ids[i]).probes != probes_before[i];
+        probes_before[i] = bus.stats(ids[i]).probes;
+        if (probed && bus.health(ids[i]).absent) failed_probe_cycle[i] = c + 1;
         if (bus.health(ids[i]).absent == was_absent[i]) continue;
         was_absent[i] = !was_absent[i];
         if (was_absent[i] && detected_ns < 0) {
           detected_ns = now;
           detected_cycle = c + 1;
         }
-        char event[96];
-        std::snprintf(event, sizeof event, "%s{\"id\":%u, \"cycle\":%lu, \"t_s\":%.3f, \"absent\":%s}",
+        char event[128];
+        std::snprintf(event, sizeof event, "%s{\"id\":%u, \"cycle\":%lu, \"t_s\":%.3f, \"absent\":%s",
                       r.events.empty() ? "" : ", ", ids[i], c + 1, static_cast<double>(now - t0) * 1e-9,
                       was_absent[i] ? "true" : "false");
+        r.events += event;
+        if (!was_absent[i] && failed_probe_cycle[i] > 0) {
+          std::snprintf(event, sizeof event, ", \"failed_probe_cycle\":%lu", failed_probe_cycle[i]);
+          r.events += event;
+        }
+        std::snprintf(event, sizeof event, "}");
         r.events += event;
       }
     }
