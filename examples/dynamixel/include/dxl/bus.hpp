@@ -153,13 +153,7 @@ class Bus {
   /// Reads `length` bytes at `address` of one servo into `out`.
   ServoReply read(std::uint8_t id, std::uint16_t address, std::uint16_t length,
                   std::uint8_t* out) noexcept {
-    if (length == 0 || length > 255 || out == nullptr) return {Status::invalid_parameter, 0};
-    const Encoded e = v2() ? p2::encode_read(id, address, length, tx_, sizeof tx_)
-                           : (address > 255 ? Encoded{0, Status::invalid_parameter}
-                                            : p1::encode_read(id, static_cast<std::uint8_t>(address),
-                                                              static_cast<std::uint8_t>(length), tx_,
-                                                              sizeof tx_));
-    return single(e, id, length, out, status_bytes(length));
+    return read_bounded(id, address, length, out, margin_ns(), no_limit);
   }
 
   /// Writes `size` bytes at `address` and waits for the servo's status.
@@ -226,7 +220,7 @@ class Bus {
   /// The short timeout [ns] of a re-probe reading `length` bytes (HealthPolicy).
   std::int64_t probe_timeout_ns(std::uint16_t length) const noexcept {
     if (config_.health.probe_timeout_us > 0) return std::int64_t{config_.health.probe_timeout_us} * 1000;
-    return wire_time_ns(v2() ? 14 : 8, config_.baud) + reply_time_ns(status_bytes(length)) + frame_ns();
+    return read_exchange_ns(length) + frame_ns();
   }
   /// K: cycles between two re-probes of one absent servo, for a group whose replies take
   /// `group_reply_ns` on the wire (HealthPolicy).
@@ -250,6 +244,10 @@ class Bus {
   std::int64_t margin_ns() const noexcept {
     return static_cast<std::int64_t>(config_.turnaround_us) * 1000;
   }
+  /// A single read of `length` bytes on the wire: request (2.0: 14 bytes, 1.0: 8), return delay, reply.
+  std::int64_t read_exchange_ns(std::uint16_t length) const noexcept {
+    return wire_time_ns(v2() ? 14 : 8, config_.baud) + reply_time_ns(status_bytes(length));
+  }
   std::int64_t frame_ns() const noexcept { return std::int64_t{config_.health.usb_frame_us} * 1000; }
   std::int64_t reply_time_ns(std::size_t bytes) const noexcept {
     return static_cast<std::int64_t>(config_.return_delay_us) * 1000 +
@@ -265,28 +263,20 @@ class Bus {
   /// After a transaction that ended without every reply, a late reply may still be on its way
   /// (USB latency timers buffer for up to 16 ms): wait until the line has been quiet for a
   /// window (bounded) so it cannot be taken for an answer to the next request. The window counts
-  /// from the last byte or the missed deadline, so time spent between transactions counts; the
-  /// wait ends by `limit` (the cycle's end) even if the window is not over, to go on next time.
+  /// from the last byte or the missed deadline, so time between transactions counts. A window
+  /// that cannot end by `limit` (the cycle's budget) is not waited for in this cycle: waiting part
+  /// of it would only eat the budget, and replies are still matched by ID.
   void drain_late_replies(std::int64_t limit) noexcept {
     std::int64_t quiet = margin_ns();  // what a late reply can lag by, as for the deadlines
     quiet = quiet < 1000000 ? 1000000 : (quiet > 20000000 ? 20000000 : quiet);
-    std::int64_t give_up = monotonic_ns() + 4 * quiet;
-    const bool cut = give_up > limit;
-    if (cut) give_up = limit;
+    const std::int64_t give_up = monotonic_ns() + 4 * quiet;  // a chattering line
     for (;;) {
       const std::int64_t quiet_end = quiet_since_ns_ + quiet;
+      if (quiet_end > limit) return;  // not in this cycle: again before the next transaction
       const std::int64_t now = monotonic_ns();
-      const bool window = quiet_end <= give_up;  // the window can end before giving up
-      if (now >= quiet_end) break;               // a whole quiet window
-      if (now < give_up) {
-        if (port_.read_some(rx_, sizeof rx_, window ? quiet_end : give_up).status == Status::ok) {
-          quiet_since_ns_ = monotonic_ns();
-          continue;
-        }
-        if (window) break;  // quiet until the window's end
-      }
-      if (cut) return;  // out of budget: drain on before the next transaction
-      break;            // bounded as before: give up on a chattering line
+      if (now >= quiet_end || now >= give_up) break;
+      if (port_.read_some(rx_, sizeof rx_, quiet_end).status != Status::ok) break;  // quiet to its end
+      quiet_since_ns_ = monotonic_ns();
     }
     dirty_ = false;
   }
@@ -335,13 +325,20 @@ class Bus {
     return single(e, id, length, out, reply_bytes, margin_ns(), no_limit);
   }
 
-  /// A single read of one slot, bounded by `margin` and `limit` (retries and probes).
+  /// A single read with its reply margin and a limit for its deadline (retries and probes).
+  ServoReply read_bounded(std::uint8_t id, std::uint16_t address, std::uint16_t length, std::uint8_t* out,
+                          std::int64_t margin, std::int64_t limit) noexcept {
+    if (length == 0 || length > 255 || out == nullptr) return {Status::invalid_parameter, 0};
+    const Encoded e = v2() ? p2::encode_read(id, address, length, tx_, sizeof tx_)
+                           : (address > 255 ? Encoded{0, Status::invalid_parameter}
+                                            : p1::encode_read(id, static_cast<std::uint8_t>(address),
+                                                              static_cast<std::uint8_t>(length), tx_,
+                                                              sizeof tx_));
+    return single(e, id, length, out, status_bytes(length), margin, limit);
+  }
   ServoReply read_slot(const BulkReadItem& item, std::uint8_t* out, std::int64_t margin,
                        std::int64_t limit) noexcept {
-    const Encoded e = v2() ? p2::encode_read(item.id, item.address, item.length, tx_, sizeof tx_)
-                           : p1::encode_read(item.id, static_cast<std::uint8_t>(item.address),
-                                             static_cast<std::uint8_t>(item.length), tx_, sizeof tx_);
-    return single(e, item.id, item.length, out, status_bytes(item.length), margin, limit);
+    return read_bounded(item.id, item.address, item.length, out, margin, limit);
   }
 
   /// Receives status packets for items[0..count) in order until all are in, the last one has
@@ -586,8 +583,7 @@ class Bus {
     // A missed probe leaves no late-reply drain: the absent servo is in no request until its next
     // probe, and replies are matched by ID, so its late reply can only be dropped.
     probing_ = true;
-    const std::int64_t wire_ns = wire_time_ns(v2() ? 14 : 8, config_.baud) + reply_time_ns(status_bytes(item.length));
-    const std::int64_t margin = probe_timeout_ns(item.length) - wire_ns;
+    const std::int64_t margin = probe_timeout_ns(item.length) - read_exchange_ns(item.length);
     const ServoReply r = read_slot(item, data_out + offsets_[pick], margin > 0 ? margin : 0, cycle_end);
     probing_ = false;
     if (r.status == Status::timeout) {
