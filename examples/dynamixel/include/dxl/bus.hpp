@@ -262,21 +262,30 @@ class Bus {
 
   /// After a transaction that ended without every reply, a late reply may still be on its way
   /// (USB latency timers buffer for up to 16 ms): wait until the line has been quiet for a
-  /// window (bounded) so it cannot be taken for an answer to the next request. The window counts
-  /// from the last byte or the missed deadline, so time between transactions counts. A window
-  /// that cannot end by `limit` (the cycle's budget) is not waited for in this cycle: waiting part
-  /// of it would only eat the budget, and replies are still matched by ID.
+  /// window (bounded) so it cannot be taken for an answer to the next request (a late reply of
+  /// the last servo would end the next read early). The window counts from the last byte or the
+  /// missed deadline, so time between transactions counts; the wait ends by `limit` (the cycle's
+  /// budget, less the transaction's own time) even if the window is not over, to go on next time.
   void drain_late_replies(std::int64_t limit) noexcept {
     std::int64_t quiet = margin_ns();  // what a late reply can lag by, as for the deadlines
     quiet = quiet < 1000000 ? 1000000 : (quiet > 20000000 ? 20000000 : quiet);
-    const std::int64_t give_up = monotonic_ns() + 4 * quiet;  // a chattering line
+    std::int64_t give_up = monotonic_ns() + 4 * quiet;  // a chattering line
+    const bool cut = give_up > limit;
+    if (cut) give_up = limit;
     for (;;) {
       const std::int64_t quiet_end = quiet_since_ns_ + quiet;
-      if (quiet_end > limit) return;  // not in this cycle: again before the next transaction
       const std::int64_t now = monotonic_ns();
-      if (now >= quiet_end || now >= give_up) break;
-      if (port_.read_some(rx_, sizeof rx_, quiet_end).status != Status::ok) break;  // quiet to its end
-      quiet_since_ns_ = monotonic_ns();
+      if (now >= quiet_end) break;  // a whole quiet window
+      if (now >= give_up) {
+        if (cut) return;  // out of budget: drain on before the next transaction
+        break;            // bounded as before: give up on a chattering line
+      }
+      const std::int64_t until = quiet_end < give_up ? quiet_end : give_up;
+      if (port_.read_some(rx_, sizeof rx_, until).status == Status::ok) {
+        quiet_since_ns_ = monotonic_ns();
+      } else if (until == quiet_end) {
+        break;  // quiet to the window's end
+      }
     }
     dirty_ = false;
   }
