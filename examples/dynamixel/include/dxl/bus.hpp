@@ -13,8 +13,8 @@
 //
 // Health (HealthPolicy): each group read is one control cycle. A servo silent for N cycles in a
 // row is marked absent: group reads leave it out of the request and report its slot `absent`
-// at no wire cost, and it is re-probed with a single read of its slot every K cycles, at most
-// one probe per cycle, with a short timeout (its wire time plus one USB frame). A cycle budget
+// at no wire cost, and it is re-probed every K cycles with a short timeout (its wire time plus
+// one USB frame); the servos due in a cycle share one probe request, so one short timeout. A cycle budget
 // (the control period) bounds the retries and drains: what has not arrived in time is reported
 // missing, and a cycle overruns its budget by at most one probe timeout.
 // Nothing here allocates.
@@ -108,7 +108,7 @@ struct GroupResult {
   std::uint16_t ok_count;  ///< servos whose data is usable (ServoReply::data_ok)
   std::uint16_t retried;   ///< individual re-reads made
   std::uint16_t absent = 0;  ///< slots not asked (servo marked absent)
-  std::uint16_t probed = 0;  ///< re-probes made (at most one per cycle)
+  std::uint16_t probed = 0;  ///< absent servos re-probed (in one request: one short timeout at most)
 };
 
 struct PingResult {
@@ -478,7 +478,6 @@ class Bus {
     const std::int64_t cycle_end =
         config_.cycle_budget_us > 0 ? cycle_start + std::int64_t{config_.cycle_budget_us} * 1000 : no_limit;
     ++cycle_;
-    const bool fast_reply = kind == Kind::fast_sync || kind == Kind::fast_bulk;
     GroupResult result{Status::ok, 0, 0};
     std::int64_t all_replies_ns = 0;  // the group's reply wire time, absent servos included
     std::size_t offset = 0, asked = 0;
@@ -498,7 +497,7 @@ class Bus {
       ++asked;
     }
     if (asked > 0) {
-      read_asked(kind, asked, cycle_end, data_out, fast_reply);
+      read_asked(kind, asked, cycle_end, data_out, margin_ns());
       for (std::size_t j = 0; j < asked; ++j) {
         // Retry policy: re-read only the servos that failed, one at a time, while a short
         // timeout still fits in the cycle.
@@ -513,7 +512,7 @@ class Bus {
         note_cycle(asked_[j].id, asked_replies_[j], reprobe_cycles(asked_[j].length, all_replies_ns));
       }
     }
-    result.probed = probe(items, count, data_out, replies, all_replies_ns, cycle_end);
+    result.probed = probe(kind, items, count, data_out, replies, all_replies_ns, cycle_end);
     for (std::size_t i = 0; i < count; ++i) {
       if (replies[i].data_ok(config_.protocol)) ++result.ok_count;
       if (replies[i].status == Status::ok) {
@@ -527,7 +526,8 @@ class Bus {
 
   /// The group request for the asked servos, replies into asked_replies_.
   void read_asked(Kind kind, std::size_t asked, std::int64_t cycle_end, std::uint8_t* data_out,
-                  bool fast_reply) noexcept {
+                  std::int64_t margin) noexcept {
+    const bool fast_reply = kind == Kind::fast_sync || kind == Kind::fast_bulk;
     std::int64_t expected_ns = 0;
     for (std::size_t j = 0; j < asked; ++j) {
       expected_ns += reply_time_ns(fast_reply ? asked_[j].length + fast::block_overhead
@@ -535,7 +535,7 @@ class Bus {
     }
     if (fast_reply) expected_ns += wire_time_ns(fast::header_bytes, config_.baud);
     std::int64_t deadline = 0;
-    const Status s = send(encode_group(kind, asked), deadline, expected_ns, margin_ns(), cycle_end);
+    const Status s = send(encode_group(kind, asked), deadline, expected_ns, margin, cycle_end);
     if (s != Status::ok) {
       for (std::size_t j = 0; j < asked; ++j) asked_replies_[j] = {s, 0};
       return;
@@ -576,31 +576,36 @@ class Bus {
     }
   }
 
-  /// Re-probes the absent servo of this group whose probe is most overdue (at most one per
-  /// cycle, so a cycle carries at most one short timeout). Returns the probes made (0 or 1).
-  std::uint16_t probe(const BulkReadItem* items, std::size_t count, std::uint8_t* data_out,
+  /// Re-probes the absent servos of this group whose probe is due, all in one group request of
+  /// this cycle's kind with the short timeout (its wire time plus the probe margin), so a cycle
+  /// carries at most one short timeout however many are due. Returns the servos probed.
+  std::uint16_t probe(Kind kind, const BulkReadItem* items, std::size_t count, std::uint8_t* data_out,
                       ServoReply* replies, std::int64_t all_replies_ns, std::int64_t cycle_end) noexcept {
-    std::size_t pick = count;
+    std::size_t due = 0;
     for (std::size_t i = 0; i < count; ++i) {
       const ServoHealth& h = health_[items[i].id];
       if (!h.absent || static_cast<std::int32_t>(cycle_ - h.next_probe_cycle) < 0) continue;
-      if (pick == count || static_cast<std::int32_t>(h.next_probe_cycle - health_[items[pick].id].next_probe_cycle) < 0) pick = i;
+      asked_[due] = items[i];
+      asked_offsets_[due] = offsets_[i];
+      asked_index_[due] = static_cast<std::uint8_t>(i);
+      ++stats_[items[i].id].probes;
+      ++due;
     }
-    if (pick == count) return 0;
-    const BulkReadItem& item = items[pick];
-    ++stats_[item.id].probes;
-    // A missed probe leaves no late-reply drain: the absent servo is in no request until its next
+    if (due == 0) return 0;
+    // A missed probe leaves no late-reply drain: an absent servo is in no request until its next
     // probe, and replies are matched by ID, so its late reply can only be dropped.
     probing_ = true;
-    const std::int64_t margin = probe_timeout_ns(item.length) - read_exchange_ns(item.length);
-    const ServoReply r = read_slot(item, data_out + offsets_[pick], margin > 0 ? margin : 0, cycle_end);
+    const std::int64_t margin = probe_timeout_ns(asked_[0].length) - read_exchange_ns(asked_[0].length);
+    read_asked(kind, due, cycle_end, data_out, margin > 0 ? margin : 0);
     probing_ = false;
-    if (r.status == Status::timeout) {
-      health_[item.id].next_probe_cycle = cycle_ + reprobe_cycles(item.length, all_replies_ns);
-      return 1;
+    for (std::size_t j = 0; j < due; ++j) {
+      if (asked_replies_[j].status == Status::timeout) {
+        health_[asked_[j].id].next_probe_cycle = cycle_ + reprobe_cycles(asked_[j].length, all_replies_ns);
+      } else {
+        replies[asked_index_[j]] = asked_replies_[j];  // back: account() re-admitted it
+      }
     }
-    replies[pick] = r;  // back: account() re-admitted it
-    return 1;
+    return static_cast<std::uint16_t>(due);
   }
 
   void account(const BulkReadItem* items, const ServoReply* replies, std::size_t count) noexcept {
