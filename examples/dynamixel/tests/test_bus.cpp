@@ -686,6 +686,20 @@ BusConfig health_config(std::uint16_t reprobe_cycles, std::uint8_t retries = 1) 
 }
 
 double elapsed_s(std::int64_t since_ns) { return static_cast<double>(monotonic_ns() - since_ns) * 1e-9; }
+
+/// Waits until `revived_s` after `t0`, then runs sync read cycles of servos 1..6 until `id` is
+/// back (at most 2 * k + 1); returns the cycles it took.
+int cycles_until_back(Rig& rig, std::uint8_t id, std::int64_t t0, double revived_s, int k, std::uint8_t* data,
+                      ServoReply* replies) {
+  while (elapsed_s(t0) < revived_s) usleep(10000);
+  const auto ids = ids_1_to(6);
+  int cycles = 0;
+  while (rig.bus.health(id).absent && cycles <= 2 * k) {
+    rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
+    ++cycles;
+  }
+  return cycles;
+}
 }  // namespace
 
 TEST_CASE("bus health: a dead servo is detected, skipped, re-probed and re-admitted", "[dxl][bus][health]") {
@@ -728,18 +742,38 @@ TEST_CASE("bus health: a dead servo is detected, skipped, re-probed and re-admit
   CHECK(probed <= absent_cycles / k + 1);
   CHECK(rig.bus.health(3).absent);
   // Revived (the simulator's clock started before t0): back within one re-probe period.
-  while (elapsed_s(t0) < 1.7) usleep(10000);
-  int back_after = 0;
-  while (rig.bus.health(3).absent && back_after <= 2 * k) {
-    rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
-    ++back_after;
-  }
+  const int back_after = cycles_until_back(rig, 3, t0, 1.7, k, data, replies);
   CHECK(back_after <= k);
   CHECK(replies[2].data_ok(Protocol::v2));  // the probe's data is that cycle's reading
   const GroupResult g = rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
   CHECK(g.ok_count == 6);
   CHECK(g.absent == 0);
   CHECK(rig.bus.stats(3).skipped == during.skipped + static_cast<std::uint32_t>(back_after));  // asked again
+}
+
+TEST_CASE("bus health: servos due together share one probe request and come back together", "[dxl][bus][health]") {
+  constexpr std::uint16_t k = 4;
+  Rig rig(6, {"--fault", "dead:2:0:1.0", "--fault", "dead:5:0:1.0"}, health_config(k, 0));
+  const std::int64_t t0 = monotonic_ns();
+  const auto ids = ids_1_to(6);
+  std::uint8_t data[24];
+  ServoReply replies[6];
+  for (int cycle = 0; cycle < 3; ++cycle) rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
+  REQUIRE(rig.bus.health(2).absent);
+  REQUIRE(rig.bus.health(5).absent);
+  int probing_cycles = 0;
+  while (elapsed_s(t0) < 0.6) {
+    const std::uint64_t writes = rig.port.stats().write_calls;
+    const GroupResult g = rig.bus.sync_read(132, 4, ids.data(), 6, data, replies);
+    CHECK((g.probed == 0 || g.probed == 2));
+    CHECK(rig.port.stats().write_calls - writes == (g.probed > 0 ? 2u : 1u));  // the group read, one probe
+    probing_cycles += g.probed > 0 ? 1 : 0;
+  }
+  CHECK(probing_cycles >= 2);
+  CHECK(cycles_until_back(rig, 2, t0, 1.2, k, data, replies) <= k);
+  CHECK(!rig.bus.health(5).absent);  // in the same probe
+  CHECK(replies[1].data_ok(Protocol::v2));
+  CHECK(replies[4].data_ok(Protocol::v2));
 }
 
 TEST_CASE("bus health: the derived re-probe period keeps a failed probe within its share of the wire time",
