@@ -111,6 +111,13 @@ CAPSTEP_${part}_INSTANCES(, ${scalar})
   target_link_libraries(capstep_walker_instances PUBLIC capstep::capstep PRIVATE capstep_warnings)
   target_compile_definitions(capstep_walker_instances PUBLIC CAPSTEP_EXTERN_TEMPLATES EIGEN_RUNTIME_NO_MALLOC)
 endif()
+# The two-pendulum plant and closed-loop walk of the capture-step controller
+# (examples/pendulum_sim/capstep/sim): a test and example harness with its own pass rules, used by
+# the capture-step tests, the benchmarks and examples/02_lipm_walk. Not part of the installed
+# library.
+add_library(capstep_pendulum_sim INTERFACE)
+target_include_directories(capstep_pendulum_sim INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/examples/pendulum_sim)
+target_link_libraries(capstep_pendulum_sim INTERFACE capstep::capstep)
 if(CAPSTEP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -19,4 +19,4 @@ target_sources(capstep_bench PRIVATE bench_curves.cpp)
 
 # The walker: per-cycle update and motion generator (the walker compiled once, CMakeLists.txt).
 target_sources(capstep_bench PRIVATE bench_walker.cpp)
-target_link_libraries(capstep_bench PRIVATE capstep_walker_instances)
+target_link_libraries(capstep_bench PRIVATE capstep_walker_instances capstep_pendulum_sim)

@@ -11,6 +11,7 @@ if(CAPSTEP_BUILD_TESTS)
   add_test(NAME example_03_leg_ik COMMAND capstep_03_leg_ik)
 endif()
 capstep_add_example(capstep_lipm_walk 02_lipm_walk/main.cpp)
+target_link_libraries(capstep_lipm_walk PRIVATE capstep_pendulum_sim)
 if(CAPSTEP_BUILD_TESTS)
   # The example's command line and JSON (README "capstep_lipm_walk").
   add_test(NAME example_lipm_walk_push_recovered

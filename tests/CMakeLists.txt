@@ -46,6 +46,10 @@ capstep_add_test(test_capture_balance capture_step/test_balance.cpp)
 capstep_add_test(test_capture_observer capture_step/test_observer.cpp)
 capstep_add_test(test_capture_controller capture_step/test_controller.cpp)
 capstep_add_test(test_capture_capturability capture_step/test_capturability.cpp)
+foreach(t IN ITEMS test_capture_reference test_capture_balance test_capture_observer test_capture_controller
+               test_capture_capturability)
+  target_link_libraries(${t} PRIVATE capstep_pendulum_sim)
+endforeach()
 # Extreme finite inputs over every lipm / capture_step / curves function: finite outputs, a
 # documented status; the large-T^ balance and the overflow-free forms against long double.
 capstep_add_test(test_extreme_inputs test_extreme_inputs.cpp)

@@ -1,7 +1,7 @@
 // capstep_lipm_walk: the capture-step controller walking the two-pendulum plant in closed loop
 // (RK4 at 1 kHz, controller at --rate), with pushes, measurement noise, CSV log, gnuplot plot and
 // a push-recovery sweep. Prints one JSON object on stdout; the rules for "fell" and "recovered"
-// are in include/capstep/sim/lipm_walk.hpp and the README.
+// are in examples/pendulum_sim/capstep/sim/lipm_walk.hpp and the README.
 //
 //   capstep_lipm_walk [--vx M_S] [--vy M_S] [--duration S] [--rate HZ] [--balance on|off]
 //                     [--push T:DVX:DVY]... [--noise SIGMA_M] [--seed N] [--csv FILE] [--plot FILE]

@@ -5,9 +5,9 @@
 // foot and CoM along the curves), the closed-form IK of both legs and the gravity-load
 // feed-forward (as the simulation runs it) -> 12 joint targets.
 //
-// Inputs: the velocity command (vx, vy [m/s], vyaw [rad/s]) and a number of cycles (20..120) the
+// Inputs: the velocity command (vx, vy [m/s], vyaw [rad/s]) and a number of cycles (96..120) the
 // walker ran before, untimed, at 100 Hz from standing with perfect servos (measured = last
-// target); the timed call is the next cycle. Outputs: the 12 joint targets [rad], the walker
+// target); the timed call is the next cycle, a walking one. Outputs: the 12 joint targets [rad], the walker
 // state, the support leg, the exchange flag and the status.
 // Tolerance: the walker's own pendulum and controller carry ~1e-6 m of float rounding per cycle
 // where well-conditioned (capture_step.hpp), accumulated over <= 120 cycles of a contracting
@@ -81,7 +81,9 @@ struct WalkerCycle {
     in[1] = rng.uniform(-0.04, 0.04);
     in[2] = rng.uniform(-0.3, 0.3);
     // x.5 cycles: the int conversion is robust to the conditioning filter's input perturbation.
-    in[3] = 20.5 + static_cast<double>(static_cast<int>(rng.uniform(0.0, 100.999)));
+    // 96..120: past the CoM shift before the first step (StateMachineParams::shift_time, 0.8 s),
+    // so every timed cycle is a walking one, over one whole step (2 tau ~ 0.22 s) of phases.
+    in[3] = 96.5 + static_cast<double>(static_cast<int>(rng.uniform(0.0, 24.999)));
     return true;
   }
 };
