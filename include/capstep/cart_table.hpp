@@ -28,7 +28,7 @@ template <typename Scalar>
     detail::non_deduced<Scalar> gravity = standard_gravity<Scalar>) noexcept {
   if (!capstep::detail::all_finite(com, com_acceleration) || !std::isfinite(gravity)) {
     const Eigen::Matrix<Scalar, 2, 1> fallback =
-        com.template head<2>().allFinite() ? Eigen::Matrix<Scalar, 2, 1>(com.template head<2>())
+        capstep::detail::all_finite(com.template head<2>()) ? Eigen::Matrix<Scalar, 2, 1>(com.template head<2>())
                                            : Eigen::Matrix<Scalar, 2, 1>::Zero();
     return {fallback, Status::invalid_input};
   }

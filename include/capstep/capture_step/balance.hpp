@@ -322,9 +322,8 @@ template <typename Scalar>
   if (J_time_state != nullptr) J_time_state->setZero();
 
   const lipm::PlanarState<Scalar>& c = com_in_support;
-  if (!capstep::detail::all_finite(c.position, c.velocity) ||
-      !std::isfinite(remaining_nominal_time) || !capstep::detail::all_finite(ref.exchange.position) ||
-      !capstep::detail::all_finite(ref.exchange.velocity)) {
+  if (!capstep::detail::all_finite(c.position, c.velocity, remaining_nominal_time, ref.exchange.position,
+                                   ref.exchange.velocity)) {
     out.zmp.setZero();
     out.remaining_time = Scalar(2) * params.tau;
     out.end_of_step = ref.exchange;

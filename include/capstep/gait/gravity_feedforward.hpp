@@ -59,7 +59,7 @@ inline StaticTorques<Scalar, NumJoints> shared_static_torques(
     out.status = Status::invalid_parameter;
     return out;
   }
-  if (!capstep::detail::all_finite(up_in_root) || !std::isfinite(gravity) || !std::isfinite(share_a)) {
+  if (!capstep::detail::all_finite(up_in_root, gravity, share_a)) {
     out.status = Status::invalid_input;
     return out;
   }

@@ -29,6 +29,7 @@
 // writes CAPSTEP_WALKER_INSTANCES(, float) (and/or double) to compile them once.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -184,9 +185,9 @@ Walker<Scalar>::Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>
   // One bound per component: the gait's V^max caps the filter's (capture_step::reference would
   // clamp a faster command again, silently).
   CommandLimits<Scalar>& F = filter_.limits;
-  F.max_forward = F.max_forward < params_.limits.max_velocity_x ? F.max_forward : params_.limits.max_velocity_x;
-  F.max_backward = F.max_backward < params_.limits.max_velocity_x ? F.max_backward : params_.limits.max_velocity_x;
-  F.max_lateral = F.max_lateral < params_.limits.max_velocity_y ? F.max_lateral : params_.limits.max_velocity_y;
+  F.max_forward = std::min(F.max_forward, params_.limits.max_velocity_x);
+  F.max_backward = std::min(F.max_backward, params_.limits.max_velocity_x);
+  F.max_lateral = std::min(F.max_lateral, params_.limits.max_velocity_y);
   states_.params = params_.states;
   stand_pose();
 }
@@ -203,12 +204,13 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
 
   // The torso tilt from the IMU, for the state machine.
   const Mat3& R = in.world_from_torso;
-  const Scalar up = capstep::detail::all_finite(R) ? capstep::detail::clamp(R(2, 2), Scalar(-1), Scalar(1)) : Scalar(1);
+  const bool imu_finite = capstep::detail::all_finite(R);
+  const Scalar up = imu_finite ? capstep::detail::clamp(R(2, 2), Scalar(-1), Scalar(1)) : Scalar(1);
   StateInput<Scalar> si;
   si.walk_request = in.walk_in_place || filter_.current.vx != Scalar(0) || filter_.current.vy != Scalar(0) ||
                     filter_.current.vyaw != Scalar(0) ||
                     in.command.vx != Scalar(0) || in.command.vy != Scalar(0) || in.command.vyaw != Scalar(0);
-  si.torso_tilt = capstep::detail::all_finite(R) ? std::acos(up) : std::numeric_limits<Scalar>::quiet_NaN();
+  si.torso_tilt = imu_finite ? std::acos(up) : std::numeric_limits<Scalar>::quiet_NaN();
   si.dt = dt;
   si.frozen = in.frozen;
   si.reset = in.reset;

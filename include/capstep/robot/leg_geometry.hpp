@@ -149,7 +149,7 @@ template <typename Scalar>
   };
   for (int k = 0; k < 6; ++k) {
     const Scalar n = axes.joint[k].axis.norm();
-    if (!capstep::detail::all_finite(axes.joint[k].anchor) || !std::isfinite(n) || !(n > Scalar(0)))
+    if (!capstep::detail::all_finite(axes.joint[k].anchor, n) || !(n > Scalar(0)))
       return fail(LegGeometryIssue::bad_axis, k, -1, Scalar(0));
     line[k] = {axes.joint[k].anchor, axes.joint[k].axis / n};
     const Scalar dot = line[k].axis.dot(canonical[k]);
