@@ -36,6 +36,22 @@ add_library(capstep_warnings INTERFACE)
 target_compile_options(capstep_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${CAPSTEP_WARNINGS_AS_ERRORS}>:-Werror>)
 
+# The developer presets link capstep's own programs with lld where the compiler can use it: a
+# Debug test binary links about 7 times faster than with ld.bfd (docs/build_times.md). Off by
+# default: a user's build keeps the toolchain's linker.
+option(CAPSTEP_FAST_LINKER "Link capstep's own tests, benchmarks and examples with lld if available" OFF)
+if(CAPSTEP_IS_TOP_LEVEL AND CAPSTEP_FAST_LINKER)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -fuse-ld=lld)
+  check_cxx_source_compiles("int main() { return 0; }" CAPSTEP_HAVE_LLD)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  if(CAPSTEP_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  else()
+    message(STATUS "capstep: CAPSTEP_FAST_LINKER is on but the compiler cannot link with lld; using its default linker")
+  endif()
+endif()
+
 if(CAPSTEP_INSTALL)
   include(CMakePackageConfigHelpers)
   install(TARGETS capstep EXPORT capstepTargets)

@@ -75,7 +75,7 @@ void BM_capture_balance(benchmark::State& state) {
   capstep_bench::AllocationMeter allocs;
   for (auto _ : state) {
     const BalanceInput<Scalar>& in = inputs();
-    auto b = Jacobians ? cs::balance(p, in.ref, in.com, in.remaining, in.side, &J, &JT)
+    auto b = Jacobians ? cs::balance(p, in.ref, in.com, in.remaining, in.side, Scalar(0), &J, &JT)
                        : cs::balance(p, in.ref, in.com, in.remaining, in.side);
     benchmark::DoNotOptimize(b);
     benchmark::DoNotOptimize(J);

@@ -2,7 +2,8 @@
 # build, tests, benchmarks and examples need, only those that are missing.
 # The headers themselves need libeigen3-dev alone.
 CAPSTEP_DEPS_CORE="cmake ninja-build g++ libeigen3-dev"
-CAPSTEP_DEPS_TEST="catch2 librapidcheck-dev libbenchmark-dev liborocos-kdl-dev gnuplot-nox valgrind"
+# lld links the dev and asan presets' programs (CAPSTEP_FAST_LINKER).
+CAPSTEP_DEPS_TEST="catch2 librapidcheck-dev libbenchmark-dev liborocos-kdl-dev gnuplot-nox valgrind lld"
 
 capstep_install_deps() {
   local missing=()
@@ -20,6 +21,8 @@ capstep_install_deps() {
 # The suite's second compiler (asan-clang preset) and the Dynamixel parser's libFuzzer target
 # (examples/dynamixel/fuzz.sh); `time` for tests/compile_times.sh.
 CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST clang-14 libclang-rt-14-dev time"
+# The headers' formatting check (.clang-format, tests/run_all.sh).
+CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST clang-format-14"
 # The MuJoCo simulation (examples/sim, tests labelled `sim`).
 CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST libmujoco-dev"
 # ARM (bench/arm/cortex-m7 and bench/arm/aarch64-tests): cross compilers, QEMU, and the arm64

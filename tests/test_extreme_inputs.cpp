@@ -273,7 +273,7 @@ TEMPLATE_TEST_CASE("extreme inputs: params, reference, balance, viability and ca
     const S T_nominal = *extreme<S>(), earliest = *extreme<S>();
     FootstepJacobian<S> J;
     TimeJacobian<S> JT;
-    const Balance<S> b = balance(p, ref, com, T_nominal, side, &J, &JT, earliest);
+    const Balance<S> b = balance(p, ref, com, T_nominal, side, earliest, &J, &JT);
     RC_ASSERT(balance_defect(p, lambda, b) == 0);
     RC_ASSERT(J.allFinite());
     RC_ASSERT(JT.allFinite());

@@ -27,17 +27,16 @@ template <typename Scalar>
     const detail::non_deduced<Eigen::Matrix<Scalar, 3, 1>>& com_acceleration,
     detail::non_deduced<Scalar> gravity = standard_gravity<Scalar>) noexcept {
   if (!capstep::detail::all_finite(com, com_acceleration) || !std::isfinite(gravity)) {
-    const Eigen::Matrix<Scalar, 2, 1> fallback =
-        capstep::detail::all_finite(com.template head<2>()) ? Eigen::Matrix<Scalar, 2, 1>(com.template head<2>())
-                                           : Eigen::Matrix<Scalar, 2, 1>::Zero();
+    const Eigen::Matrix<Scalar, 2, 1> fallback = capstep::detail::all_finite(com.template head<2>())
+                                                     ? Eigen::Matrix<Scalar, 2, 1>(com.template head<2>())
+                                                     : Eigen::Matrix<Scalar, 2, 1>::Zero();
     return {fallback, Status::invalid_input};
   }
   const Scalar vertical_force_per_mass = com_acceleration.z() + gravity;
   if (!(vertical_force_per_mass > Scalar(0)) || !(com.z() > Scalar(0))) {
     return {com.template head<2>(), Status::invalid_parameter};  // no contact force, or below ground
   }
-  return {com.template head<2>() -
-              (com.z() / vertical_force_per_mass) * com_acceleration.template head<2>(),
+  return {com.template head<2>() - (com.z() / vertical_force_per_mass) * com_acceleration.template head<2>(),
           Status::ok};
 }
 

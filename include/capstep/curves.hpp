@@ -65,8 +65,7 @@ struct Parameter {
 };
 
 template <typename Scalar>
-constexpr Parameter<Scalar> clamp_parameter(Scalar value, Scalar lo, Scalar hi,
-                                            Scalar fallback) noexcept {
+constexpr Parameter<Scalar> clamp_parameter(Scalar value, Scalar lo, Scalar hi, Scalar fallback) noexcept {
   if (value != value) return {fallback, Status::invalid_parameter};
   if (value < lo) return {lo, Status::invalid_parameter};
   if (value > hi) return {hi, Status::invalid_parameter};
@@ -75,8 +74,8 @@ constexpr Parameter<Scalar> clamp_parameter(Scalar value, Scalar lo, Scalar hi,
 
 /// Assembles the sample: zero derivatives when not moving; a NaN phase outranks a bad parameter.
 template <typename Scalar>
-constexpr CurveSample<Scalar> finish(const Phase<Scalar>& p, Scalar value, Scalar first,
-                                     Scalar second, Status parameter_status = Status::ok) noexcept {
+constexpr CurveSample<Scalar> finish(const Phase<Scalar>& p, Scalar value, Scalar first, Scalar second,
+                                     Status parameter_status = Status::ok) noexcept {
   const Status status = p.status != Status::ok ? p.status : parameter_status;
   if (!p.moving) return {value, Scalar(0), Scalar(0), status};
   return {value, first, second, status};
@@ -114,9 +113,9 @@ constexpr CurveSample<Scalar> quintic_unchecked(Scalar p) noexcept {
   const Scalar q = Scalar(1) - p;  // exact 0 at p = 1
   // value = p^3 (6p^2 - 15p + 10); 1 - value = q^3 (6q^2 - 15q + 10) by symmetry: use the form
   // that is exact at the nearer end.
-  const Scalar value =
-      p <= Scalar(0.5) ? p2 * p * (Scalar(10) + p * (Scalar(-15) + Scalar(6) * p))
-                       : Scalar(1) - q * q * q * (Scalar(10) + q * (Scalar(-15) + Scalar(6) * q));
+  const Scalar value = p <= Scalar(0.5)
+                           ? p2 * p * (Scalar(10) + p * (Scalar(-15) + Scalar(6) * p))
+                           : Scalar(1) - q * q * q * (Scalar(10) + q * (Scalar(-15) + Scalar(6) * q));
   const Scalar pq = p * q;
   return {value, Scalar(30) * pq * pq, Scalar(60) * pq * (q - p), Status::ok};
 }
@@ -157,8 +156,7 @@ template <typename Scalar>
 [[nodiscard]] inline CurveSample<Scalar> linear_sine_blend(
     Scalar phase, capstep::detail::non_deduced<Scalar> sine_weight) noexcept {
   const detail::Phase<Scalar> p = detail::clamp_phase(phase);
-  const detail::Parameter<Scalar> w =
-      detail::clamp_parameter(sine_weight, Scalar(-1), Scalar(1), Scalar(1));
+  const detail::Parameter<Scalar> w = detail::clamp_parameter(sine_weight, Scalar(-1), Scalar(1), Scalar(1));
   const detail::SinCos<Scalar> t = detail::full_turn(p.phase);
   const Scalar two_pi = Scalar(2) * detail::pi<Scalar>;
   return detail::finish(p, p.phase - w.value * t.sin / two_pi, Scalar(1) - w.value * t.cos,
@@ -186,9 +184,8 @@ template <typename Scalar>
   const detail::SinCos<Scalar> t = detail::half_turn(p.phase);
   const Scalar g = Scalar(0.5) * (Scalar(1) - t.cos);  // exactly 0 and 1 at the ends
   const Scalar half_pi = Scalar(0.5) * pi;
-  return detail::finish(p, p.phase + k * (p.phase - g),
-                        Scalar(1) + k * (Scalar(1) - half_pi * t.sin), -k * half_pi * pi * t.cos,
-                        r.status);
+  return detail::finish(p, p.phase + k * (p.phase - g), Scalar(1) + k * (Scalar(1) - half_pi * t.sin),
+                        -k * half_pi * pi * t.cos, r.status);
 }
 
 /// The thesis' lateral (y) curve (4.5.2, 4.6): a sine on [0, pi], f(p) = sin(pi p); scale by
@@ -212,8 +209,7 @@ template <typename Scalar>
   const detail::Phase<Scalar> p = detail::clamp_phase(phase);
   const Scalar pi = detail::pi<Scalar>;
   const detail::SinCos<Scalar> t = detail::full_turn(p.phase);
-  return detail::finish(p, Scalar(0.5) * (Scalar(1) - t.cos), pi * t.sin,
-                        Scalar(2) * pi * pi * t.cos);
+  return detail::finish(p, Scalar(0.5) * (Scalar(1) - t.cos), pi * t.sin, Scalar(2) * pi * pi * t.cos);
 }
 
 namespace detail {
@@ -261,8 +257,7 @@ template <typename Scalar>
   const detail::Phase<Scalar> p = detail::clamp_phase(phase);
   const detail::Parameter<Scalar> d =
       detail::clamp_parameter(push_depth, Scalar(0), Scalar(1), Shape::natural_depth);
-  const detail::Parameter<Scalar> k =
-      detail::clamp_parameter(warp, Scalar(-1), Scalar(1), Scalar(0.5));
+  const detail::Parameter<Scalar> k = detail::clamp_parameter(warp, Scalar(-1), Scalar(1), Scalar(0.5));
   const Status parameter_status = d.status != Status::ok ? d.status : k.status;
 
   // Warped argument: s(0) = 0 and s(1) = 1 exactly, s' >= 0 (> 0 inside) for |warp| <= 1.

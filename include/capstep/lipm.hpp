@@ -60,8 +60,7 @@ struct PendulumConstant {
 template <typename Scalar>
 [[nodiscard]] inline PendulumConstant<Scalar> pendulum_constant(
     Scalar com_height, Scalar gravity = standard_gravity<Scalar>) noexcept {
-  if (!detail::all_finite(com_height, gravity) || !(com_height > Scalar(0)) ||
-      !(gravity > Scalar(0))) {
+  if (!detail::all_finite(com_height, gravity) || !(com_height > Scalar(0)) || !(gravity > Scalar(0))) {
     return {Scalar(1), Status::invalid_parameter};
   }
   const Scalar C = std::sqrt(gravity / com_height);
@@ -90,7 +89,7 @@ struct HyperbolicPair {
 template <typename Scalar>
 inline HyperbolicPair<Scalar> cosh_sinh(Scalar Ct) noexcept {
   const Scalar ax = std::fabs(Ct);
-  const Scalar em = std::expm1(ax);  // e^{|Ct|} - 1 >= 0; +inf beyond log(max)
+  const Scalar em = std::expm1(ax);                   // e^{|Ct|} - 1 >= 0; +inf beyond log(max)
   if (!(em <= std::numeric_limits<Scalar>::max())) {  // overflowed (or |Ct| is NaN)
     const Scalar half = std::exp(ax - Scalar(0.693147180559945309417232121458176568L));
     const bool saturated = !(half <= std::numeric_limits<Scalar>::max());
@@ -144,8 +143,9 @@ struct Propagated {
 /// The state after dt [s] (dt < 0 propagates backwards) with the ZMP held at `zmp` [m].
 /// Thesis 3.1, 3.2 with the ZMP offset: x(t) = z + (x0 - z) cosh(Ct) + x0'/C sinh(Ct).
 template <typename Scalar>
-[[nodiscard]] inline Propagated<Scalar, PendulumState<Scalar>> propagate(
-    Scalar C, const PendulumState<Scalar>& state, Scalar zmp, Scalar dt) noexcept {
+[[nodiscard]] inline Propagated<Scalar, PendulumState<Scalar>> propagate(Scalar C,
+                                                                         const PendulumState<Scalar>& state,
+                                                                         Scalar zmp, Scalar dt) noexcept {
   if (!detail::valid_constant(C)) return {state, Status::invalid_parameter};
   if (!capstep::detail::all_finite(state.position, state.velocity, zmp, dt)) {
     return {state, Status::invalid_input};
@@ -319,8 +319,7 @@ template <typename Scalar>
   // u*^2 - c1 c2 = (u* - u0)(u* + u0) + w0^2: no cancellation between u*^2 and u0^2.
   const Scalar magnitude = ut * ut + u0 * u0 + w0 * w0;
   // u* - u0 = target - x, scaled like the rest (exact when unscaled).
-  const Scalar raw = (scale == Scalar(1) ? target_position - state.position : ut - u0) * (ut + u0) +
-                     w0 * w0;
+  const Scalar raw = (scale == Scalar(1) ? target_position - state.position : ut - u0) * (ut + u0) + w0 * w0;
   if (detail::quadratic_overflows(u0, w0, ut, raw, magnitude)) {
     return detail::failed<Scalar>(Status::overflow);
   }
@@ -443,8 +442,7 @@ template <typename Scalar>
                                            Scalar zmp) noexcept {
   const Scalar half_v = Scalar(0.5) * state.velocity;
   const Scalar u = state.position - zmp;
-  const Scalar half_u =
-      std::isfinite(u) ? Scalar(0.5) * u : Scalar(0.5) * state.position - Scalar(0.5) * zmp;
+  const Scalar half_u = std::isfinite(u) ? Scalar(0.5) * u : Scalar(0.5) * state.position - Scalar(0.5) * zmp;
   const Scalar half_cu = detail::constant_or_one(C) * half_u;
   return detail::saturate(Scalar(2) * ((half_v - half_cu) * (half_v + half_cu)));
 }
@@ -460,9 +458,8 @@ template <typename Scalar>
 [[nodiscard]] inline Eigen::Matrix<Scalar, 2, 1> capture_point(Scalar C,
                                                                const PlanarState<Scalar>& state) noexcept {
   const Scalar c = detail::constant_or_one(C);
-  return Eigen::Matrix<Scalar, 2, 1>(
-      detail::saturate(state.position.x() + state.velocity.x() / c),
-      detail::saturate(state.position.y() + state.velocity.y() / c));
+  return Eigen::Matrix<Scalar, 2, 1>(detail::saturate(state.position.x() + state.velocity.x() / c),
+                                     detail::saturate(state.position.y() + state.velocity.y() / c));
 }
 
 /// Rate of the capture point, xi' = C (xi - z) [m/s]: it diverges from the ZMP.

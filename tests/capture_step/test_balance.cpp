@@ -194,7 +194,7 @@ TEMPLATE_TEST_CASE("balance: outputs stay finite and inside the ZMP and step lim
     const Reference<S> ref = reference(p, Command<S>{wide(300, 1e-3), wide(50, 1e-3)}, lambda);
     FootstepJacobian<S> J;
     TimeJacobian<S> JT;
-    const Balance<S> b = balance(p, ref, c, remaining, lambda, &J, &JT);
+    const Balance<S> b = balance(p, ref, c, remaining, lambda, S(0), &J, &JT);
     RC_ASSERT(b.zmp.allFinite());
     RC_ASSERT(b.footstep.allFinite());
     RC_ASSERT(b.footstep_from_com.allFinite());
@@ -328,7 +328,7 @@ TEMPLATE_TEST_CASE("balance: NaN or Inf input gives invalid_input and finite out
       else Th = v;
       FootstepJacobian<S> J;
       TimeJacobian<S> JT;
-      const Balance<S> b = balance(p, ref, c, Th, S(1), &J, &JT);
+      const Balance<S> b = balance(p, ref, c, Th, S(1), S(0), &J, &JT);
       CAPTURE(field, v);
       CHECK(b.status == Status::invalid_input);
       CHECK(b.zmp.allFinite());
@@ -472,7 +472,7 @@ TEST_CASE("balance: Jacobians of the footstep and of the remaining time match fi
       const Referenced ref = reference(p, Commandd{0.1, 0.02}, lambda);
       FootstepJacobian<double> J;
       TimeJacobian<double> JT;
-      const Balanced b = balance(p, ref, c, Th, lambda, &J, &JT);
+      const Balanced b = balance(p, ref, c, Th, lambda, 0.0, &J, &JT);
       ++total;
       // The mode (clamps, branch) must not change within the stencil, or FD is meaningless.
       auto mode = [&](const Balanced& x) {
@@ -554,7 +554,7 @@ TEMPLATE_TEST_CASE("balance: allocation-free / with and without Jacobians",
   Balance<S> a{}, b{};
   const auto n = capstep_test::count_allocations([&] {
     a = balance(p, ref, c, S(0.2), S(1));
-    b = balance(p, ref, c, S(0.2), S(1), &J, &JT);
+    b = balance(p, ref, c, S(0.2), S(1), S(0), &J, &JT);
   });
   CHECK(n == 0);
   CHECK(a.status == Status::ok);

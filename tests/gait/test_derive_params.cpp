@@ -140,17 +140,22 @@ TEST_CASE("derive_walker_params: the derived gait stands and walks in place on r
   }
 }
 
-TEST_CASE("derive_walker_params: the CoM measurement's time constant does not depend on the rate (D11)", "[gait]") {
+TEST_CASE("derive_walker_params: the rate-dependent values, the CoM measurement's time constant (D11) and "
+          "the stale-reading bound (D17)", "[gait]") {
   const robot::RobotDescription<double> d = darwin_op_description<double>();
-  for (const double rate : {50.0, 100.0, 200.0, 333.0, 1000.0}) {
+  for (const double rate : {20.0, 50.0, 60.0, 100.0, 200.0, 333.0, 1000.0}) {
     RobotSetup<double> setup;
     setup.control_rate = rate;
     const DerivedWalkerParams<double> derived = derive_walker_params(d, setup);
     REQUIRE(derived.status == Status::ok);
-    // The fraction of an initial error left after one second of updates.
+    CAPTURE(rate, derived.params.measurement_weight, derived.params.max_stale_time);
+    // D11: the fraction of an initial error left after one second of updates is rate-free.
     const double left_after_1s = std::pow(1.0 - derived.params.measurement_weight, rate);
-    CAPTURE(rate, derived.params.measurement_weight);
     CHECK(left_after_1s == Approx(std::pow(0.93, 100.0)).epsilon(1e-9));
+    // D17: readings held 50 ms, and never for fewer than 3 cycles.
+    CHECK(derived.params.max_stale_time >= 0.05);
+    CHECK(derived.params.max_stale_time * rate >= 3 - 1e-12);
+    CHECK(derived.params.max_stale_time == Approx(rate < 60 ? 3 / rate : 0.05));
   }
 }
 

@@ -99,6 +99,7 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
       in.support_exchanged = *rc::gen::arbitrary<bool>();
       in.frozen = *rc::gen::weightedElement<bool>({{1, true}, {6, false}});
       in.reset = *rc::gen::weightedElement<bool>({{1, true}, {4, false}});
+      in.joint_fault = *rc::gen::weightedElement<bool>({{1, true}, {8, false}});
       in.torso_tilt = *rc::gen::weightedElement<S>({{8, S(0.05)}, {2, S(0.4)}, {1, S(0.9)},
                                                     {1, std::numeric_limits<S>::quiet_NaN()}});
       const WalkerState before = sm.state();
@@ -110,17 +111,27 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
       RC_ASSERT(sm.frozen() == in.frozen);
       const bool nan_tilt = !std::isfinite(in.torso_tilt);
       RC_ASSERT(u.status == (nan_tilt ? Status::invalid_input : Status::ok));
-      if (!nan_tilt && in.torso_tilt > sm.params.fall_tilt) RC_ASSERT(after == WalkerState::fallen);
+      const bool falls = !nan_tilt && in.torso_tilt > sm.params.fall_tilt;
+      if (falls) RC_ASSERT(after == WalkerState::fallen);
+      // A joint fault is entered from any state but fallen, frozen or not, and left only by a
+      // reset once every joint is read again and the robot is upright (or by a fall).
+      if (!falls && in.joint_fault && before != WalkerState::fallen) RC_ASSERT(after == WalkerState::joint_fault);
+      if (after == WalkerState::joint_fault && before != WalkerState::joint_fault) RC_ASSERT(in.joint_fault);
+      if (before == WalkerState::joint_fault && after != WalkerState::joint_fault && after != WalkerState::fallen) {
+        RC_ASSERT(in.reset && !in.frozen && !in.joint_fault && in.torso_tilt < sm.params.upright_tilt);
+        RC_ASSERT(after == WalkerState::settling);
+      }
+      const bool fault = after == WalkerState::fallen || after == WalkerState::joint_fault;
       if (after == WalkerState::fallen && before != WalkerState::fallen) {
         RC_ASSERT(!nan_tilt && in.torso_tilt > sm.params.fall_tilt);
       }
       if (before == WalkerState::fallen && after != WalkerState::fallen) {
-        RC_ASSERT(in.reset && !in.frozen && in.torso_tilt < sm.params.upright_tilt);
+        RC_ASSERT(in.reset && !in.frozen && !in.joint_fault && in.torso_tilt < sm.params.upright_tilt);
         RC_ASSERT(after == WalkerState::settling);  // the CoM back between the feet first
       }
-      if (in.frozen && after != WalkerState::fallen) RC_ASSERT(after == before);
+      if (in.frozen && !fault) RC_ASSERT(after == before);
       // Walking starts with the start's shift, and only on a request.
-      if (before == WalkerState::standing && after != before && after != WalkerState::fallen) {
+      if (before == WalkerState::standing && after != before && !fault) {
         RC_ASSERT(after == WalkerState::starting);
         RC_ASSERT(in.walk_request);
       }
@@ -130,8 +141,7 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
       }
       if (before == WalkerState::walking && after == WalkerState::stopping) RC_ASSERT(!in.walk_request);
       // A shift runs to its end: it leaves only for a fall, or once its time is up.
-      if ((before == WalkerState::starting || before == WalkerState::settling) && after != before &&
-          after != WalkerState::fallen) {
+      if ((before == WalkerState::starting || before == WalkerState::settling) && after != before && !fault) {
         RC_ASSERT(shift_time_so_far + S(0.5) * last_shift_dt >= sm.params.shift_time);
         RC_ASSERT(after == (before == WalkerState::starting ? (in.walk_request ? WalkerState::walking
                                                                                : WalkerState::stopping)
@@ -195,9 +205,21 @@ TEST_CASE("state machine: start, walk, stop over two steps, settle, fall, reset"
   CHECK(sm.update(in).state == WalkerState::fallen);  // no reset
   in.reset = true;
   CHECK(sm.update(in).state == WalkerState::settling);
+  // A leg joint lost mid-shift: joint_fault at once, even frozen; a reset while the joint is
+  // still missing changes nothing; once it is back, the reset settles.
+  in.reset = false;
+  in.frozen = true;
+  in.joint_fault = true;
+  CHECK(sm.update(in).state == WalkerState::joint_fault);
+  in.frozen = false;
+  in.reset = true;
+  CHECK(sm.update(in).state == WalkerState::joint_fault);
+  in.joint_fault = false;
+  CHECK(sm.update(in).state == WalkerState::settling);
   CHECK(std::string(to_string(WalkerState::stopping)) == "stopping");
   CHECK(std::string(to_string(WalkerState::starting)) == "starting");
   CHECK(std::string(to_string(WalkerState::settling)) == "settling");
+  CHECK(std::string(to_string(WalkerState::joint_fault)) == "joint_fault");
 }
 
 TEMPLATE_TEST_CASE("servo correction: dead band, sign, bound, continuity", "[gait]", float, double) {

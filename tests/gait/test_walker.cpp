@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "alloc_counter.hpp"
@@ -133,6 +134,94 @@ TEST_CASE("walker: fall from the IMU, frozen, bad input: targets held, finite, s
   CHECK(f1.state == WalkerState::fallen);
   const WalkerOutput<double> f2 = walker.update(in);
   CHECK(f2.joint_target == f1.joint_target);
+}
+
+TEST_CASE("walker: a missing joint reading is held for max_stale_time, then joint_fault holds the targets until a reset",
+          "[gait]") {
+  const BodyModel<double> body = darwin_body();
+  WalkerParamsd params = darwin_params();
+  params.max_stale_time = 0.05;  // five cycles at 100 Hz
+  Walkerd walker(body, params);
+  WalkerInput<double> in;
+  in.walk_in_place = true;
+  WalkerOutput<double> out;
+  constexpr int knee = 3;
+  double last_knee = 0;  // the knee reading of the last update
+  for (int k = 0; k < 150; ++k) {
+    last_knee = in.joint_position[knee];
+    out = walker.update(in);
+    in.joint_position = out.joint_target;
+  }
+  REQUIRE(out.state == WalkerState::walking);
+  CHECK(out.stale_joints == 0);
+  // The knee's servo stops answering: its slot holds garbage, its bit is clear. A twin walker
+  // that is given the last valid knee reading as fresh must compute the same targets.
+  Walkerd twin = walker;
+  WalkerInput<double> twin_in = in;
+  for (int k = 1; k <= 5; ++k) {
+    CAPTURE(k);
+    in.joint_valid = all_joints_valid & ~(std::uint32_t(1) << knee);
+    in.joint_position[knee] = k % 2 == 0 ? 1e3 : std::numeric_limits<double>::quiet_NaN();
+    twin_in.joint_position[knee] = last_knee;
+    out = walker.update(in);
+    const WalkerOutput<double> twin_out = twin.update(twin_in);
+    CHECK(out.state == WalkerState::walking);
+    CHECK(out.status == Status::invalid_input);  // a reading was missing this cycle
+    CHECK(out.stale_joints == (std::uint32_t(1) << knee));
+    CHECK(out.faulted_joints == 0);
+    CHECK(out.joint_target == twin_out.joint_target);
+    CHECK(twin_out.status == Status::ok);
+    in.joint_position = out.joint_target;
+    twin_in.joint_position = twin_out.joint_target;
+    in.joint_position[knee] = twin_in.joint_position[knee] = 0;  // overwritten next cycle
+  }
+  // The sixth missing cycle is beyond 0.05 s: joint_fault, the last targets held from then on.
+  const JointVector<double> held = out.joint_target;
+  for (int k = 0; k < 20; ++k) {
+    in.command.vx = 0.2;  // ignored
+    in.reset = k == 10;   // ignored while the knee is missing
+    out = walker.update(in);
+    CHECK(out.state == WalkerState::joint_fault);
+    CHECK(out.faulted_joints == (std::uint32_t(1) << knee));
+    CHECK(out.joint_target == held);
+  }
+  // The knee answers again: still held until a reset, which settles to standing.
+  in.joint_valid = all_joints_valid;
+  in.joint_position = held;
+  in.reset = false;
+  in.command = {};
+  in.walk_in_place = false;
+  out = walker.update(in);
+  CHECK(out.state == WalkerState::joint_fault);
+  CHECK(out.status == Status::ok);
+  in.reset = true;
+  out = walker.update(in);
+  CHECK(out.state == WalkerState::settling);
+  in.reset = false;
+  for (int k = 0; k < 100; ++k) {
+    out = walker.update(in);
+    in.joint_position = out.joint_target;
+  }
+  CHECK(out.state == WalkerState::standing);
+  CHECK(out.joint_target.allFinite());
+}
+
+TEST_CASE("walker (float): max_stale_time 0.05 s at 100 Hz is five held cycles, as in double", "[gait]") {
+  const BodyModel<float> body = darwin_op_body<float>();
+  REQUIRE(body.status == Status::ok);
+  WalkerParamsf params = darwin_op_walker_params<float>();
+  params.max_stale_time = 0.05f;
+  Walkerf walker(body, params);
+  WalkerInput<float> in;
+  in.joint_valid = all_joints_valid & ~std::uint32_t(1);  // the left hip yaw never answers
+  for (int k = 1; k <= 6; ++k) {
+    CAPTURE(k);
+    const WalkerOutput<float> out = walker.update(in);
+    CHECK(out.stale_joints == 1u);
+    CHECK(out.faulted_joints == (k <= 5 ? 0u : 1u));
+    CHECK(out.state == (k <= 5 ? WalkerState::standing : WalkerState::joint_fault));
+    in.joint_position = out.joint_target;
+  }
 }
 
 TEST_CASE("walker per-cycle update allocates nothing (float and double)", "[gait]") {

@@ -24,7 +24,7 @@
 namespace {
 
 using namespace capstep::dxl;
-using capstep::Status;
+using capstep::dxl::Status;
 
 constexpr std::size_t kServos = 20;
 

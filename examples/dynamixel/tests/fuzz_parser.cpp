@@ -42,7 +42,7 @@ bool occurs(const std::uint8_t* hay, std::size_t n, const std::uint8_t* needle, 
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace capstep::dxl;
-  using capstep::Status;
+  using capstep::dxl::Status;
   if (size == 0) return 0;
   g_input = data;
   g_input_size = size;

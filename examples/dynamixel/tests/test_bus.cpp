@@ -28,7 +28,7 @@
 #include "sim_process.hpp"
 
 using namespace capstep::dxl;
-using capstep::Status;
+using capstep::dxl::Status;
 using capstep_dxl_test::SimProcess;
 
 namespace {
@@ -861,9 +861,9 @@ long json_number(const std::string& json, const std::string& key) {
   return at == std::string::npos ? -1 : std::strtol(json.c_str() + at + key.size() + 3, nullptr, 10);
 }
 
-/// The steps count in the fault_hold line on stderr, -1 without one.
+/// The steps count in the joint_fault line on stderr, -1 without one.
 long steps_at_fault(const std::string& err) {
-  const std::size_t at = err.find("fault_hold: leg servo");
+  const std::size_t at = err.find("joint_fault: leg servo");
   if (at == std::string::npos) return -1;
   const std::size_t after = err.find(" after ", at);
   return after == std::string::npos ? -1 : std::strtol(err.c_str() + after + 7, nullptr, 10);
@@ -884,25 +884,25 @@ TEST_CASE("walk: a dead or shut-down leg servo makes the walker hold its pose, a
     args.insert(args.begin(), {"--port", sim.path()});
     return run_walk(args, {}, 0);
   };
-  // fault_hold by `joint` for `why` (the stderr report), and no step after it.
-  auto check_fault_hold = [](const WalkRun& r, const std::string& joint, const std::string& why) {
+  // joint_fault by `joint` for `why` (the stderr report), and no step after it.
+  auto check_joint_fault = [](const WalkRun& r, const std::string& joint, const std::string& why) {
     INFO(r.err << r.out);
     REQUIRE(r.code == 0);
-    CHECK(r.out.find("\"state\":\"fault_hold\"") != std::string::npos);
+    CHECK(r.out.find("\"state\":\"joint_fault\"") != std::string::npos);
     CHECK(r.out.find("\"fault_joint\":\"" + joint + "\"") != std::string::npos);
     CHECK(r.err.find(why) != std::string::npos);
     const long at_fault = steps_at_fault(r.err);
     REQUIRE(at_fault >= 0);
     CHECK(json_number(r.out, "steps") == at_fault);  // stopped stepping
   };
-  SECTION("the right knee dies mid-run: fault_hold, no more steps, the loop keeps its rate") {
+  SECTION("the right knee dies mid-run: joint_fault, no more steps, the loop keeps its rate") {
     const WalkRun r = walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "dead:13:1.5");
-    check_fault_hold(r, "r_knee", "servo 13 (r_knee) absent");
+    check_joint_fault(r, "r_knee", "servo 13 (r_knee) absent");
     // A dead servo costing a 40 ms timeout a cycle would hold the loop under 25 Hz.
     CHECK(json_number(r.out, "cycles") >= 0.6 * 50 * 3.0);
   }
-  SECTION("a leg servo in hardware-error shutdown (torque off): fault_hold") {
-    check_fault_hold(walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "alert:15"), "r_ank_pitch",
+  SECTION("a leg servo in hardware-error shutdown (torque off): joint_fault") {
+    check_joint_fault(walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "alert:15"), "r_ank_pitch",
                      "servo 15 (r_ank_pitch) in shutdown");
   }
   SECTION("an arm servo dies: reported, and the walk goes on to its normal stop") {

@@ -10,7 +10,7 @@
 #include "dxl/protocol2.hpp"
 
 using namespace capstep::dxl;
-using capstep::Status;
+using capstep::dxl::Status;
 using Bytes = std::vector<std::uint8_t>;
 
 namespace {

@@ -21,7 +21,7 @@
 #include "vectors.hpp"
 
 using namespace capstep::dxl;
-using capstep::Status;
+using capstep::dxl::Status;
 using Bytes = std::vector<std::uint8_t>;
 using capstep_dxl_test::crc16_bitwise;
 

@@ -14,7 +14,7 @@
 #include "random.hpp"
 
 using namespace capstep::dxl;
-using capstep::Status;
+using capstep::dxl::Status;
 using Bytes = std::vector<std::uint8_t>;
 
 namespace {

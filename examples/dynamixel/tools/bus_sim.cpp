@@ -54,7 +54,7 @@
 namespace {
 
 using namespace capstep::dxl;
-using capstep::Status;
+using capstep::dxl::Status;
 
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }

@@ -39,7 +39,7 @@
 namespace {
 
 using namespace capstep::dxl;
-using capstep::Status;
+using capstep::dxl::Status;
 using namespace capstep::dxl::cli;
 
 int fail(const char* message) {

@@ -16,10 +16,12 @@
 // missing, steps, state, walker_state, fault_joint, stale).
 //
 // Per-joint validity: a servo whose reading is missing (timeout, absent, error reply) or whose
-// status reports a hardware-error shutdown (alert: torque off) is stale; for --stale-cycles
-// cycles its last measurement stands in. A leg servo stale beyond that puts the tool in
-// fault_hold (latched): the walker stops stepping and every servo holds its last target until
-// the stop. An arm or head servo stale beyond that is reported and walking goes on. The sync read
+// status reports a hardware-error shutdown (alert: torque off) is stale. The walker gets each
+// leg joint's validity (gait::WalkerInput::joint_valid) and holds a stale joint's last reading
+// for --stale-cycles cycles (WalkerParams::max_stale_time); a leg servo stale beyond that puts
+// the walker in joint_fault (latched until the stop: this tool never resets it): it stops
+// stepping and every servo holds its last target. An arm or head servo stale beyond that is
+// reported and walking goes on. The sync read
 // gets --bus-budget-us per cycle (default 80% of the period; the rest is the walker's and the
 // sync write's), so a dead servo cannot stretch the period.
 //
@@ -54,7 +56,7 @@
 namespace {
 
 using namespace capstep::dxl;
-using capstep::Status;
+using capstep::dxl::Status;
 
 constexpr const char* kLegJointNames[6] = {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ank_pitch", "ank_roll"};
 
@@ -144,7 +146,7 @@ bool load_map(const std::string& path, std::vector<Joint>& joints, capstep::robo
     j.id = static_cast<std::uint8_t>(id);
     joints.push_back(j);
   }
-  return !joints.empty() && joints.size() <= 32 && body.validate() == Status::ok;
+  return !joints.empty() && joints.size() <= 32 && body.validate() == capstep::Status::ok;
 }
 
 struct Command {
@@ -162,7 +164,8 @@ class WalkerTargetSource {
  public:
   /// Builds the walker on `description` with the map's leg servos and the parameters derived from
   /// it. Empty string on success, else what is wrong (the first missing leg joint, or no gait).
-  std::string bind(const std::vector<Joint>& joints, capstep::robot::RobotDescription<double> description) {
+  std::string bind(const std::vector<Joint>& joints, capstep::robot::RobotDescription<double> description,
+                   double max_stale_time) {
     for (int k = 0; k < capstep::gait::walker_joints; ++k) {
       walker_index_of_[k] = -1;
       for (std::size_t i = 0; i < joints.size(); ++i) {
@@ -178,20 +181,22 @@ class WalkerTargetSource {
     // heading feedback.
     const capstep::gait::DerivedWalkerParams<double> derived = capstep::gait::derive_walker_params(description);
     if (derived.status != capstep::Status::ok) return "describes a robot for which derive_walker_params finds no gait";
-    walker_ = capstep::gait::Walkerd(capstep::gait::make_body_model(description), derived.params);
+    capstep::gait::WalkerParamsd params = derived.params;
+    params.max_stale_time = max_stale_time;
+    walker_ = capstep::gait::Walkerd(capstep::gait::make_body_model(description), params);
     return {};
   }
 
-  /// One control cycle. servo_rad: every servo's angle read back, NaN where a servo did not
-  /// answer; out_servo_rad: every servo's target.
+  /// One control cycle. servo_rad: every servo's angle read back, NaN where this cycle's reading
+  /// is not valid (the walker holds the last valid one); out_servo_rad: every servo's target.
   void update(double dt, const Command& cmd, const std::vector<Joint>& joints, const double* servo_rad,
               double* out_servo_rad) {
     capstep::gait::WalkerInput<double> in;
     in.dt = dt;
     capstep::gait::JointVector<double> measured;
     for (int k = 0; k < capstep::gait::walker_joints; ++k) measured[k] = servo_rad[walker_index_of_[k]];
-    in.joint_position = last_.joint_target;  // a servo that did not answer: its last target
-    (void)capstep::robot::servo_to_canonical(description_, measured, in.joint_position);
+    in.joint_valid = capstep::gait::all_joints_valid &
+                     ~capstep::robot::servo_to_canonical(description_, measured, in.joint_position).non_finite;
     in.command = capstep::gait::VelocityCommand<double>{cmd.vx, cmd.vy, cmd.vyaw};
     last_ = walker_.update(in);
     if (last_.exchanged) ++steps_;
@@ -203,6 +208,12 @@ class WalkerTargetSource {
   }
 
   capstep::gait::WalkerState state() const { return last_.state; }
+  /// The map's index of the first leg joint missing beyond the bound, -1 without one.
+  int faulted_joint() const {
+    for (int k = 0; k < capstep::gait::walker_joints; ++k)
+      if ((last_.faulted_joints >> k) & 1u) return walker_index_of_[k];
+    return -1;
+  }
   long steps() const { return steps_; }
 
  private:
@@ -305,7 +316,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   static WalkerTargetSource source;  // static: the walker's state stays off the stack
-  const std::string bind_error = source.bind(joints, body);
+  const std::string bind_error = source.bind(joints, body, static_cast<double>(stale_cycles) / rate);
   if (!bind_error.empty()) {
     std::fprintf(stderr, "capstep_dxl_walk: joint map %s %s\n", map_path.c_str(), bind_error.c_str());
     return 2;
@@ -377,8 +388,8 @@ int main(int argc, char** argv) {
   double measured_rad[32], last_rad[32];
   long stale[32] = {};  // cycles in a row without a valid reading (or in shutdown)
   for (std::size_t i = 0; i < n; ++i) measured_rad[i] = last_rad[i] = start_rad[i];
-  int fault_joint = -1;  // the leg joint that put the tool in fault_hold
-  auto state_name = [&] { return fault_joint >= 0 ? "fault_hold" : capstep::gait::to_string(source.state()); };
+  int fault_joint = -1;  // the leg joint that put the walker in joint_fault
+  auto state_name = [&] { return capstep::gait::to_string(source.state()); };
   while (true) {
     const std::int64_t now = monotonic_ns();
     const double t = static_cast<double>(now - t0) * 1e-9;
@@ -397,9 +408,18 @@ int main(int argc, char** argv) {
     if (hold_at >= 0 && now >= hold_at) break;
     poll_stdin(cmd, pending, stdin_open);
     if (stop_at >= 0) cmd = Command{};
-    if (fault_joint < 0) {  // fault_hold: the goals stay as last written
+    {  // in joint_fault the walker holds its targets
       const bool soft_starting = t < soft_start;
+      const capstep::gait::WalkerState before = source.state();
       source.update(dt, soft_starting ? Command{} : cmd, joints, measured_rad, target_rad);
+      if (fault_joint < 0 && source.state() == capstep::gait::WalkerState::joint_fault) {
+        fault_joint = source.faulted_joint();
+        const std::size_t f = static_cast<std::size_t>(std::max(fault_joint, 0));
+        std::fprintf(stderr,
+                     "capstep_dxl_walk: joint_fault: leg servo %u (%s) lost while %s after %ld steps; the walker "
+                     "stops stepping and every servo holds its last target\n",
+                     ids[f], joints[f].name.c_str(), capstep::gait::to_string(before), source.steps());
+      }
       const double blend = soft_start > 0 ? std::min(1.0, t / soft_start) : 1.0;
       const double s = blend * blend * (3 - 2 * blend);  // smoothstep
       for (std::size_t i = 0; i < n; ++i) {
@@ -415,8 +435,8 @@ int main(int argc, char** argv) {
       const bool valid = reading && !replies[i].alert(protocol);  // alert: hardware-error shutdown, torque off
       const long before = stale[i];
       stale[i] = valid ? 0 : stale[i] + 1;
-      // Within the bound the last measurement stands in; beyond it the walker gets NaN (its last target).
-      measured_rad[i] = stale[i] <= stale_cycles ? last_rad[i] : std::numeric_limits<double>::quiet_NaN();
+      // NaN: not valid this cycle (the walker holds the last valid reading up to its bound).
+      measured_rad[i] = valid ? last_rad[i] : std::numeric_limits<double>::quiet_NaN();
       const bool leg = leg_joint_index(joints[i].name) >= 0;
       const char* why = replies[i].absent ? "absent" : reading ? "in shutdown (hardware error)" : "not answering";
       if (stale[i] == stale_cycles + 1) {
@@ -424,13 +444,6 @@ int main(int argc, char** argv) {
                      why, stale[i], leg ? "" : ": not a leg joint, walking on");
       } else if (valid && before > stale_cycles) {
         std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) back after %ld cycles\n", ids[i], joints[i].name.c_str(), before);
-      }
-      if (leg && fault_joint < 0 && stale[i] > stale_cycles) {
-        fault_joint = static_cast<int>(i);
-        std::fprintf(stderr,
-                     "capstep_dxl_walk: fault_hold: leg servo %u (%s) lost while %s after %ld steps; the walker "
-                     "stops stepping and every servo holds its last target\n",
-                     ids[i], joints[i].name.c_str(), capstep::gait::to_string(source.state()), source.steps());
       }
     }
     ++cycles;

@@ -127,10 +127,9 @@ template <typename Scalar>
   // The next step cannot land sooner than min_step_time after this exchange.
   const Scalar t_first = capstep::detail::clamp(L.min_step_time, Scalar(0), t_cap);
   Scalar E_lo = std::exp(C * t_first), E_hi = std::exp(Scalar(30));
-  detail::feasible_growth(d.x(), -(L.step_x_max + L.zmp_x_max), L.step_x_max + L.zmp_x_max,
-                          L.zmp_x_max, E_lo, E_hi);
-  detail::feasible_growth(e, L.step_y_min - L.zmp_y_max, L.step_y_max + L.zmp_y_max, L.zmp_y_max,
-                          E_lo, E_hi);
+  detail::feasible_growth(d.x(), -(L.step_x_max + L.zmp_x_max), L.step_x_max + L.zmp_x_max, L.zmp_x_max, E_lo,
+                          E_hi);
+  detail::feasible_growth(e, L.step_y_min - L.zmp_y_max, L.step_y_max + L.zmp_y_max, L.zmp_y_max, E_lo, E_hi);
   // Negative: the gap between the axes' windows, or how late it already is.
   Scalar window = E_hi > Scalar(0) ? (std::log(E_hi) - std::log(E_lo)) / C : -t_cap;
   window = capstep::detail::clamp(window, -t_cap, t_cap);
@@ -140,16 +139,16 @@ template <typename Scalar>
 /// The balance output of one cycle, in the support frame.
 template <typename Scalar>
 struct Balance {
-  Eigen::Matrix<Scalar, 2, 1> zmp;            ///< Z [m] (3.25, 3.22 corrected), within the foot limits
-  bool zmp_x_clamped;                         ///< Z_x hit its limit
-  bool zmp_y_clamped;                         ///< Z_y hit its limit
-  Scalar remaining_time;                      ///< T [s] until the support exchange (3.24 corrected)
-  lipm::PlanarState<Scalar> end_of_step;      ///< c', c'' [m, m/s] relative to the foot (3.26-3.29)
+  Eigen::Matrix<Scalar, 2, 1> zmp;                ///< Z [m] (3.25, 3.22 corrected), within the foot limits
+  bool zmp_x_clamped;                             ///< Z_x hit its limit
+  bool zmp_y_clamped;                             ///< Z_y hit its limit
+  Scalar remaining_time;                          ///< T [s] until the support exchange (3.24 corrected)
+  lipm::PlanarState<Scalar> end_of_step;          ///< c', c'' [m, m/s] relative to the foot (3.26-3.29)
   Eigen::Matrix<Scalar, 2, 1> footstep_from_com;  ///< F [m] (3.30, 3.31 corrected), after clamping
-  Eigen::Matrix<Scalar, 2, 1> footstep;       ///< S = F + c' [m] (3.32), within the step limits
-  bool footstep_clamped;                      ///< S hit a step limit (or the inner limit, forced)
-  bool exchange_now;                          ///< T == 0: exchange support this cycle
-  Viability<Scalar> viability;                ///< of the state after stepping to S
+  Eigen::Matrix<Scalar, 2, 1> footstep;           ///< S = F + c' [m] (3.32), within the step limits
+  bool footstep_clamped;                          ///< S hit a step limit (or the inner limit, forced)
+  bool exchange_now;                              ///< T == 0: exchange support this cycle
+  Viability<Scalar> viability;                    ///< of the state after stepping to S
   Status status;  ///< ok, step_overdue (T^ <= 0), never_reached (forced), not_capturable,
                   ///< invalid_input (NaN/Inf: ZMP 0, reference footstep), overflow (a state so
                   ///< large that propagating it leaves the Scalar's range: c' = the input state)
@@ -282,19 +281,18 @@ inline StepPlan<Scalar> plan_step(const Params<Scalar>& params, const Reference<
 template <typename Scalar>
 inline Eigen::Matrix<Scalar, 2, 1> step_excess(const Limits<Scalar>& L, Scalar lambda,
                                                const Eigen::Matrix<Scalar, 2, 1>& S) noexcept {
-  return Eigen::Matrix<Scalar, 2, 1>(std::fabs(S.x()) - L.step_x_max,
-                                     lambda * S.y() - L.step_y_max);
+  return Eigen::Matrix<Scalar, 2, 1>(std::fabs(S.x()) - L.step_x_max, lambda * S.y() - L.step_y_max);
 }
 
 }  // namespace detail
 
 /// Balance for one cycle (3.22-3.32; see the file comment for the derivation and departures).
 /// `com_in_support`: measured CoM state; `remaining_nominal_time` T^ [s] (3.23: set at the
-/// exchange, counted down; may be <= 0); `support_side` lambda. Optional outputs (null = not
-/// wanted): d S / d state (2x4) and d T / d state (1x4); rows of clamped outputs are zero, and
+/// exchange, counted down; may be <= 0); `support_side` lambda. `earliest_exchange` [s]: the
+/// exchange cannot happen sooner (the controller passes what is left of limits.min_step_time; 0:
+/// no bound); T is raised to it where needed. Optional outputs (null = not wanted, manif's
+/// J_out_in): d S / d state (2x4) and d T / d state (1x4); rows of clamped outputs are zero, and
 /// so are rows whose derivatives are out of the Scalar's range (huge states).
-/// `earliest_exchange` [s]: the exchange cannot happen sooner (the controller passes what is
-/// left of limits.min_step_time); T is raised to it where needed.
 ///
 /// Step timing (limits.adjust_step_timing, not in the thesis): when the footstep for the crossing
 /// time T would exceed the sagittal or the outer lateral step limit, the exchange is brought
@@ -302,19 +300,17 @@ inline Eigen::Matrix<Scalar, 2, 1> step_excess(const Limits<Scalar>& L, Scalar l
 /// the capture point only diverges with time, so the footstep grows with T'). If none fits,
 /// T' = earliest_exchange.
 template <typename Scalar>
-[[nodiscard]] inline Balance<Scalar> balance(const Params<Scalar>& params,
-                                             const Reference<Scalar>& ref,
+[[nodiscard]] inline Balance<Scalar> balance(const Params<Scalar>& params, const Reference<Scalar>& ref,
                                              const lipm::PlanarState<Scalar>& com_in_support,
                                              Scalar remaining_nominal_time, Scalar support_side,
+                                             Scalar earliest_exchange = Scalar(0),
                                              FootstepJacobian<Scalar>* J_footstep_state = nullptr,
-                                             TimeJacobian<Scalar>* J_time_state = nullptr,
-                                             Scalar earliest_exchange = Scalar(0)) noexcept {
+                                             TimeJacobian<Scalar>* J_time_state = nullptr) noexcept {
   using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
   using Vec4 = Eigen::Matrix<Scalar, 1, 4>;
   const Limits<Scalar>& L = params.limits;
-  const Scalar T_min = std::isfinite(earliest_exchange) && earliest_exchange > Scalar(0)
-                           ? earliest_exchange
-                           : Scalar(0);
+  const Scalar T_min =
+      std::isfinite(earliest_exchange) && earliest_exchange > Scalar(0) ? earliest_exchange : Scalar(0);
   const Scalar C = params.C;
   const Scalar lambda = capstep::detail::sign_nonzero(support_side);
   Balance<Scalar> out{};
@@ -327,7 +323,8 @@ template <typename Scalar>
     out.zmp.setZero();
     out.remaining_time = Scalar(2) * params.tau;
     out.end_of_step = ref.exchange;
-    out.footstep = capstep::detail::all_finite(ref.footstep) ? ref.footstep : Vec2(Scalar(0), lambda * L.step_y_min);
+    out.footstep =
+        capstep::detail::all_finite(ref.footstep) ? ref.footstep : Vec2(Scalar(0), lambda * L.step_y_min);
     out.footstep_clamped = detail::clamp_footstep(L, lambda, out.footstep);
     out.footstep_from_com = out.footstep - out.end_of_step.position;
     out.viability = {false, Scalar(0), Scalar(0)};
@@ -350,21 +347,20 @@ template <typename Scalar>
   out.zmp_y_clamped = zy.clamped;
   Vec4 dZy = Vec4::Zero();
   if (!zy.clamped && den_y > Scalar(0)) {
-    dZy(1) = Scalar(1) / den_y;               // ch / (ch - 1)
-    dZy(3) = Scalar(1) / (C * tanh_half);     // sh / (C (ch - 1))
+    dZy(1) = Scalar(1) / den_y;            // ch / (ch - 1)
+    dZy(3) = Scalar(1) / (C * tanh_half);  // sh / (C (ch - 1))
   }
 
   // --- Remaining time: the outward crossing of s_y under Z_y (3.24 corrected).
   const lipm::PendulumState<Scalar> lat{c.position.y(), c.velocity.y()};
-  const lipm::CrossingDirection outward = lambda > Scalar(0)
-                                              ? lipm::CrossingDirection::velocity_positive
-                                              : lipm::CrossingDirection::velocity_negative;
+  const lipm::CrossingDirection outward = lambda > Scalar(0) ? lipm::CrossingDirection::velocity_positive
+                                                             : lipm::CrossingDirection::velocity_negative;
   // Unclamped: the crossing at T^ itself, if outward (file comment); dT/dstate = 0 there, since
   // Z_y moves with the state to keep it at T^.
   const Scalar v_at_nominal =
       den_y > Scalar(0) ? C * (s_y - c.position.y()) / tanh_half - c.velocity.y() : Scalar(0);
-  const bool at_nominal = !zy.clamped && den_y > Scalar(0) && lambda * v_at_nominal > Scalar(0) &&
-                          std::isfinite(v_at_nominal);
+  const bool at_nominal =
+      !zy.clamped && den_y > Scalar(0) && lambda * v_at_nominal > Scalar(0) && std::isfinite(v_at_nominal);
   lipm::EarliestCrossing<Scalar> cross =
       at_nominal ? lipm::EarliestCrossing<Scalar>{{true, t_nom, s_y, v_at_nominal}, Status::ok}
                  : lipm::earliest_crossing(lipm::time_to_position(C, lat, zy.value, s_y), outward);
@@ -372,8 +368,8 @@ template <typename Scalar>
     // Under Z_y the CoM would fall back over the foot: the ZMP goes to the inner limit, which
     // drives the CoM outward the most; only if even that cannot bring it to s_y is the exchange
     // forced.
-    const lipm::EarliestCrossing<Scalar> pushed = lipm::earliest_crossing(
-        lipm::time_to_position(C, lat, -lambda * L.zmp_y_max, s_y), outward);
+    const lipm::EarliestCrossing<Scalar> pushed =
+        lipm::earliest_crossing(lipm::time_to_position(C, lat, -lambda * L.zmp_y_max, s_y), outward);
     if (pushed.status == Status::ok) {
       cross = pushed;
       zy = {-lambda * L.zmp_y_max, true};
@@ -435,8 +431,8 @@ template <typename Scalar>
   int active = -1;  // which limit fixed T' (0 sagittal, 1 lateral), for the Jacobian
   if (L.adjust_step_timing && T > T_min &&
       detail::step_excess(L, lambda, plan.footstep).maxCoeff() > Scalar(0)) {
-    const detail::StepPlan<Scalar> now = detail::plan_step(params, ref, c, lambda, zy.value, dZy,
-                                                           T_min, false);
+    const detail::StepPlan<Scalar> now =
+        detail::plan_step(params, ref, c, lambda, zy.value, dZy, T_min, false);
     if (detail::step_excess(L, lambda, now.footstep).maxCoeff() > Scalar(0)) {
       T = T_min;  // nothing fits: step as soon as possible, clamped
       dT.setZero();
@@ -445,21 +441,22 @@ template <typename Scalar>
       const Scalar tol = Scalar(64) * capstep::detail::epsilon<Scalar>() * T + Scalar(1e-6) / C;
       for (int i = 0; i < 60 && hi - lo > tol; ++i) {
         const Scalar mid = Scalar(0.5) * (lo + hi);
-        const detail::StepPlan<Scalar> m = detail::plan_step(params, ref, c, lambda, zy.value, dZy,
-                                                             mid, false);
-        if (detail::step_excess(L, lambda, m.footstep).maxCoeff() > Scalar(0)) hi = mid;
-        else lo = mid;
+        const detail::StepPlan<Scalar> m =
+            detail::plan_step(params, ref, c, lambda, zy.value, dZy, mid, false);
+        if (detail::step_excess(L, lambda, m.footstep).maxCoeff() > Scalar(0))
+          hi = mid;
+        else
+          lo = mid;
       }
       // The limit that binds at the bracket's upper end; Newton on its excess polishes T' to full
       // precision (the Jacobian below differentiates this root), kept inside [lo, hi].
-      const detail::StepPlan<Scalar> over = detail::plan_step(params, ref, c, lambda, zy.value, dZy,
-                                                              hi, false);
+      const detail::StepPlan<Scalar> over =
+          detail::plan_step(params, ref, c, lambda, zy.value, dZy, hi, false);
       const Vec2 e_hi = detail::step_excess(L, lambda, over.footstep);
       active = e_hi(0) >= e_hi(1) ? 0 : 1;
       T = lo;
       for (int i = 0; i < 4; ++i) {
-        const detail::StepPlan<Scalar> at = detail::plan_step(params, ref, c, lambda, zy.value, dZy,
-                                                              T, true);
+        const detail::StepPlan<Scalar> at = detail::plan_step(params, ref, c, lambda, zy.value, dZy, T, true);
         const Scalar sgn = active == 0 ? capstep::detail::sign_nonzero(at.footstep.x()) : lambda;
         const Scalar g = detail::step_excess(L, lambda, at.footstep)(active);
         const Scalar dg = sgn * at.dS_dT(active);
@@ -497,23 +494,26 @@ template <typename Scalar>
   if (J_footstep_state != nullptr) {
     for (int a = 0; a < 2; ++a) {
       const bool clamped_axis = unclamped(a) != out.footstep(a) || a == active;
-      J_footstep_state->row(a) = clamped_axis
-                                     ? Vec4::Zero().eval()
-                                     : (plan.dS_dstate.row(a) + plan.dS_dT(a) * dT).eval();
+      J_footstep_state->row(a) =
+          clamped_axis ? Vec4::Zero().eval() : (plan.dS_dstate.row(a) + plan.dS_dT(a) * dT).eval();
       if (!capstep::detail::all_finite(J_footstep_state->row(a))) J_footstep_state->row(a).setZero();
     }
   }
 
   // --- Viability of the state after stepping to S.
-  const lipm::PlanarState<Scalar> next{out.end_of_step.position - out.footstep,
-                                       out.end_of_step.velocity};
+  const lipm::PlanarState<Scalar> next{out.end_of_step.position - out.footstep, out.end_of_step.velocity};
   out.viability = viability(params, next, -lambda);
 
-  if (plan.end_status != Status::ok) out.status = plan.end_status;
-  else if (!out.viability.viable) out.status = Status::not_capturable;
-  else if (forced) out.status = Status::never_reached;
-  else if (overdue) out.status = Status::step_overdue;
-  else out.status = Status::ok;
+  if (plan.end_status != Status::ok)
+    out.status = plan.end_status;
+  else if (!out.viability.viable)
+    out.status = Status::not_capturable;
+  else if (forced)
+    out.status = Status::never_reached;
+  else if (overdue)
+    out.status = Status::step_overdue;
+  else
+    out.status = Status::ok;
   return out;
 }
 

@@ -54,9 +54,9 @@ struct Capturability {
 /// bound) for t_min = 0 or a bound beyond the Scalar's range.
 template <typename Scalar>
 struct CapturableBounds {
-  Scalar sagittal;       ///< d_x*
-  Scalar toward_swing;   ///< e_A*
-  Scalar toward_support; ///< e_B*
+  Scalar sagittal;        ///< d_x*
+  Scalar toward_swing;    ///< e_A*
+  Scalar toward_support;  ///< e_B*
 };
 
 /// With `earliest_step` [s] (clamped to [0, min_step_time]; NaN: min_step_time) the bounds for a
@@ -66,8 +66,7 @@ struct CapturableBounds {
 /// e_B* = z_y + (e_A* - l_min - z_y) q, and the mid-step forms with q_1 in place of 1/E_1.
 template <typename Scalar>
 [[nodiscard]] inline CapturableBounds<Scalar> capturable_bounds(
-    const Params<Scalar>& params,
-    Scalar earliest_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
+    const Params<Scalar>& params, Scalar earliest_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
   const Limits<Scalar>& L = params.limits;
   const Scalar one_minus_q = -std::expm1(-params.C * L.min_step_time);  // 1 - 1/E >= 0
   if (!(one_minus_q > Scalar(0))) {
@@ -77,8 +76,8 @@ template <typename Scalar>
   const Scalar q = Scalar(1) - one_minus_q;
   using lipm::detail::saturate;
   const Scalar sag = saturate(L.zmp_x_max + L.step_x_max * q / one_minus_q);
-  const Scalar a = saturate(L.zmp_y_max + q * (L.step_y_max - L.step_y_min * q) /
-                                              (one_minus_q * (Scalar(1) + q)));
+  const Scalar a =
+      saturate(L.zmp_y_max + q * (L.step_y_max - L.step_y_min * q) / (one_minus_q * (Scalar(1) + q)));
   const Scalar b = saturate(L.zmp_y_max + (a - L.step_y_min - L.zmp_y_max) * q);
   if (!(earliest_step < L.min_step_time)) return {sag, a, b};  // at an exchange (or NaN)
   const Scalar t1 = earliest_step > Scalar(0) ? earliest_step : Scalar(0);
@@ -93,8 +92,8 @@ template <typename Scalar>
 /// the first step can land at the soonest (default: min_step_time, a state at an exchange).
 template <typename Scalar>
 [[nodiscard]] inline Capturability<Scalar> capturability(
-    const Params<Scalar>& params, const lipm::PlanarState<Scalar>& state_in_support,
-    Scalar support_side, Scalar earliest_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
+    const Params<Scalar>& params, const lipm::PlanarState<Scalar>& state_in_support, Scalar support_side,
+    Scalar earliest_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
   if (!capstep::detail::all_finite(state_in_support.position, state_in_support.velocity)) {
     return {false, -Scalar(1), -Scalar(1)};
   }

@@ -36,7 +36,7 @@ namespace capture_step {
 
 template <typename Scalar>
 struct ControllerConfig {
-  bool balance = true;                    ///< false: open-loop reference footsteps only
+  bool balance = true;                     ///< false: open-loop reference footsteps only
   Scalar observer_bandwidth = Scalar(60);  ///< w_o [rad/s] (observer.hpp)
 };
 
@@ -53,20 +53,20 @@ struct Measurement {
 /// What the controller commands, in the current support frame.
 template <typename Scalar>
 struct ControllerOutput {
-  Eigen::Matrix<Scalar, 2, 1> zmp;       ///< ZMP offset from the support foot [m], to hold
-  Eigen::Matrix<Scalar, 2, 1> footstep;  ///< S: where the swing foot lands [m]
-  Scalar remaining_time;                 ///< T: when it lands [s] from now
-  lipm::PlanarState<Scalar> end_of_step; ///< c', c'' target at the exchange [m, m/s]
+  Eigen::Matrix<Scalar, 2, 1> zmp;         ///< ZMP offset from the support foot [m], to hold
+  Eigen::Matrix<Scalar, 2, 1> footstep;    ///< S: where the swing foot lands [m]
+  Scalar remaining_time;                   ///< T: when it lands [s] from now
+  lipm::PlanarState<Scalar> end_of_step;   ///< c', c'' target at the exchange [m, m/s]
   lipm::PlanarState<Scalar> com_estimate;  ///< observer estimate this cycle [m, m/s]
-  Scalar phase;                          ///< elapsed / (elapsed + T) of this step, in [0, 1]
-  Scalar support_side;                   ///< lambda of the current step (+1: swing side +y)
-  bool exchanged;                        ///< a support exchange happened since the last call
-  Eigen::Matrix<Scalar, 2, 1> last_step; ///< S of that exchange (old frame) when exchanged [m]
-  Viability<Scalar> viability;           ///< of the planned step
+  Scalar phase;                            ///< elapsed / (elapsed + T) of this step, in [0, 1]
+  Scalar support_side;                     ///< lambda of the current step (+1: swing side +y)
+  bool exchanged;                          ///< a support exchange happened since the last call
+  Eigen::Matrix<Scalar, 2, 1> last_step;   ///< S of that exchange (old frame) when exchanged [m]
+  Viability<Scalar> viability;             ///< of the planned step
   bool zmp_clamped;
   bool footstep_clamped;
   bool command_clamped;
-  int steps;                             ///< support exchanges since reset
+  int steps;      ///< support exchanges since reset
   Status status;  ///< the balance status, or invalid_input for a bad dt / measurement
 };
 
@@ -97,8 +97,7 @@ class Controller {
                Scalar elapsed_in_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
     lambda_ = capstep::detail::sign_nonzero(support_side);
     ref_ = reference(params_, command, lambda_);
-    nominal_remaining_ = std::isfinite(remaining_nominal_time) ? remaining_nominal_time
-                                                               : ref_.half_step_time;
+    nominal_remaining_ = std::isfinite(remaining_nominal_time) ? remaining_nominal_time : ref_.half_step_time;
     elapsed_ = std::isfinite(elapsed_in_step) ? elapsed_in_step : Scalar(0);
     steps_ = 0;
     observer_.reset(com_in_support);
@@ -138,8 +137,8 @@ class Controller {
         const lipm::PendulumState<Scalar> entry{last_.end_of_step.position.y() - step.y(),
                                                 last_.end_of_step.velocity.y()};
         const lipm::EarliestCrossing<Scalar> apex = lipm::velocity_apex(C, entry, Scalar(0));
-        tau_entry = apex.status == Status::ok && apex.crossing.time > Scalar(0) ? apex.crossing.time
-                                                                               : Scalar(0);
+        tau_entry =
+            apex.status == Status::ok && apex.crossing.time > Scalar(0) ? apex.crossing.time : Scalar(0);
       }
       nominal_remaining_ = tau_entry + ref_.half_step_time;
       elapsed_ = Scalar(0);
@@ -194,10 +193,7 @@ class Controller {
     out.command_clamped = ref_.command_clamped;
     if (config_.balance) {
       const Scalar earliest = params_.limits.min_step_time - elapsed_;
-      const Balance<Scalar> b =
-          balance(params_, ref_, est, nominal_remaining_, lambda_,
-                  static_cast<FootstepJacobian<Scalar>*>(nullptr),
-                  static_cast<TimeJacobian<Scalar>*>(nullptr), earliest);
+      const Balance<Scalar> b = balance(params_, ref_, est, nominal_remaining_, lambda_, earliest);
       out.zmp = b.zmp;
       out.footstep = b.footstep;
       out.remaining_time = b.remaining_time;
@@ -216,17 +212,17 @@ class Controller {
       out.zmp_clamped = false;
       const auto end = lipm::propagate(params_.C, est, out.zmp, out.remaining_time);
       out.end_of_step = end.state;
-      out.viability = viability(params_, lipm::PlanarState<Scalar>{end.state.position - out.footstep,
-                                                                   end.state.velocity},
-                                -lambda_);
+      out.viability =
+          viability(params_, lipm::PlanarState<Scalar>{end.state.position - out.footstep, end.state.velocity},
+                    -lambda_);
       out.status = !capstep::detail::all_finite(est.position, est.velocity) ? Status::invalid_input
-                   : end.status != Status::ok                              ? end.status
-                   : !out.viability.viable                                 ? Status::not_capturable
-                                                                           : Status::ok;
+                   : end.status != Status::ok                               ? end.status
+                   : !out.viability.viable                                  ? Status::not_capturable
+                                                                            : Status::ok;
     }
     const Scalar total = elapsed_ + out.remaining_time;
-    out.phase = total > Scalar(0) ? capstep::detail::clamp(elapsed_ / total, Scalar(0), Scalar(1))
-                                  : Scalar(1);
+    out.phase =
+        total > Scalar(0) ? capstep::detail::clamp(elapsed_ / total, Scalar(0), Scalar(1)) : Scalar(1);
     if (meas_status != Status::ok) out.status = meas_status;
     return out;
   }

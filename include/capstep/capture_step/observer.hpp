@@ -95,8 +95,7 @@ class MotionObserver {
     Scalar k2 = one_minus_r * one_minus_r / dt;
     if (!kinematic) {
       const Scalar x = C_ * dt;
-      k2 = C_ * one_minus_r * one_minus_r / std::tanh(x) +
-           Scalar(2) * C_ * r * std::tanh(Scalar(0.5) * x);
+      k2 = C_ * one_minus_r * one_minus_r / std::tanh(x) + Scalar(2) * C_ * r * std::tanh(Scalar(0.5) * x);
     }
     const Vec2 innovation = measured_position - state_.position;
     const lipm::PlanarState<Scalar> next{state_.position + k1 * innovation,

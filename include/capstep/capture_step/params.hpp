@@ -36,26 +36,26 @@ enum class SpeedRelation : unsigned char {
 /// User-facing limits; the defaults are a DARwIn-OP-class robot.
 template <typename Scalar>
 struct Limits {
-  Scalar com_height = Scalar(0.25);        ///< h_CoM [m]
-  Scalar max_velocity_x = Scalar(0.3);     ///< V_x^max [m/s]
-  Scalar max_velocity_y = Scalar(0.05);    ///< V_y^max [m/s]
-  Scalar lateral_offset = Scalar(0.037);   ///< delta: nominal exchange location [m]
-  Scalar apex_offset = Scalar(0.02);       ///< alpha: lateral CoM apex distance from the foot [m]
-  Scalar zmp_x_max = Scalar(0.03);         ///< |Z_x| limit of the foot [m]
-  Scalar zmp_y_max = Scalar(0.015);        ///< |Z_y| limit of the foot [m]
-  Scalar step_x_max = Scalar(0.12);        ///< |S_x| kinematic step limit [m]
-  Scalar step_y_min = Scalar(0.03);        ///< lambda*S_y >= this: lateral foot separation [m]
-  Scalar step_y_max = Scalar(0.20);        ///< lambda*S_y <= this [m]
+  Scalar com_height = Scalar(0.25);           ///< h_CoM [m]
+  Scalar max_velocity_x = Scalar(0.3);        ///< V_x^max [m/s]
+  Scalar max_velocity_y = Scalar(0.05);       ///< V_y^max [m/s]
+  Scalar lateral_offset = Scalar(0.037);      ///< delta: nominal exchange location [m]
+  Scalar apex_offset = Scalar(0.02);          ///< alpha: lateral CoM apex distance from the foot [m]
+  Scalar zmp_x_max = Scalar(0.03);            ///< |Z_x| limit of the foot [m]
+  Scalar zmp_y_max = Scalar(0.015);           ///< |Z_y| limit of the foot [m]
+  Scalar step_x_max = Scalar(0.12);           ///< |S_x| kinematic step limit [m]
+  Scalar step_y_min = Scalar(0.03);           ///< lambda*S_y >= this: lateral foot separation [m]
+  Scalar step_y_max = Scalar(0.20);           ///< lambda*S_y <= this [m]
   Scalar gravity = standard_gravity<Scalar>;  ///< [m/s^2]
   SpeedRelation speed_relation = SpeedRelation::corrected;
-  bool adjust_step_timing = true;          ///< balance may step earlier to keep S in the limits
+  bool adjust_step_timing = true;  ///< balance may step earlier to keep S in the limits
   /// Shortest support phase the robot can step in [s]; 0 (default): no bound, as in the thesis.
   /// Push recovery depends on it above all: a push toward the support side just after an
   /// exchange can only be caught by a step no sooner than this (capturability.hpp gives the
   /// bounds). A robot with a nominal step time 2 tau shorter than this one would report
   /// step_overdue every step.
   Scalar min_step_time = Scalar(0);
-  int max_iterations = 64;                 ///< bound of the fixed-point solves
+  int max_iterations = 64;  ///< bound of the fixed-point solves
 };
 
 /// Derived gait parameters (thesis 3.1.1).
@@ -91,7 +91,7 @@ struct ExchangeLocation {
   Scalar location;   ///< x [m]
   Scalar half_time;  ///< tau(x) [s]
   int iterations;
-  Status status;     ///< ok or not_converged
+  Status status;  ///< ok or not_converged
 };
 
 /// Solves x = delta + k |V| (tau(delta) + tau(x)) by fixed-point iteration from x = delta
@@ -134,15 +134,14 @@ inline bool positive_finite(Scalar x) noexcept {
 template <typename Scalar>
 [[nodiscard]] inline Params<Scalar> make_params(const Limits<Scalar>& limits = Limits<Scalar>{}) noexcept {
   const Limits<Scalar>& L = limits;
-  const bool valid =
-      detail::positive_finite(L.com_height) && detail::positive_finite(L.max_velocity_x) &&
-      detail::positive_finite(L.max_velocity_y) && detail::positive_finite(L.lateral_offset) &&
-      detail::positive_finite(L.apex_offset) && detail::positive_finite(L.zmp_x_max) &&
-      detail::positive_finite(L.zmp_y_max) && detail::positive_finite(L.step_x_max) &&
-      detail::positive_finite(L.step_y_min) && detail::positive_finite(L.step_y_max) &&
-      detail::positive_finite(L.gravity) && std::isfinite(L.min_step_time) &&
-      L.min_step_time >= Scalar(0) && L.apex_offset < L.lateral_offset &&
-      L.step_y_min < L.step_y_max && L.max_iterations > 0;
+  const bool valid = detail::positive_finite(L.com_height) && detail::positive_finite(L.max_velocity_x) &&
+                     detail::positive_finite(L.max_velocity_y) && detail::positive_finite(L.lateral_offset) &&
+                     detail::positive_finite(L.apex_offset) && detail::positive_finite(L.zmp_x_max) &&
+                     detail::positive_finite(L.zmp_y_max) && detail::positive_finite(L.step_x_max) &&
+                     detail::positive_finite(L.step_y_min) && detail::positive_finite(L.step_y_max) &&
+                     detail::positive_finite(L.gravity) && std::isfinite(L.min_step_time) &&
+                     L.min_step_time >= Scalar(0) && L.apex_offset < L.lateral_offset &&
+                     L.step_y_min < L.step_y_max && L.max_iterations > 0;
   const lipm::PendulumConstant<Scalar> pc = lipm::pendulum_constant(L.com_height, L.gravity);
   if (!valid || pc.status != Status::ok) {
     Params<Scalar> fallback = make_params(Limits<Scalar>{});

@@ -80,14 +80,14 @@ template <typename Scalar>
     if (e.status != Status::ok && out.status == Status::ok) out.status = e.status;
   }
   const bool toward_speed = used.vy != Scalar(0) && (used.vy > Scalar(0)) == (lambda > Scalar(0));
-  const Scalar exit = toward_speed ? xi : params.delta;                     // 3.16
+  const Scalar exit = toward_speed ? xi : params.delta;  // 3.16
   const Scalar tau_out = toward_speed ? tau_xi : params.tau;
 
   // Sagittal apex speed v.
   const Scalar sinh_delta = std::sinh(C * params.tau);
   const Scalar sinh_xi = std::sinh(C * tau_xi);
   Scalar v = L.speed_relation == SpeedRelation::thesis
-                 ? params.sigma * (used.vx / L.max_velocity_x)              // 3.18, 3.19
+                 ? params.sigma * (used.vx / L.max_velocity_x)  // 3.18, 3.19
                  : used.vx * (sinh_delta + sinh_xi > Scalar(0)  // -> V_x as C tau -> 0
                                   ? C * (params.tau + tau_xi) / (sinh_delta + sinh_xi)
                                   : Scalar(1));

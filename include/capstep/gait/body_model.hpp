@@ -52,9 +52,10 @@ template <typename Scalar>
   body.leg = leg_params;
   body.frames[0] = leg::add_leg(body.tree, 0, leg_params, leg::Side::left);
   body.frames[1] = leg::add_leg(body.tree, 0, leg_params, leg::Side::right);
-  body.status = body.frames[0].status == Status::ok && body.frames[1].status == Status::ok && body.tree.complete()
-                    ? Status::ok
-                    : Status::invalid_parameter;
+  body.status =
+      body.frames[0].status == Status::ok && body.frames[1].status == Status::ok && body.tree.complete()
+          ? Status::ok
+          : Status::invalid_parameter;
   return body;
 }
 
@@ -87,7 +88,8 @@ template <typename Scalar>
     for (int side = 0; side < 2; ++side) {
       const robot::LegAxes<Scalar>& axes = description.leg_axes[side];
       body.frames[side] = robot::add_leg_from_axes(body.tree, 0, axes, description.sole_in_torso[side]);
-      body.leg_tree_frames[side] = robot::add_leg_from_axes(body.leg_trees[side], 0, axes, description.sole_in_torso[side]);
+      body.leg_tree_frames[side] =
+          robot::add_leg_from_axes(body.leg_trees[side], 0, axes, description.sole_in_torso[side]);
       ok = ok && body.frames[side].status == Status::ok && body.leg_tree_frames[side].status == Status::ok &&
            body.leg_trees[side].complete();
     }
@@ -97,8 +99,9 @@ template <typename Scalar>
     const robot::LinkMass<Scalar>& link = description.links[i];
     const int side = i / 6, k = i % 6;
     kinematics::Vector3<Scalar> com = link.com;  // from the closed-form leg's frame origin
-    if (!closed_form) {  // from the joint's anchor instead
-      kinematics::Vector3<Scalar> origin = description.leg.hip_for(side == 0 ? leg::Side::left : leg::Side::right);
+    if (!closed_form) {                          // from the joint's anchor instead
+      kinematics::Vector3<Scalar> origin =
+          description.leg.hip_for(side == 0 ? leg::Side::left : leg::Side::right);
       if (k >= leg::knee) origin.z() -= description.leg.thigh_length;
       if (k >= leg::ankle_pitch) origin.z() -= description.leg.shin_length;
       com += origin - description.leg_axes[side].joint[k].anchor;

@@ -41,8 +41,10 @@ struct ComEstimate {
 /// The CoM estimate with `support` (0 left, 1 right) as the support sole; `world_from_torso` is the
 /// IMU's orientation of the torso, `joint_position` the measured angles (canonical joint space).
 template <typename Scalar>
-[[nodiscard]] ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVector<Scalar>& joint_position,
-                                               const Eigen::Matrix<Scalar, 3, 3>& world_from_torso, int support) noexcept;
+[[nodiscard]] ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body,
+                                               const JointVector<Scalar>& joint_position,
+                                               const Eigen::Matrix<Scalar, 3, 3>& world_from_torso,
+                                               int support) noexcept;
 
 template <typename Scalar>
 ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVector<Scalar>& joint_position,

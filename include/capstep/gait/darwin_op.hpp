@@ -21,7 +21,7 @@ template <typename Scalar>
   robot::RobotDescription<Scalar> d;
   const Scalar masses[6] = {Scalar(0.027), Scalar(0.167), Scalar(0.119),
                             Scalar(0.070), Scalar(0.167), Scalar(0.079)};
-  const V3 centres[6] = {V3(0, 0, Scalar(0.01)), V3(0, 0, 0), V3(0, 0, Scalar(-0.0465)),
+  const V3 centres[6] = {V3(0, 0, Scalar(0.01)),    V3(0, 0, 0), V3(0, 0, Scalar(-0.0465)),
                          V3(0, 0, Scalar(-0.0465)), V3(0, 0, 0), V3(0, 0, Scalar(-0.025))};
   const Scalar range[6][2] = {{Scalar(-1.2), Scalar(1.2)}, {Scalar(-1.0), Scalar(1.0)},
                               {Scalar(-1.8), Scalar(1.2)}, {Scalar(-0.1), Scalar(2.4)},

@@ -35,8 +35,11 @@
 //   heading         heading_feedback when the setup's IMU yaw does not drift                 (D15)
 //   swing           step_height 0.035 m, the horizontal swing done by 70% of the step: at 0.025 m the
 //                   compliant legs' sag eats the lift and maker_convention falls at 2.1 s  (D16)
+//   stale readings  max_stale_time max(0.05 s, 3 cycles): a quarter of a 0.2 s step on held
+//                   angles at most, and never less than a lost reply and its retry     (D17)
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "capstep/gait/body_model.hpp"
@@ -53,9 +56,9 @@ namespace gait {
 /// What the description does not say about the robot's controller.
 template <typename Scalar>
 struct RobotSetup {
-  Scalar control_rate = Scalar(100);  ///< [Hz] walker updates per second
-  bool imu_heading = false;           ///< the IMU's yaw does not drift: heading feedback (D15)
-  bool balance = true;                ///< the capture-step balance (false: reference steps only)
+  Scalar control_rate = Scalar(100);         ///< [Hz] walker updates per second
+  bool imu_heading = false;                  ///< the IMU's yaw does not drift: heading feedback (D15)
+  bool balance = true;                       ///< the capture-step balance (false: reference steps only)
   Scalar stance_leg_fraction = Scalar(0.9);  ///< hips above the ankles standing, of the leg length (D1)
 };
 
@@ -67,7 +70,7 @@ struct DerivedWalkerParams {
   Status status = Status::invalid_parameter;
 };
 
-/// Every WalkerParams value from `description` and `setup` (D1-D16 above).
+/// Every WalkerParams value from `description` and `setup` (D1-D17 above).
 template <typename Scalar>
 [[nodiscard]] DerivedWalkerParams<Scalar> derive_walker_params(
     const robot::RobotDescription<Scalar>& description, const RobotSetup<Scalar>& setup = {}) noexcept {
@@ -86,7 +89,8 @@ template <typename Scalar>
     const leg::Side s = side == 0 ? leg::Side::left : leg::Side::right;
     const kinematics::Vector3<Scalar> ankle =
         leg.hip_for(s) - setup.stance_leg_fraction * leg_length * kinematics::Vector3<Scalar>::UnitZ();
-    const leg::LegIkResult<Scalar> ik = leg::leg_ik(leg, s, kinematics::translation<Scalar>(ankle + leg.sole_for(s)));
+    const leg::LegIkResult<Scalar> ik =
+        leg::leg_ik(leg, s, kinematics::translation<Scalar>(ankle + leg.sole_for(s)));
     if (ik.status != Status::ok) return out;
     stance.template segment<6>(6 * side) = ik.q;
   }
@@ -97,33 +101,35 @@ template <typename Scalar>
   const Scalar sole_z = poses.root_from_frame[body.frames[0].sole].translation.z();
 
   capture_step::Limits<Scalar>& L = p.limits;
-  L.com_height = com.com_in_reference.z() - sole_z;                                                          // D1
-  L.lateral_offset = std::abs(leg.hip_in_root.y() + leg.sole_in_ankle.y());                                    // D2
-  L.apex_offset = Scalar(0.8) * L.lateral_offset;                                                              // D3
-  L.zmp_x_max = Scalar(0.03 / 0.052) * Scalar(0.5) * description.foot_size.x();                                       // D4
+  L.com_height = com.com_in_reference.z() - sole_z;                              // D1
+  L.lateral_offset = std::abs(leg.hip_in_root.y() + leg.sole_in_ankle.y());      // D2
+  L.apex_offset = Scalar(0.8) * L.lateral_offset;                                // D3
+  L.zmp_x_max = Scalar(0.03 / 0.052) * Scalar(0.5) * description.foot_size.x();  // D4
   L.zmp_y_max = Scalar(0.015 / 0.033) * Scalar(0.5) * description.foot_size.y();
-  L.step_x_max = Scalar(0.65) * leg_length;                                                                    // D5
-  p.command.max_forward = L.max_velocity_x;                                                                    // D6
+  L.step_x_max = Scalar(0.65) * leg_length;  // D5
+  p.command.max_forward = L.max_velocity_x;  // D6
   p.command.max_lateral = L.max_velocity_y;
   p.controller.balance = setup.balance;
 
   Scalar kp = Scalar(0);
-  for (const robot::ServoJoint<Scalar>& servo : description.joints) kp += servo.stiffness / Scalar(robot::leg_joint_count);
-  p.gravity_feedforward = kp > Scalar(0);                                                                      // D8
+  for (const robot::ServoJoint<Scalar>& servo : description.joints)
+    kp += servo.stiffness / Scalar(robot::leg_joint_count);
+  p.gravity_feedforward = kp > Scalar(0);  // D8
   if (p.gravity_feedforward) p.gravity.stiffness = kp;
-  p.step_scale_gain = p.gravity_feedforward ? Scalar(0.005) : Scalar(0.03);                                    // D9
+  p.step_scale_gain = p.gravity_feedforward ? Scalar(0.005) : Scalar(0.03);  // D9
   p.max_step_scale = Scalar(0.3);
-  p.lateral_scale_gain = Scalar(0.05);                                                                         // D10
-  p.measurement_weight = Scalar(1) - std::pow(Scalar(0.93), Scalar(100) / setup.control_rate);               // D11
-  p.lookahead = Scalar(0.04);                                                                                  // D12
-  p.motion.tilt_feedback = Eigen::Matrix<Scalar, 2, 1>(Scalar(0.3), Scalar(0.75));                             // D13
-  p.backward_speed = Scalar(0.1);                                                                              // D14
+  p.lateral_scale_gain = Scalar(0.05);                                                          // D10
+  p.measurement_weight = Scalar(1) - std::pow(Scalar(0.93), Scalar(100) / setup.control_rate);  // D11
+  p.lookahead = Scalar(0.04);                                                                   // D12
+  p.motion.tilt_feedback = Eigen::Matrix<Scalar, 2, 1>(Scalar(0.3), Scalar(0.75));              // D13
+  p.backward_speed = Scalar(0.1);                                                               // D14
   p.backward_push_depth = Scalar(0.25);
   p.backward_swing_end = Scalar(0.6);
-  p.heading_feedback = setup.imu_heading;                                                                      // D15
-  p.motion.step_height = Scalar(0.035);                                                                        // D16
+  p.heading_feedback = setup.imu_heading;  // D15
+  p.motion.step_height = Scalar(0.035);    // D16
   p.motion.push_depth = Scalar(0.1);
   p.motion.swing_end = Scalar(0.7);
+  p.max_stale_time = std::max(Scalar(0.05), Scalar(3) / setup.control_rate);  // D17
   out.status = capture_step::make_params(L).status == Status::ok ? Status::ok : Status::invalid_parameter;
   return out;
 }
@@ -132,8 +138,8 @@ template <typename Scalar>
 }  // namespace capstep
 
 /// Explicit instantiation for one Scalar (see walker.hpp, CAPSTEP_EXTERN_TEMPLATES).
-#define CAPSTEP_DERIVE_PARAMS_INSTANCES(EXTERN, S)                                                  \
-  EXTERN template capstep::gait::DerivedWalkerParams<S> capstep::gait::derive_walker_params<S>(     \
+#define CAPSTEP_DERIVE_PARAMS_INSTANCES(EXTERN, S)                                              \
+  EXTERN template capstep::gait::DerivedWalkerParams<S> capstep::gait::derive_walker_params<S>( \
       const capstep::robot::RobotDescription<S>&, const capstep::gait::RobotSetup<S>&) noexcept;
 
 #ifdef CAPSTEP_EXTERN_TEMPLATES

@@ -39,8 +39,8 @@ namespace gait {
 template <typename Scalar, int N>
 struct StaticTorques {
   Eigen::Matrix<Scalar, N, 1> torque;  ///< [N m] each joint must exert; zero when status != ok
-  Status status;  ///< ok; invalid_parameter (incomplete or massless tree, bad frame);
-                  ///< invalid_input (NaN/Inf up vector, gravity or pose)
+  Status status;                       ///< ok; invalid_parameter (incomplete or massless tree, bad frame);
+                                       ///< invalid_input (NaN/Inf up vector, gravity or pose)
 };
 
 namespace detail {
@@ -50,8 +50,9 @@ namespace detail {
 template <typename Scalar, int NumJoints, int NumFrames>
 inline StaticTorques<Scalar, NumJoints> shared_static_torques(
     const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-    const kinematics::FramePoses<Scalar, NumFrames>& poses, const kinematics::LinkMoments<Scalar, NumFrames>& moments,
-    int frame_a, int frame_b, Scalar share_a, const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity) noexcept {
+    const kinematics::FramePoses<Scalar, NumFrames>& poses,
+    const kinematics::LinkMoments<Scalar, NumFrames>& moments, int frame_a, int frame_b, Scalar share_a,
+    const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity) noexcept {
   using V3 = Eigen::Matrix<Scalar, 3, 1>;
   StaticTorques<Scalar, NumJoints> out{Eigen::Matrix<Scalar, NumJoints, 1>::Zero(), Status::ok};
   if (!tree.complete() || !tree.valid_frame(frame_a) || !tree.valid_frame(frame_b) ||
@@ -84,7 +85,8 @@ inline StaticTorques<Scalar, NumJoints> shared_static_torques(
     if (j < 0) continue;
     const kinematics::TreeFrame<Scalar>& f = tree.frame(i);
     const kinematics::Transform<Scalar>& X = poses.root_from_frame[i];
-    const V3 k = f.unit_axis >= 0 ? V3(f.axis_sign * X.rotation.col(f.unit_axis)) : V3(X.rotation * f.axis_in_frame);
+    const V3 k =
+        f.unit_axis >= 0 ? V3(f.axis_sign * X.rotation.col(f.unit_axis)) : V3(X.rotation * f.axis_in_frame);
     // up . (k x r) = r . (up x k): one cross product for both terms.
     const V3 lever = weight_up.cross(k);
     Scalar tau = lever.dot(moment[i] - mass[i] * X.translation);
@@ -112,15 +114,16 @@ template <typename Scalar, int NumJoints, int NumFrames>
     const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity = Scalar(9.81)) noexcept {
   kinematics::LinkMoments<Scalar, NumFrames> moments;
   kinematics::link_moments(tree, poses, moments);
-  return detail::shared_static_torques(tree, poses, moments, fixed_frame, fixed_frame, Scalar(1), up_in_root, gravity);
+  return detail::shared_static_torques(tree, poses, moments, fixed_frame, fixed_frame, Scalar(1), up_in_root,
+                                       gravity);
 }
 
 template <typename Scalar>
 struct GravityFeedforwardParams {
-  Scalar stiffness = Scalar(20);            ///< servo position gain kp [N m/rad] (MX-28-like)
-  Scalar gravity = Scalar(9.81);            ///< [m/s^2]
-  Scalar max_offset = Scalar(0.15);         ///< bound of tau / kp per joint [rad]
-  std::uint32_t joint_mask = 0xffffffffu;   ///< bit i set: joint i is fed forward (i < 32)
+  Scalar stiffness = Scalar(20);           ///< servo position gain kp [N m/rad] (MX-28-like)
+  Scalar gravity = Scalar(9.81);           ///< [m/s^2]
+  Scalar max_offset = Scalar(0.15);        ///< bound of tau / kp per joint [rad]
+  std::uint32_t joint_mask = 0xffffffffu;  ///< bit i set: joint i is fed forward (i < 32)
 
   bool valid() const noexcept {
     return capstep::detail::all_finite(stiffness, gravity, max_offset) && stiffness > Scalar(0) &&
@@ -133,7 +136,7 @@ template <typename Scalar, int N>
 struct GravityFeedforward {
   Eigen::Matrix<Scalar, N, 1> target;  ///< intended + tau / kp, each offset bounded [rad]
   Eigen::Matrix<Scalar, N, 1> torque;  ///< the predicted static torques [N m]
-  Status status;  ///< ok; invalid_parameter / invalid_input (then target = intended)
+  Status status;                       ///< ok; invalid_parameter / invalid_input (then target = intended)
 };
 
 /// Targets for servos of stiffness params.stiffness that settle at `intended` [rad] under their
@@ -144,10 +147,12 @@ template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline GravityFeedforward<Scalar, NumJoints> gravity_feedforward(
     const GravityFeedforwardParams<Scalar>& params,
     const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-    const kinematics::FramePoses<Scalar, NumFrames>& poses, const kinematics::LinkMoments<Scalar, NumFrames>& moments,
+    const kinematics::FramePoses<Scalar, NumFrames>& poses,
+    const kinematics::LinkMoments<Scalar, NumFrames>& moments,
     const Eigen::Matrix<Scalar, NumJoints, 1>& intended, const Eigen::Matrix<Scalar, 3, 1>& up_in_root,
     int support_sole, int other_sole, Scalar support_share) noexcept {
-  GravityFeedforward<Scalar, NumJoints> out{intended, Eigen::Matrix<Scalar, NumJoints, 1>::Zero(), Status::ok};
+  GravityFeedforward<Scalar, NumJoints> out{intended, Eigen::Matrix<Scalar, NumJoints, 1>::Zero(),
+                                            Status::ok};
   if (!params.valid()) {
     out.status = Status::invalid_parameter;
     return out;
@@ -158,8 +163,8 @@ template <typename Scalar, int NumJoints, int NumFrames>
     return out;
   }
   const Scalar w = capstep::detail::clamp(support_share, Scalar(0), Scalar(1));
-  const auto torques =
-      detail::shared_static_torques(tree, poses, moments, support_sole, other_sole, w, up_in_root, params.gravity);
+  const auto torques = detail::shared_static_torques(tree, poses, moments, support_sole, other_sole, w,
+                                                     up_in_root, params.gravity);
   if (torques.status != Status::ok) {
     out.status = torques.status;
     return out;
@@ -167,7 +172,8 @@ template <typename Scalar, int NumJoints, int NumFrames>
   out.torque = torques.torque;
   for (int i = 0; i < NumJoints; ++i) {
     if (i < 32 && ((params.joint_mask >> i) & 1u) == 0u) continue;
-    out.target[i] += capstep::detail::clamp(out.torque[i] / params.stiffness, -params.max_offset, params.max_offset);
+    out.target[i] +=
+        capstep::detail::clamp(out.torque[i] / params.stiffness, -params.max_offset, params.max_offset);
   }
   return out;
 }
@@ -177,8 +183,9 @@ template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline GravityFeedforward<Scalar, NumJoints> gravity_feedforward(
     const GravityFeedforwardParams<Scalar>& params,
     const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-    const kinematics::FramePoses<Scalar, NumFrames>& poses, const Eigen::Matrix<Scalar, NumJoints, 1>& intended,
-    const Eigen::Matrix<Scalar, 3, 1>& up_in_root, int support_sole, int other_sole, Scalar support_share) noexcept {
+    const kinematics::FramePoses<Scalar, NumFrames>& poses,
+    const Eigen::Matrix<Scalar, NumJoints, 1>& intended, const Eigen::Matrix<Scalar, 3, 1>& up_in_root,
+    int support_sole, int other_sole, Scalar support_share) noexcept {
   kinematics::LinkMoments<Scalar, NumFrames> moments;
   kinematics::link_moments(tree, poses, moments);
   return gravity_feedforward(params, tree, poses, moments, intended, up_in_root, support_sole, other_sole,

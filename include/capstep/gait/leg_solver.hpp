@@ -72,7 +72,7 @@ Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (
 }  // namespace capstep
 
 /// Explicit instantiation of this stage for one Scalar (see walker.hpp, CAPSTEP_EXTERN_TEMPLATES).
-#define CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S)              \
+#define CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S)               \
   EXTERN template class capstep::ik::IkSolver<S, 6, 8, 1, 6>; \
   EXTERN template class capstep::gait::LegSolver<S>;
 

@@ -61,9 +61,9 @@ template <typename Scalar>
 struct MotionParams {
   Scalar com_height = Scalar(0.21);  ///< CoM above the support sole [m]
   Eigen::Matrix<Scalar, 3, 1> com_in_torso = Eigen::Matrix<Scalar, 3, 1>::Zero();  ///< mass model [m]
-  Scalar step_height = Scalar(0.025);  ///< swing foot lift [m]
-  Scalar push_depth = Scalar(0.1);     ///< push_into_ground trough, fraction of step_height
-  Scalar torso_pitch = Scalar(0);      ///< forward lean [rad]
+  Scalar step_height = Scalar(0.025);                                              ///< swing foot lift [m]
+  Scalar push_depth = Scalar(0.1);  ///< push_into_ground trough, fraction of step_height
+  Scalar torso_pitch = Scalar(0);   ///< forward lean [rad]
   LiftCurve lift = LiftCurve::push_into_ground;
   SwingCurve swing = SwingCurve::quintic;
   Scalar sagittal_slope = Scalar(1.5);  ///< exchange slope of SwingCurve::sagittal
@@ -76,17 +76,16 @@ struct MotionParams {
     return capstep::detail::all_finite(com_height, step_height, push_depth, torso_pitch, sagittal_slope,
                                        swing_begin, swing_end) &&
            capstep::detail::all_finite(com_in_torso, tilt_feedback) && com_height > Scalar(0) &&
-           step_height >= Scalar(0) &&
-           push_depth >= Scalar(0) && push_depth <= Scalar(1) && swing_begin >= Scalar(0) &&
-           swing_end <= Scalar(1) && swing_begin < swing_end && tilt_feedback.minCoeff() >= Scalar(0) &&
-           tilt_feedback.maxCoeff() <= Scalar(1);
+           step_height >= Scalar(0) && push_depth >= Scalar(0) && push_depth <= Scalar(1) &&
+           swing_begin >= Scalar(0) && swing_end <= Scalar(1) && swing_begin < swing_end &&
+           tilt_feedback.minCoeff() >= Scalar(0) && tilt_feedback.maxCoeff() <= Scalar(1);
   }
 };
 
 /// The step targets of one cycle, in the support frame.
 template <typename Scalar>
 struct MotionInput {
-  Scalar phase = Scalar(0);       ///< step progress in [0, 1] (clamped)
+  Scalar phase = Scalar(0);         ///< step progress in [0, 1] (clamped)
   GroundPose<Scalar> swing_start;   ///< where the swing foot lifted off
   GroundPose<Scalar> swing_target;  ///< where it lands (the footstep)
   Eigen::Matrix<Scalar, 2, 1> com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< desired CoM (x, y) [m]
@@ -101,9 +100,9 @@ struct MotionOutput {
   kinematics::Transform<Scalar> torso_from_support;  ///< support sole in the torso frame (leg IK)
   kinematics::Transform<Scalar> torso_from_swing;    ///< swing sole in the torso frame (leg IK)
   kinematics::Transform<Scalar> support_from_swing;  ///< swing sole in the support frame
-  Scalar torso_yaw;  ///< [rad] in the support frame
-  Status status;     ///< ok; invalid_input (NaN/Inf: feet side by side under the CoM height);
-                     ///< invalid_parameter (bad params: the same safe pose)
+  Scalar torso_yaw;                                  ///< [rad] in the support frame
+  Status status;  ///< ok; invalid_input (NaN/Inf: feet side by side under the CoM height);
+                  ///< invalid_parameter (bad params: the same safe pose)
 };
 
 namespace detail {
@@ -160,7 +159,8 @@ template <typename Scalar>
 
   // Torso: halfway between the feet's headings, pitched, placed so the CoM is where asked.
   out.torso_yaw = Scalar(0.5) * swing_yaw;
-  out.support_from_torso.rotation = kinematics::rotation_z(out.torso_yaw) * kinematics::rotation_y(p.torso_pitch);
+  out.support_from_torso.rotation =
+      kinematics::rotation_z(out.torso_yaw) * kinematics::rotation_y(p.torso_pitch);
   out.support_from_torso.translation =
       V3(use.com.x(), use.com.y(), p.com_height) - out.support_from_torso.rotation * p.com_in_torso;
 
@@ -169,8 +169,8 @@ template <typename Scalar>
     // The torso as it really stands (tilted by the fed-back error): the swing sole from it.
     Transform<Scalar> tilted = out.support_from_torso;
     const Eigen::Matrix<Scalar, 2, 1> fed = p.tilt_feedback.cwiseProduct(use.torso_tilt_error);
-    tilted.rotation = kinematics::rotation_z(out.torso_yaw) * kinematics::rotation_y(p.torso_pitch + fed.y()) *
-                      kinematics::rotation_x(fed.x());
+    tilted.rotation = kinematics::rotation_z(out.torso_yaw) *
+                      kinematics::rotation_y(p.torso_pitch + fed.y()) * kinematics::rotation_x(fed.x());
     out.torso_from_swing = tilted.inverse() * out.support_from_swing;
   } else {
     out.torso_from_swing = out.torso_from_support * out.support_from_swing;

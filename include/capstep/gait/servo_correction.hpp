@@ -26,8 +26,8 @@ struct ServoCorrectionParams {
   Scalar max_correction = Scalar(0.15);  ///< bound of the correction [rad]
 
   bool valid() const noexcept {
-    return capstep::detail::all_finite(threshold, gain, max_correction) && threshold >= Scalar(0) && gain >= Scalar(0) &&
-           max_correction >= Scalar(0);
+    return capstep::detail::all_finite(threshold, gain, max_correction) && threshold >= Scalar(0) &&
+           gain >= Scalar(0) && max_correction >= Scalar(0);
   }
 };
 

@@ -1,18 +1,21 @@
 // The walker's state machine, the one owner of its states: standing, starting (the CoM shifts to
 // the first step's lateral apex), walking, stopping (walking in place), settling (the CoM shifts
-// back between the feet), fallen; plus the "frozen" flag of the thesis' motion process (4.2.2: a
-// flag under which nothing moves; hold the current posture, ignore commands). Thesis 4.2.2 calls
-// the motion process a state machine but lists no states; these are capstep's.
+// back between the feet), fallen, joint_fault (a leg joint's reading has been missing too long:
+// the targets are held); plus the "frozen" flag of the thesis' motion process (4.2.2: a flag
+// under which nothing moves; hold the current posture, ignore commands). Thesis 4.2.2 calls the
+// motion process a state machine but lists no states; these are capstep's.
 //
 //   standing --walk request--> starting --shift_time--> walking (stopping without a request)
 //   walking --no request--> stopping --stop_steps exchanges--> settling --shift_time--> standing
 //   stopping --walk request--> walking
 //   any --torso tilt > fall_tilt--> fallen --reset with tilt < upright_tilt--> settling
+//   any but fallen --joint fault--> joint_fault --reset, no fault, tilt < upright_tilt--> settling
 // A shift (starting, settling) runs to its end whatever the request; it ends on the update after
 // the one that reached shift_time (StateUpdate::shift_done), so the walker takes that update's
 // last shift step first. One transition per update. While frozen the state does not change,
-// except that a fall is still detected (a fall is a fact, not a command). An unknown (NaN/Inf)
-// tilt decides nothing about falls for that cycle: one bad IMU sample must not stop the walk.
+// except that a fall or a joint fault is still detected (facts, not commands; a fall first). An
+// unknown (NaN/Inf) tilt decides nothing about falls for that cycle: one bad IMU sample must not
+// stop the walk.
 #pragma once
 
 #include <cmath>
@@ -24,8 +27,16 @@
 namespace capstep {
 namespace gait {
 
-/// The values of the first four are those of earlier releases.
-enum class WalkerState : std::uint8_t { standing, walking, stopping, fallen, starting, settling };
+/// The values of the first six are those of earlier releases.
+enum class WalkerState : std::uint8_t {
+  standing,
+  walking,
+  stopping,
+  fallen,
+  starting,
+  settling,
+  joint_fault
+};
 
 constexpr const char* to_string(WalkerState state) noexcept {
   switch (state) {
@@ -35,6 +46,7 @@ constexpr const char* to_string(WalkerState state) noexcept {
     case WalkerState::fallen: return "fallen";
     case WalkerState::starting: return "starting";
     case WalkerState::settling: return "settling";
+    case WalkerState::joint_fault: return "joint_fault";
   }
   return "unknown";
 }
@@ -48,7 +60,8 @@ struct StateMachineParams {
 
   bool valid() const noexcept {
     return capstep::detail::all_finite(fall_tilt, upright_tilt, shift_time) && fall_tilt > Scalar(0) &&
-           upright_tilt > Scalar(0) && upright_tilt <= fall_tilt && stop_steps >= 0 && shift_time >= Scalar(0);
+           upright_tilt > Scalar(0) && upright_tilt <= fall_tilt && stop_steps >= 0 &&
+           shift_time >= Scalar(0);
   }
 };
 
@@ -60,7 +73,8 @@ struct StateInput {
   bool support_exchanged = false;  ///< a step ended this cycle
   Scalar torso_tilt = Scalar(0);   ///< angle between torso z axis and the vertical [rad]
   bool frozen = false;             ///< hold posture, ignore commands
-  bool reset = false;              ///< leave `fallen` (when upright again)
+  bool joint_fault = false;        ///< a leg joint's reading is missing beyond its bound
+  bool reset = false;              ///< leave `fallen` or `joint_fault` (when upright again)
 };
 
 /// Result of WalkerStateMachine::update().
@@ -97,10 +111,15 @@ class WalkerStateMachine {
     };
     if (state_ != WalkerState::fallen && tilt_known && tilt > params.fall_tilt) {
       state_ = WalkerState::fallen;
+    } else if (state_ != WalkerState::fallen && state_ != WalkerState::joint_fault && in.joint_fault) {
+      state_ = WalkerState::joint_fault;
     } else if (!frozen_) {
       switch (state_) {
         case WalkerState::fallen:
-          if (in.reset && tilt_known && tilt < params.upright_tilt) begin_shift(WalkerState::settling);
+        case WalkerState::joint_fault:
+          if (in.reset && !in.joint_fault && tilt_known && tilt < params.upright_tilt) {
+            begin_shift(WalkerState::settling);
+          }
           break;
         case WalkerState::standing:
           if (in.walk_request) begin_shift(WalkerState::starting);

@@ -66,8 +66,8 @@ class StrideFeedback {
   /// foot [rad], |yaw| <= max_turn_per_step. `step_time` and `remaining_time` [s] are the current
   /// step's duration and what is left of it; `support_heading` the support sole's measured world
   /// heading (NaN: unknown, no heading feedback this cycle).
-  Scalar advance(const WalkerParams<Scalar>& p, const VelocityCommand<Scalar>& current, Scalar dt, Scalar step_time,
-                 Scalar remaining_time, Scalar support_heading) noexcept {
+  Scalar advance(const WalkerParams<Scalar>& p, const VelocityCommand<Scalar>& current, Scalar dt,
+                 Scalar step_time, Scalar remaining_time, Scalar support_heading) noexcept {
     heading_target_ += current.vyaw * dt;
     lateral_commanded_ += current.vy * dt;
     Scalar turn = current.vyaw * step_time;
@@ -81,8 +81,8 @@ class StrideFeedback {
     return capstep::detail::clamp(turn, -p.max_turn_per_step, p.max_turn_per_step);
   }
 
-  Scalar step_scale() const noexcept { return step_scale_; }        ///< V_x correction (1 + scale)
-  Scalar lateral_scale() const noexcept { return lateral_scale_; }  ///< V_y correction (1 + scale)
+  Scalar step_scale() const noexcept { return step_scale_; }          ///< V_x correction (1 + scale)
+  Scalar lateral_scale() const noexcept { return lateral_scale_; }    ///< V_y correction (1 + scale)
   Scalar heading_target() const noexcept { return heading_target_; }  ///< commanded heading [rad]
 
   /// `a` wrapped into [-pi, pi).

@@ -14,8 +14,11 @@
 // States (state_machine.hpp, the walker's only state): standing (both feet down, CoM between
 // them), starting (the CoM shifts quasi-statically to the first support foot's lateral apex),
 // walking, stopping (walk in place for stop_steps steps), settling (the CoM shifts back between
-// the feet), fallen and frozen (hold the last targets). Turning: each swing foot lands turned by V_theta times the step time; the torso
-// takes half of each turn (motion.hpp). The controller itself is planar and does not rotate its
+// the feet), fallen, joint_fault and frozen (hold the last targets). A joint reading that is
+// missing (WalkerInput::joint_valid) is replaced by its last valid one for at most
+// WalkerParams::max_stale_time; a leg joint missing longer puts the walker in joint_fault.
+// Turning: each swing foot lands turned by V_theta times the step time; the torso takes half of
+// each turn (motion.hpp). The controller itself is planar and does not rotate its
 // frame at an exchange: the measurement, taken in the turned support frame, corrects it.
 // The feedbacks on what the servos really did (not in the thesis) are off by default and on where
 // gait::derive_walker_params finds a robot needs them: the stride feedbacks, motion.tilt_feedback
@@ -31,6 +34,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <Eigen/Core>
 
@@ -55,15 +59,21 @@
 namespace capstep {
 namespace gait {
 
+/// WalkerInput::joint_valid with every joint's reading fresh.
+inline constexpr std::uint32_t all_joints_valid = (std::uint32_t(1) << walker_joints) - 1;
+
 template <typename Scalar>
 struct WalkerInput {
-  Scalar dt = Scalar(0.01);  ///< [s] since the last update
+  Scalar dt = Scalar(0.01);                                          ///< [s] since the last update
   JointVector<Scalar> joint_position = JointVector<Scalar>::Zero();  ///< measured [rad]
+  /// Bit i set: joint_position[i] was read this cycle. Clear it for a servo that did not answer
+  /// (its entry is then ignored); a NaN/Inf entry counts as not read.
+  std::uint32_t joint_valid = all_joints_valid;
   Eigen::Matrix<Scalar, 3, 3> world_from_torso = Eigen::Matrix<Scalar, 3, 3>::Identity();  ///< IMU
   VelocityCommand<Scalar> command{};
   bool walk_in_place = false;  ///< walk even with a zero command
   bool frozen = false;
-  bool reset = false;  ///< leave `fallen` once upright
+  bool reset = false;  ///< leave `fallen` or `joint_fault` once upright (and every joint read)
 };
 
 template <typename Scalar>
@@ -71,11 +81,15 @@ struct WalkerOutput {
   JointVector<Scalar> joint_target = JointVector<Scalar>::Zero();  ///< [rad]
   WalkerState state = WalkerState::standing;
   capture_step::ControllerOutput<Scalar> step{};  ///< the controller's plan (when walking)
-  Eigen::Matrix<Scalar, 2, 1> measured_com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support frame [m]
+  Eigen::Matrix<Scalar, 2, 1> measured_com = Eigen::Matrix<Scalar, 2, 1>::Zero();   ///< support frame [m]
   Eigen::Matrix<Scalar, 2, 1> commanded_com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support frame [m]
-  Eigen::Matrix<Scalar, 2, 1> measured_step = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support sole in the other sole's frame, FK (at an exchange: the step made) [m]
-  JointVector<Scalar> load_torque = JointVector<Scalar>::Zero();  ///< predicted static torques (feed-forward on) [N m]
-  int support = 1;      ///< support leg: 0 left, 1 right
+  Eigen::Matrix<Scalar, 2, 1> measured_step = Eigen::Matrix<Scalar, 2, 1>::
+      Zero();  ///< support sole in the other sole's frame, FK (at an exchange: the step made) [m]
+  JointVector<Scalar> load_torque =
+      JointVector<Scalar>::Zero();   ///< predicted static torques (feed-forward on) [N m]
+  std::uint32_t stale_joints = 0;    ///< bit i: joint i measured at its last valid reading
+  std::uint32_t faulted_joints = 0;  ///< bit i: joint i missing beyond max_stale_time
+  int support = 1;                   ///< support leg: 0 left, 1 right
   bool exchanged = false;
   Status status = Status::ok;  ///< first non-ok status of the parts this cycle
 };
@@ -107,7 +121,8 @@ class Walker {
   MotionParams<Scalar> scheduled_motion() const noexcept {
     MotionParams<Scalar> m = params_.motion;
     if (params_.backward_speed > Scalar(0) && filter_.current.vx < Scalar(0)) {
-      const Scalar s = capstep::detail::clamp(-filter_.current.vx / params_.backward_speed, Scalar(0), Scalar(1));
+      const Scalar s =
+          capstep::detail::clamp(-filter_.current.vx / params_.backward_speed, Scalar(0), Scalar(1));
       m.push_depth += s * (params_.backward_push_depth - m.push_depth);
       m.swing_end += s * (params_.backward_swing_end - m.swing_end);
     }
@@ -133,20 +148,24 @@ class Walker {
     return mi;
   }
 
-  lipm::PlanarState<Scalar> propagate_or_hold(const lipm::PlanarState<Scalar>& x, const Vec2& zmp, Scalar t,
-                                              lipm::PropagationCache<Scalar>* cache = nullptr) const noexcept {
+  lipm::PlanarState<Scalar> propagate_or_hold(
+      const lipm::PlanarState<Scalar>& x, const Vec2& zmp, Scalar t,
+      lipm::PropagationCache<Scalar>* cache = nullptr) const noexcept {
     if (!(t > Scalar(0))) return x;
     const auto next = lipm::propagate(gait_.C, x, zmp, t, cache);
     return next.status == Status::ok ? next.state : x;
   }
 
   void stand_pose() noexcept;
-  Vec2 measure(const WalkerInput<Scalar>& in, int support) noexcept;
-  MotionInput<Scalar> stepping_input(Scalar dt, const Vec2& measured, int measured_support, Scalar& support_share,
-                                     WalkerOutput<Scalar>& out, Status& status) noexcept;
+  void hold_readings(const WalkerInput<Scalar>& in, Scalar dt, WalkerOutput<Scalar>& out) noexcept;
+  Vec2 measure(const Mat3& world_from_torso, int support) noexcept;
+  MotionInput<Scalar> stepping_input(Scalar dt, const Vec2& measured, int measured_support,
+                                     Scalar& support_share, WalkerOutput<Scalar>& out,
+                                     Status& status) noexcept;
   void solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept;
-  void add_feedforward(const MotionInput<Scalar>& mi, const MotionOutput<Scalar>& motion, Scalar support_share,
-                       bool stepping, WalkerOutput<Scalar>& out, Status& status) noexcept;
+  void add_feedforward(const MotionInput<Scalar>& mi, const MotionOutput<Scalar>& motion,
+                       Scalar support_share, bool stepping, WalkerOutput<Scalar>& out,
+                       Status& status) noexcept;
 
   BodyModel<Scalar> body_;
   WalkerParams<Scalar> params_;
@@ -158,6 +177,8 @@ class Walker {
   LegSolver<Scalar> legs_{};
   capture_step::ControllerOutput<Scalar> step_{};
   JointVector<Scalar> targets_ = JointVector<Scalar>::Zero();
+  JointVector<Scalar> readings_ = JointVector<Scalar>::Zero();    ///< last valid joint readings [rad]
+  JointVector<Scalar> stale_time_ = JointVector<Scalar>::Zero();  ///< [s] since each was read
   Scalar lambda_ = Scalar(1);
   Scalar swing_target_yaw_ = Scalar(0);
   GroundPose<Scalar> swing_start_{};
@@ -169,7 +190,7 @@ class Walker {
   Vec2 settle_from_ = Vec2::Zero();
   Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
-  kinematics::FramePoses<Scalar, walker_frames> target_poses_{};  ///< FK of targets_ (root: torso)
+  kinematics::FramePoses<Scalar, walker_frames> target_poses_{};     ///< FK of targets_ (root: torso)
   kinematics::LinkMoments<Scalar, walker_frames> target_moments_{};  ///< of target_poses_
   lipm::PropagationCache<Scalar> cycle_cosh_sinh_{};      ///< the pendulum over dt (a fixed period)
   lipm::PropagationCache<Scalar> lookahead_cosh_sinh_{};  ///< the placed CoM over lookahead
@@ -178,7 +199,9 @@ class Walker {
 
 template <typename Scalar>
 Walker<Scalar>::Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>& params) noexcept
-    : body_(body), params_(params), gait_(capture_step::make_params(params.limits)),
+    : body_(body),
+      params_(params),
+      gait_(capture_step::make_params(params.limits)),
       controller_(gait_, params.controller) {
   params_.motion.com_height = params_.limits.com_height;
   filter_.limits = params_.command;
@@ -190,16 +213,18 @@ Walker<Scalar>::Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>
   F.max_lateral = std::min(F.max_lateral, params_.limits.max_velocity_y);
   states_.params = params_.states;
   stand_pose();
+  readings_ = targets_;  // until the first readings: the pose the walker starts from
 }
 
 template <typename Scalar>
 WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexcept {
   WalkerOutput<Scalar> out;
-  Status status = body_.status != Status::ok ? body_.status : gait_.status == Status::invalid_parameter
-                                                                  ? Status::invalid_parameter
-                                                                  : Status::ok;
+  Status status = body_.status != Status::ok                  ? body_.status
+                  : gait_.status == Status::invalid_parameter ? Status::invalid_parameter
+                                                              : Status::ok;
   const Scalar dt = std::isfinite(in.dt) && in.dt > Scalar(0) ? in.dt : Scalar(0);
-  if (dt == Scalar(0) || !capstep::detail::all_finite(in.joint_position)) status = Status::invalid_input;
+  hold_readings(in, dt, out);
+  if (dt == Scalar(0) || out.stale_joints != 0) status = Status::invalid_input;
   (void)filter_.update(in.command, dt > Scalar(0) ? dt : Scalar(1e-3));
 
   // The torso tilt from the IMU, for the state machine.
@@ -208,18 +233,20 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   const Scalar up = imu_finite ? capstep::detail::clamp(R(2, 2), Scalar(-1), Scalar(1)) : Scalar(1);
   StateInput<Scalar> si;
   si.walk_request = in.walk_in_place || filter_.current.vx != Scalar(0) || filter_.current.vy != Scalar(0) ||
-                    filter_.current.vyaw != Scalar(0) ||
-                    in.command.vx != Scalar(0) || in.command.vy != Scalar(0) || in.command.vyaw != Scalar(0);
+                    filter_.current.vyaw != Scalar(0) || in.command.vx != Scalar(0) ||
+                    in.command.vy != Scalar(0) || in.command.vyaw != Scalar(0);
   si.torso_tilt = imu_finite ? std::acos(up) : std::numeric_limits<Scalar>::quiet_NaN();
   si.dt = dt;
   si.frozen = in.frozen;
+  si.joint_fault = out.faulted_joints != 0;
   si.reset = in.reset;
   si.support_exchanged = last_exchanged_;
   const WalkerState before = states_.state();
   const StateUpdate su = states_.update(si);
   const WalkerState state = su.state;
 
-  if (state == WalkerState::fallen || states_.frozen() || dt == Scalar(0)) {
+  if (state == WalkerState::fallen || state == WalkerState::joint_fault || states_.frozen() ||
+      dt == Scalar(0)) {
     out.joint_target = targets_;
     out.state = state;
     out.status = status;
@@ -232,7 +259,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
                             (before == WalkerState::starting && state != WalkerState::starting);
   const bool exchanging = was_stepping && step_.remaining_time <= dt;
   const int measured_support = exchanging ? 1 - support_index() : support_index();
-  const Vec2 measured = measure(in, measured_support);
+  const Vec2 measured = measure(in.world_from_torso, measured_support);
   out.measured_com = measured;
   out.measured_step = measured_step_;
   last_exchanged_ = false;
@@ -244,8 +271,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   switch (state) {
     case WalkerState::standing:
     case WalkerState::fallen:  // returned above
-      mi = standing_input();
-      break;
+    case WalkerState::joint_fault: mi = standing_input(); break;
     case WalkerState::settling: {
       if (su.changed) settle_from_ = commanded_;
       const Scalar s = curves::smoothstep(states_.shift_elapsed() / states_.params.shift_time).value;
@@ -298,15 +324,34 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
 template <typename Scalar>
 void Walker<Scalar>::stand_pose() noexcept {
   lambda_ = Scalar(1);  // right foot supports first, the left swings
-  swing_start_.position = Vec2(Scalar(0), Scalar(2) * (body_.leg.hip_in_root.y() + body_.leg.sole_in_ankle.y()));
+  swing_start_.position =
+      Vec2(Scalar(0), Scalar(2) * (body_.leg.hip_in_root.y() + body_.leg.sole_in_ankle.y()));
   swing_start_.yaw = Scalar(0);
   Status s = Status::ok;
   solve_legs(generate_motion(params_.motion, standing_input()), s);
 }
 
 template <typename Scalar>
-typename Walker<Scalar>::Vec2 Walker<Scalar>::measure(const WalkerInput<Scalar>& in, int support) noexcept {
-  const ComEstimate<Scalar> e = estimate_com(body_, in.joint_position, in.world_from_torso, support);
+void Walker<Scalar>::hold_readings(const WalkerInput<Scalar>& in, Scalar dt,
+                                   WalkerOutput<Scalar>& out) noexcept {
+  for (int i = 0; i < walker_joints; ++i) {
+    const std::uint32_t bit = std::uint32_t(1) << i;
+    if ((in.joint_valid & bit) != 0 && std::isfinite(in.joint_position[i])) {
+      readings_[i] = in.joint_position[i];
+      stale_time_[i] = Scalar(0);
+      continue;
+    }
+    stale_time_[i] += dt;
+    out.stale_joints |= bit;
+    // Half a cycle of slack: 0.05 s at 100 Hz is five missing cycles in float and in double;
+    // A NaN bound faults at once.
+    if (!(stale_time_[i] - Scalar(0.5) * dt <= params_.max_stale_time)) out.faulted_joints |= bit;
+  }
+}
+
+template <typename Scalar>
+typename Walker<Scalar>::Vec2 Walker<Scalar>::measure(const Mat3& world_from_torso, int support) noexcept {
+  const ComEstimate<Scalar> e = estimate_com(body_, readings_, world_from_torso, support);
   if (e.status != Status::ok) {
     tilt_error_.setZero();
     return e.com_in_support;  // NaN: the pendulum runs on without a measurement
@@ -331,7 +376,8 @@ MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Vec2& measur
     const Scalar t_x = step_.remaining_time > Scalar(0) ? step_.remaining_time : Scalar(0);
     model_ = propagate_or_hold(model_, step_.zmp, t_x);
     const Mat3 Rt = kinematics::rotation_z(-swing_target_yaw_);
-    const Vec3 p = Rt * Vec3(model_.position.x() - step_.footstep.x(), model_.position.y() - step_.footstep.y(), Scalar(0));
+    const Vec3 p = Rt * Vec3(model_.position.x() - step_.footstep.x(),
+                             model_.position.y() - step_.footstep.y(), Scalar(0));
     const Vec3 v = Rt * Vec3(model_.velocity.x(), model_.velocity.y(), Scalar(0));
     model_ = lipm::PlanarState<Scalar>{p.template head<2>(), v.template head<2>()};
     model_ = propagate_or_hold(model_, Vec2::Zero(), dt - t_x);
@@ -352,7 +398,8 @@ MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Vec2& measur
     // The new support foot is the old swing target; the old support becomes the swing start.
     const Scalar turn = swing_target_yaw_;
     const Transform new_from_old =
-        Transform{kinematics::rotation_z(turn), Vec3(step_.last_step.x(), step_.last_step.y(), Scalar(0))}.inverse();
+        Transform{kinematics::rotation_z(turn), Vec3(step_.last_step.x(), step_.last_step.y(), Scalar(0))}
+            .inverse();
     swing_start_.position = new_from_old.translation.template head<2>();
     swing_start_.yaw = -turn;
     lambda_ = step_.support_side;
@@ -407,9 +454,9 @@ void Walker<Scalar>::add_feedforward(const MotionInput<Scalar>& mi, const Motion
   }
   const Vec3 up_in_torso = motion.torso_from_support.rotation * load_in_support;
   const int support = support_index();
-  const auto ff = gravity_feedforward(params_.gravity, body_.tree, target_poses_, target_moments_, targets_,
-                                      up_in_torso, body_.frames[support].sole, body_.frames[1 - support].sole,
-                                      support_share);
+  const auto ff =
+      gravity_feedforward(params_.gravity, body_.tree, target_poses_, target_moments_, targets_, up_in_torso,
+                          body_.frames[support].sole, body_.frames[1 - support].sole, support_share);
   if (ff.status != Status::ok && status == Status::ok) status = ff.status;
   out.joint_target += ff.target - targets_;
   out.load_torque = ff.torque;
@@ -428,14 +475,14 @@ using WalkerParamsd = WalkerParams<double>;
 #define CAPSTEP_WALKER_INSTANCES(EXTERN, S) \
   CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S)   \
   CAPSTEP_DETAIL_WALKER_INSTANCES(EXTERN, S)
-#define CAPSTEP_DETAIL_WALKER_INSTANCES(EXTERN, S)                                                           \
-  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>(                             \
-      const capstep::leg::LegParameters<S>&) noexcept;                                                       \
-  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>(                             \
-      const capstep::robot::RobotDescription<S>&) noexcept;                                                  \
-  EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(                              \
-      const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&, const Eigen::Matrix<S, 3, 3>&, \
-      int) noexcept;                                                                                         \
+#define CAPSTEP_DETAIL_WALKER_INSTANCES(EXTERN, S)                               \
+  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>( \
+      const capstep::leg::LegParameters<S>&) noexcept;                           \
+  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>( \
+      const capstep::robot::RobotDescription<S>&) noexcept;                      \
+  EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(  \
+      const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,  \
+      const Eigen::Matrix<S, 3, 3>&, int) noexcept;                              \
   EXTERN template class capstep::gait::Walker<S>;
 
 #ifdef CAPSTEP_EXTERN_TEMPLATES  // leg_solver.hpp declares its own

@@ -17,11 +17,11 @@ namespace gait {
 
 template <typename Scalar>
 struct WalkerParams {
-  capture_step::Limits<Scalar> limits{};  ///< gait limits; limits.com_height is used throughout
+  capture_step::Limits<Scalar> limits{};                ///< gait limits; limits.com_height is used throughout
   capture_step::ControllerConfig<Scalar> controller{};  ///< .balance switches the balance off
-  MotionParams<Scalar> motion{};          ///< motion.com_height is set to limits.com_height
+  MotionParams<Scalar> motion{};                        ///< motion.com_height is set to limits.com_height
   CommandLimits<Scalar> command{};
-  StateMachineParams<Scalar> states{};    ///< states.shift_time: the CoM shifts at start and stop
+  StateMachineParams<Scalar> states{};  ///< states.shift_time: the CoM shifts at start and stop
   /// Gravity-load feed-forward (gravity_feedforward.hpp): targets raised by tau / kp with
   /// gravity.stiffness the servos' kp. Off by default.
   bool gravity_feedforward = false;
@@ -42,9 +42,13 @@ struct WalkerParams {
   Scalar backward_speed = Scalar(0);
   Scalar backward_push_depth = Scalar(0.25);
   Scalar backward_swing_end = Scalar(0.6);
-  Scalar max_turn_per_step = Scalar(0.3); ///< [rad]
+  Scalar max_turn_per_step = Scalar(0.3);  ///< [rad]
+  /// A joint whose reading is missing (WalkerInput::joint_valid clear, or NaN/Inf) is measured at
+  /// its last valid reading for at most this long [s]; beyond it the walker enters joint_fault
+  /// (state_machine.hpp) and holds its targets.
+  Scalar max_stale_time = Scalar(0.05);
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
-  Scalar lookahead = Scalar(0.02);        ///< [s] the placed CoM leads the pendulum by this
+  Scalar lookahead = Scalar(0.02);           ///< [s] the placed CoM leads the pendulum by this
   /// Step-length correction: servo lag shortens the sagittal steps by a fraction of the planned
   /// step; each exchange adds step_scale_gain times that fraction (planned minus measured by FK,
   /// over planned, for planned steps of at least min_scaled_step) to a scale, and the controller

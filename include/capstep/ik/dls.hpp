@@ -152,7 +152,8 @@ inline Scalar factor_shift(const Eigen::Matrix<Scalar, MaxRows, MaxRows>& A, int
                            const DampingParameters<Scalar>& p) noexcept {
   Scalar trace = Scalar(0);
   for (int i = 0; i < n; ++i) trace += A(i, i);  // the leading n x n block only
-  return Scalar(1e-9) * p.singular_threshold * p.singular_threshold + capstep::detail::epsilon<Scalar>() * trace;
+  return Scalar(1e-9) * p.singular_threshold * p.singular_threshold +
+         capstep::detail::epsilon<Scalar>() * trace;
 }
 
 /// Factors A = J J^T + lambda^2 I with lambda^2 from the rule above; `residual` = |e|, `scale`

@@ -28,10 +28,11 @@
 // to 16, and the lower levels' part cut to a quarter (off after three cuts in a row); with
 // lower levels a rise that leaves the top level within its tolerances is kept (their
 // second-order cost in a redundant chain, which the next top step takes back). So the top
-// task's error never increases beyond its tolerances (no oscillation), near a singular target the damping does not
-// keep the iteration crawling once the steps prove good, and where the model is poor (the
-// stretched knee's second-order shortening) mu settles instead of alternating between a rejected
-// small and an accepted large damping, which wasted every other iteration. The lower levels'
+// task's error never increases beyond its tolerances (no oscillation), near a singular target
+// the damping does not keep the iteration crawling once the steps prove good, and where the
+// model is poor (the stretched knee's second-order shortening) mu settles instead of
+// alternating between a rejected small and an accepted large damping, which wasted every other
+// iteration. The lower levels'
 // cut matters at a singular top task only: a first-order null direction there (bending the
 // stretched knee with the hip and ankle) can still cost the top task at second order.
 // Joint limits: the top level decides which joints are clamped, from its own step: joints it
@@ -67,7 +68,8 @@ struct TaskStack {
   static_assert(MaxTasks >= 1, "a stack holds at least one task");
   std::array<Task<Scalar>, MaxTasks> tasks{};
   int count = 0;
-  Eigen::Matrix<Scalar, NumJoints, 1> posture_reference = Eigen::Matrix<Scalar, NumJoints, 1>::Zero();  ///< [rad]
+  Eigen::Matrix<Scalar, NumJoints, 1> posture_reference =
+      Eigen::Matrix<Scalar, NumJoints, 1>::Zero();  ///< [rad]
 
   /// Appends a task; invalid_parameter when the stack is full.
   [[nodiscard]] Status add(const Task<Scalar>& task) noexcept {
@@ -86,14 +88,14 @@ enum class Hierarchy : std::uint8_t {
 
 template <typename Scalar>
 struct SolveOptions {
-  int max_iterations = 50;                   ///< iteration bound
-  Scalar position_tolerance = Scalar(1e-6);  ///< [m] every position/com task error below this
+  int max_iterations = 50;                      ///< iteration bound
+  Scalar position_tolerance = Scalar(1e-6);     ///< [m] every position/com task error below this
   Scalar orientation_tolerance = Scalar(1e-5);  ///< [rad] every orientation/axis error below this
-  Scalar step_tolerance = Scalar(1e-9);      ///< [rad] max |dq| below which the iteration stalled
+  Scalar step_tolerance = Scalar(1e-9);         ///< [rad] max |dq| below which the iteration stalled
   /// Relative decrease of the top task's squared error below which the iteration stalled (1e-9;
   /// 1e-6 in float, whose rounding noise in |e|^2 is ~1e-7 relative).
   Scalar progress_tolerance = sizeof(Scalar) < sizeof(double) ? Scalar(1e-6) : Scalar(1e-9);
-  Scalar max_step = Scalar(0.5);             ///< [rad] max |dq| per iteration (scaled down above)
+  Scalar max_step = Scalar(0.5);  ///< [rad] max |dq| per iteration (scaled down above)
   /// [rad] with a posture task in the stack, the solve ends `ok` once the geometric tasks are
   /// within their tolerances and the lower priorities' part of the last step (what they moved
   /// in the room the higher ones leave) was below this: they are at their optimum to first order.
@@ -105,7 +107,7 @@ struct SolveOptions {
   /// would be pushed off it until the trust region cuts the push. Use it for redundant chains;
   /// clamping alone already keeps every limit.
   Scalar limit_margin = Scalar(0);
-  Scalar limit_gain = Scalar(0.5);           ///< fraction of the band intrusion undone per step
+  Scalar limit_gain = Scalar(0.5);  ///< fraction of the band intrusion undone per step
   /// [rad] once, when the iteration stalls away from the targets with joints resting on a limit,
   /// those joints are moved this far inside before giving up. A joint clamped at a singular
   /// limit (the stretched knee at 0) has no first-order effect (the leg length is stationary
@@ -118,8 +120,8 @@ struct SolveOptions {
 /// Result of IkSolver::solve().
 template <typename Scalar>
 struct IkResult {
-  Status status;             ///< ok (converged), max_iterations, unreachable (stalled away from
-                             ///< the targets: q is the prioritised least-squares pose),
+  Status status;             ///< ok (converged), not_converged (max_iterations), unreachable (stalled away
+                             ///< from the targets: q is the prioritised least-squares pose),
                              ///< invalid_input (NaN/Inf q or target), invalid_parameter (stack)
   int iterations;            ///< steps taken
   Scalar position_error;     ///< [m] largest position/com error at the returned q
@@ -192,8 +194,8 @@ class IkSolver {
   /// Task rows at the current poses, the error norms and the priority levels.
   void evaluate(const Tree& tree, const Stack& stack, const JointVector& q, bool with_jacobian) noexcept;
 
-  void compute_step(const Tree& tree, const Stack& stack, const JointVector& q,
-                    const SolveOptions<Scalar>& o, JointVector& dq) noexcept;
+  void compute_step(const Tree& tree, const Stack& stack, const JointVector& q, const SolveOptions<Scalar>& o,
+                    JointVector& dq) noexcept;
 
   /// Loads level l's rows into Jt_ and et_; returns their count. Without `P` (the top level, and
   /// every level of the thesis' form): Jt = J S and et = e - J dq_fixed; with it: Jt = J P and
@@ -232,8 +234,9 @@ class IkSolver {
     // levels keep the rule's damping, which also bounds their steps along directions where
     // Jt is only the rounding noise of the projector (float: ~eps cond(A) of the level above).
     detail::SymmetricFactor<Scalar, MaxRows>& factor = factors_[l];
-    damping_squared_ = detail::damped_factor<Scalar, MaxRows>(A_, m, residual, o.damping, factor,
-                                                              l == 0 ? mu_ : Scalar(1)).damping_squared;
+    damping_squared_ =
+        detail::damped_factor<Scalar, MaxRows>(A_, m, residual, o.damping, factor, l == 0 ? mu_ : Scalar(1))
+            .damping_squared;
     y_.head(m) = et_.head(m);
     factor.solve_in_place(y_);
     level_step.setZero();
@@ -254,7 +257,7 @@ class IkSolver {
   void project_out_level(int m, const SolveOptions<Scalar>& o, bool thesis) noexcept {
     const detail::SymmetricFactor<Scalar, MaxRows>* factor = level_factor_;
     const Scalar shift = detail::factor_shift<Scalar, MaxRows>(A_, m, o.damping);
-    if (!(damping_squared_ == shift)) {  // the step was damped: factor A + shift I alone
+    if (!(damping_squared_ == shift)) {                     // the step was damped: factor A + shift I alone
       if (!projector_factor_.factor(A_, m, shift)) return;  // non-finite: leave P (the step is discarded)
       factor = &projector_factor_;
     }
@@ -277,7 +280,8 @@ class IkSolver {
   bool remove_from_room(int j) noexcept {
     const Scalar pjj = P_(j, j);
     if (!(pjj > Scalar(1e3) * capstep::detail::epsilon<Scalar>())) {
-      const bool had = P_.col(j).cwiseAbs().maxCoeff() > Scalar(0) || P_.row(j).cwiseAbs().maxCoeff() > Scalar(0);
+      const bool had =
+          P_.col(j).cwiseAbs().maxCoeff() > Scalar(0) || P_.row(j).cwiseAbs().maxCoeff() > Scalar(0);
       P_.col(j).setZero();
       P_.row(j).setZero();
       return had;
@@ -310,11 +314,11 @@ class IkSolver {
   bool has_posture_ = false;
   Scalar position_error_ = Scalar(0);
   Scalar orientation_error_ = Scalar(0);
-  Scalar top_error_ = Scalar(0);  // weighted squared error of the top priority level
+  Scalar top_error_ = Scalar(0);              // weighted squared error of the top priority level
   Scalar top_position_error_ = Scalar(0);     // largest of the top level's tasks [m]
   Scalar top_orientation_error_ = Scalar(0);  // [rad]
-  Scalar mu_ = Scalar(1);         // trust-region factor on lambda^2
-  Scalar predicted_decrease_ = Scalar(0);  // of top_error_ by the last step, linearised
+  Scalar mu_ = Scalar(1);                     // trust-region factor on lambda^2
+  Scalar predicted_decrease_ = Scalar(0);     // of top_error_ by the last step, linearised
   detail::RowsMatrix<Scalar, MaxRows, NumJoints> Jt_;
   Eigen::Matrix<Scalar, MaxRows, 1> et_;
   Eigen::Matrix<Scalar, MaxRows, 1> y_;
@@ -324,8 +328,8 @@ class IkSolver {
   detail::SymmetricFactor<Scalar, MaxRows> projector_factor_;  // A + shift I, when the step was damped
   const detail::SymmetricFactor<Scalar, MaxRows>* level_factor_ = nullptr;  // the last solve_level()'s
   Scalar damping_squared_ = Scalar(0);  // lambda^2 of the last solve_level()
-  Scalar lower_scale_ = Scalar(1);  // share of the lower levels' part taken (cut after rejected steps)
-  Scalar lower_step_ = Scalar(0);       // max |dq| the lower levels (and the avoidance) added to the last step
+  Scalar lower_scale_ = Scalar(1);      // share of the lower levels' part taken (cut after rejected steps)
+  Scalar lower_step_ = Scalar(0);  // max |dq| the lower levels (and the avoidance) added to the last step
   // One factorisation per level: level 0's serves correct_top_level(), and each keeps its own
   // inverse-iteration vector for the next iteration's warm start (dls.hpp).
   std::array<detail::SymmetricFactor<Scalar, MaxRows>, MaxTasks> factors_;
@@ -334,8 +338,8 @@ class IkSolver {
 };
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solve(const Tree& tree, const Stack& stack, JointVector& q,
-                                     const SolveOptions<Scalar>& options) noexcept {
+IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solve(
+    const Tree& tree, const Stack& stack, JointVector& q, const SolveOptions<Scalar>& options) noexcept {
   IkResult<Scalar> result{Status::ok, 0, Scalar(0), Scalar(0)};
   const Status valid = validate(tree, stack, options);
   if (valid != Status::ok) {
@@ -361,7 +365,8 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solv
     // Errors only: the Jacobians are needed only when a step follows (not at the last q).
     kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
     evaluate(tree, stack, q, false);
-    const bool rose = top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>());
+    const bool rose =
+        top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>());
     // With lower levels, a rise that leaves the top level within its tolerances is their
     // second-order cost in a redundant chain, which the next step's top level takes back.
     const bool top_within = top_position_error_ <= options.position_tolerance &&
@@ -403,10 +408,11 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solv
     result.iterations = it;
     result.position_error = position_error_;
     result.orientation_error = orientation_error_;
-    const bool geometric_ok = position_error_ <= options.position_tolerance &&
-                              orientation_error_ <= options.orientation_tolerance;
+    const bool geometric_ok =
+        position_error_ <= options.position_tolerance && orientation_error_ <= options.orientation_tolerance;
     // (Not while the lower levels are cut off: then only the top level's stall ends the solve.)
-    const bool lower_settled = it > 0 && lower_scale_ > Scalar(0) && lower_step_ < options.lower_step_tolerance;
+    const bool lower_settled =
+        it > 0 && lower_scale_ > Scalar(0) && lower_step_ < options.lower_step_tolerance;
     if (geometric_ok && (!has_posture_ || lower_settled || stalled)) return result;
     if (stalled && !geometric_ok && !escaped && options.limit_escape > Scalar(0)) {
       escaped = true;
@@ -423,7 +429,7 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solv
       return result;
     }
     if (it >= options.max_iterations) {
-      result.status = Status::max_iterations;
+      result.status = Status::not_converged;
       return result;
     }
     JointVector dq;
@@ -437,8 +443,9 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solv
 }
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-IkStep<Scalar, NumJoints> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::step(const Tree& tree, const Stack& stack, const JointVector& q,
-                                             const SolveOptions<Scalar>& options) noexcept {
+IkStep<Scalar, NumJoints> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::step(
+    const Tree& tree, const Stack& stack, const JointVector& q,
+    const SolveOptions<Scalar>& options) noexcept {
   IkStep<Scalar, NumJoints> out{JointVector::Zero(), validate(tree, stack, options)};
   if (out.status != Status::ok) return out;
   if (!capstep::detail::all_finite(q)) {
@@ -453,19 +460,22 @@ IkStep<Scalar, NumJoints> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRo
 }
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-Status IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::validate(const Tree& tree, const Stack& stack, const SolveOptions<Scalar>& o) const noexcept {
+Status IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::validate(
+    const Tree& tree, const Stack& stack, const SolveOptions<Scalar>& o) const noexcept {
   if (!tree.complete() || stack.count < 0 || stack.count > MaxTasks || o.max_iterations < 0 ||
       !(o.position_tolerance > Scalar(0)) || !(o.orientation_tolerance > Scalar(0)) ||
-      !(o.step_tolerance >= Scalar(0)) || !(o.lower_step_tolerance >= Scalar(0)) || !(o.progress_tolerance >= Scalar(0)) || !(o.max_step > Scalar(0)) || !(o.limit_margin >= Scalar(0)) ||
-      !(o.limit_gain >= Scalar(0)) || !(o.limit_escape >= Scalar(0)) || !(o.damping.singular_threshold > Scalar(0)) ||
-      !(o.damping.max_damping >= Scalar(0)) || !(o.damping.residual_gain >= Scalar(0)) ||
-      !std::isfinite(o.max_step)) {
+      !(o.step_tolerance >= Scalar(0)) || !(o.lower_step_tolerance >= Scalar(0)) ||
+      !(o.progress_tolerance >= Scalar(0)) || !(o.max_step > Scalar(0)) || !(o.limit_margin >= Scalar(0)) ||
+      !(o.limit_gain >= Scalar(0)) || !(o.limit_escape >= Scalar(0)) ||
+      !(o.damping.singular_threshold > Scalar(0)) || !(o.damping.max_damping >= Scalar(0)) ||
+      !(o.damping.residual_gain >= Scalar(0)) || !std::isfinite(o.max_step)) {
     return Status::invalid_parameter;
   }
   if (!capstep::detail::all_finite(stack.posture_reference)) return Status::invalid_input;
   for (int i = 0; i < stack.count; ++i) {
     const Task<Scalar>& t = stack.tasks[i];
-    if (!t.target.all_finite() || !capstep::detail::all_finite(t.point_in_frame)) return Status::invalid_input;
+    if (!t.target.all_finite() || !capstep::detail::all_finite(t.point_in_frame))
+      return Status::invalid_input;
     if (!detail::task_valid(t, NumFrames)) return Status::invalid_parameter;
     int rows = 0;  // rows of this task's level
     for (int k = 0; k < stack.count; ++k) {
@@ -477,7 +487,9 @@ Status IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::validate(const
 }
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::evaluate(const Tree& tree, const Stack& stack, const JointVector& q, bool with_jacobian) noexcept {
+void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::evaluate(const Tree& tree, const Stack& stack,
+                                                                         const JointVector& q,
+                                                                         bool with_jacobian) noexcept {
   position_error_ = orientation_error_ = top_error_ = Scalar(0);
   top_position_error_ = top_orientation_error_ = Scalar(0);
   has_posture_ = false;
@@ -489,7 +501,8 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::evaluate(const T
     if (stack.tasks[i].priority == top) {
       top_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
       if (rows_[i].position_error > top_position_error_) top_position_error_ = rows_[i].position_error;
-      if (rows_[i].orientation_error > top_orientation_error_) top_orientation_error_ = rows_[i].orientation_error;
+      if (rows_[i].orientation_error > top_orientation_error_)
+        top_orientation_error_ = rows_[i].orientation_error;
     }
     if (rows_[i].position_error > position_error_) position_error_ = rows_[i].position_error;
     if (rows_[i].orientation_error > orientation_error_) orientation_error_ = rows_[i].orientation_error;
@@ -511,8 +524,11 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::evaluate(const T
 }
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(const Tree& tree, const Stack& stack, const JointVector& q,
-                  const SolveOptions<Scalar>& o, JointVector& dq) noexcept {
+void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(const Tree& tree,
+                                                                             const Stack& stack,
+                                                                             const JointVector& q,
+                                                                             const SolveOptions<Scalar>& o,
+                                                                             JointVector& dq) noexcept {
   const JointVector& lo = tree.lower_limits();
   const JointVector& hi = tree.upper_limits();
   const bool thesis = o.hierarchy == Hierarchy::thesis_projection;
@@ -572,7 +588,8 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(con
       bool removed = false;
       for (int j = 0; j < NumJoints; ++j) {
         const Scalar next = q[j] + dq[j] + level_step[j];
-        const bool out = (next < lo[j] && level_step[j] < Scalar(0)) || (next > hi[j] && level_step[j] > Scalar(0));
+        const bool out =
+            (next < lo[j] && level_step[j] < Scalar(0)) || (next > hi[j] && level_step[j] > Scalar(0));
         if (out && remove_from_room(j)) removed = true;
       }
       if (!removed) break;
@@ -599,7 +616,8 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(con
 }
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-Scalar IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::top_predicted_decrease(const Stack& stack, const JointVector& dq) const noexcept {
+Scalar IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::top_predicted_decrease(
+    const Stack& stack, const JointVector& dq) const noexcept {
   Scalar decrease = Scalar(0);
   for (int i = 0; i < stack.count; ++i) {
     if (stack.tasks[i].priority != levels_[0]) continue;
@@ -613,7 +631,8 @@ Scalar IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::top_predicted_
 }
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::correct_top_level(const Stack& stack, JointVector& dq, const JointVector& dq_top) noexcept {
+void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::correct_top_level(
+    const Stack& stack, JointVector& dq, const JointVector& dq_top) noexcept {
   int m = 0;
   const JointVector leak = dq - dq_top;
   for (int i = 0; i < stack.count; ++i) {

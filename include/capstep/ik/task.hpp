@@ -40,8 +40,11 @@ struct Task {
   TaskKind kind = TaskKind::position;
   int frame = 0;      ///< the moving frame (ignored by com and posture)
   int reference = 0;  ///< the frame targets are expressed in (ignored by posture)
-  kinematics::Vector3<Scalar> point_in_frame = kinematics::Vector3<Scalar>::Zero();  ///< position/pose: point on the frame [m]; axis: unit axis of the frame
-  kinematics::Transform<Scalar> target{};  ///< position/com: translation [m]; orientation: rotation; pose: both; axis: translation = target direction (unit)
+  /// position/pose: point on the frame [m]; axis: unit axis of the frame
+  kinematics::Vector3<Scalar> point_in_frame = kinematics::Vector3<Scalar>::Zero();
+  /// position/com: translation [m]; orientation: rotation; pose: both; axis: translation =
+  /// target direction (unit)
+  kinematics::Transform<Scalar> target{};
   Scalar weight = Scalar(1);           ///< row weight (position rows of a pose)
   Scalar rotation_weight = Scalar(1);  ///< pose only: weight of the rotation rows
   int priority = 0;                    ///< 0 = highest; equal priorities form one batch
@@ -66,10 +69,11 @@ inline Task<Scalar> make_task(TaskKind kind, int frame, int reference, int prior
 
 /// Position of `point_in_frame` on `frame`, in `reference`, toward `target_in_reference` [m].
 template <typename Scalar>
-inline Task<Scalar> position_task(int frame, int reference, const kinematics::Vector3<Scalar>& target_in_reference,
-                                  int priority = 0, Scalar weight = Scalar(1),
-                                  const kinematics::detail::nondeduced<kinematics::Vector3<Scalar>>& point_in_frame =
-                                      kinematics::Vector3<Scalar>::Zero()) noexcept {
+inline Task<Scalar> position_task(int frame, int reference,
+                                  const kinematics::Vector3<Scalar>& target_in_reference, int priority = 0,
+                                  Scalar weight = Scalar(1),
+                                  const kinematics::detail::nondeduced<kinematics::Vector3<Scalar>>&
+                                      point_in_frame = kinematics::Vector3<Scalar>::Zero()) noexcept {
   Task<Scalar> t = detail::make_task(TaskKind::position, frame, reference, priority, weight);
   t.point_in_frame = point_in_frame;
   t.target.translation = target_in_reference;
@@ -78,8 +82,9 @@ inline Task<Scalar> position_task(int frame, int reference, const kinematics::Ve
 
 /// Orientation of `frame` in `reference` toward `reference_R_frame`.
 template <typename Scalar>
-inline Task<Scalar> orientation_task(int frame, int reference, const kinematics::Matrix3<Scalar>& reference_R_frame,
-                                     int priority = 0, Scalar weight = Scalar(1)) noexcept {
+inline Task<Scalar> orientation_task(int frame, int reference,
+                                     const kinematics::Matrix3<Scalar>& reference_R_frame, int priority = 0,
+                                     Scalar weight = Scalar(1)) noexcept {
   Task<Scalar> t = detail::make_task(TaskKind::orientation, frame, reference, priority, weight);
   t.target.rotation = reference_R_frame;
   return t;
@@ -87,9 +92,9 @@ inline Task<Scalar> orientation_task(int frame, int reference, const kinematics:
 
 /// Full pose of `frame` relative to `reference` (also across chains: foot to foot, root to foot).
 template <typename Scalar>
-inline Task<Scalar> pose_task(int frame, int reference, const kinematics::Transform<Scalar>& reference_from_frame,
-                              int priority = 0, Scalar weight = Scalar(1),
-                              Scalar rotation_weight = Scalar(1)) noexcept {
+inline Task<Scalar> pose_task(int frame, int reference,
+                              const kinematics::Transform<Scalar>& reference_from_frame, int priority = 0,
+                              Scalar weight = Scalar(1), Scalar rotation_weight = Scalar(1)) noexcept {
   Task<Scalar> t = detail::make_task(TaskKind::pose, frame, reference, priority, weight);
   t.target = reference_from_frame;
   t.rotation_weight = rotation_weight;
@@ -99,9 +104,10 @@ inline Task<Scalar> pose_task(int frame, int reference, const kinematics::Transf
 /// The unit `axis_in_frame` of `frame` should point along `direction_in_reference` (e.g. keep
 /// the torso's z up, keep the sole level).
 template <typename Scalar>
-inline Task<Scalar> axis_task(int frame, int reference, const kinematics::Vector3<Scalar>& axis_in_frame,
-                              const kinematics::detail::nondeduced<kinematics::Vector3<Scalar>>& direction_in_reference,
-                              int priority = 0, Scalar weight = Scalar(1)) noexcept {
+inline Task<Scalar> axis_task(
+    int frame, int reference, const kinematics::Vector3<Scalar>& axis_in_frame,
+    const kinematics::detail::nondeduced<kinematics::Vector3<Scalar>>& direction_in_reference,
+    int priority = 0, Scalar weight = Scalar(1)) noexcept {
   Task<Scalar> t = detail::make_task(TaskKind::axis, frame, reference, priority, weight);
   t.point_in_frame = axis_in_frame.normalized();
   t.target.translation = direction_in_reference.normalized();
@@ -126,10 +132,7 @@ inline Task<Scalar> posture_task(int priority, Scalar weight = Scalar(1)) noexce
 /// Number of rows a task contributes.
 template <int NumJoints>
 constexpr int task_rows(TaskKind kind) noexcept {
-  return kind == TaskKind::pose      ? 6
-         : kind == TaskKind::axis    ? 2
-         : kind == TaskKind::posture ? NumJoints
-                                     : 3;
+  return kind == TaskKind::pose ? 6 : kind == TaskKind::axis ? 2 : kind == TaskKind::posture ? NumJoints : 3;
 }
 
 namespace detail {
@@ -157,9 +160,9 @@ struct TaskRows {
 
 template <typename Scalar>
 inline bool task_valid(const Task<Scalar>& t, int frame_count) noexcept {
-  const bool frames_ok = t.kind == TaskKind::posture ||
-                         ((t.kind == TaskKind::com || (t.frame >= 0 && t.frame < frame_count)) &&
-                          t.reference >= 0 && t.reference < frame_count);
+  const bool frames_ok =
+      t.kind == TaskKind::posture || ((t.kind == TaskKind::com || (t.frame >= 0 && t.frame < frame_count)) &&
+                                      t.reference >= 0 && t.reference < frame_count);
   return frames_ok && t.priority >= 0 && std::isfinite(t.weight) && t.weight >= Scalar(0) &&
          std::isfinite(t.rotation_weight) && t.rotation_weight >= Scalar(0) &&
          capstep::detail::all_finite(t.point_in_frame) && t.target.all_finite();
@@ -169,8 +172,9 @@ inline bool task_valid(const Task<Scalar>& t, int frame_count) noexcept {
 template <typename Scalar>
 inline void orthonormal_basis(const kinematics::Vector3<Scalar>& d, kinematics::Vector3<Scalar>& b1,
                               kinematics::Vector3<Scalar>& b2) noexcept {
-  const kinematics::Vector3<Scalar> seed =
-      std::abs(d.x()) < Scalar(0.6) ? kinematics::Vector3<Scalar>::UnitX() : kinematics::Vector3<Scalar>::UnitY();
+  const kinematics::Vector3<Scalar> seed = std::abs(d.x()) < Scalar(0.6)
+                                               ? kinematics::Vector3<Scalar>::UnitX()
+                                               : kinematics::Vector3<Scalar>::UnitY();
   b1 = d.cross(seed).normalized();
   b2 = d.cross(b1);
 }
@@ -217,7 +221,8 @@ inline Status task_jacobian(const kinematics::KinematicTree<Scalar, NumJoints, N
     }
     case TaskKind::axis: {
       // The rows are J_rot projected on the basis orthogonal to the current axis d (as the error).
-      const V d = (poses.root_from_frame[t.reference].rotation.transpose() * poses.root_from_frame[t.frame].rotation) *
+      const V d = (poses.root_from_frame[t.reference].rotation.transpose() *
+                   poses.root_from_frame[t.frame].rotation) *
                   t.point_in_frame;
       V b1, b2;
       orthonormal_basis(d, b1, b2);

@@ -40,7 +40,8 @@ struct LinkMoments {
 
 template <typename Scalar, int NumJoints, int NumFrames>
 inline void link_moments(const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-                         const FramePoses<Scalar, NumFrames>& poses, LinkMoments<Scalar, NumFrames>& out) noexcept {
+                         const FramePoses<Scalar, NumFrames>& poses,
+                         LinkMoments<Scalar, NumFrames>& out) noexcept {
   for (int i = 0; i < NumFrames; ++i) {
     out.moment[i] = tree.frame(i).mass * poses.root_from_frame[i].apply(tree.frame(i).com_in_frame);
   }
@@ -64,8 +65,8 @@ template <typename Scalar, int NumJoints, int NumFrames>
 /// Whole-body centre of mass, expressed in `reference`.
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline CenterOfMass<Scalar> center_of_mass(
-    const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-    const FramePoses<Scalar, NumFrames>& poses, int reference = 0) noexcept {
+    const KinematicTree<Scalar, NumJoints, NumFrames>& tree, const FramePoses<Scalar, NumFrames>& poses,
+    int reference = 0) noexcept {
   LinkMoments<Scalar, NumFrames> moments;
   link_moments(tree, poses, moments);
   return center_of_mass(tree, poses, moments, reference);

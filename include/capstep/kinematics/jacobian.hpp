@@ -53,10 +53,12 @@ inline void for_each_relative_joint(const Tree& tree, int frame, int reference, 
 /// The joint axis of frame i in root coordinates: a signed column of its rotation when the axis
 /// is a unit axis of the frame (the tree's FK shortcut), else the rotated axis.
 template <typename Tree, typename Scalar, int NumFrames>
-inline Vector3<Scalar> joint_axis_in_root(const Tree& tree, const FramePoses<Scalar, NumFrames>& poses, int i) noexcept {
+inline Vector3<Scalar> joint_axis_in_root(const Tree& tree, const FramePoses<Scalar, NumFrames>& poses,
+                                          int i) noexcept {
   const auto& f = tree.frame(i);
   const Matrix3<Scalar>& R = poses.root_from_frame[i].rotation;
-  return f.unit_axis >= 0 ? Vector3<Scalar>(f.axis_sign * R.col(f.unit_axis)) : Vector3<Scalar>(R * f.axis_in_frame);
+  return f.unit_axis >= 0 ? Vector3<Scalar>(f.axis_sign * R.col(f.unit_axis))
+                          : Vector3<Scalar>(R * f.axis_in_frame);
 }
 
 template <typename Tree>
@@ -79,7 +81,8 @@ inline void rotate_rows_into(const Matrix3<Scalar>& root_R_reference, int refere
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline Status jacobian_pose(const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
                                           const FramePoses<Scalar, NumFrames>& poses, int frame,
-                                          int reference, const detail::nondeduced<Vector3<Scalar>>& point_in_frame,
+                                          int reference,
+                                          const detail::nondeduced<Vector3<Scalar>>& point_in_frame,
                                           PoseJacobian<Scalar, NumJoints>& J_pose_q) noexcept {
   J_pose_q.setZero();
   if (!detail::valid_pair(tree, frame, reference)) return Status::invalid_parameter;
@@ -101,7 +104,8 @@ template <typename Scalar, int NumJoints, int NumFrames>
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline Status jacobian_position(const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
                                               const FramePoses<Scalar, NumFrames>& poses, int frame,
-                                              int reference, const detail::nondeduced<Vector3<Scalar>>& point_in_frame,
+                                              int reference,
+                                              const detail::nondeduced<Vector3<Scalar>>& point_in_frame,
                                               Jacobian3<Scalar, NumJoints>& J_pos_q) noexcept {
   J_pos_q.setZero();
   if (!detail::valid_pair(tree, frame, reference)) return Status::invalid_parameter;
@@ -124,8 +128,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
   J_rot_q.setZero();
   if (!detail::valid_pair(tree, frame, reference)) return Status::invalid_parameter;
   detail::for_each_relative_joint(tree, frame, reference, [&](int i, Scalar sign) {
-    J_rot_q.col(tree.frame(i).joint) =
-        sign * detail::joint_axis_in_root(tree, poses, i);
+    J_rot_q.col(tree.frame(i).joint) = sign * detail::joint_axis_in_root(tree, poses, i);
   });
   detail::rotate_rows_into(poses.root_from_frame[reference].rotation, reference, J_rot_q.topRows(3));
   return Status::ok;
@@ -136,7 +139,8 @@ template <typename Scalar, int NumJoints, int NumFrames>
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline Status jacobian_axis(const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
                                           const FramePoses<Scalar, NumFrames>& poses, int frame,
-                                          int reference, const detail::nondeduced<Vector3<Scalar>>& axis_in_frame,
+                                          int reference,
+                                          const detail::nondeduced<Vector3<Scalar>>& axis_in_frame,
                                           Jacobian3<Scalar, NumJoints>& J_axis_q) noexcept {
   const Status s = jacobian_orientation(tree, poses, frame, reference, J_axis_q);
   if (s != Status::ok) return s;

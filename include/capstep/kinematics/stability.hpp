@@ -72,7 +72,8 @@ inline Scalar turn(const Vector2<Scalar>& a, const Vector2<Scalar>& b, const Vec
 
 /// Distance from p to the segment [a, b].
 template <typename Scalar>
-inline Scalar segment_distance(const Vector2<Scalar>& p, const Vector2<Scalar>& a, const Vector2<Scalar>& b) noexcept {
+inline Scalar segment_distance(const Vector2<Scalar>& p, const Vector2<Scalar>& a,
+                               const Vector2<Scalar>& b) noexcept {
   const Vector2<Scalar> ab = b - a;
   const Scalar length2 = ab.squaredNorm();
   Scalar t = length2 > Scalar(0) ? (p - a).dot(ab) / length2 : Scalar(0);
@@ -85,7 +86,8 @@ inline Scalar segment_distance(const Vector2<Scalar>& p, const Vector2<Scalar>& 
 /// Convex hull of `count` points (Andrew's monotone chain on a sorted fixed-size copy; collinear
 /// points on an edge are dropped), counter-clockwise from the lowest-x point.
 template <int MaxVertices, typename Scalar>
-[[nodiscard]] inline HullResult<Scalar, MaxVertices> convex_hull(const Vector2<Scalar>* points, int count) noexcept {
+[[nodiscard]] inline HullResult<Scalar, MaxVertices> convex_hull(const Vector2<Scalar>* points,
+                                                                 int count) noexcept {
   HullResult<Scalar, MaxVertices> out{{}, Status::ok};
   if (points == nullptr || count < 1 || count > MaxVertices) {
     out.status = Status::invalid_parameter;
@@ -117,7 +119,7 @@ template <int MaxVertices, typename Scalar>
     while (k >= lower && !(detail::turn(chain[k - 2], chain[k - 1], sorted[i]) > Scalar(0))) --k;
     chain[k++] = sorted[i];
   }
-  int n = count == 1 ? 1 : k - 1;  // the last point repeats the first
+  int n = count == 1 ? 1 : k - 1;             // the last point repeats the first
   if (n == 2 && chain[0] == chain[1]) n = 1;  // all points equal
   for (int i = 0; i < n; ++i) out.polygon.vertex[i] = chain[i];
   out.polygon.count = n;
@@ -153,7 +155,8 @@ template <typename Scalar>
                                                            const Transform<Scalar>& ground_from_right_sole,
                                                            const SoleGeometry<Scalar>& sole = {}) noexcept {
   if (!sole.valid()) return {{}, Status::invalid_parameter};
-  if (!ground_from_left_sole.all_finite() || !ground_from_right_sole.all_finite()) return {{}, Status::invalid_input};
+  if (!ground_from_left_sole.all_finite() || !ground_from_right_sole.all_finite())
+    return {{}, Status::invalid_input};
   const std::array<Vector2<Scalar>, 4> left = sole_corners(ground_from_left_sole, sole);
   const std::array<Vector2<Scalar>, 4> right = sole_corners(ground_from_right_sole, sole);
   Vector2<Scalar> corners[8];

@@ -140,9 +140,9 @@ inline Vector3<Scalar> rotation_log(const Matrix3<Scalar>& R) noexcept {
   if (cos_angle > Scalar(0)) {
     // angle < pi/2: angle / sin(angle) is well conditioned; series below sqrt(eps).
     const Scalar a2 = angle * angle;
-    const Scalar scale =
-        sin_angle > std::sqrt(capstep::detail::epsilon<Scalar>()) ? angle / sin_angle
-                                                         : Scalar(1) + a2 / Scalar(6);
+    const Scalar scale = sin_angle > std::sqrt(capstep::detail::epsilon<Scalar>())
+                             ? angle / sin_angle
+                             : Scalar(1) + a2 / Scalar(6);
     return scale * v;
   }
   // angle >= pi/2: (R + R^T)/2 - cos I = (1 - cos) k k^T; take its largest column for k.

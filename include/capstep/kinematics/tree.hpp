@@ -32,12 +32,12 @@ struct FrameId {
 /// One frame of a KinematicTree.
 template <typename Scalar>
 struct TreeFrame {
-  int parent = -1;                                 ///< parent frame (-1 for the root)
-  int joint = -1;                                  ///< joint index, -1 for a fixed frame
-  Transform<Scalar> parent_from_frame_at_zero{};   ///< offset at q = 0
+  int parent = -1;                                           ///< parent frame (-1 for the root)
+  int joint = -1;                                            ///< joint index, -1 for a fixed frame
+  Transform<Scalar> parent_from_frame_at_zero{};             ///< offset at q = 0
   Vector3<Scalar> axis_in_frame = Vector3<Scalar>::UnitZ();  ///< unit joint axis
-  Scalar mass = Scalar(0);                         ///< link mass [kg]
-  Vector3<Scalar> com_in_frame = Vector3<Scalar>::Zero();  ///< link centre of mass [m]
+  Scalar mass = Scalar(0);                                   ///< link mass [kg]
+  Vector3<Scalar> com_in_frame = Vector3<Scalar>::Zero();    ///< link centre of mass [m]
   /// FK shortcuts, set by the tree: the offset has no rotation; the axis is +-x, +-y or +-z
   /// (unit_axis 0, 1, 2; -1 for any other axis) with sign axis_sign.
   bool offset_is_translation = true;
@@ -73,8 +73,7 @@ class KinematicTree {
   /// Adds a frame turned by the next revolute joint (joint index = number of joints so far)
   /// about `axis_in_frame` (normalised here; must be non-zero).
   [[nodiscard]] FrameId add_revolute(int parent, const Transform<Scalar>& parent_from_frame,
-                                     const Vector3<Scalar>& axis_in_frame,
-                                     Scalar mass = Scalar(0),
+                                     const Vector3<Scalar>& axis_in_frame, Scalar mass = Scalar(0),
                                      const Vector3<Scalar>& com_in_frame = Vector3<Scalar>::Zero()) noexcept {
     if (joint_count_ >= NumJoints) return {-1, Status::invalid_parameter};
     const Scalar n = axis_in_frame.norm();
@@ -95,8 +94,7 @@ class KinematicTree {
 
   /// Joint position limits [rad], lower <= upper. Default: unlimited.
   [[nodiscard]] Status set_joint_limits(int joint, Scalar lower, Scalar upper) noexcept {
-    if (joint < 0 || joint >= NumJoints || std::isnan(lower) || std::isnan(upper) ||
-        !(lower <= upper)) {
+    if (joint < 0 || joint >= NumJoints || std::isnan(lower) || std::isnan(upper) || !(lower <= upper)) {
       return Status::invalid_parameter;
     }
     lower_[joint] = lower;
@@ -123,8 +121,8 @@ class KinematicTree {
   }
 
  private:
-  FrameId add(int parent, const Transform<Scalar>& parent_from_frame, int joint,
-              const Vector3<Scalar>& axis, Scalar mass, const Vector3<Scalar>& com) noexcept {
+  FrameId add(int parent, const Transform<Scalar>& parent_from_frame, int joint, const Vector3<Scalar>& axis,
+              Scalar mass, const Vector3<Scalar>& com) noexcept {
     if (frame_count_ >= NumFrames || parent < 0 || parent >= frame_count_ ||
         !parent_from_frame.all_finite() || !std::isfinite(mass) || !(mass >= Scalar(0)) ||
         !capstep::detail::all_finite(com)) {

@@ -51,8 +51,9 @@ constexpr Scalar reach_tolerance(Scalar thigh, Scalar shin) noexcept {
 /// The six joint angles that put the sole at `root_from_sole` (a rotation and a position [m]
 /// in the root frame the leg hangs from).
 template <typename Scalar>
-[[nodiscard]] inline LegIkResult<Scalar> leg_ik(const LegParameters<Scalar>& params, Side side,
-                                                const kinematics::Transform<Scalar>& root_from_sole) noexcept {
+[[nodiscard]] inline LegIkResult<Scalar> leg_ik(
+    const LegParameters<Scalar>& params, Side side,
+    const kinematics::Transform<Scalar>& root_from_sole) noexcept {
   using V = kinematics::Vector3<Scalar>;
   using kinematics::rotation_x;
   using kinematics::rotation_y;
@@ -67,8 +68,7 @@ template <typename Scalar>
   }
   const Scalar t = params.thigh_length, s = params.shin_length;
   const kinematics::Matrix3<Scalar>& R = root_from_sole.rotation;
-  const V ankle_in_hip =
-      root_from_sole.translation - R * params.sole_for(side) - params.hip_for(side);
+  const V ankle_in_hip = root_from_sole.translation - R * params.sole_for(side) - params.hip_for(side);
   const V r = -(R.transpose() * ankle_in_hip);
   const Scalar L2 = r.squaredNorm();
   const Scalar L = std::sqrt(L2);

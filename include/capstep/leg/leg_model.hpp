@@ -34,8 +34,8 @@ enum LegJoint : int { hip_yaw = 0, hip_roll, hip_pitch, knee, ankle_pitch, ankle
 template <typename Scalar>
 struct LegParameters {
   kinematics::Vector3<Scalar> hip_in_root{Scalar(0), Scalar(0.037), Scalar(0)};  ///< hip centre [m]
-  Scalar thigh_length = Scalar(0.093);  ///< hip centre to knee [m]
-  Scalar shin_length = Scalar(0.093);   ///< knee to ankle centre [m]
+  Scalar thigh_length = Scalar(0.093);                                           ///< hip centre to knee [m]
+  Scalar shin_length = Scalar(0.093);                                            ///< knee to ankle centre [m]
   kinematics::Vector3<Scalar> sole_in_ankle{Scalar(0), Scalar(0), Scalar(-0.0335)};  ///< [m]
 
   /// hip_in_root of a side (y mirrored for the right leg).
@@ -76,16 +76,17 @@ struct LegFrames {
 /// other joints' ranges are the robot's; no geometric argument bounds them.
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline LegFrames add_leg(kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-                                       int parent, const LegParameters<Scalar>& params,
-                                       Side side) noexcept {
+                                       int parent, const LegParameters<Scalar>& params, Side side) noexcept {
   using kinematics::translation;
   using V = kinematics::Vector3<Scalar>;
   LegFrames out{{-1, -1, -1, -1, -1, -1}, -1, tree.joint_count(), Status::invalid_parameter};
   if (!params.valid()) return out;
-  const kinematics::Transform<Scalar> offsets[6] = {
-      translation(params.hip_for(side)), kinematics::Transform<Scalar>{},
-      kinematics::Transform<Scalar>{},   translation(Scalar(0), Scalar(0), -params.thigh_length),
-      translation(Scalar(0), Scalar(0), -params.shin_length), kinematics::Transform<Scalar>{}};
+  const kinematics::Transform<Scalar> offsets[6] = {translation(params.hip_for(side)),
+                                                    kinematics::Transform<Scalar>{},
+                                                    kinematics::Transform<Scalar>{},
+                                                    translation(Scalar(0), Scalar(0), -params.thigh_length),
+                                                    translation(Scalar(0), Scalar(0), -params.shin_length),
+                                                    kinematics::Transform<Scalar>{}};
   const V axes[6] = {V::UnitZ(), V::UnitX(), V::UnitY(), V::UnitY(), V::UnitY(), V::UnitX()};
   int at = parent;
   for (int k = 0; k < 6; ++k) {

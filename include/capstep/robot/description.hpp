@@ -32,20 +32,18 @@ using LegJointVector = Eigen::Matrix<Scalar, leg_joint_count, 1>;
 /// One servo as mounted: equation (1) and its limits.
 template <typename Scalar>
 struct ServoJoint {
-  int axis_sign = 1;              ///< +1: turns about the canonical axis, -1: about its opposite
-  Scalar zero_offset = Scalar(0); ///< [rad] servo angle at the canonical zero pose
+  int axis_sign = 1;               ///< +1: turns about the canonical axis, -1: about its opposite
+  Scalar zero_offset = Scalar(0);  ///< [rad] servo angle at the canonical zero pose
   Scalar lower = -std::numeric_limits<Scalar>::infinity();  ///< [rad] servo-space limit
   Scalar upper = std::numeric_limits<Scalar>::infinity();   ///< [rad] servo-space limit
-  Scalar stiffness = Scalar(0);   ///< [N*m/rad] position gain kp; 0: not known
+  Scalar stiffness = Scalar(0);                             ///< [N*m/rad] position gain kp; 0: not known
 
   bool valid() const noexcept {
     return (axis_sign == 1 || axis_sign == -1) && std::isfinite(zero_offset) && !std::isnan(lower) &&
            !std::isnan(upper) && lower <= upper && std::isfinite(stiffness) && stiffness >= Scalar(0);
   }
   /// Canonical angle [rad] of a servo angle, (1) right.
-  Scalar to_canonical(Scalar servo) const noexcept {
-    return Scalar(axis_sign) * (servo - zero_offset);
-  }
+  Scalar to_canonical(Scalar servo) const noexcept { return Scalar(axis_sign) * (servo - zero_offset); }
   /// Servo target [rad] of a canonical angle, (1) left, clamped to [lower, upper].
   /// ok; unreachable (clamped); invalid_input (non-finite: `servo` is left as it was).
   Status to_servo(Scalar canonical, Scalar& servo) const noexcept {
@@ -80,7 +78,8 @@ struct RobotDescription {
   /// the gait limits, and as the frame origins the link centres are given from).
   bool has_leg_axes = false;
   LegAxes<Scalar> leg_axes[2]{};
-  kinematics::Vector3<Scalar> sole_in_torso[2] = {kinematics::Vector3<Scalar>::Zero(), kinematics::Vector3<Scalar>::Zero()};
+  kinematics::Vector3<Scalar> sole_in_torso[2] = {kinematics::Vector3<Scalar>::Zero(),
+                                                  kinematics::Vector3<Scalar>::Zero()};
 
   /// ok, or invalid_parameter (a bad servo, leg, mass or foot size).
   Status validate() const noexcept {
@@ -90,8 +89,9 @@ struct RobotDescription {
       ok = ok && joints[i].valid() && std::isfinite(links[i].mass) && links[i].mass >= Scalar(0) &&
            capstep::detail::all_finite(links[i].com);
       const AxisLine<Scalar>& line = leg_axes[i / 6].joint[i % 6];
-      ok = ok && (!has_leg_axes || (capstep::detail::all_finite(line.anchor, line.axis, sole_in_torso[i / 6]) &&
-                                    line.axis.norm() > Scalar(0)));
+      ok = ok &&
+           (!has_leg_axes || (capstep::detail::all_finite(line.anchor, line.axis, sole_in_torso[i / 6]) &&
+                              line.axis.norm() > Scalar(0)));
     }
     return ok ? Status::ok : Status::invalid_parameter;
   }
@@ -122,8 +122,8 @@ JointMapStatus map_joints(MapJoint&& map_joint) noexcept {
     if (s == Status::invalid_input) out.non_finite |= std::uint32_t(1) << i;
     if (s == Status::unreachable) out.clamped |= std::uint32_t(1) << i;
   }
-  out.status = out.non_finite != 0 ? Status::invalid_input
-                                   : (out.clamped != 0 ? Status::unreachable : Status::ok);
+  out.status =
+      out.non_finite != 0 ? Status::invalid_input : (out.clamped != 0 ? Status::unreachable : Status::ok);
   return out;
 }
 

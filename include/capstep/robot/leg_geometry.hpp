@@ -42,11 +42,11 @@ struct LegAxes {
 
 enum class LegGeometryIssue : int {
   none = 0,
-  bad_axis,       ///< a non-finite anchor or a zero / non-finite axis
-  not_aligned,    ///< an axis is not along its canonical one; miss is the angle [rad]
-  axes_miss,      ///< two hip lines or the two ankle lines miss each other; miss by (1) [m]
-  not_parallel,   ///< the knee or ankle pitch axis is not parallel to hip pitch; miss [rad]
-  offset,         ///< the knee or ankle centre is not below the hip centre; miss [m]
+  bad_axis,      ///< a non-finite anchor or a zero / non-finite axis
+  not_aligned,   ///< an axis is not along its canonical one; miss is the angle [rad]
+  axes_miss,     ///< two hip lines or the two ankle lines miss each other; miss by (1) [m]
+  not_parallel,  ///< the knee or ankle pitch axis is not parallel to hip pitch; miss [rad]
+  offset,        ///< the knee or ankle centre is not below the hip centre; miss [m]
 };
 
 constexpr const char* to_string(LegGeometryIssue issue) noexcept {
@@ -75,9 +75,9 @@ template <typename Scalar>
 struct LegGeometryCheck {
   Status status = Status::invalid_parameter;  ///< ok, invalid_input (bad_axis), invalid_parameter
   LegGeometryIssue issue = LegGeometryIssue::none;
-  int joint = -1;        ///< the joint at fault (leg::LegJoint), -1 when ok
-  int other = -1;        ///< the joint it is measured against, -1 when none
-  Scalar miss = Scalar(0);  ///< the measured miss, [m] or [rad] (see issue)
+  int joint = -1;                         ///< the joint at fault (leg::LegJoint), -1 when ok
+  int other = -1;                         ///< the joint it is measured against, -1 when none
+  Scalar miss = Scalar(0);                ///< the measured miss, [m] or [rad] (see issue)
   int axis_sign[6] = {1, 1, 1, 1, 1, 1};  ///< each axis against its canonical one
   kinematics::Vector3<Scalar> hip_centre = kinematics::Vector3<Scalar>::Zero();    ///< (2) [m]
   kinematics::Vector3<Scalar> knee_centre = kinematics::Vector3<Scalar>::Zero();   ///< [m]
@@ -104,7 +104,8 @@ kinematics::Vector3<Scalar> closest_point(const AxisLine<Scalar> (&lines)[3]) no
   Eigen::Matrix<Scalar, 3, 3> A = Eigen::Matrix<Scalar, 3, 3>::Zero();
   kinematics::Vector3<Scalar> b = kinematics::Vector3<Scalar>::Zero();
   for (const AxisLine<Scalar>& line : lines) {
-    const Eigen::Matrix<Scalar, 3, 3> P = Eigen::Matrix<Scalar, 3, 3>::Identity() - line.axis * line.axis.transpose();
+    const Eigen::Matrix<Scalar, 3, 3> P =
+        Eigen::Matrix<Scalar, 3, 3>::Identity() - line.axis * line.axis.transpose();
     A += P;
     b += P * line.anchor;
   }
@@ -167,8 +168,8 @@ template <typename Scalar>
   const V thigh = out.knee_centre - out.hip_centre, shin = out.ankle_centre - out.knee_centre;
   out.thigh = -thigh.z();
   out.shin = -shin.z();
-  const int pairs[4][2] = {{hip_yaw, hip_roll}, {hip_yaw, hip_pitch}, {hip_roll, hip_pitch},
-                           {ankle_pitch, ankle_roll}};
+  const int pairs[4][2] = {
+      {hip_yaw, hip_roll}, {hip_yaw, hip_pitch}, {hip_roll, hip_pitch}, {ankle_pitch, ankle_roll}};
   for (const auto& p : pairs) {
     const Scalar d = detail::line_distance(line[p[0]], line[p[1]]);
     if (!(d <= tolerance.distance)) return fail(LegGeometryIssue::axes_miss, p[1], p[0], d);
@@ -192,9 +193,9 @@ template <typename Scalar>
 /// closed form does not fit; the numeric IK solves them. The knee is limited to [0, pi] (the
 /// leg's natural bend, as leg::add_leg does).
 template <typename Scalar, int NumJoints, int NumFrames>
-[[nodiscard]] inline leg::LegFrames add_leg_from_axes(kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
-                                                      int parent, const LegAxes<Scalar>& axes,
-                                                      const kinematics::Vector3<Scalar>& sole_in_root) noexcept {
+[[nodiscard]] inline leg::LegFrames add_leg_from_axes(
+    kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree, int parent, const LegAxes<Scalar>& axes,
+    const kinematics::Vector3<Scalar>& sole_in_root) noexcept {
   leg::LegFrames out{{-1, -1, -1, -1, -1, -1}, -1, tree.joint_count(), Status::invalid_parameter};
   if (!capstep::detail::all_finite(sole_in_root)) return out;
   kinematics::Vector3<Scalar> at_point = kinematics::Vector3<Scalar>::Zero();  // the parent frame's origin
@@ -210,7 +211,8 @@ template <typename Scalar, int NumJoints, int NumFrames>
   }
   const Scalar pi = Scalar(3.14159265358979323846);
   if (tree.set_joint_limits(out.first_joint + leg::knee, Scalar(0), pi) != Status::ok) return out;
-  const kinematics::FrameId sole = tree.add_fixed(at, kinematics::translation<Scalar>(sole_in_root - at_point));
+  const kinematics::FrameId sole =
+      tree.add_fixed(at, kinematics::translation<Scalar>(sole_in_root - at_point));
   if (sole.status != Status::ok) return out;
   out.sole = sole.frame;
   out.status = Status::ok;

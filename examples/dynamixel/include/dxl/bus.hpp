@@ -24,7 +24,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "capstep/status.hpp"
+#include "dxl/status.hpp"
 #include "dxl/clock.hpp"
 #include "dxl/fast_reply.hpp"
 #include "dxl/packet.hpp"

@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "capstep/status.hpp"
+#include "dxl/status.hpp"
 #include "dxl/crc.hpp"
 #include "dxl/packet.hpp"
 #include "dxl/protocol2.hpp"

@@ -17,7 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "capstep/status.hpp"
+#include "dxl/status.hpp"
 #include "dxl/crc.hpp"
 #include "dxl/packet.hpp"
 

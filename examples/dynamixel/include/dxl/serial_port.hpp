@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "capstep/status.hpp"
+#include "dxl/status.hpp"
 
 namespace capstep {
 namespace dxl {
