@@ -102,8 +102,8 @@ void BM_capture_controller_update(benchmark::State& state) {
   if (r.fell) state.SkipWithError("the recorded walk fell");
   const cs::Params<Scalar> p = cs::make_params(cfg.limits);
   cs::Controller<Scalar> ctl(p);
-  const capstep::lipm::PlanarState<Scalar> start{
-      Eigen::Matrix<Scalar, 2, 1>(Scalar(0), p.alpha), Eigen::Matrix<Scalar, 2, 1>::Zero()};
+  const capstep::lipm::PlanarState<Scalar> start{Eigen::Matrix<Scalar, 2, 1>(Scalar(0), p.alpha),
+                                                 Eigen::Matrix<Scalar, 2, 1>::Zero()};
   (void)ctl.reset(Scalar(1), start, cfg.command);
   const Scalar dt = Scalar(1) / cfg.rate;
   std::size_t k = 0;

@@ -51,8 +51,8 @@ constexpr int kMaxIterations = 100;
 using Q = Eigen::Matrix<double, 6, 1>;
 
 struct Case {
-  Q q_start;                     // warm start [rad]
-  kin::Transform<double> target; // root_from_sole
+  Q q_start;                      // warm start [rad]
+  kin::Transform<double> target;  // root_from_sole
   KDL::JntArray kdl_start{6};
   KDL::Frame kdl_target;
 };
@@ -65,7 +65,9 @@ struct LegBench {
   KDL::Chain chain;
   Case cases[kCases];
 
-  LegBench() : frames(capstep_test::build_leg(tree, leg::Side::left)), chain(capstep_test::to_kdl_chain(tree, frames.sole)) {
+  LegBench()
+      : frames(capstep_test::build_leg(tree, leg::Side::left)),
+        chain(capstep_test::to_kdl_chain(tree, frames.sole)) {
     const double unlimited = std::numeric_limits<double>::max();
     (void)tree.set_joint_limits(frames.first_joint + leg::knee, -unlimited, unlimited);
     std::mt19937_64 rng(20261215u);
@@ -77,7 +79,8 @@ struct LegBench {
       c.target = sole(q_true);
       for (int j = 0; j < 6; ++j) c.q_start[j] = q_true[j] + noise(rng);
       for (int j = 0; j < 6; ++j) c.kdl_start(j) = c.q_start[j];
-      c.kdl_target = KDL::Frame(capstep_test::to_kdl(c.target.rotation), capstep_test::to_kdl(c.target.translation));
+      c.kdl_target =
+          KDL::Frame(capstep_test::to_kdl(c.target.rotation), capstep_test::to_kdl(c.target.translation));
     }
   }
 
@@ -104,8 +107,8 @@ const LegBench& bench_leg() {
 /// KDL's weighted DLS velocity solver, counting its calls: NR calls it once per iteration.
 class CountingWdls : public KDL::ChainIkSolverVel_wdls {
  public:
-  using KDL::ChainIkSolverVel_wdls::ChainIkSolverVel_wdls;
   using KDL::ChainIkSolverVel_wdls::CartToJnt;
+  using KDL::ChainIkSolverVel_wdls::ChainIkSolverVel_wdls;
   int CartToJnt(const KDL::JntArray& q_in, const KDL::Twist& v_in, KDL::JntArray& qdot_out) override {
     ++calls;
     return KDL::ChainIkSolverVel_wdls::CartToJnt(q_in, v_in, qdot_out);
@@ -162,7 +165,8 @@ void BM_jacobian_capstep(benchmark::State& state) {
   capstep_bench::AllocationMeter allocs;
   for (auto _ : state) {
     (void)kin::forward_kinematics(b.tree, b.cases[n].q_start, poses);  // the Jacobian needs FK
-    benchmark::DoNotOptimize(kin::jacobian_pose(b.tree, poses, b.frames.sole, 0, kin::Vector3<double>::Zero(), J));
+    benchmark::DoNotOptimize(
+        kin::jacobian_pose(b.tree, poses, b.frames.sole, 0, kin::Vector3<double>::Zero(), J));
     benchmark::DoNotOptimize(J.data());
     n = (n + 1) % kCases;
   }

@@ -16,8 +16,7 @@ class AllocationMeter {
   AllocationMeter() noexcept : start_(capstep_test::allocation_count()) {}
   void report(benchmark::State& state) const {
     const auto n = capstep_test::allocation_count() - start_;
-    state.counters["allocs"] = benchmark::Counter(static_cast<double>(n),
-                                                  benchmark::Counter::kAvgIterations);
+    state.counters["allocs"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
   }
 
  private:

@@ -20,7 +20,8 @@ gait::BodyModel<S> bench_body() {
   const S masses[6] = {S(0.027), S(0.167), S(0.119), S(0.070), S(0.167), S(0.079)};
   for (int side = 0; side < 2; ++side)
     for (int k = 0; k < 6; ++k)
-      (void)body.tree.set_mass(body.frames[side].joint_frame[k], masses[k], Eigen::Matrix<S, 3, 1>(S(0), S(0), S(-0.03)));
+      (void)body.tree.set_mass(body.frames[side].joint_frame[k], masses[k],
+                               Eigen::Matrix<S, 3, 1>(S(0), S(0), S(-0.03)));
   (void)body.tree.set_mass(0, S(1.64), Eigen::Matrix<S, 3, 1>(S(0), S(0), S(0.095)));
   return body;
 }
@@ -28,8 +29,8 @@ gait::BodyModel<S> bench_body() {
 /// The walker after 2 s of walking under `in` with perfect servos. Not inlined:
 /// bench/walker_stages.sh leaves its construction and these updates out of its counts by name.
 template <typename S>
-[[gnu::noinline]] gait::Walker<S> warmed_up(const gait::BodyModel<S>& body, const gait::WalkerParams<S>& params,
-                                             gait::WalkerInput<S>& in) {
+[[gnu::noinline]] gait::Walker<S> warmed_up(const gait::BodyModel<S>& body,
+                                            const gait::WalkerParams<S>& params, gait::WalkerInput<S>& in) {
   gait::Walker<S> walker(body, params);
   for (int k = 0; k < 200; ++k) in.joint_position = walker.update(in).joint_target;
   return walker;

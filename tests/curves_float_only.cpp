@@ -26,6 +26,6 @@ float curves_float_only_sum(float phase, float parameter) noexcept {
 double curves_double_sum(double phase, double parameter) noexcept {
   namespace c = capstep::curves;
   return c::push_lift(phase, parameter, parameter).value + c::sagittal(phase, parameter).value +
-         c::linear_sine_blend(phase, parameter).value + c::lift(phase).value +
-         c::lateral(phase).value + c::quintic(phase).value + c::smoothstep(phase).value;
+         c::linear_sine_blend(phase, parameter).value + c::lift(phase).value + c::lateral(phase).value +
+         c::quintic(phase).value + c::smoothstep(phase).value;
 }

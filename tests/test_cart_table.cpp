@@ -15,8 +15,8 @@
 using capstep::Status;
 using capstep_test::gen_real;
 
-TEMPLATE_TEST_CASE("cart_table_zmp recovers the LIPM's ZMP from x'' = C^2 (x - z)", "[cart_table]",
-                   float, double) {
+TEMPLATE_TEST_CASE("cart_table_zmp recovers the LIPM's ZMP from x'' = C^2 (x - z)", "[cart_table]", float,
+                   double) {
   using S = TestType;
   rc::prop("cart-table == LIPM", [] {
     const S height = *gen_real<S>(0.1, 1.0);
@@ -54,7 +54,8 @@ TEMPLATE_TEST_CASE("cart_table_zmp bad input gives a status and a finite ZMP", "
   using S = TestType;
   const S nan = std::numeric_limits<S>::quiet_NaN();
   const Eigen::Matrix<S, 3, 1> com(S(0.01), S(0.0), S(0.25));
-  auto r = capstep::cart_table_zmp(Eigen::Matrix<S, 3, 1>(nan, S(0), S(0.25)), Eigen::Matrix<S, 3, 1>::Zero());
+  auto r =
+      capstep::cart_table_zmp(Eigen::Matrix<S, 3, 1>(nan, S(0), S(0.25)), Eigen::Matrix<S, 3, 1>::Zero());
   REQUIRE(r.status == Status::invalid_input);
   REQUIRE(r.zmp.allFinite());
   r = capstep::cart_table_zmp(com, Eigen::Matrix<S, 3, 1>(S(0), nan, S(0)));
@@ -69,7 +70,8 @@ TEMPLATE_TEST_CASE("cart_table_zmp bad input gives a status and a finite ZMP", "
   REQUIRE(r.status == Status::invalid_parameter);
   std::size_t n = 0;
   S sink = 0;
-  n = capstep_test::count_allocations([&] { sink += capstep::cart_table_zmp(com, Eigen::Matrix<S, 3, 1>(S(0.2), S(0), S(0))).zmp.x(); });
+  n = capstep_test::count_allocations(
+      [&] { sink += capstep::cart_table_zmp(com, Eigen::Matrix<S, 3, 1>(S(0.2), S(0), S(0))).zmp.x(); });
   REQUIRE(n == 0);
   REQUIRE(std::isfinite(sink));
 }

@@ -158,9 +158,7 @@ std::array<Case<S>, 7> cases() {
        0,
        zero,
        one,
-       [](LD r, LD) {
-         return Boundary{0, 1, r, r, -(r - 1) * kPi * kPi / 2, (r - 1) * kPi * kPi / 2};
-       },
+       [](LD r, LD) { return Boundary{0, 1, r, r, -(r - 1) * kPi * kPi / 2, (r - 1) * kPi * kPi / 2}; },
        Symmetry::point,
        true,
        {3, 5.5L, 8.7L, 2.76L, 8.7L, 27.2L, 85.4L, true}},
@@ -213,12 +211,8 @@ std::array<Case<S>, 7> cases() {
          const LD hm = kPush.h_max(), th = kPush.theta, ka = kPush.kappa;
          const LD K1 = (th + ka) / hm, K2 = (th * std::cos(th) + ka) / hm, K3 = ka * th * th / hm;
          const LD mu = d / kPush.natural_depth();
-         return Boundary{0,
-                         0,
-                         (1 + w) * K1,
-                         mu * (1 - w) * K2,
-                         -2 * w * K1,
-                         mu * ((1 - w) * (1 - w) * K3 - 2 * w * K2)};
+         return Boundary{
+             0, 0, (1 + w) * K1, mu * (1 - w) * K2, -2 * w * K1, mu * ((1 - w) * (1 - w) * K3 - 2 * w * K2)};
        },
        Symmetry::none,
        false,
@@ -276,8 +270,7 @@ LD abs_err(LD a, LD b) { return std::fabs(a - b); }
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("curves hit their documented boundary values and derivatives", "[curves]", float,
-                   double) {
+TEMPLATE_TEST_CASE("curves hit their documented boundary values and derivatives", "[curves]", float, double) {
   using S = TestType;
   auto rng = capstep_test::seeded_rng(101);
   for (const Case<S>& c : cases<S>()) {
@@ -328,8 +321,8 @@ template <typename S>
 void check_against_differences(int order, std::uint64_t salt) {
   auto rng = capstep_test::seeded_rng(salt);
   for (const Case<S>& c : cases<S>()) {
-    const FdTolerance fd = order == 1 ? first_derivative_tolerance<S>(c.bounds)
-                                      : second_derivative_tolerance<S>(c.bounds);
+    const FdTolerance fd =
+        order == 1 ? first_derivative_tolerance<S>(c.bounds) : second_derivative_tolerance<S>(c.bounds);
     std::uniform_real_distribution<LD> u(2 * fd.step, 1 - 2 * fd.step);
     for (int i = 0; i < 5000; ++i) {
       const auto ab = random_parameters(c, rng);
@@ -342,26 +335,24 @@ void check_against_differences(int order, std::uint64_t salt) {
       const LD diff = (below(hi) - below(lo)) / (LD(hi) - LD(lo));
       const cv::CurveSample<S> s = c.eval(p, ab[0], ab[1]);
       const S d = order == 1 ? s.first_derivative : s.second_derivative;
-      CURVE_REQUIRE(abs_err(d, diff) <= fd.tolerance, c.name, order, p, ab[0], ab[1], d, diff,
-                    fd.step, fd.tolerance);
+      CURVE_REQUIRE(abs_err(d, diff) <= fd.tolerance, c.name, order, p, ab[0], ab[1], d, diff, fd.step,
+                    fd.tolerance);
     }
   }
 }
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("curve first derivatives match central finite differences", "[curves]", float,
-                   double) {
+TEMPLATE_TEST_CASE("curve first derivatives match central finite differences", "[curves]", float, double) {
   check_against_differences<TestType>(1, 103);
 }
 
-TEMPLATE_TEST_CASE("curve second derivatives match central differences of the first", "[curves]",
-                   float, double) {
+TEMPLATE_TEST_CASE("curve second derivatives match central differences of the first", "[curves]", float,
+                   double) {
   check_against_differences<TestType>(2, 104);
 }
 
-TEMPLATE_TEST_CASE("curves are continuous (value, first and second derivative)", "[curves]", float,
-                   double) {
+TEMPLATE_TEST_CASE("curves are continuous (value, first and second derivative)", "[curves]", float, double) {
   using S = TestType;
   auto rng = capstep_test::seeded_rng(105);
   std::uniform_real_distribution<LD> u(0, 1), step(0, LD(1e-3));
@@ -371,17 +362,15 @@ TEMPLATE_TEST_CASE("curves are continuous (value, first and second derivative)",
     auto check = [&](S p, S q, S a, S bb) {
       const cv::CurveSample<S> sp = c.eval(p, a, bb), sq = c.eval(q, a, bb);
       const LD dist = std::fabs(LD(q) - LD(p));
-      CURVE_REQUIRE(abs_err(sp.value, sq.value) <= b.M1 * dist + 32 * eps<S>() * b.S0, c.name, p, q,
-                    a, bb, sp.value, sq.value, sp.first_derivative, sq.first_derivative,
+      CURVE_REQUIRE(abs_err(sp.value, sq.value) <= b.M1 * dist + 32 * eps<S>() * b.S0, c.name, p, q, a, bb,
+                    sp.value, sq.value, sp.first_derivative, sq.first_derivative, sp.second_derivative,
+                    sq.second_derivative);
+      CURVE_REQUIRE(abs_err(sp.first_derivative, sq.first_derivative) <= b.M2 * dist + 32 * eps<S>() * b.S1,
+                    c.name, p, q, a, bb, sp.value, sq.value, sp.first_derivative, sq.first_derivative,
                     sp.second_derivative, sq.second_derivative);
-      CURVE_REQUIRE(
-          abs_err(sp.first_derivative, sq.first_derivative) <= b.M2 * dist + 32 * eps<S>() * b.S1,
-          c.name, p, q, a, bb, sp.value, sq.value, sp.first_derivative, sq.first_derivative,
-          sp.second_derivative, sq.second_derivative);
-      CURVE_REQUIRE(
-          abs_err(sp.second_derivative, sq.second_derivative) <= b.M3 * dist + 32 * eps<S>() * b.S2,
-          c.name, p, q, a, bb, sp.value, sq.value, sp.first_derivative, sq.first_derivative,
-          sp.second_derivative, sq.second_derivative);
+      CURVE_REQUIRE(abs_err(sp.second_derivative, sq.second_derivative) <= b.M3 * dist + 32 * eps<S>() * b.S2,
+                    c.name, p, q, a, bb, sp.value, sq.value, sp.first_derivative, sq.first_derivative,
+                    sp.second_derivative, sq.second_derivative);
     };
     auto straddle = [&](LD at, S a, S bb) {  // a few ulps either side of a branch point
       S lo = S(at), hi = S(at);
@@ -416,10 +405,10 @@ TEMPLATE_TEST_CASE("0 -> 1 curves are monotone for valid parameters", "[curves]"
       for (int k = 1; k <= n; ++k) {
         const S p = S(LD(k) / n);
         const cv::CurveSample<S> s = c.eval(p, ab[0], ab[1]);
-        CURVE_REQUIRE(LD(s.value) >= LD(previous) - 16 * eps<S>() * c.bounds.S0, c.name, p, ab[0],
-                      ab[1], s.value, previous, s.first_derivative);
-        CURVE_REQUIRE(LD(s.first_derivative) >= -16 * eps<S>() * c.bounds.S1, c.name, p, ab[0],
-                      ab[1], s.value, previous, s.first_derivative);
+        CURVE_REQUIRE(LD(s.value) >= LD(previous) - 16 * eps<S>() * c.bounds.S0, c.name, p, ab[0], ab[1],
+                      s.value, previous, s.first_derivative);
+        CURVE_REQUIRE(LD(s.first_derivative) >= -16 * eps<S>() * c.bounds.S1, c.name, p, ab[0], ab[1],
+                      s.value, previous, s.first_derivative);
         previous = s.value;
       }
     }
@@ -452,8 +441,7 @@ TEMPLATE_TEST_CASE("curves have their symmetries", "[curves]", float, double) {
   }
 }
 
-TEMPLATE_TEST_CASE("curve phases outside [0, 1] clamp, with zero derivatives", "[curves]", float,
-                   double) {
+TEMPLATE_TEST_CASE("curve phases outside [0, 1] clamp, with zero derivatives", "[curves]", float, double) {
   using S = TestType;
   auto rng = capstep_test::seeded_rng(108);
   std::uniform_real_distribution<LD> u(0, 1), big(1, 1e6);
@@ -477,8 +465,8 @@ TEMPLATE_TEST_CASE("curve phases outside [0, 1] clamp, with zero derivatives", "
       }};
       for (const auto& pe : outside) {
         const cv::CurveSample<S> s = c.eval(pe[0], ab[0], ab[1]);
-        const bool ok = s.value == pe[1] && s.first_derivative == S(0) &&
-                        s.second_derivative == S(0) && s.status == Status::ok;
+        const bool ok = s.value == pe[1] && s.first_derivative == S(0) && s.second_derivative == S(0) &&
+                        s.status == Status::ok;
         CURVE_REQUIRE(ok, c.name, pe[0], pe[1], ab[0], ab[1], s.value, s.first_derivative,
                       s.second_derivative, capstep::to_string(s.status));
       }
@@ -486,8 +474,8 @@ TEMPLATE_TEST_CASE("curve phases outside [0, 1] clamp, with zero derivatives", "
   }
 }
 
-TEMPLATE_TEST_CASE("a NaN phase gives invalid_input, the start value and zero derivatives",
-                   "[curves]", float, double) {
+TEMPLATE_TEST_CASE("a NaN phase gives invalid_input, the start value and zero derivatives", "[curves]", float,
+                   double) {
   using S = TestType;
   auto rng = capstep_test::seeded_rng(109);
   const S nans[] = {std::numeric_limits<S>::quiet_NaN(), -std::numeric_limits<S>::quiet_NaN(),
@@ -555,12 +543,11 @@ TEMPLATE_TEST_CASE("curve outputs are finite for any input", "[curves]", float, 
     CAPTURE(c.name);
     rc::prop("finite sample, known status", [&c] {
       const auto any = [] {
-        return rc::gen::oneOf(rc::gen::arbitrary<S>(),
-                              rc::gen::element(std::numeric_limits<S>::quiet_NaN(),
-                                               std::numeric_limits<S>::infinity(),
-                                               -std::numeric_limits<S>::infinity(),
-                                               std::numeric_limits<S>::denorm_min(),
-                                               std::numeric_limits<S>::max(), S(0), S(1)));
+        return rc::gen::oneOf(
+            rc::gen::arbitrary<S>(),
+            rc::gen::element(std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(),
+                             -std::numeric_limits<S>::infinity(), std::numeric_limits<S>::denorm_min(),
+                             std::numeric_limits<S>::max(), S(0), S(1)));
       };
       const S p = *any(), a = *any(), b = *any();
       const cv::CurveSample<S> s = c.eval(p, a, b);
@@ -574,8 +561,7 @@ TEMPLATE_TEST_CASE("curve outputs are finite for any input", "[curves]", float, 
   }
 }
 
-TEMPLATE_TEST_CASE("curves equal the thesis' own formulation (long double)", "[curves]", float,
-                   double) {
+TEMPLATE_TEST_CASE("curves equal the thesis' own formulation (long double)", "[curves]", float, double) {
   using S = TestType;
   auto rng = capstep_test::seeded_rng(111);
   std::uniform_real_distribution<LD> u(0, 1), wu(-1, 1), ru(0, kPi / (kPi - 2));
@@ -593,21 +579,19 @@ TEMPLATE_TEST_CASE("curves equal the thesis' own formulation (long double)", "[c
     // Lateral: a sine on [0, pi].
     REQUIRE(abs_err(cv::lateral(p).value, std::sin(kPi * x)) <= 16 * eps<S>());
     // Lift: a sine on [-pi/2, 3pi/2], shifted and scaled to [0, 1].
-    REQUIRE(abs_err(cv::lift(p).value, (1 + std::sin(-kPi / 2 + 2 * kPi * x)) / 2) <=
-            16 * eps<S>());
+    REQUIRE(abs_err(cv::lift(p).value, (1 + std::sin(-kPi / 2 + 2 * kPi * x)) / 2) <= 16 * eps<S>());
     // Push lift at the thesis' natural depth: sin(1.7 pi s) - s sin(1.7 pi), normalised.
     const S w = S(wu(rng));
     const LD s = x + LD(w) * x * (1 - x);
     CAPTURE(w);
-    REQUIRE(abs_err(cv::push_lift(p, cv::push_lift_thesis_depth<S>, w).value,
-                    kPush.h(s) / kPush.h_max()) <= 16 * eps<S>() * 5);
+    REQUIRE(abs_err(cv::push_lift(p, cv::push_lift_thesis_depth<S>, w).value, kPush.h(s) / kPush.h_max()) <=
+            16 * eps<S>() * 5);
     // Linear-plus-sine blend.
-    REQUIRE(abs_err(cv::linear_sine_blend(p, w).value,
-                    x - LD(w) * std::sin(2 * kPi * x) / (2 * kPi)) <= 16 * eps<S>());
+    REQUIRE(abs_err(cv::linear_sine_blend(p, w).value, x - LD(w) * std::sin(2 * kPi * x) / (2 * kPi)) <=
+            16 * eps<S>());
     // Smoothstep and quintic: their defining polynomials.
     REQUIRE(abs_err(cv::smoothstep(p).value, 3 * x * x - 2 * x * x * x) <= 16 * eps<S>());
-    REQUIRE(abs_err(cv::quintic(p).value, x * x * x * (10 - 15 * x + 6 * x * x)) <=
-            16 * eps<S>() * 2);
+    REQUIRE(abs_err(cv::quintic(p).value, x * x * x * (10 - 15 * x + 6 * x * x)) <= 16 * eps<S>() * 2);
   }
 }
 
@@ -631,8 +615,7 @@ TEMPLATE_TEST_CASE("push_lift peaks at 1 and dips to exactly -depth", "[curves]"
   for (int i = 0; i < 2000; ++i) {
     const S d = S(du(rng)), w = S(wu(rng));
     const S p_peak = S(unwarp(kPush.s_peak, LD(w))), p_trough = S(unwarp(kPush.s_trough, LD(w)));
-    const cv::CurveSample<S> peak = cv::push_lift(p_peak, d, w),
-                             trough = cv::push_lift(p_trough, d, w);
+    const cv::CurveSample<S> peak = cv::push_lift(p_peak, d, w), trough = cv::push_lift(p_trough, d, w);
     CAPTURE(d, w, p_peak, p_trough, peak.value, trough.value);
     // The extremes are stationary points (up to the rounding of their phase: |f''| ulp(p)).
     REQUIRE(abs_err(peak.value, 1) <= 16 * eps<S>() * 5 + 700 * eps<S>() * eps<S>());
@@ -644,8 +627,8 @@ TEMPLATE_TEST_CASE("push_lift peaks at 1 and dips to exactly -depth", "[curves]"
   }
 }
 
-TEMPLATE_TEST_CASE("push_lift with depth 0 lands softly and then stays on the ground", "[curves]",
-                   float, double) {
+TEMPLATE_TEST_CASE("push_lift with depth 0 lands softly and then stays on the ground", "[curves]", float,
+                   double) {
   using S = TestType;
   auto rng = capstep_test::seeded_rng(113);
   std::uniform_real_distribution<LD> wu(-1, 1), u(0, 1);
@@ -666,8 +649,7 @@ TEMPLATE_TEST_CASE("push_lift with depth 0 lands softly and then stays on the gr
   }
 }
 
-TEMPLATE_TEST_CASE("curve parameter range ends mean what the doc comments say", "[curves]", float,
-                   double) {
+TEMPLATE_TEST_CASE("curve parameter range ends mean what the doc comments say", "[curves]", float, double) {
   using S = TestType;
   const LD tol = 64 * eps<S>() * 10;
   // Sagittal at its upper slope limit stops for an instant at mid-step; linear at r = 1.
@@ -712,9 +694,8 @@ TEMPLATE_TEST_CASE("curves allocate nothing", "[curves]", float, double) {
   const auto n = capstep_test::count_allocations([&] {
     for (int k = 0; k <= 100; ++k) {
       const S p = S(k) / S(100);
-      sink += cv::smoothstep(p).value + cv::quintic(p).value +
-              cv::linear_sine_blend(p, S(0.5)).value + cv::sagittal(p, S(1.5)).value +
-              cv::lateral(p).value + cv::lift(p).value +
+      sink += cv::smoothstep(p).value + cv::quintic(p).value + cv::linear_sine_blend(p, S(0.5)).value +
+              cv::sagittal(p, S(1.5)).value + cv::lateral(p).value + cv::lift(p).value +
               cv::push_lift(p, S(0.2), S(0.3)).second_derivative;
     }
   });
@@ -727,8 +708,8 @@ static_assert(capstep::curves::smoothstep(0.5).value == 0.5, "smoothstep is cons
 static_assert(capstep::curves::quintic(1.0).value == 1.0, "quintic is constexpr");
 static_assert(capstep::curves::quintic(2.0f).first_derivative == 0.0f, "clamps at compile time");
 
-TEMPLATE_TEST_CASE("sagittal's exchange slope for an LIPM passing its apex at mid-step",
-                   "[curves]", float, double) {
+TEMPLATE_TEST_CASE("sagittal's exchange slope for an LIPM passing its apex at mid-step", "[curves]", float,
+                   double) {
   // The doc comment's claim r = (CT/2) / tanh(CT/2), checked against lipm::propagate: a pendulum
   // over its ZMP at mid-step, propagated half a step either way.
   using S = TestType;

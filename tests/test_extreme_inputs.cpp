@@ -94,9 +94,9 @@ bool finite(const Viability<S>& v) {
 template <typename S>
 Limits<S> extreme_limits() {
   Limits<S> L;
-  for (S* field : {&L.com_height, &L.max_velocity_x, &L.max_velocity_y, &L.lateral_offset,
-                   &L.apex_offset, &L.zmp_x_max, &L.zmp_y_max, &L.step_x_max, &L.step_y_min,
-                   &L.step_y_max, &L.gravity, &L.min_step_time}) {
+  for (S* field :
+       {&L.com_height, &L.max_velocity_x, &L.max_velocity_y, &L.lateral_offset, &L.apex_offset, &L.zmp_x_max,
+        &L.zmp_y_max, &L.step_x_max, &L.step_y_min, &L.step_y_max, &L.gravity, &L.min_step_time}) {
     if (*rc::gen::inRange(0, 4) == 0) *field = *extreme<S>();
   }
   L.adjust_step_timing = *rc::gen::arbitrary<bool>();
@@ -112,8 +112,7 @@ bool finite(const Params<S>& p) {
 template <typename S>
 bool finite(const Reference<S>& r) {
   return finite(r.exchange) && r.footstep.allFinite() &&
-         capstep::detail::all_finite(r.half_step_time, r.apex_velocity_x, r.command.vx,
-                                     r.command.vy);
+         capstep::detail::all_finite(r.half_step_time, r.apex_velocity_x, r.command.vx, r.command.vy);
 }
 
 /// 0 when finite, inside the foot's ZMP and the step limits, with a status balance() documents;
@@ -121,14 +120,20 @@ bool finite(const Reference<S>& r) {
 template <typename S>
 int balance_defect(const Params<S>& p, S lambda, const Balance<S>& b) {
   const Limits<S>& L = p.limits;
-  const bool checks[] = {
-      b.zmp.allFinite(), std::isfinite(b.remaining_time), b.remaining_time >= S(0),
-      finite(b.end_of_step), b.footstep_from_com.allFinite(), b.footstep.allFinite(),
-      finite(b.viability), std::fabs(b.zmp.x()) <= L.zmp_x_max, std::fabs(b.zmp.y()) <= L.zmp_y_max,
-      std::fabs(b.footstep.x()) <= L.step_x_max, lambda * b.footstep.y() >= L.step_y_min,
-      lambda * b.footstep.y() <= L.step_y_max,
-      one_of(b.status, {Status::ok, Status::step_overdue, Status::never_reached,
-                        Status::not_capturable, Status::overflow})};
+  const bool checks[] = {b.zmp.allFinite(),
+                         std::isfinite(b.remaining_time),
+                         b.remaining_time >= S(0),
+                         finite(b.end_of_step),
+                         b.footstep_from_com.allFinite(),
+                         b.footstep.allFinite(),
+                         finite(b.viability),
+                         std::fabs(b.zmp.x()) <= L.zmp_x_max,
+                         std::fabs(b.zmp.y()) <= L.zmp_y_max,
+                         std::fabs(b.footstep.x()) <= L.step_x_max,
+                         lambda * b.footstep.y() >= L.step_y_min,
+                         lambda * b.footstep.y() <= L.step_y_max,
+                         one_of(b.status, {Status::ok, Status::step_overdue, Status::never_reached,
+                                           Status::not_capturable, Status::overflow})};
   for (int i = 0; i < int(sizeof(checks) / sizeof(checks[0])); ++i) {
     if (!checks[i]) return i + 1;
   }
@@ -140,8 +145,8 @@ bool finite(const ControllerOutput<S>& o) {
   return o.zmp.allFinite() && o.footstep.allFinite() && std::isfinite(o.remaining_time) &&
          finite(o.end_of_step) && finite(o.com_estimate) && o.phase >= S(0) && o.phase <= S(1) &&
          std::fabs(o.support_side) == S(1) && o.last_step.allFinite() && finite(o.viability) &&
-         one_of(o.status, {Status::ok, Status::step_overdue, Status::never_reached,
-                           Status::not_capturable, Status::overflow, Status::invalid_input});
+         one_of(o.status, {Status::ok, Status::step_overdue, Status::never_reached, Status::not_capturable,
+                           Status::overflow, Status::invalid_input});
 }
 
 template <typename S>
@@ -164,8 +169,8 @@ Gait<S> standing_gait(const Params<S>& p = make_params<S>(), S lambda = S(1)) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("extreme inputs: cosh_sinh saturates explicitly, tanh_sech never does",
-                   "[extreme][lipm]", float, double) {
+TEMPLATE_TEST_CASE("extreme inputs: cosh_sinh saturates explicitly, tanh_sech never does", "[extreme][lipm]",
+                   float, double) {
   using S = TestType;
   using L = std::numeric_limits<S>;
   const S log_max = std::log(L::max());
@@ -204,8 +209,10 @@ TEMPLATE_TEST_CASE("extreme inputs: cosh_sinh saturates explicitly, tanh_sech ne
   }
 }
 
-TEMPLATE_TEST_CASE("extreme inputs: every lipm function keeps finite outputs and a documented "
-                   "status", "[extreme][lipm]", float, double) {
+TEMPLATE_TEST_CASE(
+    "extreme inputs: every lipm function keeps finite outputs and a documented "
+    "status",
+    "[extreme][lipm]", float, double) {
   using S = TestType;
   rc::prop("lipm", [] {
     // C from an extreme pendulum, or any finite value (also <= 0).
@@ -225,8 +232,8 @@ TEMPLATE_TEST_CASE("extreme inputs: every lipm function keeps finite outputs and
     RC_ASSERT(finite(p2.state));
     RC_ASSERT(one_of(p2.status, {Status::ok, Status::invalid_parameter, Status::overflow}));
 
-    const std::initializer_list<Status> inverse_status = {
-        Status::ok, Status::never_reached, Status::invalid_parameter, Status::overflow};
+    const std::initializer_list<Status> inverse_status = {Status::ok, Status::never_reached,
+                                                          Status::invalid_parameter, Status::overflow};
     for (const lipm::Crossings<S>& roots :
          {lipm::time_to_position(C, s, zmp, target), lipm::time_to_velocity(C, s, zmp, target)}) {
       RC_ASSERT(finite(roots.root[0]));
@@ -255,8 +262,10 @@ TEMPLATE_TEST_CASE("extreme inputs: every lipm function keeps finite outputs and
   });
 }
 
-TEMPLATE_TEST_CASE("extreme inputs: params, reference, balance, viability and capturability stay "
-                   "finite", "[extreme][capture_step]", float, double) {
+TEMPLATE_TEST_CASE(
+    "extreme inputs: params, reference, balance, viability and capturability stay "
+    "finite",
+    "[extreme][capture_step]", float, double) {
   using S = TestType;
   rc::prop("capture_step", [] {
     const Params<S> p = make_params(extreme_limits<S>());
@@ -313,9 +322,8 @@ TEMPLATE_TEST_CASE("extreme inputs: observer and controller stay finite over ran
     cfg.balance = *rc::gen::arbitrary<bool>();
     cfg.observer_bandwidth = *extreme<S>();
     Controller<S> ctl(p, cfg);
-    RC_ASSERT(finite(ctl.reset(*extreme<S>(), extreme_state<S>(),
-                               Command<S>{*extreme<S>(), *extreme<S>()}, *extreme<S>(),
-                               *extreme<S>())));
+    RC_ASSERT(finite(ctl.reset(*extreme<S>(), extreme_state<S>(), Command<S>{*extreme<S>(), *extreme<S>()},
+                               *extreme<S>(), *extreme<S>())));
     for (int i = 0; i < 6; ++i) {
       Measurement<S> m;
       m.com_position = extreme_vec<S>();
@@ -323,8 +331,7 @@ TEMPLATE_TEST_CASE("extreme inputs: observer and controller stay finite over ran
       m.com_acceleration = extreme_vec<S>();
       m.has_velocity = *rc::gen::arbitrary<bool>();
       m.has_acceleration = *rc::gen::arbitrary<bool>();
-      const ControllerOutput<S> out =
-          ctl.update(*extreme<S>(), m, Command<S>{*extreme<S>(), *extreme<S>()});
+      const ControllerOutput<S> out = ctl.update(*extreme<S>(), m, Command<S>{*extreme<S>(), *extreme<S>()});
       RC_ASSERT(finite(out));
       RC_ASSERT(std::isfinite(ctl.remaining_nominal_time()));
       RC_ASSERT(finite(ctl.current_reference()));
@@ -360,9 +367,9 @@ TEMPLATE_TEST_CASE("lipm orbital_energy: x - z beyond the Scalar's range, agains
   // x - z overflows. C (x - z) of a few thousand: E in range (first two); E itself beyond the
   // range (last three, saturated).
   const S small_C = S(1e3) / big;
-  for (const Case& k : {Case{small_C, big, S(0), -big}, Case{small_C, -big, S(3), big},
-                        Case{small_C, big / 2, big / 4, -big}, Case{S(1), big, S(0), -big},
-                        Case{std::numeric_limits<S>::denorm_min(), -big, -big, big}}) {
+  for (const Case& k :
+       {Case{small_C, big, S(0), -big}, Case{small_C, -big, S(3), big}, Case{small_C, big / 2, big / 4, -big},
+        Case{S(1), big, S(0), -big}, Case{std::numeric_limits<S>::denorm_min(), -big, -big, big}}) {
     CAPTURE(k.C, k.x, k.v, k.z);
     const Real u = Real(k.x) - Real(k.z), v = Real(k.v), C = Real(k.C);
     const Real exact = (v * v - C * C * u * u) / 2;
@@ -376,8 +383,10 @@ TEMPLATE_TEST_CASE("lipm orbital_energy: x - z beyond the Scalar's range, agains
   }
 }
 
-TEMPLATE_TEST_CASE("reference: an apex speed sigma V_x beyond the Scalar's range is clamped to the "
-                   "step limit, not NaN", "[extreme][capture_step][reference]", float, double) {
+TEMPLATE_TEST_CASE(
+    "reference: an apex speed sigma V_x beyond the Scalar's range is clamped to the "
+    "step limit, not NaN",
+    "[extreme][capture_step][reference]", float, double) {
   using S = TestType;
   for (SpeedRelation relation : {SpeedRelation::thesis, SpeedRelation::corrected}) {
     CAPTURE(int(relation));
@@ -459,9 +468,10 @@ TEMPLATE_TEST_CASE("balance: Z_y and T are continuous in T^ between 113 s and 11
   }
 }
 
-TEMPLATE_TEST_CASE("balance: the ratio form of 3.22 and the crossing at T^ agree with the direct "
-                   "forms in long double", "[extreme][capture_step][balance][oracle]", float,
-                   double) {
+TEMPLATE_TEST_CASE(
+    "balance: the ratio form of 3.22 and the crossing at T^ agree with the direct "
+    "forms in long double",
+    "[extreme][capture_step][balance][oracle]", float, double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 2, 1>;
   Limits<S> L;
@@ -486,8 +496,8 @@ TEMPLATE_TEST_CASE("balance: the ratio form of 3.22 and the crossing at T^ agree
     // Unclamped: the CoM under Z crosses s_y at T^ with y'(T^) = C ((c - Z) sh + w ch).
     const Real v = Real(p.C) * ((cy - Z) * sh + wy * ch);
     RC_PRE(Real(lambda) * v > Real(0.01));  // outward at T^: the balance keeps Z
-    const Real tol = 64 * Real(std::numeric_limits<S>::epsilon()) * (std::fabs(cy) + std::fabs(wy) + std::fabs(sy)) /
-                     (1 - 1 / ch);
+    const Real tol = 64 * Real(std::numeric_limits<S>::epsilon()) *
+                     (std::fabs(cy) + std::fabs(wy) + std::fabs(sy)) / (1 - 1 / ch);
     RC_ASSERT(!b.zmp_y_clamped);
     RC_ASSERT(std::fabs(Real(b.zmp.y()) - Z) <= tol);
     const S T_cap = S(30) / p.C;
@@ -550,8 +560,10 @@ TEMPLATE_TEST_CASE("capturability: the bounds in e^{-Ct} equal the direct forms 
   }
 }
 
-TEMPLATE_TEST_CASE("lipm velocity_apex: exists exactly for orbital energy < 0: ahead while moving "
-                   "toward the ZMP and behind while moving away", "[lipm][apex]", float, double) {
+TEMPLATE_TEST_CASE(
+    "lipm velocity_apex: exists exactly for orbital energy < 0: ahead while moving "
+    "toward the ZMP and behind while moving away",
+    "[lipm][apex]", float, double) {
   using S = TestType;
   rc::prop("apex sign rule", [] {
     const S C = lipm::pendulum_constant(*capstep_test::gen_real<S>(0.1, 1.0)).C;

@@ -68,8 +68,7 @@ template <typename Scalar>
 RandomCase<Scalar> random_case() {
   const Scalar height = *gen_real<Scalar>(0.1, 1.0);
   const Scalar C = capstep::lipm::pendulum_constant(height).C;
-  return {C, {*gen_real<Scalar>(-0.1, 0.1), *gen_real<Scalar>(-0.6, 0.6)},
-          *gen_real<Scalar>(-0.05, 0.05)};
+  return {C, {*gen_real<Scalar>(-0.1, 0.1), *gen_real<Scalar>(-0.6, 0.6)}, *gen_real<Scalar>(-0.05, 0.05)};
 }
 
 /// Size of the state in position units, |x - z| + |x'|/C: the scale rounding errors are relative to.
@@ -81,14 +80,12 @@ Real state_scale(const RandomCase<Scalar>& c) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("lipm pendulum_constant is sqrt(g/h) and rejects bad heights", "[lipm]", float,
-                   double) {
+TEMPLATE_TEST_CASE("lipm pendulum_constant is sqrt(g/h) and rejects bad heights", "[lipm]", float, double) {
   using S = TestType;
   const auto ok = capstep::lipm::pendulum_constant(S(0.25), S(9.81));
   REQUIRE(ok.status == Status::ok);
   REQUIRE(ok.C == Approx(std::sqrt(9.81 / 0.25)).epsilon(4 * eps<S>()));
-  for (S bad : {S(0), S(-0.25), std::numeric_limits<S>::quiet_NaN(),
-                std::numeric_limits<S>::infinity()}) {
+  for (S bad : {S(0), S(-0.25), std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity()}) {
     CAPTURE(bad);
     const auto r = capstep::lipm::pendulum_constant(bad);
     REQUIRE(r.status == Status::invalid_parameter);
@@ -99,16 +96,15 @@ TEMPLATE_TEST_CASE("lipm pendulum_constant is sqrt(g/h) and rejects bad heights"
   REQUIRE(capstep::lipm::pendulum_constant(S(0.25), S(-9.81)).status == Status::invalid_parameter);
 }
 
-TEMPLATE_TEST_CASE("lipm propagate agrees with RK4 integration of the ODE", "[lipm][oracle]", float,
-                   double) {
+TEMPLATE_TEST_CASE("lipm propagate agrees with RK4 integration of the ODE", "[lipm][oracle]", float, double) {
   using S = TestType;
   rc::prop("propagate == RK4", [] {
     const auto c = random_case<S>();
     const S dt = *gen_real<S>(-1.0, 1.0);
     const auto out = capstep::lipm::propagate(c.C, c.state, c.zmp, dt);
     RC_ASSERT(out.status == Status::ok);
-    const OracleResult rk = rk4_oracle(Real(c.C), Real(c.zmp), Real(c.state.position),
-                                       Real(c.state.velocity), Real(dt));
+    const OracleResult rk =
+        rk4_oracle(Real(c.C), Real(c.zmp), Real(c.state.position), Real(c.state.velocity), Real(dt));
     // Rounding: a few ulps per operation of the closed form, amplified by cosh(Ct) and by the
     // relative error eps*|Ct| of the exponential's argument.
     const Real Ct = std::fabs(Real(c.C) * Real(dt));
@@ -161,7 +157,8 @@ TEMPLATE_TEST_CASE("lipm orbital energy is invariant under propagation", "[lipm]
     const Real e1 = Real(capstep::lipm::orbital_energy(c.C, out.state, c.zmp));
     // E is a difference of squares of terms that grow like e^{Ct}: its error scales with them.
     const Real Ct = std::fabs(Real(c.C) * Real(dt));
-    const Real magnitude = Real(c.C) * Real(c.C) * state_scale(c) * state_scale(c) * std::cosh(Ct) * std::cosh(Ct);
+    const Real magnitude =
+        Real(c.C) * Real(c.C) * state_scale(c) * state_scale(c) * std::cosh(Ct) * std::cosh(Ct);
     RC_ASSERT(std::fabs(e1 - e0) <= 64 * eps<S>() * (1 + Ct) * magnitude);
   });
 }
@@ -176,13 +173,15 @@ TEMPLATE_TEST_CASE("lipm capture point moves as xi' = C (xi - z)", "[lipm]", flo
     const Real xi1 = Real(capstep::lipm::capture_point(c.C, out.state));
     const Real Ct = Real(c.C) * Real(dt);
     const Real expected = Real(c.zmp) + (xi0 - Real(c.zmp)) * std::exp(Ct);
-    RC_ASSERT(std::fabs(xi1 - expected) <= 32 * eps<S>() * (1 + std::fabs(Ct)) * state_scale(c) * std::cosh(Ct));
+    RC_ASSERT(std::fabs(xi1 - expected) <=
+              32 * eps<S>() * (1 + std::fabs(Ct)) * state_scale(c) * std::cosh(Ct));
     // and its rate, from capture_point_velocity, matches a central difference of xi(t)
     const S h = S(1e-3);
     const auto ahead = capstep::lipm::propagate(c.C, c.state, c.zmp, h);
     const auto behind = capstep::lipm::propagate(c.C, c.state, c.zmp, -h);
     const Real fd = (Real(capstep::lipm::capture_point(c.C, ahead.state)) -
-                     Real(capstep::lipm::capture_point(c.C, behind.state))) / (2 * Real(h));
+                     Real(capstep::lipm::capture_point(c.C, behind.state))) /
+                    (2 * Real(h));
     const Real rate = Real(capstep::lipm::capture_point_velocity(c.C, c.state, c.zmp));
     // FD truncation error C^3 h^2/6 |xi - z| plus rounding eps*scale/h.
     const Real fd_bound = Real(c.C) * Real(c.C) * Real(c.C) * Real(h) * Real(h) * state_scale(c) +
@@ -191,8 +190,8 @@ TEMPLATE_TEST_CASE("lipm capture point moves as xi' = C (xi - z)", "[lipm]", flo
   });
 }
 
-TEMPLATE_TEST_CASE("lipm mirror symmetry: negating state and ZMP negates the trajectory", "[lipm]",
-                   float, double) {
+TEMPLATE_TEST_CASE("lipm mirror symmetry: negating state and ZMP negates the trajectory", "[lipm]", float,
+                   double) {
   using S = TestType;
   rc::prop("mirror", [] {
     const auto c = random_case<S>();
@@ -214,8 +213,8 @@ TEMPLATE_TEST_CASE("lipm mirror symmetry: negating state and ZMP negates the tra
   });
 }
 
-TEMPLATE_TEST_CASE("lipm time_to_position round trip: t(x(t)) = t with the right velocity",
-                   "[lipm][inverse]", float, double) {
+TEMPLATE_TEST_CASE("lipm time_to_position round trip: t(x(t)) = t with the right velocity", "[lipm][inverse]",
+                   float, double) {
   using S = TestType;
   rc::prop("round trip position", [] {
     const auto c = random_case<S>();
@@ -276,8 +275,8 @@ TEMPLATE_TEST_CASE("lipm time_to_velocity round trip: t(x'(t)) = t with the righ
   });
 }
 
-TEMPLATE_TEST_CASE("lipm every reported crossing is a crossing of the closed form", "[lipm][inverse]",
-                   float, double) {
+TEMPLATE_TEST_CASE("lipm every reported crossing is a crossing of the closed form", "[lipm][inverse]", float,
+                   double) {
   using S = TestType;
   rc::prop("roots are roots", [] {
     const auto c = random_case<S>();
@@ -285,8 +284,8 @@ TEMPLATE_TEST_CASE("lipm every reported crossing is a crossing of the closed for
     const auto roots = capstep::lipm::time_to_position(c.C, c.state, c.zmp, target);
     for (const auto& r : roots.root) {
       if (!r.exists || std::fabs(r.time) > S(2)) continue;
-      const OracleResult rk = rk4_oracle(Real(c.C), Real(c.zmp), Real(c.state.position),
-                                         Real(c.state.velocity), Real(r.time));
+      const OracleResult rk =
+          rk4_oracle(Real(c.C), Real(c.zmp), Real(c.state.position), Real(c.state.velocity), Real(r.time));
       const Real Ct = std::fabs(Real(c.C) * Real(r.time));
       const Real bound = 64 * eps<S>() * (1 + Ct) * state_scale(c) * std::cosh(Ct);
       RC_ASSERT(std::fabs(rk.x - Real(target)) <= bound + rk.error_x);
@@ -297,8 +296,8 @@ TEMPLATE_TEST_CASE("lipm every reported crossing is a crossing of the closed for
   });
 }
 
-TEMPLATE_TEST_CASE("lipm 'never reached' exactly when RK4 never reaches the target", "[lipm][oracle]",
-                   float, double) {
+TEMPLATE_TEST_CASE("lipm 'never reached' exactly when RK4 never reaches the target", "[lipm][oracle]", float,
+                   double) {
   using S = TestType;
   rc::prop("never reached <=> RK4 never crosses within a long horizon", [] {
     const auto c = random_case<S>();
@@ -333,8 +332,7 @@ TEMPLATE_TEST_CASE("lipm 'never reached' exactly when RK4 never reaches the targ
   });
 }
 
-TEMPLATE_TEST_CASE("lipm earliest_crossing honours the direction filter", "[lipm][inverse]", float,
-                   double) {
+TEMPLATE_TEST_CASE("lipm earliest_crossing honours the direction filter", "[lipm][inverse]", float, double) {
   using S = TestType;
   const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
   // Outside the target (5 cm > 3.7 cm) and moving inward: the first crossing is inward; the CoM
@@ -364,8 +362,8 @@ TEMPLATE_TEST_CASE("lipm earliest_crossing honours the direction filter", "[lipm
           Status::never_reached);
 }
 
-TEMPLATE_TEST_CASE("lipm apex helpers: velocity apex has x' = 0, position apex is over the ZMP",
-                   "[lipm]", float, double) {
+TEMPLATE_TEST_CASE("lipm apex helpers: velocity apex has x' = 0, position apex is over the ZMP", "[lipm]",
+                   float, double) {
   using S = TestType;
   rc::prop("apexes", [] {
     const auto c = random_case<S>();
@@ -380,7 +378,8 @@ TEMPLATE_TEST_CASE("lipm apex helpers: velocity apex has x' = 0, position apex i
       RC_PRE(std::fabs(vapex.crossing.time) < S(2));
       const auto at = capstep::lipm::propagate(c.C, c.state, c.zmp, vapex.crossing.time);
       const Real Ct = std::fabs(Real(c.C) * Real(vapex.crossing.time));
-      RC_ASSERT(std::fabs(Real(at.state.velocity)) <= 64 * eps<S>() * (1 + Ct) * Real(c.C) * scale * std::cosh(Ct));
+      RC_ASSERT(std::fabs(Real(at.state.velocity)) <=
+                64 * eps<S>() * (1 + Ct) * Real(c.C) * scale * std::cosh(Ct));
       RC_ASSERT(std::fabs(Real(at.state.position) - Real(vapex.crossing.position)) <=
                 64 * eps<S>() * (1 + Ct) * scale * std::cosh(Ct) + std::sqrt(eps<S>()) * scale);
     } else if (energy > e_tol) {
@@ -389,7 +388,8 @@ TEMPLATE_TEST_CASE("lipm apex helpers: velocity apex has x' = 0, position apex i
       RC_PRE(std::fabs(papex.crossing.time) < S(2));
       const auto at = capstep::lipm::propagate(c.C, c.state, c.zmp, papex.crossing.time);
       const Real Ct = std::fabs(Real(c.C) * Real(papex.crossing.time));
-      RC_ASSERT(std::fabs(Real(at.state.position) - Real(c.zmp)) <= 64 * eps<S>() * (1 + Ct) * scale * std::cosh(Ct));
+      RC_ASSERT(std::fabs(Real(at.state.position) - Real(c.zmp)) <=
+                64 * eps<S>() * (1 + Ct) * scale * std::cosh(Ct));
       // speed at the apex from energy: |x'| = sqrt(2E)
       RC_ASSERT(std::fabs(std::fabs(Real(papex.crossing.velocity)) - std::sqrt(2 * energy)) <=
                 64 * eps<S>() * Real(c.C) * scale + std::sqrt(e_tol));
@@ -409,24 +409,28 @@ TEMPLATE_TEST_CASE("lipm numerics near t -> 0 and at large C*t", "[lipm][numeric
                           Real(state.velocity) / Real(C) * std::sinh(Real(C) * Real(dt));
     const Real dx = Real(out.state.position) - Real(state.position);
     // the subtraction x(t) - x0 itself costs eps * |x0|
-    REQUIRE(std::fabs(dx - exact_dx) <= 8 * eps<S>() * (std::fabs(exact_dx) + std::fabs(Real(state.position))));
+    REQUIRE(std::fabs(dx - exact_dx) <=
+            8 * eps<S>() * (std::fabs(exact_dx) + std::fabs(Real(state.position))));
   }
   // Round trip for tiny times: the crossing time keeps an absolute error of a few eps/C.
   for (S dt : {S(1e-6), S(1e-4)}) {
     CAPTURE(dt);
     const auto out = capstep::lipm::propagate(C, state, S(0), dt);
-    const auto back = capstep::lipm::earliest_crossing(
-        capstep::lipm::time_to_position(C, state, S(0), out.state.position),
-        CrossingDirection::velocity_positive);
+    const auto back =
+        capstep::lipm::earliest_crossing(capstep::lipm::time_to_position(C, state, S(0), out.state.position),
+                                         CrossingDirection::velocity_positive);
     REQUIRE(back.status == Status::ok);
     REQUIRE(std::fabs(Real(back.crossing.time) - Real(dt)) <=
-            16 * eps<S>() * (std::fabs(Real(state.position)) + Real(state.velocity) / Real(C)) / Real(state.velocity) + 8 * eps<S>() / Real(C));
+            16 * eps<S>() * (std::fabs(Real(state.position)) + Real(state.velocity) / Real(C)) /
+                    Real(state.velocity) +
+                8 * eps<S>() / Real(C));
   }
   // Large C*t: the result overflows only where the Scalar does, and then says so.
   const S long_time = S(20) / C;  // Ct = 20: e^20 ~ 5e8, fine in float
   const auto far = capstep::lipm::propagate(C, state, S(0), long_time);
   REQUIRE(far.status == Status::ok);
-  const Real expected = Real(state.position) * std::cosh(Real(20)) + Real(state.velocity) / Real(C) * std::sinh(Real(20));
+  const Real expected =
+      Real(state.position) * std::cosh(Real(20)) + Real(state.velocity) / Real(C) * std::sinh(Real(20));
   REQUIRE(std::fabs(Real(far.state.position) - expected) <= 64 * eps<S>() * 21 * std::fabs(expected));
   const S huge = S(std::log(double(std::numeric_limits<S>::max()))) * S(1.5) / C;
   const auto overflow = capstep::lipm::propagate(C, state, S(0), huge);
@@ -439,8 +443,7 @@ TEMPLATE_TEST_CASE("lipm numerics near t -> 0 and at large C*t", "[lipm][numeric
   REQUIRE(capstep::lipm::earliest_crossing(reach_zmp).status == Status::never_reached);
 }
 
-TEMPLATE_TEST_CASE("lipm bad input gives a status and finite outputs", "[lipm][robustness]", float,
-                   double) {
+TEMPLATE_TEST_CASE("lipm bad input gives a status and finite outputs", "[lipm][robustness]", float, double) {
   using S = TestType;
   const S nan = std::numeric_limits<S>::quiet_NaN();
   const S inf = std::numeric_limits<S>::infinity();
@@ -470,8 +473,8 @@ TEMPLATE_TEST_CASE("lipm bad input gives a status and finite outputs", "[lipm][r
     REQUIRE(capstep::lipm::propagate(C, good, S(0), bad).status == Status::invalid_input);
     REQUIRE(capstep::lipm::time_to_position(C, good, S(0), bad).status == Status::invalid_input);
     REQUIRE(capstep::lipm::time_to_velocity(C, good, S(0), bad).status == Status::invalid_input);
-    const auto planar = capstep::lipm::propagate(
-        C, capstep::lipm::PlanarState<S>{{bad, S(0)}, {S(0), S(0)}}, Eigen::Matrix<S, 2, 1>::Zero(), S(0.01));
+    const auto planar = capstep::lipm::propagate(C, capstep::lipm::PlanarState<S>{{bad, S(0)}, {S(0), S(0)}},
+                                                 Eigen::Matrix<S, 2, 1>::Zero(), S(0.01));
     REQUIRE(planar.status == Status::invalid_input);
   }
   // A C from a bad height (or a zero / negative C) is refused, not divided by.
@@ -523,7 +526,8 @@ TEMPLATE_TEST_CASE("lipm per-cycle functions allocate nothing", "[lipm][alloc]",
   const auto n = capstep_test::count_allocations([&] {
     sink += capstep::lipm::propagate(C, s, S(0), S(0.01)).state.position;
     sink += capstep::lipm::propagate(C, planar, Eigen::Matrix<S, 2, 1>::Zero(), S(0.01)).state.position.x();
-    sink += capstep::lipm::earliest_crossing(capstep::lipm::time_to_position(C, s, S(0), S(0.037))).crossing.time;
+    sink +=
+        capstep::lipm::earliest_crossing(capstep::lipm::time_to_position(C, s, S(0), S(0.037))).crossing.time;
     sink += capstep::lipm::time_to_velocity(C, s, S(0), S(0.2)).root[0].time;
     sink += capstep::lipm::orbital_energy(C, s, S(0)) + capstep::lipm::capture_point(C, s);
     sink += capstep::lipm::velocity_apex(C, s, S(0)).crossing.time;

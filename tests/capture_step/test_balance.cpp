@@ -35,9 +35,9 @@ struct Case {
 
 template <typename S>
 std::ostream& operator<<(std::ostream& os, const Case<S>& c) {
-  return os << "{c=(" << c.com.position.x() << ", " << c.com.position.y() << ") c'=("
-            << c.com.velocity.x() << ", " << c.com.velocity.y() << ") T^=" << c.remaining
-            << " lambda=" << c.lambda << " cmd=(" << c.command.vx << ", " << c.command.vy << ")}";
+  return os << "{c=(" << c.com.position.x() << ", " << c.com.position.y() << ") c'=(" << c.com.velocity.x()
+            << ", " << c.com.velocity.y() << ") T^=" << c.remaining << " lambda=" << c.lambda << " cmd=("
+            << c.command.vx << ", " << c.command.vy << ")}";
 }
 
 /// States around the gait: half of them near the nominal trajectory of a random command (so the
@@ -107,8 +107,8 @@ double pos_tol() {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("balance: every closed form agrees with RK4 of the ODE", "[capture_step][balance]",
-                   float, double) {
+TEMPLATE_TEST_CASE("balance: every closed form agrees with RK4 of the ODE", "[capture_step][balance]", float,
+                   double) {
   using S = TestType;
   Limits<S> L;
   L.adjust_step_timing = false;  // the plain corrected formulas; the lever has its own test
@@ -148,8 +148,7 @@ TEMPLATE_TEST_CASE("balance: every closed form agrees with RK4 of the ODE", "[ca
       if (!b.zmp_x_clamped) {
         ++checked_zx;
         const double xi = end.position.x() + end.velocity.x() / C;
-        const double xi_ref =
-            double(ref.exchange.position.x()) + double(ref.exchange.velocity.x()) / C;
+        const double xi_ref = double(ref.exchange.position.x()) + double(ref.exchange.velocity.x()) / C;
         RC_ASSERT(std::fabs(xi - xi_ref) < 20 * tol);
       }
     }
@@ -221,8 +220,8 @@ TEST_CASE("balance: the thesis' printed 3.22 / 3.24 / 3.26/3.28 and 3.31 fail th
   const Paramsd p = make_params(L);
   const double C = p.C;
   auto rng = capstep_test::seeded_rng(322);
-  std::uniform_real_distribution<double> ux(-0.04, 0.04), uy(0.0, 0.06), vx(-0.4, 0.4),
-      vy(-0.4, 0.4), rem(0.05, 0.4);
+  std::uniform_real_distribution<double> ux(-0.04, 0.04), uy(0.0, 0.06), vx(-0.4, 0.4), vy(-0.4, 0.4),
+      rem(0.05, 0.4);
   int n322 = 0, n324 = 0, bad324 = 0, n328 = 0, n331 = 0;
   for (int i = 0; i < 400; ++i) {
     const double lambda = i % 2 == 0 ? 1.0 : -1.0;
@@ -237,13 +236,12 @@ TEST_CASE("balance: the thesis' printed 3.22 / 3.24 / 3.26/3.28 and 3.31 fail th
     const double e = std::exp(C * Th);
     const double printed322 =
         (s * 2 * C * e - cy * C * (1 + e * e) + dcy * (1 - e * e)) / (C * (e * e - 2 * e + 1));
-    const double derived = (s - cy * std::cosh(C * Th) - dcy / C * std::sinh(C * Th)) /
-                           (1 - std::cosh(C * Th));
+    const double derived =
+        (s - cy * std::cosh(C * Th) - dcy / C * std::sinh(C * Th)) / (1 - std::cosh(C * Th));
     CHECK(printed322 == Approx(-derived).epsilon(1e-9).margin(1e-12));  // the sign error
     if (!b.zmp_y_clamped && std::fabs(derived) > 1e-3) {
       ++n322;
-      const double miss_printed =
-          rk4(C, c, Vec2d(0, printed322), Th).position.y() - s;
+      const double miss_printed = rk4(C, c, Vec2d(0, printed322), Th).position.y() - s;
       const double miss_derived = rk4(C, c, Vec2d(0, derived), Th).position.y() - s;
       CHECK(std::fabs(miss_derived) < 1e-7);
       CHECK(std::fabs(miss_printed) > 1e-4);
@@ -267,8 +265,8 @@ TEST_CASE("balance: the thesis' printed 3.22 / 3.24 / 3.26/3.28 and 3.31 fail th
       ++n328;
       CHECK(std::fabs(printed328 + Z - end.position.y()) > 1e-4);
     }
-    const double printed326 = (c.position.x() - b.zmp.x()) * std::cosh(C * T) +
-                              c.velocity.x() / C * std::sinh(C * T);
+    const double printed326 =
+        (c.position.x() - b.zmp.x()) * std::cosh(C * T) + c.velocity.x() / C * std::sinh(C * T);
     CHECK(std::fabs(printed326 + b.zmp.x() - end.position.x()) < 1e-6);  // relative to the ZMP
     // 3.31 as printed: lambda (sqrt(c''^2/C^2) + alpha^2) puts the next apex elsewhere.
     if (!b.footstep_clamped) {
@@ -295,8 +293,7 @@ TEMPLATE_TEST_CASE("balance: overdue / vanishing and negative remaining time sta
   const S lambda = S(1);
   const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, lambda);
   // Just after the apex, far from s_y: the ZMP must drive the CoM outward, saturated.
-  const lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(S(0), S(0.021)),
-                               Eigen::Matrix<S, 2, 1>(S(0), S(0.02))};
+  const lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(S(0), S(0.021)), Eigen::Matrix<S, 2, 1>(S(0), S(0.02))};
   for (S Th : {S(1e-3), S(1e-5), S(1e-7), S(1e-12), S(0), -S(1e-6), S(-0.2), S(-5)}) {
     CAPTURE(Th);
     const Balance<S> b = balance(p, ref, c, Th, lambda);
@@ -306,8 +303,10 @@ TEMPLATE_TEST_CASE("balance: overdue / vanishing and negative remaining time sta
     CHECK(b.zmp_y_clamped);
     CHECK(b.zmp.y() == -p.limits.zmp_y_max);  // inner edge: accelerates the CoM outward
     CHECK(b.remaining_time > S(0));
-    if (Th <= S(0)) CHECK(b.status == Status::step_overdue);
-    else CHECK(b.status == Status::ok);
+    if (Th <= S(0))
+      CHECK(b.status == Status::step_overdue);
+    else
+      CHECK(b.status == Status::ok);
   }
 }
 
@@ -320,12 +319,14 @@ TEMPLATE_TEST_CASE("balance: NaN or Inf input gives invalid_input and finite out
                    -std::numeric_limits<S>::infinity()};
   for (int field = 0; field < 5; ++field) {
     for (S v : bad) {
-      lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(S(0), S(0.03)),
-                             Eigen::Matrix<S, 2, 1>(S(0.1), S(0.1))};
+      lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(S(0), S(0.03)), Eigen::Matrix<S, 2, 1>(S(0.1), S(0.1))};
       S Th = S(0.2);
-      if (field < 2) c.position(field) = v;
-      else if (field < 4) c.velocity(field - 2) = v;
-      else Th = v;
+      if (field < 2)
+        c.position(field) = v;
+      else if (field < 4)
+        c.velocity(field - 2) = v;
+      else
+        Th = v;
       FootstepJacobian<S> J;
       TimeJacobian<S> JT;
       const Balance<S> b = balance(p, ref, c, Th, S(1), S(0), &J, &JT);
@@ -343,8 +344,10 @@ TEMPLATE_TEST_CASE("balance: NaN or Inf input gives invalid_input and finite out
   }
 }
 
-TEMPLATE_TEST_CASE("balance: the remaining time picks the outward crossing and handles the "
-                   "never-reached cases", "[capture_step][balance]", float, double) {
+TEMPLATE_TEST_CASE(
+    "balance: the remaining time picks the outward crossing and handles the "
+    "never-reached cases",
+    "[capture_step][balance]", float, double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 2, 1>;
   Limits<S> L;
@@ -462,8 +465,8 @@ TEST_CASE("balance: Jacobians of the footstep and of the remaining time match fi
     L.adjust_step_timing = timing;
     const Paramsd p = make_params(L);
     auto rng = capstep_test::seeded_rng(timing ? 91 : 90);
-    std::uniform_real_distribution<double> ux(-0.05, 0.05), uy(0.0, 0.065), vx(-0.9, 0.9),
-        vy(-0.4, 0.4), rem(0.05, 0.4);
+    std::uniform_real_distribution<double> ux(-0.05, 0.05), uy(0.0, 0.065), vx(-0.9, 0.9), vy(-0.4, 0.4),
+        rem(0.05, 0.4);
     int checked = 0, total = 0;
     for (int i = 0; i < 500; ++i) {
       const double lambda = i % 2 == 0 ? 1.0 : -1.0;
@@ -476,8 +479,8 @@ TEST_CASE("balance: Jacobians of the footstep and of the remaining time match fi
       ++total;
       // The mode (clamps, branch) must not change within the stencil, or FD is meaningless.
       auto mode = [&](const Balanced& x) {
-        return std::make_tuple(x.zmp_x_clamped, x.zmp_y_clamped, x.footstep_clamped, x.exchange_now,
-                               x.status, std::fabs(x.footstep.x()) >= L.step_x_max - 1e-9,
+        return std::make_tuple(x.zmp_x_clamped, x.zmp_y_clamped, x.footstep_clamped, x.exchange_now, x.status,
+                               std::fabs(x.footstep.x()) >= L.step_x_max - 1e-9,
                                lambda * x.footstep.y() >= L.step_y_max - 1e-9);
       };
       // Richardson-extrapolated central differences (error O(h^4)): near a tangent crossing the
@@ -542,8 +545,8 @@ TEMPLATE_TEST_CASE("balance: left/right mirror symmetry", "[capture_step][balanc
   });
 }
 
-TEMPLATE_TEST_CASE("balance: allocation-free / with and without Jacobians",
-                   "[capture_step][balance][alloc]", float, double) {
+TEMPLATE_TEST_CASE("balance: allocation-free / with and without Jacobians", "[capture_step][balance][alloc]",
+                   float, double) {
   using S = TestType;
   const Params<S> p = make_params<S>();
   const Reference<S> ref = reference(p, Command<S>{S(0.1), S(0.02)}, S(1));

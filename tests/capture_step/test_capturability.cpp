@@ -137,8 +137,10 @@ TEMPLATE_TEST_CASE("capturability: bad input and no shortest step give finite ma
   CHECK(double(bs.sagittal) == Approx(bd.sagittal).epsilon(1e-5));
 }
 
-TEST_CASE("capturability: in closed loop pushes beyond the bound fall and just inside it the "
-          "controller recovers at the hardest phase", "[capture_step][capturability][closed_loop]") {
+TEST_CASE(
+    "capturability: in closed loop pushes beyond the bound fall and just inside it the "
+    "controller recovers at the hardest phase",
+    "[capture_step][capturability][closed_loop]") {
   const Paramsd p = make_params(sim::walk_limits<double>());
   const double C = p.C, tau = p.tau, t_min = p.limits.min_step_time;
   // Walking in place from the apex (half a step elapsed) the loop follows the limit cycle:

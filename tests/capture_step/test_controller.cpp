@@ -31,7 +31,9 @@ sim::WalkConfig<double> walk(double vx, double vy, double duration = 8.0, double
 }
 
 /// |mean - command| within 2 % of the command (1e-4 m/s for a zero component).
-bool tracks(double mean, double command) { return std::fabs(mean - command) <= 0.02 * std::fabs(command) + 1e-4; }
+bool tracks(double mean, double command) {
+  return std::fabs(mean - command) <= 0.02 * std::fabs(command) + 1e-4;
+}
 
 /// The last exchange states equal the reference limit cycle.
 bool on_limit_cycle(const sim::WalkResult<double>& r, const Paramsd& p, const Commandd& cmd, double tol) {
@@ -48,8 +50,8 @@ bool on_limit_cycle(const sim::WalkResult<double>& r, const Paramsd& p, const Co
 TEST_CASE("controller: walks forward / backward / sideways and diagonally at the commanded velocity",
           "[capture_step][controller][closed_loop]") {
   const Paramsd p = make_params<double>();
-  const double cases[][2] = {{0.2, 0}, {-0.2, 0}, {0, 0.04}, {0, -0.04}, {0.15, 0.03}, {-0.1, -0.025},
-                             {0.3, 0}, {0, 0.05}, {0, 0}};
+  const double cases[][2] = {{0.2, 0},       {-0.2, 0}, {0, 0.04}, {0, -0.04}, {0.15, 0.03},
+                             {-0.1, -0.025}, {0.3, 0},  {0, 0.05}, {0, 0}};
   for (const auto& c : cases) {
     CAPTURE(c[0], c[1]);
     const sim::WalkResult<double> r = sim::run_walk(walk(c[0], c[1]));
@@ -93,8 +95,8 @@ TEST_CASE("controller: the thesis' speed relations miss the commanded velocity i
   CAPTURE(t.mean_vx, t.mean_vy, c.mean_vx, c.mean_vy);
   REQUIRE_FALSE(t.fell);
   REQUIRE_FALSE(c.fell);
-  CHECK(t.mean_vy > 1.8 * 0.02);                      // the lateral relation doubles the speed
-  CHECK(std::fabs(t.mean_vx - 0.15) > 0.02 * 0.15);   // sigma ignores the longer lateral step
+  CHECK(t.mean_vy > 1.8 * 0.02);                     // the lateral relation doubles the speed
+  CHECK(std::fabs(t.mean_vx - 0.15) > 0.02 * 0.15);  // sigma ignores the longer lateral step
   CHECK(tracks(c.mean_vx, 0.15));
   CHECK(tracks(c.mean_vy, 0.02));
 }
@@ -233,8 +235,10 @@ TEST_CASE("controller: with a measured velocity it walks the same and recovers l
   CHECK(sim::run_walk(pushed).recovered);
 }
 
-TEMPLATE_TEST_CASE("controller: bad dt / measurement / command give invalid_input and finite "
-                   "outputs", "[capture_step][controller]", float, double) {
+TEMPLATE_TEST_CASE(
+    "controller: bad dt / measurement / command give invalid_input and finite "
+    "outputs",
+    "[capture_step][controller]", float, double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 2, 1>;
   const Params<S> p = make_params<S>();
@@ -347,8 +351,10 @@ TEST_CASE("controller: the end-of-step target is where the plant exchanges and t
       // starts from); later the plan must be exact.
       if (l.time < 2.1 || l.time > 2.6) worst = err > worst ? err : worst;
     } else if (have_prev) {
-      if (o.phase >= prev.phase - 1e-12) ++phase_rises;
-      else FAIL_CHECK("phase decreased within a step at t = " << l.time);
+      if (o.phase >= prev.phase - 1e-12)
+        ++phase_rises;
+      else
+        FAIL_CHECK("phase decreased within a step at t = " << l.time);
     }
     prev = o;
     have_prev = true;

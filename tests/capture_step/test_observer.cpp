@@ -48,8 +48,8 @@ TEMPLATE_TEST_CASE("observer: converges to a model-consistent motion at every ra
         // w^2 p0 t); the sampled one stays below it at every rate.
         const double w = 60, tt = double(t);
         for (int a = 0; a < 2; ++a) {
-          const double bound = std::exp(-w * tt) *
-                               (std::fabs(double(v0(a))) * (1 + w * tt) + w * w * std::fabs(double(p0(a))) * tt);
+          const double bound = std::exp(-w * tt) * (std::fabs(double(v0(a))) * (1 + w * tt) +
+                                                    w * w * std::fabs(double(p0(a))) * tt);
           CAPTURE(a, bound);
           CHECK(std::fabs(double(obs.state().velocity(a) - truth.velocity(a))) <= bound * 1.01);
         }
@@ -88,8 +88,7 @@ TEST_CASE("observer: the velocity error after a push is bounded by (1 + w t) e^{
   }
 }
 
-TEST_CASE("observer: filters position noise far better than differencing",
-          "[capture_step][observer]") {
+TEST_CASE("observer: filters position noise far better than differencing", "[capture_step][observer]") {
   auto rng = capstep_test::seeded_rng(5);
   std::normal_distribution<double> noise(0.0, 0.001);  // 1 mm
   const double dt = 0.01;

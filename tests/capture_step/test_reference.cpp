@@ -28,9 +28,13 @@ lipm::PlanarStated rk4(double C, const lipm::PlanarStated& s, double t) {
 template <typename Scalar>
 Scalar tol();
 template <>
-float tol<float>() { return 2e-5f; }
+float tol<float>() {
+  return 2e-5f;
+}
 template <>
-double tol<double>() { return 1e-9; }
+double tol<double>() {
+  return 1e-9;
+}
 
 }  // namespace
 
@@ -59,8 +63,10 @@ TEMPLATE_TEST_CASE("params: defaults derive alpha / delta / tau / omega / sigma 
         Approx(double(p.tau) * double(p.limits.max_velocity_x)).epsilon(50 * double(tol<S>())));
 }
 
-TEMPLATE_TEST_CASE("params: the thesis speed relation (3.10 with t = 2 tau) doubles the omega offset "
-                   "rate", "[capture_step][params]", float, double) {
+TEMPLATE_TEST_CASE(
+    "params: the thesis speed relation (3.10 with t = 2 tau) doubles the omega offset "
+    "rate",
+    "[capture_step][params]", float, double) {
   using S = TestType;
   Limits<S> L;
   L.speed_relation = SpeedRelation::thesis;
@@ -80,9 +86,9 @@ TEMPLATE_TEST_CASE("params: invalid limits give invalid_parameter and finite def
   for (int field = 0; field < 11; ++field) {
     for (S value : bad) {
       Limits<S> L;
-      S* fields[] = {&L.com_height, &L.max_velocity_x, &L.max_velocity_y, &L.lateral_offset,
-                     &L.apex_offset, &L.zmp_x_max, &L.zmp_y_max, &L.step_x_max, &L.step_y_min,
-                     &L.step_y_max, &L.gravity};
+      S* fields[] = {&L.com_height,  &L.max_velocity_x, &L.max_velocity_y, &L.lateral_offset,
+                     &L.apex_offset, &L.zmp_x_max,      &L.zmp_y_max,      &L.step_x_max,
+                     &L.step_y_min,  &L.step_y_max,     &L.gravity};
       *fields[field] = value;
       const Params<S> p = make_params(L);
       CAPTURE(field, value);
@@ -123,9 +129,9 @@ TEMPLATE_TEST_CASE("reference: s / s' are the ODE state tau_out after the apex (
     const Reference<S> r = reference(p, Command<S>{S(vx), S(vy)}, lambda);
     RC_ASSERT(r.status == Status::ok);
     const double C = double(p.C);
-    const auto s = rk4(C, {Vec2<double>(0.0, double(lambda * p.alpha)),
-                           Vec2<double>(double(r.apex_velocity_x), 0.0)},
-                       double(r.half_step_time));
+    const auto s =
+        rk4(C, {Vec2<double>(0.0, double(lambda * p.alpha)), Vec2<double>(double(r.apex_velocity_x), 0.0)},
+            double(r.half_step_time));
     const double t = double(tol<S>()) * 100;
     RC_ASSERT(std::fabs(s.position.x() - double(r.exchange.position.x())) < t);
     RC_ASSERT(std::fabs(s.position.y() - double(r.exchange.position.y())) < t);
@@ -191,8 +197,7 @@ TEMPLATE_TEST_CASE("reference: commands beyond the limits are clamped and flagge
   CHECK(nan.command.vx == S(0));
 }
 
-TEMPLATE_TEST_CASE("reference: left/right mirror symmetry", "[capture_step][reference]", float,
-                   double) {
+TEMPLATE_TEST_CASE("reference: left/right mirror symmetry", "[capture_step][reference]", float, double) {
   using S = TestType;
   const Params<S> p = make_params<S>();
   rc::prop("reference(vx, -vy, -lambda) mirrors reference(vx, vy, lambda)", [&] {

@@ -13,8 +13,8 @@ TEMPLATE_TEST_CASE("darwin_op body: complete tree of about 2.9 kg", "[gait]", fl
   CHECK(body.tree.total_mass() == Approx(2.898).epsilon(1e-6));  // 1.64 torso + 2 x 0.629 legs
 }
 
-TEMPLATE_TEST_CASE("darwin_op walker: float and double take the same steps on the same cycles", "[gait]", float,
-                   double) {
+TEMPLATE_TEST_CASE("darwin_op walker: float and double take the same steps on the same cycles", "[gait]",
+                   float, double) {
   // The start shift lasts a whole number of cycles (0.8 s at 100 Hz): summing dt in float lands
   // next to the multiple, and the walker must not start stepping one cycle apart in the two precisions.
   Walker<TestType> walker(darwin_op_body<TestType>(), darwin_op_walker_params<TestType>());

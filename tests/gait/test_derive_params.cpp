@@ -60,13 +60,16 @@ double stance_com_height(const robot::RobotDescription<double>& d) {
   const double a = std::acos((t * t + D * D - s * s) / (2 * t * D));
   const double b = std::acos((s * s + D * D - t * t) / (2 * s * D));
   const double hip_z = d.leg.hip_in_root.z(), knee_z = hip_z - t * std::cos(a), ankle_z = hip_z - D;
-  auto turned_z = [](double phi, const Eigen::Vector3d& v) { return -std::sin(phi) * v.x() + std::cos(phi) * v.z(); };
+  auto turned_z = [](double phi, const Eigen::Vector3d& v) {
+    return -std::sin(phi) * v.x() + std::cos(phi) * v.z();
+  };
   double mass = d.torso.mass, moment_z = d.torso.mass * d.torso.com.z();
   for (int i = 0; i < robot::leg_joint_count; ++i) {
     const Eigen::Vector3d& c = d.links[i].com;
     double z = 0;
     switch (i % 6) {
-      case leg::hip_yaw: case leg::hip_roll: z = hip_z + c.z(); break;
+      case leg::hip_yaw:
+      case leg::hip_roll: z = hip_z + c.z(); break;
       case leg::hip_pitch: z = hip_z + turned_z(-a, c); break;
       case leg::knee: z = knee_z + turned_z(b, c); break;
       default: z = ankle_z + c.z(); break;  // ankle pitch and roll: the foot, level
@@ -107,8 +110,8 @@ TEST_CASE("derive_walker_params: the derived gait stands and walks in place on r
   // 12 seeded robots (a walker run costs too much for a RapidCheck property's hundreds of cases).
   for (unsigned seed = 1; seed <= 12; ++seed) {
     std::mt19937 rng(seed);
-    const robot::RobotDescription<double> d =
-        random_description([&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); });
+    const robot::RobotDescription<double> d = random_description(
+        [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); });
     CAPTURE(seed, d.leg.thigh_length, d.leg.shin_length, d.leg.hip_in_root.transpose(), d.torso.mass);
     REQUIRE(d.validate() == Status::ok);
     const DerivedWalkerParams<double> derived = derive_walker_params(d);
@@ -140,8 +143,10 @@ TEST_CASE("derive_walker_params: the derived gait stands and walks in place on r
   }
 }
 
-TEST_CASE("derive_walker_params: the rate-dependent values, the CoM measurement's time constant (D11) and "
-          "the stale-reading bound (D17)", "[gait]") {
+TEST_CASE(
+    "derive_walker_params: the rate-dependent values, the CoM measurement's time constant (D11) and "
+    "the stale-reading bound (D17)",
+    "[gait]") {
   const robot::RobotDescription<double> d = darwin_op_description<double>();
   for (const double rate : {20.0, 50.0, 60.0, 100.0, 200.0, 333.0, 1000.0}) {
     RobotSetup<double> setup;

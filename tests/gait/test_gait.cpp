@@ -33,7 +33,8 @@ TEMPLATE_TEST_CASE("command filter: rate and magnitude limits hold for any targe
     CommandFilter<S> f;
     const auto steps = *rc::gen::inRange(1, 200);
     for (int k = 0; k < steps; ++k) {
-      const VelocityCommand<S> target{*capstep_test::gen_real<S>(-1, 1), *capstep_test::gen_real<S>(-1, 1), *capstep_test::gen_real<S>(-3, 3)};
+      const VelocityCommand<S> target{*capstep_test::gen_real<S>(-1, 1), *capstep_test::gen_real<S>(-1, 1),
+                                      *capstep_test::gen_real<S>(-3, 3)};
       const S dt = *capstep_test::gen_real<S>(0.001, 0.05);
       const VelocityCommand<S> before = f.current;
       const CommandUpdate u = f.update(target, dt);
@@ -54,7 +55,8 @@ TEMPLATE_TEST_CASE("command filter: rate and magnitude limits hold for any targe
     CommandFilter<S> f;
     const S target_vx = *capstep_test::gen_real<S>(-0.15, 0.3);
     const S dt = S(0.01);
-    const int expected = static_cast<int>(std::ceil(std::abs(double(target_vx)) / (double(f.limits.accel_x) * 0.01) - 1e-4));
+    const int expected =
+        static_cast<int>(std::ceil(std::abs(double(target_vx)) / (double(f.limits.accel_x) * 0.01) - 1e-4));
     int cycles = 0;
     while (f.current.vx != target_vx && cycles < 1000) {
       (void)f.update(VelocityCommand<S>{target_vx, 0, 0}, dt);
@@ -100,8 +102,8 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
       in.frozen = *rc::gen::weightedElement<bool>({{1, true}, {6, false}});
       in.reset = *rc::gen::weightedElement<bool>({{1, true}, {4, false}});
       in.joint_fault = *rc::gen::weightedElement<bool>({{1, true}, {8, false}});
-      in.torso_tilt = *rc::gen::weightedElement<S>({{8, S(0.05)}, {2, S(0.4)}, {1, S(0.9)},
-                                                    {1, std::numeric_limits<S>::quiet_NaN()}});
+      in.torso_tilt = *rc::gen::weightedElement<S>(
+          {{8, S(0.05)}, {2, S(0.4)}, {1, S(0.9)}, {1, std::numeric_limits<S>::quiet_NaN()}});
       const WalkerState before = sm.state();
       const StateUpdate u = sm.update(in);
       const WalkerState after = u.state;
@@ -115,9 +117,11 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
       if (falls) RC_ASSERT(after == WalkerState::fallen);
       // A joint fault is entered from any state but fallen, frozen or not, and left only by a
       // reset once every joint is read again and the robot is upright (or by a fall).
-      if (!falls && in.joint_fault && before != WalkerState::fallen) RC_ASSERT(after == WalkerState::joint_fault);
+      if (!falls && in.joint_fault && before != WalkerState::fallen)
+        RC_ASSERT(after == WalkerState::joint_fault);
       if (after == WalkerState::joint_fault && before != WalkerState::joint_fault) RC_ASSERT(in.joint_fault);
-      if (before == WalkerState::joint_fault && after != WalkerState::joint_fault && after != WalkerState::fallen) {
+      if (before == WalkerState::joint_fault && after != WalkerState::joint_fault &&
+          after != WalkerState::fallen) {
         RC_ASSERT(in.reset && !in.frozen && !in.joint_fault && in.torso_tilt < sm.params.upright_tilt);
         RC_ASSERT(after == WalkerState::settling);
       }
@@ -143,9 +147,9 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
       // A shift runs to its end: it leaves only for a fall, or once its time is up.
       if ((before == WalkerState::starting || before == WalkerState::settling) && after != before && !fault) {
         RC_ASSERT(shift_time_so_far + S(0.5) * last_shift_dt >= sm.params.shift_time);
-        RC_ASSERT(after == (before == WalkerState::starting ? (in.walk_request ? WalkerState::walking
-                                                                               : WalkerState::stopping)
-                                                            : WalkerState::standing));
+        RC_ASSERT(after == (before == WalkerState::starting
+                                ? (in.walk_request ? WalkerState::walking : WalkerState::stopping)
+                                : WalkerState::standing));
       }
       RC_ASSERT(!(before == WalkerState::walking && after == WalkerState::standing));
       RC_ASSERT(!(before == WalkerState::standing && after == WalkerState::walking));
@@ -184,7 +188,7 @@ TEST_CASE("state machine: start, walk, stop over two steps, settle, fall, reset"
   in.walk_request = false;  // the start runs to its end anyway
   u = sm.update(in);
   CHECK(u.state == WalkerState::starting);
-  CHECK(u.shift_done);  // 0.03 s: the walker takes its last start step now
+  CHECK(u.shift_done);                                  // 0.03 s: the walker takes its last start step now
   CHECK(sm.update(in).state == WalkerState::stopping);  // the request was withdrawn
   in.walk_request = true;
   CHECK(sm.update(in).state == WalkerState::walking);
@@ -257,8 +261,8 @@ TEMPLATE_TEST_CASE("servo correction: dead band, sign, bound, continuity", "[gai
   });
 }
 
-TEMPLATE_TEST_CASE("servo correction: NaN and bad parameters give finite targets and a status", "[gait]", float,
-                   double) {
+TEMPLATE_TEST_CASE("servo correction: NaN and bad parameters give finite targets and a status", "[gait]",
+                   float, double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 3, 1>;
   const S nan = std::numeric_limits<S>::quiet_NaN();
@@ -281,7 +285,8 @@ TEST_CASE("gait parts allocate nothing per cycle", "[gait]") {
   CommandFilterd f;
   WalkerStateMachined sm;
   ServoCorrectionParamsd p;
-  Eigen::Matrix<double, 12, 1> target = Eigen::Matrix<double, 12, 1>::Constant(0.3), measured = Eigen::Matrix<double, 12, 1>::Zero();
+  Eigen::Matrix<double, 12, 1> target = Eigen::Matrix<double, 12, 1>::Constant(0.3),
+                               measured = Eigen::Matrix<double, 12, 1>::Zero();
   double sink = 0;
   const std::size_t n = capstep_test::count_allocations([&] {
     for (int k = 0; k < 100; ++k) {

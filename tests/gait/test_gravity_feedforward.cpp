@@ -56,7 +56,8 @@ Eigen::Vector3d random_up(std::mt19937_64& rng) {
 
 }  // namespace
 
-TEST_CASE("gravity feed-forward: static torques are the gradient of the potential energy with the sole fixed", "[gait]") {
+TEST_CASE("gravity feed-forward: static torques are the gradient of the potential energy with the sole fixed",
+          "[gait]") {
   const BodyModel<double> body = darwin_op_body<double>();
   REQUIRE(body.status == Status::ok);
   auto rng = capstep_test::seeded_rng(51);
@@ -74,7 +75,8 @@ TEST_CASE("gravity feed-forward: static torques are the gradient of the potentia
         JointVector<double> qp = q0, qm = q0;
         qp[j] += h;
         qm[j] -= h;
-        const double fd = (potential(body, qp, sole, up_in_sole, g) - potential(body, qm, sole, up_in_sole, g)) / (2 * h);
+        const double fd =
+            (potential(body, qp, sole, up_in_sole, g) - potential(body, qm, sole, up_in_sole, g)) / (2 * h);
         CAPTURE(trial, side, j, fd, tau.torque[j]);
         // Central differences of a smooth function: truncation ~h^2 |V'''|, rounding ~1e-16 |V| / h.
         CHECK(std::abs(tau.torque[j] - fd) < 1e-7);
@@ -83,7 +85,9 @@ TEST_CASE("gravity feed-forward: static torques are the gradient of the potentia
   }
 }
 
-TEST_CASE("gravity feed-forward: the loaded support leg carries the body weight and the swing leg only itself", "[gait]") {
+TEST_CASE(
+    "gravity feed-forward: the loaded support leg carries the body weight and the swing leg only itself",
+    "[gait]") {
   const BodyModel<double> body = darwin_op_body<double>();
   JointVector<double> q = JointVector<double>::Zero();
   const Poses poses = fk(body, q);
@@ -102,7 +106,9 @@ TEST_CASE("gravity feed-forward: the loaded support leg carries the body weight 
   CHECK(std::abs(tau.torque[6]) < 1e-12);
 }
 
-TEST_CASE("gravity feed-forward: sagging servos driven by the fed-forward targets settle at the intended pose", "[gait]") {
+TEST_CASE(
+    "gravity feed-forward: sagging servos driven by the fed-forward targets settle at the intended pose",
+    "[gait]") {
   const BodyModel<double> body = darwin_op_body<double>();
   auto rng = capstep_test::seeded_rng(52);
   GravityFeedforwardParamsd params;
@@ -110,29 +116,35 @@ TEST_CASE("gravity feed-forward: sagging servos driven by the fed-forward target
   params.max_offset = 1.0;
   for (int trial = 0; trial < 20; ++trial) {
     const JointVector<double> intended = random_pose(rng);
-    const int support = trial % 2, support_sole = body.frames[support].sole, other_sole = body.frames[1 - support].sole;
+    const int support = trial % 2, support_sole = body.frames[support].sole,
+              other_sole = body.frames[1 - support].sole;
     const double share = trial < 10 ? 1.0 : 0.3 + 0.06 * (trial - 10);  // 0.3 .. 0.84
     const Poses poses = fk(body, intended);
     const Eigen::Vector3d up = poses.root_from_frame[support_sole].rotation.col(2);  // support sole flat
-    const auto ff = gravity_feedforward(params, body.tree, poses, intended, up, support_sole, other_sole, share);
+    const auto ff =
+        gravity_feedforward(params, body.tree, poses, intended, up, support_sole, other_sole, share);
     REQUIRE(ff.status == Status::ok);
-    const JointVector<double> q = capstep_test::sagged_pose(body, ff.target, support_sole, other_sole, share, 20.0);
+    const JointVector<double> q =
+        capstep_test::sagged_pose(body, ff.target, support_sole, other_sole, share, 20.0);
     CAPTURE(trial, share);
     CHECK((q - intended).cwiseAbs().maxCoeff() < 1e-10);
     // Without the feed-forward the same servos sag visibly (so the check above is not vacuous).
-    const JointVector<double> plain = capstep_test::sagged_pose(body, intended, support_sole, other_sole, share, 20.0);
+    const JointVector<double> plain =
+        capstep_test::sagged_pose(body, intended, support_sole, other_sole, share, 20.0);
     CHECK((plain - intended).cwiseAbs().maxCoeff() > 0.01);
   }
 }
 
-TEST_CASE("gravity feed-forward: a load through the support ankle and the CoM asks the ankle for no torque", "[gait]") {
+TEST_CASE("gravity feed-forward: a load through the support ankle and the CoM asks the ankle for no torque",
+          "[gait]") {
   // The walker's inertial load (WalkerParams::inertial_load): g up + a with a = C^2 (c - ZMP)
   // points from the ZMP to the CoM; with the ZMP under the ankle the ankle carries no moment.
   // Massless foot links on the support side so that the whole body moves about the ankle.
   BodyModel<double> body = darwin_op_body<double>();
   const int support = 1;
   for (int k = 4; k < 6; ++k) {
-    REQUIRE(body.tree.set_mass(body.frames[support].joint_frame[k], 0.0, Eigen::Vector3d::Zero()) == Status::ok);
+    REQUIRE(body.tree.set_mass(body.frames[support].joint_frame[k], 0.0, Eigen::Vector3d::Zero()) ==
+            Status::ok);
   }
   auto rng = capstep_test::seeded_rng(53);
   for (int trial = 0; trial < 10; ++trial) {
@@ -154,7 +166,8 @@ TEST_CASE("gravity feed-forward: a load through the support ankle and the CoM as
   }
 }
 
-TEST_CASE("gravity feed-forward: the offset is bounded and bad input gives finite targets and a status", "[gait]") {
+TEST_CASE("gravity feed-forward: the offset is bounded and bad input gives finite targets and a status",
+          "[gait]") {
   const BodyModel<double> body = darwin_op_body<double>();
   JointVector<double> q = JointVector<double>::Zero();
   q[2] = q[8] = -0.6;
@@ -164,29 +177,32 @@ TEST_CASE("gravity feed-forward: the offset is bounded and bad input gives finit
   const Eigen::Vector3d up(0.2, 0.0, 0.98);
   GravityFeedforwardParamsd params;
   params.max_offset = 0.01;
-  const auto ff = gravity_feedforward(params, body.tree, poses, q, up, body.frames[0].sole, body.frames[1].sole, 1.0);
+  const auto ff =
+      gravity_feedforward(params, body.tree, poses, q, up, body.frames[0].sole, body.frames[1].sole, 1.0);
   REQUIRE(ff.status == Status::ok);
   CHECK((ff.target - q).cwiseAbs().maxCoeff() <= 0.01 + 1e-15);
   CHECK((ff.torque / params.stiffness).cwiseAbs().maxCoeff() > 0.01);  // the bound was active
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const auto bad_share = gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, poses, q, up, body.frames[0].sole,
-                                             body.frames[1].sole, nan);
+  const auto bad_share = gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, poses, q, up,
+                                             body.frames[0].sole, body.frames[1].sole, nan);
   CHECK(bad_share.status == Status::invalid_input);
   CHECK(bad_share.target == q);
   JointVector<double> q_nan = q;
   q_nan[3] = nan;
-  const auto bad_q = gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, poses, q_nan, up, body.frames[0].sole,
-                                         body.frames[1].sole, 1.0);
+  const auto bad_q = gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, poses, q_nan, up,
+                                         body.frames[0].sole, body.frames[1].sole, 1.0);
   CHECK(bad_q.status == Status::invalid_input);
   CHECK(bad_q.target.allFinite());
-  const auto bad_up = gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, poses, q, Eigen::Vector3d(nan, 0, 1),
-                                          body.frames[0].sole, body.frames[1].sole, 1.0);
+  const auto bad_up =
+      gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, poses, q, Eigen::Vector3d(nan, 0, 1),
+                          body.frames[0].sole, body.frames[1].sole, 1.0);
   CHECK(bad_up.status == Status::invalid_input);
   CHECK(bad_up.target == q);
   GravityFeedforwardParamsd zero_kp;
   zero_kp.stiffness = 0;
-  const auto bad_params = gravity_feedforward(zero_kp, body.tree, poses, q, up, body.frames[0].sole, body.frames[1].sole, 1.0);
+  const auto bad_params =
+      gravity_feedforward(zero_kp, body.tree, poses, q, up, body.frames[0].sole, body.frames[1].sole, 1.0);
   CHECK(bad_params.status == Status::invalid_parameter);
   CHECK(bad_params.target == q);
   const auto bad_frame = static_joint_torques(body.tree, poses, walker_frames + 3, up);

@@ -28,7 +28,9 @@ template <typename S>
 MotionParams<S> random_params() {
   MotionParams<S> p;
   p.com_height = *capstep_test::gen_real<S>(0.15, 0.3);
-  p.com_in_torso = Eigen::Matrix<S, 3, 1>(*capstep_test::gen_real<S>(-0.02, 0.02), *capstep_test::gen_real<S>(-0.01, 0.01), *capstep_test::gen_real<S>(0.0, 0.08));
+  p.com_in_torso =
+      Eigen::Matrix<S, 3, 1>(*capstep_test::gen_real<S>(-0.02, 0.02), *capstep_test::gen_real<S>(-0.01, 0.01),
+                             *capstep_test::gen_real<S>(0.0, 0.08));
   p.step_height = *capstep_test::gen_real<S>(0.0, 0.05);
   p.push_depth = *capstep_test::gen_real<S>(0.0, 0.3);
   p.torso_pitch = *capstep_test::gen_real<S>(-0.2, 0.2);
@@ -42,7 +44,8 @@ MotionParams<S> random_params() {
 template <typename S>
 GroundPose<S> random_foot() {
   GroundPose<S> g;
-  g.position = Eigen::Matrix<S, 2, 1>(*capstep_test::gen_real<S>(-0.1, 0.1), *capstep_test::gen_real<S>(-0.15, 0.15));
+  g.position =
+      Eigen::Matrix<S, 2, 1>(*capstep_test::gen_real<S>(-0.1, 0.1), *capstep_test::gen_real<S>(-0.15, 0.15));
   g.yaw = *capstep_test::gen_real<S>(-0.5, 0.5);
   return g;
 }
@@ -53,14 +56,15 @@ MotionInput<S> random_input() {
   in.phase = *capstep_test::gen_real<S>(0, 1);
   in.swing_start = random_foot<S>();
   in.swing_target = random_foot<S>();
-  in.com = Eigen::Matrix<S, 2, 1>(*capstep_test::gen_real<S>(-0.05, 0.05), *capstep_test::gen_real<S>(-0.08, 0.08));
+  in.com = Eigen::Matrix<S, 2, 1>(*capstep_test::gen_real<S>(-0.05, 0.05),
+                                  *capstep_test::gen_real<S>(-0.08, 0.08));
   return in;
 }
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("motion: the whole-body CoM lands on the requested CoM, the support sole is flat", "[gait]",
-                   float, double) {
+TEMPLATE_TEST_CASE("motion: the whole-body CoM lands on the requested CoM, the support sole is flat",
+                   "[gait]", float, double) {
   using S = TestType;
   rc::prop("random targets", [] {
     const MotionParams<S> p = random_params<S>();
@@ -78,7 +82,8 @@ TEMPLATE_TEST_CASE("motion: the whole-body CoM lands on the requested CoM, the s
     // The torso is pitched by torso_pitch and turned halfway to the swing foot.
     const Eigen::Matrix<S, 3, 3>& R = out.support_from_torso.rotation;
     RC_ASSERT(std::abs(std::asin(-R(2, 0)) - p.torso_pitch) < S(10) * tol<S>());
-    const S swing_yaw = std::atan2(out.support_from_swing.rotation(1, 0), out.support_from_swing.rotation(0, 0));
+    const S swing_yaw =
+        std::atan2(out.support_from_swing.rotation(1, 0), out.support_from_swing.rotation(0, 0));
     RC_ASSERT(std::abs(out.torso_yaw - S(0.5) * swing_yaw) < S(10) * tol<S>());
     // The swing sole stays level (its z axis vertical).
     RC_ASSERT(std::abs(out.support_from_swing.rotation(2, 2) - S(1)) < tol<S>());
@@ -88,7 +93,8 @@ TEMPLATE_TEST_CASE("motion: the whole-body CoM lands on the requested CoM, the s
   });
 }
 
-TEMPLATE_TEST_CASE("motion: the swing foot leaves its start and lands on its target", "[gait]", float, double) {
+TEMPLATE_TEST_CASE("motion: the swing foot leaves its start and lands on its target", "[gait]", float,
+                   double) {
   using S = TestType;
   rc::prop("phase 0 and 1, and the lift stays within [-push depth, step height]", [] {
     const MotionParams<S> p = random_params<S>();
@@ -115,8 +121,8 @@ TEMPLATE_TEST_CASE("motion: the swing foot leaves its start and lands on its tar
   });
 }
 
-TEMPLATE_TEST_CASE("motion: tilt feedback lands the swing sole on its plan under a tilted torso", "[gait]", float,
-                   double) {
+TEMPLATE_TEST_CASE("motion: tilt feedback lands the swing sole on its plan under a tilted torso", "[gait]",
+                   float, double) {
   using S = TestType;
   using V3 = Eigen::Matrix<S, 3, 1>;
   rc::prop("the real torso (planned tilt plus the error) carries the swing sole to support_from_swing", [] {
@@ -227,9 +233,9 @@ TEMPLATE_TEST_CASE("motion: continuous across support exchange", "[gait]", float
     MotionInput<S> k = random_input<S>();
     k.phase = S(1);
     const MotionOutput<S> end = generate_motion(p, k);
-    const kinematics::Transform<S> A_from_B{kinematics::rotation_z(k.swing_target.yaw),
-                                            Eigen::Matrix<S, 3, 1>(k.swing_target.position.x(),
-                                                                   k.swing_target.position.y(), S(0))};
+    const kinematics::Transform<S> A_from_B{
+        kinematics::rotation_z(k.swing_target.yaw),
+        Eigen::Matrix<S, 3, 1>(k.swing_target.position.x(), k.swing_target.position.y(), S(0))};
     const kinematics::Transform<S> B_from_A = A_from_B.inverse();
     MotionInput<S> next;
     next.phase = S(0);
@@ -247,8 +253,8 @@ TEMPLATE_TEST_CASE("motion: continuous across support exchange", "[gait]", float
   });
 }
 
-TEMPLATE_TEST_CASE("motion: NaN input or bad parameters give a safe finite pose and a status", "[gait]", float,
-                   double) {
+TEMPLATE_TEST_CASE("motion: NaN input or bad parameters give a safe finite pose and a status", "[gait]",
+                   float, double) {
   using S = TestType;
   const S nan = std::numeric_limits<S>::quiet_NaN();
   MotionParams<S> p;

@@ -12,6 +12,7 @@
 
 #include "capstep/gait/com_estimator.hpp"
 #include "capstep/gait/darwin_op.hpp"
+#include "capstep/gait/joint_readings.hpp"
 #include "capstep/gait/leg_solver.hpp"
 #include "capstep/gait/stride_feedback.hpp"
 #include "capstep/kinematics/forward.hpp"
@@ -26,15 +27,17 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-double uniform(std::mt19937& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+double uniform(std::mt19937& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
 
 /// Both soles flat and parallel to the torso at these positions in the torso frame (leg::leg_ik).
 JointVector<double> soles_at(const BodyModel<double>& body, const V3& left, const V3& right) {
   JointVector<double> q;
   const V3 at[2] = {left, right};
   for (int side = 0; side < 2; ++side) {
-    const leg::LegIkResult<double> ik =
-        leg::leg_ik(body.leg, side == 0 ? leg::Side::left : leg::Side::right, kinematics::translation<double>(at[side]));
+    const leg::LegIkResult<double> ik = leg::leg_ik(body.leg, side == 0 ? leg::Side::left : leg::Side::right,
+                                                    kinematics::translation<double>(at[side]));
     REQUIRE(ik.status == Status::ok);
     q.segment<6>(6 * side) = ik.q;
   }
@@ -70,14 +73,16 @@ TEST_CASE("estimate_com: the CoM over the support sole in its level frame, for a
                     V3(uniform(rng, -0.04, 0.04), uniform(rng, -0.01, 0.02), -uniform(rng, 0.15, 0.18));
     const V3 right = body.leg.hip_for(leg::Side::right) + body.leg.sole_for(leg::Side::right) +
                      V3(uniform(rng, -0.04, 0.04), uniform(rng, -0.02, 0.01), -uniform(rng, 0.15, 0.18));
-    const double roll = uniform(rng, -0.5, 0.5), pitch = uniform(rng, -0.5, 0.5), yaw = uniform(rng, -3.1, 3.1);
+    const double roll = uniform(rng, -0.5, 0.5), pitch = uniform(rng, -0.5, 0.5),
+                 yaw = uniform(rng, -3.1, 3.1);
     const int support = n % 2;
-    INFO("case " << n << ": left sole " << left.transpose() << ", right sole " << right.transpose() << ", rpy "
-                 << roll << " " << pitch << " " << yaw << ", support " << support);
+    INFO("case " << n << ": left sole " << left.transpose() << ", right sole " << right.transpose()
+                 << ", rpy " << roll << " " << pitch << " " << yaw << ", support " << support);
     const JointVector<double> q = soles_at(body, left, right);
     const M3 world_from_torso = kinematics::rotation_rpy(roll, pitch, yaw);
     ComEstimate<double> e;
-    CHECK(capstep_test::count_allocations([&] { e = estimate_com(body, q, world_from_torso, support); }) == 0);
+    CHECK(capstep_test::count_allocations([&] { e = estimate_com(body, q, world_from_torso, support); }) ==
+          0);
     REQUIRE(e.status == Status::ok);
     // The soles are parallel to the torso: each sole's heading is the IMU's yaw, and the torso's
     // tilt in that heading's level frame is the IMU's roll and pitch.
@@ -93,7 +98,8 @@ TEST_CASE("estimate_com: the CoM over the support sole in its level frame, for a
   }
 }
 
-TEST_CASE("estimate_com: invalid joints, IMU or support side give invalid_input and NaN, no crash", "[gait][stages]") {
+TEST_CASE("estimate_com: invalid joints, IMU or support side give invalid_input and NaN, no crash",
+          "[gait][stages]") {
   const BodyModel<double> body = darwin_op_body<double>();
   const JointVector<double> q = JointVector<double>::Zero();
   const M3 upright = M3::Identity();
@@ -102,14 +108,51 @@ TEST_CASE("estimate_com: invalid joints, IMU or support side give invalid_input 
   bad_q[3] = nan;
   M3 bad_imu = M3::Identity();
   bad_imu(1, 2) = std::numeric_limits<double>::infinity();
-  const ComEstimate<double> cases[] = {estimate_com(body, bad_q, upright, 0), estimate_com(body, q, bad_imu, 1),
-                                       estimate_com(body, q, upright, 2), estimate_com(body, q, upright, -1)};
+  const ComEstimate<double> cases[] = {estimate_com(body, bad_q, upright, 0),
+                                       estimate_com(body, q, bad_imu, 1), estimate_com(body, q, upright, 2),
+                                       estimate_com(body, q, upright, -1)};
   for (const ComEstimate<double>& e : cases) {
     CHECK(e.status == Status::invalid_input);
     CHECK(std::isnan(e.com_in_support.x()));
     CHECK(e.torso_tilt.allFinite());
   }
   CHECK(estimate_com(body, q, upright, 1).status == Status::ok);
+}
+
+TEMPLATE_TEST_CASE(
+    "JointReadings: a missing reading is held for the bound, then faulted, and a fresh one resets it",
+    "[gait][stages]", float, double) {
+  using S = TestType;
+  const JointVector<S> initial = JointVector<S>::Constant(S(0.25));
+  JointReadings<S> r(initial);
+  const S dt = S(0.01), bound = S(0.05);  // five cycles
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  JointVector<S> q = JointVector<S>::LinSpaced(S(-1), S(1));
+  // Joint 2 never answers (its bit clear, its slot garbage): the initial angle stands in.
+  // Joint 7 answers with NaN from the second cycle on: its first reading stands in.
+  for (int k = 1; k <= 7; ++k) {
+    CAPTURE(k);
+    JointVector<S> measured = q;
+    measured[2] = S(1e6);
+    if (k >= 2) measured[7] = nan;
+    const JointReadingsUpdate u = r.update(measured, all_joints_valid & ~(1u << 2), dt, bound);
+    const std::uint32_t stale = (1u << 2) | (k >= 2 ? 1u << 7 : 0u);
+    CHECK(u.stale == stale);
+    const std::uint32_t faulted = (k >= 6 ? 1u << 2 : 0u) | (k >= 7 ? 1u << 7 : 0u);
+    CHECK(u.faulted == faulted);
+    CHECK(r.readings()[2] == initial[2]);
+    CHECK(r.readings()[7] == q[7]);
+    CHECK(r.readings()[0] == q[0]);
+  }
+  // A fresh reading clears both at once.
+  const JointReadingsUpdate back = r.update(q, all_joints_valid, dt, bound);
+  CHECK(back.stale == 0u);
+  CHECK(back.faulted == 0u);
+  CHECK(r.readings() == q);
+  // No bound (NaN) holds nothing: faulted on the first miss. A zero or NaN dt does not age a hold.
+  CHECK(r.update(q, all_joints_valid & ~1u, dt, nan).faulted == 1u);
+  JointReadings<S> aging(initial);
+  for (int k = 0; k < 100; ++k) CHECK(aging.update(q, 0u, k % 2 == 0 ? S(0) : nan, bound).faulted == 0u);
 }
 
 TEST_CASE("LegSolver: the closed form and the numeric IK both put the soles at reachable poses",
@@ -144,8 +187,9 @@ TEST_CASE("LegSolver: the closed form and the numeric IK both put the soles at r
       JointVector<double> q_true;
       for (int side = 0; side < 2; ++side) {
         const double knee = uniform(rng, 0.3, 1.6);
-        q_true.segment<6>(6 * side) << uniform(rng, -0.3, 0.3), uniform(rng, -0.2, 0.2), -knee / 2 + uniform(rng, -0.3, 0.3),
-            knee, -knee / 2 + uniform(rng, -0.3, 0.3), uniform(rng, -0.2, 0.2);
+        q_true.segment<6>(6 * side) << uniform(rng, -0.3, 0.3), uniform(rng, -0.2, 0.2),
+            -knee / 2 + uniform(rng, -0.3, 0.3), knee, -knee / 2 + uniform(rng, -0.3, 0.3),
+            uniform(rng, -0.2, 0.2);
       }
       kinematics::FramePoses<double, walker_frames> poses;
       REQUIRE(kinematics::forward_kinematics(body->tree, q_true, poses) == Status::ok);
@@ -153,7 +197,8 @@ TEST_CASE("LegSolver: the closed form and the numeric IK both put the soles at r
                                                         poses.root_from_frame[body->frames[1].sole]};
       JointVector<double> q = q_true;
       for (int i = 0; i < walker_joints; ++i) q[i] += uniform(rng, -0.05, 0.05);
-      INFO((body->closed_form_legs ? "closed form" : "numeric") << " case " << n << ": q " << q_true.transpose());
+      INFO((body->closed_form_legs ? "closed form" : "numeric")
+           << " case " << n << ": q " << q_true.transpose());
       Status status = Status::invalid_input;
       CHECK(capstep_test::count_allocations([&] { status = solver.solve(*body, targets, q); }) == 0);
       REQUIRE(status == Status::ok);
@@ -165,16 +210,17 @@ TEST_CASE("LegSolver: the closed form and the numeric IK both put the soles at r
         const double position_bound = body->closed_form_legs ? 1e-9 : 1e-6;
         const double orientation_bound = body->closed_form_legs ? 1e-9 : 1e-5;
         CHECK((reached.translation - targets[side].translation).norm() < position_bound);
-        CHECK(kinematics::rotation_log(Eigen::Matrix3d(reached.rotation.transpose() * targets[side].rotation)).norm() <
-              orientation_bound);
+        CHECK(kinematics::rotation_log(Eigen::Matrix3d(reached.rotation.transpose() * targets[side].rotation))
+                  .norm() < orientation_bound);
       }
     }
     // A non-finite pose: that leg keeps its angles, the other is solved, the status says so.
     JointVector<double> q = JointVector<double>::Zero();
     q[3] = q[9] = 0.5;
     const JointVector<double> before = q;
-    kinematics::Transform<double> bad[2] = {kinematics::translation<double>(V3::Constant(std::nan(""))),
-                                            kinematics::translation<double>(d.sole_in_torso[1] + V3(0, 0, 0.02))};
+    kinematics::Transform<double> bad[2] = {
+        kinematics::translation<double>(V3::Constant(std::nan(""))),
+        kinematics::translation<double>(d.sole_in_torso[1] + V3(0, 0, 0.02))};
     CHECK(solver.solve(*body, bad, q) == Status::invalid_input);
     CHECK(q.head<6>() == before.head<6>());
     CHECK(q.allFinite());
@@ -206,7 +252,8 @@ TEST_CASE("StrideFeedback: steps that fall short scale the command up to the cap
   CHECK(f.step_scale() == Approx(-0.3));
 }
 
-TEST_CASE("StrideFeedback: the lateral stride of two steps against V_y integrated over them", "[gait][stages]") {
+TEST_CASE("StrideFeedback: the lateral stride of two steps against V_y integrated over them",
+          "[gait][stages]") {
   WalkerParams<double> p;
   p.lateral_scale_gain = 0.5;
   StrideFeedback<double> f;
@@ -226,7 +273,8 @@ TEST_CASE("StrideFeedback: the lateral stride of two steps against V_y integrate
   CHECK(f.command(v).vy == Approx(0.04 * (1 + 0.3)));  // capped at max_step_scale
 }
 
-TEST_CASE("StrideFeedback: the swing foot lands at the commanded heading with heading feedback", "[gait][stages]") {
+TEST_CASE("StrideFeedback: the swing foot lands at the commanded heading with heading feedback",
+          "[gait][stages]") {
   WalkerParams<double> p;
   p.max_turn_per_step = 0.3;
   VelocityCommand<double> v;

@@ -66,7 +66,8 @@ TEST_CASE("walker standing: soles level and side by side, CoM between them at th
   Walkerd walker(body, params);
   WalkerInput<double> in;
   WalkerOutput<double> out;
-  for (int k = 0; k < 30; ++k) {  // the mass model's CoM offset converges (a contraction) from the commanded pose
+  for (int k = 0; k < 30;
+       ++k) {  // the mass model's CoM offset converges (a contraction) from the commanded pose
     out = walker.update(in);
     in.joint_position = out.joint_target;
   }
@@ -136,8 +137,10 @@ TEST_CASE("walker: fall from the IMU, frozen, bad input: targets held, finite, s
   CHECK(f2.joint_target == f1.joint_target);
 }
 
-TEST_CASE("walker: a missing joint reading is held for max_stale_time, then joint_fault holds the targets until a reset",
-          "[gait]") {
+TEST_CASE(
+    "walker: a missing joint reading is held for max_stale_time, then joint_fault holds the targets until a "
+    "reset",
+    "[gait]") {
   const BodyModel<double> body = darwin_body();
   WalkerParamsd params = darwin_params();
   params.max_stale_time = 0.05;  // five cycles at 100 Hz
@@ -326,7 +329,8 @@ S heading_after_slip(bool feedback, S slip) {
     kinematics::FramePoses<S, walker_frames> poses;
     REQUIRE(kinematics::forward_kinematics(body.tree, in.joint_position, poses) == Status::ok);
     const Eigen::Matrix<S, 3, 3> world_from_torso =
-        kinematics::rotation_z(support_yaw) * poses.root_from_frame[body.frames[support].sole].rotation.transpose();
+        kinematics::rotation_z(support_yaw) *
+        poses.root_from_frame[body.frames[support].sole].rotation.transpose();
     in.world_from_torso = world_from_torso;
     if (k >= 700) {
       heading_sum += yaw_of(world_from_torso);
@@ -351,7 +355,8 @@ S heading_after_slip(bool feedback, S slip) {
 /// cover 30% of the way to their targets, so the feet land short of the planned steps); calls
 /// on_exchange(out) at each exchange of the last 5 s and returns the cycle time [s].
 template <typename S, typename OnExchange>
-S walk_on_lagging_servos(const WalkerParams<S>& p, const VelocityCommand<S>& command, OnExchange on_exchange) {
+S walk_on_lagging_servos(const WalkerParams<S>& p, const VelocityCommand<S>& command,
+                         OnExchange on_exchange) {
   Walker<S> walker(darwin_body<S>(), p);
   WalkerInput<S> in;
   in.walk_in_place = true;
@@ -420,15 +425,15 @@ TEMPLATE_TEST_CASE("walker lateral correction: the feet make the commanded sidew
   CHECK(std::abs(corrected - S(1)) < S(0.02));  // plain overshoots by 5%
 }
 
-TEMPLATE_TEST_CASE("walker heading feedback: a yaw slip of the support foot is made up by the next steps", "[gait]",
-                   float, double) {
+TEMPLATE_TEST_CASE("walker heading feedback: a yaw slip of the support foot is made up by the next steps",
+                   "[gait]", float, double) {
   using S = TestType;
   const S slip = S(-0.2);
   const S with = heading_after_slip<S>(true, slip);
   const S without = heading_after_slip<S>(false, slip);
   CAPTURE(with, without);
-  CHECK(std::abs(with) < S(0.02));                  // back on the commanded heading (0)
-  CHECK(std::abs(without - slip) < S(0.02));        // open loop: the slip stays
+  CHECK(std::abs(with) < S(0.02));                               // back on the commanded heading (0)
+  CHECK(std::abs(without - slip) < S(0.02));                     // open loop: the slip stays
   CHECK(std::abs(heading_after_slip<S>(true, S(0))) < S(0.01));  // no slip: nothing to correct
 }
 
@@ -444,7 +449,8 @@ TEMPLATE_TEST_CASE("walker step-length correction: lagging servos get longer pla
   // little for the slower exchange timing.
   CHECK(corrected < S(1.35) * plain);
   // Walking in place there is no step to scale.
-  CHECK(planned_step_with_lagging_servos<S>(S(0.05), S(0)) == planned_step_with_lagging_servos<S>(S(0), S(0)));
+  CHECK(planned_step_with_lagging_servos<S>(S(0.05), S(0)) ==
+        planned_step_with_lagging_servos<S>(S(0), S(0)));
 }
 
 namespace {
@@ -467,8 +473,8 @@ SaggedStance stand_on_sagging_servos(bool feedforward) {
   WalkerOutput<double> out;
   for (int k = 0; k < 300; ++k) {
     out = walker.update(in);
-    in.joint_position = capstep_test::sagged_pose(body, out.joint_target, body.frames[1].sole, body.frames[0].sole, 0.5,
-                                                  20.0, 60);
+    in.joint_position = capstep_test::sagged_pose(body, out.joint_target, body.frames[1].sole,
+                                                  body.frames[0].sole, 0.5, 20.0, 60);
   }
   REQUIRE(out.status == Status::ok);
   kinematics::FramePoses<double, walker_frames> poses;
@@ -477,7 +483,8 @@ SaggedStance stand_on_sagging_servos(bool feedforward) {
   SaggedStance s;
   // The planned torso is upright (torso_pitch 0): the soles' z axes should be the torso's z.
   s.sole_tilt = std::acos(std::min(1.0, right.rotation.col(2).z()));
-  const Eigen::Vector3d com = kinematics::center_of_mass(body.tree, poses, body.frames[1].sole).com_in_reference;
+  const Eigen::Vector3d com =
+      kinematics::center_of_mass(body.tree, poses, body.frames[1].sole).com_in_reference;
   s.com_height_error = com.z() - params.limits.com_height;
   return s;
 }
@@ -518,7 +525,8 @@ TEST_CASE("walker backward gait scheduling: changes the backward gait and nothin
   // Forward the scheduling is inert: bit for bit the same targets.
   CHECK(targets_after_walking(0.1, 0.1) == targets_after_walking(0.1, 0.0));
   // Backward the deeper push and earlier landing change the swing leg's targets.
-  const double change = (targets_after_walking(-0.1, 0.1) - targets_after_walking(-0.1, 0.0)).cwiseAbs().maxCoeff();
+  const double change =
+      (targets_after_walking(-0.1, 0.1) - targets_after_walking(-0.1, 0.0)).cwiseAbs().maxCoeff();
   CAPTURE(change);
   CHECK(change > 1e-3);
 }

@@ -98,7 +98,8 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 6, 1> random_leg_q(std::mt19937_64& rng, double knee_lo = 0.0, double knee_hi = 2.0) {
   Eigen::Matrix<Scalar, 6, 1> q;
   q << uniform<Scalar>(rng, -0.8, 0.8), uniform<Scalar>(rng, -0.5, 0.5), uniform<Scalar>(rng, -1.2, 0.8),
-      uniform<Scalar>(rng, knee_lo, knee_hi), uniform<Scalar>(rng, -1.0, 1.0), uniform<Scalar>(rng, -0.5, 0.5);
+      uniform<Scalar>(rng, knee_lo, knee_hi), uniform<Scalar>(rng, -1.0, 1.0),
+      uniform<Scalar>(rng, -0.5, 0.5);
   return q;
 }
 
@@ -121,8 +122,8 @@ struct FdTolerance<float> {
 /// vector of reference_from_frame, via log(R(q+h) R(q-h)^T) / 2h).
 template <typename Scalar, int N, int F>
 Eigen::Matrix<Scalar, 6, N> fd_pose_jacobian(const kin::KinematicTree<Scalar, N, F>& tree,
-                                             const Eigen::Matrix<Scalar, N, 1>& q, int frame,
-                                             int reference, const kin::Vector3<Scalar>& point) {
+                                             const Eigen::Matrix<Scalar, N, 1>& q, int frame, int reference,
+                                             const kin::Vector3<Scalar>& point) {
   const Scalar h = FdTolerance<Scalar>::step;
   Eigen::Matrix<Scalar, 6, N> J;
   kin::FramePoses<Scalar, F> plus, minus;

@@ -28,7 +28,8 @@ int build_arm(std::mt19937_64& rng, ArmTree<Scalar>& tree) {
     const capstep::kinematics::Transform<Scalar> offset{random_rotation<Scalar>(rng),
                                                         random_vector<Scalar>(rng, -0.15, 0.15)};
     at = tree.add_revolute(at, offset, random_unit<Scalar>(rng), uniform<Scalar>(rng, 0.1, 1.0),
-                           random_vector<Scalar>(rng, -0.05, 0.05)).frame;
+                           random_vector<Scalar>(rng, -0.05, 0.05))
+             .frame;
   }
   return tree.add_fixed(at, capstep::kinematics::translation<Scalar>(0, 0, Scalar(0.1))).frame;
 }
@@ -49,9 +50,12 @@ BipedFrames build_biped(BipedTree<Scalar>& tree) {
                 capstep::leg::add_leg(tree, 0, params, capstep::leg::Side::right)};
   (void)tree.set_mass(0, Scalar(1.9), kin::Vector3<Scalar>(0, 0, Scalar(0.08)));  // torso, arms, head
   for (const capstep::leg::LegFrames* leg : {&f.left, &f.right}) {
-    (void)tree.set_mass(leg->joint_frame[capstep::leg::hip_pitch], Scalar(0.12), kin::Vector3<Scalar>(0, 0, Scalar(-0.045)));
-    (void)tree.set_mass(leg->joint_frame[capstep::leg::knee], Scalar(0.07), kin::Vector3<Scalar>(0, 0, Scalar(-0.045)));
-    (void)tree.set_mass(leg->joint_frame[capstep::leg::ankle_roll], Scalar(0.08), kin::Vector3<Scalar>(0, 0, Scalar(-0.02)));
+    (void)tree.set_mass(leg->joint_frame[capstep::leg::hip_pitch], Scalar(0.12),
+                        kin::Vector3<Scalar>(0, 0, Scalar(-0.045)));
+    (void)tree.set_mass(leg->joint_frame[capstep::leg::knee], Scalar(0.07),
+                        kin::Vector3<Scalar>(0, 0, Scalar(-0.045)));
+    (void)tree.set_mass(leg->joint_frame[capstep::leg::ankle_roll], Scalar(0.08),
+                        kin::Vector3<Scalar>(0, 0, Scalar(-0.02)));
     set_leg_limits(tree, leg->first_joint);
   }
   return f;

@@ -20,9 +20,10 @@ namespace capstep_test {
 namespace ik = capstep::ik;
 namespace leg = capstep::leg;
 
-
 template <typename S>
-inline bool is_float() { return std::is_same<S, float>::value; }
+inline bool is_float() {
+  return std::is_same<S, float>::value;
+}
 
 /// Numeric tolerances the solver is asked for, per Scalar (float cannot resolve 1e-6 m on a
 /// 0.2 m leg to spare: its FK rounding alone is ~3e-8 m, so float gets 10x looser targets).
@@ -79,7 +80,6 @@ struct RandomArm {
   }
 };
 
-
 }  // namespace capstep_test
 
 // Every solver the IK tests use; the definitions are in ik_instance_*.cpp.
@@ -92,6 +92,7 @@ struct RandomArm {
   X(double, 7, 9, 4, 12)           \
   X(float, 12, 15, 4, 12)          \
   X(double, 12, 15, 4, 12)
-#define CAPSTEP_TEST_DECLARE_IK_SOLVER(S, N, F, T, R) extern template class capstep::ik::IkSolver<S, N, F, T, R>;
+#define CAPSTEP_TEST_DECLARE_IK_SOLVER(S, N, F, T, R) \
+  extern template class capstep::ik::IkSolver<S, N, F, T, R>;
 CAPSTEP_TEST_IK_SOLVERS(CAPSTEP_TEST_DECLARE_IK_SOLVER)
 #undef CAPSTEP_TEST_DECLARE_IK_SOLVER

@@ -31,13 +31,13 @@ KDL::Chain to_kdl_chain(const capstep::kinematics::KinematicTree<double, N, F>& 
     const auto& f = tree.frame(path[k]);
     const auto& X = f.parent_from_frame_at_zero;
     if (f.joint >= 0) {
-      chain.addSegment(KDL::Segment(
-          KDL::Joint(to_kdl(X.translation), to_kdl(Eigen::Vector3d(X.rotation * f.axis_in_frame)),
-                     KDL::Joint::RotAxis),
-          KDL::Frame(to_kdl(X.rotation), to_kdl(X.translation))));
+      chain.addSegment(
+          KDL::Segment(KDL::Joint(to_kdl(X.translation),
+                                  to_kdl(Eigen::Vector3d(X.rotation * f.axis_in_frame)), KDL::Joint::RotAxis),
+                       KDL::Frame(to_kdl(X.rotation), to_kdl(X.translation))));
     } else {
-      chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
-                                    KDL::Frame(to_kdl(X.rotation), to_kdl(X.translation))));
+      chain.addSegment(
+          KDL::Segment(KDL::Joint(KDL::Joint::None), KDL::Frame(to_kdl(X.rotation), to_kdl(X.translation))));
     }
   }
   return chain;

@@ -13,7 +13,8 @@ namespace leg = capstep::leg;
 using capstep::Status;
 using namespace capstep_test;
 
-TEMPLATE_TEST_CASE("ik: CoM over the support foot and foot-to-foot pose on a biped with the torso upright", "[ik]", float, double) {
+TEMPLATE_TEST_CASE("ik: CoM over the support foot and foot-to-foot pose on a biped with the torso upright",
+                   "[ik]", float, double) {
   using S = TestType;
   auto rng = seeded_rng(409);
   BipedTree<S> biped;
@@ -30,9 +31,12 @@ TEMPLATE_TEST_CASE("ik: CoM over the support foot and foot-to-foot pose on a bip
     const kin::Vector3<S> com0 = kin::center_of_mass(biped, poses, f.left.sole).com_in_reference;
     const kin::Transform<S> foot0 = kin::relative_pose(poses, f.left.sole, f.right.sole).a_from_b;
     // Shift the CoM over the left foot, step the right foot, keep the torso upright.
-    const kin::Vector3<S> com_target = com0 + kin::Vector3<S>(uniform<S>(rng, -0.02, 0.02), uniform<S>(rng, -0.03, 0.01), uniform<S>(rng, -0.01, 0.0));
+    const kin::Vector3<S> com_target =
+        com0 + kin::Vector3<S>(uniform<S>(rng, -0.02, 0.02), uniform<S>(rng, -0.03, 0.01),
+                               uniform<S>(rng, -0.01, 0.0));
     kin::Transform<S> foot_target = foot0;
-    foot_target.translation += kin::Vector3<S>(uniform<S>(rng, -0.04, 0.04), uniform<S>(rng, -0.02, 0.01), uniform<S>(rng, 0.0, 0.03));
+    foot_target.translation += kin::Vector3<S>(uniform<S>(rng, -0.04, 0.04), uniform<S>(rng, -0.02, 0.01),
+                                               uniform<S>(rng, 0.0, 0.03));
     foot_target.rotation = kin::rotation_z(uniform<S>(rng, -0.3, 0.3));
     ik::TaskStack<S, 12, 4> stack;
     (void)stack.add(ik::com_task<S>(f.left.sole, com_target, 0));
@@ -42,11 +46,13 @@ TEMPLATE_TEST_CASE("ik: CoM over the support foot and foot-to-foot pose on a bip
     stack.posture_reference = q0;
     Eigen::Matrix<S, 12, 1> q = q0;
     const auto r = solver.solve(biped, stack, q, o);
-    INFO("case " << n << " status " << capstep::to_string(r.status) << " it " << r.iterations << " q " << q.transpose());
+    INFO("case " << n << " status " << capstep::to_string(r.status) << " it " << r.iterations << " q "
+                 << q.transpose());
     REQUIRE(q.allFinite());
     CHECK(r.status == Status::ok);
     (void)kin::forward_kinematics(biped, q, poses);
-    CHECK((kin::center_of_mass(biped, poses, f.left.sole).com_in_reference - com_target).norm() <= o.position_tolerance);
+    CHECK((kin::center_of_mass(biped, poses, f.left.sole).com_in_reference - com_target).norm() <=
+          o.position_tolerance);
     const kin::Transform<S> foot = kin::relative_pose(poses, f.left.sole, f.right.sole).a_from_b;
     CHECK((foot.translation - foot_target.translation).norm() <= o.position_tolerance);
     const kin::Vector3<S> torso_z = kin::relative_pose(poses, f.left.sole, 0).a_from_b.rotation.col(2);
@@ -65,7 +71,8 @@ TEMPLATE_TEST_CASE("ik: solve and step never allocate", "[ik][alloc]", float, do
   q << neutral_leg<S>(), neutral_leg<S>();
   ik::TaskStack<S, 12, 4> stack;
   (void)stack.add(ik::com_task<S>(f.left.sole, kin::Vector3<S>(S(0.01), S(-0.03), S(0.2)), 0));
-  (void)stack.add(ik::pose_task<S>(f.right.sole, f.left.sole, kin::translation<S>(S(0.03), S(-0.07), S(0.02)), 0));
+  (void)stack.add(
+      ik::pose_task<S>(f.right.sole, f.left.sole, kin::translation<S>(S(0.03), S(-0.07), S(0.02)), 0));
   (void)stack.add(ik::axis_task<S>(0, f.left.sole, kin::Vector3<S>::UnitZ(), kin::Vector3<S>::UnitZ(), 1));
   (void)stack.add(ik::posture_task<S>(2, S(0.01)));
   stack.posture_reference = q;

@@ -1,7 +1,6 @@
 // Prioritised DLS IK: the DLS step against an SVD oracle.
 #include <catch2/catch.hpp>
 
-
 #include "ik_test_support.hpp"
 #include "svd_oracle.hpp"
 
@@ -11,7 +10,8 @@ namespace leg = capstep::leg;
 using capstep::Status;
 using namespace capstep_test;
 
-TEMPLATE_TEST_CASE("dls_step equals the SVD form sum sigma/(sigma^2+lambda^2) u^T e v with the rule damping", "[ik]", float, double) {
+TEMPLATE_TEST_CASE("dls_step equals the SVD form sum sigma/(sigma^2+lambda^2) u^T e v with the rule damping",
+                   "[ik]", float, double) {
   using S = TestType;
   auto rng = seeded_rng(401);
   const ik::DampingParameters<S> p;
@@ -40,7 +40,8 @@ TEMPLATE_TEST_CASE("dls_step equals the SVD form sum sigma/(sigma^2+lambda^2) u^
       oracle += (s / (s * s + lambda2)) * U.col(i).dot(e) * V.col(i);
     }
     const S sigma_min = sigma[5];
-    INFO("case " << n << " sigma_min " << sigma_min << " estimate " << step.sigma_min << " lambda " << step.damping);
+    INFO("case " << n << " sigma_min " << sigma_min << " estimate " << step.sigma_min << " lambda "
+                 << step.damping);
     CHECK((step.dq - oracle).norm() <= tol * (S(1) + oracle.norm()));
     // The factorisation carries a tiny shift (dls.hpp): sigma below sqrt(shift) is not resolved,
     // and an undamped step still has lambda^2 = shift.
@@ -56,7 +57,8 @@ TEMPLATE_TEST_CASE("dls_step equals the SVD form sum sigma/(sigma^2+lambda^2) u^
       ++damped;
       const S bound = std::min(p.max_damping * p.max_damping, p.residual_gain * e.norm());
       CHECK(lambda2 == Approx(bound * (S(1) - step.sigma_min * step.sigma_min /
-                                                     (p.singular_threshold * p.singular_threshold))).epsilon(1e-3));
+                                                  (p.singular_threshold * p.singular_threshold)))
+                           .epsilon(1e-3));
     }
   }
   CHECK(damped > 50);  // the damped branch was exercised

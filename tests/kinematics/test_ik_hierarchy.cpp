@@ -1,7 +1,6 @@
 // Prioritised DLS IK: null-space invariance, the lower task's optimum, the recursive form vs the thesis' projection.
 #include <catch2/catch.hpp>
 
-
 #include "ik_test_support.hpp"
 #include "svd_oracle.hpp"
 
@@ -11,7 +10,8 @@ namespace leg = capstep::leg;
 using capstep::Status;
 using namespace capstep_test;
 
-TEMPLATE_TEST_CASE("ik: a lower priority never changes a higher task's error to first order", "[ik]", float, double) {
+TEMPLATE_TEST_CASE("ik: a lower priority never changes a higher task's error to first order", "[ik]", float,
+                   double) {
   using S = TestType;
   auto rng = seeded_rng(403);
   auto o = options<S>();
@@ -24,14 +24,18 @@ TEMPLATE_TEST_CASE("ik: a lower priority never changes a higher task's error to 
     const int tip = a.tip;
     const auto& q = a.q;
     const kin::FramePoses<S, 9>& poses = a.poses;
-    const kin::Vector3<S> p_target = poses.root_from_frame[tip].translation + random_vector<S>(rng, -0.05, 0.05);
+    const kin::Vector3<S> p_target =
+        poses.root_from_frame[tip].translation + random_vector<S>(rng, -0.05, 0.05);
     ik::TaskStack<S, 7, 4> s1, s12, s123;
     const auto t1 = ik::position_task<S>(tip, 0, p_target, 0);
     const auto t2 = ik::axis_task<S>(tip, 0, kin::Vector3<S>::UnitZ(), random_unit<S>(rng), 1);
     const auto t3 = ik::posture_task<S>(2, S(0.1));
     (void)s1.add(t1);
-    (void)s12.add(t1); (void)s12.add(t2);
-    (void)s123.add(t1); (void)s123.add(t2); (void)s123.add(t3);
+    (void)s12.add(t1);
+    (void)s12.add(t2);
+    (void)s123.add(t1);
+    (void)s123.add(t2);
+    (void)s123.add(t3);
     s123.posture_reference = random_q<S, 7>(rng);
     // Skip configurations where a level is near singular (there the damping, by design, lets the
     // lower task leak in at order lambda^2).
@@ -47,7 +51,8 @@ TEMPLATE_TEST_CASE("ik: a lower priority never changes a higher task's error to 
     }
     const Eigen::Matrix<S, 5, 1> sigma12 = svd_of(J12).singular_values;
     const Eigen::Matrix<S, 3, 1> sigma1 = svd_of(J_pos_q).singular_values;
-    if (sigma1[2] < S(3) * o.damping.singular_threshold || sigma12[4] < S(3) * o.damping.singular_threshold) continue;
+    if (sigma1[2] < S(3) * o.damping.singular_threshold || sigma12[4] < S(3) * o.damping.singular_threshold)
+      continue;
     ++tested;
     ik::IkSolver<S, 7, 9> solver;
     const auto d1 = solver.step(arm, s1, q, o);
@@ -57,7 +62,8 @@ TEMPLATE_TEST_CASE("ik: a lower priority never changes a higher task's error to 
     INFO("case " << n << " q " << q.transpose());
     // Rounding in the solves grows with the condition number squared (normal equations).
     const S cond = sigma12[0] / sigma12[4];
-    const S scale = (S(1) + d123.dq.norm()) * std::max(tol, S(100) * std::numeric_limits<S>::epsilon() * cond * cond);
+    const S scale =
+        (S(1) + d123.dq.norm()) * std::max(tol, S(100) * std::numeric_limits<S>::epsilon() * cond * cond);
     CAPTURE(cond);
     CHECK((J_pos_q * (d12.dq - d1.dq)).norm() < scale);
     CHECK((J_pos_q * (d123.dq - d1.dq)).norm() < scale);
@@ -68,7 +74,8 @@ TEMPLATE_TEST_CASE("ik: a lower priority never changes a higher task's error to 
   CHECK(tested > 60);
 }
 
-TEMPLATE_TEST_CASE("ik: the lowest task reaches its optimum in the room the higher tasks leave", "[ik]", float, double) {
+TEMPLATE_TEST_CASE("ik: the lowest task reaches its optimum in the room the higher tasks leave", "[ik]",
+                   float, double) {
   using S = TestType;
   auto rng = seeded_rng(404);
   auto o = options<S>();
@@ -82,7 +89,8 @@ TEMPLATE_TEST_CASE("ik: the lowest task reaches its optimum in the room the high
     (void)kin::forward_kinematics(arm, q_true, poses);
     ik::TaskStack<S, 7, 4> stack;
     (void)stack.add(ik::position_task<S>(tip, 0, poses.root_from_frame[tip].translation, 0));
-    (void)stack.add(ik::axis_task<S>(tip, 0, kin::Vector3<S>::UnitX(), poses.root_from_frame[tip].rotation.col(0), 1));
+    (void)stack.add(
+        ik::axis_task<S>(tip, 0, kin::Vector3<S>::UnitX(), poses.root_from_frame[tip].rotation.col(0), 1));
     (void)stack.add(ik::posture_task<S>(2, S(0.05)));
     stack.posture_reference = q_true + random_q<S, 7>(rng, 0.3);
     Eigen::Matrix<S, 7, 1> q = q_true + random_q<S, 7>(rng, 0.05);
@@ -103,14 +111,16 @@ TEMPLATE_TEST_CASE("ik: the lowest task reaches its optimum in the room the high
     const Eigen::Matrix<S, 7, 2> null_basis = svd_of(J12).V.rightCols(2);
     const Eigen::Matrix<S, 7, 1> posture_error = stack.posture_reference - q;
     CAPTURE(posture_error.transpose(), (null_basis.transpose() * posture_error).transpose());
-    CHECK((null_basis.transpose() * posture_error).norm() < (is_float<S>() ? S(1e-3) : S(1e-6)) * (S(1) + posture_error.norm()));
+    CHECK((null_basis.transpose() * posture_error).norm() <
+          (is_float<S>() ? S(1e-3) : S(1e-6)) * (S(1) + posture_error.norm()));
     CHECK(r.position_error <= o.position_tolerance);
     CHECK(r.orientation_error <= o.orientation_tolerance);
   }
   CHECK(tested > 45);
 }
 
-TEMPLATE_TEST_CASE("ik: the recursive form solves the lower task better than the thesis' projection", "[ik]", float, double) {
+TEMPLATE_TEST_CASE("ik: the recursive form solves the lower task better than the thesis' projection", "[ik]",
+                   float, double) {
   using S = TestType;
   auto rng = seeded_rng(405);
   auto o = options<S>();
@@ -123,8 +133,10 @@ TEMPLATE_TEST_CASE("ik: the recursive form solves the lower task better than the
     const auto& q = a.q;
     const kin::FramePoses<S, 9>& poses = a.poses;
     ik::TaskStack<S, 7, 4> stack;
-    (void)stack.add(ik::position_task<S>(tip, 0, poses.root_from_frame[tip].translation + random_vector<S>(rng, -0.03, 0.03), 0));
-    (void)stack.add(ik::orientation_task<S>(tip, 0, random_rotation<S>(rng, 0.3) * poses.root_from_frame[tip].rotation, 1));
+    (void)stack.add(ik::position_task<S>(
+        tip, 0, poses.root_from_frame[tip].translation + random_vector<S>(rng, -0.03, 0.03), 0));
+    (void)stack.add(ik::orientation_task<S>(
+        tip, 0, random_rotation<S>(rng, 0.3) * poses.root_from_frame[tip].rotation, 1));
     ik::IkSolver<S, 7, 9> solver;
     o.hierarchy = ik::Hierarchy::recursive;
     const auto rec = solver.step(arm, stack, q, o);
@@ -141,7 +153,8 @@ TEMPLATE_TEST_CASE("ik: the recursive form solves the lower task better than the
     INFO("case " << n << " recursive residual " << res_rec << " thesis residual " << res_the);
     // Both keep the first task (it is not damped here), up to rounding ~ eps cond^2...
     const S cond = sigma1[0] / sigma1[2];
-    const S tol1 = (S(1) + e1.norm()) * std::max(is_float<S>() ? S(1e-5) : S(1e-9), S(100) * std::numeric_limits<S>::epsilon() * cond * cond);
+    const S tol1 = (S(1) + e1.norm()) * std::max(is_float<S>() ? S(1e-5) : S(1e-9),
+                                                 S(100) * std::numeric_limits<S>::epsilon() * cond * cond);
     CHECK((e1 - J1 * rec.dq).norm() < tol1);
     CHECK((e1 - J1 * the.dq).norm() < tol1);
     // ...but only the recursive form is the least-squares optimum for the second in that room.

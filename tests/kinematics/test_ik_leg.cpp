@@ -21,7 +21,8 @@ TEMPLATE_TEST_CASE("ik: FK(IK(target)) = target and numeric IK = analytic leg IK
     const auto o = options<S>();
     int total_iterations = 0, cold_failures = 0;
     for (int n = 0; n < 300; ++n) {
-      const Eigen::Matrix<S, 6, 1> q_true = random_leg_q<S>(rng, n % 5 == 0 ? 0.0 : 0.1, n % 5 == 0 ? 0.05 : 2.0);
+      const Eigen::Matrix<S, 6, 1> q_true =
+          random_leg_q<S>(rng, n % 5 == 0 ? 0.0 : 0.1, n % 5 == 0 ? 0.05 : 2.0);
       const kin::Transform<S> target = model.sole(q_true);
       LegStack<S> stack;
       REQUIRE(stack.add(ik::pose_task<S>(model.frames.sole, 0, target)) == Status::ok);
@@ -30,8 +31,9 @@ TEMPLATE_TEST_CASE("ik: FK(IK(target)) = target and numeric IK = analytic leg IK
       const Eigen::Matrix<S, 6, 1> q_start = q;
       const ik::IkResult<S> r = solver.solve(model.tree, stack, q, o);
       const kin::Transform<S> reached = model.sole(q);
-      INFO("case " << n << " q_true " << q_true.transpose() << " start " << q_start.transpose() << " q " << q.transpose()
-                   << " status " << capstep::to_string(r.status) << " iterations " << r.iterations);
+      INFO("case " << n << " q_true " << q_true.transpose() << " start " << q_start.transpose() << " q "
+                   << q.transpose() << " status " << capstep::to_string(r.status) << " iterations "
+                   << r.iterations);
       // Newton-type IK converges locally: from a neutral pose far from an extreme target it may
       // end in a local minimum against the limits (counted below); from a warm start it must not.
       if (n % 2 == 0 && r.status != Status::ok) {
@@ -40,7 +42,8 @@ TEMPLATE_TEST_CASE("ik: FK(IK(target)) = target and numeric IK = analytic leg IK
       }
       REQUIRE(r.status == Status::ok);
       CHECK((reached.translation - target.translation).norm() <= o.position_tolerance);
-      CHECK(kin::rotation_log<S>(target.rotation * reached.rotation.transpose()).norm() <= o.orientation_tolerance);
+      CHECK(kin::rotation_log<S>(target.rotation * reached.rotation.transpose()).norm() <=
+            o.orientation_tolerance);
       // Same solution in joint space, up to what the task tolerance allows: |dq| <= |dx| / sigma_min.
       const leg::LegIkResult<S> analytic = leg::leg_ik(leg::LegParameters<S>{}, side, target);
       kin::FramePoses<S, 8> poses;
@@ -59,7 +62,10 @@ TEMPLATE_TEST_CASE("ik: FK(IK(target)) = target and numeric IK = analytic leg IK
   }
 }
 
-TEMPLATE_TEST_CASE("ik: thesis 5.1.2 - moving the root sideways over the foot with the torso kept - hip and ankle roll share", "[ik]", float, double) {
+TEMPLATE_TEST_CASE(
+    "ik: thesis 5.1.2 - moving the root sideways over the foot with the torso kept - hip and ankle roll "
+    "share",
+    "[ik]", float, double) {
   using S = TestType;
   Leg<S> model(leg::Side::left);
   const Eigen::Matrix<S, 6, 1> q0 = neutral_leg<S>();

@@ -9,7 +9,8 @@ namespace leg = capstep::leg;
 using capstep::Status;
 using namespace capstep_test;
 
-TEMPLATE_TEST_CASE("ik: joint limits are never violated - also from a start outside them", "[ik]", float, double) {
+TEMPLATE_TEST_CASE("ik: joint limits are never violated - also from a start outside them", "[ik]", float,
+                   double) {
   using S = TestType;
   auto rng = seeded_rng(408);
   auto o = options<S>();
@@ -18,7 +19,8 @@ TEMPLATE_TEST_CASE("ik: joint limits are never violated - also from a start outs
     // Tight random limits around a random pose; targets from elsewhere, often outside.
     const Eigen::Matrix<S, 6, 1> centre = random_leg_q<S>(rng, 0.3, 1.5);
     for (int j = 0; j < 6; ++j) {
-      (void)model.tree.set_joint_limits(j, centre[j] - uniform<S>(rng, 0.05, 0.3), centre[j] + uniform<S>(rng, 0.05, 0.3));
+      (void)model.tree.set_joint_limits(j, centre[j] - uniform<S>(rng, 0.05, 0.3),
+                                        centre[j] + uniform<S>(rng, 0.05, 0.3));
     }
     const kin::Transform<S> target = model.sole(random_leg_q<S>(rng, 0.3, 1.5));
     LegStack<S> stack;
@@ -33,7 +35,8 @@ TEMPLATE_TEST_CASE("ik: joint limits are never violated - also from a start outs
   }
 }
 
-TEMPLATE_TEST_CASE("ik: bad input and bad stacks give a status and finite joint angles", "[ik]", float, double) {
+TEMPLATE_TEST_CASE("ik: bad input and bad stacks give a status and finite joint angles", "[ik]", float,
+                   double) {
   using S = TestType;
   Leg<S> model;
   LegSolver<S> solver;
@@ -44,7 +47,8 @@ TEMPLATE_TEST_CASE("ik: bad input and bad stacks give a status and finite joint 
   auto r = solver.solve(model.tree, stack, q, options<S>());
   CHECK(r.status == Status::invalid_input);
   CHECK(q.allFinite());
-  CHECK(solver.step(model.tree, stack, q * std::numeric_limits<S>::infinity(), options<S>()).status == Status::invalid_input);
+  CHECK(solver.step(model.tree, stack, q * std::numeric_limits<S>::infinity(), options<S>()).status ==
+        Status::invalid_input);
   q = neutral_leg<S>();
   stack.tasks[0].target.translation.x() = std::numeric_limits<S>::infinity();
   const Eigen::Matrix<S, 6, 1> before = q;

@@ -141,11 +141,13 @@ TEST_CASE("ik priority: the posture at priority 1 leaves the pose at priority 0 
   CHECK((stacked.q - alone.q).cwiseAbs().maxCoeff() <= leak);
 }
 
-TEST_CASE("ik priority: leg::add_leg's default knee limit keeps the numeric IK on leg_ik's branch", "[ik][priority]") {
+TEST_CASE("ik priority: leg::add_leg's default knee limit keeps the numeric IK on leg_ik's branch",
+          "[ik][priority]") {
   const Body body;  // no explicit limits
   for (const leg::LegFrames& f : {body.left, body.right}) {
     CHECK(body.tree.lower_limits()[f.first_joint + leg::knee] == 0.0);
-    CHECK(body.tree.upper_limits()[f.first_joint + leg::knee] == Approx(3.14159265358979323846).epsilon(1e-15));
+    CHECK(body.tree.upper_limits()[f.first_joint + leg::knee] ==
+          Approx(3.14159265358979323846).epsilon(1e-15));
   }
   const Q q_true = left_leg(-0.36, 0.07, -1.08, 0.11, -0.46, -0.37);
   const kin::Transform<double> target = body.left_sole(q_true);
@@ -153,17 +155,20 @@ TEST_CASE("ik priority: leg::add_leg's default knee limit keeps the numeric IK o
   start[leg::knee] = 0.21;
   const Solved stacked = solve(body, target, start, 0.01);
   const leg::LegIkResult<double> analytic = leg::leg_ik(body.params, leg::Side::left, target);
-  INFO(capstep::to_string(stacked.result.status) << " knee " << stacked.q[leg::knee] << " leg_ik knee "
-                                                 << analytic.q[leg::knee]);
+  INFO(capstep::to_string(stacked.result.status)
+       << " knee " << stacked.q[leg::knee] << " leg_ik knee " << analytic.q[leg::knee]);
   CHECK(stacked.result.status == Status::ok);
   CHECK(stacked.q[leg::knee] >= 0.0);
   CHECK((stacked.q.head<6>() - analytic.q).cwiseAbs().maxCoeff() <= joint_bound(body, analytic.q, stacked));
 }
 
-TEST_CASE("ik priority: a lower priority never raises the top task's error (random stacks, limits, warm starts)", "[ik][priority]") {
+TEST_CASE(
+    "ik priority: a lower priority never raises the top task's error (random stacks, limits, warm starts)",
+    "[ik][priority]") {
   rc::prop("pose (priority 0) + posture (priority 1) + joint limits on a reachable target", [] {
     // Every random choice is one of these uniforms in [0, 1] (printed on failure).
-    const std::vector<double> u = *rc::gen::container<std::vector<double>>(96, capstep_test::gen_real<double>(0, 1));
+    const std::vector<double> u =
+        *rc::gen::container<std::vector<double>>(96, capstep_test::gen_real<double>(0, 1));
     std::size_t k = 0;
     const auto draw = [&](double lo, double hi) { return lo + (hi - lo) * u.at(k++); };
     Body body;
@@ -201,13 +206,14 @@ TEST_CASE("ik priority: a lower priority never raises the top task's error (rand
     const kin::Transform<double> target = body.left_sole(q_true);
     const Solved alone = solve(body, target, start, 0);
     const Solved stacked = solve(body, target, start, weight, reference);
-    RC_LOG() << std::setprecision(17) << "q_true " << q_true.transpose() << "\nlower " << lo.transpose() << "\nupper " << hi.transpose()
-             << "\nreference " << reference.transpose() << " weight " << weight << "\nstart " << start.transpose()
-             << "\nalone " << capstep::to_string(alone.result.status) << " it " << alone.result.iterations << " error "
+    RC_LOG() << std::setprecision(17) << "q_true " << q_true.transpose() << "\nlower " << lo.transpose()
+             << "\nupper " << hi.transpose() << "\nreference " << reference.transpose() << " weight "
+             << weight << "\nstart " << start.transpose() << "\nalone "
+             << capstep::to_string(alone.result.status) << " it " << alone.result.iterations << " error "
              << alone.position_error << " m " << alone.orientation_error << " rad\nstacked "
              << capstep::to_string(stacked.result.status) << " it " << stacked.result.iterations << " error "
-             << stacked.position_error << " m " << stacked.orientation_error << " rad, q " << stacked.q.transpose()
-             << "\n";
+             << stacked.position_error << " m " << stacked.orientation_error << " rad, q "
+             << stacked.q.transpose() << "\n";
     const ik::SolveOptions<double> o;
     // The pose alone may end `unreachable` at a stretched knee held by tight limits (a limit of
     // the single-task iteration, not of the hierarchy): the stack must then do no worse.

@@ -43,12 +43,14 @@ Eigen::Matrix<Scalar, 4, 4> homogeneous_fk(const kin::KinematicTree<Scalar, N, F
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("transform: inverse, composition and elementary rotations", "[kinematics]", float, double) {
+TEMPLATE_TEST_CASE("transform: inverse, composition and elementary rotations", "[kinematics]", float,
+                   double) {
   using S = TestType;
   auto rng = seeded_rng(101);
   const S tol = S(50) * std::numeric_limits<S>::epsilon();
   for (int n = 0; n < 200; ++n) {
-    const kin::Transform<S> A = random_transform<S>(rng), B = random_transform<S>(rng), C = random_transform<S>(rng);
+    const kin::Transform<S> A = random_transform<S>(rng), B = random_transform<S>(rng),
+                            C = random_transform<S>(rng);
     const kin::Vector3<S> p = random_vector<S>(rng, -1, 1);
     const S angle = uniform<S>(rng, -4, 4);
     INFO("case " << n << " angle " << angle);
@@ -60,13 +62,16 @@ TEMPLATE_TEST_CASE("transform: inverse, composition and elementary rotations", "
     CHECK(kin::rotation_y(angle).isApprox(kin::rotation_about<S>(kin::Vector3<S>::UnitY(), angle), tol));
     CHECK(kin::rotation_z(angle).isApprox(kin::rotation_about<S>(kin::Vector3<S>::UnitZ(), angle), tol));
     const kin::Vector3<S> axis = random_unit<S>(rng);
-    CHECK(kin::rotation_about(axis, angle).isApprox(Eigen::AngleAxis<S>(angle, axis).toRotationMatrix(), tol));
+    CHECK(
+        kin::rotation_about(axis, angle).isApprox(Eigen::AngleAxis<S>(angle, axis).toRotationMatrix(), tol));
     // Active, right-handed: rotating x by +90 deg about z gives y.
-    CHECK((kin::rotation_z(S(1.5707963267948966)) * kin::Vector3<S>::UnitX() - kin::Vector3<S>::UnitY()).norm() < tol);
+    CHECK((kin::rotation_z(S(1.5707963267948966)) * kin::Vector3<S>::UnitX() - kin::Vector3<S>::UnitY())
+              .norm() < tol);
   }
 }
 
-TEMPLATE_TEST_CASE("transform: rotation_log inverts rotation_about, also near 0 and pi", "[kinematics]", float, double) {
+TEMPLATE_TEST_CASE("transform: rotation_log inverts rotation_about, also near 0 and pi", "[kinematics]",
+                   float, double) {
   using S = TestType;
   auto rng = seeded_rng(102);
   const S pi = S(3.14159265358979323846);
@@ -88,7 +93,8 @@ TEMPLATE_TEST_CASE("transform: rotation_log inverts rotation_about, also near 0 
   CHECK(kin::rotation_log<S>(nan_R) == kin::Vector3<S>::Zero());
 }
 
-TEMPLATE_TEST_CASE("fk: every frame equals a 4x4 homogeneous product with AngleAxis", "[kinematics]", float, double) {
+TEMPLATE_TEST_CASE("fk: every frame equals a 4x4 homogeneous product with AngleAxis", "[kinematics]", float,
+                   double) {
   using S = TestType;
   auto rng = seeded_rng(103);
   const S tol = std::is_same<S, float>::value ? S(2e-5) : S(1e-12);
@@ -102,8 +108,10 @@ TEMPLATE_TEST_CASE("fk: every frame equals a 4x4 homogeneous product with AngleA
     for (int i = 0; i < kTreeFrames; ++i) {
       const Eigen::Matrix<S, 4, 4> T = homogeneous_fk(tree, q, i);
       INFO("case " << n << " frame " << i << " q " << q.transpose());
-      CHECK((poses.root_from_frame[i].rotation - T.template topLeftCorner<3, 3>()).cwiseAbs().maxCoeff() < tol);
-      CHECK((poses.root_from_frame[i].translation - T.template topRightCorner<3, 1>()).cwiseAbs().maxCoeff() < tol);
+      CHECK((poses.root_from_frame[i].rotation - T.template topLeftCorner<3, 3>()).cwiseAbs().maxCoeff() <
+            tol);
+      CHECK((poses.root_from_frame[i].translation - T.template topRightCorner<3, 1>()).cwiseAbs().maxCoeff() <
+            tol);
     }
     // Across chains: tip_b seen from tip_a, against the oracle.
     const Eigen::Matrix<S, 4, 4> a = homogeneous_fk(tree, q, f.tip_a), b = homogeneous_fk(tree, q, f.tip_b);
@@ -118,8 +126,8 @@ TEMPLATE_TEST_CASE("fk: every frame equals a 4x4 homogeneous product with AngleA
 namespace {
 
 template <typename S, int N, int F>
-void check_all_jacobians(const kin::KinematicTree<S, N, F>& tree, const Eigen::Matrix<S, N, 1>& q,
-                         int frame, int reference, const kin::detail::nondeduced<kin::Vector3<S>>& point) {
+void check_all_jacobians(const kin::KinematicTree<S, N, F>& tree, const Eigen::Matrix<S, N, 1>& q, int frame,
+                         int reference, const kin::detail::nondeduced<kin::Vector3<S>>& point) {
   kin::FramePoses<S, F> poses;
   REQUIRE(kin::forward_kinematics(tree, q, poses) == Status::ok);
   const Eigen::Matrix<S, 6, N> J_fd = fd_pose_jacobian(tree, q, frame, reference, point);
@@ -153,7 +161,8 @@ void check_all_jacobians(const kin::KinematicTree<S, N, F>& tree, const Eigen::M
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("jacobian: pose, position, orientation, axis match central FD, across chains", "[kinematics]", float, double) {
+TEMPLATE_TEST_CASE("jacobian: pose, position, orientation, axis match central FD, across chains",
+                   "[kinematics]", float, double) {
   using S = TestType;
   auto rng = seeded_rng(104);
   for (int n = 0; n < 40; ++n) {
@@ -162,12 +171,12 @@ TEMPLATE_TEST_CASE("jacobian: pose, position, orientation, axis match central FD
     const auto q = random_q<S, kTreeJoints>(rng);
     const kin::Vector3<S> point = random_vector<S>(rng, -0.1, 0.1);
     INFO("case " << n);
-    check_all_jacobians(tree, q, f.tip_a, 0, point);       // tip in the root
-    check_all_jacobians(tree, q, f.tip_a, f.tip_b, point); // foot to foot, across chains
-    check_all_jacobians(tree, q, 0, f.tip_b, point);       // root seen from a tip (inverted chain)
-    check_all_jacobians(tree, q, f.tip_a, f.mid_a, point); // within one chain
+    check_all_jacobians(tree, q, f.tip_a, 0, point);        // tip in the root
+    check_all_jacobians(tree, q, f.tip_a, f.tip_b, point);  // foot to foot, across chains
+    check_all_jacobians(tree, q, 0, f.tip_b, point);        // root seen from a tip (inverted chain)
+    check_all_jacobians(tree, q, f.tip_a, f.mid_a, point);  // within one chain
     check_all_jacobians(tree, q, f.mid_b, f.tip_a, point);
-    check_all_jacobians(tree, q, f.tip_a, f.tip_a, point); // itself: zero
+    check_all_jacobians(tree, q, f.tip_a, f.tip_a, point);  // itself: zero
   }
 }
 
@@ -186,7 +195,8 @@ TEMPLATE_TEST_CASE("jacobian: matches FD at and near the stretched knee", "[kine
   }
 }
 
-TEMPLATE_TEST_CASE("com: centre of mass and its Jacobian match the definition and FD in any frame", "[kinematics]", float, double) {
+TEMPLATE_TEST_CASE("com: centre of mass and its Jacobian match the definition and FD in any frame",
+                   "[kinematics]", float, double) {
   using S = TestType;
   auto rng = seeded_rng(106);
   const S tol = FdTolerance<S>::tol;
@@ -202,7 +212,8 @@ TEMPLATE_TEST_CASE("com: centre of mass and its Jacobian match the definition an
       kin::Vector3<S> moment = kin::Vector3<S>::Zero();
       S M = 0;
       for (int i = 0; i < kTreeFrames; ++i) {
-        const Eigen::Matrix<S, 4, 4> T = homogeneous_fk(tree, q, reference).inverse() * homogeneous_fk(tree, q, i);
+        const Eigen::Matrix<S, 4, 4> T =
+            homogeneous_fk(tree, q, reference).inverse() * homogeneous_fk(tree, q, i);
         moment += tree.frame(i).mass * (T.template topLeftCorner<3, 3>() * tree.frame(i).com_in_frame +
                                         T.template topRightCorner<3, 1>());
         M += tree.frame(i).mass;
@@ -221,7 +232,8 @@ TEMPLATE_TEST_CASE("com: centre of mass and its Jacobian match the definition an
         (void)kin::forward_kinematics(tree, qp, pp);
         (void)kin::forward_kinematics(tree, qm, pm);
         const kin::Vector3<S> fd = (kin::center_of_mass(tree, pp, reference).com_in_reference -
-                                    kin::center_of_mass(tree, pm, reference).com_in_reference) / (S(2) * h);
+                                    kin::center_of_mass(tree, pm, reference).com_in_reference) /
+                                   (S(2) * h);
         CAPTURE(j, fd.transpose(), J_com_q.col(j).transpose());
         CHECK((fd - J_com_q.col(j)).cwiseAbs().maxCoeff() < tol);
       }
@@ -248,13 +260,16 @@ TEMPLATE_TEST_CASE("kinematics: bad input gives a status and finite outputs", "[
   }
   kin::PoseJacobian<S, kTreeJoints> J;
   J.setConstant(S(7));
-  CHECK(kin::jacobian_pose(tree, poses, kTreeFrames, 0, kin::Vector3<S>::Zero(), J) == Status::invalid_parameter);
+  CHECK(kin::jacobian_pose(tree, poses, kTreeFrames, 0, kin::Vector3<S>::Zero(), J) ==
+        Status::invalid_parameter);
   CHECK(J.isZero());
-  CHECK(kin::jacobian_pose(tree, poses, f.tip_a, -1, kin::Vector3<S>::Zero(), J) == Status::invalid_parameter);
+  CHECK(kin::jacobian_pose(tree, poses, f.tip_a, -1, kin::Vector3<S>::Zero(), J) ==
+        Status::invalid_parameter);
   CHECK(kin::relative_pose(poses, -1, 2).status == Status::invalid_parameter);
   // Incomplete tree, bad construction.
   RandomTree<S> partial;
-  CHECK(partial.add_revolute(0, kin::Transform<S>{}, kin::Vector3<S>::Zero()).status == Status::invalid_parameter);
+  CHECK(partial.add_revolute(0, kin::Transform<S>{}, kin::Vector3<S>::Zero()).status ==
+        Status::invalid_parameter);
   CHECK(partial.add_fixed(5, kin::Transform<S>{}).status == Status::invalid_parameter);
   CHECK(partial.add_fixed(0, kin::Transform<S>{}, S(-1)).status == Status::invalid_parameter);
   kin::Transform<S> nan_offset;

@@ -21,15 +21,18 @@ namespace {
 template <typename S>
 leg::LegParameters<S> random_params(std::mt19937_64& rng) {
   leg::LegParameters<S> p;
-  p.hip_in_root = kin::Vector3<S>(uniform<S>(rng, -0.02, 0.02), uniform<S>(rng, 0.02, 0.08), uniform<S>(rng, -0.05, 0.0));
+  p.hip_in_root =
+      kin::Vector3<S>(uniform<S>(rng, -0.02, 0.02), uniform<S>(rng, 0.02, 0.08), uniform<S>(rng, -0.05, 0.0));
   p.thigh_length = uniform<S>(rng, 0.06, 0.15);
   p.shin_length = uniform<S>(rng, 0.06, 0.15);
-  p.sole_in_ankle = kin::Vector3<S>(uniform<S>(rng, -0.02, 0.02), uniform<S>(rng, -0.01, 0.01), uniform<S>(rng, -0.05, -0.02));
+  p.sole_in_ankle = kin::Vector3<S>(uniform<S>(rng, -0.02, 0.02), uniform<S>(rng, -0.01, 0.01),
+                                    uniform<S>(rng, -0.05, -0.02));
   return p;
 }
 
 template <typename S>
-kin::Transform<S> leg_fk(const leg::LegParameters<S>& params, leg::Side side, const Eigen::Matrix<S, 6, 1>& q) {
+kin::Transform<S> leg_fk(const leg::LegParameters<S>& params, leg::Side side,
+                         const Eigen::Matrix<S, 6, 1>& q) {
   LegTree<S> tree;
   const leg::LegFrames f = build_leg(tree, side, params);
   kin::FramePoses<S, 8> poses;
@@ -45,11 +48,14 @@ S pose_distance(const kin::Transform<S>& a, const kin::Transform<S>& b) {
 }
 
 template <typename S>
-S tol_fk() { return std::is_same<S, float>::value ? S(2e-5) : S(1e-11); }
+S tol_fk() {
+  return std::is_same<S, float>::value ? S(2e-5) : S(1e-11);
+}
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("leg_ik: FK(IK(target)) = target for reachable targets, stretched knee included", "[leg]", float, double) {
+TEMPLATE_TEST_CASE("leg_ik: FK(IK(target)) = target for reachable targets, stretched knee included", "[leg]",
+                   float, double) {
   using S = TestType;
   auto rng = seeded_rng(301);
   for (int n = 0; n < 2000; ++n) {
@@ -60,7 +66,8 @@ TEMPLATE_TEST_CASE("leg_ik: FK(IK(target)) = target for reachable targets, stret
     if (n % 10 == 0) q[leg::knee] = S(0);
     const kin::Transform<S> target = leg_fk(params, side, q);
     const leg::LegIkResult<S> ik = leg::leg_ik(params, side, target);
-    INFO("case " << n << " q " << q.transpose() << " ik " << ik.q.transpose() << " status " << capstep::to_string(ik.status));
+    INFO("case " << n << " q " << q.transpose() << " ik " << ik.q.transpose() << " status "
+                 << capstep::to_string(ik.status));
     // At the exact stretched knee, rounding may put the target a hair out of reach.
     if (q[leg::knee] > S(1e-3)) REQUIRE(ik.status == Status::ok);
     CHECK(ik.reach_error < S(1e3) * std::numeric_limits<S>::epsilon());
@@ -83,7 +90,8 @@ TEMPLATE_TEST_CASE("leg_ik: IK(FK(q)) = q on the principal branch", "[leg]", flo
   }
 }
 
-TEMPLATE_TEST_CASE("leg_ik: unreachable targets end at the closest stretched pose, continuously", "[leg]", float, double) {
+TEMPLATE_TEST_CASE("leg_ik: unreachable targets end at the closest stretched pose, continuously", "[leg]",
+                   float, double) {
   using S = TestType;
   auto rng = seeded_rng(303);
   const leg::LegParameters<S> params;
@@ -92,7 +100,8 @@ TEMPLATE_TEST_CASE("leg_ik: unreachable targets end at the closest stretched pos
   for (int n = 0; n < 500; ++n) {
     const leg::Side side = n % 2 ? leg::Side::left : leg::Side::right;
     const kin::Matrix3<S> R = random_rotation<S>(rng, 0.6);
-    const kin::Vector3<S> dir = (kin::Vector3<S>(uniform<S>(rng, -0.5, 0.5), uniform<S>(rng, -0.5, 0.5), S(-1))).normalized();
+    const kin::Vector3<S> dir =
+        (kin::Vector3<S>(uniform<S>(rng, -0.5, 0.5), uniform<S>(rng, -0.5, 0.5), S(-1))).normalized();
     const S beyond = uniform<S>(rng, 1e-4, 0.1);
     const kin::Vector3<S> hip = params.hip_for(side);
     const kin::Vector3<S> ankle_target = hip + (reach + beyond) * dir;
@@ -116,14 +125,15 @@ TEMPLATE_TEST_CASE("leg_ik: unreachable targets end at the closest stretched pos
     CHECK(qi.status == Status::ok);
     CHECK(qo.status == Status::unreachable);
     // The knee is sqrt-sensitive at the boundary (acos near 1): |dq| ~ sqrt(2h / (t s / L)).
-    CHECK((qi.q - qo.q).cwiseAbs().maxCoeff() < S(4) * std::sqrt(h * reach / (params.thigh_length * params.shin_length)));
+    CHECK((qi.q - qo.q).cwiseAbs().maxCoeff() <
+          S(4) * std::sqrt(h * reach / (params.thigh_length * params.shin_length)));
   }
   // Too close to the hip for unequal thigh and shin: folded knee, status unreachable.
   leg::LegParameters<S> unequal;
   unequal.shin_length = S(0.05);
-  const kin::Transform<S> close{kin::Matrix3<S>::Identity(),
-                                unequal.hip_for(leg::Side::left) + kin::Vector3<S>(0, 0, S(-0.01)) +
-                                    unequal.sole_for(leg::Side::left)};
+  const kin::Transform<S> close{
+      kin::Matrix3<S>::Identity(),
+      unequal.hip_for(leg::Side::left) + kin::Vector3<S>(0, 0, S(-0.01)) + unequal.sole_for(leg::Side::left)};
   const auto folded = leg::leg_ik(unequal, leg::Side::left, close);
   CHECK(folded.status == Status::unreachable);
   CHECK(folded.q[leg::knee] == Approx(S(3.14159265358979)).margin(1e-5));
@@ -150,7 +160,8 @@ TEMPLATE_TEST_CASE("leg_ik: left and right legs are mirror images", "[leg]", flo
   }
 }
 
-TEMPLATE_TEST_CASE("leg_ik: bad input and parameters give a status and finite angles", "[leg]", float, double) {
+TEMPLATE_TEST_CASE("leg_ik: bad input and parameters give a status and finite angles", "[leg]", float,
+                   double) {
   using S = TestType;
   const leg::LegParameters<S> params;
   kin::Transform<S> target = kin::translation<S>(0, S(0.037), S(-0.2));
@@ -167,7 +178,8 @@ TEMPLATE_TEST_CASE("leg_ik: bad input and parameters give a status and finite an
   CHECK(r.status == Status::invalid_parameter);
   CHECK(r.q.allFinite());
   // The ankle exactly at the hip (degenerate directions): finite, unreachable.
-  const kin::Transform<S> at_hip = kin::translation<S>(params.hip_for(leg::Side::left) + params.sole_for(leg::Side::left));
+  const kin::Transform<S> at_hip =
+      kin::translation<S>(params.hip_for(leg::Side::left) + params.sole_for(leg::Side::left));
   r = leg::leg_ik(params, leg::Side::left, at_hip);
   CHECK(r.q.allFinite());
   CHECK(r.status == Status::ok);  // thigh == shin: folding the knee fully reaches the hip
@@ -176,7 +188,8 @@ TEMPLATE_TEST_CASE("leg_ik: bad input and parameters give a status and finite an
 TEMPLATE_TEST_CASE("leg_ik: never allocates", "[leg][alloc]", float, double) {
   using S = TestType;
   const leg::LegParameters<S> params;
-  const kin::Transform<S> target{kin::rotation_rpy<S>(S(0.1), S(-0.2), S(0.3)), kin::Vector3<S>(S(0.02), S(0.05), S(-0.2))};
+  const kin::Transform<S> target{kin::rotation_rpy<S>(S(0.1), S(-0.2), S(0.3)),
+                                 kin::Vector3<S>(S(0.02), S(0.05), S(-0.2))};
   leg::LegIkResult<S> r{};
   const std::size_t n = count_allocations([&] { r = leg::leg_ik(params, leg::Side::left, target); });
   CHECK(n == 0);

@@ -15,7 +15,8 @@ namespace kin = capstep::kinematics;
 namespace leg = capstep::leg;
 using capstep::Status;
 
-TEMPLATE_TEST_CASE("leg_ik: targets made by FK at exactly the stretched knee are reachable", "[leg]", float, double) {
+TEMPLATE_TEST_CASE("leg_ik: targets made by FK at exactly the stretched knee are reachable", "[leg]", float,
+                   double) {
   using S = TestType;
   auto rng = capstep_test::seeded_rng(311);
   const S eps = std::numeric_limits<S>::epsilon();
@@ -40,8 +41,9 @@ TEMPLATE_TEST_CASE("leg_ik: targets made by FK at exactly the stretched knee are
         target.translation - target.rotation * params.sole_for(side) - params.hip_for(side);
     if (ankle_in_hip.norm() > t + s) ++beyond_stretched;
     const leg::LegIkResult<S> ik = leg::leg_ik(params, side, target);
-    INFO("case " << n << " q " << q.transpose() << " |ankle - hip| - (t + s) " << ankle_in_hip.norm() - (t + s)
-                 << " status " << capstep::to_string(ik.status) << " reach error " << ik.reach_error);
+    INFO("case " << n << " q " << q.transpose() << " |ankle - hip| - (t + s) "
+                 << ankle_in_hip.norm() - (t + s) << " status " << capstep::to_string(ik.status)
+                 << " reach error " << ik.reach_error);
     REQUIRE(ik.status == Status::ok);
     CHECK(ik.reach_error == S(0));
     // 1 - cos q4 = ((t + s)^2 - L^2) / (2 t s) ~ (t + s)(t + s - L) / (t s) for |t + s - L| within
@@ -69,8 +71,9 @@ TEMPLATE_TEST_CASE("leg_ik: beyond the reach tolerance a target stays unreachabl
   CHECK(tolerance == S(16) * std::numeric_limits<S>::epsilon() * (t + s));
   const kin::Vector3<S> down(S(0), S(0), S(-1));
   const auto at = [&](S length) {
-    const kin::Transform<S> target{kin::Matrix3<S>::Identity(),
-                                   params.hip_for(leg::Side::left) + length * down + params.sole_for(leg::Side::left)};
+    const kin::Transform<S> target{
+        kin::Matrix3<S>::Identity(),
+        params.hip_for(leg::Side::left) + length * down + params.sole_for(leg::Side::left)};
     return leg::leg_ik(params, leg::Side::left, target);
   };
   CHECK(at(t + s).status == Status::ok);

@@ -61,7 +61,8 @@ double brute_force_margin(const kin::Polygon<S, M>& poly, const V2<S>& point) {
   bool inside = false;
   double nearest = 1e300;
   for (int i = 0, j = poly.count - 1; i < poly.count; j = i++) {
-    const double xi = poly.vertex[i].x(), yi = poly.vertex[i].y(), xj = poly.vertex[j].x(), yj = poly.vertex[j].y();
+    const double xi = poly.vertex[i].x(), yi = poly.vertex[i].y(), xj = poly.vertex[j].x(),
+                 yj = poly.vertex[j].y();
     if ((yi > py) != (yj > py) && px < (xj - xi) * (py - yi) / (yj - yi) + xi) inside = !inside;
     const double ex = xj - xi, ey = yj - yi;
     double t = ((px - xi) * ex + (py - yi) * ey) / (ex * ex + ey * ey);
@@ -73,13 +74,15 @@ double brute_force_margin(const kin::Polygon<S, M>& poly, const V2<S>& point) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("stability: convex hull equals the brute-force hull of random points", "[stability]", float, double) {
+TEMPLATE_TEST_CASE("stability: convex hull equals the brute-force hull of random points", "[stability]",
+                   float, double) {
   using S = TestType;
   auto rng = seeded_rng(501);
   for (int n = 0; n < 300; ++n) {
     const int count = 1 + int(uniform<double>(rng, 0.0, 15.999));
     std::vector<V2<S>> points;
-    for (int i = 0; i < count; ++i) points.emplace_back(uniform<S>(rng, -0.2, 0.2), uniform<S>(rng, -0.2, 0.2));
+    for (int i = 0; i < count; ++i)
+      points.emplace_back(uniform<S>(rng, -0.2, 0.2), uniform<S>(rng, -0.2, 0.2));
     const auto hull = kin::convex_hull<16>(points.data(), count);
     INFO("case " << n << " count " << count);
     REQUIRE(hull.status == Status::ok);
@@ -104,7 +107,8 @@ TEMPLATE_TEST_CASE("stability: convex hull equals the brute-force hull of random
   }
 }
 
-TEMPLATE_TEST_CASE("stability: signed margin matches ray casting and segment distances", "[stability]", float, double) {
+TEMPLATE_TEST_CASE("stability: signed margin matches ray casting and segment distances", "[stability]", float,
+                   double) {
   using S = TestType;
   auto rng = seeded_rng(502);
   int inside = 0, outside = 0;
@@ -129,7 +133,8 @@ TEMPLATE_TEST_CASE("stability: signed margin matches ray casting and segment dis
   CHECK(outside > 500);
 }
 
-TEMPLATE_TEST_CASE("stability: one-foot and two-feet support polygons from the sole corners", "[stability]", float, double) {
+TEMPLATE_TEST_CASE("stability: one-foot and two-feet support polygons from the sole corners", "[stability]",
+                   float, double) {
   using S = TestType;
   const kin::SoleGeometry<S> sole;  // 0.06 front / 0.045 back / 0.03 each side
   const kin::Transform<S> left{kin::rotation_z(S(0.2)), kin::Vector3<S>(S(0.01), S(0.05), S(0))};
@@ -149,7 +154,8 @@ TEMPLATE_TEST_CASE("stability: one-foot and two-feet support polygons from the s
   CHECK(kin::polygon_margin(one.polygon, between).margin < S(0));
   // Every corner of each foot is inside or on the two-feet polygon.
   for (const auto& X : {left, right}) {
-    for (const V2<S>& c : kin::sole_corners(X, sole)) CHECK(kin::polygon_margin(both.polygon, c).margin >= -tolerance<S>());
+    for (const V2<S>& c : kin::sole_corners(X, sole))
+      CHECK(kin::polygon_margin(both.polygon, c).margin >= -tolerance<S>());
   }
   // CoM check (2.4.1) with a required margin, ZMP check (2.4.2).
   CHECK(kin::com_stable(both.polygon, kin::Vector3<S>(S(0), S(0), S(0.25))).inside);
@@ -158,13 +164,16 @@ TEMPLATE_TEST_CASE("stability: one-foot and two-feet support polygons from the s
   CHECK(kin::zmp_stable(one.polygon, V2<S>(left.translation.template head<2>()), S(0.02)).inside);
 }
 
-TEMPLATE_TEST_CASE("stability: one-mass ZMP equals cart_table_zmp and several masses balance the moments", "[stability]", float, double) {
+TEMPLATE_TEST_CASE("stability: one-mass ZMP equals cart_table_zmp and several masses balance the moments",
+                   "[stability]", float, double) {
   using S = TestType;
   auto rng = seeded_rng(503);
   const S tol = std::is_same<S, float>::value ? S(1e-5) : S(1e-12);
   for (int n = 0; n < 200; ++n) {
-    const kin::PointMass<S> m{uniform<S>(rng, 0.1, 5.0), kin::Vector3<S>(uniform<S>(rng, -0.1, 0.1), uniform<S>(rng, -0.1, 0.1), uniform<S>(rng, 0.1, 0.4)),
-                              kin::Vector3<S>(uniform<S>(rng, -3, 3), uniform<S>(rng, -3, 3), uniform<S>(rng, -3, 3))};
+    const kin::PointMass<S> m{
+        uniform<S>(rng, 0.1, 5.0),
+        kin::Vector3<S>(uniform<S>(rng, -0.1, 0.1), uniform<S>(rng, -0.1, 0.1), uniform<S>(rng, 0.1, 0.4)),
+        kin::Vector3<S>(uniform<S>(rng, -3, 3), uniform<S>(rng, -3, 3), uniform<S>(rng, -3, 3))};
     const auto multi = kin::multi_mass_zmp(&m, 1);
     const auto cart = capstep::cart_table_zmp(m.position, m.acceleration);
     INFO("case " << n);
@@ -176,8 +185,10 @@ TEMPLATE_TEST_CASE("stability: one-mass ZMP equals cart_table_zmp and several ma
     // about the returned ground point has no x or y component.
     kin::PointMass<S> three[3];
     for (auto& p : three) {
-      p = {uniform<S>(rng, 0.1, 2.0), kin::Vector3<S>(uniform<S>(rng, -0.1, 0.1), uniform<S>(rng, -0.1, 0.1), uniform<S>(rng, 0.02, 0.4)),
-           kin::Vector3<S>(uniform<S>(rng, -2, 2), uniform<S>(rng, -2, 2), uniform<S>(rng, -2, 2))};
+      p = {
+          uniform<S>(rng, 0.1, 2.0),
+          kin::Vector3<S>(uniform<S>(rng, -0.1, 0.1), uniform<S>(rng, -0.1, 0.1), uniform<S>(rng, 0.02, 0.4)),
+          kin::Vector3<S>(uniform<S>(rng, -2, 2), uniform<S>(rng, -2, 2), uniform<S>(rng, -2, 2))};
     }
     const auto z3 = kin::multi_mass_zmp(three, 3);
     REQUIRE(z3.status == Status::ok);
@@ -185,7 +196,8 @@ TEMPLATE_TEST_CASE("stability: one-mass ZMP equals cart_table_zmp and several ma
     const Eigen::Vector3d p(z3.zmp.x(), z3.zmp.y(), 0.0);
     for (const auto& q : three) {
       // Force the ground must supply to this mass: m (a - g_vec), g_vec = (0, 0, -g).
-      const Eigen::Vector3d force = double(q.mass) * (q.acceleration.template cast<double>() + Eigen::Vector3d(0, 0, 9.80665));
+      const Eigen::Vector3d force =
+          double(q.mass) * (q.acceleration.template cast<double>() + Eigen::Vector3d(0, 0, 9.80665));
       moment += (q.position.template cast<double>() - p).cross(force);
     }
     CHECK(std::abs(moment.x()) <= 50 * tol);
@@ -239,7 +251,8 @@ TEMPLATE_TEST_CASE("stability: bad input gives a status and finite outputs", "[s
   CHECK(kin::multi_mass_zmp(m, 1, nan).status == Status::invalid_input);
 }
 
-TEMPLATE_TEST_CASE("stability: hull and margins and multi-mass ZMP never allocate", "[stability][alloc]", float, double) {
+TEMPLATE_TEST_CASE("stability: hull and margins and multi-mass ZMP never allocate", "[stability][alloc]",
+                   float, double) {
   using S = TestType;
   const kin::Transform<S> left{kin::rotation_z(S(0.2)), kin::Vector3<S>(S(0.01), S(0.05), S(0))};
   const kin::Transform<S> right{kin::rotation_z(S(-0.1)), kin::Vector3<S>(S(-0.02), S(-0.05), S(0))};
@@ -250,7 +263,8 @@ TEMPLATE_TEST_CASE("stability: hull and margins and multi-mass ZMP never allocat
   const auto n = count_allocations([&] {
     const auto both = kin::support_polygon(left, right);
     const auto zmp = kin::multi_mass_zmp(masses, 3);
-    sink += kin::zmp_stable(both.polygon, zmp.zmp).margin + kin::com_stable(both.polygon, masses[0].position).margin;
+    sink += kin::zmp_stable(both.polygon, zmp.zmp).margin +
+            kin::com_stable(both.polygon, masses[0].position).margin;
   });
   CHECK(n == 0);
   CHECK(std::isfinite(sink));

@@ -51,8 +51,8 @@ LegAxes<double> maker_leg() {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("description: servo -> canonical -> servo round-trips for every sign and offset", "[robot]",
-                   float, double) {
+TEMPLATE_TEST_CASE("description: servo -> canonical -> servo round-trips for every sign and offset",
+                   "[robot]", float, double) {
   using S = TestType;
   const S tol = std::is_same<S, float>::value ? S(2e-6) : S(1e-14);
   rc::prop("round trip within the limits, both directions", [tol] {
@@ -66,7 +66,8 @@ TEMPLATE_TEST_CASE("description: servo -> canonical -> servo round-trips for eve
     RC_ASSERT(in.status == Status::ok);
     for (int i = 0; i < leg_joint_count; ++i) {
       // (1): q = s (theta - theta0), the canonical angle of a mirrored joint turns the other way.
-      RC_ASSERT(std::fabs(canonical[i] - S(d.joints[i].axis_sign) * (servo[i] - d.joints[i].zero_offset)) <= tol);
+      RC_ASSERT(std::fabs(canonical[i] - S(d.joints[i].axis_sign) * (servo[i] - d.joints[i].zero_offset)) <=
+                tol);
     }
     const JointMapStatus out = canonical_to_servo(d, canonical, back);
     RC_ASSERT(out.status == Status::ok);
@@ -91,7 +92,8 @@ TEST_CASE("description: the 4 sign/offset combinations of one joint, by hand", "
   }
 }
 
-TEST_CASE("description: targets clamp in servo space and say which, non-finite inputs are reported", "[robot]") {
+TEST_CASE("description: targets clamp in servo space and say which, non-finite inputs are reported",
+          "[robot]") {
   const double offsets[leg_joint_count] = {0, 0, 0, 0.5, 0, 0, 0, 0, 0, 0.5, 0, 0};
   RobotDescription<double> d = mirrored_description<double>(offsets);
   for (ServoJoint<double>& j : d.joints) {
@@ -99,8 +101,8 @@ TEST_CASE("description: targets clamp in servo space and say which, non-finite i
     j.upper = 1.0;
   }
   LegJointVector<double> q = LegJointVector<double>::Zero(), servo = LegJointVector<double>::Constant(7);
-  q[knee] = 0.8;       // left knee, +y: servo 1.3 beyond 1.0
-  q[6 + knee] = 0.8;   // right knee, -y: servo -0.3 within
+  q[knee] = 0.8;      // left knee, +y: servo 1.3 beyond 1.0
+  q[6 + knee] = 0.8;  // right knee, -y: servo -0.3 within
   q[hip_roll] = std::numeric_limits<double>::quiet_NaN();
   JointMapStatus s;
   CHECK(capstep_test::count_allocations([&] { s = canonical_to_servo(d, q, servo); }) == 0);
@@ -113,7 +115,8 @@ TEST_CASE("description: targets clamp in servo space and say which, non-finite i
   q[hip_roll] = 0;
   CHECK(canonical_to_servo(d, q, servo).status == Status::unreachable);
 
-  LegJointVector<double> measured = LegJointVector<double>::Zero(), canonical = LegJointVector<double>::Constant(3);
+  LegJointVector<double> measured = LegJointVector<double>::Zero(),
+                         canonical = LegJointVector<double>::Constant(3);
   measured[ankle_roll] = std::numeric_limits<double>::infinity();
   const JointMapStatus m = servo_to_canonical(d, measured, canonical);
   CHECK(m.status == Status::invalid_input);
@@ -140,8 +143,8 @@ TEST_CASE("description: invalid servos, masses and foot sizes are refused", "[ro
   CHECK(gait::make_body_model(bad).status == Status::invalid_parameter);
 }
 
-TEMPLATE_TEST_CASE("description: the DARwIn-OP body is built from its description, masses in place", "[robot]",
-                   float, double) {
+TEMPLATE_TEST_CASE("description: the DARwIn-OP body is built from its description, masses in place",
+                   "[robot]", float, double) {
   const RobotDescription<TestType> d = gait::darwin_op_description<TestType>();
   const gait::BodyModel<TestType> body = gait::make_body_model(d);
   REQUIRE(body.status == Status::ok);

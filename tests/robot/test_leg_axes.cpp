@@ -27,7 +27,8 @@ using LegTree = kinematics::KinematicTree<double, 6, 8>;  // root, 6 joints, sol
 
 /// The canonical axis lines of a closed-form leg, each anchor slid along its axis by `slide` [m].
 robot::LegAxes<double> axes_of(const leg::LegParametersd& p, leg::Side side, const double (&slide)[6]) {
-  const V3 hip = p.hip_for(side), knee = hip - p.thigh_length * V3::UnitZ(), ankle = knee - p.shin_length * V3::UnitZ();
+  const V3 hip = p.hip_for(side), knee = hip - p.thigh_length * V3::UnitZ(),
+           ankle = knee - p.shin_length * V3::UnitZ();
   const V3 point[6] = {hip, hip, hip, knee, ankle, ankle};
   const V3 axis[6] = {V3::UnitZ(), V3::UnitX(), V3::UnitY(), V3::UnitY(), V3::UnitY(), V3::UnitX()};
   robot::LegAxes<double> a;
@@ -41,10 +42,12 @@ V3 sole_of(const leg::LegParametersd& p, leg::Side side) {
 
 leg::LegParametersd random_leg() {
   leg::LegParametersd p;
-  p.hip_in_root = {*gen_real<double>(-0.01, 0.01), *gen_real<double>(0.03, 0.06), *gen_real<double>(-0.05, 0.0)};
+  p.hip_in_root = {*gen_real<double>(-0.01, 0.01), *gen_real<double>(0.03, 0.06),
+                   *gen_real<double>(-0.05, 0.0)};
   p.thigh_length = *gen_real<double>(0.07, 0.15);
   p.shin_length = *gen_real<double>(0.07, 0.15);
-  p.sole_in_ankle = {*gen_real<double>(-0.01, 0.01), *gen_real<double>(0.0, 0.005), -*gen_real<double>(0.02, 0.04)};
+  p.sole_in_ankle = {*gen_real<double>(-0.01, 0.01), *gen_real<double>(0.0, 0.005),
+                     -*gen_real<double>(0.02, 0.04)};
   return p;
 }
 
@@ -97,12 +100,14 @@ TEST_CASE("leg from axes: the same FK as the closed-form leg, anchors anywhere a
     RC_ASSERT((sa.translation - sb.translation).norm() < 1e-12);
     RC_ASSERT((sa.rotation - sb.rotation).norm() < 1e-12);
     for (int k = 0; k < 6; ++k)  // each joint frame turns alike (its origin differs by the slide)
-      RC_ASSERT((pa.root_from_frame[a.joint_frame[k]].rotation - pb.root_from_frame[b.joint_frame[k]].rotation).norm() <
-                1e-12);
+      RC_ASSERT(
+          (pa.root_from_frame[a.joint_frame[k]].rotation - pb.root_from_frame[b.joint_frame[k]].rotation)
+              .norm() < 1e-12);
   });
 }
 
-TEST_CASE("leg from axes: the numeric IK reaches the sole poses leg_ik reaches, with the same angles", "[robot]") {
+TEST_CASE("leg from axes: the numeric IK reaches the sole poses leg_ik reaches, with the same angles",
+          "[robot]") {
   rc::prop("random reachable targets (knee bent), warm start within 0.1 rad", [] {
     const LegPair legs;
     const leg::LegFrames &a = legs.a, &b = legs.b;
@@ -132,7 +137,8 @@ TEST_CASE("leg from axes: the numeric IK reaches the sole poses leg_ik reaches, 
   });
 }
 
-TEST_CASE("leg from axes: hip axes missing by 3 mm switch the body to the axes and the walker walks it", "[robot]") {
+TEST_CASE("leg from axes: hip axes missing by 3 mm switch the body to the axes and the walker walks it",
+          "[robot]") {
   const robot::RobotDescription<double> near = darwin_with_axes(0.0003);
   const gait::BodyModel<double> closed = gait::make_body_model(near);
   REQUIRE(closed.status == Status::ok);
@@ -169,7 +175,8 @@ TEST_CASE("leg from axes: hip axes missing by 3 mm switch the body to the axes a
   CHECK((left.rotation - Eigen::Matrix3d::Identity()).norm() < 1e-6);  // soles flat, side by side
   CHECK((right.rotation - Eigen::Matrix3d::Identity()).norm() < 1e-6);
   CHECK(left.translation.z() == Approx(right.translation.z()).margin(1e-6));
-  CHECK(left.translation.y() - right.translation.y() == Approx(2 * derived.params.limits.lateral_offset).margin(1e-6));
+  CHECK(left.translation.y() - right.translation.y() ==
+        Approx(2 * derived.params.limits.lateral_offset).margin(1e-6));
   const V3 com = kinematics::center_of_mass(body.tree, poses, 0).com_in_reference;
   CHECK(com.z() - left.translation.z() == Approx(derived.params.limits.com_height).margin(1e-5));
 

@@ -63,7 +63,6 @@ LegLayout dims(const Robot& robot) { return leg_layout(robot); }
 
 double stand_height(const LegDimensions& d) { return 0.95 * (d.thigh + d.shin) + d.ankle_to_sole; }
 
-
 }  // namespace
 
 TEST_CASE("darwin_class model: mass and leg dimensions read back from the MJCF", "[sim]") {
@@ -187,7 +186,8 @@ TEST_CASE("maker_convention model: the standing pose holds 5 s through the descr
   CHECK(r.metrics.com_height_max - r.metrics.com_height_min < 2e-3);
 }
 
-TEST_CASE("a leg whose hip axes miss by 5 mm fails the closed-form check, naming the joints and the miss", "[sim]") {
+TEST_CASE("a leg whose hip axes miss by 5 mm fails the closed-form check, naming the joints and the miss",
+          "[sim]") {
   const Robot robot = maker_with_hip_roll_anchor("-0.022 0.005 0");
   const LegDimensions& d = robot.legs[left].dimensions;
   CHECK_FALSE(d.closed_form_layout);
@@ -220,8 +220,9 @@ TEST_CASE("closed-form leg geometry puts the sole where MuJoCo's FK finds it", "
       bool within_limits = true;
       for (int k = 0; k < kJointsPerLeg; ++k) {  // canonical -> servo, the description's mapping
         const auto& servo = robot.description.joints[side * kJointsPerLeg + k];
-        within_limits = within_limits &&
-                        servo.to_servo(angles.q[k], d->qpos[robot.legs[side].joints[k].qpos_adr]) == capstep::Status::ok;
+        within_limits =
+            within_limits &&
+            servo.to_servo(angles.q[k], d->qpos[robot.legs[side].joints[k].qpos_adr]) == capstep::Status::ok;
       }
       if (!within_limits) continue;
       ++checked;
@@ -233,7 +234,8 @@ TEST_CASE("closed-form leg geometry puts the sole where MuJoCo's FK finds it", "
       const Eigen::Matrix3d R_foot = to_mat3(d->xmat + 9 * sole.foot_body_id);
       const Eigen::Vector3d foot(d->xpos[3 * sole.foot_body_id], d->xpos[3 * sole.foot_body_id + 1],
                                  d->xpos[3 * sole.foot_body_id + 2]);
-      const Eigen::Vector3d sole_in_torso = R_torso.transpose() * (foot + R_foot * sole.centre_in_foot - torso);
+      const Eigen::Vector3d sole_in_torso =
+          R_torso.transpose() * (foot + R_foot * sole.centre_in_foot - torso);
       const Eigen::Vector3d reached = sole_in_torso - dim.hip_in_torso;
       CHECK((reached - sole_from_hip).norm() < 1e-9);
       const Eigen::Matrix3d sole_rot = R_torso.transpose() * R_foot * sole.foot_from_sole;
@@ -283,9 +285,9 @@ TEST_CASE("open-loop stepping in place: stays up, feet grip, servos mostly withi
     const Metrics m = run_simulation(robot, source, config).metrics;
     CAPTURE(model.file, m.foot_slip, m.saturation, m.footsteps, m.distance_x, m.distance_y);
     CHECK_FALSE(m.fell);
-    CHECK(m.footsteps >= 25);           // it really steps: ~33 steps of 0.3 s in 10 s
-    CHECK(m.foot_slip < 0.02);          // [m/s] of a loaded foot: the feet grip
-    CHECK(m.saturation < 0.05);         // servos at their torque limit in under 5% of samples
+    CHECK(m.footsteps >= 25);    // it really steps: ~33 steps of 0.3 s in 10 s
+    CHECK(m.foot_slip < 0.02);   // [m/s] of a loaded foot: the feet grip
+    CHECK(m.saturation < 0.05);  // servos at their torque limit in under 5% of samples
     CHECK(std::hypot(m.distance_x, m.distance_y) < 0.3);
   }
 }
@@ -337,7 +339,7 @@ TEST_CASE("a hard push is detected as a fall, at the push, and outputs stay fini
   CHECK(m.simulated < m.time_to_fall + config.after_fall + 0.02);  // stops after the fall
   CHECK(std::isfinite(m.mean_vx));
   REQUIRE(!r.samples.empty());
-  CHECK(r.samples.back().com.z() < 0.15);           // lying, not flying
+  CHECK(r.samples.back().com.z() < 0.15);                  // lying, not flying
   CHECK(std::fabs(r.samples.back().torso_rpy.x()) > 1.0);  // on its side
   // The push is in the samples for its duration.
   int pushed = 0;
@@ -459,7 +461,8 @@ TEST_CASE("GIF file: header, looping, frames and trailer", "[sim]") {
   CHECK_FALSE(gif.add_frame(Canvas(8, 8, 0), 4));  // wrong size refused
   REQUIRE(gif.close());
   std::ifstream in(path, std::ios::binary);
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
   std::remove(path.c_str());
   REQUIRE(bytes.size() > 13 + 12);
   CHECK(std::string(bytes.begin(), bytes.begin() + 6) == "GIF89a");
@@ -472,7 +475,8 @@ TEST_CASE("GIF file: header, looping, frames and trailer", "[sim]") {
   bool looping = false;
   while (at < bytes.size() && bytes[at] != 0x3B) {
     if (bytes[at] == 0x21) {
-      looping = looping || (bytes[at + 1] == 0xFF && std::string(bytes.begin() + at + 3, bytes.begin() + at + 14) == "NETSCAPE2.0");
+      looping = looping || (bytes[at + 1] == 0xFF &&
+                            std::string(bytes.begin() + at + 3, bytes.begin() + at + 14) == "NETSCAPE2.0");
       at += 2;
       while (bytes[at] != 0) at += bytes[at] + 1;
       ++at;

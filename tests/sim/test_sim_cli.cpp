@@ -36,11 +36,13 @@ Run run_sim(const std::string& arguments) {
   return r;
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
-const char* const kOtherJoints[] = {"LeftHipYaw",  "LeftHipRoll",  "LeftHipPitch",  "LeftKnee",
-                                    "LeftAnklePitch", "LeftAnkleRoll", "RightHipYaw", "RightHipRoll",
-                                    "RightHipPitch", "RightKnee", "RightAnklePitch", "RightAnkleRoll"};
+const char* const kOtherJoints[] = {"LeftHipYaw",     "LeftHipRoll",   "LeftHipPitch",    "LeftKnee",
+                                    "LeftAnklePitch", "LeftAnkleRoll", "RightHipYaw",     "RightHipRoll",
+                                    "RightHipPitch",  "RightKnee",     "RightAnklePitch", "RightAnkleRoll"};
 
 std::string joined(int count, char separator) {
   std::string s;
@@ -77,8 +79,10 @@ TEST_CASE("capstep_sim: --schedule entries are checked (numbers, fields, increas
   };
   const Case cases[] = {
       {"0:0:0:0,3:x:0:0", "capstep_sim: --schedule entry 2 '3:x:0:0': VX is not a number"},
-      {"0:0:0:0,3:0:0:0,2:0.1:0:0", "capstep_sim: --schedule entry 3 '2:0.1:0:0': T is not after the previous entry's 3 s"},
-      {"1:0:0:0,1:0.1:0:0", "capstep_sim: --schedule entry 2 '1:0.1:0:0': T is not after the previous entry's 1 s"},
+      {"0:0:0:0,3:0:0:0,2:0.1:0:0",
+       "capstep_sim: --schedule entry 3 '2:0.1:0:0': T is not after the previous entry's 3 s"},
+      {"1:0:0:0,1:0.1:0:0",
+       "capstep_sim: --schedule entry 2 '1:0.1:0:0': T is not after the previous entry's 1 s"},
       {"0:0:inf:0", "capstep_sim: --schedule entry 1 '0:0:inf:0': VY is not finite"},
       {"0:0:0", "capstep_sim: --schedule entry 1 '0:0:0': takes T:VX:VY:VYAW"},
       {"0:0:0:0,", "capstep_sim: --schedule entry 2 '': takes T:VX:VY:VYAW"},
@@ -94,7 +98,8 @@ TEST_CASE("capstep_sim: --schedule entries are checked (numbers, fields, increas
   const Run late = run_sim("--schedule 0:0:0:0,2:0.1:0:0 --duration 1");
   CAPTURE(late.err);
   CHECK(late.status == 2);
-  CHECK(contains(late.err, "--schedule entry 2 starts at 2 s, not before the end of the run (--duration 1 s)"));
+  CHECK(
+      contains(late.err, "--schedule entry 2 starts at 2 s, not before the end of the run (--duration 1 s)"));
   const Run both = run_sim("--vx 0.1 --schedule 0:0:0:0");
   CHECK(both.status == 2);
   CHECK(contains(both.err, "--schedule replaces --vx/--vy/--vyaw"));
@@ -139,8 +144,9 @@ TEST_CASE("capstep_sim: a command beyond the walker's limits is reported, not si
   CAPTURE(r.out, r.err);
   REQUIRE(r.status == 0);
   CHECK(contains(r.err, "capstep_sim: command vy 0.08 m/s clamped to 0.05 m/s (max_lateral)"));
-  CHECK(contains(r.out, "\"command_clamped\":true,\"command_clamps\":[{\"start\":0,\"component\":\"vy\","
-                        "\"commanded\":0.08,\"used\":0.05,\"limit\":\"max_lateral\"}]"));
+  CHECK(contains(r.out,
+                 "\"command_clamped\":true,\"command_clamps\":[{\"start\":0,\"component\":\"vy\","
+                 "\"commanded\":0.08,\"used\":0.05,\"limit\":\"max_lateral\"}]"));
   const Run within = run_sim("--vy 0.04 --duration 0.5 --json");
   CHECK(within.status == 0);
   CHECK(contains(within.out, "\"command_clamped\":false"));

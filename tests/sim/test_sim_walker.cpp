@@ -28,18 +28,20 @@ Robot load(const char* file, const std::array<std::string, kLegJoints>& names) {
 Robot darwin() { return load("darwin_class.xml", default_leg_joint_names()); }
 
 Robot other() {
-  return load("other_humanoid.xml",
-              {"LeftHipYaw", "LeftHipRoll", "LeftHipPitch", "LeftKnee", "LeftAnklePitch", "LeftAnkleRoll",
-               "RightHipYaw", "RightHipRoll", "RightHipPitch", "RightKnee", "RightAnklePitch", "RightAnkleRoll"});
+  return load("other_humanoid.xml", {"LeftHipYaw", "LeftHipRoll", "LeftHipPitch", "LeftKnee",
+                                     "LeftAnklePitch", "LeftAnkleRoll", "RightHipYaw", "RightHipRoll",
+                                     "RightHipPitch", "RightKnee", "RightAnklePitch", "RightAnkleRoll"});
 }
 
 Robot maker() {
-  return load("maker_convention.xml", {"l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ank_pitch", "l_ank_roll",
-                                       "r_hip_yaw", "r_hip_roll", "r_hip_pitch", "r_knee", "r_ank_pitch", "r_ank_roll"});
+  return load("maker_convention.xml",
+              {"l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ank_pitch", "l_ank_roll", "r_hip_yaw",
+               "r_hip_roll", "r_hip_pitch", "r_knee", "r_ank_pitch", "r_ank_roll"});
 }
 
 /// One run of the walker from standing; metrics are means over the second half (simulation.hpp).
-Metrics walk(Robot& robot, Command command, double duration, bool balance = true, std::vector<Push> pushes = {}) {
+Metrics walk(Robot& robot, Command command, double duration, bool balance = true,
+             std::vector<Push> pushes = {}) {
   WalkerSource source(robot, walker_params_for(robot, balance));
   SimConfig config;
   config.duration = duration;
@@ -60,7 +62,8 @@ bool within_15_percent(double measured, double commanded) {
 /// 0.05 rad/s, an eighth of the turning command).
 void check_walk(Robot& robot, Command command, double duration) {
   const Metrics m = walk(robot, command, duration);
-  CAPTURE(command.vx, command.vy, command.vyaw, m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw, m.foot_slip);
+  CAPTURE(command.vx, command.vy, command.vyaw, m.time_to_fall, m.mean_vx, m.mean_vy, m.mean_vyaw,
+          m.foot_slip);
   CHECK_FALSE(m.fell);
   const double measured[3] = {m.mean_vx, m.mean_vy, m.mean_vyaw};
   const double commanded[3] = {command.vx, command.vy, command.vyaw};
@@ -116,7 +119,8 @@ TEST_CASE("walker: darwin_class walks a curve (0.15 m/s and 0.3 rad/s) for 20 s 
 
 TEST_CASE("walker: darwin_class walks backward at 0.1 m/s for 20 s within 15%", "[sim]") {
   Robot robot = darwin();
-  check_walk(robot, {-0.1, 0.0, 0.0}, 20);  // fell at 8.1 s before the feed-forward and the backward scheduling
+  check_walk(robot, {-0.1, 0.0, 0.0},
+             20);  // fell at 8.1 s before the feed-forward and the backward scheduling
 }
 
 TEST_CASE("walker: the same walker walks other_humanoid given only its joint names", "[sim]") {
@@ -129,8 +133,10 @@ TEST_CASE("walker: the same walker walks other_humanoid given only its joint nam
   check_walk(robot, {0.0, 0.0, 0.4}, 20);
 }
 
-TEST_CASE("walker: maker_convention (mirrored axes, zero offsets, 3 mm hip miss: numeric IK legs) turns and side-steps",
-          "[sim]") {
+TEST_CASE(
+    "walker: maker_convention (mirrored axes, zero offsets, 3 mm hip miss: numeric IK legs) turns and "
+    "side-steps",
+    "[sim]") {
   Robot robot = maker();
   check_walk(robot, {0.0, 0.0, 0.4}, 20);
   check_walk(robot, {0.0, -0.05, 0.0}, 30);
@@ -148,7 +154,8 @@ TEST_CASE("walker: with balance on it takes a 0.5 N*s side push while walking in
   CHECK_FALSE(pushed.fell);
 }
 
-TEST_CASE("walker: walking forward at 0.2 m/s it takes 0.5 N*s pushes from four sides and balance off falls", "[sim]") {
+TEST_CASE("walker: walking forward at 0.2 m/s it takes 0.5 N*s pushes from four sides and balance off falls",
+          "[sim]") {
   Robot robot = darwin();
   for (const Push& push : {Push{10.0, 5.0, 0.0, 0.1}, Push{10.0, -5.0, 0.0, 0.1}, Push{10.0, 0.0, 5.0, 0.1},
                            Push{10.0, 0.0, -5.0, 0.1}}) {
@@ -167,7 +174,8 @@ TEST_CASE("walker: walking forward at 0.2 m/s it takes 0.5 N*s pushes from four 
 // (a zero command walks in place in the harness). Each segment's mean, after its settling window
 // (kSegmentSettling), meets the acceptance of the single-command runs above: the commanded
 // component within 15%, the idle ones within the walking-in-place drift bounds.
-TEST_CASE("walker: a command schedule start, walk forward, stop: segment means follow the commands", "[sim]") {
+TEST_CASE("walker: a command schedule start, walk forward, stop: segment means follow the commands",
+          "[sim]") {
   Robot robot = darwin();
   WalkerSource source(robot, walker_params_for(robot, true));
   SimConfig config;
@@ -214,7 +222,7 @@ TEST_CASE("walker: a command beyond the walker's limits is reported with the lim
   // The filter's max_lateral is the gait's V_y^max (derive_walker_params, D6): the filter names it.
   single({0.0, 0.08, 0.0}, "vy", 0.05, "max_lateral");
   single({0.0, -0.2, 0.0}, "vy", -0.05, "max_lateral");
-  single({0.4, 0.0, 0.0}, "vx", 0.3, "max_forward");        // gait::CommandLimits (the filter)
+  single({0.4, 0.0, 0.0}, "vx", 0.3, "max_forward");  // gait::CommandLimits (the filter)
   single({-0.2, 0.0, 0.0}, "vx", -0.15, "max_backward");
   single({0.0, 0.0, 1.0}, "vyaw", 0.8, "max_turn");
   // A lower V_x^max (--set max_velocity_x=0.2) is the reference's clamp.

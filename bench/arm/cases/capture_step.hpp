@@ -34,9 +34,8 @@ inline void draw_gait_state(Rng& rng, double* in) noexcept {
   const cs::Command<double> command{rng.uniform(-0.3, 0.3), rng.uniform(-0.05, 0.05)};
   const cs::Reference<double> ref = cs::reference(p, command, side);
   // A quarter of the states close to the exchange, so some updates exchange support.
-  const double t = (rng.uniform(0.0, 1.0) < 0.25 ? rng.uniform(0.85, 1.0)
-                                                 : rng.uniform(-1.0, 0.85)) *
-                   ref.half_step_time;
+  const double t =
+      (rng.uniform(0.0, 1.0) < 0.25 ? rng.uniform(0.85, 1.0) : rng.uniform(-1.0, 0.85)) * ref.half_step_time;
   const capstep::lipm::PlanarState<double> apex{Eigen::Vector2d(0.0, side * p.alpha),
                                                 Eigen::Vector2d(ref.apex_velocity_x, 0.0)};
   const auto com = capstep::lipm::propagate(p.C, apex, Eigen::Vector2d::Zero().eval(), t).state;
@@ -81,8 +80,7 @@ capstep::lipm::PlanarState<S> com_state(const S* in) noexcept {
 /// Starts `controller` on the drawn step (in[0..7], see draw_gait_state).
 template <typename S>
 void reset_controller(capstep::capture_step::Controller<S>& controller, const S* in) noexcept {
-  (void)controller.reset(in[2], com_state(in), capstep::capture_step::Command<S>{in[0], in[1]},
-                         in[7]);
+  (void)controller.reset(in[2], com_state(in), capstep::capture_step::Command<S>{in[0], in[1]}, in[7]);
 }
 
 }  // namespace detail
@@ -93,10 +91,20 @@ struct CaptureBalance {
   static constexpr int inputs = 8;
   static constexpr int outputs = 14;
   static constexpr int cases = 128;
-  static constexpr Tolerance tolerance[outputs] = {
-      detail::position, detail::position, detail::duration, detail::position, detail::position,
-      detail::position, detail::position, detail::velocity, detail::velocity, exact,
-      exact,            exact,            exact,            exact};
+  static constexpr Tolerance tolerance[outputs] = {detail::position,
+                                                   detail::position,
+                                                   detail::duration,
+                                                   detail::position,
+                                                   detail::position,
+                                                   detail::position,
+                                                   detail::position,
+                                                   detail::velocity,
+                                                   detail::velocity,
+                                                   exact,
+                                                   exact,
+                                                   exact,
+                                                   exact,
+                                                   exact};
 
   template <typename S>
   struct State {
@@ -112,8 +120,8 @@ struct CaptureBalance {
 
   template <typename S>
   static void run(State<S>& state, const S* in, S* out) noexcept {
-    const auto b = capstep::capture_step::balance(state.params, state.reference,
-                                                  detail::com_state(in), in[7], in[2]);
+    const auto b =
+        capstep::capture_step::balance(state.params, state.reference, detail::com_state(in), in[7], in[2]);
     out[0] = b.zmp.x();
     out[1] = b.zmp.y();
     out[2] = b.remaining_time;
@@ -148,10 +156,19 @@ struct CaptureController {
   static constexpr int inputs = 10;
   static constexpr int outputs = 13;
   static constexpr int cases = 128;
-  static constexpr Tolerance tolerance[outputs] = {
-      detail::position, detail::position, detail::position, detail::position, detail::duration,
-      detail::position, detail::position, detail::velocity, detail::velocity, {1e-5f, 1e-4f},
-      exact,            exact,            exact};
+  static constexpr Tolerance tolerance[outputs] = {detail::position,
+                                                   detail::position,
+                                                   detail::position,
+                                                   detail::position,
+                                                   detail::duration,
+                                                   detail::position,
+                                                   detail::position,
+                                                   detail::velocity,
+                                                   detail::velocity,
+                                                   {1e-5f, 1e-4f},
+                                                   exact,
+                                                   exact,
+                                                   exact};
 
   template <typename S>
   struct State {
@@ -167,8 +184,7 @@ struct CaptureController {
   static void run(State<S>& state, const S* in, S* out) noexcept {
     capstep::capture_step::Measurement<S> m;
     m.com_position = Eigen::Matrix<S, 2, 1>(in[8], in[9]);
-    const auto o = state.controller.update(S(0.01), m,
-                                           capstep::capture_step::Command<S>{in[0], in[1]});
+    const auto o = state.controller.update(S(0.01), m, capstep::capture_step::Command<S>{in[0], in[1]});
     out[0] = o.zmp.x();
     out[1] = o.zmp.y();
     out[2] = o.footstep.x();

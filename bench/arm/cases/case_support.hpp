@@ -46,8 +46,7 @@ inline constexpr Tolerance exact{0.0f, 0.0f};
 template <typename Scalar>
 inline bool within(Scalar got, Scalar expected, Tolerance tol) noexcept {
   if (!std::isfinite(got)) return false;
-  return std::fabs(got - expected) <=
-         Scalar(tol.absolute) + Scalar(tol.relative) * std::fabs(expected);
+  return std::fabs(got - expected) <= Scalar(tol.absolute) + Scalar(tol.relative) * std::fabs(expected);
 }
 
 /// |got - expected| in units of the tolerance (0 for an exact match, > 1 fails).

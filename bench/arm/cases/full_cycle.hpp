@@ -33,9 +33,9 @@ struct FullCycle {
   static constexpr int outputs = 17;
   static constexpr int cases = 128;
   static constexpr Tolerance angle{1e-4f, 0.0f};
-  static constexpr Tolerance tolerance[outputs] = {
-      angle, angle, angle, angle, angle, angle, angle, angle, angle,
-      angle, angle, angle, {1e-5f, 0.0f}, exact, exact, exact, exact};
+  static constexpr Tolerance tolerance[outputs] = {angle,         angle, angle, angle, angle, angle,
+                                                   angle,         angle, angle, angle, angle, angle,
+                                                   {1e-5f, 0.0f}, exact, exact, exact, exact};
 
   template <typename S>
   struct State {
@@ -57,14 +57,13 @@ struct FullCycle {
     using capstep::leg::Side;
     using V2 = Eigen::Matrix<S, 2, 1>;
     using V3 = kin::Vector3<S>;
-    const S hip_height = S(0.18);  // [m] hip centre above the support sole
+    const S hip_height = S(0.18);   // [m] hip centre above the support sole
     const S lift_height = S(0.03);  // [m] swing foot apex
 
     // 1. Controller (observer, balance, support exchange).
     cs::Measurement<S> m;
     m.com_position = V2(in[8], in[9]);
-    const cs::ControllerOutput<S> o =
-        state.controller.update(S(0.01), m, cs::Command<S>{in[0], in[1]});
+    const cs::ControllerOutput<S> o = state.controller.update(S(0.01), m, cs::Command<S>{in[0], in[1]});
     if (o.exchanged) state.swing_start = -o.last_step;
 
     // 2. Motion generation: the swing sole along the curves, both soles in the hip frame.
@@ -72,8 +71,7 @@ struct FullCycle {
     const S along = capstep::curves::sagittal(phase, S(2)).value;
     const S across = capstep::curves::quintic(phase).value;
     const S up = capstep::curves::push_lift(phase, S(0.2)).value;
-    const V2 swing = state.swing_start +
-                     (o.footstep - state.swing_start).cwiseProduct(V2(along, across));
+    const V2 swing = state.swing_start + (o.footstep - state.swing_start).cwiseProduct(V2(along, across));
     const V3 hip_in_support(o.com_estimate.position.x(), o.com_estimate.position.y(), hip_height);
     const kin::Transform<S> support_in_hip = kin::translation<S>(-hip_in_support);
     const kin::Transform<S> swing_in_hip =
@@ -81,10 +79,10 @@ struct FullCycle {
 
     // 3. Both legs' IK. support_side +1: the swing foot is the +y (left) one.
     const bool left_swings = o.support_side > S(0);
-    const auto left = capstep::leg::leg_ik(state.leg, Side::left,
-                                           left_swings ? swing_in_hip : support_in_hip);
-    const auto right = capstep::leg::leg_ik(state.leg, Side::right,
-                                            left_swings ? support_in_hip : swing_in_hip);
+    const auto left =
+        capstep::leg::leg_ik(state.leg, Side::left, left_swings ? swing_in_hip : support_in_hip);
+    const auto right =
+        capstep::leg::leg_ik(state.leg, Side::right, left_swings ? support_in_hip : swing_in_hip);
     for (int k = 0; k < 6; ++k) {
       out[k] = left.q(k);
       out[6 + k] = right.q(k);

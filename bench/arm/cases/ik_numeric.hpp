@@ -43,8 +43,8 @@ template <typename S>
 void prepare_numeric_leg(const S* in, NumericLeg<S>& leg) noexcept {
   using capstep::leg::Side;
   leg.tree = capstep::kinematics::KinematicTree<S, 6, 8>{};
-  const capstep::leg::LegFrames frames =
-      capstep::leg::add_leg(leg.tree, 0, capstep::leg::LegParameters<S>{}, in[0] > S(0) ? Side::left : Side::right);
+  const capstep::leg::LegFrames frames = capstep::leg::add_leg(leg.tree, 0, capstep::leg::LegParameters<S>{},
+                                                               in[0] > S(0) ? Side::left : Side::right);
   leg.stack = capstep::ik::TaskStack<S, 6, 1>{};
   (void)leg.stack.add(capstep::ik::pose_task<S>(frames.sole, 0, LegIk::pose(in)));
   leg.options.position_tolerance = S(1e-5);
@@ -55,7 +55,7 @@ void prepare_numeric_leg(const S* in, NumericLeg<S>& leg) noexcept {
 /// Side, target sole pose (13) from random walking angles, warm start (6) near them.
 inline void draw_numeric_leg(Rng& rng, double* in) noexcept {
   const double side = rng.uniform(0.0, 1.0) < 0.5 ? 1.0 : -1.0;
-  const double q[6] = {rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.4),  rng.uniform(-1.2, 0.4),
+  const double q[6] = {rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.4), rng.uniform(-1.2, 0.4),
                        rng.uniform(0.3, 2.0),  rng.uniform(-1.0, 0.8), rng.uniform(-0.4, 0.4)};
   in[0] = side;
   LegIk::sole_pose(q, side, in);
@@ -105,8 +105,8 @@ struct IkSolve : detail::NumericLegCase {
   static constexpr int outputs = 9;
   static constexpr int cases = 128;
   static constexpr Tolerance angle{5e-3f, 0.0f};
-  static constexpr Tolerance tolerance[outputs] = {angle, angle, angle, angle, angle, angle, exact,
-                                                   {1e-5f, 0.0f}, {1e-4f, 0.0f}};
+  static constexpr Tolerance tolerance[outputs] = {angle, angle, angle,         angle,        angle,
+                                                   angle, exact, {1e-5f, 0.0f}, {1e-4f, 0.0f}};
 
   template <typename S>
   static void run(State<S>& state, const S*, S* out) noexcept {

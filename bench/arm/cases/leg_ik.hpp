@@ -21,8 +21,8 @@ struct LegIk {
   static constexpr int outputs = 8;
   static constexpr int cases = 128;
   static constexpr Tolerance angle{2e-5f, 0.0f};
-  static constexpr Tolerance tolerance[outputs] = {angle, angle, angle, angle,      angle,
-                                                   angle, {1e-6f, 0.0f}, exact};
+  static constexpr Tolerance tolerance[outputs] = {angle, angle, angle,         angle,
+                                                   angle, angle, {1e-6f, 0.0f}, exact};
 
   template <typename S>
   static capstep::kinematics::Transform<S> pose(const S* in) noexcept {
@@ -49,8 +49,7 @@ struct LegIk {
     using namespace capstep::kinematics;
     const capstep::leg::LegParameters<double> p;
     const Vector3<double> hip(p.hip_in_root.x(), side * p.hip_in_root.y(), p.hip_in_root.z());
-    const Vector3<double> sole(p.sole_in_ankle.x(), side * p.sole_in_ankle.y(),
-                               p.sole_in_ankle.z());
+    const Vector3<double> sole(p.sole_in_ankle.x(), side * p.sole_in_ankle.y(), p.sole_in_ankle.z());
     const Matrix3<double> hip_rotation = rotation_z(q[0]) * rotation_x(q[1]) * rotation_y(q[2]);
     const Matrix3<double> shin_rotation = hip_rotation * rotation_y(q[3]);
     const Matrix3<double> foot_rotation = shin_rotation * rotation_y(q[4]) * rotation_x(q[5]);
@@ -65,7 +64,7 @@ struct LegIk {
 
   static bool draw(Rng& rng, double* in) noexcept {
     const double side = rng.uniform(0.0, 1.0) < 0.5 ? 1.0 : -1.0;
-    const double q[6] = {rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.4),  rng.uniform(-1.2, 0.4),
+    const double q[6] = {rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.4), rng.uniform(-1.2, 0.4),
                          rng.uniform(0.25, 2.0), rng.uniform(-1.0, 0.8), rng.uniform(-0.4, 0.4)};
     in[0] = side;
     sole_pose(q, side, in);

@@ -29,17 +29,15 @@ inline bool draw_inverse_time(Rng& rng, double* in, bool velocity_target) noexce
   const double u0 = in[1] - in[3], w0 = in[2] / C;
   const double target = velocity_target ? in[4] / C : in[4] - in[3];
   // Position: D = u*^2 - u0^2 + w0^2.  Velocity: D = w*^2 - w0^2 + u0^2.
-  const double D = velocity_target ? target * target - w0 * w0 + u0 * u0
-                                   : target * target - u0 * u0 + w0 * w0;
+  const double D =
+      velocity_target ? target * target - w0 * w0 + u0 * u0 : target * target - u0 * u0 + w0 * w0;
   const double S2 = target * target + u0 * u0 + w0 * w0;
   const double S = std::sqrt(S2);
-  return std::fabs(D) >= 0.01 * S2 && std::fabs(u0 + w0) >= 0.01 * S &&
-         std::fabs(u0 - w0) >= 0.01 * S;
+  return std::fabs(D) >= 0.01 * S2 && std::fabs(u0 + w0) >= 0.01 * S && std::fabs(u0 - w0) >= 0.01 * S;
 }
 
 template <typename S>
-inline void write_crossings(const capstep::lipm::Crossings<S>& c, bool velocity_target,
-                            S* out) noexcept {
+inline void write_crossings(const capstep::lipm::Crossings<S>& c, bool velocity_target, S* out) noexcept {
   out[0] = code<S>(c.status);
   for (int k = 0; k < 2; ++k) {
     out[1 + 3 * k] = flag<S>(c.root[k].exists);
@@ -55,19 +53,17 @@ struct LipmTimeToPosition {
   static constexpr int inputs = 5;
   static constexpr int outputs = 7;
   static constexpr int cases = 128;
-  static constexpr Tolerance tolerance[outputs] = {
-      exact, exact, {2e-5f, 1e-5f}, {2e-5f, 2e-5f}, exact, {2e-5f, 1e-5f}, {2e-5f, 2e-5f}};
+  static constexpr Tolerance tolerance[outputs] = {exact, exact,          {2e-5f, 1e-5f}, {2e-5f, 2e-5f},
+                                                   exact, {2e-5f, 1e-5f}, {2e-5f, 2e-5f}};
 
   template <typename S>
   static void run(const S* in, S* out) noexcept {
-    const auto c = capstep::lipm::time_to_position(
-        in[0], capstep::lipm::PendulumState<S>{in[1], in[2]}, in[3], in[4]);
+    const auto c =
+        capstep::lipm::time_to_position(in[0], capstep::lipm::PendulumState<S>{in[1], in[2]}, in[3], in[4]);
     detail::write_crossings(c, false, out);
   }
 
-  static bool draw(Rng& rng, double* in) noexcept {
-    return detail::draw_inverse_time(rng, in, false);
-  }
+  static bool draw(Rng& rng, double* in) noexcept { return detail::draw_inverse_time(rng, in, false); }
 };
 
 struct LipmTimeToVelocity {
@@ -75,19 +71,17 @@ struct LipmTimeToVelocity {
   static constexpr int inputs = 5;
   static constexpr int outputs = 7;
   static constexpr int cases = 128;
-  static constexpr Tolerance tolerance[outputs] = {
-      exact, exact, {2e-5f, 1e-5f}, {2e-6f, 2e-5f}, exact, {2e-5f, 1e-5f}, {2e-6f, 2e-5f}};
+  static constexpr Tolerance tolerance[outputs] = {exact, exact,          {2e-5f, 1e-5f}, {2e-6f, 2e-5f},
+                                                   exact, {2e-5f, 1e-5f}, {2e-6f, 2e-5f}};
 
   template <typename S>
   static void run(const S* in, S* out) noexcept {
-    const auto c = capstep::lipm::time_to_velocity(
-        in[0], capstep::lipm::PendulumState<S>{in[1], in[2]}, in[3], in[4]);
+    const auto c =
+        capstep::lipm::time_to_velocity(in[0], capstep::lipm::PendulumState<S>{in[1], in[2]}, in[3], in[4]);
     detail::write_crossings(c, true, out);
   }
 
-  static bool draw(Rng& rng, double* in) noexcept {
-    return detail::draw_inverse_time(rng, in, true);
-  }
+  static bool draw(Rng& rng, double* in) noexcept { return detail::draw_inverse_time(rng, in, true); }
 };
 
 }  // namespace capstep_fw

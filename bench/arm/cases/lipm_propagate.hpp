@@ -20,8 +20,8 @@ struct LipmPropagate {
 
   template <typename S>
   static void run(const S* in, S* out) noexcept {
-    const auto r = capstep::lipm::propagate(in[0], capstep::lipm::PendulumState<S>{in[1], in[2]},
-                                            in[3], in[4]);
+    const auto r =
+        capstep::lipm::propagate(in[0], capstep::lipm::PendulumState<S>{in[1], in[2]}, in[3], in[4]);
     out[0] = r.state.position;
     out[1] = r.state.velocity;
     out[2] = code<S>(r.status);

@@ -29,9 +29,8 @@ struct WalkerCycle {
   static constexpr int outputs = 16;
   static constexpr int cases = 64;
   static constexpr Tolerance angle{1e-4f, 0.0f};
-  static constexpr Tolerance tolerance[outputs] = {angle, angle, angle, angle, angle, angle,
-                                                   angle, angle, angle, angle, angle, angle,
-                                                   exact, exact, exact, exact};
+  static constexpr Tolerance tolerance[outputs] = {angle, angle, angle, angle, angle, angle, angle, angle,
+                                                   angle, angle, angle, angle, exact, exact, exact, exact};
 
   /// The DARwIn-OP-class gait limits with the gravity-load feed-forward on (MX-28-like kp).
   template <typename S>

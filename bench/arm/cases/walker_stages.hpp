@@ -128,12 +128,12 @@ struct WalkerMassModelFeedforward : detail::OnDarwinBody {
     params.stiffness = S(20);
     const int support = in[15] > S(0.5) ? 1 : 0;
     const kin::Vector3<S> load_up(in[12], in[13], S(1));  // per unit mass, over g
-    const auto ff = capstep::gait::gravity_feedforward(params, body.tree, poses, moments, q, load_up,
-                                                       body.frames[support].sole,
-                                                       body.frames[1 - support].sole, in[14]);
+    const auto ff =
+        capstep::gait::gravity_feedforward(params, body.tree, poses, moments, q, load_up,
+                                           body.frames[support].sole, body.frames[1 - support].sole, in[14]);
     for (int k = 0; k < 3; ++k) out[k] = com.com_in_reference(k);
     for (int k = 0; k < 12; ++k) out[3 + k] = ff.target(k) - q(k);
-    const capstep::Status status = fk != capstep::Status::ok         ? fk
+    const capstep::Status status = fk != capstep::Status::ok           ? fk
                                    : com.status != capstep::Status::ok ? com.status
                                                                        : ff.status;
     out[15] = code<S>(status);
@@ -155,7 +155,7 @@ struct WalkerMotion {
   static constexpr int outputs = 8;  // support, swing sole in the torso (3 + 3) [m], torso yaw [rad], status
   static constexpr int cases = 128;
   static constexpr Tolerance length{1e-5f, 0.0f};
-  static constexpr Tolerance tolerance[outputs] = {length, length, length, length,
+  static constexpr Tolerance tolerance[outputs] = {length, length, length,        length,
                                                    length, length, {2e-5f, 0.0f}, exact};
 
   template <typename S>

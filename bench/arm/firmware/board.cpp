@@ -21,13 +21,13 @@ int semihost(int operation, const void* argument) noexcept {
 inline volatile std::uint32_t& reg(std::uintptr_t address) noexcept {
   return *reinterpret_cast<volatile std::uint32_t*>(address);
 }
-constexpr std::uintptr_t syst_csr = 0xE000E010;   // SysTick control and status
-constexpr std::uintptr_t syst_rvr = 0xE000E014;   // SysTick reload value
-constexpr std::uintptr_t syst_cvr = 0xE000E018;   // SysTick current value (counts down)
-constexpr std::uintptr_t demcr = 0xE000EDFC;      // debug exception and monitor control
+constexpr std::uintptr_t syst_csr = 0xE000E010;  // SysTick control and status
+constexpr std::uintptr_t syst_rvr = 0xE000E014;  // SysTick reload value
+constexpr std::uintptr_t syst_cvr = 0xE000E018;  // SysTick current value (counts down)
+constexpr std::uintptr_t demcr = 0xE000EDFC;     // debug exception and monitor control
 constexpr std::uintptr_t dwt_ctrl = 0xE0001000;
 constexpr std::uintptr_t dwt_cyccnt = 0xE0001004;
-constexpr std::uintptr_t dwt_lar = 0xE0001FB0;    // lock access (Cortex-M7 needs the unlock)
+constexpr std::uintptr_t dwt_lar = 0xE0001FB0;  // lock access (Cortex-M7 needs the unlock)
 constexpr std::uint32_t demcr_trcena = 1u << 24;
 constexpr std::uint32_t dwt_ctrl_cyccntena = 1u << 0;
 constexpr std::uint32_t dwt_ctrl_nocyccnt = 1u << 25;
@@ -68,7 +68,7 @@ TimerSource timer_start() noexcept {
   source = TimerSource::systick;
   reg(syst_csr) = 0;
   reg(syst_rvr) = systick_mask;
-  reg(syst_cvr) = 0;  // any write clears the counter and COUNTFLAG
+  reg(syst_cvr) = 0;                                  // any write clears the counter and COUNTFLAG
   reg(syst_csr) = syst_enable | syst_clksource_core;  // no TICKINT: polled, never interrupts
   return source;
 }
@@ -78,9 +78,7 @@ std::uint32_t timer_now() noexcept {
   return systick_mask - (reg(syst_cvr) & systick_mask);  // counts down: flip to count up
 }
 
-std::uint32_t timer_mask() noexcept {
-  return source == TimerSource::dwt_cycles ? 0xFFFFFFFFu : systick_mask;
-}
+std::uint32_t timer_mask() noexcept { return source == TimerSource::dwt_cycles ? 0xFFFFFFFFu : systick_mask; }
 
 bool timer_wrapped() noexcept {
   if (source == TimerSource::dwt_cycles) return false;

@@ -14,8 +14,8 @@ struct Component {
   std::uint32_t outputs;
   void (*call)(std::uint32_t case_index, float* out) noexcept;  ///< the timed call
   void (*prepare)(std::uint32_t case_index) noexcept;  ///< untimed set-up of a stateful call, or null
-  const float* expected;                                       ///< [cases][outputs], host-computed
-  const Tolerance* tolerance;                                  ///< [outputs]
+  const float* expected;                               ///< [cases][outputs], host-computed
+  const Tolerance* tolerance;                          ///< [outputs]
 };
 
 /// Runs, checks and times every registered component; true if all results match (main.cpp).

@@ -30,9 +30,9 @@ using CaseCalls = Calls<Case>;
 
 static_assert(sizeof(capstep_fw_inputs) / sizeof(capstep_fw_inputs[0]) == Case::cases, "cases");
 
-__attribute__((section(".capstep_components"), used)) const capstep_fw::Component
-    capstep_fw_component = {Case::name,     Case::cases,         Case::outputs,
-                            CaseCalls::call, CaseCalls::prepare, &capstep_fw_expected[0][0],
-                            Case::tolerance};
+__attribute__((section(".capstep_components"), used)) const capstep_fw::Component capstep_fw_component = {
+    Case::name,      Case::cases,        Case::outputs,
+    CaseCalls::call, CaseCalls::prepare, &capstep_fw_expected[0][0],
+    Case::tolerance};
 
 }  // namespace

@@ -90,8 +90,18 @@ Check check(const capstep_fw::Component& c, const float* got) noexcept {
       if (ratio > result.worst_ratio) result.worst_ratio = ratio;
       if (!(ratio <= 1.0f)) {
         if (++result.failed <= 5) {
-          Line().text("  MISMATCH ").text(c.name).text(" case ").number(i).text(" output ")
-              .number(k).text(": got ").scientific(g).text(" expected ").scientific(e).print();
+          Line()
+              .text("  MISMATCH ")
+              .text(c.name)
+              .text(" case ")
+              .number(i)
+              .text(" output ")
+              .number(k)
+              .text(": got ")
+              .scientific(g)
+              .text(" expected ")
+              .scientific(e)
+              .print();
         }
       }
     }
@@ -117,18 +127,24 @@ void calibrate(capstep_fw::TimerSource source) noexcept {
   scale_num = 2ull * (n2 - n1);
   scale_den = t2 > t1 ? t2 - t1 : 1;
   line.text("timer: SysTick on the core clock (DWT does not count: QEMU). Calibration: ")
-      .number(scale_num).text(" instructions = ").number(scale_den).text(" ticks, 1 tick = ")
+      .number(scale_num)
+      .text(" instructions = ")
+      .number(scale_den)
+      .text(" ticks, 1 tick = ")
       .fixed(static_cast<float>(scale_num) / static_cast<float>(scale_den), 3)
       .text(" instructions")
       .print();
   // Under -icount shift=0 a tick is a whole number of instructions (1e9 / core clock), and the
   // calibration spans many ticks (25000 at QEMU's 25 MHz); without -icount it does neither.
   const std::uint64_t per_tick = (scale_num + scale_den / 2) / scale_den;
-  const std::uint64_t off = per_tick * scale_den > scale_num ? per_tick * scale_den - scale_num
-                                                              : scale_num - per_tick * scale_den;
+  const std::uint64_t off =
+      per_tick * scale_den > scale_num ? per_tick * scale_den - scale_num : scale_num - per_tick * scale_den;
   if (per_tick == 0 || off * 10000 > scale_num || scale_den < 1000) {
-    Line().text("WARNING: not a whole number of instructions per tick: run QEMU with "
-                "-icount shift=0, or the figures below are not instruction counts").print();
+    Line()
+        .text(
+            "WARNING: not a whole number of instructions per tick: run QEMU with "
+            "-icount shift=0, or the figures below are not instruction counts")
+        .print();
   }
 }
 
@@ -137,14 +153,25 @@ void calibrate(capstep_fw::TimerSource source) noexcept {
 bool capstep_fw::run_components() noexcept {
   const capstep_fw::TimerSource source = capstep_fw::timer_start();
   const bool cycles = source == capstep_fw::TimerSource::dwt_cycles;
-  Line().text("capstep_fw: capstep per-call cost, Scalar=float, ")
-      .text(CAPSTEP_FW_CPU).text(cycles ? ", unit: cycles" : ", unit: emulated instructions")
+  Line()
+      .text("capstep_fw: capstep per-call cost, Scalar=float, ")
+      .text(CAPSTEP_FW_CPU)
+      .text(cycles ? ", unit: cycles" : ", unit: emulated instructions")
       .print();
   calibrate(source);
 
   Line()
-      .text("component").pad_to(30).text("cases").pad_to(38).text(cycles ? "cycles" : " instr")
-      .pad_to(46).text("   min").pad_to(54).text("   max").pad_to(62).text("check   err/tol")
+      .text("component")
+      .pad_to(30)
+      .text("cases")
+      .pad_to(38)
+      .text(cycles ? "cycles" : " instr")
+      .pad_to(46)
+      .text("   min")
+      .pad_to(54)
+      .text("   max")
+      .pad_to(62)
+      .text("check   err/tol")
       .print();
 
   bool all_ok = true;
@@ -169,14 +196,27 @@ bool capstep_fw::run_components() noexcept {
     const bool ok = verdict.failed == 0 && !t.wrapped && !empty.wrapped;
     all_ok = all_ok && ok;
     Line line;
-    line.text(c->name).pad_to(30).right(5, c->cases).pad_to(38).right(6, mean).pad_to(46)
-        .right(6, fastest).pad_to(54).right(6, slowest).pad_to(62)
-        .text(ok ? "ok" : (t.wrapped ? "WRAPPED" : "FAILED")).pad_to(70)
+    line.text(c->name)
+        .pad_to(30)
+        .right(5, c->cases)
+        .pad_to(38)
+        .right(6, mean)
+        .pad_to(46)
+        .right(6, fastest)
+        .pad_to(54)
+        .right(6, slowest)
+        .pad_to(62)
+        .text(ok ? "ok" : (t.wrapped ? "WRAPPED" : "FAILED"))
+        .pad_to(70)
         .fixed(verdict.worst_ratio, 3);
     if (verdict.failed) line.text("  (").number(verdict.failed).text(" outputs out of tolerance)");
     line.print();
   }
-  Line().text("capstep_fw: ").number(count).text(" components, ")
-      .text(all_ok ? "all results match the host" : "FAILURES").print();
+  Line()
+      .text("capstep_fw: ")
+      .number(count)
+      .text(" components, ")
+      .text(all_ok ? "all results match the host" : "FAILURES")
+      .print();
   return all_ok;
 }

@@ -35,10 +35,10 @@ struct VectorTable {
 // ARMv7-M exceptions 1..15: reset, NMI, HardFault, MemManage, BusFault, UsageFault, 4 reserved,
 // SVCall, DebugMonitor, reserved, PendSV, SysTick (never enabled: the timer is polled).
 extern const VectorTable capstep_fw_vectors;
-__attribute__((section(".vectors"), used)) const VectorTable capstep_fw_vectors = {
-    &__stack_top,
-    {capstep_fw_reset, fault, fault, fault, fault, fault, nullptr, nullptr, nullptr, nullptr,
-     fault, fault, nullptr, fault, fault}};
+__attribute__((section(".vectors"), used))
+const VectorTable capstep_fw_vectors = {&__stack_top,
+                                        {capstep_fw_reset, fault, fault, fault, fault, fault, nullptr,
+                                         nullptr, nullptr, nullptr, fault, fault, nullptr, fault, fault}};
 
 extern "C" void capstep_fw_reset() noexcept {
   // Full access to CP10/CP11 (the FPU) before any floating-point instruction runs.

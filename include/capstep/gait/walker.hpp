@@ -1,7 +1,8 @@
 // The reference walker: capstep's components composed into one per-cycle update, joint angles and
 // IMU in, 12 joint targets out. Its stages, each in its own header:
 //
-//   measured q, IMU --estimate_com (com_estimator.hpp)--> CoM relative to the support sole
+//   measured q, valid mask --JointReadings (joint_readings.hpp)--> last valid q
+//   q, IMU --estimate_com (com_estimator.hpp)--> CoM relative to the support sole
 //   command --CommandFilter (command.hpp), StrideFeedback (stride_feedback.hpp)-->
 //   capture_step::Controller --ZMP, footstep, remaining time, phase-->
 //   generate_motion (motion.hpp) --sole poses in the torso frame--> LegSolver (leg_solver.hpp)
@@ -45,6 +46,7 @@
 #include "capstep/gait/com_estimator.hpp"
 #include "capstep/gait/command.hpp"
 #include "capstep/gait/gravity_feedforward.hpp"
+#include "capstep/gait/joint_readings.hpp"
 #include "capstep/gait/leg_solver.hpp"
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/state_machine.hpp"
@@ -58,9 +60,6 @@
 
 namespace capstep {
 namespace gait {
-
-/// WalkerInput::joint_valid with every joint's reading fresh.
-inline constexpr std::uint32_t all_joints_valid = (std::uint32_t(1) << walker_joints) - 1;
 
 template <typename Scalar>
 struct WalkerInput {
@@ -157,7 +156,6 @@ class Walker {
   }
 
   void stand_pose() noexcept;
-  void hold_readings(const WalkerInput<Scalar>& in, Scalar dt, WalkerOutput<Scalar>& out) noexcept;
   Vec2 measure(const Mat3& world_from_torso, int support) noexcept;
   MotionInput<Scalar> stepping_input(Scalar dt, const Vec2& measured, int measured_support,
                                      Scalar& support_share, WalkerOutput<Scalar>& out,
@@ -177,8 +175,7 @@ class Walker {
   LegSolver<Scalar> legs_{};
   capture_step::ControllerOutput<Scalar> step_{};
   JointVector<Scalar> targets_ = JointVector<Scalar>::Zero();
-  JointVector<Scalar> readings_ = JointVector<Scalar>::Zero();    ///< last valid joint readings [rad]
-  JointVector<Scalar> stale_time_ = JointVector<Scalar>::Zero();  ///< [s] since each was read
+  JointReadings<Scalar> readings_{};
   Scalar lambda_ = Scalar(1);
   Scalar swing_target_yaw_ = Scalar(0);
   GroundPose<Scalar> swing_start_{};
@@ -213,7 +210,7 @@ Walker<Scalar>::Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>
   F.max_lateral = std::min(F.max_lateral, params_.limits.max_velocity_y);
   states_.params = params_.states;
   stand_pose();
-  readings_ = targets_;  // until the first readings: the pose the walker starts from
+  readings_ = JointReadings<Scalar>(targets_);  // until the first readings: the start pose
 }
 
 template <typename Scalar>
@@ -223,7 +220,10 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
                   : gait_.status == Status::invalid_parameter ? Status::invalid_parameter
                                                               : Status::ok;
   const Scalar dt = std::isfinite(in.dt) && in.dt > Scalar(0) ? in.dt : Scalar(0);
-  hold_readings(in, dt, out);
+  const JointReadingsUpdate read =
+      readings_.update(in.joint_position, in.joint_valid, dt, params_.max_stale_time);
+  out.stale_joints = read.stale;
+  out.faulted_joints = read.faulted;
   if (dt == Scalar(0) || out.stale_joints != 0) status = Status::invalid_input;
   (void)filter_.update(in.command, dt > Scalar(0) ? dt : Scalar(1e-3));
 
@@ -332,26 +332,8 @@ void Walker<Scalar>::stand_pose() noexcept {
 }
 
 template <typename Scalar>
-void Walker<Scalar>::hold_readings(const WalkerInput<Scalar>& in, Scalar dt,
-                                   WalkerOutput<Scalar>& out) noexcept {
-  for (int i = 0; i < walker_joints; ++i) {
-    const std::uint32_t bit = std::uint32_t(1) << i;
-    if ((in.joint_valid & bit) != 0 && std::isfinite(in.joint_position[i])) {
-      readings_[i] = in.joint_position[i];
-      stale_time_[i] = Scalar(0);
-      continue;
-    }
-    stale_time_[i] += dt;
-    out.stale_joints |= bit;
-    // Half a cycle of slack: 0.05 s at 100 Hz is five missing cycles in float and in double;
-    // A NaN bound faults at once.
-    if (!(stale_time_[i] - Scalar(0.5) * dt <= params_.max_stale_time)) out.faulted_joints |= bit;
-  }
-}
-
-template <typename Scalar>
 typename Walker<Scalar>::Vec2 Walker<Scalar>::measure(const Mat3& world_from_torso, int support) noexcept {
-  const ComEstimate<Scalar> e = estimate_com(body_, readings_, world_from_torso, support);
+  const ComEstimate<Scalar> e = estimate_com(body_, readings_.readings(), world_from_torso, support);
   if (e.status != Status::ok) {
     tilt_error_.setZero();
     return e.com_in_support;  // NaN: the pendulum runs on without a measurement
