@@ -14,8 +14,11 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <capstep/sim/lipm_walk.hpp>
+
+#include "../plot_layout.hpp"
 
 namespace {
 
@@ -45,7 +48,11 @@ std::string json_number(double x) {
 
 struct CsvLog {
   std::ofstream* out;
+  std::vector<capstep_examples::TopViewPoint>* top_view;  // the plot's, or null
   void operator()(const CycleLog<double>& l) const {
+    if (top_view != nullptr) {
+      top_view->push_back({l.com.position.x(), l.com.position.y(), l.zmp.x(), l.zmp.y()});
+    }
     if (out == nullptr) return;
     const auto& o = *l.output;
     *out << l.time << ',' << l.com.position.x() << ',' << l.com.position.y() << ','
@@ -61,26 +68,37 @@ const char* kCsvHeader =
     "time,com_x,com_y,com_vx,com_vy,foot_x,foot_y,zmp_x,zmp_y,target_x,target_y,remaining_time,"
     "support_side,phase,exchanged,viability_margin,status\n";
 
-bool write_plot(const std::string& plot, const std::string& csv) {
+// Three panels: the top view with equal axes over the last 2 m of CoM path, then x and y over time
+// each on its own axis; the support foot is drawn first so the ZMP shows on it.
+bool write_plot(const std::string& plot, const std::string& csv,
+                const std::vector<capstep_examples::TopViewPoint>& top_view) {
+  using capstep_examples::plot_panel;
+  constexpr int width = 1400, height = 1300;
+  constexpr double view_top = 0.95, view_bottom = 0.65, view_path = 2.0;  // [m] of CoM path shown
+  constexpr double aspect =
+      (capstep_examples::kPlotRight - capstep_examples::kPlotLeft) * width / ((view_top - view_bottom) * height);
+  const auto view = capstep_examples::top_view_window(top_view, view_path, aspect, 0.05);
   const std::string script = plot + ".gp";
   std::ofstream gp(script);
   if (!gp) return false;
-  gp << "set terminal pngcairo size 1400,1000\n"
+  gp << "set terminal pngcairo size " << width << ',' << height << " noenhanced font ',11'\n"
      << "set output '" << plot << "'\n"
-     << "set termoption noenhanced\n"
      << "set datafile separator ','\n"
-     << "set key autotitle columnhead outside\n"
-     << "set multiplot layout 3,1 title 'capstep_lipm_walk: CoM, ZMP and footsteps'\n"
-     << "set xlabel 't [s]'; set ylabel 'x [m]'\n"
-     << "plot '" << csv << "' using 1:2 with lines lw 2 title 'CoM x', '' using 1:8 with lines "
-        "title 'ZMP x', '' using 1:6 with steps lw 2 title 'support foot x'\n"
-     << "set ylabel 'y [m]'\n"
-     << "plot '" << csv << "' using 1:3 with lines lw 2 title 'CoM y', '' using 1:9 with lines "
-        "title 'ZMP y', '' using 1:7 with steps lw 2 title 'support foot y'\n"
-     << "set xlabel 'x [m]'; set ylabel 'y [m]'; set size ratio -1\n"
-     << "plot '" << csv << "' using 2:3 with lines lw 2 title 'CoM (top view)', '' using "
-        "($15==1?$6:1/0):($15==1?$7:1/0) with points pt 5 ps 1.5 title 'footsteps', '' using 8:9 "
-        "with dots title 'ZMP'\n"
+     << "set key outside right top Left reverse\nset grid\nset multiplot\n"
+     << plot_panel(view_top, view_bottom) << "set title 'capstep_lipm_walk, top view, equal axes, "
+     << (view.whole_path ? "whole path" : "last " + json_number(view_path) + " m of CoM path") << "'\n"
+     << "set xlabel 'x [m]'; set ylabel 'y [m]'\n"
+     << "set xrange [" << view.x0 << ':' << view.x1 << "]; set yrange [" << view.y0 << ':' << view.y1 << "]\n"
+     << "plot '" << csv << "' every ::1 using 2:3 with lines lw 2 title 'CoM', '' every ::1 using 8:9 with points "
+        "pt 7 ps 0.4 title 'ZMP', '' every ::1 using ($15==1&&$13<0?$6:1/0):7 with points pt 5 ps 1.5 title "
+        "'left steps', '' every ::1 using ($15==1&&$13>0?$6:1/0):7 with points pt 4 ps 1.5 title 'right steps'\n"
+     << "set autoscale xy\nset xlabel 't [s]'\n"
+     << plot_panel(0.57, 0.37) << "set title 'forward: CoM, ZMP and support foot x'; set ylabel 'x [m]'\n"
+     << "plot '" << csv << "' every ::1 using 1:6 with steps lw 3 lc 3 title 'support foot x', '' every ::1 "
+        "using 1:8 with lines lc 2 title 'ZMP x', '' every ::1 using 1:2 with lines lw 2 lc 1 title 'CoM x'\n"
+     << plot_panel(0.29, 0.09) << "set title 'lateral: CoM, ZMP and support foot y'; set ylabel 'y [m]'\n"
+     << "plot '" << csv << "' every ::1 using 1:7 with steps lw 3 lc 3 title 'support foot y', '' every ::1 "
+        "using 1:9 with lines lc 2 title 'ZMP y', '' every ::1 using 1:3 with lines lw 2 lc 1 title 'CoM y'\n"
      << "unset multiplot\n";
   gp.close();
   const std::string cmd = "gnuplot '" + script + "'";
@@ -163,14 +181,16 @@ int main(int argc, char** argv) {
     if (!csv) { std::cerr << "capstep_lipm_walk: cannot write " << csv_path << '\n'; return 1; }
     csv << kCsvHeader;
   }
-  const WalkResult<double> r = capstep::sim::run_walk(cfg, CsvLog{csv.is_open() ? &csv : nullptr});
+  std::vector<capstep_examples::TopViewPoint> top_view;
+  const WalkResult<double> r = capstep::sim::run_walk(
+      cfg, CsvLog{csv.is_open() ? &csv : nullptr, plot_path.empty() ? nullptr : &top_view});
   csv.close();
   std::cout << "{\"fell\":" << (r.fell ? "true" : "false") << ",\"mean_vx\":" << json_number(r.mean_vx)
             << ",\"mean_vy\":" << json_number(r.mean_vy) << ",\"steps\":" << r.steps
             << ",\"recovered\":" << (r.recovered ? "true" : "false") << ",\"steps_to_recover\":"
             << (r.steps_to_recover >= 0 ? std::to_string(r.steps_to_recover) : std::string("null"))
             << "}\n";
-  if (!plot_path.empty() && !write_plot(plot_path, csv_path)) {
+  if (!plot_path.empty() && !write_plot(plot_path, csv_path, top_view)) {
     std::cerr << "capstep_lipm_walk: gnuplot failed (is gnuplot-nox installed?)\n";
     return 1;
   }

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../plot_layout.hpp"
 #include "gif.hpp"
 
 namespace capstep_sim {
@@ -98,6 +99,29 @@ bool write_csv(const std::string& path, const SimResult& result, const Robot& ro
   return static_cast<bool>(f);
 }
 
+namespace {
+
+using capstep_examples::plot_panel;
+
+constexpr int kPlotWidth = 1400, kPlotHeight = 1800;
+constexpr double kTopViewTop = 0.97, kTopViewBottom = 0.75;
+constexpr double kTopViewPath = 1.0;     // [m] of CoM path the top view shows, the latest
+constexpr double kTrackingWindow = 5.0;  // [s] of joint tracking shown, the latest
+
+capstep_examples::TopViewWindow top_view_window(const SimResult& result) {
+  std::vector<capstep_examples::TopViewPoint> points;
+  points.reserve(result.samples.size());
+  for (const Sample& s : result.samples) {
+    points.push_back({s.com.x(), s.com.y(), s.cop_valid ? s.cop.x() : NAN, s.cop_valid ? s.cop.y() : NAN});
+  }
+  constexpr double aspect = (capstep_examples::kPlotRight - capstep_examples::kPlotLeft) * kPlotWidth /
+                            ((kTopViewTop - kTopViewBottom) * kPlotHeight);
+  constexpr double pad = 0.05;  // [m] room for the footstep markers
+  return capstep_examples::top_view_window(points, kTopViewPath, aspect, pad);
+}
+
+}  // namespace
+
 bool write_plot(const std::string& path, const SimResult& result, const Robot& robot, std::string& error) {
   const std::string data = path + ".samples.dat", steps = path + ".steps.dat", script = path + ".gp";
   {
@@ -124,29 +148,44 @@ bool write_plot(const std::string& path, const SimResult& result, const Robot& r
   }
   auto joint_name = [&](int i) { return std::string(mj_id2name(robot.model, mjOBJ_JOINT, robot.joint(i).joint_id)); };
   // Columns of the samples file: 1 t, 2-4 CoM, 5-6 CoP, 7-8 roll pitch, then target/measured pairs
-  // of the left leg's joints from column 9.
-  auto tracking = [&](int joint) {
+  // of the left leg's joints from column 9. One colour per joint: target dashed, measured solid.
+  auto tracking = [&](int joint, int colour) {
     const int c = 9 + 2 * joint;
     std::ostringstream o;
-    o << "'" << data << "' u 1:" << c << " w l lw 2 t '" << joint_name(joint) << " target', '' u 1:" << c + 1
-      << " w l t '" << joint_name(joint) << " measured'";
+    o << "'" << data << "' u 1:" << c << " w l lw 2 dt 2 lc " << colour << " t '" << joint_name(joint)
+      << " target', '' u 1:" << c + 1 << " w l lc " << colour << " t '" << joint_name(joint) << " measured'";
     return o.str();
   };
+  const capstep_examples::TopViewWindow view = top_view_window(result);
+  const double end_time = result.samples.empty() ? 0 : result.samples.back().time;
+  const double tracking_from = std::max(0.0, end_time - kTrackingWindow);
   {
     std::ofstream s(script);
-    s << "set terminal png size 1400,1000 noenhanced\nset output '" << path << "'\nset multiplot layout 2,2\n"
-      << "set datafile missing 'NaN'\nset grid\n"
-      << "set title 'top view: CoM, measured CoP (ZMP), footsteps'\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
-      << "set size ratio -1\n"
-      << "plot '" << data << "' u 2:3 w l lw 2 t 'CoM', '' u 5:6 w d t 'CoP', '" << steps
+    s << "set terminal pngcairo size " << kPlotWidth << ',' << kPlotHeight << " noenhanced font ',11'\n"
+      << "set output '" << path << "'\nset multiplot\nset datafile missing 'NaN'\nset grid\n"
+      << "set key outside right top Left reverse\n"
+      << plot_panel(kTopViewTop, kTopViewBottom) << "set title 'top view, equal axes, "
+      << (view.whole_path ? "whole path" : "last " + number(kTopViewPath) + " m of CoM path")
+      << ": CoM, measured CoP (ZMP), footsteps'\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
+      << "set xrange [" << view.x0 << ':' << view.x1 << "]\nset yrange [" << view.y0 << ':' << view.y1 << "]\n"
+      << "plot '" << data << "' u 2:3 w l lw 2 t 'CoM', '' u 5:6 w p pt 7 ps 0.4 lc rgb '#8000a060' t 'CoP', '"
+      << steps
       << "' u 1:($3==0?$2:1/0) w p pt 5 ps 1.5 t 'left steps', '' u 1:($3==1?$2:1/0) w p pt 4 ps 1.5 t 'right steps'\n"
-      << "set size noratio\nset title 'CoM and CoP over time'\nset xlabel 't [s]'\nset ylabel '[m]'\n"
-      << "plot '" << data << "' u 1:2 w l lw 2 t 'CoM x', '' u 1:3 w l lw 2 t 'CoM y', '' u 1:5 w l t 'CoP x', '' u 1:6 w l t 'CoP y'\n"
-      << "set title 'joint tracking (left leg)'\nset ylabel '[rad]'\n"
-      << "plot " << tracking(hip_roll) << ", " << tracking(hip_pitch) << ", " << tracking(knee) << ", "
-      << tracking(ankle_pitch) << "\n"
-      << "set title 'CoM height and torso attitude'\nset ylabel '[m]'\nset y2label '[rad]'\nset y2tics\n"
-      << "plot '" << data << "' u 1:4 w l lw 2 t 'CoM z', '' u 1:7 axes x1y2 w l t 'roll', '' u 1:8 axes x1y2 w l t 'pitch'\n"
+      << "set autoscale xy\nset xrange [0:" << end_time << "]\nset xlabel 't [s]'\n"
+      << plot_panel(0.70, 0.59) << "set title 'forward: CoM and CoP x'\nset ylabel 'x [m]'\n"
+      << "plot '" << data << "' u 1:2 w l lw 2 t 'CoM x', '' u 1:5 w l t 'CoP x'\n"
+      << plot_panel(0.54, 0.43) << "set title 'lateral: CoM and CoP y'\nset ylabel 'y [m]'\n"
+      << "plot '" << data << "' u 1:3 w l lw 2 t 'CoM y', '' u 1:6 w l t 'CoP y'\n"
+      << plot_panel(0.38, 0.24) << "set title 'joint tracking, left leg, " << number(tracking_from)
+      << " to " << number(end_time) << " s: target dashed, measured solid'\nset ylabel 'angle [rad]'\n"
+      << "set xrange [" << tracking_from << ':' << end_time << "]\n"
+      << "plot " << tracking(hip_roll, 1) << ", " << tracking(hip_pitch, 2) << ", " << tracking(knee, 3) << ", "
+      << tracking(ankle_pitch, 4) << "\n"
+      << "set xrange [0:" << end_time << "]\n"
+      << plot_panel(0.19, 0.05) << "set title 'CoM height and torso attitude'\nset ylabel 'z [m]'\n"
+      << "set y2label 'angle [rad]'\nset y2tics\n"
+      << "plot '" << data << "' u 1:4 w l lw 2 t 'CoM z', '' u 1:7 axes x1y2 w l lw 0.7 t 'roll', "
+      << "'' u 1:8 axes x1y2 w l lw 0.7 t 'pitch'\n"
       << "unset multiplot\n";
   }
   const std::string command = "gnuplot '" + script + "' 2>&1";

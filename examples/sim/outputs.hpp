@@ -20,8 +20,9 @@ std::string metrics_json(const Metrics& metrics, const char* source_name,
 /// leg joint's target, measured angle and torque (named after the MJCF joints).
 bool write_csv(const std::string& path, const SimResult& result, const Robot& robot);
 
-/// A PNG (gnuplot-nox): top view of CoM, CoP and footsteps; CoM and CoP over time; joint
-/// tracking of the left leg's pitch and roll joints; CoM height and torso attitude.
+/// A PNG (gnuplot-nox), one column of panels with the legends outside: the top view of CoM, CoP
+/// and footsteps (equal axes, the last 1 m of CoM path); CoM and CoP x over time; the same for y;
+/// tracking of the left leg's pitch and roll joints over the last 5 s; CoM height and torso attitude.
 bool write_plot(const std::string& path, const SimResult& result, const Robot& robot, std::string& error);
 
 /// An animated GIF: side view (x-z) and front view (y-z) stick figures following the robot.

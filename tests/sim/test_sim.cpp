@@ -1,6 +1,7 @@
 // The MuJoCo harness (examples/sim): model loading and kinematic extraction, the closed-form leg
 // geometry of the placeholder sources against MuJoCo's forward kinematics, standing and
-// open-loop stepping runs, fall detection, and the GIF encoder against an independent decoder.
+// open-loop stepping runs, fall detection, the GIF encoder against an independent decoder, and the
+// plot's top-view window.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -17,6 +18,7 @@
 #include "capstep/gait/body_model.hpp"
 #include "random.hpp"
 
+#include "../plot_layout.hpp"
 #include "gif.hpp"
 #include "joint_sources.hpp"
 #include "leg_geometry.hpp"
@@ -493,4 +495,30 @@ TEST_CASE("GIF file: header, looping, frames and trailer", "[sim]") {
   }
   CHECK(images == 3);
   CHECK(looping);
+}
+
+TEST_CASE("plot top view: an equal-axes box over the latest stretch of CoM path", "[sim][plot]") {
+  using capstep_examples::top_view_window;
+  constexpr double aspect = 3, pad = 0.05;
+  // A straight 3 m walk along x, the CoP 0.04 m to either side of the CoM, unknown now and then.
+  std::vector<capstep_examples::TopViewPoint> walk;
+  for (int k = 0; k <= 3000; ++k) {
+    const double x = k * 0.001, side = k / 250 % 2 == 0 ? 1 : -1;
+    walk.push_back({x, 0, x, k % 10 == 0 ? NAN : 0.04 * side});
+  }
+  const auto view = top_view_window(walk, 1.0, aspect, pad);
+  CHECK_FALSE(view.whole_path);
+  CHECK((view.x1 - view.x0) == Approx(aspect * (view.y1 - view.y0)));  // the panel's shape: equal axes fill it
+  CHECK(view.x1 == Approx(3 + pad).margin(0.01));
+  CHECK(view.x0 == Approx(2 - pad).margin(0.01));  // the last 1 m, not the start
+  CHECK(view.y0 < -0.04 - pad * 0.99);             // the CoP fits, the unknown one skipped
+  CHECK(view.y1 > 0.04 + pad * 0.99);
+  // A short walk: all of it.
+  walk.resize(200);
+  const auto short_view = top_view_window(walk, 1.0, aspect, pad);
+  CHECK(short_view.whole_path);
+  CHECK((short_view.x1 - short_view.x0) == Approx(aspect * (short_view.y1 - short_view.y0)));
+  CHECK(short_view.x0 < -pad * 0.99);
+  CHECK(short_view.x1 > 0.199 + pad * 0.99);
+  CHECK(top_view_window({}, 1.0, aspect, pad).x1 == Approx(aspect * pad));
 }
