@@ -7,7 +7,7 @@
 #     and (part of 1) compiles every public header alone with -fno-exceptions -fno-rtti,
 #  4. fuzzes the Dynamixel packet parser with libFuzzer (clang) for a bounded time,
 #  5. installs the package and builds a downstream find_package(capstep) project against it.
-# Before all: the headers, tests and benchmarks are formatted as .clang-format says (clang-format 14).
+# Before all: the C++ sources are formatted as .clang-format says (clang-format 14).
 set -euo pipefail
 SECONDS=0
 cd "$(dirname "$0")/.."
@@ -18,8 +18,8 @@ capstep_install_deps $CAPSTEP_DEPS_CORE $CAPSTEP_DEPS_TEST
 jobs=$(nproc)
 step() { printf '\n=== capstep: %s (at %d s) ===\n' "$*" "$SECONDS"; }
 
-step "format of include/, tests/, bench/ (.clang-format)"
-find include tests bench \( -name '*.hpp' -o -name '*.cpp' -o -name '*.inl' \) -print0 |
+step "format of include/, tests/, bench/, examples/ (.clang-format)"
+find include tests bench examples \( -name '*.hpp' -o -name '*.cpp' -o -name '*.inl' \) -print0 |
   xargs -0 clang-format-14 --dry-run -Werror
 
 step "build (dev)"

@@ -55,12 +55,11 @@ struct CsvLog {
     }
     if (out == nullptr) return;
     const auto& o = *l.output;
-    *out << l.time << ',' << l.com.position.x() << ',' << l.com.position.y() << ','
-         << l.com.velocity.x() << ',' << l.com.velocity.y() << ',' << l.foot.x() << ',' << l.foot.y()
-         << ',' << l.zmp.x() << ',' << l.zmp.y() << ',' << l.footstep.x() << ',' << l.footstep.y()
-         << ',' << o.remaining_time << ',' << o.support_side << ',' << o.phase << ','
-         << (o.exchanged ? 1 : 0) << ',' << o.viability.margin << ',' << capstep::to_string(o.status)
-         << '\n';
+    *out << l.time << ',' << l.com.position.x() << ',' << l.com.position.y() << ',' << l.com.velocity.x()
+         << ',' << l.com.velocity.y() << ',' << l.foot.x() << ',' << l.foot.y() << ',' << l.zmp.x() << ','
+         << l.zmp.y() << ',' << l.footstep.x() << ',' << l.footstep.y() << ',' << o.remaining_time << ','
+         << o.support_side << ',' << o.phase << ',' << (o.exchanged ? 1 : 0) << ',' << o.viability.margin
+         << ',' << capstep::to_string(o.status) << '\n';
   }
 };
 
@@ -75,8 +74,8 @@ bool write_plot(const std::string& plot, const std::string& csv,
   using capstep_examples::plot_panel;
   constexpr int width = 1400, height = 1300;
   constexpr double view_top = 0.95, view_bottom = 0.65, view_path = 2.0;  // [m] of CoM path shown
-  constexpr double aspect =
-      (capstep_examples::kPlotRight - capstep_examples::kPlotLeft) * width / ((view_top - view_bottom) * height);
+  constexpr double aspect = (capstep_examples::kPlotRight - capstep_examples::kPlotLeft) * width /
+                            ((view_top - view_bottom) * height);
   const auto view = capstep_examples::top_view_window(top_view, view_path, aspect, 0.05);
   const std::string script = plot + ".gp";
   std::ofstream gp(script);
@@ -89,15 +88,19 @@ bool write_plot(const std::string& plot, const std::string& csv,
      << (view.whole_path ? "whole path" : "last " + json_number(view_path) + " m of CoM path") << "'\n"
      << "set xlabel 'x [m]'; set ylabel 'y [m]'\n"
      << "set xrange [" << view.x0 << ':' << view.x1 << "]; set yrange [" << view.y0 << ':' << view.y1 << "]\n"
-     << "plot '" << csv << "' every ::1 using 2:3 with lines lw 2 title 'CoM', '' every ::1 using 8:9 with points "
+     << "plot '" << csv
+     << "' every ::1 using 2:3 with lines lw 2 title 'CoM', '' every ::1 using 8:9 with points "
         "pt 7 ps 0.4 title 'ZMP', '' every ::1 using ($15==1&&$13<0?$6:1/0):7 with points pt 5 ps 1.5 title "
-        "'left steps', '' every ::1 using ($15==1&&$13>0?$6:1/0):7 with points pt 4 ps 1.5 title 'right steps'\n"
+        "'left steps', '' every ::1 using ($15==1&&$13>0?$6:1/0):7 with points pt 4 ps 1.5 title 'right "
+        "steps'\n"
      << "set autoscale xy\nset xlabel 't [s]'\n"
      << plot_panel(0.57, 0.37) << "set title 'forward: CoM, ZMP and support foot x'; set ylabel 'x [m]'\n"
-     << "plot '" << csv << "' every ::1 using 1:6 with steps lw 3 lc 3 title 'support foot x', '' every ::1 "
+     << "plot '" << csv
+     << "' every ::1 using 1:6 with steps lw 3 lc 3 title 'support foot x', '' every ::1 "
         "using 1:8 with lines lc 2 title 'ZMP x', '' every ::1 using 1:2 with lines lw 2 lc 1 title 'CoM x'\n"
      << plot_panel(0.29, 0.09) << "set title 'lateral: CoM, ZMP and support foot y'; set ylabel 'y [m]'\n"
-     << "plot '" << csv << "' every ::1 using 1:7 with steps lw 3 lc 3 title 'support foot y', '' every ::1 "
+     << "plot '" << csv
+     << "' every ::1 using 1:7 with steps lw 3 lc 3 title 'support foot y', '' every ::1 "
         "using 1:9 with lines lc 2 title 'ZMP y', '' every ::1 using 1:3 with lines lw 2 lc 1 title 'CoM y'\n"
      << "unset multiplot\n";
   gp.close();
@@ -116,9 +119,8 @@ int sweep(const WalkConfig<double>& base) {
     const double on = capstep::sim::max_recoverable_push(cfg, angle);
     cfg.balance = false;
     const double off = capstep::sim::max_recoverable_push(cfg, angle);
-    std::cout << (d ? "," : "") << "{\"direction_deg\":" << d * 45
-              << ",\"max_push_on\":" << json_number(on) << ",\"max_push_off\":" << json_number(off)
-              << "}";
+    std::cout << (d ? "," : "") << "{\"direction_deg\":" << d * 45 << ",\"max_push_on\":" << json_number(on)
+              << ",\"max_push_off\":" << json_number(off) << "}";
   }
   std::cout << "]}\n";
   return 0;
@@ -139,32 +141,58 @@ int main(int argc, char** argv) {
       }
     };
     double v = 0;
-    if (arg == "--vx") { value(v); cfg.command.vx = v; }
-    else if (arg == "--vy") { value(v); cfg.command.vy = v; }
-    else if (arg == "--duration") { value(v); cfg.duration = v; }
-    else if (arg == "--rate") { value(v); cfg.rate = v; }
-    else if (arg == "--noise") { value(v); cfg.noise = v; }
-    else if (arg == "--observer-bw") { value(v); cfg.observer_bandwidth = v; }
-    else if (arg == "--min-step-time") { value(v); cfg.limits.min_step_time = v; }
-    else if (arg == "--seed") { value(v); cfg.seed = static_cast<std::uint64_t>(v); }
-    else if (arg == "--balance" && i + 1 < argc) {
+    if (arg == "--vx") {
+      value(v);
+      cfg.command.vx = v;
+    } else if (arg == "--vy") {
+      value(v);
+      cfg.command.vy = v;
+    } else if (arg == "--duration") {
+      value(v);
+      cfg.duration = v;
+    } else if (arg == "--rate") {
+      value(v);
+      cfg.rate = v;
+    } else if (arg == "--noise") {
+      value(v);
+      cfg.noise = v;
+    } else if (arg == "--observer-bw") {
+      value(v);
+      cfg.observer_bandwidth = v;
+    } else if (arg == "--min-step-time") {
+      value(v);
+      cfg.limits.min_step_time = v;
+    } else if (arg == "--seed") {
+      value(v);
+      cfg.seed = static_cast<std::uint64_t>(v);
+    } else if (arg == "--balance" && i + 1 < argc) {
       const std::string b = argv[++i];
-      if (b != "on" && b != "off") { usage(); return 2; }
+      if (b != "on" && b != "off") {
+        usage();
+        return 2;
+      }
       cfg.balance = b == "on";
     } else if (arg == "--push" && i + 1 < argc) {
       double t = 0, dvx = 0, dvy = 0;
       char extra = 0;
       if (std::sscanf(argv[++i], "%lf:%lf:%lf%c", &t, &dvx, &dvy, &extra) != 3 ||
           !cfg.add_push(t, dvx, dvy)) {
-        std::cerr << "capstep_lipm_walk: --push T:DVX:DVY (at most " << capstep::sim::max_pushes
-                  << ")\n";
+        std::cerr << "capstep_lipm_walk: --push T:DVX:DVY (at most " << capstep::sim::max_pushes << ")\n";
         return 2;
       }
-    } else if (arg == "--csv" && i + 1 < argc) { csv_path = argv[++i]; }
-    else if (arg == "--plot" && i + 1 < argc) { plot_path = argv[++i]; }
-    else if (arg == "--sweep") { do_sweep = true; }
-    else if (arg == "--help" || arg == "-h") { usage(); return 0; }
-    else { usage(); return 2; }
+    } else if (arg == "--csv" && i + 1 < argc) {
+      csv_path = argv[++i];
+    } else if (arg == "--plot" && i + 1 < argc) {
+      plot_path = argv[++i];
+    } else if (arg == "--sweep") {
+      do_sweep = true;
+    } else if (arg == "--help" || arg == "-h") {
+      usage();
+      return 0;
+    } else {
+      usage();
+      return 2;
+    }
   }
   if (!(cfg.rate >= 1 && cfg.rate <= 10000) || !(cfg.duration > 0) || !(cfg.noise >= 0) ||
       !(cfg.limits.min_step_time >= 0 && cfg.limits.min_step_time <= 1)) {
@@ -178,7 +206,10 @@ int main(int argc, char** argv) {
   std::ofstream csv;
   if (!csv_path.empty()) {
     csv.open(csv_path);
-    if (!csv) { std::cerr << "capstep_lipm_walk: cannot write " << csv_path << '\n'; return 1; }
+    if (!csv) {
+      std::cerr << "capstep_lipm_walk: cannot write " << csv_path << '\n';
+      return 1;
+    }
     csv << kCsvHeader;
   }
   std::vector<capstep_examples::TopViewPoint> top_view;
@@ -188,8 +219,7 @@ int main(int argc, char** argv) {
   std::cout << "{\"fell\":" << (r.fell ? "true" : "false") << ",\"mean_vx\":" << json_number(r.mean_vx)
             << ",\"mean_vy\":" << json_number(r.mean_vy) << ",\"steps\":" << r.steps
             << ",\"recovered\":" << (r.recovered ? "true" : "false") << ",\"steps_to_recover\":"
-            << (r.steps_to_recover >= 0 ? std::to_string(r.steps_to_recover) : std::string("null"))
-            << "}\n";
+            << (r.steps_to_recover >= 0 ? std::to_string(r.steps_to_recover) : std::string("null")) << "}\n";
   if (!plot_path.empty() && !write_plot(plot_path, csv_path, top_view)) {
     std::cerr << "capstep_lipm_walk: gnuplot failed (is gnuplot-nox installed?)\n";
     return 1;

@@ -8,14 +8,14 @@
 int main() {
   // --8<-- [readme-snippet]
   using namespace capstep;
-  kinematics::KinematicTree<double, 12, 15> body;                 // 12 joints, 15 frames, root = torso
-  const leg::LegParametersd legs;                                  // hip 0.037 m, thigh/shin 0.093 m, sole 0.0335 m
+  kinematics::KinematicTree<double, 12, 15> body;  // 12 joints, 15 frames, root = torso
+  const leg::LegParametersd legs;                  // hip 0.037 m, thigh/shin 0.093 m, sole 0.0335 m
   const leg::LegFrames left = leg::add_leg(body, 0, legs, leg::Side::left);
   const leg::LegFrames right = leg::add_leg(body, 0, legs, leg::Side::right);
 
   const kinematics::Transform<double> torso_from_sole{
       kinematics::rotation_z(0.1), kinematics::Vector3<double>(0.03, 0.037, -0.18)};  // [m]
-  const auto analytic = leg::leg_ik(legs, leg::Side::left, torso_from_sole);  // closed form
+  const auto analytic = leg::leg_ik(legs, leg::Side::left, torso_from_sole);          // closed form
 
   ik::TaskStack<double, 12, 4> stack;
   (void)stack.add(ik::pose_task<double>(left.sole, 0, torso_from_sole, /*priority=*/0));
@@ -26,11 +26,11 @@ int main() {
   const auto numeric = solver.solve(body, stack, q);                         // numeric
   // --8<-- [readme-snippet]
   const Eigen::Matrix<double, 6, 1> q_left = q.segment<6>(left.first_joint);
-  std::printf("analytic %s: knee %.4f rad\nnumeric  %s in %d iterations: knee %.4f rad, "
-              "|error| %.1e m\nmax |difference| %.2e rad\n",
-              to_string(analytic.status), analytic.q[leg::knee], to_string(numeric.status),
-              numeric.iterations, q_left[leg::knee], numeric.position_error,
-              (analytic.q - q_left).cwiseAbs().maxCoeff());
+  std::printf(
+      "analytic %s: knee %.4f rad\nnumeric  %s in %d iterations: knee %.4f rad, "
+      "|error| %.1e m\nmax |difference| %.2e rad\n",
+      to_string(analytic.status), analytic.q[leg::knee], to_string(numeric.status), numeric.iterations,
+      q_left[leg::knee], numeric.position_error, (analytic.q - q_left).cwiseAbs().maxCoeff());
   const bool agree = (analytic.q - q_left).cwiseAbs().maxCoeff() < 1e-5;
   return analytic.status == Status::ok && numeric.status == Status::ok && agree ? 0 : 1;
 }

@@ -98,7 +98,8 @@ bool GifWriter::open(const std::string& path, int width, int height, const std::
   close();
   int bits = 1;
   while ((1u << bits) < palette.size()) ++bits;
-  if (palette.size() != (1u << bits) || bits > 8 || width <= 0 || height <= 0 || width > 65535 || height > 65535)
+  if (palette.size() != (1u << bits) || bits > 8 || width <= 0 || height <= 0 || width > 65535 ||
+      height > 65535)
     return false;
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) return false;
@@ -112,8 +113,8 @@ bool GifWriter::open(const std::string& path, int width, int height, const std::
   std::fputc(0, file_);                                      // background colour
   std::fputc(0, file_);                                      // pixel aspect ratio
   for (const Colour& c : palette) std::fwrite(c.data(), 1, 3, file_);
-  const unsigned char loop[] = {0x21, 0xFF, 0x0B, 'N', 'E', 'T', 'S', 'C', 'A', 'P', 'E', '2', '.', '0',
-                                0x03, 0x01, 0x00, 0x00, 0x00};
+  const unsigned char loop[] = {0x21, 0xFF, 0x0B, 'N', 'E',  'T',  'S',  'C',  'A', 'P',
+                                'E',  '2',  '.',  '0', 0x03, 0x01, 0x00, 0x00, 0x00};
   std::fwrite(loop, 1, sizeof loop, file_);
   ok_ = true;
   return true;
@@ -121,8 +122,14 @@ bool GifWriter::open(const std::string& path, int width, int height, const std::
 
 bool GifWriter::add_frame(const Canvas& frame, int delay_cs) {
   if (file_ == nullptr || frame.width != width_ || frame.height != height_) return false;
-  const unsigned char control[] = {0x21, 0xF9, 0x04, 0x00, static_cast<unsigned char>(delay_cs & 0xFF),
-                                   static_cast<unsigned char>((delay_cs >> 8) & 0xFF), 0x00, 0x00};
+  const unsigned char control[] = {0x21,
+                                   0xF9,
+                                   0x04,
+                                   0x00,
+                                   static_cast<unsigned char>(delay_cs & 0xFF),
+                                   static_cast<unsigned char>((delay_cs >> 8) & 0xFF),
+                                   0x00,
+                                   0x00};
   std::fwrite(control, 1, sizeof control, file_);
   std::fputc(0x2C, file_);  // image descriptor: full frame, no local colour table
   put16(0);

@@ -12,7 +12,8 @@ namespace capstep_sim {
 
 /// An indexed-colour image.
 struct Canvas {
-  Canvas(int w, int h, std::uint8_t background) : width(w), height(h), pixels(static_cast<std::size_t>(w) * h, background) {}
+  Canvas(int w, int h, std::uint8_t background)
+      : width(w), height(h), pixels(static_cast<std::size_t>(w) * h, background) {}
   void set(int x, int y, std::uint8_t colour) {
     if (x >= 0 && y >= 0 && x < width && y < height) pixels[static_cast<std::size_t>(y) * width + x] = colour;
   }

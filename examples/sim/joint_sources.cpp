@@ -34,7 +34,8 @@ bool joint_targets_for(const LegLayout& layout, const FootPlacement& feet, Joint
 
 StandingSource::StandingSource(const LegLayout& layout, double hip_height) noexcept {
   FootPlacement feet;
-  for (int side = 0; side < 2; ++side) feet.sole_from_hip[side] = sole_under_hip(layout.legs[side], hip_height);
+  for (int side = 0; side < 2; ++side)
+    feet.sole_from_hip[side] = sole_under_hip(layout.legs[side], hip_height);
   (void)joint_targets_for(layout, feet, pose_);
 }
 
@@ -45,7 +46,8 @@ void StandingSource::update(double, const SensorFrame&, const Command&, JointVec
 OpenLoopGait::OpenLoopGait(const LegLayout& layout, const OpenLoopGaitParams& params) noexcept
     : layout_(layout), params_(params) {
   if (!(params_.hip_height > 0)) {
-    params_.hip_height = 0.92 * std::min(stretched_length(layout.legs[left]), stretched_length(layout.legs[right]));
+    params_.hip_height =
+        0.92 * std::min(stretched_length(layout.legs[left]), stretched_length(layout.legs[right]));
   }
 }
 
@@ -55,8 +57,8 @@ FootPlacement OpenLoopGait::placement(double t, const Command& command) const no
   const double ramp = std::clamp(t / p.ramp_time, 0.0, 1.0);
   const double steps = t / T;
   const long n = static_cast<long>(std::floor(steps));
-  const double phase = steps - static_cast<double>(n);          // 0..1 within the step
-  const int support = (n % 2 == 0) ? left : right;                // left supports the first step
+  const double phase = steps - static_cast<double>(n);  // 0..1 within the step
+  const int support = (n % 2 == 0) ? left : right;      // left supports the first step
   // Swing progress: 0 before the double-support window ends, 1 after the next one starts.
   const double ds = p.double_support;
   const double swing = std::clamp((phase - ds) / (1 - 2 * ds), 0.0, 1.0);
@@ -91,7 +93,8 @@ FootPlacement OpenLoopGait::placement(double t, const Command& command) const no
   return feet;
 }
 
-void OpenLoopGait::update(double dt, const SensorFrame&, const Command& command, JointVector& targets) noexcept {
+void OpenLoopGait::update(double dt, const SensorFrame&, const Command& command,
+                          JointVector& targets) noexcept {
   (void)joint_targets_for(layout_, placement(time_, command), targets);
   time_ += dt;
 }

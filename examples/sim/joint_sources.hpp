@@ -20,9 +20,9 @@ namespace capstep_sim {
 
 /// What the controller sees each cycle (possibly with noise added by the harness).
 struct SensorFrame {
-  double time = 0;                            ///< [s] since the start of the run
-  JointVector joint_position{};               ///< [rad]
-  JointVector joint_velocity{};               ///< [rad/s]
+  double time = 0;                                  ///< [s] since the start of the run
+  JointVector joint_position{};                     ///< [rad]
+  JointVector joint_velocity{};                     ///< [rad/s]
   Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   ///< [rad/s] IMU frame
   Eigen::Vector3d accel = Eigen::Vector3d::Zero();  ///< [m/s^2] IMU frame (specific force)
   Eigen::Quaterniond world_from_imu = Eigen::Quaterniond::Identity();

@@ -41,7 +41,8 @@ inline LegAngles leg_angles_for_sole(const LegDimensions& dim, const Eigen::Vect
   LegAngles out;
   const double c = std::cos(yaw), s = std::sin(yaw);
   const Eigen::Vector3d offset = dim.sole_in_ankle;
-  const Eigen::Vector3d offset_turned(c * offset.x() - s * offset.y(), s * offset.x() + c * offset.y(), offset.z());
+  const Eigen::Vector3d offset_turned(c * offset.x() - s * offset.y(), s * offset.x() + c * offset.y(),
+                                      offset.z());
   const Eigen::Vector3d a = sole_from_hip - offset_turned;
   const Eigen::Vector3d p(c * a.x() + s * a.y(), -s * a.x() + c * a.y(), a.z());
   const double L1 = dim.thigh, L2 = dim.shin;

@@ -12,7 +12,8 @@
 // The joint targets come from capstep's walker (gait/walker.hpp, the default) or from a placeholder
 // source: `standing` (closed-form leg geometry) or `open_loop` (sinusoidal stepping without
 // feedback, to validate the model); --balance has no effect on those. --servo-correction on wraps
-// any source in the servo-lag target correction of thesis 5.3.2 (off by default). --set overrides one walker parameter (walker_source.hpp lists them).
+// any source in the servo-lag target correction of thesis 5.3.2 (off by default). --set
+// overrides one walker parameter (walker_source.hpp lists them).
 // --schedule changes the command during the run; the JSON then has each segment's mean velocity
 // (after a settling window, simulation.hpp). A command beyond the walker's limits is reported
 // (stderr, JSON command_clamped) and walked clamped, as the walker clamps it.
@@ -111,7 +112,8 @@ std::vector<ScheduleEntry> parse_schedule(const std::string& text) {
       usage("--schedule entry " + std::to_string(k + 1) + " '" + entry + "': " + why);
     };
     const std::vector<std::string> fields = split(entry, ':');
-    if (fields.size() != 4) fail("takes T:VX:VY:VYAW (s, m/s, m/s, rad/s), got " + std::to_string(fields.size()) + " fields");
+    if (fields.size() != 4)
+      fail("takes T:VX:VY:VYAW (s, m/s, m/s, rad/s), got " + std::to_string(fields.size()) + " fields");
     const char* names[4] = {"T", "VX", "VY", "VYAW"};
     double v[4];
     for (int f = 0; f < 4; ++f) {
@@ -161,7 +163,9 @@ Options parse(int argc, char** argv) {
               " joint names (space- or comma-separated), got " + std::to_string(names.size()));
       std::copy(names.begin(), names.end(), o.leg_joints.begin());
     } else if (a == "--vx" || a == "--vy" || a == "--vyaw") {
-      double& v = a == "--vx" ? o.config.command.vx : a == "--vy" ? o.config.command.vy : o.config.command.vyaw;
+      double& v = a == "--vx"   ? o.config.command.vx
+                  : a == "--vy" ? o.config.command.vy
+                                : o.config.command.vyaw;
       v = parse_number(value(i), a.c_str());
       single_command = true;
     } else if (a == "--schedule") {
@@ -215,7 +219,8 @@ Options parse(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       std::exit(0);
     } else {
-      usage((a.rfind("-", 0) == 0 ? "unknown option " : "unexpected argument ") + a + " (--help lists the options)");
+      usage((a.rfind("-", 0) == 0 ? "unknown option " : "unexpected argument ") + a +
+            " (--help lists the options)");
     }
   }
   if (single_command && !o.config.schedule.empty())
@@ -272,11 +277,12 @@ double max_impulse(const Options& o, Robot& robot, double direction_deg) {
 /// noise for seeds 1..N; a run passes when it does not fall and each commanded component's mean
 /// velocity is within 15% of the command. Prints a Markdown table; exit status 0 when all pass.
 int walk_table(const Options& o, Robot& robot) {
-  const Command commands[] = {{0.1, 0, 0},   {0.2, 0, 0},   {-0.1, 0, 0},  {-0.15, 0, 0}, {0, 0.05, 0},
-                              {0, -0.05, 0}, {0, 0, 0.4},   {0, 0, -0.4},  {0.15, 0, 0.3}};
-  std::printf("%s\n\n| command vx vy vyaw | seed | fell [s] | mean vx | mean vy | mean vyaw | worst error | pass |\n"
-              "| --- | --- | --- | --- | --- | --- | --- | --- |\n",
-              o.model.substr(o.model.find_last_of('/') + 1).c_str());
+  const Command commands[] = {{0.1, 0, 0},   {0.2, 0, 0}, {-0.1, 0, 0}, {-0.15, 0, 0}, {0, 0.05, 0},
+                              {0, -0.05, 0}, {0, 0, 0.4}, {0, 0, -0.4}, {0.15, 0, 0.3}};
+  std::printf(
+      "%s\n\n| command vx vy vyaw | seed | fell [s] | mean vx | mean vy | mean vyaw | worst error | pass |\n"
+      "| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+      o.model.substr(o.model.find_last_of('/') + 1).c_str());
   int runs = 0, passed = 0;
   for (const Command& c : commands) {
     for (int seed = 0; seed <= o.table_seeds; ++seed) {
@@ -293,13 +299,15 @@ int walk_table(const Options& o, Robot& robot) {
       double worst = 0;  // largest relative error of a commanded component
       const double pairs[3][2] = {{c.vx, seg.mean_vx}, {c.vy, seg.mean_vy}, {c.vyaw, seg.mean_vyaw}};
       for (const auto& pr : pairs)
-        if (pr[0] != 0) worst = std::max(worst, std::isfinite(pr[1]) ? std::fabs(pr[1] - pr[0]) / std::fabs(pr[0]) : 1e9);
+        if (pr[0] != 0)
+          worst = std::max(worst, std::isfinite(pr[1]) ? std::fabs(pr[1] - pr[0]) / std::fabs(pr[0]) : 1e9);
       const bool pass = !m.fell && worst <= 0.15;
       ++runs;
       passed += pass ? 1 : 0;
       std::printf("| %g %g %g | %s | %s | %.3f | %.3f | %.3f | %.0f%% | %s |\n", c.vx, c.vy, c.vyaw,
-                  seed > 0 ? std::to_string(seed).c_str() : "-", m.fell ? format_number(m.time_to_fall).c_str() : "-",
-                  seg.mean_vx, seg.mean_vy, seg.mean_vyaw, 100 * std::min(worst, 9.99), pass ? "yes" : "**no**");
+                  seed > 0 ? std::to_string(seed).c_str() : "-",
+                  m.fell ? format_number(m.time_to_fall).c_str() : "-", seg.mean_vx, seg.mean_vy,
+                  seg.mean_vyaw, 100 * std::min(worst, 9.99), pass ? "yes" : "**no**");
       std::fflush(stdout);
     }
   }
@@ -325,9 +333,10 @@ int main(int argc, char** argv) {
                    describe_geometry_issue(side, dim.geometry).c_str());
       continue;
     }
-    std::fprintf(stderr, "capstep_sim: %s; the placeholder sources need the closed-form leg: hip axes meeting "
-                         "in one point and ankle axes in another within 1 mm, joint axes along the torso's x/y/z "
-                         "at the zero pose\n",
+    std::fprintf(stderr,
+                 "capstep_sim: %s; the placeholder sources need the closed-form leg: hip axes meeting "
+                 "in one point and ankle axes in another within 1 mm, joint axes along the torso's x/y/z "
+                 "at the zero pose\n",
                  describe_geometry_issue(side, dim.geometry).c_str());
     return 1;
   }
@@ -343,10 +352,11 @@ int main(int argc, char** argv) {
       on.balance = true;
       off.balance = false;
       const double i_on = max_impulse(on, robot, direction), i_off = max_impulse(off, robot, direction);
-      std::fprintf(stderr, "direction %5.1f deg: max impulse %.3f N*s (balance on), %.3f N*s (off)\n", direction,
-                   i_on, i_off);
+      std::fprintf(stderr, "direction %5.1f deg: max impulse %.3f N*s (balance on), %.3f N*s (off)\n",
+                   direction, i_on, i_off);
       char item[160];
-      std::snprintf(item, sizeof item, "%s{\"direction_deg\":%g,\"max_impulse_on\":%.4g,\"max_impulse_off\":%.4g}",
+      std::snprintf(item, sizeof item,
+                    "%s{\"direction_deg\":%g,\"max_impulse_on\":%.4g,\"max_impulse_off\":%.4g}",
                     k == 0 ? "" : ",", direction, i_on, i_off);
       out += item;
     }
@@ -367,9 +377,10 @@ int main(int argc, char** argv) {
     clamps.push_back(source->command_clamps(entry.command));
     for (const CommandClamp& c : clamps.back()) {
       const char* unit = std::strcmp(c.component, "vyaw") == 0 ? "rad/s" : "m/s";
-      std::fprintf(stderr, "capstep_sim: command %s %g %s%s clamped to %g %s (%s)\n", c.component, c.commanded, unit,
-                   schedule.size() > 1 ? (" from " + format_number(entry.start) + " s").c_str() : "", c.used, unit,
-                   c.limit);
+      std::fprintf(stderr, "capstep_sim: command %s %g %s%s clamped to %g %s (%s)\n", c.component,
+                   c.commanded, unit,
+                   schedule.size() > 1 ? (" from " + format_number(entry.start) + " s").c_str() : "", c.used,
+                   unit, c.limit);
     }
   }
   const SimResult result = run_simulation(robot, driver, o.config);
@@ -378,8 +389,8 @@ int main(int argc, char** argv) {
                "simulated %.2f s in %.2f s wall (x%.1f); fell %s; mean vx %.3f vy %.3f m/s, vyaw %.3f rad/s; "
                "CoM height %.4f [%.4f, %.4f] m; saturation %.1f%%; foot slip %.4f m/s\n",
                m.simulated, m.wall, m.wall > 0 ? m.simulated / m.wall : 0.0, m.fell ? "yes" : "no", m.mean_vx,
-               m.mean_vy, m.mean_vyaw, m.com_height_mean, m.com_height_min, m.com_height_max, 100 * m.saturation,
-               m.foot_slip);
+               m.mean_vy, m.mean_vyaw, m.com_height_mean, m.com_height_min, m.com_height_max,
+               100 * m.saturation, m.foot_slip);
   int status = 0;
   if (!o.csv.empty() && !write_csv(o.csv, result, robot)) {
     std::fprintf(stderr, "capstep_sim: cannot write %s\n", o.csv.c_str());
@@ -395,7 +406,9 @@ int main(int argc, char** argv) {
   }
   if (schedule.size() > 1) {
     for (const SegmentMetrics& seg : m.segments)
-      std::fprintf(stderr, "segment %.2f-%.2f s: command vx %g vy %g vyaw %g; mean from %.2f s: vx %.3f vy %.3f m/s, vyaw %.3f rad/s\n",
+      std::fprintf(stderr,
+                   "segment %.2f-%.2f s: command vx %g vy %g vyaw %g; mean from %.2f s: vx %.3f vy %.3f m/s, "
+                   "vyaw %.3f rad/s\n",
                    seg.start, seg.end, seg.command.vx, seg.command.vy, seg.command.vyaw, seg.measured_from,
                    seg.mean_vx, seg.mean_vy, seg.mean_vyaw);
   }

@@ -32,7 +32,8 @@ std::string metrics_json(const Metrics& m, const char* source_name,
     << ",\"mean_vyaw\":" << number(m.mean_vyaw) << ",\"source\":\"" << source_name << "\""
     << ",\"simulated_s\":" << number(m.simulated) << ",\"wall_s\":" << number(m.wall)
     << ",\"realtime_factor\":" << number(m.wall > 0 ? m.simulated / m.wall : 0)
-    << ",\"com_height_mean\":" << number(m.com_height_mean) << ",\"com_height_min\":" << number(m.com_height_min)
+    << ",\"com_height_mean\":" << number(m.com_height_mean)
+    << ",\"com_height_min\":" << number(m.com_height_min)
     << ",\"com_height_max\":" << number(m.com_height_max) << ",\"saturation\":" << number(m.saturation)
     << ",\"foot_slip\":" << number(m.foot_slip) << ",\"tracking_rms\":" << number(m.tracking_rms)
     << ",\"footsteps\":" << m.footsteps;
@@ -46,7 +47,8 @@ std::string metrics_json(const Metrics& m, const char* source_name,
       clamped = true;
     }
   }
-  o << ",\"command_clamped\":" << (clamped ? "true" : "false") << ",\"command_clamps\":[" << list.str() << "]";
+  o << ",\"command_clamped\":" << (clamped ? "true" : "false") << ",\"command_clamps\":[" << list.str()
+    << "]";
   o << ",\"segments\":[";
   for (std::size_t k = 0; k < m.segments.size(); ++k) {
     const SegmentMetrics& s = m.segments[k];
@@ -146,7 +148,9 @@ bool write_plot(const std::string& path, const SimResult& result, const Robot& r
       return false;
     }
   }
-  auto joint_name = [&](int i) { return std::string(mj_id2name(robot.model, mjOBJ_JOINT, robot.joint(i).joint_id)); };
+  auto joint_name = [&](int i) {
+    return std::string(mj_id2name(robot.model, mjOBJ_JOINT, robot.joint(i).joint_id));
+  };
   // Columns of the samples file: 1 t, 2-4 CoM, 5-6 CoP, 7-8 roll pitch, then target/measured pairs
   // of the left leg's joints from column 9. One colour per joint: target dashed, measured solid.
   auto tracking = [&](int joint, int colour) {
@@ -167,20 +171,22 @@ bool write_plot(const std::string& path, const SimResult& result, const Robot& r
       << plot_panel(kTopViewTop, kTopViewBottom) << "set title 'top view, equal axes, "
       << (view.whole_path ? "whole path" : "last " + number(kTopViewPath) + " m of CoM path")
       << ": CoM, measured CoP (ZMP), footsteps'\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
-      << "set xrange [" << view.x0 << ':' << view.x1 << "]\nset yrange [" << view.y0 << ':' << view.y1 << "]\n"
-      << "plot '" << data << "' u 2:3 w l lw 2 t 'CoM', '' u 5:6 w p pt 7 ps 0.4 lc rgb '#8000a060' t 'CoP', '"
-      << steps
-      << "' u 1:($3==0?$2:1/0) w p pt 5 ps 1.5 t 'left steps', '' u 1:($3==1?$2:1/0) w p pt 4 ps 1.5 t 'right steps'\n"
+      << "set xrange [" << view.x0 << ':' << view.x1 << "]\nset yrange [" << view.y0 << ':' << view.y1
+      << "]\n"
+      << "plot '" << data
+      << "' u 2:3 w l lw 2 t 'CoM', '' u 5:6 w p pt 7 ps 0.4 lc rgb '#8000a060' t 'CoP', '" << steps
+      << "' u 1:($3==0?$2:1/0) w p pt 5 ps 1.5 t 'left steps', '' u 1:($3==1?$2:1/0) w p pt 4 ps 1.5 t "
+         "'right steps'\n"
       << "set autoscale xy\nset xrange [0:" << end_time << "]\nset xlabel 't [s]'\n"
       << plot_panel(0.70, 0.59) << "set title 'forward: CoM and CoP x'\nset ylabel 'x [m]'\n"
       << "plot '" << data << "' u 1:2 w l lw 2 t 'CoM x', '' u 1:5 w l t 'CoP x'\n"
       << plot_panel(0.54, 0.43) << "set title 'lateral: CoM and CoP y'\nset ylabel 'y [m]'\n"
       << "plot '" << data << "' u 1:3 w l lw 2 t 'CoM y', '' u 1:6 w l t 'CoP y'\n"
-      << plot_panel(0.38, 0.24) << "set title 'joint tracking, left leg, " << number(tracking_from)
-      << " to " << number(end_time) << " s: target dashed, measured solid'\nset ylabel 'angle [rad]'\n"
+      << plot_panel(0.38, 0.24) << "set title 'joint tracking, left leg, " << number(tracking_from) << " to "
+      << number(end_time) << " s: target dashed, measured solid'\nset ylabel 'angle [rad]'\n"
       << "set xrange [" << tracking_from << ':' << end_time << "]\n"
-      << "plot " << tracking(hip_roll, 1) << ", " << tracking(hip_pitch, 2) << ", " << tracking(knee, 3) << ", "
-      << tracking(ankle_pitch, 4) << "\n"
+      << "plot " << tracking(hip_roll, 1) << ", " << tracking(hip_pitch, 2) << ", " << tracking(knee, 3)
+      << ", " << tracking(ankle_pitch, 4) << "\n"
       << "set xrange [0:" << end_time << "]\n"
       << plot_panel(0.19, 0.05) << "set title 'CoM height and torso attitude'\nset ylabel 'z [m]'\n"
       << "set y2label 'angle [rad]'\nset y2tics\n"
@@ -202,8 +208,9 @@ bool write_plot(const std::string& path, const SimResult& result, const Robot& r
 
 bool write_gif(const std::string& path, const SimResult& result, double frame_rate) {
   enum : std::uint8_t { white, black, grey, red, blue, green, orange, light };
-  const std::vector<GifWriter::Colour> palette = {{255, 255, 255}, {20, 20, 20},  {120, 120, 120}, {210, 40, 40},
-                                                  {40, 80, 220},   {30, 160, 60}, {240, 140, 0},   {225, 225, 225}};
+  const std::vector<GifWriter::Colour> palette = {{255, 255, 255}, {20, 20, 20},   {120, 120, 120},
+                                                  {210, 40, 40},   {40, 80, 220},  {30, 160, 60},
+                                                  {240, 140, 0},   {225, 225, 225}};
   constexpr int panel = 260, height = 260, ground = height - 24;
   constexpr double scale = 420;  // [px/m]
   GifWriter gif;

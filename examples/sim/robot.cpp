@@ -24,8 +24,10 @@ bool is_collision_geom(const mjModel* m, int geom) {
 }  // namespace
 
 std::string leg_joint_label(int side, int joint) {
-  static const char* const names[kJointsPerLeg] = {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"};
-  return std::string(side == left ? "left " : "right ") + (joint >= 0 && joint < kJointsPerLeg ? names[joint] : "?");
+  static const char* const names[kJointsPerLeg] = {"hip_yaw", "hip_roll",    "hip_pitch",
+                                                   "knee",    "ankle_pitch", "ankle_roll"};
+  return std::string(side == left ? "left " : "right ") +
+         (joint >= 0 && joint < kJointsPerLeg ? names[joint] : "?");
 }
 
 std::string describe_geometry_issue(int side, const capstep::robot::LegGeometryCheck<double>& g) {
@@ -39,8 +41,8 @@ std::string describe_geometry_issue(int side, const capstep::robot::LegGeometryC
       std::snprintf(text, sizeof text, "%s: zero or non-finite joint axis", who.c_str());
       break;
     case LegGeometryIssue::not_aligned:
-      std::snprintf(text, sizeof text, "%s: axis %.2f deg off the torso's x/y/z at the zero pose", who.c_str(),
-                    g.miss * 180 / M_PI);
+      std::snprintf(text, sizeof text, "%s: axis %.2f deg off the torso's x/y/z at the zero pose",
+                    who.c_str(), g.miss * 180 / M_PI);
       break;
     case LegGeometryIssue::axes_miss:
       std::snprintf(text, sizeof text, "%s axis misses the %s axis by %.2f mm (tolerance 1 mm)", who.c_str(),
@@ -86,7 +88,8 @@ void Robot::build_description(const mjModel* m) {
     const Leg& leg = legs[side];
     for (int k = 0; k < kJointsPerLeg; ++k) {
       const JointInfo& j = leg.joints[k];
-      d.leg_axes[side].joint[k] = {j.anchor_in_torso, double(leg.dimensions.geometry.axis_sign[k]) * j.axis_in_torso};
+      d.leg_axes[side].joint[k] = {j.anchor_in_torso,
+                                   double(leg.dimensions.geometry.axis_sign[k]) * j.axis_in_torso};
     }
     d.sole_in_torso[side] = leg.dimensions.ankle_in_torso + leg.dimensions.sole_in_ankle;
   }
@@ -224,10 +227,9 @@ bool Robot::load(const std::string& model_path, const std::array<std::string, kL
                                   m->actuator_biasprm[mjNBIAS * a + 1] < 0;
       if (!position_servo) continue;
       info.actuator_id = a;
-      info.force_limit = m->actuator_forcelimited[a]
-                             ? std::max(std::fabs(m->actuator_forcerange[2 * a]),
-                                        std::fabs(m->actuator_forcerange[2 * a + 1]))
-                             : std::numeric_limits<double>::infinity();
+      info.force_limit = m->actuator_forcelimited[a] ? std::max(std::fabs(m->actuator_forcerange[2 * a]),
+                                                                std::fabs(m->actuator_forcerange[2 * a + 1]))
+                                                     : std::numeric_limits<double>::infinity();
     }
     if (info.actuator_id < 0) {
       error = "leg joint '" + names[index] + "' has no position actuator";
@@ -313,7 +315,8 @@ bool Robot::load(const std::string& model_path, const std::array<std::string, kL
 
     LegDimensions& dim = leg.dimensions;
     capstep::robot::LegAxes<double> axes;
-    for (int k = 0; k < kJointsPerLeg; ++k) axes.joint[k] = {leg.joints[k].anchor_in_torso, leg.joints[k].axis_in_torso};
+    for (int k = 0; k < kJointsPerLeg; ++k)
+      axes.joint[k] = {leg.joints[k].anchor_in_torso, leg.joints[k].axis_in_torso};
     dim.geometry = capstep::robot::check_leg_geometry(axes);
     dim.closed_form_layout = dim.geometry.status == capstep::Status::ok;
     dim.hip_in_torso = dim.geometry.hip_centre;
@@ -327,7 +330,8 @@ bool Robot::load(const std::string& model_path, const std::array<std::string, kL
   for (int g = 0; g < m->ngeom; ++g) {
     const int b = m->geom_bodyid[g];
     if (!is_collision_geom(m, g) || !is_descendant(m, b, torso_body)) continue;
-    if (is_descendant(m, b, legs[left].sole.foot_body_id) || is_descendant(m, b, legs[right].sole.foot_body_id))
+    if (is_descendant(m, b, legs[left].sole.foot_body_id) ||
+        is_descendant(m, b, legs[right].sole.foot_body_id))
       continue;
     nonfoot_geoms.push_back(g);
   }

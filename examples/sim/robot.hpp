@@ -28,23 +28,23 @@ enum Side : int { left = 0, right = 1 };
 /// One leg joint as found in the MJCF, in the frames MuJoCo uses.
 struct JointInfo {
   int joint_id = -1;
-  int body_id = -1;      ///< the body the joint moves
+  int body_id = -1;  ///< the body the joint moves
   int qpos_adr = -1;
   int dof_adr = -1;
-  int actuator_id = -1;  ///< the position actuator driving this joint
-  double force_limit = 0;                        ///< [N*m] actuator forcerange (max |.|)
-  double range_lower = 0, range_upper = 0;       ///< [rad] joint range (when limited)
+  int actuator_id = -1;                     ///< the position actuator driving this joint
+  double force_limit = 0;                   ///< [N*m] actuator forcerange (max |.|)
+  double range_lower = 0, range_upper = 0;  ///< [rad] joint range (when limited)
   bool limited = false;
   Eigen::Vector3d axis_in_body = Eigen::Vector3d::Zero();    ///< unit joint axis, body frame
   Eigen::Vector3d anchor_in_body = Eigen::Vector3d::Zero();  ///< joint position, body frame [m]
   Eigen::Vector3d body_in_parent = Eigen::Vector3d::Zero();  ///< body origin in parent [m]
   Eigen::Quaterniond parent_from_body = Eigen::Quaterniond::Identity();
-  double mass = 0;                                           ///< body mass [kg]
-  Eigen::Vector3d com_in_body = Eigen::Vector3d::Zero();     ///< body CoM [m]
-  Eigen::Vector3d inertia_diag = Eigen::Vector3d::Zero();    ///< principal inertia [kg*m^2]
+  double mass = 0;                                         ///< body mass [kg]
+  Eigen::Vector3d com_in_body = Eigen::Vector3d::Zero();   ///< body CoM [m]
+  Eigen::Vector3d inertia_diag = Eigen::Vector3d::Zero();  ///< principal inertia [kg*m^2]
   Eigen::Quaterniond body_from_inertia = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d axis_in_torso = Eigen::Vector3d::Zero();   ///< axis at the zero pose
-  Eigen::Vector3d anchor_in_torso = Eigen::Vector3d::Zero(); ///< anchor at the zero pose [m]
+  Eigen::Vector3d axis_in_torso = Eigen::Vector3d::Zero();    ///< axis at the zero pose
+  Eigen::Vector3d anchor_in_torso = Eigen::Vector3d::Zero();  ///< anchor at the zero pose [m]
 };
 
 /// The sole of one foot: the bottom face of the foot's lowest collision box.
@@ -53,7 +53,7 @@ struct Sole {
   int foot_body_id = -1;                                     ///< body of the ankle roll joint
   Eigen::Vector3d centre_in_foot = Eigen::Vector3d::Zero();  ///< bottom face centre [m]
   Eigen::Matrix3d foot_from_sole = Eigen::Matrix3d::Identity();
-  Eigen::Vector2d half_size = Eigen::Vector2d::Zero();       ///< sole half length, width [m]
+  Eigen::Vector2d half_size = Eigen::Vector2d::Zero();  ///< sole half length, width [m]
 };
 
 /// Leg dimensions at the zero pose, in the torso frame, for closed-form leg geometry: measured
@@ -61,10 +61,10 @@ struct Sole {
 struct LegDimensions {
   Eigen::Vector3d hip_in_torso = Eigen::Vector3d::Zero();    ///< hip centre (hip axes' closest point) [m]
   Eigen::Vector3d ankle_in_torso = Eigen::Vector3d::Zero();  ///< ankle centre (ankle axes' closest point) [m]
-  double thigh = 0;          ///< hip to knee [m]
-  double shin = 0;           ///< knee to ankle [m]
-  double ankle_to_sole = 0;  ///< ankle to sole plane, vertical [m]
-  Eigen::Vector3d sole_in_ankle = Eigen::Vector3d::Zero();  ///< sole centre - ankle, torso axes
+  double thigh = 0;                                          ///< hip to knee [m]
+  double shin = 0;                                           ///< knee to ankle [m]
+  double ankle_to_sole = 0;                                  ///< ankle to sole plane, vertical [m]
+  Eigen::Vector3d sole_in_ankle = Eigen::Vector3d::Zero();   ///< sole centre - ankle, torso axes
   /// The check of the leg's axes (1 mm, 1 mrad); its axis_sign holds each joint's sign against
   /// the canonical axis, its issue/joint/miss what is wrong when not ok.
   capstep::robot::LegGeometryCheck<double> geometry{};
@@ -98,14 +98,14 @@ class Robot {
   int torso_qpos_adr = -1;  ///< its 7 qpos (position, quaternion w x y z)
   int torso_dof_adr = -1;
   std::array<Leg, 2> legs;
-  double total_mass = 0;    ///< [kg]
-  int imu_site = -1;        ///< site of the gyro (-1: derive IMU readings from the torso body)
+  double total_mass = 0;  ///< [kg]
+  int imu_site = -1;      ///< site of the gyro (-1: derive IMU readings from the torso body)
   int gyro_adr = -1, accel_adr = -1, quat_adr = -1;  ///< sensordata addresses (-1: missing)
-  std::vector<double> qpos_initial;  ///< the model's qpos0, held by joints other than the legs
-  std::vector<int> foot_geoms;       ///< every collision geom on either foot subtree
-  std::vector<int> nonfoot_geoms;    ///< the robot's other collision geoms (fall contact)
+  std::vector<double> qpos_initial;            ///< the model's qpos0, held by joints other than the legs
+  std::vector<int> foot_geoms;                 ///< every collision geom on either foot subtree
+  std::vector<int> nonfoot_geoms;              ///< the robot's other collision geoms (fall contact)
   std::vector<Eigen::Vector3d> body_com_zero;  ///< each body's CoM at the zero pose, torso frame [m]
-  std::vector<int> robot_bodies;     ///< bodies of the robot (the torso's subtree)
+  std::vector<int> robot_bodies;               ///< bodies of the robot (the torso's subtree)
   Eigen::Quaterniond torso_from_imu = Eigen::Quaterniond::Identity();  ///< IMU site in the torso
   /// The robot as capstep sees it, from the MJCF: each leg joint's axis sign (from the geometry
   /// check), zero offset (the joint's ref, qpos0), limits (joint range within the actuator's
@@ -114,7 +114,9 @@ class Robot {
   capstep::robot::RobotDescription<double> description{};
 
   /// Joint index (0..11) -> JointInfo.
-  const JointInfo& joint(int index) const { return legs[index / kJointsPerLeg].joints[index % kJointsPerLeg]; }
+  const JointInfo& joint(int index) const {
+    return legs[index / kJointsPerLeg].joints[index % kJointsPerLeg];
+  }
 
  private:
   void build_description(const mjModel* m);

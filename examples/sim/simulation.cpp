@@ -31,15 +31,20 @@ double torso_top(const mjModel* m, int torso) {
 }
 
 struct FootContact {
-  double force = 0;                                 ///< normal force [N]
+  double force = 0;                                  ///< normal force [N]
   Eigen::Vector3d moment = Eigen::Vector3d::Zero();  ///< sum of force * contact position
 };
 
 class Loop {
  public:
   Loop(Robot& robot, JointTargetSource& source, const SimConfig& config)
-      : robot_(robot), m_(robot.model), d_(robot.data), source_(source), config_(config),
-        rng_(config.seed), gauss_(0.0, 1.0) {}
+      : robot_(robot),
+        m_(robot.model),
+        d_(robot.data),
+        source_(source),
+        config_(config),
+        rng_(config.seed),
+        gauss_(0.0, 1.0) {}
 
   SimResult run() {
     place_robot();
@@ -179,9 +184,11 @@ class Loop {
       seg.mean_vy = mean.y();
       seg.mean_vyaw = mean.z();
     }
-    M.saturation = servo_samples > 0 ? static_cast<double>(saturated) / static_cast<double>(servo_samples) : 0;
+    M.saturation =
+        servo_samples > 0 ? static_cast<double>(saturated) / static_cast<double>(servo_samples) : 0;
     M.foot_slip = slip_time > 0 ? slip_distance / slip_time : 0;
-    M.tracking_rms = tracking_samples > 0 ? std::sqrt(tracking_sq / static_cast<double>(tracking_samples)) : 0;
+    M.tracking_rms =
+        tracking_samples > 0 ? std::sqrt(tracking_sq / static_cast<double>(tracking_samples)) : 0;
     M.footsteps = static_cast<int>(result.footsteps.size());
     return result;
   }
@@ -221,7 +228,8 @@ class Loop {
   }
   Eigen::Vector3d sole_world(int side) const {
     const Sole& sole = robot_.legs[side].sole;
-    return to_vec3(d_->xpos + 3 * sole.foot_body_id) + to_mat3(d_->xmat + 9 * sole.foot_body_id) * sole.centre_in_foot;
+    return to_vec3(d_->xpos + 3 * sole.foot_body_id) +
+           to_mat3(d_->xmat + 9 * sole.foot_body_id) * sole.centre_in_foot;
   }
 
   double noise(double sigma) { return config_.noise ? sigma * gauss_(rng_) : 0.0; }
@@ -237,10 +245,12 @@ class Loop {
     }
     const int b = robot_.torso_body;
     const Eigen::Matrix3d R = to_mat3(d_->xmat + 9 * b);
-    s.gyro = robot_.gyro_adr >= 0 ? to_vec3(d_->sensordata + robot_.gyro_adr)
-                                  : Eigen::Vector3d(R.transpose() * to_vec3(d_->qvel + robot_.torso_dof_adr + 3));
-    s.accel = robot_.accel_adr >= 0 ? to_vec3(d_->sensordata + robot_.accel_adr)
-                                    : Eigen::Vector3d(R.transpose() * Eigen::Vector3d(0, 0, -m_->opt.gravity[2]));
+    s.gyro = robot_.gyro_adr >= 0
+                 ? to_vec3(d_->sensordata + robot_.gyro_adr)
+                 : Eigen::Vector3d(R.transpose() * to_vec3(d_->qvel + robot_.torso_dof_adr + 3));
+    s.accel = robot_.accel_adr >= 0
+                  ? to_vec3(d_->sensordata + robot_.accel_adr)
+                  : Eigen::Vector3d(R.transpose() * Eigen::Vector3d(0, 0, -m_->opt.gravity[2]));
     if (robot_.quat_adr >= 0) {
       const mjtNum* q = d_->sensordata + robot_.quat_adr;
       s.world_from_imu = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
@@ -254,7 +264,8 @@ class Loop {
     if (config_.noise) {
       const Eigen::Vector3d tilt(noise(n.orientation), noise(n.orientation), noise(n.orientation));
       if (tilt.norm() > 0) {
-        s.world_from_imu = s.world_from_imu * Eigen::Quaterniond(Eigen::AngleAxisd(tilt.norm(), tilt.normalized()));
+        s.world_from_imu =
+            s.world_from_imu * Eigen::Quaterniond(Eigen::AngleAxisd(tilt.norm(), tilt.normalized()));
       }
     }
     return s;
@@ -269,7 +280,8 @@ class Loop {
     for (int i = 0; i < kLegJoints; ++i) {
       const int a = robot_.joint(i).actuator_id;
       double u = std::isfinite(targets[i]) ? targets[i] : d_->qpos[robot_.joint(i).qpos_adr];
-      if (m_->actuator_ctrllimited[a]) u = std::clamp(u, m_->actuator_ctrlrange[2 * a], m_->actuator_ctrlrange[2 * a + 1]);
+      if (m_->actuator_ctrllimited[a])
+        u = std::clamp(u, m_->actuator_ctrlrange[2 * a], m_->actuator_ctrlrange[2 * a + 1]);
       d_->ctrl[a] = u;
     }
   }
@@ -290,7 +302,8 @@ class Loop {
     for (int c = 0; c < d_->ncon; ++c) {
       const mjContact& con = d_->contact[c];
       const int b1 = m_->geom_bodyid[con.geom1], b2 = m_->geom_bodyid[con.geom2];
-      const bool robot1 = m_->body_rootid[b1] == robot_.torso_body, robot2 = m_->body_rootid[b2] == robot_.torso_body;
+      const bool robot1 = m_->body_rootid[b1] == robot_.torso_body,
+                 robot2 = m_->body_rootid[b2] == robot_.torso_body;
       if (robot1 == robot2) continue;  // robot-robot (feet) or world-world
       const int robot_geom = robot1 ? con.geom1 : con.geom2;
       for (int side = 0; side < 2; ++side) {
@@ -353,7 +366,9 @@ class Loop {
     const int b = robot_.torso_body;
     const Eigen::Matrix3d R = to_mat3(d_->xmat + 9 * b);
     const Eigen::Vector3d p = to_vec3(d_->xpos + 3 * b);
-    auto anchor = [&](int side, int joint) { return to_vec3(d_->xanchor + 3 * robot_.legs[side].joints[joint].joint_id); };
+    auto anchor = [&](int side, int joint) {
+      return to_vec3(d_->xanchor + 3 * robot_.legs[side].joints[joint].joint_id);
+    };
     const std::array<int, 2> hip_idx{StickFrame::hip_l, StickFrame::hip_r};
     for (int side = 0; side < 2; ++side) {
       const int o = hip_idx[side];

@@ -38,9 +38,9 @@ struct ScheduleEntry {
 };
 
 struct SimConfig {
-  double duration = 10;   ///< [s] simulated
-  double rate = 100;      ///< [Hz] control cycles; physics steps per cycle = 1/(rate*timestep)
-  Command command;        ///< the command of the whole run when `schedule` is empty
+  double duration = 10;  ///< [s] simulated
+  double rate = 100;     ///< [Hz] control cycles; physics steps per cycle = 1/(rate*timestep)
+  Command command;       ///< the command of the whole run when `schedule` is empty
   /// Command changes during the run (capstep_sim --schedule), start times strictly increasing;
   /// before the first entry's start the command is zero. Empty: `command` from 0 s.
   std::vector<ScheduleEntry> schedule;
@@ -58,20 +58,34 @@ struct SimConfig {
 /// One control cycle, for the CSV and the plot.
 struct Sample {
   double time = 0;
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< world [m]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();        ///< world [m]
   Eigen::Vector3d torso_rpy = Eigen::Vector3d::Zero();  ///< roll, pitch, yaw [rad]
-  Eigen::Vector2d cop = Eigen::Vector2d::Zero();  ///< measured centre of pressure (the ZMP) [m]
-  bool cop_valid = false;                          ///< some foot touches the floor
-  std::array<Eigen::Vector3d, 2> sole{};           ///< sole centres, world [m]
-  std::array<double, 2> foot_force{};              ///< normal floor force on each foot [N]
-  JointVector target{}, measured{}, torque{};      ///< [rad], [rad], [N*m]
-  Eigen::Vector2d push = Eigen::Vector2d::Zero();  ///< applied force [N]
+  Eigen::Vector2d cop = Eigen::Vector2d::Zero();        ///< measured centre of pressure (the ZMP) [m]
+  bool cop_valid = false;                               ///< some foot touches the floor
+  std::array<Eigen::Vector3d, 2> sole{};                ///< sole centres, world [m]
+  std::array<double, 2> foot_force{};                   ///< normal floor force on each foot [N]
+  JointVector target{}, measured{}, torque{};           ///< [rad], [rad], [N*m]
+  Eigen::Vector2d push = Eigen::Vector2d::Zero();       ///< applied force [N]
 };
 
 /// Body points of one animation frame (world, [m]).
 struct StickFrame {
-  enum Point : int { pelvis, head, hip_l, knee_l, ankle_l, heel_l, toe_l,
-                     hip_r, knee_r, ankle_r, heel_r, toe_r, com, count };
+  enum Point : int {
+    pelvis,
+    head,
+    hip_l,
+    knee_l,
+    ankle_l,
+    heel_l,
+    toe_l,
+    hip_r,
+    knee_r,
+    ankle_r,
+    heel_r,
+    toe_r,
+    com,
+    count
+  };
   double time = 0;
   std::array<Eigen::Vector3d, count> point{};
   Eigen::Vector2d push = Eigen::Vector2d::Zero();  ///< [N]
@@ -95,7 +109,7 @@ struct SegmentMetrics {
   /// Start of the measured window [s]: the segment's start plus its settling window,
   /// min(kSegmentSettling, half the segment).
   double measured_from = 0;
-  double measured = 0;        ///< [s] measured before a fall or the end; 0: no means (NaN)
+  double measured = 0;              ///< [s] measured before a fall or the end; 0: no means (NaN)
   double mean_vx = 0, mean_vy = 0;  ///< heading frame [m/s]
   double mean_vyaw = 0;             ///< [rad/s]
 };
@@ -109,18 +123,18 @@ constexpr double kSegmentSettling = 1.0;
 
 struct Metrics {
   bool fell = false;
-  double time_to_fall = 0;   ///< [s], meaningful when fell
-  double distance_x = 0;     ///< CoM displacement, world [m]
+  double time_to_fall = 0;  ///< [s], meaningful when fell
+  double distance_x = 0;    ///< CoM displacement, world [m]
   double distance_y = 0;
-  double mean_vx = 0;        ///< second half of the run, heading frame [m/s]
+  double mean_vx = 0;  ///< second half of the run, heading frame [m/s]
   double mean_vy = 0;
-  double mean_vyaw = 0;      ///< [rad/s]
-  double simulated = 0;      ///< [s]
-  double wall = 0;           ///< [s] wall-clock time of the loop
+  double mean_vyaw = 0;                                                ///< [rad/s]
+  double simulated = 0;                                                ///< [s]
+  double wall = 0;                                                     ///< [s] wall-clock time of the loop
   double com_height_mean = 0, com_height_min = 0, com_height_max = 0;  ///< second half [m]
-  double saturation = 0;     ///< fraction of leg servo samples at their torque limit
-  double foot_slip = 0;      ///< mean horizontal sole speed while it bears >= 30% weight [m/s]
-  double tracking_rms = 0;   ///< RMS of desired - measured angle over the leg joints [rad]
+  double saturation = 0;    ///< fraction of leg servo samples at their torque limit
+  double foot_slip = 0;     ///< mean horizontal sole speed while it bears >= 30% weight [m/s]
+  double tracking_rms = 0;  ///< RMS of desired - measured angle over the leg joints [rad]
   int footsteps = 0;
   std::vector<SegmentMetrics> segments;  ///< one per effective_schedule() entry
 };

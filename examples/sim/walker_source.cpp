@@ -33,20 +33,30 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
     double* field;
   };
   const Entry entries[] = {
-      {"com_height", &p.limits.com_height},         {"step_height", &p.motion.step_height},
-      {"push_depth", &p.motion.push_depth},         {"torso_pitch", &p.motion.torso_pitch},
-      {"swing_begin", &p.motion.swing_begin},       {"swing_end", &p.motion.swing_end},
-      {"measurement_weight", &p.measurement_weight}, {"lookahead", &p.lookahead},
-      {"step_scale_gain", &p.step_scale_gain},      {"lateral_scale_gain", &p.lateral_scale_gain},
+      {"com_height", &p.limits.com_height},
+      {"step_height", &p.motion.step_height},
+      {"push_depth", &p.motion.push_depth},
+      {"torso_pitch", &p.motion.torso_pitch},
+      {"swing_begin", &p.motion.swing_begin},
+      {"swing_end", &p.motion.swing_end},
+      {"measurement_weight", &p.measurement_weight},
+      {"lookahead", &p.lookahead},
+      {"step_scale_gain", &p.step_scale_gain},
+      {"lateral_scale_gain", &p.lateral_scale_gain},
       {"zmp_x_max", &p.limits.zmp_x_max},
-      {"zmp_y_max", &p.limits.zmp_y_max},           {"step_x_max", &p.limits.step_x_max},
+      {"zmp_y_max", &p.limits.zmp_y_max},
+      {"step_x_max", &p.limits.step_x_max},
       {"max_turn_per_step", &p.max_turn_per_step},
       {"accel_x", &p.command.accel_x},
-      {"max_step_scale", &p.max_step_scale},        {"tilt_feedback_roll", &p.motion.tilt_feedback.x()},
+      {"max_step_scale", &p.max_step_scale},
+      {"tilt_feedback_roll", &p.motion.tilt_feedback.x()},
       {"tilt_feedback_pitch", &p.motion.tilt_feedback.y()},
-      {"servo_stiffness", &p.gravity.stiffness},    {"gravity_max_offset", &p.gravity.max_offset},
-      {"load_transfer", &p.load_transfer},          {"backward_speed", &p.backward_speed},
-      {"backward_push_depth", &p.backward_push_depth}, {"backward_swing_end", &p.backward_swing_end},
+      {"servo_stiffness", &p.gravity.stiffness},
+      {"gravity_max_offset", &p.gravity.max_offset},
+      {"load_transfer", &p.load_transfer},
+      {"backward_speed", &p.backward_speed},
+      {"backward_push_depth", &p.backward_push_depth},
+      {"backward_swing_end", &p.backward_swing_end},
   };
   if (name == "gravity_joint_mask") {
     p.gravity.joint_mask = static_cast<std::uint32_t>(value);
@@ -117,7 +127,8 @@ std::vector<CommandClamp> WalkerSource::command_clamps(const Command& command) c
   return out;
 }
 
-void WalkerSource::to_servo(const capstep::gait::JointVector<double>& canonical, JointVector& targets) noexcept {
+void WalkerSource::to_servo(const capstep::gait::JointVector<double>& canonical,
+                            JointVector& targets) noexcept {
   capstep::gait::JointVector<double> servo;
   for (int i = 0; i < kLegJoints; ++i) servo[i] = targets[i];
   (void)capstep::robot::canonical_to_servo(description_, canonical, servo);

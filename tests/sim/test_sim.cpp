@@ -512,7 +512,8 @@ TEST_CASE("plot top view: an equal-axes box over the latest stretch of CoM path"
   }
   const auto view = top_view_window(walk, 1.0, aspect, pad);
   CHECK_FALSE(view.whole_path);
-  CHECK((view.x1 - view.x0) == Approx(aspect * (view.y1 - view.y0)));  // the panel's shape: equal axes fill it
+  CHECK((view.x1 - view.x0) ==
+        Approx(aspect * (view.y1 - view.y0)));  // the panel's shape: equal axes fill it
   CHECK(view.x1 == Approx(3 + pad).margin(0.01));
   CHECK(view.x0 == Approx(2 - pad).margin(0.01));  // the last 1 m, not the start
   CHECK(view.y0 < -0.04 - pad * 0.99);             // the CoP fits, the unknown one skipped

@@ -40,7 +40,8 @@ capstep_bench::InputRing<std::array<std::uint8_t, 4 * kServos>> goal_ring() {
   capstep_bench::InputRing<std::array<std::uint8_t, 4 * kServos>> ring{};
   for (std::size_t k = 0; k < 64; ++k) {
     for (std::size_t i = 0; i < kServos; ++i) {
-      const std::uint32_t v = (k % 4 == 0 && i % 5 == 0) ? 0x00FDFFFFu : static_cast<std::uint32_t>(1024 + 37 * k + 11 * i);
+      const std::uint32_t v =
+          (k % 4 == 0 && i % 5 == 0) ? 0x00FDFFFFu : static_cast<std::uint32_t>(1024 + 37 * k + 11 * i);
       write_le(v, ring.items[k].data() + 4 * i, 4);
     }
   }
@@ -83,7 +84,8 @@ void BM_P2_DecodeStatus(benchmark::State& state) {
   for (std::size_t k = 0; k < 64; ++k) {
     std::uint8_t data[4];
     write_le(k % 8 == 0 ? 0xFDFFFF00u : static_cast<std::uint32_t>(2048 + 13 * k), data, 4);
-    sizes[k] = p2::encode_status(static_cast<std::uint8_t>(1 + k % 20), 0, data, 4, ring.items[k].data(), 24).size;
+    sizes[k] =
+        p2::encode_status(static_cast<std::uint8_t>(1 + k % 20), 0, data, 4, ring.items[k].data(), 24).size;
   }
   static Packet packet;
   capstep_bench::AllocationMeter meter;
@@ -105,7 +107,9 @@ void BM_P2_ParseSyncReadReplies20(benchmark::State& state) {
   for (std::size_t i = 0; i < kServos; ++i) {
     std::uint8_t data[4];
     write_le(static_cast<std::uint32_t>(2000 + i), data, 4);
-    size += p2::encode_status(static_cast<std::uint8_t>(i + 1), 0, data, 4, stream + size, sizeof stream - size).size;
+    size +=
+        p2::encode_status(static_cast<std::uint8_t>(i + 1), 0, data, 4, stream + size, sizeof stream - size)
+            .size;
   }
   static Parser<> parser(Protocol::v2);
   static Packet packet;
@@ -139,8 +143,9 @@ void BM_P2_FastReplyScan20(benchmark::State& state) {
   std::uint8_t out[4 * kServos];
   capstep_bench::AllocationMeter meter;
   for (auto _ : state) {
-    const fast::ScanResult r = fast::scan(buf, size, ids.ids, lengths, kServos, states,
-                                          [&](std::size_t i, std::uint8_t, const std::uint8_t* d) { std::memcpy(out + 4 * i, d, 4); });
+    const fast::ScanResult r = fast::scan(
+        buf, size, ids.ids, lengths, kServos, states,
+        [&](std::size_t i, std::uint8_t, const std::uint8_t* d) { std::memcpy(out + 4 * i, d, 4); });
     benchmark::DoNotOptimize(r);
     benchmark::ClobberMemory();
   }
@@ -186,7 +191,8 @@ void BM_SimCycle20(benchmark::State& state) {
   const auto baud = static_cast<std::uint32_t>(state.range(0));
   const bool fast = state.range(1) != 0;
   // Both ends real-time (best effort): the figure is the bus loop's, not the machine's load.
-  capstep_dxl_test::SimProcess sim(CAPSTEP_DXL_SIM, {"--servos", "20", "--baud", std::to_string(baud), "--return-delay", "0", "--rt"});
+  capstep_dxl_test::SimProcess sim(
+      CAPSTEP_DXL_SIM, {"--servos", "20", "--baud", std::to_string(baud), "--return-delay", "0", "--rt"});
   static const bool realtime = try_realtime("capstep_dxl_bench");
   state.counters["realtime"] = realtime ? 1 : 0;
   static SerialPort port;
@@ -218,7 +224,8 @@ void BM_SimCycle20(benchmark::State& state) {
   port.close();
   const double bytes = fast ? (14 + 5 * kServos) + (14 + kServos) + 8 + kServos * 8.0
                             : (14 + 5 * kServos) + (14 + kServos) + kServos * 15.0;
-  state.counters["cycle_hz"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["cycle_hz"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["wire_limit_hz"] = static_cast<double>(baud) / (10.0 * bytes);
   state.counters["failed_reads"] = static_cast<double>(failed);
 }

@@ -85,8 +85,8 @@ Status SerialPort::set_baud(std::uint32_t baud) noexcept {
   termios2 tio{};
   if (ioctl(fd_, TCGETS2, &tio) != 0) return Status::io_error;
   // Raw 8N1, no flow control, no echo or line processing; reads return what is there.
-  tio.c_iflag &= ~static_cast<tcflag_t>(IGNBRK | BRKINT | PARMRK | ISTRIP | INLCR | IGNCR | ICRNL |
-                                        IXON | IXOFF | IXANY | INPCK);
+  tio.c_iflag &= ~static_cast<tcflag_t>(IGNBRK | BRKINT | PARMRK | ISTRIP | INLCR | IGNCR | ICRNL | IXON |
+                                        IXOFF | IXANY | INPCK);
   tio.c_oflag &= ~static_cast<tcflag_t>(OPOST);
   tio.c_lflag &= ~static_cast<tcflag_t>(ECHO | ECHONL | ICANON | ISIG | IEXTEN);
   tio.c_cflag &= ~static_cast<tcflag_t>(CSIZE | PARENB | CSTOPB | CRTSCTS | CBAUD | (CBAUD << IBSHIFT));
@@ -100,8 +100,7 @@ Status SerialPort::set_baud(std::uint32_t baud) noexcept {
   return Status::ok;
 }
 
-Status SerialPort::write_all(const std::uint8_t* bytes, std::size_t size,
-                             std::int64_t deadline_ns) noexcept {
+Status SerialPort::write_all(const std::uint8_t* bytes, std::size_t size, std::int64_t deadline_ns) noexcept {
   if (fd_ < 0) return Status::io_error;
   std::size_t done = 0;
   while (done < size) {
@@ -122,8 +121,7 @@ Status SerialPort::write_all(const std::uint8_t* bytes, std::size_t size,
   return Status::ok;
 }
 
-ReadResult SerialPort::read_some(std::uint8_t* out, std::size_t capacity,
-                                 std::int64_t deadline_ns) noexcept {
+ReadResult SerialPort::read_some(std::uint8_t* out, std::size_t capacity, std::int64_t deadline_ns) noexcept {
   if (fd_ < 0) return {0, Status::io_error};
   if (out == nullptr || capacity == 0) return {0, Status::invalid_parameter};
   for (;;) {

@@ -86,8 +86,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check(parser.buffered() <= max_packet_bytes);
 
   // Whole-packet decoders on the raw input.
-  const p2::Decoded d = protocol == Protocol::v2 ? p2::decode(bytes, n, packet)
-                                                 : p1::decode(bytes, n, as_status, packet);
+  const p2::Decoded d =
+      protocol == Protocol::v2 ? p2::decode(bytes, n, packet) : p1::decode(bytes, n, as_status, packet);
   if (d.error == p2::DecodeError::none) {
     check(d.size <= n);
     const Encoded e = encode_packet(packet, out, sizeof out);

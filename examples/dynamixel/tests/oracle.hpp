@@ -34,10 +34,13 @@ inline std::vector<std::uint8_t> stuff_reference(const std::vector<std::uint8_t>
 }
 
 /// Whole Protocol 2.0 packet from the reference pieces.
-inline std::vector<std::uint8_t> packet_reference(std::uint8_t id,
-                                                  const std::vector<std::uint8_t>& region) {
+inline std::vector<std::uint8_t> packet_reference(std::uint8_t id, const std::vector<std::uint8_t>& region) {
   const std::vector<std::uint8_t> stuffed = stuff_reference(region);
-  std::vector<std::uint8_t> p = {0xFF, 0xFF, 0xFD, 0x00, id,
+  std::vector<std::uint8_t> p = {0xFF,
+                                 0xFF,
+                                 0xFD,
+                                 0x00,
+                                 id,
                                  static_cast<std::uint8_t>((stuffed.size() + 2) & 0xFF),
                                  static_cast<std::uint8_t>((stuffed.size() + 2) >> 8)};
   p.insert(p.end(), stuffed.begin(), stuffed.end());

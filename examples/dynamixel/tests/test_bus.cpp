@@ -49,8 +49,8 @@ BusConfig test_config(Protocol protocol = Protocol::v2, std::uint8_t retries = 0
 
 std::vector<std::string> sim_args(int servos, std::vector<std::string> extra) {
   // --rt: the simulator keeps its emulated timing on a loaded machine (best effort).
-  std::vector<std::string> a = {"--servos", std::to_string(servos), "--baud", std::to_string(kBaud),
-                                "--return-delay", "0", "--rt"};
+  std::vector<std::string> a = {
+      "--servos", std::to_string(servos), "--baud", std::to_string(kBaud), "--return-delay", "0", "--rt"};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }
@@ -94,8 +94,8 @@ TEST_CASE("bus: ping, write and read one servo through the simulator", "[dxl][bu
   CHECK(read_le(back, 4) == 3000);
   // Reading past the control table: the servo answers with a data range error.
   const ServoReply bad = rig.bus.read(2, 250, 10, back);
-  CHECK(bad.status == Status::ok);  // it answered ...
-  CHECK(!bad.data_ok(Protocol::v2));  // ... with an error and no data
+  CHECK(bad.status == Status::ok);                // it answered ...
+  CHECK(!bad.data_ok(Protocol::v2));              // ... with an error and no data
   CHECK(decode_error_p2(bad.error).number == 4);  // data range error
   CHECK(rig.bus.stats(2).error_replies == 1);
 }
@@ -133,7 +133,8 @@ TEST_CASE("bus: sync write moves every servo, and sync, fast sync and bulk reads
   CHECK(std::memcmp(a, c, 200) == 0);
 }
 
-TEST_CASE("bus: one dead, corrupt, dropping or alerting servo costs its own data only", "[dxl][bus][faults]") {
+TEST_CASE("bus: one dead, corrupt, dropping or alerting servo costs its own data only",
+          "[dxl][bus][faults]") {
   Rig rig(10, {"--fault", "dead:3", "--fault", "crc:5", "--fault", "drop:7", "--fault", "alert:9"});
   const auto ids = ids_1_to(10);
   std::uint8_t reference[40];
@@ -155,7 +156,9 @@ TEST_CASE("bus: one dead, corrupt, dropping or alerting servo costs its own data
     CHECK(g.status == Status::invalid_packet);
     for (int i = 0; i < 10; ++i) {
       INFO("servo " << i + 1);
-      const Status expected = (i == 2 || i == 6) ? Status::timeout : i == 4 ? Status::invalid_packet : Status::ok;
+      const Status expected = (i == 2 || i == 6) ? Status::timeout
+                              : i == 4           ? Status::invalid_packet
+                                                 : Status::ok;
       CHECK(replies[i].status == expected);
       if (expected == Status::ok) {
         CHECK(std::memcmp(data + 4 * i, reference + 4 * i, 4) == 0);  // torque off: unchanged
@@ -276,7 +279,8 @@ TEST_CASE("bus: a control cycle allocates nothing", "[dxl][bus][alloc]") {
 }
 
 TEST_CASE("bus: Protocol 1.0 MX-28 sync write and bulk read, with a dead servo", "[dxl][bus][p1]") {
-  Rig rig(4, {"--protocol", "1", "--model", "mx28", "--fault", "dead:3", "--tau", "0.02"}, test_config(Protocol::v1));
+  Rig rig(4, {"--protocol", "1", "--model", "mx28", "--fault", "dead:3", "--tau", "0.02"},
+          test_config(Protocol::v1));
   const auto ids = ids_1_to(4);
   REQUIRE(rig.bus.ping(1).reply.status == Status::ok);
   std::uint8_t model[2];
@@ -349,15 +353,18 @@ Bytes packet_p1(std::uint8_t id, std::uint8_t code, const Bytes& params) {
 constexpr int kNoReplyMs = 150;  // a reply takes well under 1 ms of wire time at 1 Mbps
 }  // namespace
 
-TEST_CASE("sim: clear as the e-manual sends it, and malformed instructions get its error status", "[dxl][bus][sim]") {
+TEST_CASE("sim: clear as the e-manual sends it, and malformed instructions get its error status",
+          "[dxl][bus][sim]") {
   Rig rig(3, {});
   SerialPort& port = rig.port;
   const Bytes ok = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x04, 0x00, 0x55, 0x00, 0xA1, 0x0C};  // e-manual
   REQUIRE(status_p2(1, 0) == ok);
   // Clear, both kinds.
-  const Bytes multi_turn_clear = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10, 0x01, 0x44, 0x58, 0x4C, 0x22, 0xB1, 0xDC};
+  const Bytes multi_turn_clear = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10,
+                                  0x01, 0x44, 0x58, 0x4C, 0x22, 0xB1, 0xDC};
   CHECK(exchange(port, Protocol::v2, multi_turn_clear) == ok);
-  CHECK(exchange(port, Protocol::v2, request_p2(1, instruction::clear, {0x02, 0x45, 0x52, 0x43, 0x4C})) == ok);
+  CHECK(exchange(port, Protocol::v2, request_p2(1, instruction::clear, {0x02, 0x45, 0x52, 0x43, 0x4C})) ==
+        ok);
   // Issue 12: what `capstep_dxl encode clear 1` used to send. A servo takes no clear without
   // P1 and its fixed bytes: data length error.
   const Bytes bare_clear = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x10, 0x7F, 0x4E};
@@ -394,7 +401,8 @@ TEST_CASE("sim: clear as the e-manual sends it, and malformed instructions get i
   // write (200 to goal velocity, 104) it carries the write out.
   const Bytes action = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x05, 0x02, 0xCE};
   CHECK(exchange(port, Protocol::v2, action) == status_p2(1, error_number_p2::instruction));
-  const Bytes reg_write = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x09, 0x00, 0x04, 0x68, 0x00, 0xC8, 0x00, 0x00, 0x00, 0xAE, 0x8E};
+  const Bytes reg_write = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x09, 0x00, 0x04,
+                           0x68, 0x00, 0xC8, 0x00, 0x00, 0x00, 0xAE, 0x8E};
   CHECK(exchange(port, Protocol::v2, reg_write) == ok);
   CHECK(exchange(port, Protocol::v2, action) == ok);
   std::uint8_t velocity[4] = {};
@@ -406,23 +414,28 @@ TEST_CASE("sim: clear as the e-manual sends it, and malformed instructions get i
   std::uint8_t goal[4] = {};
   REQUIRE(rig.bus.read(1, 116, 4, goal).status == Status::ok);
   const std::uint32_t goal_before = read_le(goal, 4);
-  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::sync_write,
-                                                {0x74, 0x00, 0x04, 0x00, 0x01, 0x96, 0x00, 0x00, 0x00, 0x02}),
+  CHECK(exchange(port, Protocol::v2,
+                 request_p2(0xFE, instruction::sync_write,
+                            {0x74, 0x00, 0x04, 0x00, 0x01, 0x96, 0x00, 0x00, 0x00, 0x02}),
                  kNoReplyMs)
             .empty());
-  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::bulk_write,
-                                                {0x01, 0x74, 0x00, 0x04, 0x00, 0x96, 0x00, 0x00, 0x00, 0x02}),
+  CHECK(exchange(port, Protocol::v2,
+                 request_p2(0xFE, instruction::bulk_write,
+                            {0x01, 0x74, 0x00, 0x04, 0x00, 0x96, 0x00, 0x00, 0x00, 0x02}),
                  kNoReplyMs)
             .empty());
   REQUIRE(rig.bus.read(1, 116, 4, goal).status == Status::ok);
   CHECK(read_le(goal, 4) == goal_before);
   // Group reads of zero bytes: nobody answers.
-  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::sync_read, {0x84, 0x00, 0x00, 0x00, 0x01}), kNoReplyMs)
+  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::sync_read, {0x84, 0x00, 0x00, 0x00, 0x01}),
+                 kNoReplyMs)
             .empty());
-  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::bulk_read, {0x01, 0x84, 0x00, 0x00, 0x00}), kNoReplyMs)
+  CHECK(exchange(port, Protocol::v2, request_p2(0xFE, instruction::bulk_read, {0x01, 0x84, 0x00, 0x00, 0x00}),
+                 kNoReplyMs)
             .empty());
   // The e-manual's sync read is still answered, first by ID 1 with its 4 bytes.
-  const Bytes sync_read = {0xFF, 0xFF, 0xFD, 0x00, 0xFE, 0x09, 0x00, 0x82, 0x84, 0x00, 0x04, 0x00, 0x01, 0x02, 0xCE, 0xFA};
+  const Bytes sync_read = {0xFF, 0xFF, 0xFD, 0x00, 0xFE, 0x09, 0x00, 0x82,
+                           0x84, 0x00, 0x04, 0x00, 0x01, 0x02, 0xCE, 0xFA};
   const Bytes first = exchange(port, Protocol::v2, sync_read);
   static Packet reply;
   REQUIRE(p2::decode(first.data(), first.size(), reply).error == p2::DecodeError::none);
@@ -431,7 +444,8 @@ TEST_CASE("sim: clear as the e-manual sends it, and malformed instructions get i
   CHECK(reply.param_count == 4);
 }
 
-TEST_CASE("sim: multi-turn clear only while stopped, error clear ends a hardware-error shutdown", "[dxl][bus][sim]") {
+TEST_CASE("sim: multi-turn clear only while stopped, error clear ends a hardware-error shutdown",
+          "[dxl][bus][sim]") {
   Rig rig(2, {"--tau", "0.02", "--fault", "alert:1"});
   const std::uint8_t on = 1;
   REQUIRE(rig.bus.write(2, 64, &on, 1).status == Status::ok);
@@ -464,7 +478,8 @@ TEST_CASE("sim: multi-turn clear only while stopped, error clear ends a hardware
   CHECK(!after.alert(Protocol::v2));
 }
 
-TEST_CASE("sim: Protocol 1.0 factory reset as the e-manual sends it, malformed ones refused", "[dxl][bus][sim][p1]") {
+TEST_CASE("sim: Protocol 1.0 factory reset as the e-manual sends it, malformed ones refused",
+          "[dxl][bus][sim][p1]") {
   Rig rig(2, {"--protocol", "1", "--model", "mx28", "--first-id", "0"}, test_config(Protocol::v1));
   const Bytes factory_reset = {0xFF, 0xFF, 0x00, 0x02, 0x06, 0xF7};
   const Bytes reset_ok = {0xFF, 0xFF, 0x00, 0x02, 0x00, 0xFD};
@@ -505,7 +520,9 @@ TEST_CASE("tool: scan lists the live servos, decode rejects what is not one vali
   SimProcess sim(CAPSTEP_DXL_SIM, sim_args(5, {"--fault", "dead:4"}));
   REQUIRE(!sim.path().empty());
   int code = -1;
-  const std::string scan = run(std::string(CAPSTEP_DXL_TOOL) + " scan --port " + sim.path() + " --baud 1000000 --max-id 12 --turnaround-us 40000", &code);
+  const std::string scan = run(std::string(CAPSTEP_DXL_TOOL) + " scan --port " + sim.path() +
+                                   " --baud 1000000 --max-id 12 --turnaround-us 40000",
+                               &code);
   CHECK(code == 0);
   INFO(scan);
   CHECK(scan.find("\"ids\":[1,2,3,5]") != std::string::npos);
@@ -578,7 +595,8 @@ WalkRun run_walk(const std::vector<std::string>& args, const std::vector<std::st
   char buf[4096];
   for (int fd : {out[0], err[0]}) {
     ssize_t n;
-    while ((n = read(fd, buf, sizeof buf)) > 0) (fd == out[0] ? r.out : r.err).append(buf, static_cast<std::size_t>(n));
+    while ((n = read(fd, buf, sizeof buf)) > 0)
+      (fd == out[0] ? r.out : r.err).append(buf, static_cast<std::size_t>(n));
   }
   close(in[1]);
   int status = 0;
@@ -609,9 +627,10 @@ void read_knee_goals(const std::string& pty, double& left_rad, double& right_rad
 TEST_CASE("walk: soft start to the walker's standing pose and stop after the duration", "[dxl][walk]") {
   SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7", "--tau", "0.02"}));
   REQUIRE(!sim.path().empty());
-  const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
-                              "--soft-start", "0.3", "--duration", "1.0", "--no-stdin", "--turnaround-us", "40000",
-                              "--stale-cycles", "25"}, {}, 0);
+  const WalkRun r =
+      run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50", "--soft-start",
+                "0.3", "--duration", "1.0", "--no-stdin", "--turnaround-us", "40000", "--stale-cycles", "25"},
+               {}, 0);
   INFO(r.err);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("\"missing\":0") != std::string::npos);
@@ -633,9 +652,10 @@ TEST_CASE("walk: soft start to the walker's standing pose and stop after the dur
 TEST_CASE("walk: the walker steps on the servos and stops to standing", "[dxl][walk]") {
   SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7", "--tau", "0.02"}));
   REQUIRE(!sim.path().empty());
-  const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
-                              "--soft-start", "0.3", "--vx", "0.1", "--duration", "3.0", "--no-stdin",
-                              "--turnaround-us", "40000", "--stale-cycles", "25"}, {}, 0);
+  const WalkRun r = run_walk(
+      {"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50", "--soft-start", "0.3",
+       "--vx", "0.1", "--duration", "3.0", "--no-stdin", "--turnaround-us", "40000", "--stale-cycles", "25"},
+      {}, 0);
   INFO(r.err << r.out);
   REQUIRE(r.code == 0);
   const std::size_t at = r.out.find("\"steps\":");
@@ -656,10 +676,10 @@ TEST_CASE("walk: the walker steps on the servos and stops to standing", "[dxl][w
 TEST_CASE("walk: stdin velocity commands and a safe stop on SIGTERM with torque off", "[dxl][walk]") {
   SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7"}));
   REQUIRE(!sim.path().empty());
-  const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
-                              "--soft-start", "0.2", "--torque-off-on-exit", "--turnaround-us", "40000",
-                              "--stale-cycles", "25"},
-                             {"0.1 0 0", "nonsense"}, 0.6);
+  const WalkRun r =
+      run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50", "--soft-start",
+                "0.2", "--torque-off-on-exit", "--turnaround-us", "40000", "--stale-cycles", "25"},
+               {"0.1 0 0", "nonsense"}, 0.6);
   INFO(r.err);
   REQUIRE(r.code == 0);
   CHECK(r.err.find("command vx 0.100 vy 0.000 vyaw 0.000") != std::string::npos);
@@ -751,7 +771,8 @@ TEST_CASE("bus health: a dead servo is detected, skipped, re-probed and re-admit
   CHECK(rig.bus.stats(3).skipped == during.skipped + static_cast<std::uint32_t>(back_after));  // asked again
 }
 
-TEST_CASE("bus health: servos due together share one probe request and come back together", "[dxl][bus][health]") {
+TEST_CASE("bus health: servos due together share one probe request and come back together",
+          "[dxl][bus][health]") {
   constexpr std::uint16_t k = 4;
   Rig rig(6, {"--fault", "dead:2:0:1.0", "--fault", "dead:5:0:1.0"}, health_config(k, 0));
   const std::int64_t t0 = monotonic_ns();
@@ -801,7 +822,8 @@ TEST_CASE("bus health: the derived re-probe period keeps a failed probe within i
   }
 }
 
-TEST_CASE("bus health: a cycle never exceeds its budget by more than one short timeout", "[dxl][bus][health]") {
+TEST_CASE("bus health: a cycle never exceeds its budget by more than one short timeout",
+          "[dxl][bus][health]") {
   // Servo 3 dead, the last one (6) drops half its replies, so reads end on deadlines; retries
   // and the margin (60 ms each) would take far longer than the 12 ms budget.
   BusConfig config = health_config(4, 3);
@@ -836,7 +858,7 @@ TEST_CASE("bus health: a cycle never exceeds its budget by more than one short t
   CHECK(bounded[15] <= budget_ms + probe_ms + 5);
   CHECK(bounded.back() <= budget_ms + probe_ms + 30);
   CHECK(missing_bounded > 0);  // what did not arrive in time is missing for that cycle
-  CHECK(first_ok >= 30);  // a healthy servo's data still arrives (loaded machine: not every cycle)
+  CHECK(first_ok >= 30);       // a healthy servo's data still arrives (loaded machine: not every cycle)
   // Without a budget the first cycles wait out the 60 ms margin (the dead servo's retries).
   CHECK(*std::max_element(unbounded.begin(), unbounded.end()) >= 60);
 }
@@ -870,8 +892,9 @@ long steps_at_fault(const std::string& err) {
 }
 }  // namespace
 
-TEST_CASE("walk: a dead or shut-down leg servo makes the walker hold its pose, a dead arm servo does not stop it",
-          "[dxl][walk][health]") {
+TEST_CASE(
+    "walk: a dead or shut-down leg servo makes the walker hold its pose, a dead arm servo does not stop it",
+    "[dxl][walk][health]") {
   const std::vector<std::string> common = {"--map", "", "--rate", "50", "--soft-start", "0.3", "--vx", "0.1",
                                            "--duration", "3.0", "--no-stdin", "--turnaround-us", "40000",
                                            // 0.5 s: a loaded machine's scheduling stall is no lost servo
@@ -903,10 +926,11 @@ TEST_CASE("walk: a dead or shut-down leg servo makes the walker hold its pose, a
   }
   SECTION("a leg servo in hardware-error shutdown (torque off): joint_fault") {
     check_joint_fault(walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "alert:15"), "r_ank_pitch",
-                     "servo 15 (r_ank_pitch) in shutdown");
+                      "servo 15 (r_ank_pitch) in shutdown");
   }
   SECTION("an arm servo dies: reported, and the walk goes on to its normal stop") {
-    const std::string map = map_with("l_sho_pitch    19     1        0.0             -1.5     1.5      0.0\n");
+    const std::string map =
+        map_with("l_sho_pitch    19     1        0.0             -1.5     1.5      0.0\n");
     const WalkRun r = walk(13, map, "dead:19:1.0");
     std::remove(map.c_str());
     INFO(r.err << r.out);

@@ -79,7 +79,8 @@ TEST_CASE("bus: group replies out of order, foreign and oversize packets", "[dxl
   std::uint8_t data[12];
   ServoReply replies[3];
   Bytes chunk;
-  for (const Bytes& b : {status(9, 5), status(2, 20), status(1, 10, 2), status(1, 11)}) chunk.insert(chunk.end(), b.begin(), b.end());
+  for (const Bytes& b : {status(9, 5), status(2, 20), status(1, 10, 2), status(1, 11)})
+    chunk.insert(chunk.end(), b.begin(), b.end());
   port.script = {chunk, status(3, 30)};
   const GroupResult g = bus.sync_read(132, 4, ids, 3, data, replies);
   CHECK(g.ok_count == 3);

@@ -60,8 +60,7 @@ TEST_CASE("CRC-16 matches the check value and a bitwise oracle", "[dxl][crc]") {
     REQUIRE(crc16(b.data(), b.size()) == crc16_bitwise(b.data(), b.size()));
     // Incremental = whole.
     const std::size_t cut = b.empty() ? 0 : rng() % b.size();
-    REQUIRE(crc16_update(crc16(b.data(), cut), b.data() + cut, b.size() - cut) ==
-            crc16(b.data(), b.size()));
+    REQUIRE(crc16_update(crc16(b.data(), cut), b.data() + cut, b.size() - cut) == crc16(b.data(), b.size()));
   }
 }
 
@@ -88,23 +87,27 @@ TEST_CASE("every e-manual vector encodes byte-exactly and decodes back", "[dxl][
 
 TEST_CASE("e-manual vectors carry the documented values", "[dxl][vectors]") {
   Packet& p = scratch();
-  const Bytes ping_reply = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x07, 0x00, 0x55, 0x00, 0x06, 0x04, 0x26, 0x65, 0x5D};
+  const Bytes ping_reply = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x07, 0x00,
+                            0x55, 0x00, 0x06, 0x04, 0x26, 0x65, 0x5D};
   REQUIRE(p2::decode_exact(ping_reply.data(), ping_reply.size(), p).error == p2::DecodeError::none);
   CHECK(p.is_status);
   CHECK(p.error == 0);
   CHECK(read_le(p.params, 2) == 0x0406);
   CHECK(p.params[2] == 0x26);
-  const Bytes read_reply = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x55, 0x00, 0xA6, 0x00, 0x00, 0x00, 0x8C, 0xC0};
+  const Bytes read_reply = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x55,
+                            0x00, 0xA6, 0x00, 0x00, 0x00, 0x8C, 0xC0};
   REQUIRE(p2::decode_exact(read_reply.data(), read_reply.size(), p).error == p2::DecodeError::none);
   CHECK(read_le(p.params, 4) == 166);
-  const Bytes bulk = {0xFF, 0xFF, 0xFD, 0x00, 0xFE, 0x0D, 0x00, 0x92, 0x01, 0x90, 0x00, 0x02, 0x00, 0x02, 0x92, 0x00, 0x01, 0x00, 0x1A, 0x05};
+  const Bytes bulk = {0xFF, 0xFF, 0xFD, 0x00, 0xFE, 0x0D, 0x00, 0x92, 0x01, 0x90,
+                      0x00, 0x02, 0x00, 0x02, 0x92, 0x00, 0x01, 0x00, 0x1A, 0x05};
   const BulkReadItem items[2] = {{1, 144, 2}, {2, 146, 1}};
   std::uint8_t out[64];
   const Encoded e = p2::encode_bulk_read(items, 2, out, sizeof out);
   REQUIRE(e.status == Status::ok);
   CHECK(Bytes(out, out + e.size) == bulk);
   const Bytes p1_ping_reply = {0xFF, 0xFF, 0x01, 0x02, 0x00, 0xFC};
-  REQUIRE(p1::decode_exact(p1_ping_reply.data(), p1_ping_reply.size(), true, p).error == p2::DecodeError::none);
+  REQUIRE(p1::decode_exact(p1_ping_reply.data(), p1_ping_reply.size(), true, p).error ==
+          p2::DecodeError::none);
   CHECK(p.error == 0);
   CHECK(p.param_count == 0);
 }
@@ -114,13 +117,15 @@ TEST_CASE("clear carries P1 and its fixed bytes, both kinds", "[dxl][vectors][cl
   // Multi-turn clear, the e-manual's example packet.
   Encoded e = p2::encode_clear(1, p2::ClearKind::multi_turn, out, sizeof out);
   REQUIRE(e.status == Status::ok);
-  const Bytes multi_turn = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10, 0x01, 0x44, 0x58, 0x4C, 0x22, 0xB1, 0xDC};
+  const Bytes multi_turn = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10,
+                            0x01, 0x44, 0x58, 0x4C, 0x22, 0xB1, 0xDC};
   CHECK(Bytes(out, out + e.size) == multi_turn);
   CHECK(capstep_dxl_test::packet_reference(1, {0x10, 0x01, 0x44, 0x58, 0x4C, 0x22}) == multi_turn);
   // Error clear: P1 0x02 and "ERCL"; its CRC from the bitwise oracle.
   e = p2::encode_clear(1, p2::ClearKind::error, out, sizeof out);
   REQUIRE(e.status == Status::ok);
-  const Bytes error_clear = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10, 0x02, 0x45, 0x52, 0x43, 0x4C, 0xD5, 0xEB};
+  const Bytes error_clear = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10,
+                             0x02, 0x45, 0x52, 0x43, 0x4C, 0xD5, 0xEB};
   CHECK(Bytes(out, out + e.size) == error_clear);
   CHECK(capstep_dxl_test::packet_reference(1, {0x10, 0x02, 0x45, 0x52, 0x43, 0x4C}) == error_clear);
   Bytes cli_bytes;
@@ -132,8 +137,10 @@ TEST_CASE("clear carries P1 and its fixed bytes, both kinds", "[dxl][vectors][cl
   CHECK(cli::encode(Protocol::v2, {"clear", "1", "position"}, cli_bytes) != nullptr);
   CHECK(cli::encode(Protocol::v1, {"clear", "1"}, cli_bytes) != nullptr);  // 2.0 only
   // A P1 that is no kind, and IDs that are not targets, are refused.
-  CHECK(p2::encode_clear(1, static_cast<p2::ClearKind>(0x03), out, sizeof out).status == Status::invalid_parameter);
-  CHECK(p2::encode_clear(0xFD, p2::ClearKind::multi_turn, out, sizeof out).status == Status::invalid_parameter);
+  CHECK(p2::encode_clear(1, static_cast<p2::ClearKind>(0x03), out, sizeof out).status ==
+        Status::invalid_parameter);
+  CHECK(p2::encode_clear(0xFD, p2::ClearKind::multi_turn, out, sizeof out).status ==
+        Status::invalid_parameter);
   CHECK(p2::encode_clear(1, p2::ClearKind::multi_turn, out, 14).status == Status::invalid_parameter);
 }
 
@@ -191,15 +198,18 @@ TEST_CASE("Protocol 2.0 encode matches the reference stuffing and decodes back",
           "[dxl][stuffing][property]") {
   rc::prop("instruction packets", [] {
     const auto id = *rc::gen::inRange<int>(0, 253);
-    const auto inst = *rc::gen::elementOf(std::vector<std::uint8_t>{0x01, 0x02, 0x03, 0x04, 0x82, 0x83, 0x92, 0x93});
+    const auto inst =
+        *rc::gen::elementOf(std::vector<std::uint8_t>{0x01, 0x02, 0x03, 0x04, 0x82, 0x83, 0x92, 0x93});
     const Bytes params = *stuffing_heavy_bytes();
     RC_PRE(params.size() <= 400);
     std::uint8_t out[max_packet_bytes];
-    const Encoded e = p2::encode_instruction(static_cast<std::uint8_t>(id), inst, params.data(), params.size(), out, sizeof out);
+    const Encoded e = p2::encode_instruction(static_cast<std::uint8_t>(id), inst, params.data(),
+                                             params.size(), out, sizeof out);
     RC_ASSERT(e.status == Status::ok);
     Bytes region{inst};
     region.insert(region.end(), params.begin(), params.end());
-    RC_ASSERT(Bytes(out, out + e.size) == capstep_dxl_test::packet_reference(static_cast<std::uint8_t>(id), region));
+    RC_ASSERT(Bytes(out, out + e.size) ==
+              capstep_dxl_test::packet_reference(static_cast<std::uint8_t>(id), region));
     // No header can be seen inside the packet.
     for (std::size_t i = 1; i + 3 < e.size; ++i) {
       RC_ASSERT(!(out[i] == 0xFF && out[i + 1] == 0xFF && out[i + 2] == 0xFD && out[i + 3] == 0x00));
@@ -244,11 +254,14 @@ TEST_CASE("Protocol 1.0 round trips and checksum", "[dxl][p1][property]") {
   rc::prop("random packets", [] {
     const auto id = *rc::gen::inRange<int>(0, 255);
     const auto code = *rc::gen::arbitrary<std::uint8_t>();
-    const Bytes params = *rc::gen::container<Bytes>(*rc::gen::inRange<std::size_t>(0, 254), rc::gen::arbitrary<std::uint8_t>());
+    const Bytes params = *rc::gen::container<Bytes>(*rc::gen::inRange<std::size_t>(0, 254),
+                                                    rc::gen::arbitrary<std::uint8_t>());
     const bool as_status = *rc::gen::arbitrary<bool>();
     std::uint8_t out[300];
-    const Encoded e = as_status ? p1::encode_status(static_cast<std::uint8_t>(id), code, params.data(), params.size(), out, sizeof out)
-                                : p1::encode_instruction(static_cast<std::uint8_t>(id), code, params.data(), params.size(), out, sizeof out);
+    const Encoded e = as_status ? p1::encode_status(static_cast<std::uint8_t>(id), code, params.data(),
+                                                    params.size(), out, sizeof out)
+                                : p1::encode_instruction(static_cast<std::uint8_t>(id), code, params.data(),
+                                                         params.size(), out, sizeof out);
     RC_ASSERT(e.status == Status::ok);
     RC_ASSERT(e.size == params.size() + 6);
     std::uint32_t sum = static_cast<std::uint32_t>(id) + (params.size() + 2) + code;
@@ -290,7 +303,8 @@ TEST_CASE("group encoders lay out their parameters as the e-manual says", "[dxl]
     RC_ASSERT(p.instruction == instruction::fast_sync_read);
     RC_ASSERT(Bytes(p.params + 4, p.params + p.param_count) == ids);
     std::vector<BulkWriteItem> items;
-    for (std::size_t i = 0; i < count; ++i) items.push_back({ids[i], address, length, data.data() + i * length});
+    for (std::size_t i = 0; i < count; ++i)
+      items.push_back({ids[i], address, length, data.data() + i * length});
     e = p2::encode_bulk_write(items.data(), count, out, sizeof out);
     RC_ASSERT(e.status == Status::ok);
     RC_ASSERT(p2::decode_exact(out, e.size, p).error == p2::DecodeError::none);
@@ -333,7 +347,8 @@ TEST_CASE("fast replies: every block found, one missing or corrupt servo costs i
           "[dxl][fast][property]") {
   rc::prop("blocks", [] {
     const auto count = *rc::gen::inRange<std::size_t>(1, 21);
-    const auto lengths = *rc::gen::container<std::vector<std::uint16_t>>(count, rc::gen::inRange<std::uint16_t>(1, 11));
+    const auto lengths =
+        *rc::gen::container<std::vector<std::uint16_t>>(count, rc::gen::inRange<std::uint16_t>(1, 11));
     Bytes ids(count);
     for (std::size_t i = 0; i < count; ++i) ids[i] = static_cast<std::uint8_t>(i + 1);
     const auto missing = *rc::gen::inRange<std::size_t>(0, count + 1);  // == count: none
@@ -341,20 +356,23 @@ TEST_CASE("fast replies: every block found, one missing or corrupt servo costs i
     std::size_t total = 0;
     for (auto l : lengths) total += l;
     std::vector<Bytes> data(count);
-    for (std::size_t i = 0; i < count; ++i) data[i] = *rc::gen::container<Bytes>(lengths[i], rc::gen::arbitrary<std::uint8_t>());
+    for (std::size_t i = 0; i < count; ++i)
+      data[i] = *rc::gen::container<Bytes>(lengths[i], rc::gen::arbitrary<std::uint8_t>());
     std::uint8_t buf[max_packet_bytes];
     fast::ReplyBuilder b(buf, sizeof buf, count, total);
     for (std::size_t i = 0; i < count; ++i) {
       if (i == missing) continue;
-      const std::size_t at = b.add_block(static_cast<std::uint8_t>(i == 3 ? 0x80 : 0), ids[i], data[i].data(), lengths[i]);
+      const std::size_t at =
+          b.add_block(static_cast<std::uint8_t>(i == 3 ? 0x80 : 0), ids[i], data[i].data(), lengths[i]);
       if (i == corrupt) buf[at + 2 + lengths[i]] ^= 0x01;  // later CRCs cover the byte as sent
     }
     const Encoded e = b.result();
     RC_ASSERT(e.status == Status::ok);
     fast::BlockState states[32];
     std::vector<Bytes> got(count);
-    const fast::ScanResult r = fast::scan(buf, e.size, ids.data(), lengths.data(), count, states,
-                                          [&](std::size_t i, std::uint8_t, const std::uint8_t* d) { got[i] = Bytes(d, d + lengths[i]); });
+    const fast::ScanResult r = fast::scan(
+        buf, e.size, ids.data(), lengths.data(), count, states,
+        [&](std::size_t i, std::uint8_t, const std::uint8_t* d) { got[i] = Bytes(d, d + lengths[i]); });
     RC_ASSERT(r.header_ok);
     RC_ASSERT(r.consumed == e.size);
     for (std::size_t i = 0; i < count; ++i) {
@@ -377,7 +395,8 @@ TEST_CASE("fast replies: every block found, one missing or corrupt servo costs i
     // Any prefix scans without reading past it and never reports a block beyond it as ok.
     const auto cut = *rc::gen::inRange<std::size_t>(0, e.size + 1);
     fast::BlockState partial[32];
-    fast::scan(buf, cut, ids.data(), lengths.data(), count, partial, [](std::size_t, std::uint8_t, const std::uint8_t*) {});
+    fast::scan(buf, cut, ids.data(), lengths.data(), count, partial,
+               [](std::size_t, std::uint8_t, const std::uint8_t*) {});
     for (std::size_t i = 0; i < count; ++i) {
       if (partial[i] == fast::BlockState::ok) RC_ASSERT(states[i] == fast::BlockState::ok);
     }
@@ -397,12 +416,14 @@ TEMPLATE_TEST_CASE("unit conversions", "[dxl][units]", float, double) {
   CHECK(U::rad_to_ticks(std::numeric_limits<TestType>::quiet_NaN()) == 2048);
   CHECK(U::rad_to_ticks(std::numeric_limits<TestType>::infinity()) > 0);
   // 0.229 rpm per unit: 1 rpm = 2 pi / 60 rad/s.
-  CHECK(std::abs(U::velocity_to_rad_s(Model::xm430_w350, 100) - TestType(100 * 0.229 * 2 * 3.14159265358979 / 60)) < tol * 10);
+  CHECK(std::abs(U::velocity_to_rad_s(Model::xm430_w350, 100) -
+                 TestType(100 * 0.229 * 2 * 3.14159265358979 / 60)) < tol * 10);
   CHECK(U::velocity_to_rad_s(Model::xm430_w350, 0xFFFFFFFFu) < 0);  // signed 32-bit
   CHECK(U::velocity_units(Model::mx28_p1, 0x400 | 10) == -10);
   CHECK(U::velocity_units(Model::mx28_p1, 10) == 10);
   for (std::int32_t u = -1000; u <= 1000; u += 13) {
-    const auto raw = U::rad_s_to_velocity(Model::xm430_w350, U::velocity_to_rad_s(Model::xm430_w350, static_cast<std::uint32_t>(u)));
+    const auto raw = U::rad_s_to_velocity(
+        Model::xm430_w350, U::velocity_to_rad_s(Model::xm430_w350, static_cast<std::uint32_t>(u)));
     REQUIRE(static_cast<std::int32_t>(raw) == u);
   }
   CHECK(std::abs(U::current_to_ampere(0xFFFF) + TestType(0.00269)) < tol);
@@ -430,7 +451,8 @@ TEST_CASE("the codec does not allocate", "[dxl][alloc]") {
     total += p1::decode(out, e.size, false, packet).size;
     fast::ReplyBuilder b(out, sizeof out, 20, 80);
     for (int i = 0; i < 20; ++i) b.add_block(0, ids[i], data + 4 * i, 4);
-    fast::scan(out, b.result().size, ids, lengths, 20, states, [&](std::size_t, std::uint8_t, const std::uint8_t*) { ++total; });
+    fast::scan(out, b.result().size, ids, lengths, 20, states,
+               [&](std::size_t, std::uint8_t, const std::uint8_t*) { ++total; });
   });
   CHECK(n == 0);
   CHECK(total > 0);

@@ -20,8 +20,10 @@ TEST_CASE("fuzz target: its properties hold on random bus-like inputs", "[dxl][f
       if (rng() % 2 == 0) {
         std::uint8_t params[40], out[64];
         const std::size_t n = rng() % 40;
-        for (std::size_t i = 0; i < n; ++i) params[i] = static_cast<std::uint8_t>(rng() % 3 == 0 ? 0xFF : rng());
-        const auto e = capstep::dxl::p2::encode_status(static_cast<std::uint8_t>(rng() % 253), 0, params, n, out, sizeof out);
+        for (std::size_t i = 0; i < n; ++i)
+          params[i] = static_cast<std::uint8_t>(rng() % 3 == 0 ? 0xFF : rng());
+        const auto e = capstep::dxl::p2::encode_status(static_cast<std::uint8_t>(rng() % 253), 0, params, n,
+                                                       out, sizeof out);
         input.insert(input.end(), out, out + e.size);
         if (rng() % 3 == 0) input[input.size() - 1 - rng() % e.size] ^= 0x10;
       } else {

@@ -28,8 +28,10 @@ Bytes random_packet(std::mt19937_64& rng, Protocol protocol) {
   }
   const auto id = static_cast<std::uint8_t>(rng() % 253);
   const Encoded e = protocol == Protocol::v2
-                        ? p2::encode_status(id, static_cast<std::uint8_t>(rng()), params.data(), params.size(), out, sizeof out)
-                        : p1::encode_status(id, static_cast<std::uint8_t>(rng()), params.data(), params.size(), out, sizeof out);
+                        ? p2::encode_status(id, static_cast<std::uint8_t>(rng()), params.data(),
+                                            params.size(), out, sizeof out)
+                        : p1::encode_status(id, static_cast<std::uint8_t>(rng()), params.data(),
+                                            params.size(), out, sizeof out);
   return Bytes(out, out + e.size);
 }
 
@@ -40,9 +42,9 @@ Bytes garbage(std::mt19937_64& rng, Protocol protocol, std::size_t n) {
     const auto r = rng() % 4;
     g.push_back(r == 0 ? 0xFF : r == 1 ? 0xFD : r == 2 ? 0x00 : static_cast<std::uint8_t>(rng()));
     const std::size_t k = g.size();
-    const bool header = protocol == Protocol::v2
-                            ? (k >= 4 && g[k - 4] == 0xFF && g[k - 3] == 0xFF && g[k - 2] == 0xFD && g[k - 1] == 0x00)
-                            : (k >= 2 && g[k - 2] == 0xFF && g[k - 1] == 0xFF);
+    const bool header = protocol == Protocol::v2 ? (k >= 4 && g[k - 4] == 0xFF && g[k - 3] == 0xFF &&
+                                                    g[k - 2] == 0xFD && g[k - 1] == 0x00)
+                                                 : (k >= 2 && g[k - 2] == 0xFF && g[k - 1] == 0xFF);
     if (header) g.back() = 0x11;
   }
   if (protocol == Protocol::v1 && !g.empty() && g.back() == 0xFF) g.back() = 0x22;  // FF + FF FF..
@@ -131,11 +133,11 @@ TEST_CASE("parser: impossible lengths and bad headers resynchronise on the next 
   auto rng = capstep_test::seeded_rng(12);
   const Bytes good = random_packet(rng, Protocol::v2);
   const std::vector<Bytes> prefixes = {
-      {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0xFF, 0xFF},         // LEN 65535
-      {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x01, 0x00},         // LEN 1 < 3
-      {0xFF, 0xFF, 0xFD, 0x00, 0xFD, 0x05, 0x00},         // ID 0xFD
-      {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x30, 0x00, 0x55},   // LEN runs into the good packet
-      {0xFF, 0xFF, 0xFD, 0xFD},                           // stuffed pattern, not a header
+      {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0xFF, 0xFF},        // LEN 65535
+      {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x01, 0x00},        // LEN 1 < 3
+      {0xFF, 0xFF, 0xFD, 0x00, 0xFD, 0x05, 0x00},        // ID 0xFD
+      {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x30, 0x00, 0x55},  // LEN runs into the good packet
+      {0xFF, 0xFF, 0xFD, 0xFD},                          // stuffed pattern, not a header
   };
   for (const Bytes& prefix : prefixes) {
     Bytes stream = prefix;
@@ -206,7 +208,8 @@ TEST_CASE("parser: random corruption never yields a packet that fails its CRC", 
   }
 }
 
-TEST_CASE("parser: pure random bytes never crash it or yield an unverified packet", "[dxl][parser][property]") {
+TEST_CASE("parser: pure random bytes never crash it or yield an unverified packet",
+          "[dxl][parser][property]") {
   rc::prop("random streams", [](const std::vector<std::uint8_t>& noise, bool v1) {
     const Protocol protocol = v1 ? Protocol::v1 : Protocol::v2;
     auto rng = capstep_test::seeded_rng(noise.size());

@@ -79,30 +79,56 @@ TEST_CASE("servo rules: malformed instructions get the e-manual's error", "[dxl]
       {v2, instruction::clear, {0x01}, length, "clear without its fixed bytes"},
       {v2, instruction::clear, {0x01, 0x44, 0x58, 0x4C}, length, "clear with 3 fixed bytes"},
       {v2, instruction::clear, {0x01, 0x44, 0x58, 0x4C, 0x22, 0x00}, length, "clear with a byte too many"},
-      {v2, instruction::clear, {0x01, 0x45, 0x52, 0x43, 0x4C}, range, "multi-turn clear with error clear's bytes"},
+      {v2,
+       instruction::clear,
+       {0x01, 0x45, 0x52, 0x43, 0x4C},
+       range,
+       "multi-turn clear with error clear's bytes"},
       {v2, instruction::clear, {0x02, 0x44, 0x58, 0x4C, 0x22}, range, "error clear with multi-turn's bytes"},
-      {v2, instruction::clear, {0x01, 0x44, 0x58, 0x4C, 0x23}, range, "multi-turn clear, last fixed byte wrong"},
+      {v2,
+       instruction::clear,
+       {0x01, 0x44, 0x58, 0x4C, 0x23},
+       range,
+       "multi-turn clear, last fixed byte wrong"},
       {v2, instruction::clear, {0x03, 0x44, 0x58, 0x4C, 0x22}, range, "clear P1 03 (reserved)"},
       {v2, instruction::clear, {0x00, 0x44, 0x58, 0x4C, 0x22}, range, "clear P1 00"},
       {v2, instruction::sync_read, {0x84, 0x00, 0x04, 0x00}, length, "sync read naming no servo"},
       {v2, instruction::sync_read, {0x84, 0x00, 0x00, 0x00, 0x01}, range, "sync read of 0 bytes"},
       {v2, instruction::fast_sync_read, {0x84, 0x00}, length, "fast sync read without its length"},
       {v2, instruction::sync_write, {0x74, 0x00, 0x04, 0x00}, length, "sync write naming no servo"},
-      {v2, instruction::sync_write, {0x74, 0x00, 0x04, 0x00, 0x01, 0x96, 0x00, 0x00}, length, "sync write block short"},
-      {v2, instruction::sync_write, {0x74, 0x00, 0x04, 0x00, 0x01, 0x96, 0x00, 0x00, 0x00, 0x02}, length,
+      {v2,
+       instruction::sync_write,
+       {0x74, 0x00, 0x04, 0x00, 0x01, 0x96, 0x00, 0x00},
+       length,
+       "sync write block short"},
+      {v2,
+       instruction::sync_write,
+       {0x74, 0x00, 0x04, 0x00, 0x01, 0x96, 0x00, 0x00, 0x00, 0x02},
+       length,
        "sync write with a trailing byte"},
       {v2, instruction::sync_write, {0x74, 0x00, 0x00, 0x00, 0x01}, range, "sync write of 0 bytes"},
       {v2, instruction::bulk_read, {}, length, "bulk read naming no servo"},
       {v2, instruction::bulk_read, {0x01, 0x90, 0x00, 0x02}, length, "bulk read item short"},
-      {v2, instruction::bulk_read, {0x01, 0x90, 0x00, 0x02, 0x00, 0x02}, length, "bulk read with a trailing byte"},
+      {v2,
+       instruction::bulk_read,
+       {0x01, 0x90, 0x00, 0x02, 0x00, 0x02},
+       length,
+       "bulk read with a trailing byte"},
       {v2, instruction::bulk_read, {0x01, 0x90, 0x00, 0x00, 0x00}, range, "bulk read of 0 bytes"},
       {v2, instruction::fast_bulk_read, {0x01, 0x90, 0x00, 0x00, 0x00}, range, "fast bulk read of 0 bytes"},
       {v2, instruction::bulk_write, {}, length, "bulk write naming no servo"},
       {v2, instruction::bulk_write, {0x01, 0x20, 0x00, 0x02, 0x00, 0xA0}, length, "bulk write data short"},
-      {v2, instruction::bulk_write, {0x01, 0x20, 0x00, 0x02, 0x00, 0xA0, 0x00, 0x02}, length,
+      {v2,
+       instruction::bulk_write,
+       {0x01, 0x20, 0x00, 0x02, 0x00, 0xA0, 0x00, 0x02},
+       length,
        "bulk write with a trailing byte"},
       {v2, instruction::bulk_write, {0x01, 0x20, 0x00, 0x00, 0x00}, range, "bulk write of 0 bytes"},
-      {v2, instruction::backup, {0x01, 0x43, 0x54, 0x52, 0x4C}, undefined, "control table backup (not emulated)"},
+      {v2,
+       instruction::backup,
+       {0x01, 0x43, 0x54, 0x52, 0x4C},
+       undefined,
+       "control table backup (not emulated)"},
       {v2, 0x7F, {}, undefined, "undefined instruction 7F"},
       {v1, instruction::ping, {0x00}, length, "1.0 ping with a parameter"},
       {v1, instruction::read, {0x2B}, length, "1.0 read without its length"},
@@ -111,10 +137,18 @@ TEST_CASE("servo rules: malformed instructions get the e-manual's error", "[dxl]
       {v1, instruction::reg_write, {0x1E}, length, "1.0 reg write without data"},
       {v1, instruction::action, {0x00}, length, "1.0 action with a parameter"},
       {v1, instruction::factory_reset, {0xFF}, length, "1.0 factory reset with a mode (2.0 form)"},
-      {v1, instruction::sync_write, {0x1E, 0x04, 0x00, 0x10, 0x00, 0x50}, length, "1.0 sync write block short"},
+      {v1,
+       instruction::sync_write,
+       {0x1E, 0x04, 0x00, 0x10, 0x00, 0x50},
+       length,
+       "1.0 sync write block short"},
       {v1, instruction::sync_write, {0x1E, 0x00, 0x00}, range, "1.0 sync write of 0 bytes"},
       {v1, instruction::bulk_read, {0x00, 0x02, 0x01}, length, "1.0 bulk read item short"},
-      {v1, instruction::bulk_read, {0x01, 0x02, 0x01, 0x1E}, range, "1.0 bulk read whose first byte is not 00"},
+      {v1,
+       instruction::bulk_read,
+       {0x01, 0x02, 0x01, 0x1E},
+       range,
+       "1.0 bulk read whose first byte is not 00"},
       {v1, instruction::bulk_read, {0x00, 0x00, 0x01, 0x1E}, range, "1.0 bulk read of 0 bytes"},
       {v1, instruction::reboot, {}, undefined, "reboot (not in 1.0)"},
       {v1, instruction::clear, {0x01, 0x44, 0x58, 0x4C, 0x22}, undefined, "clear (not in 1.0)"},
@@ -123,7 +157,8 @@ TEST_CASE("servo rules: malformed instructions get the e-manual's error", "[dxl]
   };
   for (const Malformed& c : cases) {
     INFO(c.what);
-    CHECK(int(sim::check_instruction(c.protocol, instruction_packet(c.protocol, c.inst, c.params))) == int(c.expected));
+    CHECK(int(sim::check_instruction(c.protocol, instruction_packet(c.protocol, c.inst, c.params))) ==
+          int(c.expected));
   }
 }
 
@@ -150,8 +185,10 @@ TEST_CASE("servo rules: fixed-size instructions take their parameter count only"
     for (std::size_t n = 0; n <= 8; ++n) {
       Bytes params(f.valid.begin(), f.valid.begin() + static_cast<long>(std::min(n, f.valid.size())));
       while (params.size() < n) params.push_back(0x01);
-      INFO("instruction " << int(f.inst) << " protocol " << int(f.protocol) << " with " << n << " parameters");
-      const std::uint8_t got = sim::check_instruction(f.protocol, instruction_packet(f.protocol, f.inst, params));
+      INFO("instruction " << int(f.inst) << " protocol " << int(f.protocol) << " with " << n
+                          << " parameters");
+      const std::uint8_t got =
+          sim::check_instruction(f.protocol, instruction_packet(f.protocol, f.inst, params));
       CHECK(int(got) == (n == f.count ? 0 : int(length)));
     }
   }

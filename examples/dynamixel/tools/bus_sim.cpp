@@ -92,8 +92,8 @@ struct Chunk {
 
 class Simulator {
  public:
-  Simulator(const ControlTable& ct, int servos, int first_id, std::uint32_t baud,
-            int return_delay_us, double tau, std::uint64_t seed, const std::vector<Fault>& faults)
+  Simulator(const ControlTable& ct, int servos, int first_id, std::uint32_t baud, int return_delay_us,
+            double tau, std::uint64_t seed, const std::vector<Fault>& faults)
       : ct_(ct), baud_(baud), tau_(tau), rng_(seed), parser_(ct.protocol, false), start_ns_(monotonic_ns()) {
     for (int i = 0; i < servos; ++i) {
       Servo s;
@@ -215,7 +215,8 @@ class Simulator {
     if (dt <= 0) return;
     const double goal = goal_ticks(s);
     const double before = s.position;
-    if (s.table[ct_.torque_enable.address] != 0) s.position += (goal - s.position) * (1 - std::exp(-dt / tau_));
+    if (s.table[ct_.torque_enable.address] != 0)
+      s.position += (goal - s.position) * (1 - std::exp(-dt / tau_));
     s.velocity = (s.position - before) / dt;
     update_present(s, goal - s.position);
   }
@@ -259,7 +260,8 @@ class Simulator {
 
   /// Silent at the time of the current slot (a dead fault's window).
   bool dead(const Servo& s) const {
-    return s.dead_from_ns >= 0 && slot_end_ns_ >= s.dead_from_ns && (s.dead_until_ns < 0 || slot_end_ns_ < s.dead_until_ns);
+    return s.dead_from_ns >= 0 && slot_end_ns_ >= s.dead_from_ns &&
+           (s.dead_until_ns < 0 || slot_end_ns_ < s.dead_until_ns);
   }
 
   bool chance(double p) { return p > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < p; }
@@ -301,8 +303,7 @@ class Simulator {
   void apply_write(Servo& s, unsigned address, const std::uint8_t* data, unsigned size) {
     if (address + size > table_size) return;
     advance(s, slot_end_ns_);
-    if (s.alert && address <= ct_.torque_enable.address &&
-        ct_.torque_enable.address < address + size) {
+    if (s.alert && address <= ct_.torque_enable.address && ct_.torque_enable.address < address + size) {
       // Hardware-error shutdown: torque stays off until a reboot.
       std::uint8_t copy[table_size];
       std::memcpy(copy, data, size);
@@ -461,7 +462,10 @@ class Simulator {
   void fast_read(bool sync) {
     const Packet& p = packet_;
     const std::uint8_t* a = p.params;
-    struct Ask { Servo* servo; unsigned address, length; };
+    struct Ask {
+      Servo* servo;
+      unsigned address, length;
+    };
     std::vector<Ask> asks;
     std::size_t total_data = 0, asked = 0;
     if (sync) {
@@ -497,8 +501,9 @@ class Simulator {
       const std::int64_t start = slot_end_ns_ + (first ? return_delay_ns(*s) : 0) + s->extra_delay_ns;
       slot_end_ns_ = start + wire_time_ns(end - from, baud_);
       bus_free_ns_ = slot_end_ns_;
-      out_.push_back({slot_end_ns_, std::vector<std::uint8_t>(buf.begin() + static_cast<long>(from),
-                                                              buf.begin() + static_cast<long>(end)),
+      out_.push_back({slot_end_ns_,
+                      std::vector<std::uint8_t>(buf.begin() + static_cast<long>(from),
+                                                buf.begin() + static_cast<long>(end)),
                       true});
       sent = end;
       first = false;
@@ -530,20 +535,27 @@ bool parse_fault(const char* text, Fault& f) {
     return true;
   }
   if (got == 4) return false;  // a window is for dead only
-  if (k == "drop") f = {FaultKind::drop, id, got == 3 ? value : 1.0};
-  else if (k == "crc") f = {FaultKind::crc, id, got == 3 ? value : 1.0};
-  else if (k == "delay" && got == 3) f = {FaultKind::delay, id, value};
-  else if (k == "alert") f = {FaultKind::alert, id, 0};
-  else if (k == "dead") f = {FaultKind::dead, id, 0};
-  else return false;
+  if (k == "drop")
+    f = {FaultKind::drop, id, got == 3 ? value : 1.0};
+  else if (k == "crc")
+    f = {FaultKind::crc, id, got == 3 ? value : 1.0};
+  else if (k == "delay" && got == 3)
+    f = {FaultKind::delay, id, value};
+  else if (k == "alert")
+    f = {FaultKind::alert, id, 0};
+  else if (k == "dead")
+    f = {FaultKind::dead, id, 0};
+  else
+    return false;
   return true;
 }
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: capstep_dxl_bus_sim [--servos N] [--first-id ID] [--baud B] [--model xm430|mx28]\n"
-               "       [--protocol 1|2] [--return-delay US] [--tau S] [--seed S] [--fault KIND:ID[:VALUE]]... [--rt]\n"
-               "faults: drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]] (seconds)\n");
+  std::fprintf(
+      stderr,
+      "usage: capstep_dxl_bus_sim [--servos N] [--first-id ID] [--baud B] [--model xm430|mx28]\n"
+      "       [--protocol 1|2] [--return-delay US] [--tau S] [--seed S] [--fault KIND:ID[:VALUE]]... [--rt]\n"
+      "faults: drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]] (seconds)\n");
   return 2;
 }
 
@@ -567,24 +579,36 @@ int main(int argc, char** argv) {
     const char* v = nullptr;
     if (arg == "--help" || arg == "-h") return usage(), 0;
     if ((v = value()) == nullptr) return usage();
-    if (arg == "--servos") servos = std::atoi(v);
-    else if (arg == "--first-id") first_id = std::atoi(v);
-    else if (arg == "--baud") baud = std::atol(v);
-    else if (arg == "--model") model = v;
-    else if (arg == "--protocol") protocol = std::atoi(v);
-    else if (arg == "--return-delay") return_delay_us = std::atoi(v);
-    else if (arg == "--tau") tau = std::atof(v);
-    else if (arg == "--seed") seed = std::strtoull(v, nullptr, 10);
+    if (arg == "--servos")
+      servos = std::atoi(v);
+    else if (arg == "--first-id")
+      first_id = std::atoi(v);
+    else if (arg == "--baud")
+      baud = std::atol(v);
+    else if (arg == "--model")
+      model = v;
+    else if (arg == "--protocol")
+      protocol = std::atoi(v);
+    else if (arg == "--return-delay")
+      return_delay_us = std::atoi(v);
+    else if (arg == "--tau")
+      tau = std::atof(v);
+    else if (arg == "--seed")
+      seed = std::strtoull(v, nullptr, 10);
     else if (arg == "--fault") {
       Fault f{};
       if (!parse_fault(v, f)) return usage();
       faults.push_back(f);
-    } else return usage();
+    } else
+      return usage();
   }
   const ControlTable* ct = nullptr;
-  if (model == "xm430" && protocol == 2) ct = &xm430_w350_table;
-  else if (model == "mx28" && protocol == 2) ct = &mx28_p2_table;
-  else if (model == "mx28" && protocol == 1) ct = &mx28_p1_table;
+  if (model == "xm430" && protocol == 2)
+    ct = &xm430_w350_table;
+  else if (model == "mx28" && protocol == 2)
+    ct = &mx28_p2_table;
+  else if (model == "mx28" && protocol == 1)
+    ct = &mx28_p1_table;
   const int max_id = protocol == 2 ? 252 : 253;
   if (ct == nullptr || servos < 1 || first_id < 0 || first_id + servos - 1 > max_id || baud <= 0 ||
       return_delay_us < 0 || !(tau > 0)) {
@@ -603,14 +627,13 @@ int main(int argc, char** argv) {
   fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
   prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
   if (realtime) try_realtime("capstep_dxl_bus_sim");  // wake on time: replies are due to the microsecond
-  struct sigaction sa{};
+  struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
   // Built before the path is printed: fault times count from before a client can connect.
-  Simulator sim(*ct, servos, first_id, static_cast<std::uint32_t>(baud), return_delay_us, tau, seed,
-                faults);
+  Simulator sim(*ct, servos, first_id, static_cast<std::uint32_t>(baud), return_delay_us, tau, seed, faults);
   std::printf("%s\n", name);
   std::fflush(stdout);
   std::uint8_t buf[4096];

@@ -68,8 +68,9 @@ int decode(Protocol protocol, int p1_kind, const std::vector<std::string>& args)
   static Packet packet;
   bool as_status = p1_kind > 0;
   if (protocol == Protocol::v1 && p1_kind == 0 && bytes.size() > 4) as_status = !is_p1_instruction(bytes[4]);
-  const p2::Decoded d = protocol == Protocol::v2 ? p2::decode_exact(bytes.data(), bytes.size(), packet)
-                                                 : p1::decode_exact(bytes.data(), bytes.size(), as_status, packet);
+  const p2::Decoded d = protocol == Protocol::v2
+                            ? p2::decode_exact(bytes.data(), bytes.size(), packet)
+                            : p1::decode_exact(bytes.data(), bytes.size(), as_status, packet);
   if (d.error != p2::DecodeError::none) {
     const bool crc_checked = d.error == p2::DecodeError::bad_crc;
     std::printf("{\"status\":\"invalid_packet\",\"reason\":\"%s\",\"crc_ok\":%s,\"bytes\":%zu}\n",
@@ -113,19 +114,32 @@ bool parse_port_args(const std::vector<std::string>& a, PortArgs& p) {
     const std::string& k = a[i];
     const std::string& v = a[++i];
     bool ok = true;
-    if (k == "--port") p.port = v;
-    else if (k == "--baud") ok = parse_uint(v, 12000000, p.baud) && p.baud > 0;
-    else if (k == "--servos") ok = parse_uint(v, 64, p.servos);
-    else if (k == "--first-id") ok = parse_uint(v, 252, p.first_id);
-    else if (k == "--cycles") ok = parse_uint(v, 10000000, p.cycles) && p.cycles > 0;
-    else if (k == "--read-len") ok = parse_uint(v, 10, p.read_len) && p.read_len > 0;
-    else if (k == "--turnaround-us") ok = parse_uint(v, 1000000, p.turnaround_us);
-    else if (k == "--retries") ok = parse_uint(v, 10, p.retries);
-    else if (k == "--max-id") ok = parse_uint(v, 253, p.max_id);
-    else if (k == "--budget-us") ok = parse_uint(v, 1000000, p.budget_us);
-    else if (k == "--absent-after") ok = parse_uint(v, 1000, p.absent_after);
-    else if (k == "--reprobe-cycles") ok = parse_uint(v, 1000, p.reprobe_cycles);
-    else return false;
+    if (k == "--port")
+      p.port = v;
+    else if (k == "--baud")
+      ok = parse_uint(v, 12000000, p.baud) && p.baud > 0;
+    else if (k == "--servos")
+      ok = parse_uint(v, 64, p.servos);
+    else if (k == "--first-id")
+      ok = parse_uint(v, 252, p.first_id);
+    else if (k == "--cycles")
+      ok = parse_uint(v, 10000000, p.cycles) && p.cycles > 0;
+    else if (k == "--read-len")
+      ok = parse_uint(v, 10, p.read_len) && p.read_len > 0;
+    else if (k == "--turnaround-us")
+      ok = parse_uint(v, 1000000, p.turnaround_us);
+    else if (k == "--retries")
+      ok = parse_uint(v, 10, p.retries);
+    else if (k == "--max-id")
+      ok = parse_uint(v, 253, p.max_id);
+    else if (k == "--budget-us")
+      ok = parse_uint(v, 1000000, p.budget_us);
+    else if (k == "--absent-after")
+      ok = parse_uint(v, 1000, p.absent_after);
+    else if (k == "--reprobe-cycles")
+      ok = parse_uint(v, 1000, p.reprobe_cycles);
+    else
+      return false;
     if (!ok) return false;
   }
   return !p.port.empty();
@@ -158,8 +172,8 @@ int scan(Protocol protocol, const std::vector<std::string>& args) {
   config.return_delay_us = 508;  // the largest 1-byte delay the scan must wait for
   static Bus<SerialPort> bus(port, config);
   bus.set_config(config);
-  const int last = static_cast<int>(std::min<unsigned long>(
-      p.max_id, protocol == Protocol::v2 ? max_servo_id_p2 : max_servo_id_p1));
+  const int last = static_cast<int>(
+      std::min<unsigned long>(p.max_id, protocol == Protocol::v2 ? max_servo_id_p2 : max_servo_id_p1));
   std::string ids, models;
   const std::int64_t t0 = monotonic_ns();
   for (int id = 0; id <= last; ++id) {
@@ -168,15 +182,17 @@ int scan(Protocol protocol, const std::vector<std::string>& args) {
     std::uint16_t model = r.model_number;
     if (protocol == Protocol::v1) {  // 1.0 ping carries no model: read it
       std::uint8_t m[2] = {};
-      if (bus.read(static_cast<std::uint8_t>(id), 0, 2, m).status == Status::ok) model = static_cast<std::uint16_t>(read_le(m, 2));
+      if (bus.read(static_cast<std::uint8_t>(id), 0, 2, m).status == Status::ok)
+        model = static_cast<std::uint16_t>(read_le(m, 2));
     }
     ids += (ids.empty() ? "" : ",") + std::to_string(id);
     models += (models.empty() ? "" : ",") + std::to_string(model);
   }
   const double elapsed = static_cast<double>(monotonic_ns() - t0) * 1e-9;
-  std::printf("{\"ids\":[%s], \"models\":[%s], \"port\":\"%s\", \"baud\":%lu, \"protocol\":%d, "
-              "\"elapsed_s\":%.3f, ",
-              ids.c_str(), models.c_str(), p.port.c_str(), p.baud, protocol == Protocol::v2 ? 2 : 1, elapsed);
+  std::printf(
+      "{\"ids\":[%s], \"models\":[%s], \"port\":\"%s\", \"baud\":%lu, \"protocol\":%d, "
+      "\"elapsed_s\":%.3f, ",
+      ids.c_str(), models.c_str(), p.port.c_str(), p.baud, protocol == Protocol::v2 ? 2 : 1, elapsed);
   print_port_info(port);
   std::printf("}\n");
   return 0;
@@ -291,7 +307,8 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
     r.cycles = p.cycles;
     r.hz = static_cast<double>(p.cycles) / (static_cast<double>(end - t0) * 1e-9);
     if (detected_ns >= 0 && end > detected_ns) {
-      r.hz_after_detection = static_cast<double>(p.cycles - detected_cycle) / (static_cast<double>(end - detected_ns) * 1e-9);
+      r.hz_after_detection =
+          static_cast<double>(p.cycles - detected_cycle) / (static_cast<double>(end - detected_ns) * 1e-9);
     }
     return r;
   };
@@ -304,25 +321,29 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
     crc += bus.stats(ids[i]).crc_errors;
     alerts += bus.stats(ids[i]).alerts;
   }
-  std::printf("{\"servos\":%zu, \"baud\":%lu, \"protocol\":%d, \"read_bytes\":%u, \"return_delay_us\":%u, "
-              "\"cycles\":%lu, \"sync_read_hz\":%.1f, \"sync_wire_limit_hz\":%.1f, \"sync_bytes_per_cycle\":%zu, "
-              "\"failed_reads\":%lu, \"retries\":%lu, \"timeouts\":%u, \"crc_errors\":%u, \"alerts\":%u",
-              n, p.baud, v2 ? 2 : 1, read_len, config.return_delay_us, sync.cycles, sync.hz,
-              static_cast<double>(p.baud) / (bits * static_cast<double>(budget.sync_cycle)), budget.sync_cycle,
-              sync.failed_reads, sync.retried, timeouts, crc, alerts);
-  std::printf(", \"sync_max_cycle_ms\":%.2f, \"probes\":%lu, \"reprobe_cycles\":%u, \"probe_timeout_us\":%.0f",
-              sync.max_cycle_ms, sync.probes, bus.reprobe_cycles(read_len, static_cast<std::int64_t>(n) *
-                                                    (std::int64_t{config.return_delay_us} * 1000 +
-                                                     wire_time_ns((v2 ? 11u : 6u) + read_len, config.baud))),
-              static_cast<double>(bus.probe_timeout_ns(read_len)) * 1e-3);
+  std::printf(
+      "{\"servos\":%zu, \"baud\":%lu, \"protocol\":%d, \"read_bytes\":%u, \"return_delay_us\":%u, "
+      "\"cycles\":%lu, \"sync_read_hz\":%.1f, \"sync_wire_limit_hz\":%.1f, \"sync_bytes_per_cycle\":%zu, "
+      "\"failed_reads\":%lu, \"retries\":%lu, \"timeouts\":%u, \"crc_errors\":%u, \"alerts\":%u",
+      n, p.baud, v2 ? 2 : 1, read_len, config.return_delay_us, sync.cycles, sync.hz,
+      static_cast<double>(p.baud) / (bits * static_cast<double>(budget.sync_cycle)), budget.sync_cycle,
+      sync.failed_reads, sync.retried, timeouts, crc, alerts);
+  std::printf(
+      ", \"sync_max_cycle_ms\":%.2f, \"probes\":%lu, \"reprobe_cycles\":%u, \"probe_timeout_us\":%.0f",
+      sync.max_cycle_ms, sync.probes,
+      bus.reprobe_cycles(
+          read_len, static_cast<std::int64_t>(n) * (std::int64_t{config.return_delay_us} * 1000 +
+                                                    wire_time_ns((v2 ? 11u : 6u) + read_len, config.baud))),
+      static_cast<double>(bus.probe_timeout_ns(read_len)) * 1e-3);
   if (sync.hz_after_detection > 0) std::printf(", \"sync_hz_after_detection\":%.1f", sync.hz_after_detection);
   std::printf(", \"health_events\":[%s]", sync.events.c_str());
   if (v2) {
     const Run fast = run(true);
-    std::printf(", \"fast_sync_read_hz\":%.1f, \"fast_wire_limit_hz\":%.1f, \"fast_bytes_per_cycle\":%zu, "
-                "\"fast_failed_reads\":%lu",
-                fast.hz, static_cast<double>(p.baud) / (bits * static_cast<double>(budget.fast_cycle)),
-                budget.fast_cycle, fast.failed_reads);
+    std::printf(
+        ", \"fast_sync_read_hz\":%.1f, \"fast_wire_limit_hz\":%.1f, \"fast_bytes_per_cycle\":%zu, "
+        "\"fast_failed_reads\":%lu",
+        fast.hz, static_cast<double>(p.baud) / (bits * static_cast<double>(budget.fast_cycle)),
+        budget.fast_cycle, fast.failed_reads);
   }
   std::printf(", ");
   print_port_info(port);
@@ -331,18 +352,19 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
 }
 
 int usage(int code) {
-  std::fprintf(code == 0 ? stdout : stderr,
-               "usage: capstep_dxl [--protocol 1|2] encode <instruction> <args...>\n"
-               "       capstep_dxl [--protocol 1|2] [--status|--instruction] decode <hex bytes...>\n"
-               "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B] [--max-id ID] [--turnaround-us US]\n"
-               "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
-               "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R] [--rt]\n"
-               "                   [--budget-us US] [--absent-after N] [--reprobe-cycles K]\n"
-               "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
-               "  action ID | reboot ID | factory-reset ID [MODE] | clear ID [multi-turn|error] |\n"
-               "  sync-read ADDR LEN ID,ID,... |\n"
-               "  sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... | bulk-read ID:ADDR:LEN... |\n"
-               "  fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... | status ID ERR HEX...\n");
+  std::fprintf(
+      code == 0 ? stdout : stderr,
+      "usage: capstep_dxl [--protocol 1|2] encode <instruction> <args...>\n"
+      "       capstep_dxl [--protocol 1|2] [--status|--instruction] decode <hex bytes...>\n"
+      "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B] [--max-id ID] [--turnaround-us US]\n"
+      "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
+      "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R] [--rt]\n"
+      "                   [--budget-us US] [--absent-after N] [--reprobe-cycles K]\n"
+      "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
+      "  action ID | reboot ID | factory-reset ID [MODE] | clear ID [multi-turn|error] |\n"
+      "  sync-read ADDR LEN ID,ID,... |\n"
+      "  sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... | bulk-read ID:ADDR:LEN... |\n"
+      "  fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... | status ID ERR HEX...\n");
   return code;
 }
 
@@ -355,13 +377,22 @@ int main(int argc, char** argv) {
   for (; i < argc && argv[i][0] == '-'; ++i) {
     const std::string opt = argv[i];
     if (opt == "--help" || opt == "-h") return usage(0);
-    if (opt == "--status") { p1_kind = 1; continue; }
-    if (opt == "--instruction") { p1_kind = -1; continue; }
+    if (opt == "--status") {
+      p1_kind = 1;
+      continue;
+    }
+    if (opt == "--instruction") {
+      p1_kind = -1;
+      continue;
+    }
     if (opt != "--protocol" || i + 1 >= argc) return usage(2);
     const std::string v = argv[++i];
-    if (v == "1") protocol = Protocol::v1;
-    else if (v == "2") protocol = Protocol::v2;
-    else return usage(2);
+    if (v == "1")
+      protocol = Protocol::v1;
+    else if (v == "2")
+      protocol = Protocol::v2;
+    else
+      return usage(2);
   }
   if (i >= argc) return usage(2);
   const std::string command = argv[i];

@@ -86,7 +86,7 @@ struct Group {
   Bytes data;
 };
 inline bool parse_groups(const std::vector<std::string>& args, std::size_t from, bool with_address,
-                  std::vector<Group>& groups) {
+                         std::vector<Group>& groups) {
   std::string joined;
   for (std::size_t i = from; i < args.size(); ++i) joined += (i > from ? " " : "") + args[i];
   for (const std::string& part : split(joined, ',')) {
@@ -115,7 +115,7 @@ inline bool parse_ids(const std::string& text, Bytes& ids) {
 }
 
 inline bool parse_bulk_items(const std::vector<std::string>& args, std::size_t from,
-                      std::vector<BulkReadItem>& items) {
+                             std::vector<BulkReadItem>& items) {
   std::vector<std::string> tokens;
   for (std::size_t i = from; i < args.size(); ++i) {
     for (const std::string& t : split(args[i], ',')) {
@@ -161,13 +161,17 @@ inline const char* encode(Protocol protocol, const std::vector<std::string>& a, 
     if (!parse_hex_list(a, 3, data)) return "encode: data bytes must be hex, one per argument";
     const auto i8 = static_cast<std::uint8_t>(id);
     if (inst == "write") {
-      e = v2 ? p2::encode_write(i8, static_cast<std::uint16_t>(address), data.data(), data.size(), buf, sizeof buf)
-             : p1::encode_write(i8, static_cast<std::uint8_t>(address), data.data(), data.size(), buf, sizeof buf);
+      e = v2 ? p2::encode_write(i8, static_cast<std::uint16_t>(address), data.data(), data.size(), buf,
+                                sizeof buf)
+             : p1::encode_write(i8, static_cast<std::uint8_t>(address), data.data(), data.size(), buf,
+                                sizeof buf);
     } else {
       Bytes params{static_cast<std::uint8_t>(address)};
       params.insert(params.end(), data.begin(), data.end());
-      e = v2 ? p2::encode_reg_write(i8, static_cast<std::uint16_t>(address), data.data(), data.size(), buf, sizeof buf)
-             : p1::encode_instruction(i8, instruction::reg_write, params.data(), params.size(), buf, sizeof buf);
+      e = v2 ? p2::encode_reg_write(i8, static_cast<std::uint16_t>(address), data.data(), data.size(), buf,
+                                    sizeof buf)
+             : p1::encode_instruction(i8, instruction::reg_write, params.data(), params.size(), buf,
+                                      sizeof buf);
     }
   } else if ((inst == "action" || inst == "reboot") && a.size() == 2 && id_at(1)) {
     const auto i8 = static_cast<std::uint8_t>(id);
@@ -180,8 +184,10 @@ inline const char* encode(Protocol protocol, const std::vector<std::string>& a, 
   } else if (inst == "clear" && v2 && (a.size() == 2 || a.size() == 3) && id_at(1)) {
     // Multi-turn clear unless told otherwise: it is what `clear ID` has always meant.
     p2::ClearKind kind = p2::ClearKind::multi_turn;
-    if (a.size() == 3 && a[2] == "error") kind = p2::ClearKind::error;
-    else if (a.size() == 3 && a[2] != "multi-turn") return "encode: clear ID [multi-turn|error]";
+    if (a.size() == 3 && a[2] == "error")
+      kind = p2::ClearKind::error;
+    else if (a.size() == 3 && a[2] != "multi-turn")
+      return "encode: clear ID [multi-turn|error]";
     e = p2::encode_clear(static_cast<std::uint8_t>(id), kind, buf, sizeof buf);
   } else if (inst == "factory-reset" && !v2 && a.size() == 2 && id_at(1)) {
     e = p1::encode_factory_reset(static_cast<std::uint8_t>(id), buf, sizeof buf);
@@ -196,8 +202,9 @@ inline const char* encode(Protocol protocol, const std::vector<std::string>& a, 
     e = inst == "sync-read"
             ? p2::encode_sync_read(static_cast<std::uint16_t>(address), static_cast<std::uint16_t>(length),
                                    ids.data(), ids.size(), buf, sizeof buf)
-            : p2::encode_fast_sync_read(static_cast<std::uint16_t>(address), static_cast<std::uint16_t>(length),
-                                        ids.data(), ids.size(), buf, sizeof buf);
+            : p2::encode_fast_sync_read(static_cast<std::uint16_t>(address),
+                                        static_cast<std::uint16_t>(length), ids.data(), ids.size(), buf,
+                                        sizeof buf);
   } else if (inst == "sync-write" && a.size() >= 4 && parse_uint(a[1], max_address, address) &&
              parse_uint(a[2], max_address, length)) {
     std::vector<Group> groups;
@@ -215,7 +222,7 @@ inline const char* encode(Protocol protocol, const std::vector<std::string>& a, 
   } else if ((inst == "bulk-read" || (inst == "fast-bulk-read" && v2)) && a.size() >= 2) {
     std::vector<BulkReadItem> items;
     if (!parse_bulk_items(a, 1, items)) return "encode: bulk-read items are ID:ADDR:LEN";
-    e = !v2 ? p1::encode_bulk_read(items.data(), items.size(), buf, sizeof buf)
+    e = !v2                   ? p1::encode_bulk_read(items.data(), items.size(), buf, sizeof buf)
         : inst == "bulk-read" ? p2::encode_bulk_read(items.data(), items.size(), buf, sizeof buf)
                               : p2::encode_fast_bulk_read(items.data(), items.size(), buf, sizeof buf);
   } else if (inst == "bulk-write" && v2 && a.size() >= 2) {

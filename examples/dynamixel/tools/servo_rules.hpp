@@ -78,8 +78,7 @@ namespace detail {
 inline std::uint8_t check_factory_reset_p2(const Packet& p) noexcept {
   if (p.param_count != 1) return error_number_p2::data_length;
   const std::uint8_t mode = p.params[0];
-  return mode == 0xFF || mode == 0x01 || mode == 0x02 ? error_number_p2::none
-                                                      : error_number_p2::data_range;
+  return mode == 0xFF || mode == 0x01 || mode == 0x02 ? error_number_p2::none : error_number_p2::data_range;
 }
 
 /// Clear: P1 then that kind's fixed four bytes.
@@ -114,30 +113,20 @@ inline std::uint8_t check_instruction(Protocol protocol, const Packet& p) noexce
   switch (p.instruction) {
     case instruction::ping:
     case instruction::action:
-    case instruction::reboot:
-      return detail::check_count(p, 0);
-    case instruction::read:
-      return detail::check_read(p, field);
+    case instruction::reboot: return detail::check_count(p, 0);
+    case instruction::read: return detail::check_read(p, field);
     case instruction::write:
-    case instruction::reg_write:
-      return detail::check_address_data(p, field);
+    case instruction::reg_write: return detail::check_address_data(p, field);
     case instruction::factory_reset:  // 1.0's takes no mode
       return v2 ? detail::check_factory_reset_p2(p) : detail::check_count(p, 0);
-    case instruction::clear:
-      return detail::check_clear(p);
+    case instruction::clear: return detail::check_clear(p);
     case instruction::sync_read:
-    case instruction::fast_sync_read:
-      return detail::check_sync(p, 2 * field, 1, false);
-    case instruction::sync_write:
-      return detail::check_sync(p, 2 * field, 1, true);
-    case instruction::bulk_read:
-      return v2 ? detail::check_bulk_p2(p, false) : detail::check_bulk_read_p1(p);
-    case instruction::fast_bulk_read:
-      return detail::check_bulk_p2(p, false);
-    case instruction::bulk_write:
-      return detail::check_bulk_p2(p, true);
-    default:
-      return error_number_p2::instruction;
+    case instruction::fast_sync_read: return detail::check_sync(p, 2 * field, 1, false);
+    case instruction::sync_write: return detail::check_sync(p, 2 * field, 1, true);
+    case instruction::bulk_read: return v2 ? detail::check_bulk_p2(p, false) : detail::check_bulk_read_p1(p);
+    case instruction::fast_bulk_read: return detail::check_bulk_p2(p, false);
+    case instruction::bulk_write: return detail::check_bulk_p2(p, true);
+    default: return error_number_p2::instruction;
   }
 }
 

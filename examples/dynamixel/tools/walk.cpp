@@ -8,7 +8,8 @@
 // Sequence: ping every mapped servo, torque on, soft start from the present pose to the walker's
 // standing pose (smoothstep over --soft-start seconds, in servo space), then the control loop at
 // --rate: present positions -> the map's robot description (sign, offset) -> walker -> joint
-// targets -> description (sign, offset, servo limits) -> ticks -> sync write, sync read; velocity commands from the command line and, live, from stdin (one "vx vy vyaw" line at a
+// targets -> description (sign, offset, servo limits) -> ticks -> sync write, sync read;
+// velocity commands from the command line and, live, from stdin (one "vx vy vyaw" line at a
 // time); a live status line on stderr (achieved cycle rate, walker state, steps, bus errors).
 // SIGINT/SIGTERM (or --duration) stops: the command goes to zero, the walker stops to standing
 // (at most 5 s), the pose is held for 0.5 s, torque is switched off only with
@@ -58,7 +59,8 @@ namespace {
 using namespace capstep::dxl;
 using capstep::dxl::Status;
 
-constexpr const char* kLegJointNames[6] = {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ank_pitch", "ank_roll"};
+constexpr const char* kLegJointNames[6] = {"hip_yaw", "hip_roll",  "hip_pitch",
+                                           "knee",    "ank_pitch", "ank_roll"};
 
 /// "l_hip_yaw" .. "r_ank_roll" for walker joint k (0..11).
 std::string leg_joint_name(int k) { return std::string(k < 6 ? "l_" : "r_") + kLegJointNames[k % 6]; }
@@ -116,7 +118,8 @@ bool parse_body_line(std::istringstream& ss, capstep::robot::RobotDescription<do
   return false;
 }
 
-bool load_map(const std::string& path, std::vector<Joint>& joints, capstep::robot::RobotDescription<double>& body) {
+bool load_map(const std::string& path, std::vector<Joint>& joints,
+              capstep::robot::RobotDescription<double>& body) {
   std::ifstream in(path);
   if (!in) return false;
   std::string line;
@@ -140,7 +143,8 @@ bool load_map(const std::string& path, std::vector<Joint>& joints, capstep::robo
       std::fprintf(stderr, "capstep_dxl_walk: bad joint map line: %s\n", line.c_str());
       return false;
     }
-    const double a = j.servo.axis_sign * min_rad + j.servo.zero_offset, b = j.servo.axis_sign * max_rad + j.servo.zero_offset;
+    const double a = j.servo.axis_sign * min_rad + j.servo.zero_offset,
+                 b = j.servo.axis_sign * max_rad + j.servo.zero_offset;
     j.servo.lower = std::min(a, b);
     j.servo.upper = std::max(a, b);
     j.id = static_cast<std::uint8_t>(id);
@@ -179,8 +183,10 @@ class WalkerTargetSource {
     description_ = description;
     // Every walker parameter from the description (gait/derive_params.hpp); no IMU here, so no
     // heading feedback.
-    const capstep::gait::DerivedWalkerParams<double> derived = capstep::gait::derive_walker_params(description);
-    if (derived.status != capstep::Status::ok) return "describes a robot for which derive_walker_params finds no gait";
+    const capstep::gait::DerivedWalkerParams<double> derived =
+        capstep::gait::derive_walker_params(description);
+    if (derived.status != capstep::Status::ok)
+      return "describes a robot for which derive_walker_params finds no gait";
     capstep::gait::WalkerParamsd params = derived.params;
     params.max_stale_time = max_stale_time;
     walker_ = capstep::gait::Walkerd(capstep::gait::make_body_model(description), params);
@@ -195,12 +201,14 @@ class WalkerTargetSource {
     in.dt = dt;
     capstep::gait::JointVector<double> measured;
     for (int k = 0; k < capstep::gait::walker_joints; ++k) measured[k] = servo_rad[walker_index_of_[k]];
-    in.joint_valid = capstep::gait::all_joints_valid &
-                     ~capstep::robot::servo_to_canonical(description_, measured, in.joint_position).non_finite;
+    in.joint_valid =
+        capstep::gait::all_joints_valid &
+        ~capstep::robot::servo_to_canonical(description_, measured, in.joint_position).non_finite;
     in.command = capstep::gait::VelocityCommand<double>{cmd.vx, cmd.vy, cmd.vyaw};
     last_ = walker_.update(in);
     if (last_.exchanged) ++steps_;
-    for (std::size_t i = 0; i < joints.size(); ++i) (void)joints[i].servo.to_servo(joints[i].initial_rad, out_servo_rad[i]);
+    for (std::size_t i = 0; i < joints.size(); ++i)
+      (void)joints[i].servo.to_servo(joints[i].initial_rad, out_servo_rad[i]);
     capstep::gait::JointVector<double> target;
     for (int k = 0; k < capstep::gait::walker_joints; ++k) target[k] = out_servo_rad[walker_index_of_[k]];
     (void)capstep::robot::canonical_to_servo(description_, last_.joint_target, target);
@@ -230,7 +238,8 @@ class WalkerTargetSource {
 std::int32_t servo_to_ticks(const Joint& j, double servo_rad) {
   double initial = 0;
   (void)j.servo.to_servo(j.initial_rad, initial);
-  const double u = std::isfinite(servo_rad) ? std::min(j.servo.upper, std::max(j.servo.lower, servo_rad)) : initial;
+  const double u =
+      std::isfinite(servo_rad) ? std::min(j.servo.upper, std::max(j.servo.lower, servo_rad)) : initial;
   return Unitsd::rad_to_ticks(u);
 }
 
@@ -262,10 +271,11 @@ void poll_stdin(Command& cmd, std::string& pending, bool& open) {
 }
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]\n"
-               "       [--soft-start S] [--vx V --vy V --vyaw W] [--duration S] [--torque-off-on-exit] [--no-stdin]\n"
-               "       [--turnaround-us US] [--stale-cycles N] [--bus-budget-us US]\n");
+  std::fprintf(
+      stderr,
+      "usage: capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]\n"
+      "       [--soft-start S] [--vx V --vy V --vyaw W] [--duration S] [--torque-off-on-exit] [--no-stdin]\n"
+      "       [--turnaround-us US] [--stale-cycles N] [--bus-budget-us US]\n");
   return 2;
 }
 
@@ -281,24 +291,44 @@ int main(int argc, char** argv) {
   Command cmd;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--torque-off-on-exit") { torque_off_on_exit = true; continue; }
-    if (a == "--no-stdin") { use_stdin = false; continue; }
+    if (a == "--torque-off-on-exit") {
+      torque_off_on_exit = true;
+      continue;
+    }
+    if (a == "--no-stdin") {
+      use_stdin = false;
+      continue;
+    }
     if (i + 1 >= argc) return usage();
     const char* v = argv[++i];
-    if (a == "--port") port_path = v;
-    else if (a == "--map") map_path = v;
-    else if (a == "--baud") baud = std::atol(v);
-    else if (a == "--protocol") protocol_number = std::atoi(v);
-    else if (a == "--rate") rate = std::atof(v);
-    else if (a == "--soft-start") soft_start = std::atof(v);
-    else if (a == "--duration") duration = std::atof(v);
-    else if (a == "--turnaround-us") turnaround_us = std::atol(v);
-    else if (a == "--stale-cycles") stale_cycles = std::atol(v);
-    else if (a == "--bus-budget-us") bus_budget_us = std::atol(v);
-    else if (a == "--vx") cmd.vx = std::atof(v);
-    else if (a == "--vy") cmd.vy = std::atof(v);
-    else if (a == "--vyaw") cmd.vyaw = std::atof(v);
-    else return usage();
+    if (a == "--port")
+      port_path = v;
+    else if (a == "--map")
+      map_path = v;
+    else if (a == "--baud")
+      baud = std::atol(v);
+    else if (a == "--protocol")
+      protocol_number = std::atoi(v);
+    else if (a == "--rate")
+      rate = std::atof(v);
+    else if (a == "--soft-start")
+      soft_start = std::atof(v);
+    else if (a == "--duration")
+      duration = std::atof(v);
+    else if (a == "--turnaround-us")
+      turnaround_us = std::atol(v);
+    else if (a == "--stale-cycles")
+      stale_cycles = std::atol(v);
+    else if (a == "--bus-budget-us")
+      bus_budget_us = std::atol(v);
+    else if (a == "--vx")
+      cmd.vx = std::atof(v);
+    else if (a == "--vy")
+      cmd.vy = std::atof(v);
+    else if (a == "--vyaw")
+      cmd.vyaw = std::atof(v);
+    else
+      return usage();
   }
   if (port_path.empty() || map_path.empty() || baud <= 0 || !(rate > 0 && rate <= 2000) ||
       (protocol_number != 1 && protocol_number != 2) || !(soft_start >= 0) || turnaround_us < 0 ||
@@ -329,7 +359,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (port.info().latency_warning) {
-    std::fprintf(stderr, "capstep_dxl_walk: warning: FTDI latency timer %d ms; set it to 1\n", port.info().ftdi_latency_timer_ms);
+    std::fprintf(stderr, "capstep_dxl_walk: warning: FTDI latency timer %d ms; set it to 1\n",
+                 port.info().ftdi_latency_timer_ms);
   }
   BusConfig config;
   config.protocol = protocol;
@@ -337,7 +368,7 @@ int main(int argc, char** argv) {
   config.turnaround_us = static_cast<std::uint32_t>(turnaround_us);
   static Bus<SerialPort> bus(port, config);
   config.cycle_budget_us = static_cast<std::uint32_t>(bus_budget_us);  // from the control loop on
-  struct sigaction sa{};
+  struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
@@ -348,9 +379,11 @@ int main(int argc, char** argv) {
   int missing = 0;
   for (std::size_t i = 0; i < n; ++i) {
     bool answered = false;
-    for (int attempt = 0; attempt < 3 && !answered; ++attempt) answered = bus.ping(ids[i]).reply.status == Status::ok;
+    for (int attempt = 0; attempt < 3 && !answered; ++attempt)
+      answered = bus.ping(ids[i]).reply.status == Status::ok;
     if (!answered) {
-      std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) does not answer\n", ids[i], joints[i].name.c_str());
+      std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) does not answer\n", ids[i],
+                   joints[i].name.c_str());
       ++missing;
     }
   }
@@ -374,8 +407,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "capstep_dxl_walk: torque-on write failed\n");
     return 1;
   }
-  std::fprintf(stderr, "capstep_dxl_walk: %zu servos, torque on, soft start %.1f s (joint targets: capstep gait::Walker)\n",
-               n, soft_start);
+  std::fprintf(
+      stderr,
+      "capstep_dxl_walk: %zu servos, torque on, soft start %.1f s (joint targets: capstep gait::Walker)\n", n,
+      soft_start);
   bus.set_config(config);
 
   const std::int64_t period = static_cast<std::int64_t>(1e9 / rate);
@@ -415,10 +450,11 @@ int main(int argc, char** argv) {
       if (fault_joint < 0 && source.state() == capstep::gait::WalkerState::joint_fault) {
         fault_joint = source.faulted_joint();
         const std::size_t f = static_cast<std::size_t>(std::max(fault_joint, 0));
-        std::fprintf(stderr,
-                     "capstep_dxl_walk: joint_fault: leg servo %u (%s) lost while %s after %ld steps; the walker "
-                     "stops stepping and every servo holds its last target\n",
-                     ids[f], joints[f].name.c_str(), capstep::gait::to_string(before), source.steps());
+        std::fprintf(
+            stderr,
+            "capstep_dxl_walk: joint_fault: leg servo %u (%s) lost while %s after %ld steps; the walker "
+            "stops stepping and every servo holds its last target\n",
+            ids[f], joints[f].name.c_str(), capstep::gait::to_string(before), source.steps());
       }
       const double blend = soft_start > 0 ? std::min(1.0, t / soft_start) : 1.0;
       const double s = blend * blend * (3 - 2 * blend);  // smoothstep
@@ -431,19 +467,24 @@ int main(int argc, char** argv) {
     (void)bus.sync_read(ct.present_position.address, psize, ids, n, present, replies);
     for (std::size_t i = 0; i < n; ++i) {
       const bool reading = replies[i].data_ok(protocol);
-      if (reading) last_rad[i] = Unitsd::ticks_to_rad(static_cast<std::int32_t>(read_le(present + psize * i, psize)));
-      const bool valid = reading && !replies[i].alert(protocol);  // alert: hardware-error shutdown, torque off
+      if (reading)
+        last_rad[i] = Unitsd::ticks_to_rad(static_cast<std::int32_t>(read_le(present + psize * i, psize)));
+      const bool valid =
+          reading && !replies[i].alert(protocol);  // alert: hardware-error shutdown, torque off
       const long before = stale[i];
       stale[i] = valid ? 0 : stale[i] + 1;
       // NaN: not valid this cycle (the walker holds the last valid reading up to its bound).
       measured_rad[i] = valid ? last_rad[i] : std::numeric_limits<double>::quiet_NaN();
       const bool leg = leg_joint_index(joints[i].name) >= 0;
-      const char* why = replies[i].absent ? "absent" : reading ? "in shutdown (hardware error)" : "not answering";
+      const char* why = replies[i].absent ? "absent"
+                        : reading         ? "in shutdown (hardware error)"
+                                          : "not answering";
       if (stale[i] == stale_cycles + 1) {
-        std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) %s for %ld cycles%s\n", ids[i], joints[i].name.c_str(),
-                     why, stale[i], leg ? "" : ": not a leg joint, walking on");
+        std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) %s for %ld cycles%s\n", ids[i],
+                     joints[i].name.c_str(), why, stale[i], leg ? "" : ": not a leg joint, walking on");
       } else if (valid && before > stale_cycles) {
-        std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) back after %ld cycles\n", ids[i], joints[i].name.c_str(), before);
+        std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) back after %ld cycles\n", ids[i],
+                     joints[i].name.c_str(), before);
       }
     }
     ++cycles;
@@ -458,8 +499,11 @@ int main(int argc, char** argv) {
       const double hz = static_cast<double>(window_cycles) / (static_cast<double>(now - window_start) * 1e-9);
       int absent = 0;
       for (std::size_t i = 0; i < n; ++i) absent += bus.health(ids[i]).absent ? 1 : 0;
-      std::fprintf(stderr, "capstep_dxl_walk: %.1f Hz (target %.0f) | cmd %.2f %.2f %.2f | %s, %ld steps | timeouts %u crc %u alerts %u absent %d\n",
-                   hz, rate, cmd.vx, cmd.vy, cmd.vyaw, state_name(), source.steps(), timeouts, crc, alerts, absent);
+      std::fprintf(stderr,
+                   "capstep_dxl_walk: %.1f Hz (target %.0f) | cmd %.2f %.2f %.2f | %s, %ld steps | timeouts "
+                   "%u crc %u alerts %u absent %d\n",
+                   hz, rate, cmd.vx, cmd.vy, cmd.vyaw, state_name(), source.steps(), timeouts, crc, alerts,
+                   absent);
       window_start = now;
       window_cycles = 0;
       report_at = now + 500000000;
@@ -482,10 +526,12 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < n; ++i) {
     if (stale[i] > stale_cycles) stale_names += (stale_names.empty() ? "\"" : ", \"") + joints[i].name + "\"";
   }
-  const std::string fault = fault_joint >= 0 ? "\"" + joints[static_cast<std::size_t>(fault_joint)].name + "\"" : "null";
-  std::printf("{\"cycles\":%ld, \"seconds\":%.3f, \"servos\":%zu, \"missing\":%d, \"steps\":%ld, \"state\":\"%s\", "
-              "\"walker_state\":\"%s\", \"fault_joint\":%s, \"stale\":[%s]}\n",
-              cycles, static_cast<double>(monotonic_ns() - t0) * 1e-9, n, missing, source.steps(), state_name(),
-              capstep::gait::to_string(source.state()), fault.c_str(), stale_names.c_str());
+  const std::string fault =
+      fault_joint >= 0 ? "\"" + joints[static_cast<std::size_t>(fault_joint)].name + "\"" : "null";
+  std::printf(
+      "{\"cycles\":%ld, \"seconds\":%.3f, \"servos\":%zu, \"missing\":%d, \"steps\":%ld, \"state\":\"%s\", "
+      "\"walker_state\":\"%s\", \"fault_joint\":%s, \"stale\":[%s]}\n",
+      cycles, static_cast<double>(monotonic_ns() - t0) * 1e-9, n, missing, source.steps(), state_name(),
+      capstep::gait::to_string(source.state()), fault.c_str(), stale_names.c_str());
   return 0;
 }

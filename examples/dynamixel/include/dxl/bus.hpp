@@ -48,30 +48,29 @@ struct ServoReply {
     return protocol == Protocol::v2 ? (error & 0x7Fu) == 0 : (error & 0x58u) == 0;
   }
   bool alert(Protocol protocol) const noexcept {
-    return status == Status::ok &&
-           (protocol == Protocol::v2 ? (error & 0x80u) != 0 : (error & 0x25u) != 0);
+    return status == Status::ok && (protocol == Protocol::v2 ? (error & 0x80u) != 0 : (error & 0x25u) != 0);
   }
 };
 
 /// Per-servo counters (indexed by ID).
 struct ServoStats {
-  std::uint32_t requests = 0;      ///< replies expected from this servo
+  std::uint32_t requests = 0;  ///< replies expected from this servo
   std::uint32_t ok = 0;
   std::uint32_t timeouts = 0;
-  std::uint32_t crc_errors = 0;    ///< replies rejected by CRC/checksum, length or stuffing
-  std::uint32_t alerts = 0;        ///< replies with the hardware-error alert
-  std::uint32_t error_replies = 0; ///< replies with an error number (1.0: instruction/range/checksum bits)
-  std::uint32_t retries = 0;       ///< individual re-reads after a failed group read
-  std::uint32_t probes = 0;        ///< re-probes while absent
-  std::uint32_t absences = 0;      ///< times marked absent
-  std::uint32_t skipped = 0;       ///< group slots not asked because the servo was absent
+  std::uint32_t crc_errors = 0;     ///< replies rejected by CRC/checksum, length or stuffing
+  std::uint32_t alerts = 0;         ///< replies with the hardware-error alert
+  std::uint32_t error_replies = 0;  ///< replies with an error number (1.0: instruction/range/checksum bits)
+  std::uint32_t retries = 0;        ///< individual re-reads after a failed group read
+  std::uint32_t probes = 0;         ///< re-probes while absent
+  std::uint32_t absences = 0;       ///< times marked absent
+  std::uint32_t skipped = 0;        ///< group slots not asked because the servo was absent
 };
 
 /// A servo's standing in the group reads (indexed by ID).
 struct ServoHealth {
   std::uint16_t consecutive_misses = 0;  ///< group read cycles in a row without a reply
   bool absent = false;
-  std::uint32_t next_probe_cycle = 0;    ///< while absent: the cycle its re-probe is due
+  std::uint32_t next_probe_cycle = 0;  ///< while absent: the cycle its re-probe is due
 };
 
 /// When a servo counts as absent and how it is re-probed. Defaults follow from the wire:
@@ -104,9 +103,9 @@ struct BusConfig {
 
 /// Summary of a group read.
 struct GroupResult {
-  Status status;          ///< ok if every servo answered (after retries), else timeout/invalid_packet
-  std::uint16_t ok_count;  ///< servos whose data is usable (ServoReply::data_ok)
-  std::uint16_t retried;   ///< individual re-reads made
+  Status status;             ///< ok if every servo answered (after retries), else timeout/invalid_packet
+  std::uint16_t ok_count;    ///< servos whose data is usable (ServoReply::data_ok)
+  std::uint16_t retried;     ///< individual re-reads made
   std::uint16_t absent = 0;  ///< slots not asked (servo marked absent)
   std::uint16_t probed = 0;  ///< absent servos re-probed (in one request: one short timeout at most)
 };
@@ -151,8 +150,7 @@ class Bus {
   }
 
   /// Reads `length` bytes at `address` of one servo into `out`.
-  ServoReply read(std::uint8_t id, std::uint16_t address, std::uint16_t length,
-                  std::uint8_t* out) noexcept {
+  ServoReply read(std::uint8_t id, std::uint16_t address, std::uint16_t length, std::uint8_t* out) noexcept {
     return read_bounded(id, address, length, out, margin_ns(), no_limit);
   }
 
@@ -161,21 +159,20 @@ class Bus {
                    std::size_t size) noexcept {
     const Encoded e = v2() ? p2::encode_write(id, address, data, size, tx_, sizeof tx_)
                            : (address > 255 ? Encoded{0, Status::invalid_parameter}
-                                            : p1::encode_write(id, static_cast<std::uint8_t>(address),
-                                                               data, size, tx_, sizeof tx_));
+                                            : p1::encode_write(id, static_cast<std::uint8_t>(address), data,
+                                                               size, tx_, sizeof tx_));
     return single(e, id, 0, nullptr, status_bytes(0));
   }
 
   /// Sync write (no replies): servo ids[i] gets data[i * length .. (i + 1) * length).
-  Status sync_write(std::uint16_t address, std::uint16_t length, const std::uint8_t* ids,
-                    std::size_t count, const std::uint8_t* data) noexcept {
+  Status sync_write(std::uint16_t address, std::uint16_t length, const std::uint8_t* ids, std::size_t count,
+                    const std::uint8_t* data) noexcept {
     const Encoded e =
         v2() ? p2::encode_sync_write(address, length, ids, data, count, tx_, sizeof tx_)
-             : ((address > 255 || length > 255)
-                    ? Encoded{0, Status::invalid_parameter}
-                    : p1::encode_sync_write(static_cast<std::uint8_t>(address),
-                                            static_cast<std::uint8_t>(length), ids, data, count,
-                                            tx_, sizeof tx_));
+             : ((address > 255 || length > 255) ? Encoded{0, Status::invalid_parameter}
+                                                : p1::encode_sync_write(static_cast<std::uint8_t>(address),
+                                                                        static_cast<std::uint8_t>(length),
+                                                                        ids, data, count, tx_, sizeof tx_));
     if (e.status != Status::ok) return e.status;
     const std::int64_t deadline = monotonic_ns() + wire_time_ns(e.size, config_.baud) + margin_ns();
     return port_.write_all(tx_, e.size, deadline);
@@ -193,8 +190,7 @@ class Bus {
 
   /// Fast sync read (2.0, X-series firmware 45+): one combined reply, see fast_reply.hpp.
   GroupResult fast_sync_read(std::uint16_t address, std::uint16_t length, const std::uint8_t* ids,
-                             std::size_t count, std::uint8_t* data_out,
-                             ServoReply* replies) noexcept {
+                             std::size_t count, std::uint8_t* data_out, ServoReply* replies) noexcept {
     if (!v2() || !group_args_ok(ids, count, data_out, replies) || length == 0) return bad_group();
     for (std::size_t i = 0; i < count; ++i) items_[i] = {ids[i], address, length};
     return group(Kind::fast_sync, items_, count, data_out, replies);
@@ -227,7 +223,8 @@ class Bus {
   std::uint32_t reprobe_cycles(std::uint16_t length, std::int64_t group_reply_ns) const noexcept {
     const HealthPolicy& h = config_.health;
     if (h.reprobe_cycles > 0) return h.reprobe_cycles;
-    const std::int64_t share_ns = group_reply_ns * (h.probe_share_percent > 0 ? h.probe_share_percent : 1) / 100;
+    const std::int64_t share_ns =
+        group_reply_ns * (h.probe_share_percent > 0 ? h.probe_share_percent : 1) / 100;
     std::int64_t k = share_ns > 0 ? (probe_timeout_ns(length) + share_ns - 1) / share_ns : 1000;
     if (k < h.absent_after_misses) k = h.absent_after_misses;
     return static_cast<std::uint32_t>(k < 1 ? 1 : (k > 1000 ? 1000 : k));
@@ -241,23 +238,19 @@ class Bus {
   std::size_t status_bytes(std::size_t data) const noexcept {
     return v2() ? p2::overhead_bytes + 1 + data : p1::header_bytes + 2 + data;
   }
-  std::int64_t margin_ns() const noexcept {
-    return static_cast<std::int64_t>(config_.turnaround_us) * 1000;
-  }
+  std::int64_t margin_ns() const noexcept { return static_cast<std::int64_t>(config_.turnaround_us) * 1000; }
   /// A single read of `length` bytes on the wire: request (2.0: 14 bytes, 1.0: 8), return delay, reply.
   std::int64_t read_exchange_ns(std::uint16_t length) const noexcept {
     return wire_time_ns(v2() ? 14 : 8, config_.baud) + reply_time_ns(status_bytes(length));
   }
   std::int64_t frame_ns() const noexcept { return std::int64_t{config_.health.usb_frame_us} * 1000; }
   std::int64_t reply_time_ns(std::size_t bytes) const noexcept {
-    return static_cast<std::int64_t>(config_.return_delay_us) * 1000 +
-           wire_time_ns(bytes, config_.baud);
+    return static_cast<std::int64_t>(config_.return_delay_us) * 1000 + wire_time_ns(bytes, config_.baud);
   }
   static GroupResult bad_group() noexcept { return {Status::invalid_parameter, 0, 0}; }
   static bool group_args_ok(const void* ids, std::size_t count, const void* data,
                             const ServoReply* replies) noexcept {
-    return ids != nullptr && data != nullptr && replies != nullptr && count > 0 &&
-           count <= MaxServos;
+    return ids != nullptr && data != nullptr && replies != nullptr && count > 0 && count <= MaxServos;
   }
 
   /// After a transaction that ended without every reply, a late reply may still be on its way
@@ -300,12 +293,13 @@ class Bus {
   /// Sends the request and starts a fresh reception (stale input dropped). The reply deadline
   /// is the wire time plus `margin`, cut to `limit` but never below the wire time plus one USB
   /// frame (less could not hold even a live servo's reply).
-  Status send(const Encoded& e, std::int64_t& deadline, std::int64_t expected_reply_ns,
-              std::int64_t margin, std::int64_t limit) noexcept {
+  Status send(const Encoded& e, std::int64_t& deadline, std::int64_t expected_reply_ns, std::int64_t margin,
+              std::int64_t limit) noexcept {
     if (e.status != Status::ok) return e.status;
     const std::int64_t tx_time = wire_time_ns(e.size, config_.baud);
     // The drain leaves the time this transaction needs before `limit`.
-    if (dirty_) drain_late_replies(limit == no_limit ? no_limit : limit - tx_time - expected_reply_ns - frame_ns());
+    if (dirty_)
+      drain_late_replies(limit == no_limit ? no_limit : limit - tx_time - expected_reply_ns - frame_ns());
     port_.discard_input();
     parser_.clear();
     const std::int64_t start = monotonic_ns();
@@ -338,11 +332,11 @@ class Bus {
   ServoReply read_bounded(std::uint8_t id, std::uint16_t address, std::uint16_t length, std::uint8_t* out,
                           std::int64_t margin, std::int64_t limit) noexcept {
     if (length == 0 || length > 255 || out == nullptr) return {Status::invalid_parameter, 0};
-    const Encoded e = v2() ? p2::encode_read(id, address, length, tx_, sizeof tx_)
-                           : (address > 255 ? Encoded{0, Status::invalid_parameter}
-                                            : p1::encode_read(id, static_cast<std::uint8_t>(address),
-                                                              static_cast<std::uint8_t>(length), tx_,
-                                                              sizeof tx_));
+    const Encoded e =
+        v2() ? p2::encode_read(id, address, length, tx_, sizeof tx_)
+             : (address > 255 ? Encoded{0, Status::invalid_parameter}
+                              : p1::encode_read(id, static_cast<std::uint8_t>(address),
+                                                static_cast<std::uint8_t>(length), tx_, sizeof tx_));
     return single(e, id, length, out, status_bytes(length), margin, limit);
   }
   ServoReply read_slot(const BulkReadItem& item, std::uint8_t* out, std::int64_t margin,
@@ -383,8 +377,8 @@ class Bus {
             if (!packet_.is_status || packet_.param_count != items[i].length) {
               // A servo reporting an error (e.g. data range) sends no data: it did answer.
               const ServoReply answer{Status::ok, packet_.error};
-              const bool error_reply = packet_.is_status && packet_.param_count == 0 &&
-                                       !answer.data_ok(config_.protocol);
+              const bool error_reply =
+                  packet_.is_status && packet_.param_count == 0 && !answer.data_ok(config_.protocol);
               replies[i] = error_reply ? answer : ServoReply{Status::invalid_packet, packet_.error};
               if (error_reply) ++answered;
               if (error_reply && i + 1 == count) last_done = true;
@@ -406,8 +400,8 @@ class Bus {
     if (timed_out && !last_done && answered < count) mark_dirty();
   }
 
-  static std::size_t find_pending(const BulkReadItem* items, const ServoReply* replies,
-                                  std::size_t count, std::uint8_t id) noexcept {
+  static std::size_t find_pending(const BulkReadItem* items, const ServoReply* replies, std::size_t count,
+                                  std::uint8_t id) noexcept {
     for (std::size_t i = 0; i < count; ++i) {
       if (items[i].id == id && replies[i].status != Status::ok) return i;
     }
@@ -444,9 +438,9 @@ class Bus {
         std::memmove(fast_rx_, fast_rx_ + start, held - start);
         held -= start;
       }
-      const fast::ScanResult scan = fast::scan(
-          fast_rx_, held, ids, lengths, count, states,
-          [](std::size_t, std::uint8_t, const std::uint8_t*) noexcept {});
+      const fast::ScanResult scan =
+          fast::scan(fast_rx_, held, ids, lengths, count, states,
+                     [](std::size_t, std::uint8_t, const std::uint8_t*) noexcept {});
       if (scan.complete || held >= expected || states[count - 1] != fast::BlockState::missing) break;
     }
     fast::scan(fast_rx_, held, ids, lengths, count, states,
@@ -501,8 +495,9 @@ class Bus {
       for (std::size_t j = 0; j < asked; ++j) {
         // Retry policy: re-read only the servos that failed, one at a time, while a short
         // timeout still fits in the cycle.
-        for (std::uint8_t attempt = 0; asked_replies_[j].status != Status::ok && attempt < config_.retry.max_retries &&
-                                       monotonic_ns() + probe_timeout_ns(asked_[j].length) <= cycle_end;
+        for (std::uint8_t attempt = 0;
+             asked_replies_[j].status != Status::ok && attempt < config_.retry.max_retries &&
+             monotonic_ns() + probe_timeout_ns(asked_[j].length) <= cycle_end;
              ++attempt) {
           ++stats_[asked_[j].id].retries;
           ++result.retried;
@@ -554,7 +549,8 @@ class Bus {
       case Kind::sync:
         return p2::encode_sync_read(asked_[0].address, asked_[0].length, asked_ids_, asked, tx_, sizeof tx_);
       case Kind::fast_sync:
-        return p2::encode_fast_sync_read(asked_[0].address, asked_[0].length, asked_ids_, asked, tx_, sizeof tx_);
+        return p2::encode_fast_sync_read(asked_[0].address, asked_[0].length, asked_ids_, asked, tx_,
+                                         sizeof tx_);
       case Kind::bulk:
         return v2() ? p2::encode_bulk_read(asked_, asked, tx_, sizeof tx_)
                     : p1::encode_bulk_read(asked_, asked, tx_, sizeof tx_);
@@ -635,7 +631,7 @@ class Bus {
   std::int64_t quiet_since_ns_ = 0;  ///< while dirty_: the last byte or missed deadline [monotonic ns]
   Packet packet_{};
   BulkReadItem items_[MaxServos] = {};
-  BulkReadItem asked_[MaxServos] = {};        ///< this cycle's request: the present servos
+  BulkReadItem asked_[MaxServos] = {};  ///< this cycle's request: the present servos
   std::uint8_t asked_ids_[MaxServos] = {};
   std::size_t asked_offsets_[MaxServos] = {};  ///< their data offsets in the caller's buffer
   std::uint8_t asked_index_[MaxServos] = {};   ///< their slots in the caller's arrays

@@ -52,19 +52,19 @@ struct ControlTable {
 };
 
 inline constexpr ControlTable xm430_w350_table{
-    Model::xm430_w350, Protocol::v2, 1020, {0, 2}, {9, 1}, {11, 1}, {64, 1}, {68, 1}, {70, 1},
-    {98, 1}, {80, 2}, {82, 2}, {84, 2}, {104, 4}, {108, 4}, {112, 4}, {116, 4}, {126, 2},
-    {128, 4}, {132, 4}, {144, 2}, {146, 1}, false};
+    Model::xm430_w350, Protocol::v2, 1020,     {0, 2},   {9, 1},   {11, 1},  {64, 1},  {68, 1},
+    {70, 1},           {98, 1},      {80, 2},  {82, 2},  {84, 2},  {104, 4}, {108, 4}, {112, 4},
+    {116, 4},          {126, 2},     {128, 4}, {132, 4}, {144, 2}, {146, 1}, false};
 
 inline constexpr ControlTable mx28_p2_table{
-    Model::mx28_p2, Protocol::v2, 30, {0, 2}, {9, 1}, {11, 1}, {64, 1}, {68, 1}, {70, 1},
-    {98, 1}, {80, 2}, {82, 2}, {84, 2}, {104, 4}, {108, 4}, {112, 4}, {116, 4}, {126, 2},
-    {128, 4}, {132, 4}, {144, 2}, {146, 1}, true};
+    Model::mx28_p2, Protocol::v2, 30,       {0, 2},   {9, 1},   {11, 1},  {64, 1},  {68, 1},
+    {70, 1},        {98, 1},      {80, 2},  {82, 2},  {84, 2},  {104, 4}, {108, 4}, {112, 4},
+    {116, 4},       {126, 2},     {128, 4}, {132, 4}, {144, 2}, {146, 1}, true};
 
-inline constexpr ControlTable mx28_p1_table{
-    Model::mx28_p1, Protocol::v1, 29, {0, 2}, {5, 1}, {0, 0}, {24, 1}, {16, 1}, {0, 0},
-    {0, 0}, {26, 1}, {27, 1}, {28, 1}, {32, 2}, {0, 0}, {0, 0}, {30, 2}, {40, 2},
-    {38, 2}, {36, 2}, {42, 1}, {43, 1}, true};
+inline constexpr ControlTable mx28_p1_table{Model::mx28_p1, Protocol::v1, 29,      {0, 2},  {5, 1},  {0, 0},
+                                            {24, 1},        {16, 1},      {0, 0},  {0, 0},  {26, 1}, {27, 1},
+                                            {28, 1},        {32, 2},      {0, 0},  {0, 0},  {30, 2}, {40, 2},
+                                            {38, 2},        {36, 2},      {42, 1}, {43, 1}, true};
 
 constexpr const ControlTable& control_table(Model model) noexcept {
   return model == Model::xm430_w350 ? xm430_w350_table
@@ -121,8 +121,7 @@ struct Units {
     }
     const Scalar limit = Scalar(1 << 30);
     const Scalar c = u > limit ? limit : (u < -limit ? -limit : u);
-    return static_cast<std::uint32_t>(
-        static_cast<std::int32_t>(c + (c >= 0 ? Scalar(0.5) : Scalar(-0.5))));
+    return static_cast<std::uint32_t>(static_cast<std::int32_t>(c + (c >= 0 ? Scalar(0.5) : Scalar(-0.5))));
   }
 
   /// XM430 present current [A] from the raw 16-bit register (2.69 mA per unit).
@@ -131,9 +130,8 @@ struct Units {
   }
   /// MX-28 load as a fraction of the maximum torque (-1..1) from the raw register.
   static constexpr Scalar load_to_fraction(Model model, std::uint32_t raw) noexcept {
-    const std::int32_t units = model == Model::mx28_p1
-                                   ? sign_magnitude_1023(raw)
-                                   : static_cast<std::int16_t>(raw & 0xFFFFu);
+    const std::int32_t units =
+        model == Model::mx28_p1 ? sign_magnitude_1023(raw) : static_cast<std::int16_t>(raw & 0xFFFFu);
     return static_cast<Scalar>(units) * Scalar(0.001);
   }
 

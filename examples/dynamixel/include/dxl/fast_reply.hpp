@@ -23,7 +23,7 @@ namespace capstep {
 namespace dxl {
 namespace fast {
 
-inline constexpr std::size_t header_bytes = 8;  ///< FF FF FD 00 FE LEN_L LEN_H 55
+inline constexpr std::size_t header_bytes = 8;    ///< FF FF FD 00 FE LEN_L LEN_H 55
 inline constexpr std::size_t block_overhead = 4;  ///< ERR ID ... CRC_L CRC_H
 
 /// Total reply bytes for the given data lengths.
@@ -41,7 +41,11 @@ class ReplyBuilder {
                std::size_t total_data) noexcept
       : out_(out), capacity_(capacity) {
     const std::size_t len = 1 + total_data + block_overhead * servo_count;
-    const std::uint8_t head[header_bytes] = {0xFF, 0xFF, 0xFD, 0x00, broadcast_id_p2,
+    const std::uint8_t head[header_bytes] = {0xFF,
+                                             0xFF,
+                                             0xFD,
+                                             0x00,
+                                             broadcast_id_p2,
                                              static_cast<std::uint8_t>(len & 0xFF),
                                              static_cast<std::uint8_t>((len >> 8) & 0xFF),
                                              instruction::status};

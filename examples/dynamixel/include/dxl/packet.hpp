@@ -86,11 +86,11 @@ constexpr ErrorP2 decode_error_p2(std::uint8_t err) noexcept {
 /// Protocol 2.0 status error numbers (ERR bits 0-6).
 namespace error_number_p2 {
 inline constexpr std::uint8_t none = 0;
-inline constexpr std::uint8_t result_fail = 1;   ///< could not carry it out (e.g. clear while moving)
-inline constexpr std::uint8_t instruction = 2;   ///< undefined instruction, or action without reg write
+inline constexpr std::uint8_t result_fail = 1;  ///< could not carry it out (e.g. clear while moving)
+inline constexpr std::uint8_t instruction = 2;  ///< undefined instruction, or action without reg write
 inline constexpr std::uint8_t crc = 3;
-inline constexpr std::uint8_t data_range = 4;    ///< a value (or address) outside what is allowed
-inline constexpr std::uint8_t data_length = 5;   ///< fewer (or more) bytes than the instruction takes
+inline constexpr std::uint8_t data_range = 4;   ///< a value (or address) outside what is allowed
+inline constexpr std::uint8_t data_length = 5;  ///< fewer (or more) bytes than the instruction takes
 inline constexpr std::uint8_t data_limit = 6;
 inline constexpr std::uint8_t access = 7;
 }  // namespace error_number_p2

@@ -81,8 +81,7 @@ class Parser {
           begin_ += d.size;
           ++stats_.packets;
           return ParseEvent::packet;
-        case p2::DecodeError::truncated:
-          return ParseEvent::need_more;
+        case p2::DecodeError::truncated: return ParseEvent::need_more;
         case p2::DecodeError::bad_header:  // e.g. ID 0xFD: not a header after all
           drop_one();
           continue;
@@ -127,8 +126,7 @@ class Parser {
     static constexpr std::uint8_t header[4] = {0xFF, 0xFF, 0xFD, 0x00};
     while (begin_ < end_) {
       std::size_t matched = 0;
-      while (matched < need && begin_ + matched < end_ &&
-             buffer_[begin_ + matched] == header[matched]) {
+      while (matched < need && begin_ + matched < end_ && buffer_[begin_ + matched] == header[matched]) {
         ++matched;
       }
       if (matched == need || begin_ + matched == end_) break;  // header, or partial at the end

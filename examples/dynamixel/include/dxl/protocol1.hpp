@@ -43,8 +43,8 @@ inline std::size_t broadcast_head(std::uint8_t inst, std::size_t params, std::ui
   return 5;
 }
 
-inline Encoded emit(std::uint8_t id, std::uint8_t code, const Piece* pieces, std::size_t n,
-                    std::uint8_t* out, std::size_t capacity) noexcept {
+inline Encoded emit(std::uint8_t id, std::uint8_t code, const Piece* pieces, std::size_t n, std::uint8_t* out,
+                    std::size_t capacity) noexcept {
   std::size_t params = 0;
   for (std::size_t i = 0; i < n; ++i) params += pieces[i].size;
   if (!valid_target(id) || params > max_params) return bad;
@@ -65,8 +65,7 @@ inline Encoded emit(std::uint8_t id, std::uint8_t code, const Piece* pieces, std
 }  // namespace detail
 
 inline Encoded encode_instruction(std::uint8_t id, std::uint8_t inst, const std::uint8_t* params,
-                                  std::size_t param_count, std::uint8_t* out,
-                                  std::size_t capacity) noexcept {
+                                  std::size_t param_count, std::uint8_t* out, std::size_t capacity) noexcept {
   if (param_count > 0 && params == nullptr) return detail::bad;
   const detail::Piece piece{params, param_count};
   return detail::emit(id, inst, &piece, 1, out, capacity);
@@ -74,8 +73,7 @@ inline Encoded encode_instruction(std::uint8_t id, std::uint8_t inst, const std:
 
 /// A status packet: ERR bitmask then parameters.
 inline Encoded encode_status(std::uint8_t id, std::uint8_t error, const std::uint8_t* params,
-                             std::size_t param_count, std::uint8_t* out,
-                             std::size_t capacity) noexcept {
+                             std::size_t param_count, std::uint8_t* out, std::size_t capacity) noexcept {
   return encode_instruction(id, error, params, param_count, out, capacity);
 }
 
@@ -83,30 +81,28 @@ inline Encoded encode_ping(std::uint8_t id, std::uint8_t* out, std::size_t capac
   return encode_instruction(id, instruction::ping, nullptr, 0, out, capacity);
 }
 
-inline Encoded encode_read(std::uint8_t id, std::uint8_t address, std::uint8_t length,
-                           std::uint8_t* out, std::size_t capacity) noexcept {
+inline Encoded encode_read(std::uint8_t id, std::uint8_t address, std::uint8_t length, std::uint8_t* out,
+                           std::size_t capacity) noexcept {
   if (id > max_servo_id_p1 || length == 0) return detail::bad;
   const std::uint8_t params[2] = {address, length};
   return encode_instruction(id, instruction::read, params, 2, out, capacity);
 }
 
-inline Encoded encode_write(std::uint8_t id, std::uint8_t address, const std::uint8_t* data,
-                            std::size_t size, std::uint8_t* out, std::size_t capacity) noexcept {
+inline Encoded encode_write(std::uint8_t id, std::uint8_t address, const std::uint8_t* data, std::size_t size,
+                            std::uint8_t* out, std::size_t capacity) noexcept {
   if (size == 0 || data == nullptr) return detail::bad;
   const detail::Piece pieces[2] = {{&address, 1}, {data, size}};
   return detail::emit(id, instruction::write, pieces, 2, out, capacity);
 }
 
 /// Factory reset: Protocol 1.0's has no parameters (no mode: everything is reset, ID too).
-inline Encoded encode_factory_reset(std::uint8_t id, std::uint8_t* out,
-                                    std::size_t capacity) noexcept {
+inline Encoded encode_factory_reset(std::uint8_t id, std::uint8_t* out, std::size_t capacity) noexcept {
   return encode_instruction(id, instruction::factory_reset, nullptr, 0, out, capacity);
 }
 
 /// Sync write: params ADDR LEN then ID data per servo; `data` holds count * length bytes.
-inline Encoded encode_sync_write(std::uint8_t address, std::uint8_t length,
-                                 const std::uint8_t* ids, const std::uint8_t* data,
-                                 std::size_t count, std::uint8_t* out,
+inline Encoded encode_sync_write(std::uint8_t address, std::uint8_t length, const std::uint8_t* ids,
+                                 const std::uint8_t* data, std::size_t count, std::uint8_t* out,
                                  std::size_t capacity) noexcept {
   if (count == 0 || ids == nullptr || data == nullptr || length == 0) return detail::bad;
   const std::size_t params = 2 + count * (1 + std::size_t{length});
@@ -137,8 +133,7 @@ inline Encoded encode_bulk_read(const BulkReadItem* items, std::size_t count, st
   out[k++] = 0x00;
   for (std::size_t i = 0; i < count; ++i) {
     const BulkReadItem& item = items[i];
-    if (item.id > max_servo_id_p1 || item.length == 0 || item.length > 255 ||
-        item.address > 255) {
+    if (item.id > max_servo_id_p1 || item.length == 0 || item.length > 255 || item.address > 255) {
       return detail::bad;
     }
     out[k++] = static_cast<std::uint8_t>(item.length);

@@ -47,7 +47,7 @@ struct BulkWriteItem {
 
 namespace p2 {
 
-inline constexpr std::size_t header_bytes = 7;  ///< FF FF FD 00 ID LEN_L LEN_H
+inline constexpr std::size_t header_bytes = 7;     ///< FF FF FD 00 ID LEN_L LEN_H
 inline constexpr std::size_t overhead_bytes = 10;  ///< header + INST + CRC (no params)
 
 /// Builds one packet in place: header, then bytes appended with on-the-fly stuffing, then
@@ -56,8 +56,7 @@ class PacketBuilder {
  public:
   PacketBuilder(std::uint8_t* out, std::size_t capacity, std::uint8_t id, std::uint8_t inst,
                 bool stuffing = true) noexcept
-      : out_(out), capacity_(capacity < max_packet_bytes ? capacity : max_packet_bytes),
-        stuffing_(stuffing) {
+      : out_(out), capacity_(capacity < max_packet_bytes ? capacity : max_packet_bytes), stuffing_(stuffing) {
     const std::uint8_t head[header_bytes] = {0xFF, 0xFF, 0xFD, 0x00, id, 0, 0};
     for (std::uint8_t b : head) raw(b);
     append(inst);
@@ -116,8 +115,7 @@ inline constexpr Encoded bad{0, Status::invalid_parameter};
 
 /// Any instruction with raw parameters (stuffed as needed).
 inline Encoded encode_instruction(std::uint8_t id, std::uint8_t inst, const std::uint8_t* params,
-                                  std::size_t param_count, std::uint8_t* out,
-                                  std::size_t capacity) noexcept {
+                                  std::size_t param_count, std::uint8_t* out, std::size_t capacity) noexcept {
   if (!detail::valid_target(id) || (param_count > 0 && params == nullptr)) return detail::bad;
   PacketBuilder b(out, capacity, id, inst);
   b.append(params, param_count);
@@ -140,8 +138,8 @@ inline Encoded encode_ping(std::uint8_t id, std::uint8_t* out, std::size_t capac
   return encode_instruction(id, instruction::ping, nullptr, 0, out, capacity);
 }
 
-inline Encoded encode_read(std::uint8_t id, std::uint16_t address, std::uint16_t length,
-                           std::uint8_t* out, std::size_t capacity) noexcept {
+inline Encoded encode_read(std::uint8_t id, std::uint16_t address, std::uint16_t length, std::uint8_t* out,
+                           std::size_t capacity) noexcept {
   if (!detail::valid_servo(id)) return detail::bad;
   PacketBuilder b(out, capacity, id, instruction::read);
   b.append_le(address, 2);
@@ -167,10 +165,8 @@ inline Encoded encode_write(std::uint8_t id, std::uint16_t address, const std::u
 }
 
 inline Encoded encode_reg_write(std::uint8_t id, std::uint16_t address, const std::uint8_t* data,
-                                std::size_t size, std::uint8_t* out,
-                                std::size_t capacity) noexcept {
-  return detail::encode_address_data(id, instruction::reg_write, address, data, size, out,
-                                     capacity);
+                                std::size_t size, std::uint8_t* out, std::size_t capacity) noexcept {
+  return detail::encode_address_data(id, instruction::reg_write, address, data, size, out, capacity);
 }
 
 inline Encoded encode_action(std::uint8_t id, std::uint8_t* out, std::size_t capacity) noexcept {
@@ -202,7 +198,7 @@ inline constexpr std::uint8_t clear_error_key[clear_key_bytes] = {0x45, 0x52, 0x
 constexpr const std::uint8_t* clear_key(std::uint8_t p1) noexcept {
   return p1 == static_cast<std::uint8_t>(ClearKind::multi_turn) ? clear_multi_turn_key
          : p1 == static_cast<std::uint8_t>(ClearKind::error)    ? clear_error_key
-                                                                 : nullptr;
+                                                                : nullptr;
 }
 
 /// Clear: P1 = kind, then its fixed four bytes.
@@ -229,9 +225,8 @@ inline Encoded encode_group_read(std::uint8_t inst, std::uint16_t address, std::
   b.append(ids, count);
   return b.finish();
 }
-inline Encoded encode_group_bulk_read(std::uint8_t inst, const BulkReadItem* items,
-                                      std::size_t count, std::uint8_t* out,
-                                      std::size_t capacity) noexcept {
+inline Encoded encode_group_bulk_read(std::uint8_t inst, const BulkReadItem* items, std::size_t count,
+                                      std::uint8_t* out, std::size_t capacity) noexcept {
   if (count == 0 || items == nullptr) return bad;
   PacketBuilder b(out, capacity, broadcast_id_p2, inst);
   for (std::size_t i = 0; i < count; ++i) {
@@ -245,25 +240,20 @@ inline Encoded encode_group_bulk_read(std::uint8_t inst, const BulkReadItem* ite
 }  // namespace detail
 
 /// Sync read of `length` bytes at `address` from each of `ids` (broadcast).
-inline Encoded encode_sync_read(std::uint16_t address, std::uint16_t length,
-                                const std::uint8_t* ids, std::size_t count, std::uint8_t* out,
-                                std::size_t capacity) noexcept {
-  return detail::encode_group_read(instruction::sync_read, address, length, ids, count, out,
-                                   capacity);
+inline Encoded encode_sync_read(std::uint16_t address, std::uint16_t length, const std::uint8_t* ids,
+                                std::size_t count, std::uint8_t* out, std::size_t capacity) noexcept {
+  return detail::encode_group_read(instruction::sync_read, address, length, ids, count, out, capacity);
 }
 
 /// Fast sync read: same request layout, one combined reply (see fast_reply.hpp).
-inline Encoded encode_fast_sync_read(std::uint16_t address, std::uint16_t length,
-                                     const std::uint8_t* ids, std::size_t count,
-                                     std::uint8_t* out, std::size_t capacity) noexcept {
-  return detail::encode_group_read(instruction::fast_sync_read, address, length, ids, count, out,
-                                   capacity);
+inline Encoded encode_fast_sync_read(std::uint16_t address, std::uint16_t length, const std::uint8_t* ids,
+                                     std::size_t count, std::uint8_t* out, std::size_t capacity) noexcept {
+  return detail::encode_group_read(instruction::fast_sync_read, address, length, ids, count, out, capacity);
 }
 
 /// Sync write: `data` holds count * length bytes, servo i's at data + i * length.
-inline Encoded encode_sync_write(std::uint16_t address, std::uint16_t length,
-                                 const std::uint8_t* ids, const std::uint8_t* data,
-                                 std::size_t count, std::uint8_t* out,
+inline Encoded encode_sync_write(std::uint16_t address, std::uint16_t length, const std::uint8_t* ids,
+                                 const std::uint8_t* data, std::size_t count, std::uint8_t* out,
                                  std::size_t capacity) noexcept {
   if (count == 0 || ids == nullptr || data == nullptr || length == 0) return detail::bad;
   PacketBuilder b(out, capacity, broadcast_id_p2, instruction::sync_write);
@@ -282,13 +272,13 @@ inline Encoded encode_bulk_read(const BulkReadItem* items, std::size_t count, st
   return detail::encode_group_bulk_read(instruction::bulk_read, items, count, out, capacity);
 }
 
-inline Encoded encode_fast_bulk_read(const BulkReadItem* items, std::size_t count,
-                                     std::uint8_t* out, std::size_t capacity) noexcept {
+inline Encoded encode_fast_bulk_read(const BulkReadItem* items, std::size_t count, std::uint8_t* out,
+                                     std::size_t capacity) noexcept {
   return detail::encode_group_bulk_read(instruction::fast_bulk_read, items, count, out, capacity);
 }
 
-inline Encoded encode_bulk_write(const BulkWriteItem* items, std::size_t count,
-                                 std::uint8_t* out, std::size_t capacity) noexcept {
+inline Encoded encode_bulk_write(const BulkWriteItem* items, std::size_t count, std::uint8_t* out,
+                                 std::size_t capacity) noexcept {
   if (count == 0 || items == nullptr) return detail::bad;
   PacketBuilder b(out, capacity, broadcast_id_p2, instruction::bulk_write);
   for (std::size_t i = 0; i < count; ++i) {

@@ -16,9 +16,9 @@ namespace dxl {
 
 /// What open() learned about the device.
 struct PortInfo {
-  bool low_latency = false;       ///< ASYNC_LOW_LATENCY set (false on a pty: it has no serial driver)
+  bool low_latency = false;        ///< ASYNC_LOW_LATENCY set (false on a pty: it has no serial driver)
   int ftdi_latency_timer_ms = -1;  ///< from sysfs; -1 when the device is not a usb-serial one
-  bool latency_warning = false;   ///< ftdi_latency_timer_ms > 1
+  bool latency_warning = false;    ///< ftdi_latency_timer_ms > 1
   std::uint32_t baud = 0;
 };
 

@@ -8,12 +8,12 @@ namespace capstep {
 namespace dxl {
 
 /// Outcome of a driver call; `ok` is the only success value.
-enum class [[nodiscard]] Status : std::uint8_t {
-  ok = 0,
-  invalid_parameter,  ///< an argument out of its domain (an ID, address or length the wire cannot carry)
-  invalid_packet,     ///< corrupt or truncated data (bad CRC, impossible length)
-  timeout,            ///< no (complete) reply before the deadline
-  io_error,           ///< a system call on the device failed (open, read, write, ioctl)
+enum class [[nodiscard]] Status : std::uint8_t{
+    ok = 0,
+    invalid_parameter,  ///< an argument out of its domain (an ID, address or length the wire cannot carry)
+    invalid_packet,     ///< corrupt or truncated data (bad CRC, impossible length)
+    timeout,            ///< no (complete) reply before the deadline
+    io_error,           ///< a system call on the device failed (open, read, write, ioctl)
 };
 
 /// A short, stable name for logs and JSON ("ok", "timeout", ...).

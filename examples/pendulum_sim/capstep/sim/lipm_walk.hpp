@@ -37,8 +37,8 @@ namespace sim {
 
 template <typename Scalar>
 struct Push {
-  Scalar time;                       ///< [s]
-  Eigen::Matrix<Scalar, 2, 1> dv;    ///< CoM velocity change [m/s]
+  Scalar time;                     ///< [s]
+  Eigen::Matrix<Scalar, 2, 1> dv;  ///< CoM velocity change [m/s]
 };
 
 inline constexpr int max_pushes = 16;
@@ -57,20 +57,20 @@ template <typename Scalar>
 struct WalkConfig {
   capture_step::Limits<Scalar> limits = walk_limits<Scalar>();
   capture_step::Command<Scalar> command{Scalar(0), Scalar(0)};  ///< [m/s]
-  Scalar duration = Scalar(10);       ///< [s]
-  Scalar rate = Scalar(100);          ///< controller rate [Hz]
-  Scalar plant_rate = Scalar(1000);   ///< RK4 rate [Hz]
+  Scalar duration = Scalar(10);                                 ///< [s]
+  Scalar rate = Scalar(100);                                    ///< controller rate [Hz]
+  Scalar plant_rate = Scalar(1000);                             ///< RK4 rate [Hz]
   bool balance = true;
   Scalar observer_bandwidth = Scalar(60);  ///< [rad/s]
   Push<Scalar> pushes[max_pushes]{};
   int push_count = 0;
-  Scalar noise = Scalar(0);           ///< sigma of the measured CoM position noise [m]
+  Scalar noise = Scalar(0);  ///< sigma of the measured CoM position noise [m]
   std::uint64_t seed = 1;
-  Scalar start_side = Scalar(1);      ///< lambda of the first step (CoM starts at its apex)
+  Scalar start_side = Scalar(1);                ///< lambda of the first step (CoM starts at its apex)
   Scalar recover_position_tol = Scalar(0.005);  ///< [m]
   Scalar recover_velocity_tol = Scalar(0.05);   ///< [m/s]
-  bool measure_velocity = false;     ///< also hand the controller the true CoM velocity
-  bool fall_when_not_capturable = true;  ///< false: only the 0.5 m rule (for studying the rule)
+  bool measure_velocity = false;                ///< also hand the controller the true CoM velocity
+  bool fall_when_not_capturable = true;         ///< false: only the 0.5 m rule (for studying the rule)
 
   bool add_push(Scalar time, Scalar dvx, Scalar dvy) noexcept {
     if (push_count >= max_pushes) return false;
@@ -82,9 +82,9 @@ struct WalkConfig {
 template <typename Scalar>
 struct WalkResult {
   bool fell = false;
-  Scalar fell_time = Scalar(0);   ///< [s], when fell
-  Scalar mean_vx = Scalar(0);     ///< [m/s]
-  Scalar mean_vy = Scalar(0);     ///< [m/s]
+  Scalar fell_time = Scalar(0);  ///< [s], when fell
+  Scalar mean_vx = Scalar(0);    ///< [m/s]
+  Scalar mean_vy = Scalar(0);    ///< [m/s]
   int steps = 0;
   bool recovered = false;
   int steps_to_recover = -1;      ///< -1: none (JSON null)
@@ -100,10 +100,10 @@ struct WalkResult {
 template <typename Scalar>
 struct CycleLog {
   Scalar time;
-  lipm::PlanarState<Scalar> com;               ///< true CoM
-  Eigen::Matrix<Scalar, 2, 1> foot;            ///< support foot
-  Eigen::Matrix<Scalar, 2, 1> zmp;             ///< commanded ZMP
-  Eigen::Matrix<Scalar, 2, 1> footstep;        ///< planned landing point
+  lipm::PlanarState<Scalar> com;         ///< true CoM
+  Eigen::Matrix<Scalar, 2, 1> foot;      ///< support foot
+  Eigen::Matrix<Scalar, 2, 1> zmp;       ///< commanded ZMP
+  Eigen::Matrix<Scalar, 2, 1> footstep;  ///< planned landing point
   const capture_step::ControllerOutput<Scalar>* output;
 };
 
@@ -166,13 +166,14 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
     res.last_step[idx] = step;
     if (cfg.push_count > 0 && t > last_push) {
       ++after_push;
-      const capture_step::Reference<Scalar> ref =
-          capture_step::reference(params, cfg.command, plant_side);
+      const capture_step::Reference<Scalar> ref = capture_step::reference(params, cfg.command, plant_side);
       const bool within =
           (rel.position - ref.exchange.position).cwiseAbs().maxCoeff() <= cfg.recover_position_tol &&
           (rel.velocity - ref.exchange.velocity).cwiseAbs().maxCoeff() <= cfg.recover_velocity_tol;
-      if (!within) good_from = -1;
-      else if (good_from < 0) good_from = after_push;
+      if (!within)
+        good_from = -1;
+      else if (good_from < 0)
+        good_from = after_push;
     }
     if (t >= half) {
       if (!have_mark) {
@@ -227,7 +228,8 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
           plant.com.velocity += cfg.pushes[i].dv;
         }
       }
-      if ((plant.com.position - plant.foot).norm() > Scalar(0.5) || !capstep::detail::all_finite(plant.com.position)) {
+      if ((plant.com.position - plant.foot).norm() > Scalar(0.5) ||
+          !capstep::detail::all_finite(plant.com.position)) {
         res.fell = true;
         res.fell_time = t_cmd + s;
       }
@@ -248,8 +250,8 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
       res.fell_time = t_cmd;
     }
     plant.zmp_offset = out.zmp;
-    const CycleLog<Scalar> entry{t_cmd, plant.com, plant.foot, Vec2(plant.foot + out.zmp),
-                                 Vec2(plant.foot + out.footstep), &out};
+    const CycleLog<Scalar> entry{
+        t_cmd, plant.com, plant.foot, Vec2(plant.foot + out.zmp), Vec2(plant.foot + out.footstep), &out};
     log(entry);
   }
 
@@ -292,8 +294,10 @@ Scalar max_recoverable_push(const WalkConfig<Scalar>& base, Scalar direction_rad
   if (recovered(hi)) return hi;
   for (int i = 0; i < iterations; ++i) {
     const Scalar mid = Scalar(0.5) * (lo + hi);
-    if (recovered(mid)) lo = mid;
-    else hi = mid;
+    if (recovered(mid))
+      lo = mid;
+    else
+      hi = mid;
   }
   return lo;
 }

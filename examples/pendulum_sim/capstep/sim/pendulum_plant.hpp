@@ -44,10 +44,10 @@ template <typename Scalar>
 template <typename Scalar>
 struct PendulumPlant {
   using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
-  Scalar C = Scalar(1);                ///< [1/s]
+  Scalar C = Scalar(1);                                       ///< [1/s]
   lipm::PlanarState<Scalar> com{Vec2::Zero(), Vec2::Zero()};  ///< world [m, m/s]
-  Vec2 foot = Vec2::Zero();            ///< support foot, world [m]
-  Vec2 zmp_offset = Vec2::Zero();      ///< ZMP relative to the foot [m]
+  Vec2 foot = Vec2::Zero();                                   ///< support foot, world [m]
+  Vec2 zmp_offset = Vec2::Zero();                             ///< ZMP relative to the foot [m]
 
   void integrate(Scalar h) noexcept { com = rk4_step(C, com, Vec2(foot + zmp_offset), h); }
   /// Instantaneous support exchange: the swing foot lands at `step` from the support foot; the
@@ -56,9 +56,7 @@ struct PendulumPlant {
     foot += step;
     zmp_offset.setZero();
   }
-  lipm::PlanarState<Scalar> com_in_support() const noexcept {
-    return {com.position - foot, com.velocity};
-  }
+  lipm::PlanarState<Scalar> com_in_support() const noexcept { return {com.position - foot, com.velocity}; }
 };
 
 }  // namespace sim
