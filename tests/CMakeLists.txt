@@ -105,6 +105,10 @@ endif()
 capstep_add_test(test_gait gait/test_gait.cpp gait/test_motion.cpp gait/test_walker.cpp gait/test_darwin_op.cpp
                  gait/test_derive_params.cpp gait/test_gravity_feedforward.cpp gait/test_stages.cpp)
 target_link_libraries(test_gait PRIVATE capstep_walker_instances)
+# The walker without the numeric leg IK (a firmware build switch): its own binary, since the
+# switch changes the walker's layout and test_gait links instances compiled without it.
+capstep_add_test(test_closed_form_only gait/test_closed_form_only.cpp)
+target_compile_definitions(test_closed_form_only PRIVATE CAPSTEP_NO_NUMERIC_LEG_IK)
 # The robot description: servo <-> canonical joint space, the body it builds, the leg geometry check.
 capstep_add_test(test_robot robot/test_description.cpp robot/test_leg_axes.cpp)
 target_link_libraries(test_robot PRIVATE capstep_walker_instances)

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "alloc_counter.hpp"
+#include "axis_legs.hpp"
 
 #include "capstep/gait/com_estimator.hpp"
 #include "capstep/gait/darwin_op.hpp"
@@ -157,22 +158,9 @@ TEMPLATE_TEST_CASE(
 
 TEST_CASE("LegSolver: the closed form and the numeric IK both put the soles at reachable poses",
           "[gait][stages]") {
-  // The DARwIn-OP-class body in closed form, and the same legs from axis lines whose anchors sit
-  // along the axes with the left hip roll axis 3 mm off (the numeric IK; BodyModel::closed_form_legs).
-  robot::RobotDescription<double> d = darwin_op_description<double>();
-  const BodyModel<double> closed = make_body_model(d);
-  const double slide[6] = {0.02, -0.022, 0.019, 0.015, 0.012, 0.025};
-  d.has_leg_axes = true;
-  for (int side = 0; side < 2; ++side) {
-    const leg::Side s = side == 0 ? leg::Side::left : leg::Side::right;
-    const V3 hip = d.leg.hip_for(s), knee = hip - d.leg.thigh_length * V3::UnitZ(),
-             ankle = knee - d.leg.shin_length * V3::UnitZ();
-    const V3 point[6] = {hip, hip, hip, knee, ankle, ankle};
-    const V3 axis[6] = {V3::UnitZ(), V3::UnitX(), V3::UnitY(), V3::UnitY(), V3::UnitY(), V3::UnitX()};
-    for (int k = 0; k < 6; ++k) d.leg_axes[side].joint[k] = {point[k] + slide[k] * axis[k], axis[k]};
-    d.sole_in_torso[side] = ankle + d.leg.sole_for(s);
-  }
-  d.leg_axes[0].joint[leg::hip_roll].anchor.y() += 0.003;
+  // The DARwIn-OP-class body in closed form, and the same legs from axis lines (axis_legs.hpp).
+  const BodyModel<double> closed = make_body_model(darwin_op_description<double>());
+  const robot::RobotDescription<double> d = capstep_test::darwin_with_axis_legs();
   const BodyModel<double> numeric = make_body_model(d);
   REQUIRE(closed.status == Status::ok);
   REQUIRE(numeric.status == Status::ok);

@@ -2,13 +2,21 @@
 // frame, for a BodyModel. Closed-form legs (BodyModel::closed_form_legs) are solved by
 // leg::leg_ik (thesis 4.3); legs modelled from their axis lines by the numeric IK (ik/solver.hpp),
 // one pose task per leg on the leg's own 6-joint tree, warm-started from the previous angles.
+//
+// CAPSTEP_NO_NUMERIC_LEG_IK (define it for the whole program, before any capstep include): the
+// stage, and with it the walker, compiles without the numeric IK, for firmware whose legs are
+// closed-form. A body whose legs are not (BodyModel::closed_form_legs false) then gets
+// invalid_parameter and its angles unchanged. The walker's code is about half without it
+// (docs/arm.md) and a unit that compiles the walker builds faster.
 #pragma once
 
 #include <Eigen/Core>
 
 #include "capstep/gait/body_model.hpp"
+#ifndef CAPSTEP_NO_NUMERIC_LEG_IK
 #include "capstep/ik/solver.hpp"
 #include "capstep/ik/task.hpp"
+#endif
 #include "capstep/kinematics/transform.hpp"
 #include "capstep/leg/leg_ik.hpp"
 #include "capstep/status.hpp"
@@ -33,10 +41,12 @@ class LegSolver {
   /// and 2-4 iterations converge; the limit bounds the worst case.
   int max_iterations = 20;
 
+#ifndef CAPSTEP_NO_NUMERIC_LEG_IK
  private:
   /// MaxRows 6 keeps every product below Eigen's GEMM threshold (no blocking workspace, which
   /// may use the heap).
   ik::IkSolver<Scalar, 6, 8, 1, 6> numeric_{};
+#endif
 };
 
 template <typename Scalar>
@@ -53,6 +63,9 @@ Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (
         joint_angles.template segment<6>(6 * side) = ik.q;
       }
     } else {
+#ifdef CAPSTEP_NO_NUMERIC_LEG_IK
+      leg_status = Status::invalid_parameter;  // compiled without the numeric IK
+#else
       ik::SolveOptions<Scalar> options;
       options.max_iterations = max_iterations;
       ik::TaskStack<Scalar, 6, 1> stack;
@@ -62,6 +75,7 @@ Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (
       if (leg_status != Status::invalid_input && leg_status != Status::invalid_parameter) {
         joint_angles.template segment<6>(6 * side) = q;
       }
+#endif
     }
     if (leg_status != Status::ok && status == Status::ok) status = leg_status;
   }
@@ -72,9 +86,13 @@ Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (
 }  // namespace capstep
 
 /// Explicit instantiation of this stage for one Scalar (see walker.hpp, CAPSTEP_EXTERN_TEMPLATES).
+#ifdef CAPSTEP_NO_NUMERIC_LEG_IK
+#define CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S) EXTERN template class capstep::gait::LegSolver<S>;
+#else
 #define CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S)               \
   EXTERN template class capstep::ik::IkSolver<S, 6, 8, 1, 6>; \
   EXTERN template class capstep::gait::LegSolver<S>;
+#endif
 
 #ifdef CAPSTEP_EXTERN_TEMPLATES
 CAPSTEP_LEG_SOLVER_INSTANCES(extern, float)
