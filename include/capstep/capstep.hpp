@@ -39,6 +39,7 @@
 #include "capstep/gait/com_estimator.hpp"
 #include "capstep/gait/leg_solver.hpp"
 #include "capstep/gait/walker_params.hpp"
+#include "capstep/gait/walker_io.hpp"
 #include "capstep/gait/stride_feedback.hpp"
 #include "capstep/gait/walker.hpp"
 #include "capstep/gait/derive_params.hpp"

@@ -51,6 +51,7 @@
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/state_machine.hpp"
 #include "capstep/gait/stride_feedback.hpp"
+#include "capstep/gait/walker_io.hpp"
 #include "capstep/gait/walker_params.hpp"
 #include "capstep/kinematics/com.hpp"
 #include "capstep/kinematics/forward.hpp"
@@ -60,38 +61,6 @@
 
 namespace capstep {
 namespace gait {
-
-template <typename Scalar>
-struct WalkerInput {
-  Scalar dt = Scalar(0.01);                                          ///< [s] since the last update
-  JointVector<Scalar> joint_position = JointVector<Scalar>::Zero();  ///< measured [rad]
-  /// Bit i set: joint_position[i] was read this cycle. Clear it for a servo that did not answer
-  /// (its entry is then ignored); a NaN/Inf entry counts as not read.
-  std::uint32_t joint_valid = all_joints_valid;
-  Eigen::Matrix<Scalar, 3, 3> world_from_torso = Eigen::Matrix<Scalar, 3, 3>::Identity();  ///< IMU
-  VelocityCommand<Scalar> command{};
-  bool walk_in_place = false;  ///< walk even with a zero command
-  bool frozen = false;
-  bool reset = false;  ///< leave `fallen` or `joint_fault` once upright (and every joint read)
-};
-
-template <typename Scalar>
-struct WalkerOutput {
-  JointVector<Scalar> joint_target = JointVector<Scalar>::Zero();  ///< [rad]
-  WalkerState state = WalkerState::standing;
-  capture_step::ControllerOutput<Scalar> step{};  ///< the controller's plan (when walking)
-  Eigen::Matrix<Scalar, 2, 1> measured_com = Eigen::Matrix<Scalar, 2, 1>::Zero();   ///< support frame [m]
-  Eigen::Matrix<Scalar, 2, 1> commanded_com = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< support frame [m]
-  Eigen::Matrix<Scalar, 2, 1> measured_step = Eigen::Matrix<Scalar, 2, 1>::
-      Zero();  ///< support sole in the other sole's frame, FK (at an exchange: the step made) [m]
-  JointVector<Scalar> load_torque =
-      JointVector<Scalar>::Zero();   ///< predicted static torques (feed-forward on) [N m]
-  std::uint32_t stale_joints = 0;    ///< bit i: joint i measured at its last valid reading
-  std::uint32_t faulted_joints = 0;  ///< bit i: joint i missing beyond max_stale_time
-  int support = 1;                   ///< support leg: 0 left, 1 right
-  bool exchanged = false;
-  Status status = Status::ok;  ///< first non-ok status of the parts this cycle
-};
 
 /// The per-cycle walker (see the file comment). No heap, copyable.
 template <typename Scalar>
