@@ -38,17 +38,18 @@ cmake --build --preset asan-clang -j "$jobs"
 step "tests (clang, asan+ubsan)"
 ctest --preset asan-clang -j "$jobs"
 
-step "optional dependencies: configure without KDL, Google Benchmark and MuJoCo, run the LIPM tests"
+step "optional dependencies: configure without KDL, Google Benchmark, RapidCheck and MuJoCo, run the LIPM tests"
 optional=build/optional-deps
 cmake -S . -B "$optional" -G Ninja -DCAPSTEP_WARNINGS_AS_ERRORS=ON -DCMAKE_DISABLE_FIND_PACKAGE_orocos_kdl=ON \
-  -DCMAKE_DISABLE_FIND_PACKAGE_benchmark=ON -DCAPSTEP_MUJOCO_LIBRARY=CAPSTEP_MUJOCO_LIBRARY-NOTFOUND \
+  -DCMAKE_DISABLE_FIND_PACKAGE_benchmark=ON -DCMAKE_DISABLE_FIND_PACKAGE_rapidcheck=ON \
+  -DCAPSTEP_MUJOCO_LIBRARY=CAPSTEP_MUJOCO_LIBRARY-NOTFOUND \
   >"$optional.log"
 grep '^-- capstep:' "$optional.log" || true
-for skipped in "Google Benchmark not found" "orocos KDL not found"; do
+for skipped in "Google Benchmark not found" "orocos KDL not found" "RapidCheck not found"; do
   grep -q "$skipped" "$optional.log" || { echo "optional dependencies: no message '$skipped'" >&2; exit 1; }
 done
 cmake --build "$optional" -j "$jobs" --target test_lipm
-ctest --test-dir "$optional" -R '^test_lipm' -j "$jobs" --output-on-failure | tail -3
+ctest --test-dir "$optional" -R '^test_lipm' -j "$jobs" --no-tests=error --output-on-failure | tail -3
 
 step "fuzz: Dynamixel parser (libFuzzer, ${CAPSTEP_FUZZ_SECONDS:-60} s)"
 bash examples/dynamixel/fuzz.sh "${CAPSTEP_FUZZ_SECONDS:-60}"

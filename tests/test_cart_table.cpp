@@ -1,7 +1,6 @@
 // Cart-table ZMP: for a LIPM motion (constant height, x'' = C^2 (x - z)) it must return the
 // pendulum's ZMP; bad input gives a status and a finite ZMP.
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <cmath>
 #include <limits>
@@ -13,26 +12,9 @@
 #include "generators.hpp"
 
 using capstep::Status;
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 using capstep_test::gen_real;
-
-TEMPLATE_TEST_CASE("cart_table_zmp recovers the LIPM's ZMP from x'' = C^2 (x - z)", "[cart_table]", float,
-                   double) {
-  using S = TestType;
-  rc::prop("cart-table == LIPM", [] {
-    const S height = *gen_real<S>(0.1, 1.0);
-    const S g = capstep::standard_gravity<S>;
-    const S C = capstep::lipm::pendulum_constant(height, g).C;
-    const Eigen::Matrix<S, 3, 1> com(*gen_real<S>(-0.1, 0.1), *gen_real<S>(-0.1, 0.1), height);
-    const Eigen::Matrix<S, 2, 1> zmp(*gen_real<S>(-0.05, 0.05), *gen_real<S>(-0.05, 0.05));
-    Eigen::Matrix<S, 3, 1> acc;
-    acc << C * C * (com.x() - zmp.x()), C * C * (com.y() - zmp.y()), S(0);
-    const auto out = capstep::cart_table_zmp(com, acc, g);
-    RC_ASSERT(out.status == Status::ok);
-    const S tol = S(32) * std::numeric_limits<S>::epsilon() * S(0.2);
-    RC_ASSERT(std::fabs(out.zmp.x() - zmp.x()) <= tol);
-    RC_ASSERT(std::fabs(out.zmp.y() - zmp.y()) <= tol);
-  });
-}
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 TEMPLATE_TEST_CASE("cart_table_zmp: at rest the ZMP is under the CoM and vertical acceleration scales it",
                    "[cart_table]", float, double) {
@@ -75,3 +57,27 @@ TEMPLATE_TEST_CASE("cart_table_zmp bad input gives a status and a finite ZMP", "
   REQUIRE(n == 0);
   REQUIRE(std::isfinite(sink));
 }
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
+TEMPLATE_TEST_CASE("cart_table_zmp recovers the LIPM's ZMP from x'' = C^2 (x - z)", "[cart_table]", float,
+                   double) {
+  using S = TestType;
+  rc::prop("cart-table == LIPM", [] {
+    const S height = *gen_real<S>(0.1, 1.0);
+    const S g = capstep::standard_gravity<S>;
+    const S C = capstep::lipm::pendulum_constant(height, g).C;
+    const Eigen::Matrix<S, 3, 1> com(*gen_real<S>(-0.1, 0.1), *gen_real<S>(-0.1, 0.1), height);
+    const Eigen::Matrix<S, 2, 1> zmp(*gen_real<S>(-0.05, 0.05), *gen_real<S>(-0.05, 0.05));
+    Eigen::Matrix<S, 3, 1> acc;
+    acc << C * C * (com.x() - zmp.x()), C * C * (com.y() - zmp.y()), S(0);
+    const auto out = capstep::cart_table_zmp(com, acc, g);
+    RC_ASSERT(out.status == Status::ok);
+    const S tol = S(32) * std::numeric_limits<S>::epsilon() * S(0.2);
+    RC_ASSERT(std::fabs(out.zmp.x() - zmp.x()) <= tol);
+    RC_ASSERT(std::fabs(out.zmp.y() - zmp.y()) <= tol);
+  });
+}
+
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

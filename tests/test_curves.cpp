@@ -12,8 +12,6 @@
 // R = 16 eps S, where S bounds the largest intermediate term of the evaluation: each value is a
 // handful (< 10) of rounded operations plus sin/cos within 1-2 ulp. The tolerance adds the
 // closed form's own rounding (16 eps S') and the shift of the rounded stencil's centre (<= eps).
-#include <rapidcheck/catch.h>
-
 #include <array>
 #include <capstep/capstep.hpp>
 #include <capstep/curves.hpp>
@@ -25,6 +23,7 @@
 #include <random>
 
 #include "alloc_counter.hpp"
+#include "generators.hpp"
 #include "random.hpp"
 
 // From curves_float_only.cpp (compiled with -Wdouble-promotion -Wconversion).
@@ -537,30 +536,6 @@ TEMPLATE_TEST_CASE("invalid curve parameters are clamped and reported", "[curves
   }
 }
 
-TEMPLATE_TEST_CASE("curve outputs are finite for any input", "[curves]", float, double) {
-  using S = TestType;
-  for (const Case<S>& c : cases<S>()) {
-    CAPTURE(c.name);
-    rc::prop("finite sample, known status", [&c] {
-      const auto any = [] {
-        return rc::gen::oneOf(
-            rc::gen::arbitrary<S>(),
-            rc::gen::element(std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(),
-                             -std::numeric_limits<S>::infinity(), std::numeric_limits<S>::denorm_min(),
-                             std::numeric_limits<S>::max(), S(0), S(1)));
-      };
-      const S p = *any(), a = *any(), b = *any();
-      const cv::CurveSample<S> s = c.eval(p, a, b);
-      RC_ASSERT(std::isfinite(s.value));
-      RC_ASSERT(std::isfinite(s.first_derivative));
-      RC_ASSERT(std::isfinite(s.second_derivative));
-      RC_ASSERT((s.status == Status::ok || s.status == Status::invalid_input ||
-                 s.status == Status::invalid_parameter));
-      RC_ASSERT((s.status == Status::invalid_input) == std::isnan(p));
-    });
-  }
-}
-
 TEMPLATE_TEST_CASE("curves equal the thesis' own formulation (long double)", "[curves]", float, double) {
   using S = TestType;
   auto rng = capstep_test::seeded_rng(111);
@@ -729,3 +704,32 @@ TEMPLATE_TEST_CASE("sagittal's exchange slope for an LIPM passing its apex at mi
     REQUIRE(abs_err(LD(start.state.velocity), LD(end.state.velocity)) <= 16 * eps<S>() * 10);
   }
 }
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
+TEMPLATE_TEST_CASE("curve outputs are finite for any input", "[curves]", float, double) {
+  using S = TestType;
+  for (const Case<S>& c : cases<S>()) {
+    CAPTURE(c.name);
+    rc::prop("finite sample, known status", [&c] {
+      const auto any = [] {
+        return rc::gen::oneOf(
+            rc::gen::arbitrary<S>(),
+            rc::gen::element(std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(),
+                             -std::numeric_limits<S>::infinity(), std::numeric_limits<S>::denorm_min(),
+                             std::numeric_limits<S>::max(), S(0), S(1)));
+      };
+      const S p = *any(), a = *any(), b = *any();
+      const cv::CurveSample<S> s = c.eval(p, a, b);
+      RC_ASSERT(std::isfinite(s.value));
+      RC_ASSERT(std::isfinite(s.first_derivative));
+      RC_ASSERT(std::isfinite(s.second_derivative));
+      RC_ASSERT((s.status == Status::ok || s.status == Status::invalid_input ||
+                 s.status == Status::invalid_parameter));
+      RC_ASSERT((s.status == Status::invalid_input) == std::isnan(p));
+    });
+  }
+}
+
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

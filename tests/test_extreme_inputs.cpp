@@ -8,7 +8,6 @@
 #include <limits>
 
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <capstep/capture_step/balance.hpp>
 #include <capstep/capture_step/capturability.hpp>
@@ -28,6 +27,7 @@ namespace {
 
 using Real = long double;
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 /// Any finite Scalar, weighted toward the extremes: 0, +-max, +-lowest normal, +-denorm_min,
 /// +-m 10^k over the whole exponent range, and walking-sized values.
 template <typename S>
@@ -67,6 +67,7 @@ template <typename S>
 lipm::PlanarState<S> extreme_state() {
   return {extreme_vec<S>(), extreme_vec<S>()};
 }
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 bool one_of(Status s, std::initializer_list<Status> allowed) {
   for (Status a : allowed) {
@@ -90,6 +91,7 @@ bool finite(const Viability<S>& v) {
   return capstep::detail::all_finite(v.margin, v.time_window);
 }
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 /// Limits with each field, at random, the default or an extreme value of either sign.
 template <typename S>
 Limits<S> extreme_limits() {
@@ -103,6 +105,7 @@ Limits<S> extreme_limits() {
   L.speed_relation = *rc::gen::element(SpeedRelation::corrected, SpeedRelation::thesis);
   return L;
 }
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 template <typename S>
 bool finite(const Params<S>& p) {
@@ -208,6 +211,175 @@ TEMPLATE_TEST_CASE("extreme inputs: cosh_sinh saturates explicitly, tanh_sech ne
     }
   }
 }
+
+TEMPLATE_TEST_CASE("lipm orbital_energy: x - z beyond the Scalar's range, against long double",
+                   "[extreme][lipm][oracle]", float, double) {
+  using S = TestType;
+  const S big = std::numeric_limits<S>::max();
+  struct Case {
+    S C, x, v, z;
+  };
+  // x - z overflows. C (x - z) of a few thousand: E in range (first two); E itself beyond the
+  // range (last three, saturated).
+  const S small_C = S(1e3) / big;
+  for (const Case& k :
+       {Case{small_C, big, S(0), -big}, Case{small_C, -big, S(3), big}, Case{small_C, big / 2, big / 4, -big},
+        Case{S(1), big, S(0), -big}, Case{std::numeric_limits<S>::denorm_min(), -big, -big, big}}) {
+    CAPTURE(k.C, k.x, k.v, k.z);
+    const Real u = Real(k.x) - Real(k.z), v = Real(k.v), C = Real(k.C);
+    const Real exact = (v * v - C * C * u * u) / 2;
+    const S e = lipm::orbital_energy(k.C, lipm::PendulumState<S>{k.x, k.v}, k.z);
+    REQUIRE(std::isfinite(e));
+    if (std::fabs(exact) > Real(big)) {
+      CHECK(e == (exact > 0 ? big : -big));  // saturated
+    } else {
+      CHECK(double(Real(e) / exact) == Approx(1.0).epsilon(8 * double(std::numeric_limits<S>::epsilon())));
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE(
+    "reference: an apex speed sigma V_x beyond the Scalar's range is clamped to the "
+    "step limit, not NaN",
+    "[extreme][capture_step][reference]", float, double) {
+  using S = TestType;
+  for (SpeedRelation relation : {SpeedRelation::thesis, SpeedRelation::corrected}) {
+    CAPTURE(int(relation));
+    Limits<S> L;
+    L.speed_relation = relation;
+    // sigma V_x^max ~ 0.8 (1.5)^2 max(): overflows (3.18) unless formed as sigma (V_x / V_x^max).
+    L.max_velocity_x = S(1.5) * std::sqrt(std::numeric_limits<S>::max());
+    const Params<S> huge = make_params(L);
+    REQUIRE(huge.status == Status::ok);
+    L.max_velocity_x = S(10);  // also far beyond what the step limit allows
+    const Params<S> fast = make_params(L);
+    REQUIRE(fast.status == Status::ok);
+    for (S lambda : {S(1), S(-1)}) {
+      const Reference<S> a = reference(huge, Command<S>{huge.limits.max_velocity_x, S(0)}, lambda);
+      const Reference<S> b = reference(fast, Command<S>{S(10), S(0)}, lambda);
+      CAPTURE(lambda, a.apex_velocity_x, b.apex_velocity_x);
+      REQUIRE(finite(a));
+      CHECK(a.status == Status::ok);
+      CHECK(a.command_clamped);
+      CHECK(b.command_clamped);
+      // Both at the step limit: the same apex speed and exchange state, a step of step_x_max.
+      CHECK(a.apex_velocity_x == b.apex_velocity_x);
+      CHECK(a.apex_velocity_x > S(0));
+      CHECK(a.exchange.position == b.exchange.position);
+      CHECK(a.exchange.velocity == b.exchange.velocity);
+      CHECK(double(a.footstep.x()) == Approx(double(L.step_x_max)).epsilon(1e-5));
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("balance: a nominal time of minutes gives the limit T^ -> inf, not NaN",
+                   "[extreme][capture_step][balance]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  const auto [p, ref] = standing_gait<S>();
+  // Falling toward the support side: under the inner ZMP limit it still never reaches s_y, so
+  // the exchange is forced, for T^ = 100 s as for 120 s (the cosh(C T^) of the latter overflows).
+  const lipm::PlanarState<S> falling{V(S(0), S(-0.01)), V(S(0), S(-0.1))};
+  const Balance<S> at100 = balance(p, ref, falling, S(100), S(1));
+  for (S Th : {S(113), S(113.5), S(114), S(120), S(3600), S(1e30), std::numeric_limits<S>::max()}) {
+    CAPTURE(Th);
+    const Balance<S> b = balance(p, ref, falling, Th, S(1));
+    CHECK(b.status == Status::never_reached);
+    CHECK(b.zmp.allFinite());
+    CHECK(b.zmp.y() == -p.limits.zmp_y_max);
+    CHECK(b.zmp.y() == at100.zmp.y());
+    CHECK(b.remaining_time == S(0));
+    CHECK(b.footstep == at100.footstep);
+  }
+}
+
+TEMPLATE_TEST_CASE("balance: Z_y and T are continuous in T^ between 113 s and 114 s",
+                   "[extreme][capture_step][balance]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  const auto [p, ref] = standing_gait<S>();
+  const S xi_limit = p.limits.zmp_y_max;
+  // Outward beyond the outer limit (Z_y = +limit), inside the limits (Z_y -> capture point),
+  // falling inward (forced), and fast outward.
+  const lipm::PlanarState<S> states[] = {{V(S(0), S(0.01)), V(S(0), S(0.1))},
+                                         {V(S(0), S(0.02)), V(S(0), S(-0.05))},
+                                         {V(S(0), S(-0.01)), V(S(0), S(-0.1))},
+                                         {V(S(0), S(0)), V(S(0), S(0.2))}};
+  for (const auto& c : states) {
+    CAPTURE(c.position.y(), c.velocity.y());
+    const Balance<S> first = balance(p, ref, c, S(113), S(1));
+    // T^ -> inf: Z_y tends to the lateral capture point, clamped to the foot.
+    const S xi = lipm::capture_point(p.C, c).y();
+    CHECK(Real(first.zmp.y()) ==
+          Approx(double(capstep::detail::clamp(xi, -xi_limit, xi_limit))).margin(1e-6));
+    for (int i = 0; i <= 100; ++i) {
+      const S Th = S(113) + S(i) / S(100);
+      CAPTURE(Th);
+      const Balance<S> b = balance(p, ref, c, Th, S(1));
+      CHECK(b.status == first.status);
+      CHECK(std::fabs(b.zmp.y() - first.zmp.y()) <= S(1e-6));
+      CHECK(std::fabs(b.remaining_time - first.remaining_time) <= S(1e-4));
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("observer: the overflow-free gain equals the direct form and stays finite",
+                   "[extreme][capture_step][observer][oracle]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  const S C = lipm::pendulum_constant(S(0.25)).C;
+  const S w = S(60);
+  for (S dt : {S(1e-4), S(1e-3), S(0.01), S(0.1), S(1), S(200), S(1e5), std::numeric_limits<S>::max()}) {
+    CAPTURE(dt);
+    MotionObserver<S> obs(w);
+    obs.reset({V(S(0), S(0)), V(S(0), S(0))});
+    obs.predict(C, V(S(0), S(0)), dt);  // at rest on the ZMP: the prediction stays at 0
+    REQUIRE(obs.correct(V(S(1e-3), S(0))) == Status::ok);
+    const Real x = Real(C) * Real(dt), r = std::exp(-Real(w) * Real(dt));
+    // k2 = (r^2 Phi11 + Phi22 - 2 r) / Phi12 (observer.hpp), Phi from cosh/sinh in long double;
+    // beyond long double's cosh range its limit C (1 + r^2).
+    const Real k2 = x < 11000 ? (r * r * std::cosh(x) + std::cosh(x) - 2 * r) / (std::sinh(x) / Real(C))
+                              : Real(C) * (1 + r * r);
+    // The library's form has no cancellation: a few roundings of each of its two terms.
+    const double rel = 64 * double(std::numeric_limits<S>::epsilon());
+    CHECK(std::isfinite(obs.state().velocity.x()));
+    CHECK(Real(obs.state().velocity.x()) == Approx(double(k2 * Real(1e-3))).epsilon(rel));
+    CHECK(Real(obs.state().position.x()) == Approx(double((1 - r * r) * Real(1e-3))).epsilon(rel));
+  }
+}
+
+TEMPLATE_TEST_CASE("capturability: the bounds in e^{-Ct} equal the direct forms and stay finite",
+                   "[extreme][capture_step][capturability][oracle]", float, double) {
+  using S = TestType;
+  for (S t_min : {S(1e-6), S(0.05), S(0.2), S(1), S(20), S(1e4), std::numeric_limits<S>::max()}) {
+    CAPTURE(t_min);
+    Limits<S> L;
+    L.min_step_time = t_min;
+    const Params<S> p = make_params(L);
+    REQUIRE(p.status == Status::ok);
+    const CapturableBounds<S> b = capturable_bounds(p);
+    CHECK(capstep::detail::all_finite(b.sagittal, b.toward_swing, b.toward_support));
+    const Real x = Real(p.C) * Real(t_min);
+    if (x > 11000) {  // e^x beyond long double: the limits z + 0
+      CHECK(b.sagittal == L.zmp_x_max);
+      CHECK(b.toward_swing == L.zmp_y_max);
+      CHECK(b.toward_support == L.zmp_y_max);
+      continue;
+    }
+    // The direct forms of the file comment, in long double.
+    const Real E = std::exp(x), zx = Real(L.zmp_x_max), zy = Real(L.zmp_y_max);
+    const Real sag = zx + Real(L.step_x_max) / (E - 1);
+    const Real a = zy + (E * Real(L.step_y_max) - Real(L.step_y_min)) / ((E - 1) * (E + 1));
+    const Real bb = zy + (a - Real(L.step_y_min) - zy) / E;
+    const double rel = 1e3 * double(std::numeric_limits<S>::epsilon());
+    CHECK(Real(b.sagittal) == Approx(double(sag)).epsilon(rel));
+    CHECK(Real(b.toward_swing) == Approx(double(a)).epsilon(rel));
+    CHECK(Real(b.toward_support) == Approx(double(bb)).epsilon(rel));
+  }
+}
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
 
 TEMPLATE_TEST_CASE(
     "extreme inputs: every lipm function keeps finite outputs and a documented "
@@ -357,117 +529,6 @@ TEMPLATE_TEST_CASE("extreme inputs: every curve stays finite", "[extreme][curves
   });
 }
 
-TEMPLATE_TEST_CASE("lipm orbital_energy: x - z beyond the Scalar's range, against long double",
-                   "[extreme][lipm][oracle]", float, double) {
-  using S = TestType;
-  const S big = std::numeric_limits<S>::max();
-  struct Case {
-    S C, x, v, z;
-  };
-  // x - z overflows. C (x - z) of a few thousand: E in range (first two); E itself beyond the
-  // range (last three, saturated).
-  const S small_C = S(1e3) / big;
-  for (const Case& k :
-       {Case{small_C, big, S(0), -big}, Case{small_C, -big, S(3), big}, Case{small_C, big / 2, big / 4, -big},
-        Case{S(1), big, S(0), -big}, Case{std::numeric_limits<S>::denorm_min(), -big, -big, big}}) {
-    CAPTURE(k.C, k.x, k.v, k.z);
-    const Real u = Real(k.x) - Real(k.z), v = Real(k.v), C = Real(k.C);
-    const Real exact = (v * v - C * C * u * u) / 2;
-    const S e = lipm::orbital_energy(k.C, lipm::PendulumState<S>{k.x, k.v}, k.z);
-    REQUIRE(std::isfinite(e));
-    if (std::fabs(exact) > Real(big)) {
-      CHECK(e == (exact > 0 ? big : -big));  // saturated
-    } else {
-      CHECK(double(Real(e) / exact) == Approx(1.0).epsilon(8 * double(std::numeric_limits<S>::epsilon())));
-    }
-  }
-}
-
-TEMPLATE_TEST_CASE(
-    "reference: an apex speed sigma V_x beyond the Scalar's range is clamped to the "
-    "step limit, not NaN",
-    "[extreme][capture_step][reference]", float, double) {
-  using S = TestType;
-  for (SpeedRelation relation : {SpeedRelation::thesis, SpeedRelation::corrected}) {
-    CAPTURE(int(relation));
-    Limits<S> L;
-    L.speed_relation = relation;
-    // sigma V_x^max ~ 0.8 (1.5)^2 max(): overflows (3.18) unless formed as sigma (V_x / V_x^max).
-    L.max_velocity_x = S(1.5) * std::sqrt(std::numeric_limits<S>::max());
-    const Params<S> huge = make_params(L);
-    REQUIRE(huge.status == Status::ok);
-    L.max_velocity_x = S(10);  // also far beyond what the step limit allows
-    const Params<S> fast = make_params(L);
-    REQUIRE(fast.status == Status::ok);
-    for (S lambda : {S(1), S(-1)}) {
-      const Reference<S> a = reference(huge, Command<S>{huge.limits.max_velocity_x, S(0)}, lambda);
-      const Reference<S> b = reference(fast, Command<S>{S(10), S(0)}, lambda);
-      CAPTURE(lambda, a.apex_velocity_x, b.apex_velocity_x);
-      REQUIRE(finite(a));
-      CHECK(a.status == Status::ok);
-      CHECK(a.command_clamped);
-      CHECK(b.command_clamped);
-      // Both at the step limit: the same apex speed and exchange state, a step of step_x_max.
-      CHECK(a.apex_velocity_x == b.apex_velocity_x);
-      CHECK(a.apex_velocity_x > S(0));
-      CHECK(a.exchange.position == b.exchange.position);
-      CHECK(a.exchange.velocity == b.exchange.velocity);
-      CHECK(double(a.footstep.x()) == Approx(double(L.step_x_max)).epsilon(1e-5));
-    }
-  }
-}
-
-TEMPLATE_TEST_CASE("balance: a nominal time of minutes gives the limit T^ -> inf, not NaN",
-                   "[extreme][capture_step][balance]", float, double) {
-  using S = TestType;
-  using V = Eigen::Matrix<S, 2, 1>;
-  const auto [p, ref] = standing_gait<S>();
-  // Falling toward the support side: under the inner ZMP limit it still never reaches s_y, so
-  // the exchange is forced, for T^ = 100 s as for 120 s (the cosh(C T^) of the latter overflows).
-  const lipm::PlanarState<S> falling{V(S(0), S(-0.01)), V(S(0), S(-0.1))};
-  const Balance<S> at100 = balance(p, ref, falling, S(100), S(1));
-  for (S Th : {S(113), S(113.5), S(114), S(120), S(3600), S(1e30), std::numeric_limits<S>::max()}) {
-    CAPTURE(Th);
-    const Balance<S> b = balance(p, ref, falling, Th, S(1));
-    CHECK(b.status == Status::never_reached);
-    CHECK(b.zmp.allFinite());
-    CHECK(b.zmp.y() == -p.limits.zmp_y_max);
-    CHECK(b.zmp.y() == at100.zmp.y());
-    CHECK(b.remaining_time == S(0));
-    CHECK(b.footstep == at100.footstep);
-  }
-}
-
-TEMPLATE_TEST_CASE("balance: Z_y and T are continuous in T^ between 113 s and 114 s",
-                   "[extreme][capture_step][balance]", float, double) {
-  using S = TestType;
-  using V = Eigen::Matrix<S, 2, 1>;
-  const auto [p, ref] = standing_gait<S>();
-  const S xi_limit = p.limits.zmp_y_max;
-  // Outward beyond the outer limit (Z_y = +limit), inside the limits (Z_y -> capture point),
-  // falling inward (forced), and fast outward.
-  const lipm::PlanarState<S> states[] = {{V(S(0), S(0.01)), V(S(0), S(0.1))},
-                                         {V(S(0), S(0.02)), V(S(0), S(-0.05))},
-                                         {V(S(0), S(-0.01)), V(S(0), S(-0.1))},
-                                         {V(S(0), S(0)), V(S(0), S(0.2))}};
-  for (const auto& c : states) {
-    CAPTURE(c.position.y(), c.velocity.y());
-    const Balance<S> first = balance(p, ref, c, S(113), S(1));
-    // T^ -> inf: Z_y tends to the lateral capture point, clamped to the foot.
-    const S xi = lipm::capture_point(p.C, c).y();
-    CHECK(Real(first.zmp.y()) ==
-          Approx(double(capstep::detail::clamp(xi, -xi_limit, xi_limit))).margin(1e-6));
-    for (int i = 0; i <= 100; ++i) {
-      const S Th = S(113) + S(i) / S(100);
-      CAPTURE(Th);
-      const Balance<S> b = balance(p, ref, c, Th, S(1));
-      CHECK(b.status == first.status);
-      CHECK(std::fabs(b.zmp.y() - first.zmp.y()) <= S(1e-6));
-      CHECK(std::fabs(b.remaining_time - first.remaining_time) <= S(1e-4));
-    }
-  }
-}
-
 TEMPLATE_TEST_CASE(
     "balance: the ratio form of 3.22 and the crossing at T^ agree with the direct "
     "forms in long double",
@@ -503,61 +564,6 @@ TEMPLATE_TEST_CASE(
     const S T_cap = S(30) / p.C;
     RC_ASSERT(b.remaining_time == (Th < T_cap ? Th : T_cap));
   });
-}
-
-TEMPLATE_TEST_CASE("observer: the overflow-free gain equals the direct form and stays finite",
-                   "[extreme][capture_step][observer][oracle]", float, double) {
-  using S = TestType;
-  using V = Eigen::Matrix<S, 2, 1>;
-  const S C = lipm::pendulum_constant(S(0.25)).C;
-  const S w = S(60);
-  for (S dt : {S(1e-4), S(1e-3), S(0.01), S(0.1), S(1), S(200), S(1e5), std::numeric_limits<S>::max()}) {
-    CAPTURE(dt);
-    MotionObserver<S> obs(w);
-    obs.reset({V(S(0), S(0)), V(S(0), S(0))});
-    obs.predict(C, V(S(0), S(0)), dt);  // at rest on the ZMP: the prediction stays at 0
-    REQUIRE(obs.correct(V(S(1e-3), S(0))) == Status::ok);
-    const Real x = Real(C) * Real(dt), r = std::exp(-Real(w) * Real(dt));
-    // k2 = (r^2 Phi11 + Phi22 - 2 r) / Phi12 (observer.hpp), Phi from cosh/sinh in long double;
-    // beyond long double's cosh range its limit C (1 + r^2).
-    const Real k2 = x < 11000 ? (r * r * std::cosh(x) + std::cosh(x) - 2 * r) / (std::sinh(x) / Real(C))
-                              : Real(C) * (1 + r * r);
-    // The library's form has no cancellation: a few roundings of each of its two terms.
-    const double rel = 64 * double(std::numeric_limits<S>::epsilon());
-    CHECK(std::isfinite(obs.state().velocity.x()));
-    CHECK(Real(obs.state().velocity.x()) == Approx(double(k2 * Real(1e-3))).epsilon(rel));
-    CHECK(Real(obs.state().position.x()) == Approx(double((1 - r * r) * Real(1e-3))).epsilon(rel));
-  }
-}
-
-TEMPLATE_TEST_CASE("capturability: the bounds in e^{-Ct} equal the direct forms and stay finite",
-                   "[extreme][capture_step][capturability][oracle]", float, double) {
-  using S = TestType;
-  for (S t_min : {S(1e-6), S(0.05), S(0.2), S(1), S(20), S(1e4), std::numeric_limits<S>::max()}) {
-    CAPTURE(t_min);
-    Limits<S> L;
-    L.min_step_time = t_min;
-    const Params<S> p = make_params(L);
-    REQUIRE(p.status == Status::ok);
-    const CapturableBounds<S> b = capturable_bounds(p);
-    CHECK(capstep::detail::all_finite(b.sagittal, b.toward_swing, b.toward_support));
-    const Real x = Real(p.C) * Real(t_min);
-    if (x > 11000) {  // e^x beyond long double: the limits z + 0
-      CHECK(b.sagittal == L.zmp_x_max);
-      CHECK(b.toward_swing == L.zmp_y_max);
-      CHECK(b.toward_support == L.zmp_y_max);
-      continue;
-    }
-    // The direct forms of the file comment, in long double.
-    const Real E = std::exp(x), zx = Real(L.zmp_x_max), zy = Real(L.zmp_y_max);
-    const Real sag = zx + Real(L.step_x_max) / (E - 1);
-    const Real a = zy + (E * Real(L.step_y_max) - Real(L.step_y_min)) / ((E - 1) * (E + 1));
-    const Real bb = zy + (a - Real(L.step_y_min) - zy) / E;
-    const double rel = 1e3 * double(std::numeric_limits<S>::epsilon());
-    CHECK(Real(b.sagittal) == Approx(double(sag)).epsilon(rel));
-    CHECK(Real(b.toward_swing) == Approx(double(a)).epsilon(rel));
-    CHECK(Real(b.toward_support) == Approx(double(bb)).epsilon(rel));
-  }
 }
 
 TEMPLATE_TEST_CASE(
@@ -611,3 +617,5 @@ TEMPLATE_TEST_CASE("extreme inputs: all_finite agrees with Eigen's allFinite", "
     RC_ASSERT(capstep::detail::all_finite(dynamic) == (injected < 0));
   });
 }
+
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

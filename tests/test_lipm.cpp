@@ -1,7 +1,6 @@
 // LIPM closed forms against independent oracles: RK4 integration of x'' = C^2 (x - z) in long
 // double, long-double evaluation, and the pendulum's invariants. Float and double throughout.
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <cmath>
 #include <limits>
@@ -16,7 +15,9 @@ namespace {
 using capstep::Status;
 using capstep::lipm::CrossingDirection;
 using capstep::lipm::PendulumState;
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 using capstep_test::gen_real;
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 using Real = long double;
 
 /// RK4 on (x, x') with x'' = C^2 (x - z): the oracle shares no code with the closed form.
@@ -64,12 +65,14 @@ struct RandomCase {
   Scalar zmp;
 };
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 template <typename Scalar>
 RandomCase<Scalar> random_case() {
   const Scalar height = *gen_real<Scalar>(0.1, 1.0);
   const Scalar C = capstep::lipm::pendulum_constant(height).C;
   return {C, {*gen_real<Scalar>(-0.1, 0.1), *gen_real<Scalar>(-0.6, 0.6)}, *gen_real<Scalar>(-0.05, 0.05)};
 }
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 /// Size of the state in position units, |x - z| + |x'|/C: the scale rounding errors are relative to.
 template <typename Scalar>
@@ -95,6 +98,179 @@ TEMPLATE_TEST_CASE("lipm pendulum_constant is sqrt(g/h) and rejects bad heights"
   REQUIRE(capstep::lipm::pendulum_constant(S(0.25), S(0)).status == Status::invalid_parameter);
   REQUIRE(capstep::lipm::pendulum_constant(S(0.25), S(-9.81)).status == Status::invalid_parameter);
 }
+
+TEMPLATE_TEST_CASE("lipm earliest_crossing honours the direction filter", "[lipm][inverse]", float, double) {
+  using S = TestType;
+  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
+  // Outside the target (5 cm > 3.7 cm) and moving inward: the first crossing is inward; the CoM
+  // turns around at 1.4 cm (orbital energy < 0) and the outward crossing comes after the apex.
+  const PendulumState<S> state{S(0.05), S(-0.3)};
+  const auto roots = capstep::lipm::time_to_position(C, state, S(0), S(0.037));
+  REQUIRE(roots.status == Status::ok);
+  const auto inward = capstep::lipm::earliest_crossing(roots, CrossingDirection::velocity_negative);
+  const auto outward = capstep::lipm::earliest_crossing(roots, CrossingDirection::velocity_positive);
+  REQUIRE(inward.status == Status::ok);
+  REQUIRE(inward.crossing.velocity < 0);
+  const auto apex = capstep::lipm::velocity_apex(C, state, S(0));
+  REQUIRE(apex.status == Status::ok);
+  if (outward.status == Status::ok) {
+    // the CoM turns around (orbital energy < 0) and comes back out through 3.7 cm
+    REQUIRE(outward.crossing.velocity > 0);
+    REQUIRE(outward.crossing.time > apex.crossing.time);
+    REQUIRE(inward.crossing.time < apex.crossing.time);
+  } else {
+    REQUIRE(capstep::lipm::orbital_energy(C, state, S(0)) >= 0);
+  }
+  const auto any = capstep::lipm::earliest_crossing(roots);
+  REQUIRE(any.crossing.time == inward.crossing.time);
+  // a target beyond the turning point is never reached
+  const PendulumState<S> slow{S(0.02), S(0)};
+  REQUIRE(capstep::lipm::earliest_crossing(capstep::lipm::time_to_position(C, slow, S(0), S(0.01))).status ==
+          Status::never_reached);
+}
+
+TEMPLATE_TEST_CASE("lipm numerics near t -> 0 and at large C*t", "[lipm][numerics]", float, double) {
+  using S = TestType;
+  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
+  const PendulumState<S> state{S(0.02), S(0.3)};
+  // Tiny steps: x(t) - x0 ~ x0' t must be resolved to relative precision (sinh without 1 - 1).
+  for (S dt : {S(1e-7), S(1e-5), S(1e-3)}) {
+    CAPTURE(dt);
+    const auto out = capstep::lipm::propagate(C, state, S(0), dt);
+    const Real exact_dx = Real(state.position) * (std::cosh(Real(C) * Real(dt)) - 1) +
+                          Real(state.velocity) / Real(C) * std::sinh(Real(C) * Real(dt));
+    const Real dx = Real(out.state.position) - Real(state.position);
+    // the subtraction x(t) - x0 itself costs eps * |x0|
+    REQUIRE(std::fabs(dx - exact_dx) <=
+            8 * eps<S>() * (std::fabs(exact_dx) + std::fabs(Real(state.position))));
+  }
+  // Round trip for tiny times: the crossing time keeps an absolute error of a few eps/C.
+  for (S dt : {S(1e-6), S(1e-4)}) {
+    CAPTURE(dt);
+    const auto out = capstep::lipm::propagate(C, state, S(0), dt);
+    const auto back =
+        capstep::lipm::earliest_crossing(capstep::lipm::time_to_position(C, state, S(0), out.state.position),
+                                         CrossingDirection::velocity_positive);
+    REQUIRE(back.status == Status::ok);
+    REQUIRE(std::fabs(Real(back.crossing.time) - Real(dt)) <=
+            16 * eps<S>() * (std::fabs(Real(state.position)) + Real(state.velocity) / Real(C)) /
+                    Real(state.velocity) +
+                8 * eps<S>() / Real(C));
+  }
+  // Large C*t: the result overflows only where the Scalar does, and then says so.
+  const S long_time = S(20) / C;  // Ct = 20: e^20 ~ 5e8, fine in float
+  const auto far = capstep::lipm::propagate(C, state, S(0), long_time);
+  REQUIRE(far.status == Status::ok);
+  const Real expected =
+      Real(state.position) * std::cosh(Real(20)) + Real(state.velocity) / Real(C) * std::sinh(Real(20));
+  REQUIRE(std::fabs(Real(far.state.position) - expected) <= 64 * eps<S>() * 21 * std::fabs(expected));
+  const S huge = S(std::log(double(std::numeric_limits<S>::max()))) * S(1.5) / C;
+  const auto overflow = capstep::lipm::propagate(C, state, S(0), huge);
+  REQUIRE(overflow.status == Status::overflow);
+  REQUIRE(std::isfinite(overflow.state.position));
+  REQUIRE(std::isfinite(overflow.state.velocity));
+  // On the stable manifold (c1 = 0) the CoM approaches the ZMP only asymptotically.
+  const PendulumState<S> captured{S(0.02), -C * S(0.02)};
+  const auto reach_zmp = capstep::lipm::time_to_position(C, captured, S(0), S(0));
+  REQUIRE(capstep::lipm::earliest_crossing(reach_zmp).status == Status::never_reached);
+}
+
+TEMPLATE_TEST_CASE("lipm bad input gives a status and finite outputs", "[lipm][robustness]", float, double) {
+  using S = TestType;
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const S inf = std::numeric_limits<S>::infinity();
+  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
+  const PendulumState<S> good{S(0.01), S(0.1)};
+  for (S bad : {nan, inf, -inf}) {
+    CAPTURE(bad);
+    const PendulumState<S> bad_pos{bad, S(0.1)}, bad_vel{S(0.01), bad};
+    for (const auto& s : {bad_pos, bad_vel}) {
+      const auto p = capstep::lipm::propagate(C, s, S(0), S(0.01));
+      REQUIRE(p.status == Status::invalid_input);
+      const auto tp = capstep::lipm::time_to_position(C, s, S(0), S(0.03));
+      const auto tv = capstep::lipm::time_to_velocity(C, s, S(0), S(0.03));
+      REQUIRE(tp.status == Status::invalid_input);
+      REQUIRE(tv.status == Status::invalid_input);
+      for (const auto& r : {tp.root[0], tp.root[1], tv.root[0], tv.root[1]}) {
+        REQUIRE_FALSE(r.exists);
+        REQUIRE(std::isfinite(r.time));
+        REQUIRE(std::isfinite(r.position));
+        REQUIRE(std::isfinite(r.velocity));
+      }
+      const auto pick = capstep::lipm::earliest_crossing(tp);
+      REQUIRE(pick.status == Status::invalid_input);
+      REQUIRE(std::isfinite(pick.crossing.time));
+    }
+    REQUIRE(capstep::lipm::propagate(C, good, bad, S(0.01)).status == Status::invalid_input);
+    REQUIRE(capstep::lipm::propagate(C, good, S(0), bad).status == Status::invalid_input);
+    REQUIRE(capstep::lipm::time_to_position(C, good, S(0), bad).status == Status::invalid_input);
+    REQUIRE(capstep::lipm::time_to_velocity(C, good, S(0), bad).status == Status::invalid_input);
+    const auto planar = capstep::lipm::propagate(C, capstep::lipm::PlanarState<S>{{bad, S(0)}, {S(0), S(0)}},
+                                                 Eigen::Matrix<S, 2, 1>::Zero(), S(0.01));
+    REQUIRE(planar.status == Status::invalid_input);
+  }
+  // A C from a bad height (or a zero / negative C) is refused, not divided by.
+  for (S badC : {S(0), S(-1), nan, inf}) {
+    CAPTURE(badC);
+    const auto p = capstep::lipm::propagate(badC, good, S(0), S(0.01));
+    REQUIRE(p.status == Status::invalid_parameter);
+    REQUIRE(std::isfinite(p.state.position));
+    REQUIRE(capstep::lipm::time_to_position(badC, good, S(0), S(0.03)).status == Status::invalid_parameter);
+    REQUIRE(capstep::lipm::time_to_velocity(badC, good, S(0), S(0.03)).status == Status::invalid_parameter);
+  }
+  // At rest on the ZMP: nothing else is ever reached, the ZMP itself is reached now.
+  const PendulumState<S> rest{S(0), S(0)};
+  REQUIRE(capstep::lipm::time_to_position(C, rest, S(0), S(0.01)).status == Status::never_reached);
+  const auto now = capstep::lipm::time_to_position(C, rest, S(0), S(0));
+  REQUIRE(now.status == Status::ok);
+  REQUIRE(now.root[0].time == S(0));
+  REQUIRE(capstep::lipm::time_to_velocity(C, rest, S(0), S(0.1)).status == Status::never_reached);
+}
+
+TEMPLATE_TEST_CASE("lipm thesis 3.4 as printed is wrong: the corrected root is right", "[lipm][thesis]",
+                   float, double) {
+  using S = TestType;
+  // A state whose velocity crossing we know by construction: propagate, then ask for x'(t).
+  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
+  const PendulumState<S> s0{S(0.03), S(-0.05)};
+  const S t_true = S(0.3);
+  const auto s1 = capstep::lipm::propagate(C, s0, S(0), t_true);
+  const S c1 = s0.position + s0.velocity / C, c2 = s0.position - s0.velocity / C;
+  const S v = s1.state.velocity;
+  // printed 3.4: ln( v/(C c1) + sqrt(v^2/c1^2 + c2/c1) ) / C
+  const S printed = std::log(v / (C * c1) + std::sqrt(v * v / (c1 * c1) + c2 / c1)) / C;
+  // corrected: the root holds v^2 / (C^2 c1^2)
+  const S corrected = std::log(v / (C * c1) + std::sqrt(v * v / (C * C * c1 * c1) + c2 / c1)) / C;
+  CAPTURE(printed, corrected, t_true);
+  REQUIRE(std::fabs(corrected - t_true) < S(1e-4));
+  REQUIRE(std::fabs(printed - t_true) > S(1e-2));
+  const auto lib = capstep::lipm::time_to_velocity(C, s0, S(0), v);
+  REQUIRE(lib.status == Status::ok);
+  REQUIRE((std::fabs(lib.root[0].time - t_true) < S(1e-4) || std::fabs(lib.root[1].time - t_true) < S(1e-4)));
+}
+
+TEMPLATE_TEST_CASE("lipm per-cycle functions allocate nothing", "[lipm][alloc]", float, double) {
+  using S = TestType;
+  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
+  const PendulumState<S> s{S(0.02), S(0.1)};
+  capstep::lipm::PlanarState<S> planar{{S(0.01), S(0.02)}, {S(0.1), S(-0.1)}};
+  S sink = 0;
+  const auto n = capstep_test::count_allocations([&] {
+    sink += capstep::lipm::propagate(C, s, S(0), S(0.01)).state.position;
+    sink += capstep::lipm::propagate(C, planar, Eigen::Matrix<S, 2, 1>::Zero(), S(0.01)).state.position.x();
+    sink +=
+        capstep::lipm::earliest_crossing(capstep::lipm::time_to_position(C, s, S(0), S(0.037))).crossing.time;
+    sink += capstep::lipm::time_to_velocity(C, s, S(0), S(0.2)).root[0].time;
+    sink += capstep::lipm::orbital_energy(C, s, S(0)) + capstep::lipm::capture_point(C, s);
+    sink += capstep::lipm::velocity_apex(C, s, S(0)).crossing.time;
+    sink += capstep::lipm::position_apex(C, s, S(0)).crossing.time;
+  });
+  REQUIRE(n == 0);
+  REQUIRE(std::isfinite(sink));
+}
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
 
 TEMPLATE_TEST_CASE("lipm propagate agrees with RK4 integration of the ODE", "[lipm][oracle]", float, double) {
   using S = TestType;
@@ -332,36 +508,6 @@ TEMPLATE_TEST_CASE("lipm 'never reached' exactly when RK4 never reaches the targ
   });
 }
 
-TEMPLATE_TEST_CASE("lipm earliest_crossing honours the direction filter", "[lipm][inverse]", float, double) {
-  using S = TestType;
-  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
-  // Outside the target (5 cm > 3.7 cm) and moving inward: the first crossing is inward; the CoM
-  // turns around at 1.4 cm (orbital energy < 0) and the outward crossing comes after the apex.
-  const PendulumState<S> state{S(0.05), S(-0.3)};
-  const auto roots = capstep::lipm::time_to_position(C, state, S(0), S(0.037));
-  REQUIRE(roots.status == Status::ok);
-  const auto inward = capstep::lipm::earliest_crossing(roots, CrossingDirection::velocity_negative);
-  const auto outward = capstep::lipm::earliest_crossing(roots, CrossingDirection::velocity_positive);
-  REQUIRE(inward.status == Status::ok);
-  REQUIRE(inward.crossing.velocity < 0);
-  const auto apex = capstep::lipm::velocity_apex(C, state, S(0));
-  REQUIRE(apex.status == Status::ok);
-  if (outward.status == Status::ok) {
-    // the CoM turns around (orbital energy < 0) and comes back out through 3.7 cm
-    REQUIRE(outward.crossing.velocity > 0);
-    REQUIRE(outward.crossing.time > apex.crossing.time);
-    REQUIRE(inward.crossing.time < apex.crossing.time);
-  } else {
-    REQUIRE(capstep::lipm::orbital_energy(C, state, S(0)) >= 0);
-  }
-  const auto any = capstep::lipm::earliest_crossing(roots);
-  REQUIRE(any.crossing.time == inward.crossing.time);
-  // a target beyond the turning point is never reached
-  const PendulumState<S> slow{S(0.02), S(0)};
-  REQUIRE(capstep::lipm::earliest_crossing(capstep::lipm::time_to_position(C, slow, S(0), S(0.01))).status ==
-          Status::never_reached);
-}
-
 TEMPLATE_TEST_CASE("lipm apex helpers: velocity apex has x' = 0, position apex is over the ZMP", "[lipm]",
                    float, double) {
   using S = TestType;
@@ -397,142 +543,4 @@ TEMPLATE_TEST_CASE("lipm apex helpers: velocity apex has x' = 0, position apex i
   });
 }
 
-TEMPLATE_TEST_CASE("lipm numerics near t -> 0 and at large C*t", "[lipm][numerics]", float, double) {
-  using S = TestType;
-  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
-  const PendulumState<S> state{S(0.02), S(0.3)};
-  // Tiny steps: x(t) - x0 ~ x0' t must be resolved to relative precision (sinh without 1 - 1).
-  for (S dt : {S(1e-7), S(1e-5), S(1e-3)}) {
-    CAPTURE(dt);
-    const auto out = capstep::lipm::propagate(C, state, S(0), dt);
-    const Real exact_dx = Real(state.position) * (std::cosh(Real(C) * Real(dt)) - 1) +
-                          Real(state.velocity) / Real(C) * std::sinh(Real(C) * Real(dt));
-    const Real dx = Real(out.state.position) - Real(state.position);
-    // the subtraction x(t) - x0 itself costs eps * |x0|
-    REQUIRE(std::fabs(dx - exact_dx) <=
-            8 * eps<S>() * (std::fabs(exact_dx) + std::fabs(Real(state.position))));
-  }
-  // Round trip for tiny times: the crossing time keeps an absolute error of a few eps/C.
-  for (S dt : {S(1e-6), S(1e-4)}) {
-    CAPTURE(dt);
-    const auto out = capstep::lipm::propagate(C, state, S(0), dt);
-    const auto back =
-        capstep::lipm::earliest_crossing(capstep::lipm::time_to_position(C, state, S(0), out.state.position),
-                                         CrossingDirection::velocity_positive);
-    REQUIRE(back.status == Status::ok);
-    REQUIRE(std::fabs(Real(back.crossing.time) - Real(dt)) <=
-            16 * eps<S>() * (std::fabs(Real(state.position)) + Real(state.velocity) / Real(C)) /
-                    Real(state.velocity) +
-                8 * eps<S>() / Real(C));
-  }
-  // Large C*t: the result overflows only where the Scalar does, and then says so.
-  const S long_time = S(20) / C;  // Ct = 20: e^20 ~ 5e8, fine in float
-  const auto far = capstep::lipm::propagate(C, state, S(0), long_time);
-  REQUIRE(far.status == Status::ok);
-  const Real expected =
-      Real(state.position) * std::cosh(Real(20)) + Real(state.velocity) / Real(C) * std::sinh(Real(20));
-  REQUIRE(std::fabs(Real(far.state.position) - expected) <= 64 * eps<S>() * 21 * std::fabs(expected));
-  const S huge = S(std::log(double(std::numeric_limits<S>::max()))) * S(1.5) / C;
-  const auto overflow = capstep::lipm::propagate(C, state, S(0), huge);
-  REQUIRE(overflow.status == Status::overflow);
-  REQUIRE(std::isfinite(overflow.state.position));
-  REQUIRE(std::isfinite(overflow.state.velocity));
-  // On the stable manifold (c1 = 0) the CoM approaches the ZMP only asymptotically.
-  const PendulumState<S> captured{S(0.02), -C * S(0.02)};
-  const auto reach_zmp = capstep::lipm::time_to_position(C, captured, S(0), S(0));
-  REQUIRE(capstep::lipm::earliest_crossing(reach_zmp).status == Status::never_reached);
-}
-
-TEMPLATE_TEST_CASE("lipm bad input gives a status and finite outputs", "[lipm][robustness]", float, double) {
-  using S = TestType;
-  const S nan = std::numeric_limits<S>::quiet_NaN();
-  const S inf = std::numeric_limits<S>::infinity();
-  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
-  const PendulumState<S> good{S(0.01), S(0.1)};
-  for (S bad : {nan, inf, -inf}) {
-    CAPTURE(bad);
-    const PendulumState<S> bad_pos{bad, S(0.1)}, bad_vel{S(0.01), bad};
-    for (const auto& s : {bad_pos, bad_vel}) {
-      const auto p = capstep::lipm::propagate(C, s, S(0), S(0.01));
-      REQUIRE(p.status == Status::invalid_input);
-      const auto tp = capstep::lipm::time_to_position(C, s, S(0), S(0.03));
-      const auto tv = capstep::lipm::time_to_velocity(C, s, S(0), S(0.03));
-      REQUIRE(tp.status == Status::invalid_input);
-      REQUIRE(tv.status == Status::invalid_input);
-      for (const auto& r : {tp.root[0], tp.root[1], tv.root[0], tv.root[1]}) {
-        REQUIRE_FALSE(r.exists);
-        REQUIRE(std::isfinite(r.time));
-        REQUIRE(std::isfinite(r.position));
-        REQUIRE(std::isfinite(r.velocity));
-      }
-      const auto pick = capstep::lipm::earliest_crossing(tp);
-      REQUIRE(pick.status == Status::invalid_input);
-      REQUIRE(std::isfinite(pick.crossing.time));
-    }
-    REQUIRE(capstep::lipm::propagate(C, good, bad, S(0.01)).status == Status::invalid_input);
-    REQUIRE(capstep::lipm::propagate(C, good, S(0), bad).status == Status::invalid_input);
-    REQUIRE(capstep::lipm::time_to_position(C, good, S(0), bad).status == Status::invalid_input);
-    REQUIRE(capstep::lipm::time_to_velocity(C, good, S(0), bad).status == Status::invalid_input);
-    const auto planar = capstep::lipm::propagate(C, capstep::lipm::PlanarState<S>{{bad, S(0)}, {S(0), S(0)}},
-                                                 Eigen::Matrix<S, 2, 1>::Zero(), S(0.01));
-    REQUIRE(planar.status == Status::invalid_input);
-  }
-  // A C from a bad height (or a zero / negative C) is refused, not divided by.
-  for (S badC : {S(0), S(-1), nan, inf}) {
-    CAPTURE(badC);
-    const auto p = capstep::lipm::propagate(badC, good, S(0), S(0.01));
-    REQUIRE(p.status == Status::invalid_parameter);
-    REQUIRE(std::isfinite(p.state.position));
-    REQUIRE(capstep::lipm::time_to_position(badC, good, S(0), S(0.03)).status == Status::invalid_parameter);
-    REQUIRE(capstep::lipm::time_to_velocity(badC, good, S(0), S(0.03)).status == Status::invalid_parameter);
-  }
-  // At rest on the ZMP: nothing else is ever reached, the ZMP itself is reached now.
-  const PendulumState<S> rest{S(0), S(0)};
-  REQUIRE(capstep::lipm::time_to_position(C, rest, S(0), S(0.01)).status == Status::never_reached);
-  const auto now = capstep::lipm::time_to_position(C, rest, S(0), S(0));
-  REQUIRE(now.status == Status::ok);
-  REQUIRE(now.root[0].time == S(0));
-  REQUIRE(capstep::lipm::time_to_velocity(C, rest, S(0), S(0.1)).status == Status::never_reached);
-}
-
-TEMPLATE_TEST_CASE("lipm thesis 3.4 as printed is wrong: the corrected root is right", "[lipm][thesis]",
-                   float, double) {
-  using S = TestType;
-  // A state whose velocity crossing we know by construction: propagate, then ask for x'(t).
-  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
-  const PendulumState<S> s0{S(0.03), S(-0.05)};
-  const S t_true = S(0.3);
-  const auto s1 = capstep::lipm::propagate(C, s0, S(0), t_true);
-  const S c1 = s0.position + s0.velocity / C, c2 = s0.position - s0.velocity / C;
-  const S v = s1.state.velocity;
-  // printed 3.4: ln( v/(C c1) + sqrt(v^2/c1^2 + c2/c1) ) / C
-  const S printed = std::log(v / (C * c1) + std::sqrt(v * v / (c1 * c1) + c2 / c1)) / C;
-  // corrected: the root holds v^2 / (C^2 c1^2)
-  const S corrected = std::log(v / (C * c1) + std::sqrt(v * v / (C * C * c1 * c1) + c2 / c1)) / C;
-  CAPTURE(printed, corrected, t_true);
-  REQUIRE(std::fabs(corrected - t_true) < S(1e-4));
-  REQUIRE(std::fabs(printed - t_true) > S(1e-2));
-  const auto lib = capstep::lipm::time_to_velocity(C, s0, S(0), v);
-  REQUIRE(lib.status == Status::ok);
-  REQUIRE((std::fabs(lib.root[0].time - t_true) < S(1e-4) || std::fabs(lib.root[1].time - t_true) < S(1e-4)));
-}
-
-TEMPLATE_TEST_CASE("lipm per-cycle functions allocate nothing", "[lipm][alloc]", float, double) {
-  using S = TestType;
-  const S C = capstep::lipm::pendulum_constant(S(0.25)).C;
-  const PendulumState<S> s{S(0.02), S(0.1)};
-  capstep::lipm::PlanarState<S> planar{{S(0.01), S(0.02)}, {S(0.1), S(-0.1)}};
-  S sink = 0;
-  const auto n = capstep_test::count_allocations([&] {
-    sink += capstep::lipm::propagate(C, s, S(0), S(0.01)).state.position;
-    sink += capstep::lipm::propagate(C, planar, Eigen::Matrix<S, 2, 1>::Zero(), S(0.01)).state.position.x();
-    sink +=
-        capstep::lipm::earliest_crossing(capstep::lipm::time_to_position(C, s, S(0), S(0.037))).crossing.time;
-    sink += capstep::lipm::time_to_velocity(C, s, S(0), S(0.2)).root[0].time;
-    sink += capstep::lipm::orbital_energy(C, s, S(0)) + capstep::lipm::capture_point(C, s);
-    sink += capstep::lipm::velocity_apex(C, s, S(0)).crossing.time;
-    sink += capstep::lipm::position_apex(C, s, S(0)).crossing.time;
-  });
-  REQUIRE(n == 0);
-  REQUIRE(std::isfinite(sink));
-}
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

@@ -8,12 +8,12 @@
 #include <type_traits>
 
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <capstep/capture_step/balance.hpp>
 #include <capstep/sim/pendulum_plant.hpp>
 
 #include "alloc_counter.hpp"
+#include "generators.hpp"
 #include "random.hpp"
 
 using namespace capstep;
@@ -40,6 +40,7 @@ std::ostream& operator<<(std::ostream& os, const Case<S>& c) {
             << c.command.vx << ", " << c.command.vy << ")}";
 }
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 /// States around the gait: half of them near the nominal trajectory of a random command (so the
 /// ZMP is rarely saturated), half anywhere on the swing side, moving either way.
 template <typename S>
@@ -69,6 +70,7 @@ rc::Gen<Case<S>> gait_case(const Params<S>& p) {
     return c;
   });
 }
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 lipm::PlanarStated to_double(const lipm::PlanarStatef& s) {
   return {s.position.cast<double>(), s.velocity.cast<double>()};
@@ -106,112 +108,6 @@ double pos_tol() {
 }
 
 }  // namespace
-
-TEMPLATE_TEST_CASE("balance: every closed form agrees with RK4 of the ODE", "[capture_step][balance]", float,
-                   double) {
-  using S = TestType;
-  Limits<S> L;
-  L.adjust_step_timing = false;  // the plain corrected formulas; the lever has its own test
-  const Params<S> p = make_params(L);
-  int checked_zy = 0, checked_T = 0, checked_zx = 0, checked_F = 0;
-  rc::prop("Z_y, T, Z_x, c', F against RK4", [&] {
-    const Case<S> k = *gait_case<S>(p);
-    const Reference<S> ref = reference(p, k.command, k.lambda);
-    const Balance<S> b = balance(p, ref, k.com, k.remaining, k.lambda);
-    const double C = double(p.C);
-    const lipm::PlanarStated c = to_double(k.com);
-    const Vec2d Z = b.zmp.template cast<double>();
-    const double tol = pos_tol<S>();
-    // 3.22 (corrected): under the unclamped lateral ZMP the CoM is at s_y after T^.
-    if (!b.zmp_y_clamped) {
-      ++checked_zy;
-      const lipm::PlanarStated at = rk4(C, c, Z, double(k.remaining));
-      RC_ASSERT(std::fabs(at.position.y() - double(ref.exchange.position.y())) < tol);
-    }
-    const double T = double(b.remaining_time);
-    const lipm::PlanarStated end = rk4(C, c, Z, T);
-    if (b.status == Status::ok && T > 0) {
-      const double lam = double(k.lambda), sy = double(ref.exchange.position.y());
-      const bool crosses = std::fabs(end.position.y() - sy) < tol && lam * end.velocity.y() > 0;
-      if (!crosses) {
-        // Only allowed when the CoM, beyond s_y and moving inward, turns around before reaching
-        // it: then the exchange is at that lateral apex, still beyond s_y.
-        RC_ASSERT(lam * (c.position.y() - sy) >= 0);
-        RC_ASSERT(lam * c.velocity.y() < 0);
-        RC_ASSERT(std::fabs(end.velocity.y()) < 100 * tol);
-        RC_ASSERT(lam * (end.position.y() - sy) > 0);
-        return;
-      }
-      // 3.24 (corrected): at T the CoM crosses s_y moving outward.
-      ++checked_T;
-      // 3.25: under the unclamped sagittal ZMP the capture point meets the reference's.
-      if (!b.zmp_x_clamped) {
-        ++checked_zx;
-        const double xi = end.position.x() + end.velocity.x() / C;
-        const double xi_ref = double(ref.exchange.position.x()) + double(ref.exchange.velocity.x()) / C;
-        RC_ASSERT(std::fabs(xi - xi_ref) < 20 * tol);
-      }
-    }
-    // 3.26-3.29 (corrected): the end-of-step state is the propagated state, relative to the foot.
-    RC_ASSERT((end.position - b.end_of_step.position.template cast<double>()).cwiseAbs().maxCoeff() <
-              20 * tol);
-    RC_ASSERT((end.velocity - b.end_of_step.velocity.template cast<double>()).cwiseAbs().maxCoeff() <
-              100 * tol);
-    // 3.30, 3.31 (corrected): from the new foot, the next lateral apex is at alpha and the
-    // sagittal apex (x over the foot) comes tau_out after the exchange.
-    if (!b.footstep_clamped && b.status == Status::ok) {
-      ++checked_F;
-      const Vec2d S_ = b.footstep.template cast<double>();
-      const lipm::PlanarStated next{end.position - S_, end.velocity};
-      const double apex = rk4_apex_distance(C, next);
-      RC_ASSERT(std::fabs(apex - double(p.alpha)) < 50 * tol);
-      const lipm::PlanarStated later = rk4(C, next, Vec2d::Zero(), double(ref.half_step_time));
-      RC_ASSERT(std::fabs(later.position.x()) < 50 * tol);
-      // 3.32: S = F + c'.
-      RC_ASSERT(((b.footstep_from_com + b.end_of_step.position) - b.footstep).cwiseAbs().maxCoeff() <=
-                S(1e-6));
-    }
-  });
-  // The generator must exercise every branch, or the property says nothing.
-  CHECK(checked_zy > 20);
-  CHECK(checked_T > 20);
-  CHECK(checked_zx > 20);
-  CHECK(checked_F > 20);
-}
-
-TEMPLATE_TEST_CASE("balance: outputs stay finite and inside the ZMP and step limits for any state",
-                   "[capture_step][balance]", float, double) {
-  using S = TestType;
-  const Params<S> p = make_params<S>();
-  const Limits<S>& L = p.limits;
-  rc::prop("limits hold", [&] {
-    auto wide = [](int range, double scale) { return S(*rc::gen::inRange(-range, range + 1) * scale); };
-    const S lambda = *rc::gen::element(S(-1), S(1));
-    const lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(wide(300, 1e-3), wide(300, 1e-3)),
-                                 Eigen::Matrix<S, 2, 1>(wide(3000, 1e-3), wide(3000, 1e-3))};
-    const S remaining = wide(1000, 1e-3);
-    const Reference<S> ref = reference(p, Command<S>{wide(300, 1e-3), wide(50, 1e-3)}, lambda);
-    FootstepJacobian<S> J;
-    TimeJacobian<S> JT;
-    const Balance<S> b = balance(p, ref, c, remaining, lambda, S(0), &J, &JT);
-    RC_ASSERT(b.zmp.allFinite());
-    RC_ASSERT(b.footstep.allFinite());
-    RC_ASSERT(b.footstep_from_com.allFinite());
-    RC_ASSERT(b.end_of_step.position.allFinite());
-    RC_ASSERT(b.end_of_step.velocity.allFinite());
-    RC_ASSERT(std::isfinite(b.remaining_time));
-    RC_ASSERT(std::isfinite(b.viability.margin));
-    RC_ASSERT(J.allFinite());
-    RC_ASSERT(JT.allFinite());
-    RC_ASSERT(b.remaining_time >= S(0));
-    RC_ASSERT(std::fabs(b.zmp.x()) <= L.zmp_x_max);
-    RC_ASSERT(std::fabs(b.zmp.y()) <= L.zmp_y_max);
-    RC_ASSERT(std::fabs(b.footstep.x()) <= L.step_x_max);
-    RC_ASSERT(lambda * b.footstep.y() >= L.step_y_min * S(0.99999));
-    RC_ASSERT(lambda * b.footstep.y() <= L.step_y_max * S(1.00001));
-    RC_ASSERT(b.exchange_now == (b.remaining_time == S(0)));
-  });
-}
 
 TEST_CASE("balance: the thesis' printed 3.22 / 3.24 / 3.26/3.28 and 3.31 fail the RK4 oracle",
           "[capture_step][balance][thesis]") {
@@ -521,6 +417,134 @@ TEST_CASE("balance: Jacobians of the footstep and of the remaining time match fi
   }
 }
 
+TEMPLATE_TEST_CASE("balance: allocation-free / with and without Jacobians", "[capture_step][balance][alloc]",
+                   float, double) {
+  using S = TestType;
+  const Params<S> p = make_params<S>();
+  const Reference<S> ref = reference(p, Command<S>{S(0.1), S(0.02)}, S(1));
+  const lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(S(0.01), S(0.03)),
+                               Eigen::Matrix<S, 2, 1>(S(0.2), S(0.1))};
+  FootstepJacobian<S> J;
+  TimeJacobian<S> JT;
+  Balance<S> a{}, b{};
+  const auto n = capstep_test::count_allocations([&] {
+    a = balance(p, ref, c, S(0.2), S(1));
+    b = balance(p, ref, c, S(0.2), S(1), S(0), &J, &JT);
+  });
+  CHECK(n == 0);
+  CHECK(a.status == Status::ok);
+  CHECK(b.remaining_time == a.remaining_time);
+}
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
+TEMPLATE_TEST_CASE("balance: every closed form agrees with RK4 of the ODE", "[capture_step][balance]", float,
+                   double) {
+  using S = TestType;
+  Limits<S> L;
+  L.adjust_step_timing = false;  // the plain corrected formulas; the lever has its own test
+  const Params<S> p = make_params(L);
+  int checked_zy = 0, checked_T = 0, checked_zx = 0, checked_F = 0;
+  rc::prop("Z_y, T, Z_x, c', F against RK4", [&] {
+    const Case<S> k = *gait_case<S>(p);
+    const Reference<S> ref = reference(p, k.command, k.lambda);
+    const Balance<S> b = balance(p, ref, k.com, k.remaining, k.lambda);
+    const double C = double(p.C);
+    const lipm::PlanarStated c = to_double(k.com);
+    const Vec2d Z = b.zmp.template cast<double>();
+    const double tol = pos_tol<S>();
+    // 3.22 (corrected): under the unclamped lateral ZMP the CoM is at s_y after T^.
+    if (!b.zmp_y_clamped) {
+      ++checked_zy;
+      const lipm::PlanarStated at = rk4(C, c, Z, double(k.remaining));
+      RC_ASSERT(std::fabs(at.position.y() - double(ref.exchange.position.y())) < tol);
+    }
+    const double T = double(b.remaining_time);
+    const lipm::PlanarStated end = rk4(C, c, Z, T);
+    if (b.status == Status::ok && T > 0) {
+      const double lam = double(k.lambda), sy = double(ref.exchange.position.y());
+      const bool crosses = std::fabs(end.position.y() - sy) < tol && lam * end.velocity.y() > 0;
+      if (!crosses) {
+        // Only allowed when the CoM, beyond s_y and moving inward, turns around before reaching
+        // it: then the exchange is at that lateral apex, still beyond s_y.
+        RC_ASSERT(lam * (c.position.y() - sy) >= 0);
+        RC_ASSERT(lam * c.velocity.y() < 0);
+        RC_ASSERT(std::fabs(end.velocity.y()) < 100 * tol);
+        RC_ASSERT(lam * (end.position.y() - sy) > 0);
+        return;
+      }
+      // 3.24 (corrected): at T the CoM crosses s_y moving outward.
+      ++checked_T;
+      // 3.25: under the unclamped sagittal ZMP the capture point meets the reference's.
+      if (!b.zmp_x_clamped) {
+        ++checked_zx;
+        const double xi = end.position.x() + end.velocity.x() / C;
+        const double xi_ref = double(ref.exchange.position.x()) + double(ref.exchange.velocity.x()) / C;
+        RC_ASSERT(std::fabs(xi - xi_ref) < 20 * tol);
+      }
+    }
+    // 3.26-3.29 (corrected): the end-of-step state is the propagated state, relative to the foot.
+    RC_ASSERT((end.position - b.end_of_step.position.template cast<double>()).cwiseAbs().maxCoeff() <
+              20 * tol);
+    RC_ASSERT((end.velocity - b.end_of_step.velocity.template cast<double>()).cwiseAbs().maxCoeff() <
+              100 * tol);
+    // 3.30, 3.31 (corrected): from the new foot, the next lateral apex is at alpha and the
+    // sagittal apex (x over the foot) comes tau_out after the exchange.
+    if (!b.footstep_clamped && b.status == Status::ok) {
+      ++checked_F;
+      const Vec2d S_ = b.footstep.template cast<double>();
+      const lipm::PlanarStated next{end.position - S_, end.velocity};
+      const double apex = rk4_apex_distance(C, next);
+      RC_ASSERT(std::fabs(apex - double(p.alpha)) < 50 * tol);
+      const lipm::PlanarStated later = rk4(C, next, Vec2d::Zero(), double(ref.half_step_time));
+      RC_ASSERT(std::fabs(later.position.x()) < 50 * tol);
+      // 3.32: S = F + c'.
+      RC_ASSERT(((b.footstep_from_com + b.end_of_step.position) - b.footstep).cwiseAbs().maxCoeff() <=
+                S(1e-6));
+    }
+  });
+  // The generator must exercise every branch, or the property says nothing.
+  CHECK(checked_zy > 20);
+  CHECK(checked_T > 20);
+  CHECK(checked_zx > 20);
+  CHECK(checked_F > 20);
+}
+
+TEMPLATE_TEST_CASE("balance: outputs stay finite and inside the ZMP and step limits for any state",
+                   "[capture_step][balance]", float, double) {
+  using S = TestType;
+  const Params<S> p = make_params<S>();
+  const Limits<S>& L = p.limits;
+  rc::prop("limits hold", [&] {
+    auto wide = [](int range, double scale) { return S(*rc::gen::inRange(-range, range + 1) * scale); };
+    const S lambda = *rc::gen::element(S(-1), S(1));
+    const lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(wide(300, 1e-3), wide(300, 1e-3)),
+                                 Eigen::Matrix<S, 2, 1>(wide(3000, 1e-3), wide(3000, 1e-3))};
+    const S remaining = wide(1000, 1e-3);
+    const Reference<S> ref = reference(p, Command<S>{wide(300, 1e-3), wide(50, 1e-3)}, lambda);
+    FootstepJacobian<S> J;
+    TimeJacobian<S> JT;
+    const Balance<S> b = balance(p, ref, c, remaining, lambda, S(0), &J, &JT);
+    RC_ASSERT(b.zmp.allFinite());
+    RC_ASSERT(b.footstep.allFinite());
+    RC_ASSERT(b.footstep_from_com.allFinite());
+    RC_ASSERT(b.end_of_step.position.allFinite());
+    RC_ASSERT(b.end_of_step.velocity.allFinite());
+    RC_ASSERT(std::isfinite(b.remaining_time));
+    RC_ASSERT(std::isfinite(b.viability.margin));
+    RC_ASSERT(J.allFinite());
+    RC_ASSERT(JT.allFinite());
+    RC_ASSERT(b.remaining_time >= S(0));
+    RC_ASSERT(std::fabs(b.zmp.x()) <= L.zmp_x_max);
+    RC_ASSERT(std::fabs(b.zmp.y()) <= L.zmp_y_max);
+    RC_ASSERT(std::fabs(b.footstep.x()) <= L.step_x_max);
+    RC_ASSERT(lambda * b.footstep.y() >= L.step_y_min * S(0.99999));
+    RC_ASSERT(lambda * b.footstep.y() <= L.step_y_max * S(1.00001));
+    RC_ASSERT(b.exchange_now == (b.remaining_time == S(0)));
+  });
+}
+
 TEMPLATE_TEST_CASE("balance: left/right mirror symmetry", "[capture_step][balance]", float, double) {
   using S = TestType;
   const Params<S> p = make_params<S>();
@@ -545,21 +569,4 @@ TEMPLATE_TEST_CASE("balance: left/right mirror symmetry", "[capture_step][balanc
   });
 }
 
-TEMPLATE_TEST_CASE("balance: allocation-free / with and without Jacobians", "[capture_step][balance][alloc]",
-                   float, double) {
-  using S = TestType;
-  const Params<S> p = make_params<S>();
-  const Reference<S> ref = reference(p, Command<S>{S(0.1), S(0.02)}, S(1));
-  const lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(S(0.01), S(0.03)),
-                               Eigen::Matrix<S, 2, 1>(S(0.2), S(0.1))};
-  FootstepJacobian<S> J;
-  TimeJacobian<S> JT;
-  Balance<S> a{}, b{};
-  const auto n = capstep_test::count_allocations([&] {
-    a = balance(p, ref, c, S(0.2), S(1));
-    b = balance(p, ref, c, S(0.2), S(1), S(0), &J, &JT);
-  });
-  CHECK(n == 0);
-  CHECK(a.status == Status::ok);
-  CHECK(b.remaining_time == a.remaining_time);
-}
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

@@ -4,13 +4,13 @@
 #include <type_traits>
 
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <capstep/capture_step/params.hpp>
 #include <capstep/capture_step/reference.hpp>
 #include <capstep/sim/pendulum_plant.hpp>
 
 #include "alloc_counter.hpp"
+#include "generators.hpp"
 
 using namespace capstep;
 using namespace capstep::capture_step;
@@ -118,6 +118,46 @@ TEMPLATE_TEST_CASE("params: the omega fixed point reports non-convergence when b
   CHECK(make_params(L).status == Status::ok);
 }
 
+TEMPLATE_TEST_CASE("reference: commands beyond the limits are clamped and flagged and NaN is rejected",
+                   "[capture_step][reference]", float, double) {
+  using S = TestType;
+  const Params<S> p = make_params<S>();
+  const Reference<S> in = reference(p, Command<S>{S(0.1), S(0.02)}, S(1));
+  CHECK_FALSE(in.command_clamped);
+  const Reference<S> fast = reference(p, Command<S>{S(1.0), S(0)}, S(1));
+  CHECK(fast.command_clamped);
+  CHECK(fast.command.vx <= p.limits.max_velocity_x);
+  CHECK(std::fabs(fast.footstep.x()) <= p.limits.step_x_max * S(1.0001));
+  const Reference<S> side = reference(p, Command<S>{S(0), S(-0.2)}, S(-1));
+  CHECK(side.command_clamped);
+  CHECK(side.command.vy == -p.limits.max_velocity_y);
+  CHECK(std::fabs(side.exchange.position.y()) == Approx(p.omega).epsilon(1e-5));
+  // Full diagonal: the longer step would exceed step_x_max at V_x^max, so V_x is reduced.
+  const Reference<S> diag = reference(p, Command<S>{S(0.3), S(0.05)}, S(1));
+  CHECK(diag.command_clamped);
+  CHECK(diag.command.vx < S(0.3));
+  CHECK(std::fabs(diag.footstep.x()) <= p.limits.step_x_max * S(1.0001));
+  const Reference<S> nan = reference(p, Command<S>{std::numeric_limits<S>::quiet_NaN(), S(0)}, S(1));
+  CHECK(nan.status == Status::invalid_input);
+  CHECK(nan.exchange.position.allFinite());
+  CHECK(nan.exchange.velocity.allFinite());
+  CHECK(nan.command.vx == S(0));
+}
+
+TEMPLATE_TEST_CASE("reference: allocation-free", "[capture_step][reference][alloc]", float, double) {
+  using S = TestType;
+  const Params<S> p = make_params<S>();
+  Reference<S> r{};
+  const auto n = capstep_test::count_allocations([&] {
+    r = reference(p, Command<S>{S(0.1), S(0.03)}, S(1));
+  });
+  CHECK(n == 0);
+  CHECK(r.status == Status::ok);
+}
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
 TEMPLATE_TEST_CASE("reference: s / s' are the ODE state tau_out after the apex (3.16-3.21)",
                    "[capture_step][reference]", float, double) {
   using S = TestType;
@@ -171,32 +211,6 @@ TEMPLATE_TEST_CASE("reference: the two-step limit cycle moves at the commanded v
   });
 }
 
-TEMPLATE_TEST_CASE("reference: commands beyond the limits are clamped and flagged and NaN is rejected",
-                   "[capture_step][reference]", float, double) {
-  using S = TestType;
-  const Params<S> p = make_params<S>();
-  const Reference<S> in = reference(p, Command<S>{S(0.1), S(0.02)}, S(1));
-  CHECK_FALSE(in.command_clamped);
-  const Reference<S> fast = reference(p, Command<S>{S(1.0), S(0)}, S(1));
-  CHECK(fast.command_clamped);
-  CHECK(fast.command.vx <= p.limits.max_velocity_x);
-  CHECK(std::fabs(fast.footstep.x()) <= p.limits.step_x_max * S(1.0001));
-  const Reference<S> side = reference(p, Command<S>{S(0), S(-0.2)}, S(-1));
-  CHECK(side.command_clamped);
-  CHECK(side.command.vy == -p.limits.max_velocity_y);
-  CHECK(std::fabs(side.exchange.position.y()) == Approx(p.omega).epsilon(1e-5));
-  // Full diagonal: the longer step would exceed step_x_max at V_x^max, so V_x is reduced.
-  const Reference<S> diag = reference(p, Command<S>{S(0.3), S(0.05)}, S(1));
-  CHECK(diag.command_clamped);
-  CHECK(diag.command.vx < S(0.3));
-  CHECK(std::fabs(diag.footstep.x()) <= p.limits.step_x_max * S(1.0001));
-  const Reference<S> nan = reference(p, Command<S>{std::numeric_limits<S>::quiet_NaN(), S(0)}, S(1));
-  CHECK(nan.status == Status::invalid_input);
-  CHECK(nan.exchange.position.allFinite());
-  CHECK(nan.exchange.velocity.allFinite());
-  CHECK(nan.command.vx == S(0));
-}
-
 TEMPLATE_TEST_CASE("reference: left/right mirror symmetry", "[capture_step][reference]", float, double) {
   using S = TestType;
   const Params<S> p = make_params<S>();
@@ -214,13 +228,4 @@ TEMPLATE_TEST_CASE("reference: left/right mirror symmetry", "[capture_step][refe
   });
 }
 
-TEMPLATE_TEST_CASE("reference: allocation-free", "[capture_step][reference][alloc]", float, double) {
-  using S = TestType;
-  const Params<S> p = make_params<S>();
-  Reference<S> r{};
-  const auto n = capstep_test::count_allocations([&] {
-    r = reference(p, Command<S>{S(0.1), S(0.03)}, S(1));
-  });
-  CHECK(n == 0);
-  CHECK(r.status == Status::ok);
-}
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

@@ -3,7 +3,6 @@
 // description (no leg IK or FK: the stance pose by the law of cosines, the masses summed by hand), the gait it gives standing and walking in
 // place on a kinematic robot, rate invariance of the CoM measurement's time constant, bad input.
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <cmath>
 #include <limits>
@@ -17,7 +16,9 @@
 
 using namespace capstep;
 using namespace capstep::gait;
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 using capstep_test::gen_real;
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 namespace {
 
@@ -46,6 +47,7 @@ robot::RobotDescription<double> random_description(Uniform&& uniform) {
   return d;
 }
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 robot::RobotDescription<double> random_description() {
   return random_description([](double lo, double hi) { return *gen_real<double>(lo, hi); });
 }
@@ -79,32 +81,9 @@ double stance_com_height(const robot::RobotDescription<double>& d) {
   }
   return moment_z / mass - (ankle_z + d.leg.sole_in_ankle.z());
 }
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 }  // namespace
-
-TEST_CASE("derive_walker_params: each value from the description (D1-D8, D11), on random robots", "[gait]") {
-  rc::prop("derived limits agree with an independent computation and give a feasible gait", [] {
-    const robot::RobotDescription<double> d = random_description();
-    RC_PRE(d.validate() == Status::ok);
-    const DerivedWalkerParams<double> derived = derive_walker_params(d);
-    RC_ASSERT(derived.status == Status::ok);
-    const WalkerParamsd& p = derived.params;
-    const double l = d.leg.thigh_length + d.leg.shin_length;
-    RC_ASSERT(std::abs(p.limits.com_height - stance_com_height(d)) < 1e-12);
-    const double delta = std::abs(d.leg.hip_in_root.y() + d.leg.sole_in_ankle.y());
-    RC_ASSERT(std::abs(p.limits.lateral_offset - delta) < 1e-15);
-    RC_ASSERT(p.limits.apex_offset < p.limits.lateral_offset);
-    RC_ASSERT(p.limits.zmp_x_max > 0.0);
-    RC_ASSERT(p.limits.zmp_x_max < 0.5 * d.foot_size.x());  // the CoP stays inside the sole
-    RC_ASSERT(p.limits.zmp_y_max < 0.5 * d.foot_size.y());
-    RC_ASSERT(p.limits.step_x_max < l);
-    RC_ASSERT(p.command.max_lateral == p.limits.max_velocity_y);  // one bound per component (D6)
-    RC_ASSERT(p.command.max_forward == p.limits.max_velocity_x);
-    RC_ASSERT(p.gravity_feedforward);  // kp is known
-    RC_ASSERT(std::abs(p.gravity.stiffness - d.joints[0].stiffness) < 1e-12 * d.joints[0].stiffness);
-    RC_ASSERT(capture_step::make_params(p.limits).status == Status::ok);
-  });
-}
 
 TEST_CASE("derive_walker_params: the derived gait stands and walks in place on random robots", "[gait]") {
   // 12 seeded robots (a walker run costs too much for a RapidCheck property's hundreds of cases).
@@ -203,3 +182,32 @@ TEST_CASE("derive_walker_params: float and double agree, and the derivation allo
   CHECK(pd.params.limits.zmp_x_max == Approx(0.03).epsilon(1e-12));
   CHECK(pd.params.limits.zmp_y_max == Approx(0.015).epsilon(1e-12));
 }
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
+TEST_CASE("derive_walker_params: each value from the description (D1-D8, D11), on random robots", "[gait]") {
+  rc::prop("derived limits agree with an independent computation and give a feasible gait", [] {
+    const robot::RobotDescription<double> d = random_description();
+    RC_PRE(d.validate() == Status::ok);
+    const DerivedWalkerParams<double> derived = derive_walker_params(d);
+    RC_ASSERT(derived.status == Status::ok);
+    const WalkerParamsd& p = derived.params;
+    const double l = d.leg.thigh_length + d.leg.shin_length;
+    RC_ASSERT(std::abs(p.limits.com_height - stance_com_height(d)) < 1e-12);
+    const double delta = std::abs(d.leg.hip_in_root.y() + d.leg.sole_in_ankle.y());
+    RC_ASSERT(std::abs(p.limits.lateral_offset - delta) < 1e-15);
+    RC_ASSERT(p.limits.apex_offset < p.limits.lateral_offset);
+    RC_ASSERT(p.limits.zmp_x_max > 0.0);
+    RC_ASSERT(p.limits.zmp_x_max < 0.5 * d.foot_size.x());  // the CoP stays inside the sole
+    RC_ASSERT(p.limits.zmp_y_max < 0.5 * d.foot_size.y());
+    RC_ASSERT(p.limits.step_x_max < l);
+    RC_ASSERT(p.command.max_lateral == p.limits.max_velocity_y);  // one bound per component (D6)
+    RC_ASSERT(p.command.max_forward == p.limits.max_velocity_x);
+    RC_ASSERT(p.gravity_feedforward);  // kp is known
+    RC_ASSERT(std::abs(p.gravity.stiffness - d.joints[0].stiffness) < 1e-12 * d.joints[0].stiffness);
+    RC_ASSERT(capture_step::make_params(p.limits).status == Status::ok);
+  });
+}
+
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

@@ -1,7 +1,6 @@
 // The walker's parts that stand alone: command rate limiting, the state machine and the servo
 // target correction (include/capstep/gait/). Properties over random inputs, float and double.
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <cmath>
 #include <limits>
@@ -25,6 +24,120 @@ S slack() {
 }
 
 }  // namespace
+
+TEMPLATE_TEST_CASE("command filter: bad input decelerates or holds, never NaN", "[gait]", float, double) {
+  using S = TestType;
+  CommandFilter<S> f;
+  f.current = {S(0.2), S(-0.05), S(0.5)};
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const CommandUpdate u = f.update({nan, S(0), S(0)}, S(0.01));
+  CHECK(u.status == Status::invalid_input);
+  CHECK(f.current.vx == Approx(0.2 - 0.004).epsilon(1e-5));  // toward zero by accel * dt
+  CHECK(std::abs(f.current.vy) < S(0.05));
+  const VelocityCommand<S> held = f.current;
+  CHECK(f.update({S(0.1), S(0), S(0)}, S(0)).status == Status::invalid_parameter);
+  CHECK(f.update({S(0.1), S(0), S(0)}, nan).status == Status::invalid_parameter);
+  CHECK(f.current.vx == held.vx);
+  f.limits.accel_x = S(-1);
+  CHECK(f.update({S(0.1), S(0), S(0)}, S(0.01)).status == Status::invalid_parameter);
+  CHECK(std::isfinite(f.current.vx));
+}
+
+TEST_CASE("state machine: start, walk, stop over two steps, settle, fall, reset", "[gait]") {
+  WalkerStateMachined sm;
+  sm.params.shift_time = 0.03;
+  StateInput<double> in;
+  in.dt = 0.01;
+  CHECK(sm.update(in).state == WalkerState::standing);
+  in.walk_request = true;
+  StateUpdate u = sm.update(in);
+  CHECK(u.state == WalkerState::starting);
+  CHECK(sm.shift_elapsed() == Approx(0.01));
+  CHECK_FALSE(u.shift_done);
+  CHECK(sm.update(in).state == WalkerState::starting);
+  in.walk_request = false;  // the start runs to its end anyway
+  u = sm.update(in);
+  CHECK(u.state == WalkerState::starting);
+  CHECK(u.shift_done);                                  // 0.03 s: the walker takes its last start step now
+  CHECK(sm.update(in).state == WalkerState::stopping);  // the request was withdrawn
+  in.walk_request = true;
+  CHECK(sm.update(in).state == WalkerState::walking);
+  in.walk_request = false;
+  CHECK(sm.update(in).state == WalkerState::stopping);
+  in.support_exchanged = true;
+  CHECK(sm.update(in).state == WalkerState::stopping);
+  u = sm.update(in);
+  CHECK(u.state == WalkerState::settling);  // two steps: the CoM shifts back
+  CHECK(sm.update(in).state == WalkerState::settling);
+  in.walk_request = true;  // a request during the settle waits for its end
+  CHECK(sm.update(in).shift_done);
+  CHECK(sm.update(in).state == WalkerState::standing);
+  in.walk_request = false;
+  in.torso_tilt = 1.0;
+  CHECK(sm.update(in).state == WalkerState::fallen);
+  in.torso_tilt = 0.05;
+  CHECK(sm.update(in).state == WalkerState::fallen);  // no reset
+  in.reset = true;
+  CHECK(sm.update(in).state == WalkerState::settling);
+  // A leg joint lost mid-shift: joint_fault at once, even frozen; a reset while the joint is
+  // still missing changes nothing; once it is back, the reset settles.
+  in.reset = false;
+  in.frozen = true;
+  in.joint_fault = true;
+  CHECK(sm.update(in).state == WalkerState::joint_fault);
+  in.frozen = false;
+  in.reset = true;
+  CHECK(sm.update(in).state == WalkerState::joint_fault);
+  in.joint_fault = false;
+  CHECK(sm.update(in).state == WalkerState::settling);
+  CHECK(std::string(to_string(WalkerState::stopping)) == "stopping");
+  CHECK(std::string(to_string(WalkerState::starting)) == "starting");
+  CHECK(std::string(to_string(WalkerState::settling)) == "settling");
+  CHECK(std::string(to_string(WalkerState::joint_fault)) == "joint_fault");
+}
+
+TEMPLATE_TEST_CASE("servo correction: NaN and bad parameters give finite targets and a status", "[gait]",
+                   float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 3, 1>;
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  ServoCorrectionParams<S> p;
+  const V target(S(0.1), nan, S(0.3));
+  const V measured(nan, S(0.2), S(0.0));
+  const auto out = correct_servo_targets(p, target, measured);
+  CHECK(out.status == Status::invalid_input);
+  CHECK(out.target.allFinite());
+  CHECK(out.target[0] == S(0.1));  // unknown measurement: target kept
+  CHECK(out.target[1] == S(0.2));  // unknown target: hold the measured angle
+  CHECK(out.target[2] > S(0.3));   // the good joint is still corrected
+  p.gain = nan;
+  const auto bad = correct_servo_targets(p, V(S(0.1), S(0.2), S(0.3)), V::Zero().eval());
+  CHECK(bad.status == Status::invalid_parameter);
+  CHECK(bad.target == V(S(0.1), S(0.2), S(0.3)));
+}
+
+TEST_CASE("gait parts allocate nothing per cycle", "[gait]") {
+  CommandFilterd f;
+  WalkerStateMachined sm;
+  ServoCorrectionParamsd p;
+  Eigen::Matrix<double, 12, 1> target = Eigen::Matrix<double, 12, 1>::Constant(0.3),
+                               measured = Eigen::Matrix<double, 12, 1>::Zero();
+  double sink = 0;
+  const std::size_t n = capstep_test::count_allocations([&] {
+    for (int k = 0; k < 100; ++k) {
+      (void)f.update({0.2, 0.0, 0.1}, 0.01);
+      StateInput<double> in;
+      in.walk_request = k % 7 != 0;
+      (void)sm.update(in);
+      sink += correct_servo_targets(p, target, measured).target[0];
+    }
+  });
+  CHECK(n == 0);
+  CHECK(std::isfinite(sink));
+}
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
 
 TEMPLATE_TEST_CASE("command filter: rate and magnitude limits hold for any target sequence", "[gait]", float,
                    double) {
@@ -65,24 +178,6 @@ TEMPLATE_TEST_CASE("command filter: rate and magnitude limits hold for any targe
     RC_ASSERT(f.current.vx == target_vx);
     RC_ASSERT(std::abs(cycles - expected) <= 1);
   });
-}
-
-TEMPLATE_TEST_CASE("command filter: bad input decelerates or holds, never NaN", "[gait]", float, double) {
-  using S = TestType;
-  CommandFilter<S> f;
-  f.current = {S(0.2), S(-0.05), S(0.5)};
-  const S nan = std::numeric_limits<S>::quiet_NaN();
-  const CommandUpdate u = f.update({nan, S(0), S(0)}, S(0.01));
-  CHECK(u.status == Status::invalid_input);
-  CHECK(f.current.vx == Approx(0.2 - 0.004).epsilon(1e-5));  // toward zero by accel * dt
-  CHECK(std::abs(f.current.vy) < S(0.05));
-  const VelocityCommand<S> held = f.current;
-  CHECK(f.update({S(0.1), S(0), S(0)}, S(0)).status == Status::invalid_parameter);
-  CHECK(f.update({S(0.1), S(0), S(0)}, nan).status == Status::invalid_parameter);
-  CHECK(f.current.vx == held.vx);
-  f.limits.accel_x = S(-1);
-  CHECK(f.update({S(0.1), S(0), S(0)}, S(0.01)).status == Status::invalid_parameter);
-  CHECK(std::isfinite(f.current.vx));
 }
 
 TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", float, double) {
@@ -173,59 +268,6 @@ TEMPLATE_TEST_CASE("state machine: every transition has its cause", "[gait]", fl
   });
 }
 
-TEST_CASE("state machine: start, walk, stop over two steps, settle, fall, reset", "[gait]") {
-  WalkerStateMachined sm;
-  sm.params.shift_time = 0.03;
-  StateInput<double> in;
-  in.dt = 0.01;
-  CHECK(sm.update(in).state == WalkerState::standing);
-  in.walk_request = true;
-  StateUpdate u = sm.update(in);
-  CHECK(u.state == WalkerState::starting);
-  CHECK(sm.shift_elapsed() == Approx(0.01));
-  CHECK_FALSE(u.shift_done);
-  CHECK(sm.update(in).state == WalkerState::starting);
-  in.walk_request = false;  // the start runs to its end anyway
-  u = sm.update(in);
-  CHECK(u.state == WalkerState::starting);
-  CHECK(u.shift_done);                                  // 0.03 s: the walker takes its last start step now
-  CHECK(sm.update(in).state == WalkerState::stopping);  // the request was withdrawn
-  in.walk_request = true;
-  CHECK(sm.update(in).state == WalkerState::walking);
-  in.walk_request = false;
-  CHECK(sm.update(in).state == WalkerState::stopping);
-  in.support_exchanged = true;
-  CHECK(sm.update(in).state == WalkerState::stopping);
-  u = sm.update(in);
-  CHECK(u.state == WalkerState::settling);  // two steps: the CoM shifts back
-  CHECK(sm.update(in).state == WalkerState::settling);
-  in.walk_request = true;  // a request during the settle waits for its end
-  CHECK(sm.update(in).shift_done);
-  CHECK(sm.update(in).state == WalkerState::standing);
-  in.walk_request = false;
-  in.torso_tilt = 1.0;
-  CHECK(sm.update(in).state == WalkerState::fallen);
-  in.torso_tilt = 0.05;
-  CHECK(sm.update(in).state == WalkerState::fallen);  // no reset
-  in.reset = true;
-  CHECK(sm.update(in).state == WalkerState::settling);
-  // A leg joint lost mid-shift: joint_fault at once, even frozen; a reset while the joint is
-  // still missing changes nothing; once it is back, the reset settles.
-  in.reset = false;
-  in.frozen = true;
-  in.joint_fault = true;
-  CHECK(sm.update(in).state == WalkerState::joint_fault);
-  in.frozen = false;
-  in.reset = true;
-  CHECK(sm.update(in).state == WalkerState::joint_fault);
-  in.joint_fault = false;
-  CHECK(sm.update(in).state == WalkerState::settling);
-  CHECK(std::string(to_string(WalkerState::stopping)) == "stopping");
-  CHECK(std::string(to_string(WalkerState::starting)) == "starting");
-  CHECK(std::string(to_string(WalkerState::settling)) == "settling");
-  CHECK(std::string(to_string(WalkerState::joint_fault)) == "joint_fault");
-}
-
 TEMPLATE_TEST_CASE("servo correction: dead band, sign, bound, continuity", "[gait]", float, double) {
   using S = TestType;
   using V = Eigen::Matrix<S, 12, 1>;
@@ -261,42 +303,4 @@ TEMPLATE_TEST_CASE("servo correction: dead band, sign, bound, continuity", "[gai
   });
 }
 
-TEMPLATE_TEST_CASE("servo correction: NaN and bad parameters give finite targets and a status", "[gait]",
-                   float, double) {
-  using S = TestType;
-  using V = Eigen::Matrix<S, 3, 1>;
-  const S nan = std::numeric_limits<S>::quiet_NaN();
-  ServoCorrectionParams<S> p;
-  const V target(S(0.1), nan, S(0.3));
-  const V measured(nan, S(0.2), S(0.0));
-  const auto out = correct_servo_targets(p, target, measured);
-  CHECK(out.status == Status::invalid_input);
-  CHECK(out.target.allFinite());
-  CHECK(out.target[0] == S(0.1));  // unknown measurement: target kept
-  CHECK(out.target[1] == S(0.2));  // unknown target: hold the measured angle
-  CHECK(out.target[2] > S(0.3));   // the good joint is still corrected
-  p.gain = nan;
-  const auto bad = correct_servo_targets(p, V(S(0.1), S(0.2), S(0.3)), V::Zero().eval());
-  CHECK(bad.status == Status::invalid_parameter);
-  CHECK(bad.target == V(S(0.1), S(0.2), S(0.3)));
-}
-
-TEST_CASE("gait parts allocate nothing per cycle", "[gait]") {
-  CommandFilterd f;
-  WalkerStateMachined sm;
-  ServoCorrectionParamsd p;
-  Eigen::Matrix<double, 12, 1> target = Eigen::Matrix<double, 12, 1>::Constant(0.3),
-                               measured = Eigen::Matrix<double, 12, 1>::Zero();
-  double sink = 0;
-  const std::size_t n = capstep_test::count_allocations([&] {
-    for (int k = 0; k < 100; ++k) {
-      (void)f.update({0.2, 0.0, 0.1}, 0.01);
-      StateInput<double> in;
-      in.walk_request = k % 7 != 0;
-      (void)sm.update(in);
-      sink += correct_servo_targets(p, target, measured).target[0];
-    }
-  });
-  CHECK(n == 0);
-  CHECK(std::isfinite(sink));
-}
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

@@ -1,7 +1,6 @@
 // The motion generator (include/capstep/gait/motion.hpp): boundary values, the CoM placement,
 // continuity in the phase and across support exchange, the lift curves, bad input.
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <algorithm>
 #include <cmath>
@@ -24,6 +23,7 @@ S tol() {
   return std::is_same<S, float>::value ? S(2e-5) : S(1e-12);
 }
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 template <typename S>
 MotionParams<S> random_params() {
   MotionParams<S> p;
@@ -60,8 +60,86 @@ MotionInput<S> random_input() {
                                   *capstep_test::gen_real<S>(-0.08, 0.08));
   return in;
 }
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 }  // namespace
+
+TEST_CASE("motion: tilt feedback out of [0 1] or a NaN tilt error is refused", "[gait]") {
+  MotionParamsd p;
+  MotionInputd in;
+  in.phase = 0.5;
+  in.swing_target.position = Eigen::Vector2d(0.02, 0.074);
+  in.swing_start.position = Eigen::Vector2d(-0.02, 0.074);
+  p.tilt_feedback = Eigen::Vector2d(0.5, 1.5);
+  CHECK(generate_motion(p, in).status == Status::invalid_parameter);
+  p.tilt_feedback = Eigen::Vector2d(-0.1, 0.5);
+  CHECK(generate_motion(p, in).status == Status::invalid_parameter);
+  p.tilt_feedback = Eigen::Vector2d(0.5, 0.5);
+  in.torso_tilt_error.x() = std::numeric_limits<double>::quiet_NaN();
+  const MotionOutput<double> out = generate_motion(p, in);
+  CHECK(out.status == Status::invalid_input);
+  CHECK(out.torso_from_swing.translation.allFinite());
+  CHECK(out.torso_from_support.translation.allFinite());
+}
+
+TEST_CASE("motion: push_into_ground dips below the ground before landing, sine does not", "[gait]") {
+  MotionParamsd p;
+  p.step_height = 0.03;
+  p.push_depth = 0.2;
+  MotionInputd in;
+  in.swing_target.position = {0.05, 0.07};
+  double lowest = 1, highest = -1, lowest_sine = 1;
+  for (int k = 0; k <= 1000; ++k) {
+    in.phase = k / 1000.0;
+    p.lift = LiftCurve::push_into_ground;
+    const double z = generate_motion(p, in).support_from_swing.translation.z();
+    lowest = std::min(lowest, z);
+    highest = std::max(highest, z);
+    p.lift = LiftCurve::sine;
+    lowest_sine = std::min(lowest_sine, generate_motion(p, in).support_from_swing.translation.z());
+  }
+  CHECK(highest == Approx(0.03).epsilon(1e-3));
+  CHECK(lowest == Approx(-0.2 * 0.03).epsilon(1e-2));  // the trough is the push depth
+  CHECK(lowest_sine >= 0.0);
+}
+
+TEMPLATE_TEST_CASE("motion: NaN input or bad parameters give a safe finite pose and a status", "[gait]",
+                   float, double) {
+  using S = TestType;
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  MotionParams<S> p;
+  MotionInput<S> in;
+  in.com.x() = nan;
+  const MotionOutput<S> a = generate_motion(p, in);
+  CHECK(a.status == Status::invalid_input);
+  CHECK(a.torso_from_support.all_finite());
+  CHECK(a.torso_from_swing.all_finite());
+  CHECK(a.support_from_torso.translation.z() == Approx(p.com_height));
+  in = MotionInput<S>{};
+  p.swing_begin = S(0.9);
+  p.swing_end = S(0.1);
+  const MotionOutput<S> b = generate_motion(p, in);
+  CHECK(b.status == Status::invalid_parameter);
+  CHECK(b.torso_from_swing.all_finite());
+}
+
+TEST_CASE("motion: allocates nothing", "[gait]") {
+  MotionParamsd p;
+  MotionInputd in;
+  in.swing_target.position = {0.05, 0.074};
+  double sink = 0;
+  const std::size_t n = capstep_test::count_allocations([&] {
+    for (int k = 0; k <= 100; ++k) {
+      in.phase = k / 100.0;
+      sink += generate_motion(p, in).torso_from_swing.translation.z();
+    }
+  });
+  CHECK(n == 0);
+  CHECK(std::isfinite(sink));
+}
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
 
 TEMPLATE_TEST_CASE("motion: the whole-body CoM lands on the requested CoM, the support sole is flat",
                    "[gait]", float, double) {
@@ -166,45 +244,6 @@ TEMPLATE_TEST_CASE("motion: tilt feedback lands the swing sole on its plan under
   });
 }
 
-TEST_CASE("motion: tilt feedback out of [0 1] or a NaN tilt error is refused", "[gait]") {
-  MotionParamsd p;
-  MotionInputd in;
-  in.phase = 0.5;
-  in.swing_target.position = Eigen::Vector2d(0.02, 0.074);
-  in.swing_start.position = Eigen::Vector2d(-0.02, 0.074);
-  p.tilt_feedback = Eigen::Vector2d(0.5, 1.5);
-  CHECK(generate_motion(p, in).status == Status::invalid_parameter);
-  p.tilt_feedback = Eigen::Vector2d(-0.1, 0.5);
-  CHECK(generate_motion(p, in).status == Status::invalid_parameter);
-  p.tilt_feedback = Eigen::Vector2d(0.5, 0.5);
-  in.torso_tilt_error.x() = std::numeric_limits<double>::quiet_NaN();
-  const MotionOutput<double> out = generate_motion(p, in);
-  CHECK(out.status == Status::invalid_input);
-  CHECK(out.torso_from_swing.translation.allFinite());
-  CHECK(out.torso_from_support.translation.allFinite());
-}
-
-TEST_CASE("motion: push_into_ground dips below the ground before landing, sine does not", "[gait]") {
-  MotionParamsd p;
-  p.step_height = 0.03;
-  p.push_depth = 0.2;
-  MotionInputd in;
-  in.swing_target.position = {0.05, 0.07};
-  double lowest = 1, highest = -1, lowest_sine = 1;
-  for (int k = 0; k <= 1000; ++k) {
-    in.phase = k / 1000.0;
-    p.lift = LiftCurve::push_into_ground;
-    const double z = generate_motion(p, in).support_from_swing.translation.z();
-    lowest = std::min(lowest, z);
-    highest = std::max(highest, z);
-    p.lift = LiftCurve::sine;
-    lowest_sine = std::min(lowest_sine, generate_motion(p, in).support_from_swing.translation.z());
-  }
-  CHECK(highest == Approx(0.03).epsilon(1e-3));
-  CHECK(lowest == Approx(-0.2 * 0.03).epsilon(1e-2));  // the trough is the push depth
-  CHECK(lowest_sine >= 0.0);
-}
-
 TEMPLATE_TEST_CASE("motion: continuous in the phase", "[gait]", float, double) {
   using S = TestType;
   rc::prop("small phase steps move the feet and torso by a bounded amount", [] {
@@ -253,37 +292,4 @@ TEMPLATE_TEST_CASE("motion: continuous across support exchange", "[gait]", float
   });
 }
 
-TEMPLATE_TEST_CASE("motion: NaN input or bad parameters give a safe finite pose and a status", "[gait]",
-                   float, double) {
-  using S = TestType;
-  const S nan = std::numeric_limits<S>::quiet_NaN();
-  MotionParams<S> p;
-  MotionInput<S> in;
-  in.com.x() = nan;
-  const MotionOutput<S> a = generate_motion(p, in);
-  CHECK(a.status == Status::invalid_input);
-  CHECK(a.torso_from_support.all_finite());
-  CHECK(a.torso_from_swing.all_finite());
-  CHECK(a.support_from_torso.translation.z() == Approx(p.com_height));
-  in = MotionInput<S>{};
-  p.swing_begin = S(0.9);
-  p.swing_end = S(0.1);
-  const MotionOutput<S> b = generate_motion(p, in);
-  CHECK(b.status == Status::invalid_parameter);
-  CHECK(b.torso_from_swing.all_finite());
-}
-
-TEST_CASE("motion: allocates nothing", "[gait]") {
-  MotionParamsd p;
-  MotionInputd in;
-  in.swing_target.position = {0.05, 0.074};
-  double sink = 0;
-  const std::size_t n = capstep_test::count_allocations([&] {
-    for (int k = 0; k <= 100; ++k) {
-      in.phase = k / 100.0;
-      sink += generate_motion(p, in).torso_from_swing.translation.z();
-    }
-  });
-  CHECK(n == 0);
-  CHECK(std::isfinite(sink));
-}
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

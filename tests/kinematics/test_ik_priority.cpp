@@ -15,7 +15,6 @@
 
 #include <Eigen/SVD>
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <capstep/ik/solver.hpp>
 #include <capstep/leg/leg_ik.hpp>
@@ -162,6 +161,9 @@ TEST_CASE("ik priority: leg::add_leg's default knee limit keeps the numeric IK o
   CHECK((stacked.q.head<6>() - analytic.q).cwiseAbs().maxCoeff() <= joint_bound(body, analytic.q, stacked));
 }
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
 TEST_CASE(
     "ik priority: a lower priority never raises the top task's error (random stacks, limits, warm starts)",
     "[ik][priority]") {
@@ -235,3 +237,5 @@ TEST_CASE(
     RC_ASSERT((stacked.q.array() <= hi.array()).all());
   });
 }
+
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

@@ -2,7 +2,6 @@
 // every sign and offset, limits in servo space, the body it builds; and the leg geometry check
 // (capstep/robot/leg_geometry.hpp) on axis lines with anchors anywhere along them.
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <cmath>
 #include <limits>
@@ -50,31 +49,6 @@ LegAxes<double> maker_leg() {
 }
 
 }  // namespace
-
-TEMPLATE_TEST_CASE("description: servo -> canonical -> servo round-trips for every sign and offset",
-                   "[robot]", float, double) {
-  using S = TestType;
-  const S tol = std::is_same<S, float>::value ? S(2e-6) : S(1e-14);
-  rc::prop("round trip within the limits, both directions", [tol] {
-    S offsets[leg_joint_count];
-    for (S& o : offsets) o = *capstep_test::gen_real<S>(-1.0, 1.0);
-    RobotDescription<S> d = mirrored_description<S>(offsets);
-    for (int i = 0; i < leg_joint_count; ++i) d.joints[i].axis_sign = *rc::gen::element(1, -1);
-    LegJointVector<S> servo, canonical = LegJointVector<S>::Zero(), back = LegJointVector<S>::Zero();
-    for (int i = 0; i < leg_joint_count; ++i) servo[i] = *capstep_test::gen_real<S>(-3.0, 3.0);
-    const JointMapStatus in = servo_to_canonical(d, servo, canonical);
-    RC_ASSERT(in.status == Status::ok);
-    for (int i = 0; i < leg_joint_count; ++i) {
-      // (1): q = s (theta - theta0), the canonical angle of a mirrored joint turns the other way.
-      RC_ASSERT(std::fabs(canonical[i] - S(d.joints[i].axis_sign) * (servo[i] - d.joints[i].zero_offset)) <=
-                tol);
-    }
-    const JointMapStatus out = canonical_to_servo(d, canonical, back);
-    RC_ASSERT(out.status == Status::ok);
-    RC_ASSERT(out.clamped == 0u);
-    RC_ASSERT((back - servo).cwiseAbs().maxCoeff() <= S(4) * tol);
-  });
-}
 
 TEST_CASE("description: the 4 sign/offset combinations of one joint, by hand", "[robot]") {
   for (int sign : {1, -1}) {
@@ -216,3 +190,33 @@ TEST_CASE("leg geometry: tilted, non-parallel, offset and degenerate axes are na
   CHECK(z.issue == LegGeometryIssue::bad_axis);
   CHECK(z.joint == leg::ankle_pitch);
 }
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
+TEMPLATE_TEST_CASE("description: servo -> canonical -> servo round-trips for every sign and offset",
+                   "[robot]", float, double) {
+  using S = TestType;
+  const S tol = std::is_same<S, float>::value ? S(2e-6) : S(1e-14);
+  rc::prop("round trip within the limits, both directions", [tol] {
+    S offsets[leg_joint_count];
+    for (S& o : offsets) o = *capstep_test::gen_real<S>(-1.0, 1.0);
+    RobotDescription<S> d = mirrored_description<S>(offsets);
+    for (int i = 0; i < leg_joint_count; ++i) d.joints[i].axis_sign = *rc::gen::element(1, -1);
+    LegJointVector<S> servo, canonical = LegJointVector<S>::Zero(), back = LegJointVector<S>::Zero();
+    for (int i = 0; i < leg_joint_count; ++i) servo[i] = *capstep_test::gen_real<S>(-3.0, 3.0);
+    const JointMapStatus in = servo_to_canonical(d, servo, canonical);
+    RC_ASSERT(in.status == Status::ok);
+    for (int i = 0; i < leg_joint_count; ++i) {
+      // (1): q = s (theta - theta0), the canonical angle of a mirrored joint turns the other way.
+      RC_ASSERT(std::fabs(canonical[i] - S(d.joints[i].axis_sign) * (servo[i] - d.joints[i].zero_offset)) <=
+                tol);
+    }
+    const JointMapStatus out = canonical_to_servo(d, canonical, back);
+    RC_ASSERT(out.status == Status::ok);
+    RC_ASSERT(out.clamped == 0u);
+    RC_ASSERT((back - servo).cwiseAbs().maxCoeff() <= S(4) * tol);
+  });
+}
+
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

@@ -3,7 +3,6 @@
 // leg::add_leg / leg::leg_ik; on a leg whose hip axes miss by 3 mm, the body model switches to
 // the axes and the walker stands and walks in place on it (kinematic robot, no allocation).
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <cmath>
 
@@ -18,7 +17,9 @@
 #include "capstep/robot/leg_geometry.hpp"
 
 using namespace capstep;
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 using capstep_test::gen_real;
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 using V3 = Eigen::Vector3d;
 
 namespace {
@@ -40,6 +41,7 @@ V3 sole_of(const leg::LegParametersd& p, leg::Side side) {
   return p.hip_for(side) - (p.thigh_length + p.shin_length) * V3::UnitZ() + p.sole_for(side);
 }
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 leg::LegParametersd random_leg() {
   leg::LegParametersd p;
   p.hip_in_root = {*gen_real<double>(-0.01, 0.01), *gen_real<double>(0.03, 0.06),
@@ -50,6 +52,7 @@ leg::LegParametersd random_leg() {
                      -*gen_real<double>(0.02, 0.04)};
   return p;
 }
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 /// The DARwIn-OP-class description with its legs' axis lines, the left hip roll axis moved
 /// `miss` [m] outward (it then misses the hip yaw axis by that much).
@@ -66,6 +69,7 @@ robot::RobotDescription<double> darwin_with_axes(double miss) {
   return d;
 }
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 /// A random leg twice: closed form (leg::add_leg) and from its axis lines with the anchors slid
 /// randomly along the axes (robot::add_leg_from_axes).
 struct LegPair {
@@ -80,62 +84,9 @@ struct LegPair {
     b = robot::add_leg_from_axes(from_axes, 0, axes_of(p, side, slide), sole_of(p, side));
   }
 };
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 }  // namespace
-
-TEST_CASE("leg from axes: the same FK as the closed-form leg, anchors anywhere along the axes", "[robot]") {
-  rc::prop("sole and joint frames agree for random legs, slides and angles", [] {
-    const LegPair legs;
-    const LegTree &closed = legs.closed, &from_axes = legs.from_axes;
-    const leg::LegFrames &a = legs.a, &b = legs.b;
-    RC_ASSERT(a.status == Status::ok);
-    RC_ASSERT(b.status == Status::ok);
-    Eigen::Matrix<double, 6, 1> q;
-    for (int k = 0; k < 6; ++k) q[k] = *gen_real<double>(-1.5, 1.5);
-    kinematics::FramePoses<double, 8> pa, pb;
-    RC_ASSERT(kinematics::forward_kinematics(closed, q, pa) == Status::ok);
-    RC_ASSERT(kinematics::forward_kinematics(from_axes, q, pb) == Status::ok);
-    const kinematics::Transformd& sa = pa.root_from_frame[a.sole];
-    const kinematics::Transformd& sb = pb.root_from_frame[b.sole];
-    RC_ASSERT((sa.translation - sb.translation).norm() < 1e-12);
-    RC_ASSERT((sa.rotation - sb.rotation).norm() < 1e-12);
-    for (int k = 0; k < 6; ++k)  // each joint frame turns alike (its origin differs by the slide)
-      RC_ASSERT(
-          (pa.root_from_frame[a.joint_frame[k]].rotation - pb.root_from_frame[b.joint_frame[k]].rotation)
-              .norm() < 1e-12);
-  });
-}
-
-TEST_CASE("leg from axes: the numeric IK reaches the sole poses leg_ik reaches, with the same angles",
-          "[robot]") {
-  rc::prop("random reachable targets (knee bent), warm start within 0.1 rad", [] {
-    const LegPair legs;
-    const leg::LegFrames &a = legs.a, &b = legs.b;
-    RC_ASSERT(a.status == Status::ok && b.status == Status::ok);
-    Eigen::Matrix<double, 6, 1> q;
-    q << *gen_real<double>(-0.5, 0.5), *gen_real<double>(-0.3, 0.3), *gen_real<double>(-0.8, 0.3),
-        *gen_real<double>(0.2, 1.8), *gen_real<double>(-0.8, 0.8), *gen_real<double>(-0.3, 0.3);
-    kinematics::FramePoses<double, 8> poses;
-    RC_ASSERT(kinematics::forward_kinematics(legs.closed, q, poses) == Status::ok);
-    const kinematics::Transformd target = poses.root_from_frame[a.sole];
-    const leg::LegIkResult<double> closed_form = leg::leg_ik(legs.p, legs.side, target);
-    RC_ASSERT(closed_form.status == Status::ok);
-    ik::TaskStack<double, 6, 1> stack;
-    RC_ASSERT(stack.add(ik::pose_task<double>(b.sole, 0, target)) == Status::ok);
-    Eigen::Matrix<double, 6, 1> q_numeric = q;
-    for (int k = 0; k < 6; ++k) q_numeric[k] += *gen_real<double>(-0.1, 0.1);
-    q_numeric[leg::knee] = std::max(q_numeric[leg::knee], 0.0);
-    ik::IkSolver<double, 6, 8, 1> solver;
-    ik::SolveOptions<double> tight;  // converged far below the tolerance the comparison uses
-    tight.position_tolerance = 1e-11;
-    tight.orientation_tolerance = 1e-11;
-    const ik::IkResult<double> r = solver.solve(legs.from_axes, stack, q_numeric, tight);
-    RC_LOG() << "numeric " << q_numeric.transpose() << "\nclosed  " << closed_form.q.transpose() << "\n";
-    RC_ASSERT(r.status == Status::ok);
-    RC_ASSERT(r.position_error < 1e-11);
-    RC_ASSERT((q_numeric - closed_form.q).cwiseAbs().maxCoeff() < 1e-7);
-  });
-}
 
 TEST_CASE("leg from axes: hip axes missing by 3 mm switch the body to the axes and the walker walks it",
           "[robot]") {
@@ -195,3 +146,62 @@ TEST_CASE("leg from axes: hip axes missing by 3 mm switch the body to the axes a
   CHECK(worst == Status::ok);  // the numeric IK reached both sole poses every cycle
   CHECK(exchanges >= 8);
 }
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
+TEST_CASE("leg from axes: the same FK as the closed-form leg, anchors anywhere along the axes", "[robot]") {
+  rc::prop("sole and joint frames agree for random legs, slides and angles", [] {
+    const LegPair legs;
+    const LegTree &closed = legs.closed, &from_axes = legs.from_axes;
+    const leg::LegFrames &a = legs.a, &b = legs.b;
+    RC_ASSERT(a.status == Status::ok);
+    RC_ASSERT(b.status == Status::ok);
+    Eigen::Matrix<double, 6, 1> q;
+    for (int k = 0; k < 6; ++k) q[k] = *gen_real<double>(-1.5, 1.5);
+    kinematics::FramePoses<double, 8> pa, pb;
+    RC_ASSERT(kinematics::forward_kinematics(closed, q, pa) == Status::ok);
+    RC_ASSERT(kinematics::forward_kinematics(from_axes, q, pb) == Status::ok);
+    const kinematics::Transformd& sa = pa.root_from_frame[a.sole];
+    const kinematics::Transformd& sb = pb.root_from_frame[b.sole];
+    RC_ASSERT((sa.translation - sb.translation).norm() < 1e-12);
+    RC_ASSERT((sa.rotation - sb.rotation).norm() < 1e-12);
+    for (int k = 0; k < 6; ++k)  // each joint frame turns alike (its origin differs by the slide)
+      RC_ASSERT(
+          (pa.root_from_frame[a.joint_frame[k]].rotation - pb.root_from_frame[b.joint_frame[k]].rotation)
+              .norm() < 1e-12);
+  });
+}
+
+TEST_CASE("leg from axes: the numeric IK reaches the sole poses leg_ik reaches, with the same angles",
+          "[robot]") {
+  rc::prop("random reachable targets (knee bent), warm start within 0.1 rad", [] {
+    const LegPair legs;
+    const leg::LegFrames &a = legs.a, &b = legs.b;
+    RC_ASSERT(a.status == Status::ok && b.status == Status::ok);
+    Eigen::Matrix<double, 6, 1> q;
+    q << *gen_real<double>(-0.5, 0.5), *gen_real<double>(-0.3, 0.3), *gen_real<double>(-0.8, 0.3),
+        *gen_real<double>(0.2, 1.8), *gen_real<double>(-0.8, 0.8), *gen_real<double>(-0.3, 0.3);
+    kinematics::FramePoses<double, 8> poses;
+    RC_ASSERT(kinematics::forward_kinematics(legs.closed, q, poses) == Status::ok);
+    const kinematics::Transformd target = poses.root_from_frame[a.sole];
+    const leg::LegIkResult<double> closed_form = leg::leg_ik(legs.p, legs.side, target);
+    RC_ASSERT(closed_form.status == Status::ok);
+    ik::TaskStack<double, 6, 1> stack;
+    RC_ASSERT(stack.add(ik::pose_task<double>(b.sole, 0, target)) == Status::ok);
+    Eigen::Matrix<double, 6, 1> q_numeric = q;
+    for (int k = 0; k < 6; ++k) q_numeric[k] += *gen_real<double>(-0.1, 0.1);
+    q_numeric[leg::knee] = std::max(q_numeric[leg::knee], 0.0);
+    ik::IkSolver<double, 6, 8, 1> solver;
+    ik::SolveOptions<double> tight;  // converged far below the tolerance the comparison uses
+    tight.position_tolerance = 1e-11;
+    tight.orientation_tolerance = 1e-11;
+    const ik::IkResult<double> r = solver.solve(legs.from_axes, stack, q_numeric, tight);
+    RC_LOG() << "numeric " << q_numeric.transpose() << "\nclosed  " << closed_form.q.transpose() << "\n";
+    RC_ASSERT(r.status == Status::ok);
+    RC_ASSERT(r.position_error < 1e-11);
+    RC_ASSERT((q_numeric - closed_form.q).cwiseAbs().maxCoeff() < 1e-7);
+  });
+}
+
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

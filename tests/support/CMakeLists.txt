@@ -15,12 +15,18 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
 endif()
 
 if(CAPSTEP_BUILD_TESTS)
-  # Catch2 was found at the top level; RapidCheck's properties are interleaved with the tests.
-  find_package(rapidcheck REQUIRED)
+  # Catch2 was found at the top level. RapidCheck is optional: without it each unit builds its
+  # deterministic cases only (the properties sit under CAPSTEP_HAVE_RAPIDCHECK, generators.hpp).
+  find_package(rapidcheck QUIET)
   # Catch2's main is compiled once and shared by every test executable.
   add_library(capstep_test_main OBJECT test_main.cpp)
-  target_link_libraries(capstep_test_main PUBLIC Catch2::Catch2 rapidcheck capstep::capstep
-                        PRIVATE capstep_warnings)
+  target_link_libraries(capstep_test_main PUBLIC Catch2::Catch2 capstep::capstep PRIVATE capstep_warnings)
+  if(rapidcheck_FOUND)
+    target_link_libraries(capstep_test_main PUBLIC rapidcheck)
+    target_compile_definitions(capstep_test_main PUBLIC CAPSTEP_HAVE_RAPIDCHECK)
+  else()
+    message(STATUS "capstep: RapidCheck not found (Debian: librapidcheck-dev): property tests skipped")
+  endif()
   target_include_directories(capstep_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   # Catch2's own main instantiates libstdc++'s <regex>, where GCC 12 with sanitizers and -O2
   # reports a known false -Wmaybe-uninitialized inside std::function (not capstep code).

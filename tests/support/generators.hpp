@@ -1,10 +1,14 @@
-// RapidCheck generators for bounded real numbers (RapidCheck's own arbitrary<double> spans the
-// whole range, which is not what a property over physical states wants).
+// RapidCheck's Catch2 integration and generators for bounded real numbers (RapidCheck's own
+// arbitrary<double> spans the whole range, which is not what a property over physical states
+// wants). Empty without RapidCheck (CAPSTEP_HAVE_RAPIDCHECK, tests/support/CMakeLists.txt): the
+// units then build their deterministic cases only.
 #pragma once
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 #include <cstdint>
 
 #include <rapidcheck.h>
+#include <rapidcheck/catch.h>
 
 namespace capstep_test {
 
@@ -17,3 +21,4 @@ rc::Gen<Scalar> gen_real(double lo, double hi) {
 }
 
 }  // namespace capstep_test
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

@@ -1,7 +1,6 @@
 // Codec tests: e-manual vectors byte-exact both ways, CRC against a bitwise oracle, stuffing
 // against a reference implementation, random round trips, fast-reply blocks, units, no heap.
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <cmath>
 #include <cstdint>
@@ -10,6 +9,7 @@
 
 #include "../tools/command_line.hpp"
 #include "alloc_counter.hpp"
+#include "generators.hpp"
 #include "dxl/control_table.hpp"
 #include "dxl/crc.hpp"
 #include "dxl/fast_reply.hpp"
@@ -37,6 +37,7 @@ p2::Decoded decode_any(Protocol protocol, const Bytes& b, bool as_status, Packet
                                   : p1::decode_exact(b.data(), b.size(), as_status, out);
 }
 
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
 /// Payload bytes drawn mostly from {FF, FD, 00} so stuffing patterns are frequent.
 rc::Gen<Bytes> stuffing_heavy_bytes() {
   return rc::gen::container<Bytes>(
@@ -45,6 +46,7 @@ rc::Gen<Bytes> stuffing_heavy_bytes() {
                                             {1, rc::gen::just<std::uint8_t>(0x00)},
                                             {2, rc::gen::arbitrary<std::uint8_t>()}}));
 }
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
 
 }  // namespace
 
@@ -194,6 +196,95 @@ TEST_CASE("stuffing: a present current of -1 (FF FF) followed by FD is stuffed",
   CHECK(p2::decode_exact(unstuffed.data(), unstuffed.size(), p).error == p2::DecodeError::bad_stuffing);
 }
 
+TEST_CASE("encoders refuse bad input and never write past the buffer", "[dxl]") {
+  std::uint8_t buf[64];
+  const std::uint8_t ids[2] = {1, 0xFD};
+  const std::uint8_t data[8] = {};
+  CHECK(p2::encode_ping(0xFD, buf, sizeof buf).status == Status::invalid_parameter);
+  CHECK(p2::encode_ping(0xFF, buf, sizeof buf).status == Status::invalid_parameter);
+  CHECK(p2::encode_read(0xFE, 0, 4, buf, sizeof buf).status == Status::invalid_parameter);
+  CHECK(p2::encode_sync_read(132, 4, ids, 2, buf, sizeof buf).status == Status::invalid_parameter);
+  CHECK(p2::encode_sync_read(132, 4, ids, 0, buf, sizeof buf).status == Status::invalid_parameter);
+  CHECK(p2::encode_write(1, 116, data, 0, buf, sizeof buf).status == Status::invalid_parameter);
+  CHECK(p2::encode_factory_reset(1, 0x07, buf, sizeof buf).status == Status::invalid_parameter);
+  auto rng = capstep_test::seeded_rng(2);
+  for (int trial = 0; trial < 500; ++trial) {
+    const std::size_t capacity = rng() % 40;
+    std::uint8_t guarded[64];
+    std::memset(guarded, 0xA5, sizeof guarded);
+    std::uint8_t payload[24];
+    for (auto& b : payload) b = static_cast<std::uint8_t>(rng() % 3 == 0 ? 0xFF : rng());
+    const std::size_t n = 1 + rng() % 24;
+    const Encoded e = p2::encode_write(1, 116, payload, n, guarded, capacity);
+    INFO("capacity " << capacity << " payload " << n);
+    for (std::size_t i = capacity; i < sizeof guarded; ++i) REQUIRE(guarded[i] == 0xA5);
+    if (e.status == Status::ok) {
+      REQUIRE(e.size <= capacity);
+      REQUIRE(p2::decode_exact(guarded, e.size, scratch()).error == p2::DecodeError::none);
+    } else {
+      REQUIRE(e.size == 0);
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("unit conversions", "[dxl][units]", float, double) {
+  using U = Units<TestType>;
+  const TestType tol = std::is_same<TestType, float>::value ? TestType(1e-5) : TestType(1e-12);
+  CHECK(U::ticks_to_rad(2048) == TestType(0));
+  CHECK(std::abs(U::ticks_to_rad(3072) - U::pi / 2) < tol);
+  CHECK(std::abs(U::ticks_to_rad(0) + U::pi) < tol);
+  for (std::int32_t t = -8192; t <= 8192; t += 7) {
+    INFO("ticks " << t);
+    REQUIRE(U::rad_to_ticks(U::ticks_to_rad(t)) == t);
+  }
+  CHECK(U::rad_to_ticks(std::numeric_limits<TestType>::quiet_NaN()) == 2048);
+  CHECK(U::rad_to_ticks(std::numeric_limits<TestType>::infinity()) > 0);
+  // 0.229 rpm per unit: 1 rpm = 2 pi / 60 rad/s.
+  CHECK(std::abs(U::velocity_to_rad_s(Model::xm430_w350, 100) -
+                 TestType(100 * 0.229 * 2 * 3.14159265358979 / 60)) < tol * 10);
+  CHECK(U::velocity_to_rad_s(Model::xm430_w350, 0xFFFFFFFFu) < 0);  // signed 32-bit
+  CHECK(U::velocity_units(Model::mx28_p1, 0x400 | 10) == -10);
+  CHECK(U::velocity_units(Model::mx28_p1, 10) == 10);
+  for (std::int32_t u = -1000; u <= 1000; u += 13) {
+    const auto raw = U::rad_s_to_velocity(
+        Model::xm430_w350, U::velocity_to_rad_s(Model::xm430_w350, static_cast<std::uint32_t>(u)));
+    REQUIRE(static_cast<std::int32_t>(raw) == u);
+  }
+  CHECK(std::abs(U::current_to_ampere(0xFFFF) + TestType(0.00269)) < tol);
+  CHECK(std::abs(U::load_to_fraction(Model::mx28_p1, 0x400 | 500) + TestType(0.5)) < tol);
+  CHECK(std::abs(U::load_to_fraction(Model::mx28_p2, 0xFFFF) + TestType(0.001)) < tol);
+  CHECK(control_table(Model::mx28_p1).goal_position.address == 30);
+  CHECK(control_table(Model::xm430_w350).present_position.address == 132);
+}
+
+TEST_CASE("the codec does not allocate", "[dxl][alloc]") {
+  static std::uint8_t out[max_packet_bytes];
+  static Packet packet;
+  const std::uint8_t ids[20] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20};
+  std::uint8_t data[80];
+  for (int i = 0; i < 80; ++i) data[i] = static_cast<std::uint8_t>(i % 3 == 0 ? 0xFF : 0xFD);
+  const std::uint16_t lengths[20] = {4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4};
+  fast::BlockState states[20];
+  std::size_t total = 0;
+  const auto n = capstep_test::count_allocations([&] {
+    Encoded e = p2::encode_sync_write(116, 4, ids, data, 20, out, sizeof out);
+    total += p2::decode(out, e.size, packet).size;
+    e = p2::encode_sync_read(132, 4, ids, 20, out, sizeof out);
+    total += p2::decode(out, e.size, packet).size;
+    e = p1::encode_sync_write(30, 2, ids, data, 20, out, sizeof out);
+    total += p1::decode(out, e.size, false, packet).size;
+    fast::ReplyBuilder b(out, sizeof out, 20, 80);
+    for (int i = 0; i < 20; ++i) b.add_block(0, ids[i], data + 4 * i, 4);
+    fast::scan(out, b.result().size, ids, lengths, 20, states,
+               [&](std::size_t, std::uint8_t, const std::uint8_t*) { ++total; });
+  });
+  CHECK(n == 0);
+  CHECK(total > 0);
+}
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
 TEST_CASE("Protocol 2.0 encode matches the reference stuffing and decodes back",
           "[dxl][stuffing][property]") {
   rc::prop("instruction packets", [] {
@@ -312,37 +403,6 @@ TEST_CASE("group encoders lay out their parameters as the e-manual says", "[dxl]
   });
 }
 
-TEST_CASE("encoders refuse bad input and never write past the buffer", "[dxl]") {
-  std::uint8_t buf[64];
-  const std::uint8_t ids[2] = {1, 0xFD};
-  const std::uint8_t data[8] = {};
-  CHECK(p2::encode_ping(0xFD, buf, sizeof buf).status == Status::invalid_parameter);
-  CHECK(p2::encode_ping(0xFF, buf, sizeof buf).status == Status::invalid_parameter);
-  CHECK(p2::encode_read(0xFE, 0, 4, buf, sizeof buf).status == Status::invalid_parameter);
-  CHECK(p2::encode_sync_read(132, 4, ids, 2, buf, sizeof buf).status == Status::invalid_parameter);
-  CHECK(p2::encode_sync_read(132, 4, ids, 0, buf, sizeof buf).status == Status::invalid_parameter);
-  CHECK(p2::encode_write(1, 116, data, 0, buf, sizeof buf).status == Status::invalid_parameter);
-  CHECK(p2::encode_factory_reset(1, 0x07, buf, sizeof buf).status == Status::invalid_parameter);
-  auto rng = capstep_test::seeded_rng(2);
-  for (int trial = 0; trial < 500; ++trial) {
-    const std::size_t capacity = rng() % 40;
-    std::uint8_t guarded[64];
-    std::memset(guarded, 0xA5, sizeof guarded);
-    std::uint8_t payload[24];
-    for (auto& b : payload) b = static_cast<std::uint8_t>(rng() % 3 == 0 ? 0xFF : rng());
-    const std::size_t n = 1 + rng() % 24;
-    const Encoded e = p2::encode_write(1, 116, payload, n, guarded, capacity);
-    INFO("capacity " << capacity << " payload " << n);
-    for (std::size_t i = capacity; i < sizeof guarded; ++i) REQUIRE(guarded[i] == 0xA5);
-    if (e.status == Status::ok) {
-      REQUIRE(e.size <= capacity);
-      REQUIRE(p2::decode_exact(guarded, e.size, scratch()).error == p2::DecodeError::none);
-    } else {
-      REQUIRE(e.size == 0);
-    }
-  }
-}
-
 TEST_CASE("fast replies: every block found, one missing or corrupt servo costs its own data",
           "[dxl][fast][property]") {
   rc::prop("blocks", [] {
@@ -403,57 +463,4 @@ TEST_CASE("fast replies: every block found, one missing or corrupt servo costs i
   });
 }
 
-TEMPLATE_TEST_CASE("unit conversions", "[dxl][units]", float, double) {
-  using U = Units<TestType>;
-  const TestType tol = std::is_same<TestType, float>::value ? TestType(1e-5) : TestType(1e-12);
-  CHECK(U::ticks_to_rad(2048) == TestType(0));
-  CHECK(std::abs(U::ticks_to_rad(3072) - U::pi / 2) < tol);
-  CHECK(std::abs(U::ticks_to_rad(0) + U::pi) < tol);
-  for (std::int32_t t = -8192; t <= 8192; t += 7) {
-    INFO("ticks " << t);
-    REQUIRE(U::rad_to_ticks(U::ticks_to_rad(t)) == t);
-  }
-  CHECK(U::rad_to_ticks(std::numeric_limits<TestType>::quiet_NaN()) == 2048);
-  CHECK(U::rad_to_ticks(std::numeric_limits<TestType>::infinity()) > 0);
-  // 0.229 rpm per unit: 1 rpm = 2 pi / 60 rad/s.
-  CHECK(std::abs(U::velocity_to_rad_s(Model::xm430_w350, 100) -
-                 TestType(100 * 0.229 * 2 * 3.14159265358979 / 60)) < tol * 10);
-  CHECK(U::velocity_to_rad_s(Model::xm430_w350, 0xFFFFFFFFu) < 0);  // signed 32-bit
-  CHECK(U::velocity_units(Model::mx28_p1, 0x400 | 10) == -10);
-  CHECK(U::velocity_units(Model::mx28_p1, 10) == 10);
-  for (std::int32_t u = -1000; u <= 1000; u += 13) {
-    const auto raw = U::rad_s_to_velocity(
-        Model::xm430_w350, U::velocity_to_rad_s(Model::xm430_w350, static_cast<std::uint32_t>(u)));
-    REQUIRE(static_cast<std::int32_t>(raw) == u);
-  }
-  CHECK(std::abs(U::current_to_ampere(0xFFFF) + TestType(0.00269)) < tol);
-  CHECK(std::abs(U::load_to_fraction(Model::mx28_p1, 0x400 | 500) + TestType(0.5)) < tol);
-  CHECK(std::abs(U::load_to_fraction(Model::mx28_p2, 0xFFFF) + TestType(0.001)) < tol);
-  CHECK(control_table(Model::mx28_p1).goal_position.address == 30);
-  CHECK(control_table(Model::xm430_w350).present_position.address == 132);
-}
-
-TEST_CASE("the codec does not allocate", "[dxl][alloc]") {
-  static std::uint8_t out[max_packet_bytes];
-  static Packet packet;
-  const std::uint8_t ids[20] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20};
-  std::uint8_t data[80];
-  for (int i = 0; i < 80; ++i) data[i] = static_cast<std::uint8_t>(i % 3 == 0 ? 0xFF : 0xFD);
-  const std::uint16_t lengths[20] = {4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4};
-  fast::BlockState states[20];
-  std::size_t total = 0;
-  const auto n = capstep_test::count_allocations([&] {
-    Encoded e = p2::encode_sync_write(116, 4, ids, data, 20, out, sizeof out);
-    total += p2::decode(out, e.size, packet).size;
-    e = p2::encode_sync_read(132, 4, ids, 20, out, sizeof out);
-    total += p2::decode(out, e.size, packet).size;
-    e = p1::encode_sync_write(30, 2, ids, data, 20, out, sizeof out);
-    total += p1::decode(out, e.size, false, packet).size;
-    fast::ReplyBuilder b(out, sizeof out, 20, 80);
-    for (int i = 0; i < 20; ++i) b.add_block(0, ids[i], data + 4 * i, 4);
-    fast::scan(out, b.result().size, ids, lengths, 20, states,
-               [&](std::size_t, std::uint8_t, const std::uint8_t*) { ++total; });
-  });
-  CHECK(n == 0);
-  CHECK(total > 0);
-}
+#endif  // CAPSTEP_HAVE_RAPIDCHECK

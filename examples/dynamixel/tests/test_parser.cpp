@@ -1,11 +1,11 @@
 // Incremental parser: split streams, garbage, impossible lengths, corruption, random bytes.
 #include <catch2/catch.hpp>
-#include <rapidcheck/catch.h>
 
 #include <cstdint>
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "generators.hpp"
 #include "dxl/packet_codec.hpp"
 #include "dxl/parser.hpp"
 #include "dxl/protocol1.hpp"
@@ -208,18 +208,6 @@ TEST_CASE("parser: random corruption never yields a packet that fails its CRC", 
   }
 }
 
-TEST_CASE("parser: pure random bytes never crash it or yield an unverified packet",
-          "[dxl][parser][property]") {
-  rc::prop("random streams", [](const std::vector<std::uint8_t>& noise, bool v1) {
-    const Protocol protocol = v1 ? Protocol::v1 : Protocol::v2;
-    auto rng = capstep_test::seeded_rng(noise.size());
-    for (const Bytes& got : parse_all<max_packet_bytes>(noise, protocol, rng)) {
-      RC_ASSERT(checks_out(got, protocol));
-      RC_ASSERT(capstep_dxl_test::contains(noise, got.data(), got.size()));
-    }
-  });
-}
-
 TEST_CASE("parser: a stream larger than its buffer goes through in one push loop", "[dxl][parser]") {
   auto rng = capstep_test::seeded_rng(15);
   Bytes stream;
@@ -259,3 +247,20 @@ TEST_CASE("parser does not allocate", "[dxl][parser][alloc]") {
   CHECK(n == 0);
   CHECK(count == 20);
 }
+
+#ifdef CAPSTEP_HAVE_RAPIDCHECK
+// Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
+
+TEST_CASE("parser: pure random bytes never crash it or yield an unverified packet",
+          "[dxl][parser][property]") {
+  rc::prop("random streams", [](const std::vector<std::uint8_t>& noise, bool v1) {
+    const Protocol protocol = v1 ? Protocol::v1 : Protocol::v2;
+    auto rng = capstep_test::seeded_rng(noise.size());
+    for (const Bytes& got : parse_all<max_packet_bytes>(noise, protocol, rng)) {
+      RC_ASSERT(checks_out(got, protocol));
+      RC_ASSERT(capstep_dxl_test::contains(noise, got.data(), got.size()));
+    }
+  });
+}
+
+#endif  // CAPSTEP_HAVE_RAPIDCHECK
