@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "axis_legs.hpp"
 #include "bench_support.hpp"
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/darwin_op.hpp"
@@ -89,24 +90,12 @@ void BM_walker_update_feedforward(benchmark::State& state) {
 BENCHMARK(BM_walker_update_feedforward<float>);
 BENCHMARK(BM_walker_update_feedforward<double>);
 
-/// The DARwIn-OP-class description with its legs' axis lines, the left hip roll axis 3 mm
+/// The DARwIn-OP-class body from its legs' axis lines (axis_legs.hpp), the left hip roll axis 3 mm
 /// outward: the body is modelled from the axes and the walker solves the legs numerically.
 template <typename S>
 gait::BodyModel<S> numeric_leg_body() {
-  robot::RobotDescription<S> d = gait::darwin_op_description<S>();
-  d.has_leg_axes = true;
-  using V = Eigen::Matrix<S, 3, 1>;
-  for (int side = 0; side < 2; ++side) {
-    const leg::Side sd = side == 0 ? leg::Side::left : leg::Side::right;
-    const V hip = d.leg.hip_for(sd), knee = hip - d.leg.thigh_length * V::UnitZ(),
-            ankle = knee - d.leg.shin_length * V::UnitZ();
-    const V point[6] = {hip, hip, hip, knee, ankle, ankle};
-    const V axis[6] = {V::UnitZ(), V::UnitX(), V::UnitY(), V::UnitY(), V::UnitY(), V::UnitX()};
-    for (int k = 0; k < 6; ++k) d.leg_axes[side].joint[k] = {point[k], axis[k]};
-    d.sole_in_torso[side] = ankle + d.leg.sole_for(sd);
-  }
-  d.leg_axes[0].joint[leg::hip_roll].anchor.y() += S(0.003);
-  return gait::make_body_model(d);
+  const double at_the_crossings[6] = {};  // each anchor where its leg's axes meet
+  return gait::make_body_model(capstep_test::darwin_with_axis_legs<S>(at_the_crossings));
 }
 
 /// BM_walker_update on legs the closed form does not fit (numeric IK, one solve per leg).
