@@ -1,7 +1,9 @@
 // The walker's per-cycle update (capture-step controller + motion generator + both legs' IK + CoM
-// measurement from FK) and the motion generator alone, float and double. The robot is kinematic:
-// measured angles are the previous targets, the IMU reads small varied tilts.
+// measurement from FK), the motion generator and the joint readings alone, float and double. The
+// robot is kinematic: measured angles are the previous targets, the IMU reads small varied tilts.
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 
 #include <benchmark/benchmark.h>
 
@@ -9,6 +11,7 @@
 #include "bench_support.hpp"
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/darwin_op.hpp"
+#include "capstep/gait/joint_readings.hpp"
 #include "capstep/gait/walker.hpp"
 
 namespace {
@@ -117,6 +120,32 @@ void BM_walker_update_numeric_legs(benchmark::State& state) {
 }
 BENCHMARK(BM_walker_update_numeric_legs<float>);
 BENCHMARK(BM_walker_update_numeric_legs<double>);
+
+/// The walker's first stage alone (JointReadings::update): fresh readings, now and then one
+/// servo missing for a cycle (its last reading held).
+template <typename S>
+void BM_joint_readings_update(benchmark::State& state) {
+  struct Reading {
+    gait::JointVector<S> position;
+    std::uint32_t valid;
+  };
+  capstep_bench::InputRing<Reading> inputs;
+  for (std::size_t i = 0; i < 64; ++i) {
+    inputs.items[i].position = gait::JointVector<S>::LinSpaced(S(-0.5), S(0.5)) * (S(1) + S(0.01) * S(i));
+    inputs.items[i].valid =
+        i % 8 == 0 ? gait::all_joints_valid & ~(std::uint32_t(1) << (i % 12)) : gait::all_joints_valid;
+  }
+  gait::JointReadings<S> readings;
+  capstep_bench::AllocationMeter meter;
+  for (auto _ : state) {
+    const Reading& in = inputs();
+    const gait::JointReadingsUpdate out = readings.update(in.position, in.valid, S(0.01), S(0.05));
+    benchmark::DoNotOptimize(out);
+  }
+  meter.report(state);
+}
+BENCHMARK(BM_joint_readings_update<float>);
+BENCHMARK(BM_joint_readings_update<double>);
 
 template <typename S>
 void BM_motion_generate(benchmark::State& state) {

@@ -1,10 +1,12 @@
-// The walker's stages alone: the CoM estimate (com_estimator.hpp), the leg IK stage
-// (leg_solver.hpp) and the stride feedbacks (stride_feedback.hpp). Seeded random cases; a
-// failing case prints its input.
+// The walker's stages alone: the CoM estimate (com_estimator.hpp), the joint readings
+// (joint_readings.hpp), the leg IK stage (leg_solver.hpp) and the stride feedbacks
+// (stride_feedback.hpp). Seeded random cases; a failing case prints its input.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <random>
 
@@ -154,6 +156,31 @@ TEMPLATE_TEST_CASE(
   CHECK(r.update(q, all_joints_valid & ~1u, dt, nan).faulted == 1u);
   JointReadings<S> aging(initial);
   for (int k = 0; k < 100; ++k) CHECK(aging.update(q, 0u, k % 2 == 0 ? S(0) : nan, bound).faulted == 0u);
+}
+
+TEMPLATE_TEST_CASE("JointReadings: update allocates nothing, fresh, held or faulted", "[gait][stages][alloc]",
+                   float, double) {
+  using S = TestType;
+  JointReadings<S> r(JointVector<S>::Zero());
+  const JointVector<S> q = JointVector<S>::LinSpaced(S(-1), S(1));
+  JointVector<S> garbled = q;
+  garbled[3] = std::numeric_limits<S>::quiet_NaN();
+  // Joint 3 reads NaN two cycles in three (held, never beyond the bound); joint 5 never answers
+  // (faulted from the sixth cycle).
+  std::uint32_t stale = 0, faulted = 0;
+  const std::size_t allocations = capstep_test::count_allocations([&] {
+    for (int k = 0; k < 30; ++k) {
+      const JointReadingsUpdate u =
+          r.update(k % 3 == 2 ? q : garbled, all_joints_valid & ~(1u << 5), S(0.01), S(0.05));
+      stale |= u.stale;
+      faulted |= u.faulted;
+    }
+  });
+  CHECK(allocations == 0);
+  // The block took every path of update: fresh, held and faulted readings.
+  CHECK(stale == ((1u << 3) | (1u << 5)));
+  CHECK(faulted == (1u << 5));
+  CHECK(r.readings()[3] == q[3]);
 }
 
 TEST_CASE("LegSolver: the closed form and the numeric IK both put the soles at reachable poses",
