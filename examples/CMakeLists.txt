@@ -10,9 +10,25 @@ if(CAPSTEP_BUILD_TESTS)
   # The kinematics example checks itself (exit code): the README snippet cannot rot unnoticed.
   add_test(NAME example_03_leg_ik COMMAND capstep_03_leg_ik)
 endif()
+# The tools' command lines (cli_style.hpp) are CLI11's (Debian libcli11-dev, header-only); a
+# dependency of the examples only, never of include/.
+find_package(CLI11 CONFIG QUIET)
+if(NOT TARGET CLI11::CLI11)
+  message(STATUS "capstep: CLI11 not found (libcli11-dev), the example tools capstep_lipm_walk, capstep_sim, "
+                 "capstep_dxl, capstep_dxl_bus_sim, capstep_dxl_walk and their tests are skipped")
+endif()
+# A command-line case of a tool (tests/tools/cli_case.sh): the exit code and a regex on stdout or
+# stderr, label `cli`.
+function(capstep_cli_test name exit_code stream regex)
+  add_test(NAME ${name} COMMAND sh ${PROJECT_SOURCE_DIR}/tests/tools/cli_case.sh ${exit_code} ${stream}
+                                ${regex} ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS cli)
+endfunction()
+if(TARGET CLI11::CLI11)
 capstep_add_example(capstep_lipm_walk 02_lipm_walk/main.cpp)
-target_link_libraries(capstep_lipm_walk PRIVATE capstep_pendulum_sim)
-if(CAPSTEP_BUILD_TESTS)
+target_link_libraries(capstep_lipm_walk PRIVATE capstep_pendulum_sim CLI11::CLI11)
+endif()
+if(CAPSTEP_BUILD_TESTS AND TARGET capstep_lipm_walk)
   # The example's command line and JSON (README "capstep_lipm_walk").
   add_test(NAME example_lipm_walk_push_recovered
            COMMAND capstep_lipm_walk --vx 0.2 --vy -0.03 --push 3:0.3:0.1)
@@ -22,8 +38,20 @@ if(CAPSTEP_BUILD_TESTS)
            COMMAND capstep_lipm_walk --push 3:0.3:0.1 --balance off)
   set_tests_properties(example_lipm_walk_balance_off_falls PROPERTIES
     PASS_REGULAR_EXPRESSION "^\\{\"fell\":true,.*\"recovered\":false,\"steps_to_recover\":null\\}")
-  add_test(NAME example_lipm_walk_bad_arguments COMMAND capstep_lipm_walk --rate x)
-  set_tests_properties(example_lipm_walk_bad_arguments PROPERTIES WILL_FAIL TRUE)
+  capstep_cli_test(example_lipm_walk_bad_arguments 2 stderr "^capstep_lipm_walk: --rate: 'x' is not a number"
+                   $<TARGET_FILE:capstep_lipm_walk> --rate x)
+  capstep_cli_test(example_lipm_walk_help 0 stdout "^usage: capstep_lipm_walk"
+                   $<TARGET_FILE:capstep_lipm_walk> --help)
+  capstep_cli_test(example_lipm_walk_nan 2 stderr "^capstep_lipm_walk: --vx: 'nan' is not a finite number"
+                   $<TARGET_FILE:capstep_lipm_walk> --vx nan)
+  capstep_cli_test(example_lipm_walk_negative_duration 2 stderr
+                   "^capstep_lipm_walk: --duration: '-1' is not a positive finite number"
+                   $<TARGET_FILE:capstep_lipm_walk> --duration -1)
+  capstep_cli_test(example_lipm_walk_unknown_option 2 stderr
+                   "^capstep_lipm_walk: The following argument was not expected: --bogus"
+                   $<TARGET_FILE:capstep_lipm_walk> --bogus)
+  capstep_cli_test(example_lipm_walk_push_count 2 stderr "^capstep_lipm_walk: --push takes T:DVX:DVY"
+                   $<TARGET_FILE:capstep_lipm_walk> --push 1:0.1)
 endif()
 add_subdirectory(dynamixel)
 add_subdirectory(sim)

@@ -25,6 +25,9 @@ CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST clang-14 libclang-rt-14-dev time"
 CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST clang-format-14"
 # The MuJoCo simulation (examples/sim, tests labelled `sim`).
 CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST libmujoco-dev"
+# The example tools' command lines (CLI11), JSON output and scenario files (nlohmann/json) and the
+# animation (giflib); examples only, include/ needs none of them.
+CAPSTEP_DEPS_TEST="$CAPSTEP_DEPS_TEST libcli11-dev nlohmann-json3-dev libgif-dev"
 # ARM (bench/arm/cortex-m7 and bench/arm/aarch64-tests): cross compilers, QEMU, and the arm64
 # builds of the test dependencies through Debian multiarch (`dpkg --add-architecture arm64`).
 CAPSTEP_DEPS_CORTEX_M="gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm"

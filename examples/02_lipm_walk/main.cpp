@@ -18,6 +18,7 @@
 
 #include <capstep/sim/lipm_walk.hpp>
 
+#include "../cli_style.hpp"
 #include "../plot_layout.hpp"
 
 namespace {
@@ -26,19 +27,14 @@ using capstep::sim::CycleLog;
 using capstep::sim::WalkConfig;
 using capstep::sim::WalkResult;
 
-void usage() {
-  std::cerr << "usage: capstep_lipm_walk [--vx M_S] [--vy M_S] [--duration S] [--rate HZ]\n"
-               "                         [--balance on|off] [--push T:DVX:DVY]... [--noise SIGMA_M]\n"
-               "                         [--seed N] [--csv FILE] [--plot FILE] [--observer-bw RAD_S]\n"
-               "                         [--min-step-time S]\n"
-               "       capstep_lipm_walk --sweep [--rate HZ] [--observer-bw RAD_S] [--min-step-time S]\n";
-}
-
-bool parse_double(const char* text, double& out) {
-  char* end = nullptr;
-  out = std::strtod(text, &end);
-  return end != text && *end == '\0' && std::isfinite(out);
-}
+const char kDescription[] =
+    "usage: capstep_lipm_walk [--vx M_S] [--vy M_S] [--duration S] [--rate HZ]\n"
+    "                         [--balance on|off] [--push T:DVX:DVY]... [--noise SIGMA_M]\n"
+    "                         [--seed N] [--csv FILE] [--plot FILE] [--observer-bw RAD_S]\n"
+    "                         [--min-step-time S]\n"
+    "       capstep_lipm_walk --sweep [--rate HZ] [--observer-bw RAD_S] [--min-step-time S]\n"
+    "The capture-step controller walking the two-pendulum plant in closed loop; one JSON object on\n"
+    "stdout (README, \"capstep_lipm_walk\").";
 
 std::string json_number(double x) {
   char buf[64];
@@ -129,77 +125,39 @@ int sweep(const WalkConfig<double>& base) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cx = capstep_examples;
   WalkConfig<double> cfg;
   bool do_sweep = false;
   std::string csv_path, plot_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&](double& out) {
-      if (i + 1 >= argc || !parse_double(argv[++i], out)) {
-        std::cerr << "capstep_lipm_walk: " << arg << " needs a number\n";
-        std::exit(2);
-      }
-    };
-    double v = 0;
-    if (arg == "--vx") {
-      value(v);
-      cfg.command.vx = v;
-    } else if (arg == "--vy") {
-      value(v);
-      cfg.command.vy = v;
-    } else if (arg == "--duration") {
-      value(v);
-      cfg.duration = v;
-    } else if (arg == "--rate") {
-      value(v);
-      cfg.rate = v;
-    } else if (arg == "--noise") {
-      value(v);
-      cfg.noise = v;
-    } else if (arg == "--observer-bw") {
-      value(v);
-      cfg.observer_bandwidth = v;
-    } else if (arg == "--min-step-time") {
-      value(v);
-      cfg.limits.min_step_time = v;
-    } else if (arg == "--seed") {
-      value(v);
-      cfg.seed = static_cast<std::uint64_t>(v);
-    } else if (arg == "--balance" && i + 1 < argc) {
-      const std::string b = argv[++i];
-      if (b != "on" && b != "off") {
-        usage();
-        return 2;
-      }
-      cfg.balance = b == "on";
-    } else if (arg == "--push" && i + 1 < argc) {
-      double t = 0, dvx = 0, dvy = 0;
-      char extra = 0;
-      if (std::sscanf(argv[++i], "%lf:%lf:%lf%c", &t, &dvx, &dvy, &extra) != 3 ||
-          !cfg.add_push(t, dvx, dvy)) {
-        std::cerr << "capstep_lipm_walk: --push T:DVX:DVY (at most " << capstep::sim::max_pushes << ")\n";
-        return 2;
-      }
-    } else if (arg == "--csv" && i + 1 < argc) {
-      csv_path = argv[++i];
-    } else if (arg == "--plot" && i + 1 < argc) {
-      plot_path = argv[++i];
-    } else if (arg == "--sweep") {
-      do_sweep = true;
-    } else if (arg == "--help" || arg == "-h") {
-      usage();
-      return 0;
-    } else {
-      usage();
-      return 2;
+  std::vector<std::string> pushes;
+  CLI::App app(kDescription, "capstep_lipm_walk");
+  cx::apply_style(app);
+  app.add_option("--vx", cfg.command.vx, "forward command [m/s]")->check(cx::finite());
+  app.add_option("--vy", cfg.command.vy, "lateral command [m/s]")->check(cx::finite());
+  app.add_option("--duration", cfg.duration, "simulated time [s]")->check(cx::positive());
+  app.add_option("--rate", cfg.rate, "controller rate [Hz]")->check(cx::finite_in(1, 10000));
+  cx::add_on_off(app, "--balance", cfg.balance, "the capture-step balance feedback");
+  cx::add_repeatable(app, "--push", pushes, "T:DVX:DVY",
+                     "a velocity change [m/s] of the CoM at T [s], at most 16");
+  app.add_option("--noise", cfg.noise, "sigma of the measured CoM position noise [m]")
+      ->check(cx::finite_in(0, HUGE_VAL));
+  app.add_option("--seed", cfg.seed, "the noise's seed");
+  app.add_option("--csv", csv_path, "the run's log as CSV");
+  app.add_option("--plot", plot_path, "a PNG plot of the run (gnuplot)");
+  app.add_option("--observer-bw", cfg.observer_bandwidth, "the state observer's bandwidth [rad/s]")
+      ->check(cx::finite());
+  app.add_option("--min-step-time", cfg.limits.min_step_time, "the shortest step [s]")
+      ->check(cx::finite_in(0, 1));
+  app.add_flag("--sweep", do_sweep, "the largest recoverable push in 8 directions, balance on and off");
+  app.callback([&] {
+    for (const std::string& p : pushes) {
+      double v[3] = {};
+      if (!cx::finite_fields(p, ':', 3, v) || !cfg.add_push(v[0], v[1], v[2]))
+        throw CLI::ValidationError("--push takes T:DVX:DVY (finite numbers; at most " +
+                                   std::to_string(capstep::sim::max_pushes) + "), got '" + p + "'");
     }
-  }
-  if (!(cfg.rate >= 1 && cfg.rate <= 10000) || !(cfg.duration > 0) || !(cfg.noise >= 0) ||
-      !(cfg.limits.min_step_time >= 0 && cfg.limits.min_step_time <= 1)) {
-    std::cerr << "capstep_lipm_walk: need 1 <= rate <= 10000, duration > 0, noise >= 0, "
-                 "0 <= min-step-time <= 1\n";
-    return 2;
-  }
+  });
+  if (const int code = cx::parse(app, argc, argv); code >= 0) return code;
   if (do_sweep) return sweep(cfg);
 
   if (!plot_path.empty() && csv_path.empty()) csv_path = plot_path + ".csv";

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "../cli_style.hpp"
 #include "joint_sources.hpp"
 #include "outputs.hpp"
 #include "robot.hpp"
@@ -51,7 +52,7 @@ struct Options {
   std::vector<std::pair<std::string, double>> settings;  ///< --set NAME=VALUE (walker parameters)
 };
 
-const char kUsage[] =
+const char kDescription[] =
     "usage: capstep_sim [--model FILE.xml] [--leg-joints 12 names] [--vx M_S] [--vy M_S]\n"
     "                   [--vyaw RAD_S] [--schedule T:VX:VY:VYAW,...] [--duration S] [--rate HZ]\n"
     "                   [--balance on|off] [--push T:FX:FY:DUR]... [--noise on|off] [--seed N]\n"
@@ -60,32 +61,11 @@ const char kUsage[] =
     "       capstep_sim --push-sweep [--json]\n"
     "       capstep_sim --walk-table [--seeds N] [--model FILE.xml --leg-joints ...]\n"
     "       capstep_sim --help\n"
-    "\n"
-    "  --leg-joints N1 ... N12   the MJCF's leg joints, space- or comma-separated: hip yaw, hip roll,\n"
-    "                            hip pitch, knee, ankle pitch, ankle roll, left leg first\n"
-    "  --vx/--vy/--vyaw          the walking command [m/s, m/s, rad/s] of the whole run\n"
-    "  --schedule T:VX:VY:VYAW,...  the command from time T [s] on, T strictly increasing;\n"
-    "                            zero before the first T (e.g. 0:0:0:0,2:0.1:0:0,8:0:0:0)\n"
-    "  --duration S              simulated time, default 20 s\n"
-    "  --push T:FX:FY:DUR        a force [N] on the torso at T [s] for DUR [s]\n"
-    "  --json                    metrics (and per-segment mean velocities) as JSON on stdout\n"
-    "  --set NAME=VALUE          a walker parameter (examples/sim/walker_source.hpp)\n"
-    "  --walk-table              the walk table: 30 s per command, no fall and each commanded\n"
-    "                            component within 15%; --seeds N adds 60 s noisy runs, seeds 1..N\n"
-    "docs/simulation.md describes every option.\n";
+    "Drives a MuJoCo humanoid with a joint-target source and reports what happened;\n"
+    "docs/simulation.md describes every option.";
 
-/// Bad command line: the message and the usage on stderr, exit code 2.
-[[noreturn]] void usage(const std::string& message) {
-  std::fprintf(stderr, "capstep_sim: %s\n%s", message.c_str(), kUsage);
-  std::exit(2);
-}
-
-/// A whole string as a number; false if it is not one (or has trailing characters).
-bool to_number(const std::string& text, double& value) {
-  char* end = nullptr;
-  value = std::strtod(text.c_str(), &end);
-  return !text.empty() && end != text.c_str() && *end == '\0';
-}
+/// A bad value found after parsing: CLI11's error, so it is reported like the parser's own.
+[[noreturn]] void reject(const std::string& message) { throw CLI::ValidationError(message); }
 
 std::string format_number(double v) {
   char text[32];
@@ -93,31 +73,25 @@ std::string format_number(double v) {
   return text;
 }
 
-std::vector<std::string> split(const std::string& text, char separator) {
-  std::vector<std::string> out;
-  std::size_t from = 0;
-  for (std::size_t at; (at = text.find(separator, from)) != std::string::npos; from = at + 1)
-    out.push_back(text.substr(from, at - from));
-  out.push_back(text.substr(from));
-  return out;
-}
+/// One field of a colon-separated value as a number.
+bool field_number(const std::string& text, double& value) { return CLI::detail::lexical_cast(text, value); }
 
 /// --schedule T:VX:VY:VYAW,...: finite numbers, T >= 0 strictly increasing.
 std::vector<ScheduleEntry> parse_schedule(const std::string& text) {
   std::vector<ScheduleEntry> out;
-  const std::vector<std::string> entries = split(text, ',');
+  const std::vector<std::string> entries = capstep_examples::split_fields(text, ',');
   for (std::size_t k = 0; k < entries.size(); ++k) {
     const std::string& entry = entries[k];
     auto fail = [&](const std::string& why) {
-      usage("--schedule entry " + std::to_string(k + 1) + " '" + entry + "': " + why);
+      reject("--schedule entry " + std::to_string(k + 1) + " '" + entry + "': " + why);
     };
-    const std::vector<std::string> fields = split(entry, ':');
+    const std::vector<std::string> fields = capstep_examples::split_fields(entry, ':');
     if (fields.size() != 4)
       fail("takes T:VX:VY:VYAW (s, m/s, m/s, rad/s), got " + std::to_string(fields.size()) + " fields");
     const char* names[4] = {"T", "VX", "VY", "VYAW"};
     double v[4];
     for (int f = 0; f < 4; ++f) {
-      if (!to_number(fields[f], v[f])) fail(std::string(names[f]) + " is not a number");
+      if (!field_number(fields[f], v[f])) fail(std::string(names[f]) + " is not a number");
       if (!std::isfinite(v[f])) fail(std::string(names[f]) + " is not finite");
     }
     if (v[0] < 0) fail("T is negative");
@@ -128,108 +102,85 @@ std::vector<ScheduleEntry> parse_schedule(const std::string& text) {
   return out;
 }
 
-double parse_number(const char* text, const char* option) {
+/// --push T:FX:FY:DUR: finite numbers, DUR > 0.
+Push parse_push(const std::string& text) {
+  double v[4] = {};
+  if (!capstep_examples::finite_fields(text, ':', 4, v) || !(v[3] > 0))
+    reject("--push takes T:FX:FY:DUR (s, N, N, s; finite, DUR > 0), got '" + text + "'");
+  return Push{v[0], v[1], v[2], v[3]};
+}
+
+/// --set NAME=VALUE.
+std::pair<std::string, double> parse_setting(const std::string& text) {
+  const std::size_t eq = text.find('=');
   double v = 0;
-  if (!to_number(text, v) || !std::isfinite(v)) usage(std::string("bad number for ") + option);
-  return v;
+  if (eq == std::string::npos || !field_number(text.substr(eq + 1), v) || !std::isfinite(v))
+    reject("--set takes NAME=VALUE with a finite VALUE, got '" + text + "'");
+  return {text.substr(0, eq), v};
 }
 
-bool parse_on_off(const char* text, const char* option) {
-  if (std::strcmp(text, "on") == 0) return true;
-  if (std::strcmp(text, "off") == 0) return false;
-  usage(std::string(option) + " takes on or off");
-}
-
-Options parse(int argc, char** argv) {
-  Options o;
+/// The command line into `o`; -1 to go on, else the exit code (capstep_examples::parse).
+int parse(int argc, char** argv, Options& o) {
+  namespace cx = capstep_examples;
   o.config.duration = 20;
-  bool single_command = false;  // --vx, --vy or --vyaw given
-  auto value = [&](int& i) -> const char* {
-    if (i + 1 >= argc) usage(std::string(argv[i]) + " needs a value");
-    return argv[++i];
-  };
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--model") {
-      o.model = value(i);
-    } else if (a == "--leg-joints") {
-      // Names up to the next option, each argument possibly a comma-separated list.
-      std::vector<std::string> names;
-      for (; i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0; ++i)
-        for (const std::string& name : split(argv[i + 1], ','))
-          if (!name.empty()) names.push_back(name);
-      if (names.size() != static_cast<std::size_t>(kLegJoints))
-        usage("--leg-joints takes " + std::to_string(kLegJoints) +
-              " joint names (space- or comma-separated), got " + std::to_string(names.size()));
-      std::copy(names.begin(), names.end(), o.leg_joints.begin());
-    } else if (a == "--vx" || a == "--vy" || a == "--vyaw") {
-      double& v = a == "--vx"   ? o.config.command.vx
-                  : a == "--vy" ? o.config.command.vy
-                                : o.config.command.vyaw;
-      v = parse_number(value(i), a.c_str());
-      single_command = true;
-    } else if (a == "--schedule") {
-      o.config.schedule = parse_schedule(value(i));
-    } else if (a == "--duration") {
-      o.config.duration = parse_number(value(i), "--duration");
-      if (!(o.config.duration > 0)) usage("--duration must be positive");
-    } else if (a == "--rate") {
-      o.config.rate = parse_number(value(i), "--rate");
-      if (!(o.config.rate >= 10 && o.config.rate <= 1000)) usage("--rate must be in [10, 1000] Hz");
-    } else if (a == "--balance") {
-      o.balance = parse_on_off(value(i), "--balance");
-    } else if (a == "--noise") {
-      o.config.noise = parse_on_off(value(i), "--noise");
-    } else if (a == "--seed") {
-      o.config.seed = static_cast<std::uint64_t>(parse_number(value(i), "--seed"));
-    } else if (a == "--push") {
-      Push p;
-      const char* text = value(i);
-      if (std::sscanf(text, "%lf:%lf:%lf:%lf", &p.time, &p.fx, &p.fy, &p.duration) != 4 || !(p.duration > 0))
-        usage("--push takes T:FX:FY:DUR (s, N, N, s)");
-      o.config.pushes.push_back(p);
-    } else if (a == "--json") {
-      o.json = true;
-    } else if (a == "--csv") {
-      o.csv = value(i);
-    } else if (a == "--plot") {
-      o.plot = value(i);
-    } else if (a == "--gif") {
-      o.gif = value(i);
-    } else if (a == "--source") {
-      o.source = value(i);
-      if (o.source != "standing" && o.source != "open_loop" && o.source != "walker")
-        usage("--source is walker, standing or open_loop");
-    } else if (a == "--servo-correction") {
-      o.servo_correction = parse_on_off(value(i), "--servo-correction");
-    } else if (a == "--set") {
-      const std::string text = value(i);
-      const std::size_t eq = text.find('=');
-      if (eq == std::string::npos) usage("--set takes NAME=VALUE");
-      o.settings.emplace_back(text.substr(0, eq), parse_number(text.c_str() + eq + 1, "--set"));
-    } else if (a == "--push-sweep") {
-      o.push_sweep = true;
-    } else if (a == "--walk-table") {
-      o.walk_table = true;
-    } else if (a == "--seeds") {
-      const double n = parse_number(value(i), "--seeds");
-      if (!(n >= 0 && n <= 100 && n == std::floor(n))) usage("--seeds must be a whole number in [0, 100]");
-      o.table_seeds = static_cast<int>(n);
-    } else if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    } else {
-      usage((a.rfind("-", 0) == 0 ? "unknown option " : "unexpected argument ") + a +
-            " (--help lists the options)");
+  CLI::App app(kDescription, "capstep_sim");
+  cx::apply_style(app);
+  std::vector<std::string> leg_joints, pushes, settings;
+  std::string schedule;
+  app.add_option("--model", o.model, "the MJCF model");
+  app.add_option("--leg-joints", leg_joints,
+                 "the MJCF's 12 leg joints, space- or comma-separated: hip yaw, hip roll, hip pitch, knee, "
+                 "ankle pitch, ankle roll, left leg first")
+      ->delimiter(',')
+      ->type_name("N1 ... N12")
+      ->default_str("");
+  auto* vx = app.add_option("--vx", o.config.command.vx, "forward command of the whole run [m/s]")
+                 ->check(cx::finite());
+  auto* vy = app.add_option("--vy", o.config.command.vy, "lateral command [m/s]")->check(cx::finite());
+  auto* vyaw =
+      app.add_option("--vyaw", o.config.command.vyaw, "turning command [rad/s]")->check(cx::finite());
+  auto* sched = app.add_option("--schedule", schedule,
+                               "the command from time T [s] on, T strictly increasing; zero before the "
+                               "first T (e.g. 0:0:0:0,2:0.1:0:0,8:0:0:0)")
+                    ->type_name("T:VX:VY:VYAW,...");
+  app.add_option("--duration", o.config.duration, "simulated time [s]")->check(cx::positive());
+  app.add_option("--rate", o.config.rate, "control rate [Hz]")->check(cx::finite_in(10, 1000));
+  cx::add_on_off(app, "--balance", o.balance, "the walker's balance feedback");
+  cx::add_on_off(app, "--noise", o.config.noise, "sensor noise");
+  app.add_option("--seed", o.config.seed, "the noise's seed");
+  cx::add_repeatable(app, "--push", pushes, "T:FX:FY:DUR", "a force [N] on the torso at T [s] for DUR [s]");
+  app.add_flag("--json", o.json, "metrics (and per-segment mean velocities) as JSON on stdout");
+  app.add_option("--csv", o.csv, "the recorded run as CSV");
+  app.add_option("--plot", o.plot, "a PNG plot of the run (gnuplot)");
+  app.add_option("--gif", o.gif, "an animated GIF of the run");
+  app.add_option("--source", o.source, "the joint-target source")
+      ->check(CLI::IsMember({"walker", "standing", "open_loop"}));
+  cx::add_on_off(app, "--servo-correction", o.servo_correction, "the servo-lag correction of thesis 5.3.2");
+  cx::add_repeatable(app, "--set", settings, "NAME=VALUE",
+                     "a walker parameter (examples/sim/walker_source.hpp)");
+  app.add_flag("--push-sweep", o.push_sweep, "the largest recoverable impulse in 8 directions");
+  app.add_flag("--walk-table", o.walk_table,
+               "the walk table: 30 s per command, no fall and each commanded component within 15%");
+  app.add_option("--seeds", o.table_seeds, "--walk-table: noisy 60 s runs per command, seeds 1..N")
+      ->check(CLI::Range(0, 100));
+  app.callback([&] {
+    if (*sched && (*vx || *vy || *vyaw))
+      reject("--schedule replaces --vx/--vy/--vyaw (give the command as a schedule entry 0:VX:VY:VYAW)");
+    if (app.count("--leg-joints") > 0) {
+      if (leg_joints.size() != static_cast<std::size_t>(kLegJoints))
+        reject("--leg-joints takes " + std::to_string(kLegJoints) +
+               " joint names (space- or comma-separated), got " + std::to_string(leg_joints.size()));
+      std::copy(leg_joints.begin(), leg_joints.end(), o.leg_joints.begin());
     }
-  }
-  if (single_command && !o.config.schedule.empty())
-    usage("--schedule replaces --vx/--vy/--vyaw (give the command as a schedule entry 0:VX:VY:VYAW)");
-  if (!o.config.schedule.empty() && !(o.config.schedule.back().start < o.config.duration))
-    usage("--schedule entry " + std::to_string(o.config.schedule.size()) + " starts at " +
-          format_number(o.config.schedule.back().start) + " s, not before the end of the run (--duration " +
-          format_number(o.config.duration) + " s)");
-  return o;
+    if (!schedule.empty()) o.config.schedule = parse_schedule(schedule);
+    for (const std::string& p : pushes) o.config.pushes.push_back(parse_push(p));
+    for (const std::string& s : settings) o.settings.push_back(parse_setting(s));
+    if (!o.config.schedule.empty() && !(o.config.schedule.back().start < o.config.duration))
+      reject("--schedule entry " + std::to_string(o.config.schedule.size()) + " starts at " +
+             format_number(o.config.schedule.back().start) +
+             " s, not before the end of the run (--duration " + format_number(o.config.duration) + " s)");
+  });
+  return cx::parse(app, argc, argv);
 }
 
 std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& robot) {
@@ -242,7 +193,10 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
   if (o.source == "walker") {
     capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.config.rate);
     for (const auto& [name, v] : o.settings)
-      if (!set_walker_param(params, name, v)) usage("--set: unknown walker parameter " + name);
+      if (!set_walker_param(params, name, v)) {
+        std::fprintf(stderr, "capstep_sim: --set: unknown walker parameter %s\n", name.c_str());
+        std::exit(capstep_examples::kBadCommandLine);
+      }
     return std::make_unique<WalkerSource>(robot, params);
   }
   return std::make_unique<OpenLoopGait>(layout, OpenLoopGaitParams{});
@@ -318,7 +272,8 @@ int walk_table(const Options& o, Robot& robot) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Options o = parse(argc, argv);
+  Options o;
+  if (const int code = parse(argc, argv, o); code >= 0) return code;
   Robot robot;
   std::string error;
   if (!robot.load(o.model, o.leg_joints, error)) {

@@ -69,7 +69,34 @@ TEST_CASE("capstep_sim: an unknown option exits 2 with a message", "[sim]") {
   const Run r = run_sim("--bogus");
   CAPTURE(r.err);
   CHECK(r.status == 2);
-  CHECK(contains(r.err, "capstep_sim: unknown option --bogus"));
+  CHECK(contains(r.err, "capstep_sim: The following argument was not expected: --bogus"));
+  CHECK(contains(r.err, "capstep_sim --help lists the options"));
+}
+
+TEST_CASE("capstep_sim: NaN, negative durations and bad counts exit 2 with a message", "[sim]") {
+  struct Case {
+    const char* arguments;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"--duration nan", "capstep_sim: --duration: 'nan' is not a positive finite number"},
+      {"--duration -1", "capstep_sim: --duration: '-1' is not a positive finite number"},
+      {"--vx nan", "capstep_sim: --vx: 'nan' is not a finite number"},
+      {"--rate 5", "capstep_sim: --rate: '5' is outside [10, 1000]"},
+      {"--seeds 101", "capstep_sim: --seeds: Value 101 not in range 0 to 100"},
+      {"--seeds -1", "capstep_sim: --seeds: Value -1 not in range 0 to 100"},
+      {"--push 1:2:3", "capstep_sim: --push takes T:FX:FY:DUR"},
+      {"--push 1:2:3:-0.1", "capstep_sim: --push takes T:FX:FY:DUR"},
+      {"--balance maybe", "capstep_sim: --balance: maybe not in {on,off}"},
+      {"--set step_height", "capstep_sim: --set takes NAME=VALUE"},
+  };
+  for (const Case& c : cases) {
+    const Run r = run_sim(std::string(c.arguments) + " --json");
+    CAPTURE(c.arguments, r.err);
+    CHECK(r.status == 2);
+    CHECK(contains(r.err, c.message));
+    CHECK(r.out.empty());
+  }
 }
 
 TEST_CASE("capstep_sim: --schedule entries are checked (numbers, fields, increasing times)", "[sim]") {

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <vector>
 
-#include "../tools/command_line.hpp"
+#include "../tools/packet_commands.hpp"
 #include "alloc_counter.hpp"
 #include "dxl/control_table.hpp"
 #include "dxl/crc.hpp"

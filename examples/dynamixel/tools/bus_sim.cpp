@@ -48,6 +48,7 @@
 #include "dxl/parser.hpp"
 #include "dxl/protocol1.hpp"
 #include "dxl/protocol2.hpp"
+#include "../../cli_style.hpp"
 #include "realtime.hpp"
 #include "servo_rules.hpp"
 
@@ -550,58 +551,48 @@ bool parse_fault(const char* text, Fault& f) {
   return true;
 }
 
-int usage() {
-  std::fprintf(
-      stderr,
-      "usage: capstep_dxl_bus_sim [--servos N] [--first-id ID] [--baud B] [--model xm430|mx28]\n"
-      "       [--protocol 1|2] [--return-delay US] [--tau S] [--seed S] [--fault KIND:ID[:VALUE]]... [--rt]\n"
-      "faults: drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]] (seconds)\n");
-  return 2;
-}
+const char kDescription[] =
+    "usage: capstep_dxl_bus_sim [--servos N] [--first-id ID] [--baud B] [--model xm430|mx28]\n"
+    "       [--protocol 1|2] [--return-delay US] [--tau S] [--seed S] [--fault KIND:ID[:VALUE]]... [--rt]\n"
+    "faults: drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]] (seconds)\n"
+    "A simulated Dynamixel bus on a pseudo-terminal; its path is the first line on stdout.";
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cx = capstep_examples;
   int servos = 20, first_id = 1, protocol = 2, return_delay_us = 500;
   long baud = 1000000;
   double tau = 0.05;
   std::uint64_t seed = 1;
   std::string model = "xm430";
+  std::vector<std::string> fault_texts;
   std::vector<Fault> faults;
   bool realtime = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--rt") {
-      realtime = true;
-      continue;
-    }
-    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    const char* v = nullptr;
-    if (arg == "--help" || arg == "-h") return usage(), 0;
-    if ((v = value()) == nullptr) return usage();
-    if (arg == "--servos")
-      servos = std::atoi(v);
-    else if (arg == "--first-id")
-      first_id = std::atoi(v);
-    else if (arg == "--baud")
-      baud = std::atol(v);
-    else if (arg == "--model")
-      model = v;
-    else if (arg == "--protocol")
-      protocol = std::atoi(v);
-    else if (arg == "--return-delay")
-      return_delay_us = std::atoi(v);
-    else if (arg == "--tau")
-      tau = std::atof(v);
-    else if (arg == "--seed")
-      seed = std::strtoull(v, nullptr, 10);
-    else if (arg == "--fault") {
+  CLI::App app(kDescription, "capstep_dxl_bus_sim");
+  cx::apply_style(app);
+  app.add_option("--servos", servos, "simulated servos")->check(CLI::Range(1, 253));
+  app.add_option("--first-id", first_id, "the first servo's ID")->check(CLI::Range(0, 253));
+  app.add_option("--baud", baud, "baud rate")->check(CLI::Range(1L, 12000000L));
+  app.add_option("--model", model, "servo model (xm430 speaks protocol 2 only)")
+      ->check(CLI::IsMember({"xm430", "mx28"}));
+  app.add_option("--protocol", protocol, "Dynamixel protocol")->check(CLI::IsMember({1, 2}));
+  app.add_option("--return-delay", return_delay_us, "the servos' return delay [us]")
+      ->check(CLI::Range(0, 1000000));
+  app.add_option("--tau", tau, "the servos' first-order time constant [s]")->check(cx::positive());
+  app.add_option("--seed", seed, "the faults' seed");
+  cx::add_repeatable(app, "--fault", fault_texts, "KIND:ID[:VALUE]", "a fault (faults: above)");
+  app.add_flag("--rt", realtime, "real-time scheduling when permitted");
+  app.callback([&] {
+    for (const std::string& text : fault_texts) {
       Fault f{};
-      if (!parse_fault(v, f)) return usage();
+      if (!parse_fault(text.c_str(), f))
+        throw CLI::ValidationError("--fault: bad fault '" + text +
+                                   "' (drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]])");
       faults.push_back(f);
-    } else
-      return usage();
-  }
+    }
+  });
+  if (const int code = cx::parse(app, argc, argv); code >= 0) return code;
   const ControlTable* ct = nullptr;
   if (model == "xm430" && protocol == 2)
     ct = &xm430_w350_table;
@@ -610,10 +601,12 @@ int main(int argc, char** argv) {
   else if (model == "mx28" && protocol == 1)
     ct = &mx28_p1_table;
   const int max_id = protocol == 2 ? 252 : 253;
-  if (ct == nullptr || servos < 1 || first_id < 0 || first_id + servos - 1 > max_id || baud <= 0 ||
-      return_delay_us < 0 || !(tau > 0)) {
-    std::fprintf(stderr, "capstep_dxl_bus_sim: bad arguments (xm430 speaks protocol 2 only)\n");
-    return usage();
+  if (ct == nullptr || first_id + servos - 1 > max_id) {
+    std::fprintf(stderr,
+                 "capstep_dxl_bus_sim: --model %s does not speak --protocol %d, or IDs %d..%d exceed %d "
+                 "(xm430 speaks protocol 2 only)\n",
+                 model.c_str(), protocol, first_id, first_id + servos - 1, max_id);
+    return cx::kBadCommandLine;
   }
 
   int master = -1, slave = -1;

@@ -33,7 +33,8 @@
 #include "dxl/protocol1.hpp"
 #include "dxl/protocol2.hpp"
 #include "dxl/serial_port.hpp"
-#include "command_line.hpp"
+#include "../../cli_style.hpp"
+#include "packet_commands.hpp"
 #include "realtime.hpp"
 
 namespace {
@@ -55,7 +56,9 @@ bool is_p1_instruction(std::uint8_t b) {
 
 int decode(Protocol protocol, int p1_kind, const std::vector<std::string>& args) {
   Bytes bytes;
-  const std::vector<std::string> tokens = words(args);
+  std::vector<std::string> tokens;
+  for (const std::string& a : args)
+    for (const std::string& t : CLI::detail::split_up(a)) tokens.push_back(t);
   for (const std::string& t : tokens) {
     std::uint8_t b = 0;
     if (!parse_hex_byte(t, b)) {
@@ -104,47 +107,13 @@ struct PortArgs {
   bool realtime = false;
 };
 
-bool parse_port_args(const std::vector<std::string>& a, PortArgs& p) {
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (a[i] == "--rt") {
-      p.realtime = true;
-      continue;
-    }
-    if (i + 1 >= a.size()) return false;
-    const std::string& k = a[i];
-    const std::string& v = a[++i];
-    bool ok = true;
-    if (k == "--port")
-      p.port = v;
-    else if (k == "--baud")
-      ok = parse_uint(v, 12000000, p.baud) && p.baud > 0;
-    else if (k == "--servos")
-      ok = parse_uint(v, 64, p.servos);
-    else if (k == "--first-id")
-      ok = parse_uint(v, 252, p.first_id);
-    else if (k == "--cycles")
-      ok = parse_uint(v, 10000000, p.cycles) && p.cycles > 0;
-    else if (k == "--read-len")
-      ok = parse_uint(v, 10, p.read_len) && p.read_len > 0;
-    else if (k == "--turnaround-us")
-      ok = parse_uint(v, 1000000, p.turnaround_us);
-    else if (k == "--retries")
-      ok = parse_uint(v, 10, p.retries);
-    else if (k == "--max-id")
-      ok = parse_uint(v, 253, p.max_id);
-    else if (k == "--budget-us")
-      ok = parse_uint(v, 1000000, p.budget_us);
-    else if (k == "--absent-after")
-      ok = parse_uint(v, 1000, p.absent_after);
-    else if (k == "--reprobe-cycles")
-      ok = parse_uint(v, 1000, p.reprobe_cycles);
-    else
-      return false;
-    if (!ok) return false;
-  }
-  return !p.port.empty();
+/// The port options of scan and bench.
+void add_port_options(CLI::App& c, PortArgs& p) {
+  c.add_option("--port", p.port, "the serial port (or the bus simulator's pty)")->required();
+  c.add_option("--baud", p.baud, "baud rate")->check(CLI::Range(1UL, 12000000UL));
+  c.add_option("--turnaround-us", p.turnaround_us, "the bus turnaround [us]")
+      ->check(CLI::Range(0UL, 1000000UL));
 }
-
 void print_port_info(const SerialPort& port) {
   const PortInfo& info = port.info();
   std::printf("\"low_latency\":%s, \"ftdi_latency_timer_ms\":%d", info.low_latency ? "true" : "false",
@@ -157,9 +126,7 @@ void print_port_info(const SerialPort& port) {
   }
 }
 
-int scan(Protocol protocol, const std::vector<std::string>& args) {
-  PortArgs p;
-  if (!parse_port_args(args, p)) return fail("scan --port DEV [--baud B]");
+int scan(Protocol protocol, const PortArgs& p) {
   static SerialPort port;
   if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) != Status::ok) {
     std::printf("{\"status\":\"io_error\",\"port\":\"%s\"}\n", p.port.c_str());
@@ -211,9 +178,7 @@ Budget wire_budget(Protocol protocol, std::size_t n, std::size_t read_len) {
   return {write + request + n * (6 + read_len), 0};
 }
 
-int bench(Protocol protocol, const std::vector<std::string>& args) {
-  PortArgs p;
-  if (!parse_port_args(args, p) || p.servos == 0) return fail("bench --port DEV [--baud B] --servos N");
+int bench(Protocol protocol, const PortArgs& p) {
   if (p.realtime) try_realtime("capstep_dxl");
   static SerialPort port;
   if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) != Status::ok) {
@@ -351,60 +316,78 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
   return 0;
 }
 
-int usage(int code) {
-  std::fprintf(
-      code == 0 ? stdout : stderr,
-      "usage: capstep_dxl [--protocol 1|2] encode <instruction> <args...>\n"
-      "       capstep_dxl [--protocol 1|2] [--status|--instruction] decode <hex bytes...>\n"
-      "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B] [--max-id ID] [--turnaround-us US]\n"
-      "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
-      "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R] [--rt]\n"
-      "                   [--budget-us US] [--absent-after N] [--reprobe-cycles K]\n"
-      "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
-      "  action ID | reboot ID | factory-reset ID [MODE] | clear ID [multi-turn|error] |\n"
-      "  sync-read ADDR LEN ID,ID,... |\n"
-      "  sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... | bulk-read ID:ADDR:LEN... |\n"
-      "  fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... | status ID ERR HEX...\n");
-  return code;
-}
+const char kDescription[] =
+    "usage: capstep_dxl [--protocol 1|2] encode <instruction> <args...>\n"
+    "       capstep_dxl [--protocol 1|2] [--status|--instruction] decode <hex bytes...>\n"
+    "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B] [--max-id ID] [--turnaround-us US]\n"
+    "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
+    "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R] [--rt]\n"
+    "                   [--budget-us US] [--absent-after N] [--reprobe-cycles K]\n"
+    "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
+    "  action ID | reboot ID | factory-reset ID [MODE] | clear ID [multi-turn|error] |\n"
+    "  sync-read ADDR LEN ID,ID,... |\n"
+    "  sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... | bulk-read ID:ADDR:LEN... |\n"
+    "  fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... | status ID ERR HEX...\n"
+    "A command-line tool for debugging a Dynamixel bus (`capstep_dxl SUBCOMMAND --help`).";
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cx = capstep_examples;
   Protocol protocol = Protocol::v2;
   int p1_kind = 0;
-  int i = 1;
-  for (; i < argc && argv[i][0] == '-'; ++i) {
-    const std::string opt = argv[i];
-    if (opt == "--help" || opt == "-h") return usage(0);
-    if (opt == "--status") {
-      p1_kind = 1;
-      continue;
-    }
-    if (opt == "--instruction") {
-      p1_kind = -1;
-      continue;
-    }
-    if (opt != "--protocol" || i + 1 >= argc) return usage(2);
-    const std::string v = argv[++i];
-    if (v == "1")
-      protocol = Protocol::v1;
-    else if (v == "2")
-      protocol = Protocol::v2;
-    else
-      return usage(2);
-  }
-  if (i >= argc) return usage(2);
-  const std::string command = argv[i];
-  const std::vector<std::string> args(argv + i + 1, argv + argc);
-  if (command == "encode") {
+  CLI::App app(kDescription, "capstep_dxl");
+  cx::apply_style(app);
+  app.require_subcommand(1);
+  app.fallthrough();
+  app.add_option_function<int>(
+         "--protocol", [&](int v) { protocol = v == 1 ? Protocol::v1 : Protocol::v2; }, "Dynamixel protocol")
+      ->check(CLI::IsMember({1, 2}))
+      ->default_str("2");
+  auto* as_status = app.add_flag_callback(
+      "--status", [&] { p1_kind = 1; }, "decode: a Protocol 1.0 packet is a status packet");
+  app.add_flag_callback(
+         "--instruction", [&] { p1_kind = -1; }, "decode: a Protocol 1.0 packet is an instruction packet")
+      ->excludes(as_status);
+
+  CLI::App* encode = app.add_subcommand("encode", "the packet of one instruction, hex bytes on stdout");
+  EncodeCommands encode_commands(*encode, protocol);
+  CLI::App* decode_cmd = app.add_subcommand("decode", "one packet (hex bytes) as one JSON object on stdout");
+  std::vector<std::string> decode_bytes;
+  decode_cmd->add_option("BYTES", decode_bytes, "the packet's bytes, hex")->required();
+  PortArgs port;
+  CLI::App* scan_cmd = app.add_subcommand("scan", "ping every ID: {\"ids\":[...], ...}");
+  add_port_options(*scan_cmd, port);
+  scan_cmd->add_option("--max-id", port.max_id, "the last ID pinged")->check(CLI::Range(0UL, 253UL));
+  CLI::App* bench_cmd = app.add_subcommand("bench", "sync write + sync read cycles at full speed, JSON");
+  add_port_options(*bench_cmd, port);
+  bench_cmd->add_option("--servos", port.servos, "servos, IDs --first-id on")
+      ->required()
+      ->check(CLI::Range(1UL, 64UL));
+  bench_cmd->add_option("--first-id", port.first_id, "the first servo's ID")->check(CLI::Range(0UL, 252UL));
+  bench_cmd->add_option("--cycles", port.cycles, "cycles per run")->check(CLI::Range(1UL, 10000000UL));
+  bench_cmd->add_option("--read-len", port.read_len, "bytes read per servo")->check(CLI::Range(1UL, 10UL));
+  bench_cmd->add_option("--retries", port.retries, "retries of a failed read")->check(CLI::Range(0UL, 10UL));
+  bench_cmd->add_option("--budget-us", port.budget_us, "the cycle's bus budget [us], 0: none")
+      ->check(CLI::Range(0UL, 1000000UL));
+  bench_cmd->add_option("--absent-after", port.absent_after, "misses that mark a servo absent")
+      ->check(CLI::Range(0UL, 1000UL));
+  bench_cmd->add_option("--reprobe-cycles", port.reprobe_cycles, "cycles between probes of an absent servo")
+      ->check(CLI::Range(0UL, 1000UL));
+  bench_cmd->add_flag("--rt", port.realtime, "real-time scheduling when permitted");
+  if (const int code = cx::parse(app, argc, argv); code >= 0) return code;
+
+  if (*encode) {
     Bytes bytes;
-    if (const char* error = encode(protocol, args, bytes)) return fail(error);
+    try {
+      bytes = encode_commands.packet();
+    } catch (const CLI::ValidationError& e) {
+      return fail(e.what());
+    }
     std::printf("%s\n", hex(bytes.data(), bytes.size()).c_str());
     return 0;
   }
-  if (command == "decode") return decode(protocol, p1_kind, args);
-  if (command == "scan") return scan(protocol, args);
-  if (command == "bench") return bench(protocol, args);
-  return usage(2);
+  if (*decode_cmd) return decode(protocol, p1_kind, decode_bytes);
+  if (*scan_cmd) return scan(protocol, port);
+  return bench(protocol, port);
 }

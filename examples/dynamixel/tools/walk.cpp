@@ -53,6 +53,7 @@
 #include "dxl/clock.hpp"
 #include "dxl/control_table.hpp"
 #include "dxl/serial_port.hpp"
+#include "../../cli_style.hpp"
 
 namespace {
 
@@ -270,18 +271,16 @@ void poll_stdin(Command& cmd, std::string& pending, bool& open) {
   }
 }
 
-int usage() {
-  std::fprintf(
-      stderr,
-      "usage: capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]\n"
-      "       [--soft-start S] [--vx V --vy V --vyaw W] [--duration S] [--torque-off-on-exit] [--no-stdin]\n"
-      "       [--turnaround-us US] [--stale-cycles N] [--bus-budget-us US]\n");
-  return 2;
-}
+const char kDescription[] =
+    "usage: capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]\n"
+    "       [--soft-start S] [--vx V --vy V --vyaw W] [--duration S] [--torque-off-on-exit] [--no-stdin]\n"
+    "       [--turnaround-us US] [--stale-cycles N] [--bus-budget-us US]\n"
+    "capstep's walker on a joint map's Dynamixel servos; the last line on stdout is one JSON object.";
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cx = capstep_examples;
   std::string port_path, map_path;
   long baud = 1000000;
   int protocol_number = 2;
@@ -289,52 +288,32 @@ int main(int argc, char** argv) {
   long turnaround_us = 10000, stale_cycles = -1, bus_budget_us = -1;
   bool torque_off_on_exit = false, use_stdin = true;
   Command cmd;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--torque-off-on-exit") {
-      torque_off_on_exit = true;
-      continue;
-    }
-    if (a == "--no-stdin") {
-      use_stdin = false;
-      continue;
-    }
-    if (i + 1 >= argc) return usage();
-    const char* v = argv[++i];
-    if (a == "--port")
-      port_path = v;
-    else if (a == "--map")
-      map_path = v;
-    else if (a == "--baud")
-      baud = std::atol(v);
-    else if (a == "--protocol")
-      protocol_number = std::atoi(v);
-    else if (a == "--rate")
-      rate = std::atof(v);
-    else if (a == "--soft-start")
-      soft_start = std::atof(v);
-    else if (a == "--duration")
-      duration = std::atof(v);
-    else if (a == "--turnaround-us")
-      turnaround_us = std::atol(v);
-    else if (a == "--stale-cycles")
-      stale_cycles = std::atol(v);
-    else if (a == "--bus-budget-us")
-      bus_budget_us = std::atol(v);
-    else if (a == "--vx")
-      cmd.vx = std::atof(v);
-    else if (a == "--vy")
-      cmd.vy = std::atof(v);
-    else if (a == "--vyaw")
-      cmd.vyaw = std::atof(v);
-    else
-      return usage();
-  }
-  if (port_path.empty() || map_path.empty() || baud <= 0 || !(rate > 0 && rate <= 2000) ||
-      (protocol_number != 1 && protocol_number != 2) || !(soft_start >= 0) || turnaround_us < 0 ||
-      stale_cycles < -1 || stale_cycles > 100000 || bus_budget_us < -1 || bus_budget_us > 10000000) {
-    return usage();
-  }
+  CLI::App app(kDescription, "capstep_dxl_walk");
+  cx::apply_style(app);
+  app.add_option("--port", port_path, "the serial port (or the bus simulator's pty)")->required();
+  app.add_option("--map", map_path, "the joint map (examples/dynamixel/joint_maps)")->required();
+  app.add_option("--baud", baud, "baud rate")->check(CLI::Range(1L, 12000000L));
+  app.add_option("--protocol", protocol_number, "Dynamixel protocol")->check(CLI::IsMember({1, 2}));
+  app.add_option("--rate", rate, "control rate [Hz]")->check(cx::finite_in(1e-3, 2000));
+  app.add_option("--soft-start", soft_start, "the move to the standing pose [s]")
+      ->check(cx::finite_in(0, HUGE_VAL));
+  app.add_option("--duration", duration, "stop after this time [s] (default: at SIGINT/SIGTERM)")
+      ->check(cx::finite_in(0, HUGE_VAL))
+      ->default_str("");
+  app.add_flag("--torque-off-on-exit", torque_off_on_exit, "switch the torque off at the end");
+  app.add_flag("!--no-stdin", use_stdin, "no live \"vx vy vyaw\" commands from stdin");
+  app.add_option("--turnaround-us", turnaround_us, "the bus turnaround [us]")
+      ->check(CLI::Range(0L, 1000000L));
+  app.add_option("--stale-cycles", stale_cycles, "cycles a leg joint may be stale (default: 50 ms)")
+      ->check(CLI::Range(0L, 100000L))
+      ->default_str("");
+  app.add_option("--bus-budget-us", bus_budget_us, "the sync read's time per cycle [us] (default: 80% of it)")
+      ->check(CLI::Range(0L, 10000000L))
+      ->default_str("");
+  app.add_option("--vx", cmd.vx, "forward command [m/s]")->check(cx::finite());
+  app.add_option("--vy", cmd.vy, "lateral command [m/s]")->check(cx::finite());
+  app.add_option("--vyaw", cmd.vyaw, "turning command [rad/s]")->check(cx::finite());
+  if (const int code = cx::parse(app, argc, argv); code >= 0) return code;
   // Default: 50 ms of stale readings (a step lasts ~0.3 s), and never fewer than the bus needs
   // to mark a dead servo absent.
   if (stale_cycles < 0) stale_cycles = std::max<long>(3, std::lround(0.05 * rate));
