@@ -21,6 +21,9 @@ inline void apply_style(CLI::App& app) {
   app.set_help_flag("-h,--help", "print this help on stdout and exit");
   app.get_formatter()->column_width(36);
   app.option_defaults()->always_capture_default();
+  // An option given twice: the last value counts (scripts append overrides), as the tools' own
+  // parsers did; repeatable options (add_repeatable) keep every value.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
 }
 
 /// Parses the command line. Returns -1 when the tool should go on; otherwise the exit code:

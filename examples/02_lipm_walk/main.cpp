@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <capstep/sim/lipm_walk.hpp>
+#include <nlohmann/json.hpp>
 
 #include "../cli_style.hpp"
 #include "../plot_layout.hpp"
@@ -36,7 +37,7 @@ const char kDescription[] =
     "The capture-step controller walking the two-pendulum plant in closed loop; one JSON object on\n"
     "stdout (README, \"capstep_lipm_walk\").";
 
-std::string json_number(double x) {
+std::string plot_number(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", x);
   return buf;
@@ -81,7 +82,7 @@ bool write_plot(const std::string& plot, const std::string& csv,
      << "set datafile separator ','\n"
      << "set key outside right top Left reverse\nset grid\nset multiplot\n"
      << plot_panel(view_top, view_bottom) << "set title 'capstep_lipm_walk, top view, equal axes, "
-     << (view.whole_path ? "whole path" : "last " + json_number(view_path) + " m of CoM path") << "'\n"
+     << (view.whole_path ? "whole path" : "last " + plot_number(view_path) + " m of CoM path") << "'\n"
      << "set xlabel 'x [m]'; set ylabel 'y [m]'\n"
      << "set xrange [" << view.x0 << ':' << view.x1 << "]; set yrange [" << view.y0 << ':' << view.y1 << "]\n"
      << "plot '" << csv
@@ -108,17 +109,16 @@ int sweep(const WalkConfig<double>& base) {
   WalkConfig<double> cfg = base;
   cfg.command = {0, 0};
   cfg.push_count = 0;
-  std::cout << "{\"sweep\":[";
+  nlohmann::ordered_json directions = nlohmann::ordered_json::array();
   for (int d = 0; d < 8; ++d) {
     const double angle = d * 3.14159265358979323846 / 4;
     cfg.balance = true;
     const double on = capstep::sim::max_recoverable_push(cfg, angle);
     cfg.balance = false;
     const double off = capstep::sim::max_recoverable_push(cfg, angle);
-    std::cout << (d ? "," : "") << "{\"direction_deg\":" << d * 45 << ",\"max_push_on\":" << json_number(on)
-              << ",\"max_push_off\":" << json_number(off) << "}";
+    directions.push_back({{"direction_deg", d * 45}, {"max_push_on", on}, {"max_push_off", off}});
   }
-  std::cout << "]}\n";
+  std::cout << nlohmann::ordered_json{{"sweep", directions}}.dump() << '\n';
   return 0;
 }
 
@@ -174,10 +174,11 @@ int main(int argc, char** argv) {
   const WalkResult<double> r = capstep::sim::run_walk(
       cfg, CsvLog{csv.is_open() ? &csv : nullptr, plot_path.empty() ? nullptr : &top_view});
   csv.close();
-  std::cout << "{\"fell\":" << (r.fell ? "true" : "false") << ",\"mean_vx\":" << json_number(r.mean_vx)
-            << ",\"mean_vy\":" << json_number(r.mean_vy) << ",\"steps\":" << r.steps
-            << ",\"recovered\":" << (r.recovered ? "true" : "false") << ",\"steps_to_recover\":"
-            << (r.steps_to_recover >= 0 ? std::to_string(r.steps_to_recover) : std::string("null")) << "}\n";
+  nlohmann::ordered_json result = {{"fell", r.fell},           {"mean_vx", r.mean_vx},
+                                   {"mean_vy", r.mean_vy},     {"steps", r.steps},
+                                   {"recovered", r.recovered}, {"steps_to_recover", nullptr}};
+  if (r.steps_to_recover >= 0) result["steps_to_recover"] = r.steps_to_recover;
+  std::cout << result.dump() << '\n';
   if (!plot_path.empty() && !write_plot(plot_path, csv_path, top_view)) {
     std::cerr << "capstep_lipm_walk: gnuplot failed (is gnuplot-nox installed?)\n";
     return 1;

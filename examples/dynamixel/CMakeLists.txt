@@ -8,16 +8,16 @@ add_library(capstep_dxl_transport STATIC src/serial_port.cpp)
 target_link_libraries(capstep_dxl_transport PUBLIC capstep_dxl_codec PRIVATE capstep_warnings)
 
 # The tools and the tests that run them need CLI11 (examples/CMakeLists.txt says when it is missing).
-if(TARGET CLI11::CLI11)
+if(CAPSTEP_TOOL_DEPS)
   set(CAPSTEP_DXL_TOOLS ON)
   add_executable(capstep_dxl tools/capstep_dxl.cpp)
-  target_link_libraries(capstep_dxl PRIVATE capstep_dxl_transport capstep_warnings CLI11::CLI11)
+  target_link_libraries(capstep_dxl PRIVATE capstep_dxl_transport capstep_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
   add_executable(capstep_dxl_bus_sim tools/bus_sim.cpp)
   target_link_libraries(capstep_dxl_bus_sim PRIVATE capstep_dxl_codec capstep_warnings util CLI11::CLI11)
   # capstep's walker on servos (the walker compiled once, CMakeLists.txt).
   add_executable(capstep_dxl_walk tools/walk.cpp)
   target_link_libraries(capstep_dxl_walk PRIVATE capstep_dxl_transport capstep::capstep capstep_walker_instances
-                        capstep_warnings CLI11::CLI11)
+                        capstep_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 else()
   set(CAPSTEP_DXL_TOOLS OFF)
 endif()
@@ -53,7 +53,7 @@ if(CAPSTEP_BUILD_TESTS AND CAPSTEP_DXL_TOOLS)
   add_dependencies(test_dynamixel_codec capstep_dxl)
 
   capstep_add_test(test_dynamixel_bus tests/test_bus.cpp tests/test_bus_fake.cpp)
-  target_link_libraries(test_dynamixel_bus PRIVATE capstep_dxl_transport)
+  target_link_libraries(test_dynamixel_bus PRIVATE capstep_dxl_transport nlohmann_json::nlohmann_json)
   target_include_directories(test_dynamixel_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(test_dynamixel_bus PRIVATE
     CAPSTEP_DXL_SIM="$<TARGET_FILE:capstep_dxl_bus_sim>" CAPSTEP_DXL_TOOL="$<TARGET_FILE:capstep_dxl>"
@@ -66,6 +66,14 @@ if(CAPSTEP_BUILD_TESTS AND CAPSTEP_DXL_TOOLS)
   set(dxl $<TARGET_FILE:capstep_dxl>)
   set(bus_sim $<TARGET_FILE:capstep_dxl_bus_sim>)
   set(walk $<TARGET_FILE:capstep_dxl_walk>)
+  capstep_json_test(example_dxl_decode_json "\"${dxl}\" decode FF FF FD 00 01 08 00 55 00 A6 00 00 00 8C C0"
+                    /protocol:integer /id:integer /instruction:integer /instruction_name:string /error:integer
+                    /alert:boolean /error_name:string /params:string /crc_ok:boolean)
+  capstep_json_test(example_dxl_decode_instruction_json "\"${dxl}\" decode FF FF FD 00 01 07 00 02 84 00 04 00 1D 15"
+                    /protocol:integer /id:integer /instruction:integer /instruction_name:string /error:null
+                    /params:string /crc_ok:boolean)
+  capstep_json_test(example_dxl_decode_invalid_json "\"${dxl}\" decode FF FF FD 00 01 07 00 02 84 00 04 00 1D 16"
+                    /status:string /reason:string "/crc_ok:boolean|null" /bytes:integer)
   capstep_cli_test(example_dxl_help 0 stdout "^usage: capstep_dxl" ${dxl} --help)
   capstep_cli_test(example_dxl_encode_help 0 stdout "sync-write ADDR LEN" ${dxl} encode --help)
   capstep_cli_test(example_dxl_no_subcommand 2 stderr "^capstep_dxl: A subcommand is required" ${dxl})

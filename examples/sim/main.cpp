@@ -28,6 +28,7 @@
 
 #include "../cli_style.hpp"
 #include "joint_sources.hpp"
+#include "metrics_json.hpp"
 #include "outputs.hpp"
 #include "robot.hpp"
 #include "simulation.hpp"
@@ -300,7 +301,7 @@ int main(int argc, char** argv) {
 
   if (o.walk_table) return walk_table(o, robot);
   if (o.push_sweep) {
-    std::string out = "{\"sweep\":[";
+    nlohmann::ordered_json sweep = nlohmann::ordered_json::array();
     for (int k = 0; k < 8; ++k) {
       const double direction = 45.0 * k;
       Options on = o, off = o;
@@ -309,14 +310,10 @@ int main(int argc, char** argv) {
       const double i_on = max_impulse(on, robot, direction), i_off = max_impulse(off, robot, direction);
       std::fprintf(stderr, "direction %5.1f deg: max impulse %.3f N*s (balance on), %.3f N*s (off)\n",
                    direction, i_on, i_off);
-      char item[160];
-      std::snprintf(item, sizeof item,
-                    "%s{\"direction_deg\":%g,\"max_impulse_on\":%.4g,\"max_impulse_off\":%.4g}",
-                    k == 0 ? "" : ",", direction, i_on, i_off);
-      out += item;
+      sweep.push_back({{"direction_deg", direction}, {"max_impulse_on", i_on}, {"max_impulse_off", i_off}});
     }
-    out += "],\"source\":\"" + o.source + "\"}";
-    std::printf("%s\n", out.c_str());
+    const nlohmann::ordered_json out = {{"sweep", sweep}, {"source", o.source}};
+    std::printf("%s\n", out.dump().c_str());
     return 0;
   }
 
@@ -367,6 +364,6 @@ int main(int argc, char** argv) {
                    seg.start, seg.end, seg.command.vx, seg.command.vy, seg.command.vyaw, seg.measured_from,
                    seg.mean_vx, seg.mean_vy, seg.mean_vyaw);
   }
-  if (o.json) std::printf("%s\n", metrics_json(m, source->name(), clamps).c_str());
+  if (o.json) std::printf("%s\n", metrics_json(m, source->name(), clamps).dump().c_str());
   return status;
 }

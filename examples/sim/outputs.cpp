@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 
 #include "../plot_layout.hpp"
 #include "gif.hpp"
@@ -13,57 +12,14 @@
 namespace capstep_sim {
 namespace {
 
+/// A number for gnuplot's titles.
 std::string number(double v) {
-  if (!std::isfinite(v)) return "null";
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.6g", v);
   return buffer;
 }
 
 }  // namespace
-
-std::string metrics_json(const Metrics& m, const char* source_name,
-                         const std::vector<std::vector<CommandClamp>>& clamps) {
-  std::ostringstream o;
-  o << "{\"fell\":" << (m.fell ? "true" : "false")
-    << ",\"time_to_fall\":" << (m.fell ? number(m.time_to_fall) : "null")
-    << ",\"distance_x\":" << number(m.distance_x) << ",\"distance_y\":" << number(m.distance_y)
-    << ",\"mean_vx\":" << number(m.mean_vx) << ",\"mean_vy\":" << number(m.mean_vy)
-    << ",\"mean_vyaw\":" << number(m.mean_vyaw) << ",\"source\":\"" << source_name << "\""
-    << ",\"simulated_s\":" << number(m.simulated) << ",\"wall_s\":" << number(m.wall)
-    << ",\"realtime_factor\":" << number(m.wall > 0 ? m.simulated / m.wall : 0)
-    << ",\"com_height_mean\":" << number(m.com_height_mean)
-    << ",\"com_height_min\":" << number(m.com_height_min)
-    << ",\"com_height_max\":" << number(m.com_height_max) << ",\"saturation\":" << number(m.saturation)
-    << ",\"foot_slip\":" << number(m.foot_slip) << ",\"tracking_rms\":" << number(m.tracking_rms)
-    << ",\"footsteps\":" << m.footsteps;
-  bool clamped = false;
-  std::ostringstream list;
-  for (std::size_t k = 0; k < clamps.size() && k < m.segments.size(); ++k) {
-    for (const CommandClamp& c : clamps[k]) {
-      list << (clamped ? "," : "") << "{\"start\":" << number(m.segments[k].start) << ",\"component\":\""
-           << c.component << "\",\"commanded\":" << number(c.commanded) << ",\"used\":" << number(c.used)
-           << ",\"limit\":\"" << c.limit << "\"}";
-      clamped = true;
-    }
-  }
-  o << ",\"command_clamped\":" << (clamped ? "true" : "false") << ",\"command_clamps\":[" << list.str()
-    << "]";
-  o << ",\"segments\":[";
-  for (std::size_t k = 0; k < m.segments.size(); ++k) {
-    const SegmentMetrics& s = m.segments[k];
-    const bool seg_clamped = k < clamps.size() && !clamps[k].empty();
-    o << (k == 0 ? "" : ",") << "{\"start\":" << number(s.start) << ",\"end\":" << number(s.end)
-      << ",\"vx\":" << number(s.command.vx) << ",\"vy\":" << number(s.command.vy)
-      << ",\"vyaw\":" << number(s.command.vyaw) << ",\"command_clamped\":" << (seg_clamped ? "true" : "false")
-      << ",\"measured_from\":" << number(s.measured_from) << ",\"measured_s\":" << number(s.measured)
-      << ",\"mean_vx\":" << number(s.mean_vx) << ",\"mean_vy\":" << number(s.mean_vy)
-      << ",\"mean_vyaw\":" << number(s.mean_vyaw) << "}";
-  }
-  o << "]}";
-  return o.str();
-}
-
 bool write_csv(const std::string& path, const SimResult& result, const Robot& robot) {
   std::ofstream f(path);
   if (!f) return false;

@@ -1,4 +1,4 @@
-// What capstep_sim writes: the JSON metrics line, the per-cycle CSV, the gnuplot PNG and the
+// What capstep_sim writes (the JSON metrics line: metrics_json.hpp): the per-cycle CSV, the gnuplot PNG and the
 // stick-figure GIF.
 #pragma once
 
@@ -9,12 +9,6 @@
 #include "simulation.hpp"
 
 namespace capstep_sim {
-
-/// The metrics as one JSON object (one line), with the joint-target source's name, the schedule's
-/// segments and `command_clamped` (any segment's command beyond the source's limits; `clamps[k]`
-/// are segment k's clamped components, listed in `command_clamps` with the segment's start).
-std::string metrics_json(const Metrics& metrics, const char* source_name,
-                         const std::vector<std::vector<CommandClamp>>& clamps = {});
 
 /// One row per control cycle: time, CoM, torso attitude, CoP, soles, foot forces, push, and each
 /// leg joint's target, measured angle and torque (named after the MJCF joints).

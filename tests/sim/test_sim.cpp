@@ -366,22 +366,6 @@ TEST_CASE("the per-cycle updates of the joint-target sources allocate nothing", 
   for (double q : b) CHECK(std::isfinite(q));
 }
 
-TEST_CASE("metrics JSON carries the issue's keys, null time_to_fall unless fallen", "[sim]") {
-  Metrics m;
-  m.mean_vx = 0.2;
-  const std::string up = metrics_json(m, "open_loop");
-  for (const char* key : {"\"fell\":false", "\"time_to_fall\":null", "\"distance_x\":", "\"distance_y\":",
-                          "\"mean_vx\":0.2", "\"mean_vy\":", "\"mean_vyaw\":"}) {
-    CAPTURE(key, up);
-    CHECK(up.find(key) != std::string::npos);
-  }
-  m.fell = true;
-  m.time_to_fall = 3.5;
-  CHECK(metrics_json(m, "x").find("\"time_to_fall\":3.5") != std::string::npos);
-  m.mean_vy = std::nan("");
-  CHECK(metrics_json(m, "x").find("\"mean_vy\":null") != std::string::npos);  // never a bare nan
-}
-
 namespace {
 
 // An LZW decoder for GIF written from the format description, independent of the encoder: the

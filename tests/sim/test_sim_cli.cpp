@@ -2,15 +2,19 @@
 // examples/sim/CMakeLists.txt): --help, unknown options, --schedule and --leg-joints parsing, the
 // reported command clamping. Runs are short (0.5-1 s simulated).
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <regex>
 #include <string>
+
+#include "metrics_json.hpp"
 
 namespace {
 
@@ -136,13 +140,26 @@ TEST_CASE("capstep_sim: --schedule reports each segment's command and mean veloc
   const Run r = run_sim("--schedule 0.5:0.1:0:0 --duration 1 --json");
   CAPTURE(r.out, r.err);
   REQUIRE(r.status == 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
   // The zero command before the first entry is a segment of its own; 0.25 s settling each.
-  const std::regex segments(
-      R"re("segments":\[\{"start":0,"end":0\.5,"vx":0,"vy":0,"vyaw":0,"command_clamped":false,"measured_from":0\.25,)re"
-      R"re("measured_s":[0-9.e-]+,"mean_vx":[-0-9.e]+,"mean_vy":[-0-9.e]+,"mean_vyaw":[-0-9.e]+\},)re"
-      R"re(\{"start":0\.5,"end":1,"vx":0\.1,"vy":0,"vyaw":0,"command_clamped":false,"measured_from":0\.75,)re");
-  CHECK(std::regex_search(r.out, segments));
-  CHECK(contains(r.out, "\"command_clamped\":false,\"command_clamps\":[]"));
+  const nlohmann::json& segments = j.at("segments");
+  REQUIRE(segments.size() == 2);
+  const double expected[2][5] = {{0, 0.5, 0, 0.25, 0.5}, {0.5, 1, 0.1, 0.75, 1}};
+  for (int k = 0; k < 2; ++k) {
+    const nlohmann::json& seg = segments[static_cast<std::size_t>(k)];
+    CAPTURE(k, seg.dump());
+    CHECK(seg.at("start").get<double>() == expected[k][0]);
+    CHECK(seg.at("end").get<double>() == expected[k][1]);
+    CHECK(seg.at("vx").get<double>() == expected[k][2]);
+    CHECK(seg.at("vy").get<double>() == 0);
+    CHECK(seg.at("vyaw").get<double>() == 0);
+    CHECK(seg.at("command_clamped") == false);
+    CHECK(seg.at("measured_from").get<double>() == expected[k][3]);
+    CHECK(seg.at("measured_s").get<double>() > 0);
+    for (const char* key : {"mean_vx", "mean_vy", "mean_vyaw"}) CHECK(seg.at(key).is_number());
+  }
+  CHECK(j.at("command_clamped") == false);
+  CHECK(j.at("command_clamps") == nlohmann::json::array());
 }
 
 TEST_CASE("capstep_sim: --leg-joints takes 12 names space- or comma-separated, no other count", "[sim]") {
@@ -171,11 +188,32 @@ TEST_CASE("capstep_sim: a command beyond the walker's limits is reported, not si
   CAPTURE(r.out, r.err);
   REQUIRE(r.status == 0);
   CHECK(contains(r.err, "capstep_sim: command vy 0.08 m/s clamped to 0.05 m/s (max_lateral)"));
-  CHECK(contains(r.out,
-                 "\"command_clamped\":true,\"command_clamps\":[{\"start\":0,\"component\":\"vy\","
-                 "\"commanded\":0.08,\"used\":0.05,\"limit\":\"max_lateral\"}]"));
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j.at("command_clamped") == true);
+  const nlohmann::json clamp = {
+      {"start", 0.0}, {"component", "vy"}, {"commanded", 0.08}, {"used", 0.05}, {"limit", "max_lateral"}};
+  CHECK(j.at("command_clamps") == nlohmann::json::array({clamp}));
   const Run within = run_sim("--vy 0.04 --duration 0.5 --json");
   CHECK(within.status == 0);
-  CHECK(contains(within.out, "\"command_clamped\":false"));
+  CHECK(nlohmann::json::parse(within.out).at("command_clamped") == false);
   CHECK_FALSE(contains(within.err, "clamped"));
+}
+
+TEST_CASE("metrics JSON carries the issue's keys, null time_to_fall unless fallen", "[sim]") {
+  using capstep_sim::metrics_json;
+  capstep_sim::Metrics m;
+  m.mean_vx = 0.2;
+  const nlohmann::ordered_json up = metrics_json(m, "open_loop");
+  CHECK(up.at("fell") == false);
+  CHECK(up.at("time_to_fall").is_null());
+  CHECK(up.at("mean_vx").get<double>() == 0.2);
+  for (const char* key : {"distance_x", "distance_y", "mean_vy", "mean_vyaw"}) CHECK(up.at(key).is_number());
+  m.fell = true;
+  m.time_to_fall = 3.5;
+  CHECK(metrics_json(m, "x").at("time_to_fall").get<double>() == 3.5);
+  m.mean_vy = std::nan("");
+  CHECK(metrics_json(m, "x").dump().find("\"mean_vy\":null") != std::string::npos);  // never a bare nan
+  // A source name with quotes and a backslash stays one JSON string.
+  const std::string odd = "a \"quoted\" \\ name";
+  CHECK(nlohmann::json::parse(metrics_json(m, odd).dump()).at("source") == odd);
 }

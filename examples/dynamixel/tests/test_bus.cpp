@@ -2,6 +2,7 @@
 // group reads with per-servo status under injected faults, retries, statistics, timeouts on
 // the monotonic clock without busy-waiting, chunked reads, no allocation per cycle, the tool.
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -504,6 +505,16 @@ TEST_CASE("sim: Protocol 1.0 factory reset as the e-manual sends it, malformed o
 }
 
 namespace {
+/// Each key of `spec` is in the JSON object `j` with the named nlohmann type ("number" for any number).
+void check_keys(const nlohmann::json& j, const std::vector<std::pair<const char*, const char*>>& spec) {
+  for (const auto& [key, type] : spec) {
+    CAPTURE(key, type, j.dump());
+    REQUIRE(j.contains(key));
+    const nlohmann::json& v = j.at(key);
+    CHECK(((std::string(type) == "number" && v.is_number()) || std::string(v.type_name()) == type));
+  }
+}
+
 std::string run(const std::string& command, int* exit_code) {
   std::string out;
   FILE* p = popen(command.c_str(), "r");
@@ -526,6 +537,17 @@ TEST_CASE("tool: scan lists the live servos, decode rejects what is not one vali
   CHECK(code == 0);
   INFO(scan);
   CHECK(scan.find("\"ids\":[1,2,3,5]") != std::string::npos);
+  const nlohmann::json scanned = nlohmann::json::parse(scan);
+  check_keys(scanned, {{"ids", "array"},
+                       {"models", "array"},
+                       {"port", "string"},
+                       {"baud", "number"},
+                       {"protocol", "number"},
+                       {"elapsed_s", "number"},
+                       {"low_latency", "boolean"},
+                       {"ftdi_latency_timer_ms", "number"}});
+  CHECK(scanned.at("port") == sim.path());
+  CHECK(scanned.at("models").size() == 4);
   const std::string tool = CAPSTEP_DXL_TOOL;
   std::string out = run(tool + " decode FF FF FD 00 01 07 00 02 84 00 04 00 1D 15", &code);
   CHECK(code == 0);
@@ -635,6 +657,16 @@ TEST_CASE("walk: soft start to the walker's standing pose and stop after the dur
   REQUIRE(r.code == 0);
   CHECK(r.out.find("\"missing\":0") != std::string::npos);
   CHECK(r.out.find("\"steps\":0") != std::string::npos);  // no command: it stood
+  const std::string last_line = r.out.substr(r.out.rfind('{'));
+  check_keys(nlohmann::json::parse(last_line), {{"cycles", "number"},
+                                                {"seconds", "number"},
+                                                {"servos", "number"},
+                                                {"missing", "number"},
+                                                {"steps", "number"},
+                                                {"state", "string"},
+                                                {"walker_state", "string"},
+                                                {"fault_joint", "null"},
+                                                {"stale", "array"}});
   CHECK(r.out.find("\"state\":\"standing\"") != std::string::npos);
   CHECK(r.err.find("capstep gait::Walker") != std::string::npos);
   CHECK(r.err.find(" Hz (target 50)") != std::string::npos);
@@ -942,4 +974,44 @@ TEST_CASE(
     CHECK(r.out.find("\"state\":\"standing\"") != std::string::npos);
     CHECK(json_number(r.out, "steps") >= 4);
   }
+}
+
+TEST_CASE("tool: bench reports its rates and counts as one JSON object", "[dxl][tool]") {
+  SimProcess sim(CAPSTEP_DXL_SIM, sim_args(3, {"--return-delay", "0"}));
+  REQUIRE(!sim.path().empty());
+  int code = -1;
+  const std::string out = run(std::string(CAPSTEP_DXL_TOOL) + " bench --port " + sim.path() +
+                                  " --servos 3 --cycles 20 --turnaround-us 40000",
+                              &code);
+  INFO(out);
+  REQUIRE(code == 0);
+  const nlohmann::json j = nlohmann::json::parse(out);
+  check_keys(j, {{"servos", "number"},
+                 {"baud", "number"},
+                 {"protocol", "number"},
+                 {"read_bytes", "number"},
+                 {"return_delay_us", "number"},
+                 {"cycles", "number"},
+                 {"sync_read_hz", "number"},
+                 {"sync_wire_limit_hz", "number"},
+                 {"sync_bytes_per_cycle", "number"},
+                 {"failed_reads", "number"},
+                 {"retries", "number"},
+                 {"timeouts", "number"},
+                 {"crc_errors", "number"},
+                 {"alerts", "number"},
+                 {"sync_max_cycle_ms", "number"},
+                 {"probes", "number"},
+                 {"reprobe_cycles", "number"},
+                 {"probe_timeout_us", "number"},
+                 {"health_events", "array"},
+                 {"fast_sync_read_hz", "number"},
+                 {"fast_wire_limit_hz", "number"},
+                 {"fast_bytes_per_cycle", "number"},
+                 {"fast_failed_reads", "number"},
+                 {"low_latency", "boolean"},
+                 {"ftdi_latency_timer_ms", "number"}});
+  CHECK(j.at("servos") == 3);
+  CHECK(j.at("cycles") == 20);
+  CHECK(j.at("failed_reads") == 0);
 }

@@ -35,6 +35,7 @@
 #include "dxl/serial_port.hpp"
 #include "../../cli_style.hpp"
 #include "packet_commands.hpp"
+#include <nlohmann/json.hpp>
 #include "realtime.hpp"
 
 namespace {
@@ -42,6 +43,7 @@ namespace {
 using namespace capstep::dxl;
 using capstep::dxl::Status;
 using namespace capstep::dxl::cli;
+using Json = nlohmann::ordered_json;
 
 int fail(const char* message) {
   std::fprintf(stderr, "capstep_dxl: %s\n", message);
@@ -62,8 +64,10 @@ int decode(Protocol protocol, int p1_kind, const std::vector<std::string>& args)
   for (const std::string& t : tokens) {
     std::uint8_t b = 0;
     if (!parse_hex_byte(t, b)) {
-      std::printf("{\"status\":\"invalid_input\",\"reason\":\"not a hex byte: %s\",\"crc_ok\":false}\n",
-                  t.size() > 8 ? "(long token)" : t.c_str());
+      const Json out = {{"status", "invalid_input"},
+                        {"reason", "not a hex byte: " + (t.size() > 8 ? std::string("(long token)") : t)},
+                        {"crc_ok", false}};
+      std::printf("%s\n", out.dump().c_str());
       return 1;
     }
     bytes.push_back(b);
@@ -76,24 +80,29 @@ int decode(Protocol protocol, int p1_kind, const std::vector<std::string>& args)
                             : p1::decode_exact(bytes.data(), bytes.size(), as_status, packet);
   if (d.error != p2::DecodeError::none) {
     const bool crc_checked = d.error == p2::DecodeError::bad_crc;
-    std::printf("{\"status\":\"invalid_packet\",\"reason\":\"%s\",\"crc_ok\":%s,\"bytes\":%zu}\n",
-                p2::to_string(d.error), crc_checked ? "false" : "null", bytes.size());
+    const Json out = {{"status", "invalid_packet"},
+                      {"reason", p2::to_string(d.error)},
+                      {"crc_ok", crc_checked ? Json(false) : Json(nullptr)},
+                      {"bytes", bytes.size()}};
+    std::printf("%s\n", out.dump().c_str());
     return 1;
   }
-  std::printf("{\"protocol\":%d, \"id\":%u, \"instruction\":%u, \"instruction_name\":\"%s\", ",
-              protocol == Protocol::v2 ? 2 : 1, packet.id, packet.instruction,
-              instruction_name(packet.instruction));
+  Json out = {{"protocol", protocol == Protocol::v2 ? 2 : 1},
+              {"id", packet.id},
+              {"instruction", packet.instruction},
+              {"instruction_name", instruction_name(packet.instruction)},
+              {"error", nullptr}};
   if (packet.is_status) {
-    std::printf("\"error\":%u, ", packet.error);
+    out["error"] = packet.error;
     if (protocol == Protocol::v2) {
       const ErrorP2 e = decode_error_p2(packet.error);
-      std::printf("\"alert\":%s, \"error_name\":\"%s\", ", e.alert ? "true" : "false",
-                  error_number_name_p2(e.number));
+      out["alert"] = e.alert;
+      out["error_name"] = error_number_name_p2(e.number);
     }
-  } else {
-    std::printf("\"error\":null, ");
   }
-  std::printf("\"params\":\"%s\", \"crc_ok\":true}\n", hex(packet.params, packet.param_count).c_str());
+  out["params"] = hex(packet.params, packet.param_count);
+  out["crc_ok"] = true;
+  std::printf("%s\n", out.dump().c_str());
   return 0;
 }
 
@@ -114,10 +123,11 @@ void add_port_options(CLI::App& c, PortArgs& p) {
   c.add_option("--turnaround-us", p.turnaround_us, "the bus turnaround [us]")
       ->check(CLI::Range(0UL, 1000000UL));
 }
-void print_port_info(const SerialPort& port) {
+/// The port's latency facts into `out` (and a warning on stderr when they slow the bus).
+void add_port_info(Json& out, const SerialPort& port) {
   const PortInfo& info = port.info();
-  std::printf("\"low_latency\":%s, \"ftdi_latency_timer_ms\":%d", info.low_latency ? "true" : "false",
-              info.ftdi_latency_timer_ms);
+  out["low_latency"] = info.low_latency;
+  out["ftdi_latency_timer_ms"] = info.ftdi_latency_timer_ms;
   if (info.latency_warning) {
     std::fprintf(stderr,
                  "capstep_dxl: warning: FTDI latency timer is %d ms (every transaction waits for it);"
@@ -126,12 +136,16 @@ void print_port_info(const SerialPort& port) {
   }
 }
 
+/// Opens the port; on failure prints {"status":"io_error","port":...}.
+bool open_port(SerialPort& port, const PortArgs& p) {
+  if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) == Status::ok) return true;
+  std::printf("%s\n", Json{{"status", "io_error"}, {"port", p.port}}.dump().c_str());
+  return false;
+}
+
 int scan(Protocol protocol, const PortArgs& p) {
   static SerialPort port;
-  if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) != Status::ok) {
-    std::printf("{\"status\":\"io_error\",\"port\":\"%s\"}\n", p.port.c_str());
-    return 1;
-  }
+  if (!open_port(port, p)) return 1;
   BusConfig config;
   config.protocol = protocol;
   config.baud = static_cast<std::uint32_t>(p.baud);
@@ -141,7 +155,7 @@ int scan(Protocol protocol, const PortArgs& p) {
   bus.set_config(config);
   const int last = static_cast<int>(
       std::min<unsigned long>(p.max_id, protocol == Protocol::v2 ? max_servo_id_p2 : max_servo_id_p1));
-  std::string ids, models;
+  Json ids = Json::array(), models = Json::array();
   const std::int64_t t0 = monotonic_ns();
   for (int id = 0; id <= last; ++id) {
     const PingResult r = bus.ping(static_cast<std::uint8_t>(id));
@@ -152,16 +166,18 @@ int scan(Protocol protocol, const PortArgs& p) {
       if (bus.read(static_cast<std::uint8_t>(id), 0, 2, m).status == Status::ok)
         model = static_cast<std::uint16_t>(read_le(m, 2));
     }
-    ids += (ids.empty() ? "" : ",") + std::to_string(id);
-    models += (models.empty() ? "" : ",") + std::to_string(model);
+    ids.push_back(id);
+    models.push_back(model);
   }
   const double elapsed = static_cast<double>(monotonic_ns() - t0) * 1e-9;
-  std::printf(
-      "{\"ids\":[%s], \"models\":[%s], \"port\":\"%s\", \"baud\":%lu, \"protocol\":%d, "
-      "\"elapsed_s\":%.3f, ",
-      ids.c_str(), models.c_str(), p.port.c_str(), p.baud, protocol == Protocol::v2 ? 2 : 1, elapsed);
-  print_port_info(port);
-  std::printf("}\n");
+  Json out = {{"ids", ids},
+              {"models", models},
+              {"port", p.port},
+              {"baud", p.baud},
+              {"protocol", protocol == Protocol::v2 ? 2 : 1},
+              {"elapsed_s", elapsed}};
+  add_port_info(out, port);
+  std::printf("%s\n", out.dump().c_str());
   return 0;
 }
 
@@ -181,10 +197,7 @@ Budget wire_budget(Protocol protocol, std::size_t n, std::size_t read_len) {
 int bench(Protocol protocol, const PortArgs& p) {
   if (p.realtime) try_realtime("capstep_dxl");
   static SerialPort port;
-  if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) != Status::ok) {
-    std::printf("{\"status\":\"io_error\",\"port\":\"%s\"}\n", p.port.c_str());
-    return 1;
-  }
+  if (!open_port(port, p)) return 1;
   const bool v2 = protocol == Protocol::v2;
   const ControlTable& ct = v2 ? xm430_w350_table : mx28_p1_table;
   BusConfig config;
@@ -220,7 +233,8 @@ int bench(Protocol protocol, const PortArgs& p) {
   struct Run {
     double hz = 0, hz_after_detection = 0, max_cycle_ms = 0;
     unsigned long cycles = 0, failed_reads = 0, retried = 0, probes = 0;
-    std::string events;  // health transitions: {"id", "cycle", "t_s", "absent"[, "failed_probe_cycle"]}
+    Json events =
+        Json::array();  // health transitions: {"id", "cycle", "t_s", "absent"[, "failed_probe_cycle"]}
   };
   auto run = [&](bool fast) {
     Run r;
@@ -255,17 +269,12 @@ int bench(Protocol protocol, const PortArgs& p) {
           detected_ns = now;
           detected_cycle = c + 1;
         }
-        char event[128];
-        std::snprintf(event, sizeof event, "%s{\"id\":%u, \"cycle\":%lu, \"t_s\":%.3f, \"absent\":%s",
-                      r.events.empty() ? "" : ", ", ids[i], c + 1, static_cast<double>(now - t0) * 1e-9,
-                      was_absent[i] ? "true" : "false");
-        r.events += event;
-        if (!was_absent[i] && failed_probe_cycle[i] > 0) {
-          std::snprintf(event, sizeof event, ", \"failed_probe_cycle\":%lu", failed_probe_cycle[i]);
-          r.events += event;
-        }
-        std::snprintf(event, sizeof event, "}");
-        r.events += event;
+        Json event = {{"id", ids[i]},
+                      {"cycle", c + 1},
+                      {"t_s", static_cast<double>(now - t0) * 1e-9},
+                      {"absent", was_absent[i]}};
+        if (!was_absent[i] && failed_probe_cycle[i] > 0) event["failed_probe_cycle"] = failed_probe_cycle[i];
+        r.events.push_back(event);
       }
     }
     const std::int64_t end = monotonic_ns();
@@ -286,33 +295,38 @@ int bench(Protocol protocol, const PortArgs& p) {
     crc += bus.stats(ids[i]).crc_errors;
     alerts += bus.stats(ids[i]).alerts;
   }
-  std::printf(
-      "{\"servos\":%zu, \"baud\":%lu, \"protocol\":%d, \"read_bytes\":%u, \"return_delay_us\":%u, "
-      "\"cycles\":%lu, \"sync_read_hz\":%.1f, \"sync_wire_limit_hz\":%.1f, \"sync_bytes_per_cycle\":%zu, "
-      "\"failed_reads\":%lu, \"retries\":%lu, \"timeouts\":%u, \"crc_errors\":%u, \"alerts\":%u",
-      n, p.baud, v2 ? 2 : 1, read_len, config.return_delay_us, sync.cycles, sync.hz,
-      static_cast<double>(p.baud) / (bits * static_cast<double>(budget.sync_cycle)), budget.sync_cycle,
-      sync.failed_reads, sync.retried, timeouts, crc, alerts);
-  std::printf(
-      ", \"sync_max_cycle_ms\":%.2f, \"probes\":%lu, \"reprobe_cycles\":%u, \"probe_timeout_us\":%.0f",
-      sync.max_cycle_ms, sync.probes,
-      bus.reprobe_cycles(
-          read_len, static_cast<std::int64_t>(n) * (std::int64_t{config.return_delay_us} * 1000 +
-                                                    wire_time_ns((v2 ? 11u : 6u) + read_len, config.baud))),
-      static_cast<double>(bus.probe_timeout_ns(read_len)) * 1e-3);
-  if (sync.hz_after_detection > 0) std::printf(", \"sync_hz_after_detection\":%.1f", sync.hz_after_detection);
-  std::printf(", \"health_events\":[%s]", sync.events.c_str());
+  Json out = {
+      {"servos", n},
+      {"baud", p.baud},
+      {"protocol", v2 ? 2 : 1},
+      {"read_bytes", read_len},
+      {"return_delay_us", config.return_delay_us},
+      {"cycles", sync.cycles},
+      {"sync_read_hz", sync.hz},
+      {"sync_wire_limit_hz", static_cast<double>(p.baud) / (bits * static_cast<double>(budget.sync_cycle))},
+      {"sync_bytes_per_cycle", budget.sync_cycle},
+      {"failed_reads", sync.failed_reads},
+      {"retries", sync.retried},
+      {"timeouts", timeouts},
+      {"crc_errors", crc},
+      {"alerts", alerts},
+      {"sync_max_cycle_ms", sync.max_cycle_ms},
+      {"probes", sync.probes}};
+  out["reprobe_cycles"] = bus.reprobe_cycles(
+      read_len, static_cast<std::int64_t>(n) * (std::int64_t{config.return_delay_us} * 1000 +
+                                                wire_time_ns((v2 ? 11u : 6u) + read_len, config.baud)));
+  out["probe_timeout_us"] = static_cast<double>(bus.probe_timeout_ns(read_len)) * 1e-3;
+  if (sync.hz_after_detection > 0) out["sync_hz_after_detection"] = sync.hz_after_detection;
+  out["health_events"] = sync.events;
   if (v2) {
     const Run fast = run(true);
-    std::printf(
-        ", \"fast_sync_read_hz\":%.1f, \"fast_wire_limit_hz\":%.1f, \"fast_bytes_per_cycle\":%zu, "
-        "\"fast_failed_reads\":%lu",
-        fast.hz, static_cast<double>(p.baud) / (bits * static_cast<double>(budget.fast_cycle)),
-        budget.fast_cycle, fast.failed_reads);
+    out["fast_sync_read_hz"] = fast.hz;
+    out["fast_wire_limit_hz"] = static_cast<double>(p.baud) / (bits * static_cast<double>(budget.fast_cycle));
+    out["fast_bytes_per_cycle"] = budget.fast_cycle;
+    out["fast_failed_reads"] = fast.failed_reads;
   }
-  std::printf(", ");
-  print_port_info(port);
-  std::printf("}\n");
+  add_port_info(out, port);
+  std::printf("%s\n", out.dump().c_str());
   return 0;
 }
 

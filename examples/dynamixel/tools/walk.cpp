@@ -54,6 +54,7 @@
 #include "dxl/control_table.hpp"
 #include "dxl/serial_port.hpp"
 #include "../../cli_style.hpp"
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -501,16 +502,21 @@ int main(int argc, char** argv) {
     (void)bus.sync_write(ct.torque_enable.address, 1, ids, n, off);
     std::fprintf(stderr, "capstep_dxl_walk: torque off\n");
   }
-  std::string stale_names;  // joints stale beyond the bound at the end
-  for (std::size_t i = 0; i < n; ++i) {
-    if (stale[i] > stale_cycles) stale_names += (stale_names.empty() ? "\"" : ", \"") + joints[i].name + "\"";
-  }
-  const std::string fault =
-      fault_joint >= 0 ? "\"" + joints[static_cast<std::size_t>(fault_joint)].name + "\"" : "null";
-  std::printf(
-      "{\"cycles\":%ld, \"seconds\":%.3f, \"servos\":%zu, \"missing\":%d, \"steps\":%ld, \"state\":\"%s\", "
-      "\"walker_state\":\"%s\", \"fault_joint\":%s, \"stale\":[%s]}\n",
-      cycles, static_cast<double>(monotonic_ns() - t0) * 1e-9, n, missing, source.steps(), state_name(),
-      capstep::gait::to_string(source.state()), fault.c_str(), stale_names.c_str());
+  nlohmann::ordered_json stale_names = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < n; ++i)
+    if (stale[i] > stale_cycles) stale_names.push_back(joints[i].name);
+  const nlohmann::ordered_json out = {
+      {"cycles", cycles},
+      {"seconds", static_cast<double>(monotonic_ns() - t0) * 1e-9},
+      {"servos", n},
+      {"missing", missing},
+      {"steps", source.steps()},
+      {"state", state_name()},
+      {"walker_state", capstep::gait::to_string(source.state())},
+      {"fault_joint", fault_joint >= 0
+                          ? nlohmann::ordered_json(joints[static_cast<std::size_t>(fault_joint)].name)
+                          : nlohmann::ordered_json(nullptr)},
+      {"stale", stale_names}};
+  std::printf("%s\n", out.dump().c_str());
   return 0;
 }
