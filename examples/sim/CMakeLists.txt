@@ -1,7 +1,7 @@
 # capstep_sim: the headless MuJoCo harness (issue 5).
 include(${CMAKE_CURRENT_SOURCE_DIR}/sim_core.cmake)
 if(TARGET capstep_sim_core AND CAPSTEP_TOOL_DEPS)
-  capstep_add_example(capstep_sim main.cpp metrics_json.cpp)
+  capstep_add_example(capstep_sim main.cpp metrics_json.cpp scenario.cpp)
   target_link_libraries(capstep_sim PRIVATE capstep_sim_core CLI11::CLI11 nlohmann_json::nlohmann_json)
   # The command line, the program run by the `sim` tests (tests/sim/test_sim_cli.cpp); tests/ is
   # configured before examples/, so test_sim exists here.

@@ -5,6 +5,7 @@
 //               [--push T:FX:FY:DUR]... [--noise on|off] [--seed N] [--json] [--csv FILE]
 //               [--plot FILE] [--gif FILE] [--source standing|open_loop] [--servo-correction on|off]
 //               [--set NAME=VALUE]...
+//   capstep_sim --scenario FILE.json [options that override the file's]
 //   capstep_sim --push-sweep [--json]
 //   capstep_sim --walk-table [--seeds N] [--model ... --leg-joints ...]
 //   capstep_sim --help
@@ -31,6 +32,7 @@
 #include "metrics_json.hpp"
 #include "outputs.hpp"
 #include "robot.hpp"
+#include "scenario.hpp"
 #include "simulation.hpp"
 #include "walker_source.hpp"
 
@@ -59,6 +61,7 @@ const char kDescription[] =
     "                   [--balance on|off] [--push T:FX:FY:DUR]... [--noise on|off] [--seed N]\n"
     "                   [--json] [--csv FILE] [--plot FILE] [--gif FILE]\n"
     "                   [--source standing|open_loop] [--servo-correction on|off] [--set NAME=VALUE]...\n"
+    "       capstep_sim --scenario FILE.json [options that override the file's]\n"
     "       capstep_sim --push-sweep [--json]\n"
     "       capstep_sim --walk-table [--seeds N] [--model FILE.xml --leg-joints ...]\n"
     "       capstep_sim --help\n"
@@ -76,6 +79,15 @@ std::string format_number(double v) {
 
 /// One field of a colon-separated value as a number.
 bool field_number(const std::string& text, double& value) { return CLI::detail::lexical_cast(text, value); }
+
+/// One schedule entry (start, vx, vy, vyaw; finite) after the others: start >= 0, strictly later.
+template <typename Fail>
+void add_schedule_entry(std::vector<ScheduleEntry>& out, const double* v, const Fail& fail) {
+  if (v[0] < 0) fail("T is negative");
+  if (!out.empty() && !(v[0] > out.back().start))
+    fail("T is not after the previous entry's " + format_number(out.back().start) + " s");
+  out.push_back({v[0], Command{v[1], v[2], v[3]}});
+}
 
 /// --schedule T:VX:VY:VYAW,...: finite numbers, T >= 0 strictly increasing.
 std::vector<ScheduleEntry> parse_schedule(const std::string& text) {
@@ -95,10 +107,7 @@ std::vector<ScheduleEntry> parse_schedule(const std::string& text) {
       if (!field_number(fields[f], v[f])) fail(std::string(names[f]) + " is not a number");
       if (!std::isfinite(v[f])) fail(std::string(names[f]) + " is not finite");
     }
-    if (v[0] < 0) fail("T is negative");
-    if (!out.empty() && !(v[0] > out.back().start))
-      fail("T is not after the previous entry's " + format_number(out.back().start) + " s");
-    out.push_back({v[0], Command{v[1], v[2], v[3]}});
+    add_schedule_entry(out, v, fail);
   }
   return out;
 }
@@ -120,6 +129,30 @@ std::pair<std::string, double> parse_setting(const std::string& text) {
   return {text.substr(0, eq), v};
 }
 
+/// The scenario file's values into `o`, each unless the command line gives it (`given`).
+template <typename Given>
+void apply_scenario(const Scenario& s, const Given& given, Options& o) {
+  if (s.model && !given("--model")) o.model = *s.model;
+  if (s.leg_joints && !given("--leg-joints"))
+    std::copy(s.leg_joints->begin(), s.leg_joints->end(), o.leg_joints.begin());
+  const bool command_given = given("--vx") || given("--vy") || given("--vyaw") || given("--schedule");
+  if (s.command && !command_given) o.config.command = *s.command;
+  if (s.schedule && !command_given) {
+    o.config.schedule.clear();
+    for (std::size_t k = 0; k < s.schedule->size(); ++k)
+      add_schedule_entry(o.config.schedule, (*s.schedule)[k].data(), [&](const std::string& why) {
+        reject("--scenario: schedule[" + std::to_string(k) + "]: " + why);
+      });
+  }
+  if (s.pushes && !given("--push")) o.config.pushes = *s.pushes;
+  if (s.noise && !given("--noise")) o.config.noise = *s.noise;
+  if (s.balance && !given("--balance")) o.balance = *s.balance;
+  if (s.seed && !given("--seed")) o.config.seed = *s.seed;
+  if (s.duration && !given("--duration")) o.config.duration = *s.duration;
+  if (s.rate && !given("--rate")) o.config.rate = *s.rate;
+  if (s.settings) o.settings.insert(o.settings.begin(), s.settings->begin(), s.settings->end());
+}
+
 /// The command line into `o`; -1 to go on, else the exit code (capstep_examples::parse).
 int parse(int argc, char** argv, Options& o) {
   namespace cx = capstep_examples;
@@ -128,6 +161,11 @@ int parse(int argc, char** argv, Options& o) {
   cx::apply_style(app);
   std::vector<std::string> leg_joints, pushes, settings;
   std::string schedule;
+  std::string scenario;
+  app.add_option("--scenario", scenario,
+                 "a run as a JSON file (docs/simulation.md, examples/sim/scenarios); options given on the "
+                 "command line override its values")
+      ->check(CLI::ExistingFile);
   app.add_option("--model", o.model, "the MJCF model");
   app.add_option("--leg-joints", leg_joints,
                  "the MJCF's 12 leg joints, space- or comma-separated: hip yaw, hip roll, hip pitch, knee, "
@@ -176,6 +214,14 @@ int parse(int argc, char** argv, Options& o) {
     if (!schedule.empty()) o.config.schedule = parse_schedule(schedule);
     for (const std::string& p : pushes) o.config.pushes.push_back(parse_push(p));
     for (const std::string& s : settings) o.settings.push_back(parse_setting(s));
+    if (!scenario.empty()) {
+      try {
+        apply_scenario(
+            load_scenario(scenario), [&](const char* option) { return app.count(option) > 0; }, o);
+      } catch (const std::runtime_error& e) {
+        reject(e.what());
+      }
+    }
     if (!o.config.schedule.empty() && !(o.config.schedule.back().start < o.config.duration))
       reject("--schedule entry " + std::to_string(o.config.schedule.size()) + " starts at " +
              format_number(o.config.schedule.back().start) +

@@ -217,3 +217,52 @@ TEST_CASE("metrics JSON carries the issue's keys, null time_to_fall unless falle
   const std::string odd = "a \"quoted\" \\ name";
   CHECK(nlohmann::json::parse(metrics_json(m, odd).dump()).at("source") == odd);
 }
+
+TEST_CASE("capstep_sim: a scenario file reproduces the walk table's darwin_class 0.1 m/s row", "[sim]") {
+  const std::string file = std::string(CAPSTEP_SIM_MODEL_DIR) + "/../scenarios/darwin_class_forward_0.1.json";
+  const Run from_file = run_sim("--scenario '" + file + "' --json");
+  const Run from_line = run_sim("--vx 0.1 --duration 30 --seed 0 --json");
+  CAPTURE(from_file.err, from_line.err);
+  REQUIRE(from_file.status == 0);
+  REQUIRE(from_line.status == 0);
+  const nlohmann::json a = nlohmann::json::parse(from_file.out), b = nlohmann::json::parse(from_line.out);
+  CHECK(a.at("simulated_s") == b.at("simulated_s"));
+  CHECK(a.at("fell") == false);
+  const double mean_vx = a.at("segments").back().at("mean_vx").get<double>();
+  CHECK(mean_vx == b.at("segments").back().at("mean_vx").get<double>());
+  CHECK(std::fabs(mean_vx - 0.087) < 0.001);  // docs/simulation.md: 0.087, a pass (within 15% of 0.1)
+  // An option on the command line overrides the file's value.
+  const Run shorter = run_sim("--scenario '" + file + "' --duration 1 --json");
+  REQUIRE(shorter.status == 0);
+  CHECK(nlohmann::json::parse(shorter.out).at("simulated_s").get<double>() == Approx(1.0).margin(0.02));
+}
+
+TEST_CASE("capstep_sim: an invalid scenario file is refused with the file and the key", "[sim]") {
+  struct Case {
+    const char* json;
+    const char* message;
+  };
+  const Case cases[] = {
+      {R"({"duration": "x"})", "duration: must be a number, not string"},
+      {R"({"duration": -1})", "duration: must be in ["},
+      {R"({"duraton": 3})", "duraton: unknown key"},
+      {R"({"duration": 3,)", "not JSON"},
+      {R"({"leg_joints": ["a"]})", "leg_joints: takes 12 joint names, got 1"},
+      {R"({"pushes": [{"time": 1, "fx": 3}]})", "pushes[0]: needs duration [s]"},
+      {R"({"schedule": [{"start": 1}, {"start": 0.5, "vx": 0.1}]})",
+       "schedule[1]: T is not after the previous entry's 1 s"},
+      {R"({"seed": -3})", "seed: must be a whole number >= 0"},
+      {R"({"noise": "on"})", "noise: must be true or false"},
+  };
+  const std::string path = "test_sim_cli_" + std::to_string(::getpid()) + ".json";
+  for (const Case& c : cases) {
+    std::ofstream(path) << c.json;
+    const Run r = run_sim("--scenario " + path + " --json");
+    CAPTURE(c.json, r.err);
+    CHECK(r.status == 2);
+    CHECK(contains(r.err, "capstep_sim: "));
+    CHECK(contains(r.err, c.message));
+    CHECK(r.out.empty());
+  }
+  std::remove(path.c_str());
+}
