@@ -1,12 +1,14 @@
-// A small animated-GIF writer (GIF89a, LZW written here) and a raster canvas to draw on: enough
-// to animate stick figures without any tool beyond the compiler.
+// A raster canvas to draw on (canvas.cpp) and an animated-GIF writer on giflib (Debian libgif-dev,
+// gif_writer.cpp): enough to animate stick figures. giflib is a dependency of the simulation
+// example only, never of include/.
 #pragma once
 
 #include <array>
 #include <cstdint>
-#include <cstdio>
 #include <string>
 #include <vector>
+
+struct GifFileType;  // giflib's
 
 namespace capstep_sim {
 
@@ -24,10 +26,6 @@ struct Canvas {
   std::vector<std::uint8_t> pixels;
 };
 
-/// The LZW code stream of a GIF image (without the sub-block framing): `indices` with colours
-/// below 2^min_code_size, min_code_size in [2, 8].
-std::vector<std::uint8_t> gif_lzw_encode(const std::vector<std::uint8_t>& indices, int min_code_size);
-
 /// Writes an endlessly looping animated GIF frame by frame.
 class GifWriter {
  public:
@@ -36,16 +34,16 @@ class GifWriter {
   GifWriter(const GifWriter&) = delete;
   GifWriter& operator=(const GifWriter&) = delete;
   ~GifWriter() { close(); }
-  /// `palette` holds 2, 4, 8, ... 256 colours.
+  /// `palette` holds 2, 4, 8, ... 256 colours; the file is GIF89a and loops endlessly.
   bool open(const std::string& path, int width, int height, const std::vector<Colour>& palette);
   /// A frame the size given to open(), shown for `delay_cs` hundredths of a second.
   bool add_frame(const Canvas& frame, int delay_cs);
+  /// Writes the trailer; true when every step succeeded.
   bool close();
 
  private:
-  void put16(unsigned v);
-  std::FILE* file_ = nullptr;
-  int width_ = 0, height_ = 0, min_code_size_ = 2;
+  GifFileType* file_ = nullptr;
+  int width_ = 0, height_ = 0;
   bool ok_ = false;
 };
 

@@ -368,9 +368,9 @@ TEST_CASE("the per-cycle updates of the joint-target sources allocate nothing", 
 
 namespace {
 
-// An LZW decoder for GIF written from the format description, independent of the encoder: the
-// decoder builds its table one code behind the encoder and widens codes when its next free
-// entry reaches 2^width.
+// An LZW decoder for GIF written from the format description, independent of giflib (which
+// writes the file): the decoder builds its table one code behind the encoder and widens codes
+// when its next free entry reaches 2^width.
 std::vector<std::uint8_t> lzw_decode(const std::vector<std::uint8_t>& bytes, int min_code_size) {
   const int clear = 1 << min_code_size, end = clear + 1;
   std::vector<std::vector<std::uint8_t>> table;
@@ -414,25 +414,7 @@ std::vector<std::uint8_t> lzw_decode(const std::vector<std::uint8_t>& bytes, int
 
 }  // namespace
 
-TEST_CASE("GIF LZW stream decodes back to the image (independent decoder)", "[sim]") {
-  auto rng = capstep_test::seeded_rng(502);
-  for (int trial = 0; trial < 40; ++trial) {
-    const int min_code_size = 2 + trial % 3;  // 4, 8, 16 colours
-    const int colours = 1 << min_code_size;
-    // Sizes up to 100k pixels (tables fill and clear many times); runs and noise mixed.
-    const std::size_t n = trial < 4 ? static_cast<std::size_t>(trial) : 1 + rng() % 100000;
-    std::vector<std::uint8_t> pixels(n);
-    std::uint8_t colour = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (rng() % (trial % 2 == 0 ? 2 : 40) == 0) colour = static_cast<std::uint8_t>(rng() % colours);
-      pixels[i] = colour;
-    }
-    CAPTURE(trial, n, min_code_size);
-    CHECK(lzw_decode(gif_lzw_encode(pixels, min_code_size), min_code_size) == pixels);
-  }
-}
-
-TEST_CASE("GIF file: header, looping, frames and trailer", "[sim]") {
+TEST_CASE("GIF file (giflib): header, looping, delays, frames and trailer", "[sim]") {
   const std::string path = "test_sim_frames.gif";
   GifWriter gif;
   const std::vector<GifWriter::Colour> palette = {{0, 0, 0}, {255, 0, 0}, {0, 255, 0}, {0, 0, 255}};
@@ -457,12 +439,19 @@ TEST_CASE("GIF file: header, looping, frames and trailer", "[sim]") {
   CHECK(bytes.back() == 0x3B);
   // Walk the blocks: every image decodes to its frame.
   std::size_t at = 13 + 3 * palette.size();
-  int images = 0;
+  int images = 0, delays = 0;
   bool looping = false;
   while (at < bytes.size() && bytes[at] != 0x3B) {
     if (bytes[at] == 0x21) {
-      looping = looping || (bytes[at + 1] == 0xFF &&
-                            std::string(bytes.begin() + at + 3, bytes.begin() + at + 14) == "NETSCAPE2.0");
+      looping = looping ||
+                (bytes[at + 1] == 0xFF &&
+                 std::string(bytes.begin() + at + 3, bytes.begin() + at + 14) == "NETSCAPE2.0" &&
+                 bytes[at + 14] == 3 && bytes[at + 15] == 1 && bytes[at + 16] == 0 && bytes[at + 17] == 0);
+      if (bytes[at + 1] == 0xF9) {
+        CHECK(bytes[at + 2] == 4);
+        CHECK((bytes[at + 4] | bytes[at + 5] << 8) == 4);  // the frame's delay [1/100 s]
+        ++delays;
+      }
       at += 2;
       while (bytes[at] != 0) at += bytes[at] + 1;
       ++at;
@@ -482,6 +471,7 @@ TEST_CASE("GIF file: header, looping, frames and trailer", "[sim]") {
     }
   }
   CHECK(images == 3);
+  CHECK(delays == 3);
   CHECK(looping);
 }
 
