@@ -33,7 +33,9 @@
 #include "dxl/protocol1.hpp"
 #include "dxl/protocol2.hpp"
 #include "dxl/serial_port.hpp"
-#include "command_line.hpp"
+#include "../../cli_style.hpp"
+#include "packet_commands.hpp"
+#include <nlohmann/json.hpp>
 #include "realtime.hpp"
 
 namespace {
@@ -41,6 +43,7 @@ namespace {
 using namespace capstep::dxl;
 using capstep::dxl::Status;
 using namespace capstep::dxl::cli;
+using Json = nlohmann::ordered_json;
 
 int fail(const char* message) {
   std::fprintf(stderr, "capstep_dxl: %s\n", message);
@@ -55,12 +58,16 @@ bool is_p1_instruction(std::uint8_t b) {
 
 int decode(Protocol protocol, int p1_kind, const std::vector<std::string>& args) {
   Bytes bytes;
-  const std::vector<std::string> tokens = words(args);
+  std::vector<std::string> tokens;
+  for (const std::string& a : args)
+    for (const std::string& t : CLI::detail::split_up(a)) tokens.push_back(t);
   for (const std::string& t : tokens) {
     std::uint8_t b = 0;
     if (!parse_hex_byte(t, b)) {
-      std::printf("{\"status\":\"invalid_input\",\"reason\":\"not a hex byte: %s\",\"crc_ok\":false}\n",
-                  t.size() > 8 ? "(long token)" : t.c_str());
+      const Json out = {{"status", "invalid_input"},
+                        {"reason", "not a hex byte: " + (t.size() > 8 ? std::string("(long token)") : t)},
+                        {"crc_ok", false}};
+      std::printf("%s\n", out.dump().c_str());
       return 1;
     }
     bytes.push_back(b);
@@ -73,24 +80,29 @@ int decode(Protocol protocol, int p1_kind, const std::vector<std::string>& args)
                             : p1::decode_exact(bytes.data(), bytes.size(), as_status, packet);
   if (d.error != p2::DecodeError::none) {
     const bool crc_checked = d.error == p2::DecodeError::bad_crc;
-    std::printf("{\"status\":\"invalid_packet\",\"reason\":\"%s\",\"crc_ok\":%s,\"bytes\":%zu}\n",
-                p2::to_string(d.error), crc_checked ? "false" : "null", bytes.size());
+    const Json out = {{"status", "invalid_packet"},
+                      {"reason", p2::to_string(d.error)},
+                      {"crc_ok", crc_checked ? Json(false) : Json(nullptr)},
+                      {"bytes", bytes.size()}};
+    std::printf("%s\n", out.dump().c_str());
     return 1;
   }
-  std::printf("{\"protocol\":%d, \"id\":%u, \"instruction\":%u, \"instruction_name\":\"%s\", ",
-              protocol == Protocol::v2 ? 2 : 1, packet.id, packet.instruction,
-              instruction_name(packet.instruction));
+  Json out = {{"protocol", protocol == Protocol::v2 ? 2 : 1},
+              {"id", packet.id},
+              {"instruction", packet.instruction},
+              {"instruction_name", instruction_name(packet.instruction)},
+              {"error", nullptr}};
   if (packet.is_status) {
-    std::printf("\"error\":%u, ", packet.error);
+    out["error"] = packet.error;
     if (protocol == Protocol::v2) {
       const ErrorP2 e = decode_error_p2(packet.error);
-      std::printf("\"alert\":%s, \"error_name\":\"%s\", ", e.alert ? "true" : "false",
-                  error_number_name_p2(e.number));
+      out["alert"] = e.alert;
+      out["error_name"] = error_number_name_p2(e.number);
     }
-  } else {
-    std::printf("\"error\":null, ");
   }
-  std::printf("\"params\":\"%s\", \"crc_ok\":true}\n", hex(packet.params, packet.param_count).c_str());
+  out["params"] = hex(packet.params, packet.param_count);
+  out["crc_ok"] = true;
+  std::printf("%s\n", out.dump().c_str());
   return 0;
 }
 
@@ -104,51 +116,18 @@ struct PortArgs {
   bool realtime = false;
 };
 
-bool parse_port_args(const std::vector<std::string>& a, PortArgs& p) {
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (a[i] == "--rt") {
-      p.realtime = true;
-      continue;
-    }
-    if (i + 1 >= a.size()) return false;
-    const std::string& k = a[i];
-    const std::string& v = a[++i];
-    bool ok = true;
-    if (k == "--port")
-      p.port = v;
-    else if (k == "--baud")
-      ok = parse_uint(v, 12000000, p.baud) && p.baud > 0;
-    else if (k == "--servos")
-      ok = parse_uint(v, 64, p.servos);
-    else if (k == "--first-id")
-      ok = parse_uint(v, 252, p.first_id);
-    else if (k == "--cycles")
-      ok = parse_uint(v, 10000000, p.cycles) && p.cycles > 0;
-    else if (k == "--read-len")
-      ok = parse_uint(v, 10, p.read_len) && p.read_len > 0;
-    else if (k == "--turnaround-us")
-      ok = parse_uint(v, 1000000, p.turnaround_us);
-    else if (k == "--retries")
-      ok = parse_uint(v, 10, p.retries);
-    else if (k == "--max-id")
-      ok = parse_uint(v, 253, p.max_id);
-    else if (k == "--budget-us")
-      ok = parse_uint(v, 1000000, p.budget_us);
-    else if (k == "--absent-after")
-      ok = parse_uint(v, 1000, p.absent_after);
-    else if (k == "--reprobe-cycles")
-      ok = parse_uint(v, 1000, p.reprobe_cycles);
-    else
-      return false;
-    if (!ok) return false;
-  }
-  return !p.port.empty();
+/// The port options of scan and bench.
+void add_port_options(CLI::App& c, PortArgs& p) {
+  c.add_option("--port", p.port, "the serial port (or the bus simulator's pty)")->required();
+  c.add_option("--baud", p.baud, "baud rate")->check(CLI::Range(1UL, 12000000UL));
+  c.add_option("--turnaround-us", p.turnaround_us, "the bus turnaround [us]")
+      ->check(CLI::Range(0UL, 1000000UL));
 }
-
-void print_port_info(const SerialPort& port) {
+/// The port's latency facts into `out` (and a warning on stderr when they slow the bus).
+void add_port_info(Json& out, const SerialPort& port) {
   const PortInfo& info = port.info();
-  std::printf("\"low_latency\":%s, \"ftdi_latency_timer_ms\":%d", info.low_latency ? "true" : "false",
-              info.ftdi_latency_timer_ms);
+  out["low_latency"] = info.low_latency;
+  out["ftdi_latency_timer_ms"] = info.ftdi_latency_timer_ms;
   if (info.latency_warning) {
     std::fprintf(stderr,
                  "capstep_dxl: warning: FTDI latency timer is %d ms (every transaction waits for it);"
@@ -157,14 +136,16 @@ void print_port_info(const SerialPort& port) {
   }
 }
 
-int scan(Protocol protocol, const std::vector<std::string>& args) {
-  PortArgs p;
-  if (!parse_port_args(args, p)) return fail("scan --port DEV [--baud B]");
+/// Opens the port; on failure prints {"status":"io_error","port":...}.
+bool open_port(SerialPort& port, const PortArgs& p) {
+  if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) == Status::ok) return true;
+  std::printf("%s\n", Json{{"status", "io_error"}, {"port", p.port}}.dump().c_str());
+  return false;
+}
+
+int scan(Protocol protocol, const PortArgs& p) {
   static SerialPort port;
-  if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) != Status::ok) {
-    std::printf("{\"status\":\"io_error\",\"port\":\"%s\"}\n", p.port.c_str());
-    return 1;
-  }
+  if (!open_port(port, p)) return 1;
   BusConfig config;
   config.protocol = protocol;
   config.baud = static_cast<std::uint32_t>(p.baud);
@@ -174,7 +155,7 @@ int scan(Protocol protocol, const std::vector<std::string>& args) {
   bus.set_config(config);
   const int last = static_cast<int>(
       std::min<unsigned long>(p.max_id, protocol == Protocol::v2 ? max_servo_id_p2 : max_servo_id_p1));
-  std::string ids, models;
+  Json ids = Json::array(), models = Json::array();
   const std::int64_t t0 = monotonic_ns();
   for (int id = 0; id <= last; ++id) {
     const PingResult r = bus.ping(static_cast<std::uint8_t>(id));
@@ -185,16 +166,18 @@ int scan(Protocol protocol, const std::vector<std::string>& args) {
       if (bus.read(static_cast<std::uint8_t>(id), 0, 2, m).status == Status::ok)
         model = static_cast<std::uint16_t>(read_le(m, 2));
     }
-    ids += (ids.empty() ? "" : ",") + std::to_string(id);
-    models += (models.empty() ? "" : ",") + std::to_string(model);
+    ids.push_back(id);
+    models.push_back(model);
   }
   const double elapsed = static_cast<double>(monotonic_ns() - t0) * 1e-9;
-  std::printf(
-      "{\"ids\":[%s], \"models\":[%s], \"port\":\"%s\", \"baud\":%lu, \"protocol\":%d, "
-      "\"elapsed_s\":%.3f, ",
-      ids.c_str(), models.c_str(), p.port.c_str(), p.baud, protocol == Protocol::v2 ? 2 : 1, elapsed);
-  print_port_info(port);
-  std::printf("}\n");
+  Json out = {{"ids", ids},
+              {"models", models},
+              {"port", p.port},
+              {"baud", p.baud},
+              {"protocol", protocol == Protocol::v2 ? 2 : 1},
+              {"elapsed_s", elapsed}};
+  add_port_info(out, port);
+  std::printf("%s\n", out.dump().c_str());
   return 0;
 }
 
@@ -211,15 +194,10 @@ Budget wire_budget(Protocol protocol, std::size_t n, std::size_t read_len) {
   return {write + request + n * (6 + read_len), 0};
 }
 
-int bench(Protocol protocol, const std::vector<std::string>& args) {
-  PortArgs p;
-  if (!parse_port_args(args, p) || p.servos == 0) return fail("bench --port DEV [--baud B] --servos N");
+int bench(Protocol protocol, const PortArgs& p) {
   if (p.realtime) try_realtime("capstep_dxl");
   static SerialPort port;
-  if (port.open(p.port.c_str(), static_cast<std::uint32_t>(p.baud)) != Status::ok) {
-    std::printf("{\"status\":\"io_error\",\"port\":\"%s\"}\n", p.port.c_str());
-    return 1;
-  }
+  if (!open_port(port, p)) return 1;
   const bool v2 = protocol == Protocol::v2;
   const ControlTable& ct = v2 ? xm430_w350_table : mx28_p1_table;
   BusConfig config;
@@ -255,7 +233,8 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
   struct Run {
     double hz = 0, hz_after_detection = 0, max_cycle_ms = 0;
     unsigned long cycles = 0, failed_reads = 0, retried = 0, probes = 0;
-    std::string events;  // health transitions: {"id", "cycle", "t_s", "absent"[, "failed_probe_cycle"]}
+    Json events =
+        Json::array();  // health transitions: {"id", "cycle", "t_s", "absent"[, "failed_probe_cycle"]}
   };
   auto run = [&](bool fast) {
     Run r;
@@ -290,17 +269,12 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
           detected_ns = now;
           detected_cycle = c + 1;
         }
-        char event[128];
-        std::snprintf(event, sizeof event, "%s{\"id\":%u, \"cycle\":%lu, \"t_s\":%.3f, \"absent\":%s",
-                      r.events.empty() ? "" : ", ", ids[i], c + 1, static_cast<double>(now - t0) * 1e-9,
-                      was_absent[i] ? "true" : "false");
-        r.events += event;
-        if (!was_absent[i] && failed_probe_cycle[i] > 0) {
-          std::snprintf(event, sizeof event, ", \"failed_probe_cycle\":%lu", failed_probe_cycle[i]);
-          r.events += event;
-        }
-        std::snprintf(event, sizeof event, "}");
-        r.events += event;
+        Json event = {{"id", ids[i]},
+                      {"cycle", c + 1},
+                      {"t_s", static_cast<double>(now - t0) * 1e-9},
+                      {"absent", was_absent[i]}};
+        if (!was_absent[i] && failed_probe_cycle[i] > 0) event["failed_probe_cycle"] = failed_probe_cycle[i];
+        r.events.push_back(event);
       }
     }
     const std::int64_t end = monotonic_ns();
@@ -321,90 +295,113 @@ int bench(Protocol protocol, const std::vector<std::string>& args) {
     crc += bus.stats(ids[i]).crc_errors;
     alerts += bus.stats(ids[i]).alerts;
   }
-  std::printf(
-      "{\"servos\":%zu, \"baud\":%lu, \"protocol\":%d, \"read_bytes\":%u, \"return_delay_us\":%u, "
-      "\"cycles\":%lu, \"sync_read_hz\":%.1f, \"sync_wire_limit_hz\":%.1f, \"sync_bytes_per_cycle\":%zu, "
-      "\"failed_reads\":%lu, \"retries\":%lu, \"timeouts\":%u, \"crc_errors\":%u, \"alerts\":%u",
-      n, p.baud, v2 ? 2 : 1, read_len, config.return_delay_us, sync.cycles, sync.hz,
-      static_cast<double>(p.baud) / (bits * static_cast<double>(budget.sync_cycle)), budget.sync_cycle,
-      sync.failed_reads, sync.retried, timeouts, crc, alerts);
-  std::printf(
-      ", \"sync_max_cycle_ms\":%.2f, \"probes\":%lu, \"reprobe_cycles\":%u, \"probe_timeout_us\":%.0f",
-      sync.max_cycle_ms, sync.probes,
-      bus.reprobe_cycles(
-          read_len, static_cast<std::int64_t>(n) * (std::int64_t{config.return_delay_us} * 1000 +
-                                                    wire_time_ns((v2 ? 11u : 6u) + read_len, config.baud))),
-      static_cast<double>(bus.probe_timeout_ns(read_len)) * 1e-3);
-  if (sync.hz_after_detection > 0) std::printf(", \"sync_hz_after_detection\":%.1f", sync.hz_after_detection);
-  std::printf(", \"health_events\":[%s]", sync.events.c_str());
+  Json out = {
+      {"servos", n},
+      {"baud", p.baud},
+      {"protocol", v2 ? 2 : 1},
+      {"read_bytes", read_len},
+      {"return_delay_us", config.return_delay_us},
+      {"cycles", sync.cycles},
+      {"sync_read_hz", sync.hz},
+      {"sync_wire_limit_hz", static_cast<double>(p.baud) / (bits * static_cast<double>(budget.sync_cycle))},
+      {"sync_bytes_per_cycle", budget.sync_cycle},
+      {"failed_reads", sync.failed_reads},
+      {"retries", sync.retried},
+      {"timeouts", timeouts},
+      {"crc_errors", crc},
+      {"alerts", alerts},
+      {"sync_max_cycle_ms", sync.max_cycle_ms},
+      {"probes", sync.probes}};
+  out["reprobe_cycles"] = bus.reprobe_cycles(
+      read_len, static_cast<std::int64_t>(n) * (std::int64_t{config.return_delay_us} * 1000 +
+                                                wire_time_ns((v2 ? 11u : 6u) + read_len, config.baud)));
+  out["probe_timeout_us"] = static_cast<double>(bus.probe_timeout_ns(read_len)) * 1e-3;
+  if (sync.hz_after_detection > 0) out["sync_hz_after_detection"] = sync.hz_after_detection;
+  out["health_events"] = sync.events;
   if (v2) {
     const Run fast = run(true);
-    std::printf(
-        ", \"fast_sync_read_hz\":%.1f, \"fast_wire_limit_hz\":%.1f, \"fast_bytes_per_cycle\":%zu, "
-        "\"fast_failed_reads\":%lu",
-        fast.hz, static_cast<double>(p.baud) / (bits * static_cast<double>(budget.fast_cycle)),
-        budget.fast_cycle, fast.failed_reads);
+    out["fast_sync_read_hz"] = fast.hz;
+    out["fast_wire_limit_hz"] = static_cast<double>(p.baud) / (bits * static_cast<double>(budget.fast_cycle));
+    out["fast_bytes_per_cycle"] = budget.fast_cycle;
+    out["fast_failed_reads"] = fast.failed_reads;
   }
-  std::printf(", ");
-  print_port_info(port);
-  std::printf("}\n");
+  add_port_info(out, port);
+  std::printf("%s\n", out.dump().c_str());
   return 0;
 }
 
-int usage(int code) {
-  std::fprintf(
-      code == 0 ? stdout : stderr,
-      "usage: capstep_dxl [--protocol 1|2] encode <instruction> <args...>\n"
-      "       capstep_dxl [--protocol 1|2] [--status|--instruction] decode <hex bytes...>\n"
-      "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B] [--max-id ID] [--turnaround-us US]\n"
-      "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
-      "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R] [--rt]\n"
-      "                   [--budget-us US] [--absent-after N] [--reprobe-cycles K]\n"
-      "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
-      "  action ID | reboot ID | factory-reset ID [MODE] | clear ID [multi-turn|error] |\n"
-      "  sync-read ADDR LEN ID,ID,... |\n"
-      "  sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... | bulk-read ID:ADDR:LEN... |\n"
-      "  fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... | status ID ERR HEX...\n");
-  return code;
-}
+const char kDescription[] =
+    "usage: capstep_dxl [--protocol 1|2] encode <instruction> <args...>\n"
+    "       capstep_dxl [--protocol 1|2] [--status|--instruction] decode <hex bytes...>\n"
+    "       capstep_dxl [--protocol 1|2] scan  --port DEV [--baud B] [--max-id ID] [--turnaround-us US]\n"
+    "       capstep_dxl [--protocol 1|2] bench --port DEV [--baud B] --servos N [--cycles K]\n"
+    "                   [--read-len 4|10] [--first-id ID] [--turnaround-us US] [--retries R] [--rt]\n"
+    "                   [--budget-us US] [--absent-after N] [--reprobe-cycles K]\n"
+    "instructions: ping ID | read ID ADDR LEN | write ID ADDR HEX... | reg-write ID ADDR HEX... |\n"
+    "  action ID | reboot ID | factory-reset ID [MODE] | clear ID [multi-turn|error] |\n"
+    "  sync-read ADDR LEN ID,ID,... |\n"
+    "  sync-write ADDR LEN ID:HEX...,... | fast-sync-read ADDR LEN ID,ID,... | bulk-read ID:ADDR:LEN... |\n"
+    "  fast-bulk-read ID:ADDR:LEN... | bulk-write ID:ADDR:HEX...,... | status ID ERR HEX...\n"
+    "A command-line tool for debugging a Dynamixel bus (`capstep_dxl SUBCOMMAND --help`).";
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cx = capstep_examples;
   Protocol protocol = Protocol::v2;
   int p1_kind = 0;
-  int i = 1;
-  for (; i < argc && argv[i][0] == '-'; ++i) {
-    const std::string opt = argv[i];
-    if (opt == "--help" || opt == "-h") return usage(0);
-    if (opt == "--status") {
-      p1_kind = 1;
-      continue;
-    }
-    if (opt == "--instruction") {
-      p1_kind = -1;
-      continue;
-    }
-    if (opt != "--protocol" || i + 1 >= argc) return usage(2);
-    const std::string v = argv[++i];
-    if (v == "1")
-      protocol = Protocol::v1;
-    else if (v == "2")
-      protocol = Protocol::v2;
-    else
-      return usage(2);
-  }
-  if (i >= argc) return usage(2);
-  const std::string command = argv[i];
-  const std::vector<std::string> args(argv + i + 1, argv + argc);
-  if (command == "encode") {
+  CLI::App app(kDescription, "capstep_dxl");
+  cx::apply_style(app);
+  app.require_subcommand(1);
+  app.fallthrough();
+  app.add_option_function<int>(
+         "--protocol", [&](int v) { protocol = v == 1 ? Protocol::v1 : Protocol::v2; }, "Dynamixel protocol")
+      ->check(CLI::IsMember({1, 2}))
+      ->default_str("2");
+  auto* as_status = app.add_flag_callback(
+      "--status", [&] { p1_kind = 1; }, "decode: a Protocol 1.0 packet is a status packet");
+  app.add_flag_callback(
+         "--instruction", [&] { p1_kind = -1; }, "decode: a Protocol 1.0 packet is an instruction packet")
+      ->excludes(as_status);
+
+  CLI::App* encode = app.add_subcommand("encode", "the packet of one instruction, hex bytes on stdout");
+  EncodeCommands encode_commands(*encode, protocol);
+  CLI::App* decode_cmd = app.add_subcommand("decode", "one packet (hex bytes) as one JSON object on stdout");
+  std::vector<std::string> decode_bytes;
+  decode_cmd->add_option("BYTES", decode_bytes, "the packet's bytes, hex")->required();
+  PortArgs port;
+  CLI::App* scan_cmd = app.add_subcommand("scan", "ping every ID: {\"ids\":[...], ...}");
+  add_port_options(*scan_cmd, port);
+  scan_cmd->add_option("--max-id", port.max_id, "the last ID pinged")->check(CLI::Range(0UL, 253UL));
+  CLI::App* bench_cmd = app.add_subcommand("bench", "sync write + sync read cycles at full speed, JSON");
+  add_port_options(*bench_cmd, port);
+  bench_cmd->add_option("--servos", port.servos, "servos, IDs --first-id on")
+      ->required()
+      ->check(CLI::Range(1UL, 64UL));
+  bench_cmd->add_option("--first-id", port.first_id, "the first servo's ID")->check(CLI::Range(0UL, 252UL));
+  bench_cmd->add_option("--cycles", port.cycles, "cycles per run")->check(CLI::Range(1UL, 10000000UL));
+  bench_cmd->add_option("--read-len", port.read_len, "bytes read per servo")->check(CLI::Range(1UL, 10UL));
+  bench_cmd->add_option("--retries", port.retries, "retries of a failed read")->check(CLI::Range(0UL, 10UL));
+  bench_cmd->add_option("--budget-us", port.budget_us, "the cycle's bus budget [us], 0: none")
+      ->check(CLI::Range(0UL, 1000000UL));
+  bench_cmd->add_option("--absent-after", port.absent_after, "misses that mark a servo absent")
+      ->check(CLI::Range(0UL, 1000UL));
+  bench_cmd->add_option("--reprobe-cycles", port.reprobe_cycles, "cycles between probes of an absent servo")
+      ->check(CLI::Range(0UL, 1000UL));
+  bench_cmd->add_flag("--rt", port.realtime, "real-time scheduling when permitted");
+  if (const int code = cx::parse(app, argc, argv); code >= 0) return code;
+
+  if (*encode) {
     Bytes bytes;
-    if (const char* error = encode(protocol, args, bytes)) return fail(error);
+    try {
+      bytes = encode_commands.packet();
+    } catch (const CLI::ValidationError& e) {
+      return fail(e.what());
+    }
     std::printf("%s\n", hex(bytes.data(), bytes.size()).c_str());
     return 0;
   }
-  if (command == "decode") return decode(protocol, p1_kind, args);
-  if (command == "scan") return scan(protocol, args);
-  if (command == "bench") return bench(protocol, args);
-  return usage(2);
+  if (*decode_cmd) return decode(protocol, p1_kind, decode_bytes);
+  if (*scan_cmd) return scan(protocol, port);
+  return bench(protocol, port);
 }
