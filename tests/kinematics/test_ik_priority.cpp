@@ -161,6 +161,54 @@ TEST_CASE("ik priority: leg::add_leg's default knee limit keeps the numeric IK o
   CHECK((stacked.q.head<6>() - analytic.q).cwiseAbs().maxCoeff() <= joint_bound(body, analytic.q, stacked));
 }
 
+TEST_CASE("ik priority: a knee on a narrow limit is released for the pose (seeded property failures)",
+          "[ik][priority]") {
+  // Two cases the random stacks below found, each `unreachable` before the fix.
+  struct Case {
+    const char* what;
+    Q q_true, lower, upper, start;
+  };
+  const Q inf = Q::Constant(10.0);
+  Case cases[2];
+  // (1) The hip pitch fixed by its limits, the knee limited to [0, 1.1e-5] and needed at 0: the
+  // minimum-norm step bends the hip and ankle, not the stretched knee, and pushes the knee a
+  // rounding-sized 5e-9 up; clamping every joint the step overshoots clamped the knee with the
+  // hip, and it stayed on its upper limit (1e-6 m short). One clamp per pass: the hip, then the
+  // knee moves down.
+  cases[0].what = "hip pitch fixed, knee in [0, 1.1e-5] needed at 0";
+  cases[0].q_true = left_leg(-0.8, -0.5, -1.2, 0, -1, -0.5);
+  cases[0].lower = -inf;
+  cases[0].upper = inf;
+  cases[0].lower.head<6>() << -0.8, -0.52427635192871092, -1.2, 0, -1.0858577251434327, -0.5;
+  cases[0].upper.head<6>() << -0.8, -0.49999996423721316, -1.2, 1.0764598846435547e-05, -1,
+      -0.49995729923248289;
+  cases[0].start = left_leg(-0.8, -0.52427635192871092, -1.2, 0, -1.0858577132225036, -0.5);
+  // (2) The knee limited to [0, 0.031] and needed at 0.031, starting stretched on 0: no
+  // first-order effect there, and the escape from a singular limit skipped ranges narrower than
+  // twice SolveOptions::limit_escape (0.2 rad). It now moves such a joint to its range's middle.
+  cases[1].what = "knee in [0, 0.031] needed at 0.031, starting stretched";
+  cases[1].q_true =
+      left_leg(-0.258800770, -0.356988594, -0.864878291, 0.030742877, -0.209608402, -0.491632364);
+  cases[1].lower = -inf;
+  cases[1].upper = inf;
+  cases[1].lower.head<6>() << -0.681192234, -0.874781628, -0.864878291, 0, -0.765605980, -0.573928338;
+  cases[1].upper.head<6>() << 0.097119753, -0.333120264, -0.620614431, 0.030742877, 0.282653187, -0.151790195;
+  cases[1].start = left_leg(-0.305706400, -0.369111686, -0.817089216, 0, -0.146372828, -0.535365929);
+  for (const Case& c : cases) {
+    Body body;
+    for (int j = 0; j < 12; ++j) REQUIRE(body.tree.set_joint_limits(j, c.lower[j], c.upper[j]) == Status::ok);
+    const kin::Transform<double> target = body.left_sole(c.q_true);
+    for (const double weight : {0.0, 0.01}) {
+      const Solved s = solve(body, target, c.start, weight, c.q_true);
+      INFO(c.what << ", posture weight " << weight << ": " << capstep::to_string(s.result.status) << " in "
+                  << s.result.iterations << ", error " << s.position_error << " m, knee " << s.q[leg::knee]);
+      CHECK(s.result.status == Status::ok);
+      CHECK(s.position_error <= 1e-6);
+      CHECK(s.orientation_error <= 1e-5);
+    }
+  }
+}
+
 #ifdef CAPSTEP_HAVE_RAPIDCHECK
 // Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
 
@@ -217,10 +265,17 @@ TEST_CASE(
              << stacked.position_error << " m " << stacked.orientation_error << " rad, q "
              << stacked.q.transpose() << "\n";
     const ik::SolveOptions<double> o;
-    // The pose alone may end `unreachable` at a stretched knee held by tight limits (a limit of
-    // the single-task iteration, not of the hierarchy): the stack must then do no worse.
+    // The pose alone converges whenever the knee is (nearly) stretched, however tight its
+    // limits. Elsewhere it may fail only on a near-singular target (sole Jacobian sigma_min below
+    // 2e-3 at the target angles, about 0.1% of these: the damping lambda^2 ~ kappa |e| then
+    // exceeds sigma^2 and each step closes a few percent of that direction, not_converged after
+    // max_iterations). The stack must then do no worse.
+    if (alone.result.status != Status::ok) {
+      RC_ASSERT(q_true[leg::knee] > 0.05);
+      RC_ASSERT(sole_jacobian(body, q_true.head<6>()).sigma_min < 2e-3);
+    }
     if (alone.result.status == Status::ok) RC_ASSERT(stacked.result.status == Status::ok);
-    RC_TAG(alone.result.status == Status::ok ? "pose alone ok" : "pose alone not ok");
+    RC_TAG(alone.result.status == Status::ok ? "pose alone ok" : "pose alone not ok (near-singular)");
     // No worse: within the tolerances where the pose alone is, and otherwise at a squared pose
     // error (what the iteration minimises, unit weights) no larger, up to the relative progress
     // below which both iterations stop (SolveOptions::progress_tolerance).

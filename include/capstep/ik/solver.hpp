@@ -35,9 +35,9 @@
 // iteration. The lower levels'
 // cut matters at a singular top task only: a first-order null direction there (bending the
 // stretched knee with the hip and ankle) can still cost the top task at second order.
-// Joint limits: the top level decides which joints are clamped, from its own step: joints it
-// would take out of [lower, upper] are clamped at the limit and removed from S, and the level is
-// recomputed for the others (at most NumJoints passes). A lower level never clamps a joint for
+// Joint limits: the top level decides which joints are clamped, from its own step: the joint it
+// would take furthest out of [lower, upper] is clamped at the limit and removed from S, and the
+// level is recomputed for the others, one joint per pass (at most NumJoints passes). A lower level never clamps a joint for
 // the ones above: a joint it would push out of its limits leaves its room instead (P loses that
 // joint's direction, P - P e_j e_j^T P / P_jj) and it is re-solved. So q never leaves the limits,
 // the other joints take over what the clamped ones cannot do, and a joint resting on a limit
@@ -47,6 +47,7 @@
 // in the room left) or the top task has stalled.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -169,18 +170,21 @@ class IkSolver {
 
   Status validate(const Tree& tree, const Stack& stack, const SolveOptions<Scalar>& o) const noexcept;
 
-  /// Moves joints resting on (within escape/100 of) a limit `escape` inside; false when none is.
+  /// Moves joints resting on (within a hundredth of the move of) a limit `escape` inside, or to
+  /// the middle of a range narrower than 2 escape (a knee limited to [0, 0.02] needs its bend as
+  /// much as a wide one); false when none is.
   static bool escape_limits(const Tree& tree, JointVector& q, Scalar escape) noexcept {
     bool moved = false;
-    const Scalar near = Scalar(0.01) * escape;
     for (int j = 0; j < NumJoints; ++j) {
       const Scalar lo = tree.lower_limits()[j], hi = tree.upper_limits()[j];
-      if (!(hi - lo > Scalar(2) * escape)) continue;
+      if (!(hi > lo)) continue;
+      const Scalar move = std::min(escape, Scalar(0.5) * (hi - lo));
+      const Scalar near = Scalar(0.01) * move;
       if (q[j] <= lo + near) {
-        q[j] = lo + escape;
+        q[j] = lo + move;
         moved = true;
       } else if (q[j] >= hi - near) {
-        q[j] = hi - escape;
+        q[j] = hi - move;
         moved = true;
       }
     }
@@ -541,9 +545,14 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(con
     if (q[j] > hi[j] - o.limit_margin) g[j] = o.limit_gain * (hi[j] - o.limit_margin - q[j]);
     avoid = avoid || g[j] != Scalar(0);
   }
-  // The top level decides which joints are clamped, from its own step alone: joints its step
-  // takes out of their limits are clamped there and removed from S, and the level is re-solved
-  // in the others (at most NumJoints passes). A lower level never clamps a joint for the top one.
+  // The top level decides which joints are clamped, from its own step alone: of the joints its
+  // step takes out of their limits, the one taken furthest is clamped there and removed from S,
+  // and the level is re-solved in the others (at most NumJoints clamps). One joint per pass:
+  // the joints a step overshoots together are not all needed at their limits. At a stretched
+  // knee the minimum-norm step bends the hip and ankle rather than the knee; with the hip
+  // fixed by its limits, the re-solved step moves the knee off its limit, which a knee clamped
+  // in the same pass (for a rounding-sized push) could no longer do.
+  // A lower level never clamps a joint for the top one.
   JointVector free = JointVector::Ones();
   JointVector dq_fixed = JointVector::Zero();
   JointVector level_step;
@@ -554,17 +563,20 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(con
     dq = dq_fixed + level_step;
     const Scalar largest = dq.cwiseAbs().maxCoeff();
     const Scalar scale = largest > o.max_step ? o.max_step / largest : Scalar(1);
-    bool clamped = false;
+    int worst = -1;
+    Scalar worst_overshoot = Scalar(0);
     for (int j = 0; j < NumJoints; ++j) {
       if (free[j] == Scalar(0)) continue;
       const Scalar next = q[j] + scale * dq[j];
-      if (next < lo[j] || next > hi[j]) {
-        free[j] = Scalar(0);
-        dq_fixed[j] = (next < lo[j] ? lo[j] : hi[j]) - q[j];
-        clamped = true;
+      const Scalar overshoot = next < lo[j] ? lo[j] - next : next - hi[j];
+      if (overshoot > worst_overshoot) {
+        worst = j;
+        worst_overshoot = overshoot;
       }
     }
-    if (!clamped) break;
+    if (worst < 0) break;
+    free[worst] = Scalar(0);
+    dq_fixed[worst] = (q[worst] + scale * dq[worst] < lo[worst] ? lo[worst] : hi[worst]) - q[worst];
   }
   // The projector is needed by lower levels and by the avoidance term only.
   if (level_count_ > 1 || avoid) {
