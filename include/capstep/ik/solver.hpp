@@ -37,9 +37,10 @@
 // stretched knee with the hip and ankle) can still cost the top task at second order.
 // Joint limits: the top level decides which joints are clamped, from its own step: the joint it
 // would take furthest out of [lower, upper] is clamped at the limit and removed from S, and the
-// level is recomputed for the others, one joint per pass (at most NumJoints passes). A lower level never clamps a joint for
-// the ones above: a joint it would push out of its limits leaves its room instead (P loses that
-// joint's direction, P - P e_j e_j^T P / P_jj) and it is re-solved. So q never leaves the limits,
+// level is recomputed for the others, one joint per pass (at most NumJoints clamps). A lower
+// level never clamps a joint for the ones above: a joint it would push out of its limits leaves
+// its room instead (P loses that joint's direction, P - P e_j e_j^T P / P_jj) and it is
+// re-solved. So q never leaves the limits,
 // the other joints take over what the clamped ones cannot do, and a joint resting on a limit
 // that a lower task pushes against is still free for the top task to move off it.
 // Stop: `ok` once every geometric task is within its tolerance and, with a posture task, the
@@ -565,18 +566,21 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(con
     const Scalar scale = largest > o.max_step ? o.max_step / largest : Scalar(1);
     int worst = -1;
     Scalar worst_overshoot = Scalar(0);
+    Scalar worst_limit = Scalar(0);  // the limit the worst joint overshoots
     for (int j = 0; j < NumJoints; ++j) {
       if (free[j] == Scalar(0)) continue;
       const Scalar next = q[j] + scale * dq[j];
-      const Scalar overshoot = next < lo[j] ? lo[j] - next : next - hi[j];
+      const bool below = next < lo[j];
+      const Scalar overshoot = below ? lo[j] - next : next - hi[j];
       if (overshoot > worst_overshoot) {
         worst = j;
         worst_overshoot = overshoot;
+        worst_limit = below ? lo[j] : hi[j];
       }
     }
     if (worst < 0) break;
     free[worst] = Scalar(0);
-    dq_fixed[worst] = (q[worst] + scale * dq[worst] < lo[worst] ? lo[worst] : hi[worst]) - q[worst];
+    dq_fixed[worst] = worst_limit - q[worst];
   }
   // The projector is needed by lower levels and by the avoidance term only.
   if (level_count_ > 1 || avoid) {
