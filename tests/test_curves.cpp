@@ -733,3 +733,26 @@ TEMPLATE_TEST_CASE("curve outputs are finite for any input", "[curves]", float, 
 }
 
 #endif  // CAPSTEP_HAVE_RAPIDCHECK
+
+TEMPLATE_TEST_CASE("push_lift_touchdown is where push_lift first returns to the ground", "[curves]", float,
+                   double) {
+  using S = TestType;
+  auto rng = capstep_test::seeded_rng(114);
+  std::uniform_real_distribution<LD> du(0.01, 1), wu(-1, 1);
+  for (int i = 0; i < 500; ++i) {
+    const S d = S(du(rng)), w = S(wu(rng));
+    const S p = cv::push_lift_touchdown<S>(w);
+    CAPTURE(d, w, p);
+    // Oracle: bisection on the curve itself between its peak (above ground) and its trough (below).
+    LD lo = unwarp(kPush.s_peak, LD(w)), hi = unwarp(kPush.s_trough, LD(w));
+    for (int k = 0; k < 60; ++k) {
+      const LD mid = (lo + hi) / 2;
+      (cv::push_lift(double(mid), double(d), double(w)).value > 0 ? lo : hi) = mid;
+    }
+    REQUIRE(abs_err(p, lo) <= 64 * eps<S>());
+    // Above the ground all the way before it.
+    for (int k = 1; k < 20; ++k) REQUIRE(cv::push_lift(p * S(k) / S(20), d, w).value > S(0));
+  }
+  // The default warp: h's zero 0.7011750 (computed apart) unwarped, 0.5793.
+  CHECK(cv::push_lift_touchdown<S>() == Approx(double(unwarp(LD(0.7011750), LD(0.5)))).epsilon(1e-6));
+}

@@ -20,13 +20,6 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   return capstep::gait::derive_walker_params(robot.description, setup).params;
 }
 
-void use_gravity_feedforward(capstep::gait::WalkerParamsd& p) {
-  // The loaded legs no longer sag, so the steps no longer fall short: a weak step-length
-  // correction (0.03 lengthens forward 0.2 to 0.225 m/s with it).
-  p.gravity_feedforward = true;
-  p.step_scale_gain = 0.005;
-}
-
 bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, double value) {
   struct Entry {
     const char* name;
@@ -41,33 +34,26 @@ bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, 
       {"swing_end", &p.motion.swing_end},
       {"measurement_weight", &p.measurement_weight},
       {"lookahead", &p.lookahead},
-      {"step_scale_gain", &p.step_scale_gain},
-      {"lateral_scale_gain", &p.lateral_scale_gain},
+      {"stride_feedback_gain", &p.stride_feedback_gain},
+      {"stride_scale_limit", &p.stride_scale_limit},
+      {"stride_offset_limit", &p.stride_offset_limit},
       {"zmp_x_max", &p.limits.zmp_x_max},
       {"zmp_y_max", &p.limits.zmp_y_max},
       {"step_x_max", &p.limits.step_x_max},
       {"max_turn_per_step", &p.max_turn_per_step},
       {"accel_x", &p.command.accel_x},
-      {"max_step_scale", &p.max_step_scale},
       {"tilt_feedback_roll", &p.motion.tilt_feedback.x()},
       {"tilt_feedback_pitch", &p.motion.tilt_feedback.y()},
       {"servo_stiffness", &p.gravity.stiffness},
       {"gravity_max_offset", &p.gravity.max_offset},
       {"load_transfer", &p.load_transfer},
-      {"backward_speed", &p.backward_speed},
-      {"backward_push_depth", &p.backward_push_depth},
-      {"backward_swing_end", &p.backward_swing_end},
   };
   if (name == "gravity_joint_mask") {
     p.gravity.joint_mask = static_cast<std::uint32_t>(value);
     return true;
   }
-  if (name == "gravity_feedforward") {
-    if (value != 0) {
-      use_gravity_feedforward(p);
-    } else {
-      p.gravity_feedforward = false;
-    }
+  if (name == "gravity_feedforward") {  // kp: the description's (D8), or --set servo_stiffness
+    p.gravity_feedforward = value != 0;
     return true;
   }
   if (name == "heading_feedback") {

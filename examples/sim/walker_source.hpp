@@ -21,20 +21,14 @@ capstep::gait::BodyModel<double> body_model_from(const Robot& robot);
 /// MJCF), with heading feedback (the simulated IMU does not drift).
 capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance, double control_rate = 100);
 
-/// Switches on the gravity-load feed-forward (WalkerParams::gravity_feedforward, kp from the MJCF)
-/// with the parameters retuned for it; walker_params_for() calls it for every robot with position
-/// servos (--set gravity_feedforward=0 turns the feed-forward off).
-void use_gravity_feedforward(capstep::gait::WalkerParamsd& params);
-
 /// Overrides one walker parameter by name (capstep_sim --set NAME=VALUE, for tuning); false for an
 /// unknown name. Names: apex_ratio (alpha / delta), com_height, step_height, push_depth,
-/// torso_pitch, swing_begin, swing_end, measurement_weight, lookahead, step_scale_gain,
-/// max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max, max_turn_per_step,
-/// accel_x, max_step_scale, tilt_feedback_roll,
-/// tilt_feedback_pitch, servo_stiffness (the feed-forward's kp), gravity_max_offset, load_transfer,
-/// gravity_joint_mask (bit i: joint i), backward_speed, backward_push_depth, backward_swing_end,
-/// heading_feedback (0 or 1), gravity_feedforward (1:
-/// use_gravity_feedforward(), so later --set options override its parameters).
+/// torso_pitch, swing_begin, swing_end, measurement_weight, lookahead, stride_feedback_gain,
+/// stride_scale_limit, stride_offset_limit, max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max,
+/// max_turn_per_step, accel_x, tilt_feedback_roll, tilt_feedback_pitch,
+/// servo_stiffness (the feed-forward's kp), gravity_max_offset, load_transfer, gravity_joint_mask
+/// (bit i: joint i), heading_feedback (0 or 1),
+/// gravity_feedforward (0 or 1).
 bool set_walker_param(capstep::gait::WalkerParamsd& params, const std::string& name, double value);
 
 /// The walker on the robot's servos: measured angles go to the walker in capstep's canonical

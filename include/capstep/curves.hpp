@@ -305,5 +305,26 @@ template <typename Scalar>
   return detail::finish(p, F, dF * ds, ddF * ds * ds + dF * dds, parameter_status);
 }
 
+/// The phase at which push_lift(., push_depth, warp) first comes back to the ground: where the swing
+/// foot touches down, for every push_depth > 0 (the weight m(s) is positive, so the zero is h's,
+/// s0 = 0.7011750..., found by Newton's method on h), through the warped argument s = p + warp p (1 - p)
+/// solved for p. 0.5793 at the default warp 0.5; the rest of the step pushes into the ground.
+/// (push_depth 0 lands at s = blend_end = 0.7 instead, 0.16% earlier in s.) warp is clamped to [-1, 1].
+template <typename Scalar>
+[[nodiscard]] inline Scalar push_lift_touchdown(
+    capstep::detail::non_deduced<Scalar> warp = Scalar(0.5)) noexcept {
+  using Shape = detail::PushShape<Scalar>;
+  Scalar s = Shape::blend_end;  // h(0.7) > 0 and h is decreasing there: Newton converges from it
+  for (int i = 0; i < 8; ++i) {
+    const Scalar h = std::sin(Shape::theta * s) + Shape::kappa * s;
+    const Scalar dh = Shape::theta * std::cos(Shape::theta * s) + Shape::kappa;
+    s -= h / dh;
+  }
+  const Scalar w = std::isnan(warp) ? Scalar(0.5) : capstep::detail::clamp(warp, Scalar(-1), Scalar(1));
+  // w p^2 - (1 + w) p + s = 0: its root in [0, 1], in the form without cancellation (and p = s at w = 0).
+  const Scalar b = Scalar(1) + w;
+  return Scalar(2) * s / (b + std::sqrt(b * b - Scalar(4) * w * s));
+}
+
 }  // namespace curves
 }  // namespace capstep

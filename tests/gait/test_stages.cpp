@@ -242,50 +242,63 @@ TEST_CASE("LegSolver: the closed form and the numeric IK both put the soles at r
   }
 }
 
-TEST_CASE("StrideFeedback: steps that fall short scale the command up to the cap", "[gait][stages]") {
+namespace {
+
+/// One step of 0.5 s under `v` (50 cycles of 10 ms), then the exchange with the FK step `measured`.
+void stride_step(StrideFeedback<double>& f, const WalkerParams<double>& p, const VelocityCommand<double>& v,
+                 const V2& measured, bool valid = true) {
+  for (int k = 0; k < 50; ++k) (void)f.advance(p, v, 0.01, 0.5, 0.5 - k * 0.01, 0.0);
+  f.exchange(p, measured, valid);
+}
+
+}  // namespace
+
+TEST_CASE("StrideFeedback: a stride's velocity error scales the command, and offsets it walking in place",
+          "[gait][stages]") {
   WalkerParams<double> p;
-  p.step_scale_gain = 0.1;
-  p.max_step_scale = 0.3;
+  p.stride_feedback_gain = 0.1;
+  p.stride_scale_limit = 0.3;
+  p.stride_offset_limit = 0.25;
+  p.limits.max_velocity_x = 0.3;   // scaled from 0.03 m/s on; the offset within 0.075 m/s
+  p.limits.max_velocity_y = 0.05;  // scaled from 0.005 m/s on
   StrideFeedback<double> f;
   VelocityCommand<double> v;
   v.vx = 0.1;
-  double scale = 0;
-  for (int n = 0; n < 40; ++n) {
-    f.exchange(p, V2(0.05, -0.07), V2(0.04, -0.07), true);  // 20% short
-    scale = std::min(scale + 0.1 * 0.2, 0.3);
-    INFO("exchange " << n);
-    CHECK(f.step_scale() == Approx(scale).margin(1e-12));
-  }
-  CHECK(f.step_scale() == Approx(0.3));
-  CHECK(f.command(v).vx == Approx(0.13));
-  // Steps below min_scaled_step (walking in place), or not measured, leave the scale alone.
-  f.exchange(p, V2(0.001, 0.07), V2(0.1, 0.07), true);
-  f.exchange(p, V2(0.05, 0.07), V2(0.0, 0.07), false);
-  CHECK(f.step_scale() == Approx(0.3));
-  // Long steps take it back down.
-  for (int n = 0; n < 100; ++n) f.exchange(p, V2(0.05, 0.07), V2(0.06, 0.07), true);
-  CHECK(f.step_scale() == Approx(-0.3));
-}
-
-TEST_CASE("StrideFeedback: the lateral stride of two steps against V_y integrated over them",
-          "[gait][stages]") {
-  WalkerParams<double> p;
-  p.lateral_scale_gain = 0.5;
-  StrideFeedback<double> f;
-  VelocityCommand<double> v;
   v.vy = 0.04;
-  // Steps of 0.5 s: V_y 0.04 asks 0.02 m per step, 0.04 per stride; the feet make 0.03 per stride
-  // (the separation +-0.07 cancels over the two steps).
-  const double dt = 0.01;
+  // V asks (0.05, 0.02) m per step; the feet make 0.02 forward and, over two steps whose foot
+  // separations (+-0.07) cancel, 0.03 sideways: a stride 0.06 m/s short forward (60% of V_x),
+  // 0.01 sideways (25% of V_y).
   const double lateral[2] = {0.07 + 0.015, -0.07 + 0.015};
-  for (int step = 0; step < 4; ++step) {
-    for (int k = 0; k < 50; ++k) (void)f.advance(p, v, dt, 0.5, 0.5 - k * dt, 0.0);
-    f.exchange(p, V2(0, lateral[step % 2]), V2(0, lateral[step % 2]), true);
-    INFO("step " << step);
-    // The first exchange has no previous step; from the second on each adds 0.5 x 25% short.
-    CHECK(f.lateral_scale() == Approx(std::min(0.125 * step, 0.3)).margin(1e-9));
+  for (int n = 0; n < 20; ++n) {
+    stride_step(f, p, v, V2(0.02, lateral[n % 2]));
+    INFO("exchange " << n);  // the first closes no stride
+    CHECK(f.scale().x() == Approx(std::min(0.1 * 0.6 * n, 0.3)).margin(1e-9));
+    CHECK(f.scale().y() == Approx(std::min(0.1 * 0.25 * n, 0.3)).margin(1e-9));
   }
-  CHECK(f.command(v).vy == Approx(0.04 * (1 + 0.3)));  // capped at max_step_scale
+  CHECK(f.offset() == V2::Zero());
+  CHECK(f.command(v).vx == Approx(0.1 * 1.3));
+  CHECK(f.command(v).vy == Approx(0.04 * 1.3));
+  // A step not measured changes nothing and closes no stride with the next.
+  stride_step(f, p, v, V2(0.5, 0.5), false);
+  stride_step(f, p, v, V2(0.5, 0.5));
+  CHECK(f.scale().x() == Approx(0.3));
+  // Walking in place, feet that creep forward 0.01 m a step are taken back by the offset, 0.1 x
+  // 0.02 m/s per exchange down to -0.075 m/s; the scale learnt walking stays as it was. (The
+  // unmeasured step first keeps the last fast step out of the first stride.)
+  v.vx = 0;
+  v.vy = 0;
+  stride_step(f, p, v, V2::Zero(), false);
+  for (int n = 0; n < 200; ++n) stride_step(f, p, v, V2(0.01, lateral[n % 2] - 0.015));
+  CHECK(f.offset().x() == Approx(-0.075));
+  CHECK(f.offset().y() == Approx(0).margin(1e-12));  // no sideways progress asked or made
+  CHECK(f.scale().x() == Approx(0.3));
+  CHECK(f.command(v).vx == Approx(-0.075));
+  // Gain 0: off.
+  p.stride_feedback_gain = 0;
+  StrideFeedback<double> off;
+  for (int n = 0; n < 10; ++n) stride_step(off, p, v, V2(0.02, lateral[n % 2]));
+  CHECK(off.scale() == V2::Zero());
+  CHECK(off.offset() == V2::Zero());
 }
 
 TEST_CASE("StrideFeedback: the swing foot lands at the commanded heading with heading feedback",

@@ -370,39 +370,27 @@ S walk_on_lagging_servos(const WalkerParams<S>& p, const VelocityCommand<S>& com
   return in.dt;
 }
 
-/// Mean planned sagittal step [m] over the last 5 s walking at vx on lagging servos.
+/// Progress the feet make along `axis` (0 sagittal, 1 lateral; FK of the lagging joints at the
+/// exchanges, an even number of steps so that the foot separations cancel) over the commanded
+/// speed times the same time, over the last 5 s walking at `speed` along it on lagging servos,
+/// with the stride feedback at `gain`.
 template <typename S>
-S planned_step_with_lagging_servos(S step_scale_gain, S vx) {
+S stride_tracking_with_lagging_servos(int axis, S gain, S speed) {
   WalkerParams<S> p = darwin_params<S>();
-  p.step_scale_gain = step_scale_gain;
-  S sum = S(0);
-  int steps = 0;
-  walk_on_lagging_servos<S>(p, {vx, S(0), S(0)}, [&](int, const WalkerOutput<S>& out) {
-    sum += out.step.last_step.x();
-    ++steps;
-  });
-  REQUIRE(steps > 10);
-  return sum / static_cast<S>(steps);
-}
-
-/// Lateral progress the feet make (FK of the lagging joints at the exchanges, an even number of
-/// steps so that the foot separations cancel) over the commanded V_y times the same time, over
-/// the last 5 s walking sideways at vy on lagging servos.
-template <typename S>
-S lateral_tracking_with_lagging_servos(S lateral_scale_gain, S vy) {
-  WalkerParams<S> p = darwin_params<S>();
-  p.lateral_scale_gain = lateral_scale_gain;
+  p.stride_feedback_gain = gain;
+  VelocityCommand<S> command;
+  (axis == 0 ? command.vx : command.vy) = speed;
   S progress = S(0);
   S pending = S(0);
   int start = -1;
   int end = -1;
   int steps = 0;
-  const S dt = walk_on_lagging_servos<S>(p, {S(0), vy, S(0)}, [&](int k, const WalkerOutput<S>& out) {
+  const S dt = walk_on_lagging_servos<S>(p, command, [&](int k, const WalkerOutput<S>& out) {
     if (start < 0) {
       start = k;
       return;
     }
-    pending += out.measured_step.y();
+    pending += out.measured_step[axis];
     if (++steps % 2 == 0) {
       progress += pending;
       pending = S(0);
@@ -410,7 +398,7 @@ S lateral_tracking_with_lagging_servos(S lateral_scale_gain, S vy) {
     }
   });
   REQUIRE(steps > 10);
-  return progress / (vy * dt * static_cast<S>(end - start));
+  return progress / (speed * dt * static_cast<S>(end - start));
 }
 
 }  // namespace
@@ -418,8 +406,8 @@ S lateral_tracking_with_lagging_servos(S lateral_scale_gain, S vy) {
 TEMPLATE_TEST_CASE("walker lateral correction: the feet make the commanded sideways speed", "[gait]", float,
                    double) {
   using S = TestType;
-  const S plain = lateral_tracking_with_lagging_servos<S>(S(0), S(0.05));
-  const S corrected = lateral_tracking_with_lagging_servos<S>(S(0.05), S(0.05));
+  const S plain = stride_tracking_with_lagging_servos<S>(1, S(0), S(0.05));
+  const S corrected = stride_tracking_with_lagging_servos<S>(1, S(0.1), S(0.05));
   CAPTURE(plain, corrected);
   CHECK(std::abs(corrected - S(1)) < std::abs(plain - S(1)));
   CHECK(std::abs(corrected - S(1)) < S(0.02));  // plain overshoots by 5%
@@ -437,20 +425,17 @@ TEMPLATE_TEST_CASE("walker heading feedback: a yaw slip of the support foot is m
   CHECK(std::abs(heading_after_slip<S>(true, S(0))) < S(0.01));  // no slip: nothing to correct
 }
 
-TEMPLATE_TEST_CASE("walker step-length correction: lagging servos get longer planned steps and in place none",
-                   "[gait]", float, double) {
+TEMPLATE_TEST_CASE("walker sagittal correction: the feet make the commanded forward speed", "[gait]", float,
+                   double) {
   using S = TestType;
-  const S plain = planned_step_with_lagging_servos<S>(S(0), S(0.1));
-  const S corrected = planned_step_with_lagging_servos<S>(S(0.05), S(0.1));
-  CAPTURE(plain, corrected);
-  REQUIRE(plain > S(0.005));
-  CHECK(corrected > S(1.05) * plain);
-  // V_x is scaled by at most 1 + max_step_scale (0.3); the step grows no more than that, and a
-  // little for the slower exchange timing.
-  CHECK(corrected < S(1.35) * plain);
-  // Walking in place there is no step to scale.
-  CHECK(planned_step_with_lagging_servos<S>(S(0.05), S(0)) ==
-        planned_step_with_lagging_servos<S>(S(0), S(0)));
+  for (const S vx : {S(0.1), S(-0.1)}) {
+    const S plain = stride_tracking_with_lagging_servos<S>(0, S(0), vx);
+    const S corrected = stride_tracking_with_lagging_servos<S>(0, S(0.1), vx);
+    CAPTURE(vx, plain, corrected);
+    CHECK(std::abs(plain - S(1)) > S(0.03));  // the lag makes the steps miss the command
+    CHECK(std::abs(corrected - S(1)) < std::abs(plain - S(1)));
+    CHECK(std::abs(corrected - S(1)) < S(0.02));
+  }
 }
 
 namespace {
@@ -498,37 +483,6 @@ TEST_CASE("walker gravity feed-forward: standing on sagging servos it holds the 
   CHECK(std::abs(with.com_height_error) < 1e-6);
   CHECK(with.sole_tilt < 1e-6);
   CHECK(std::abs(without.com_height_error) > 1e-3);  // the sag the feed-forward removes
-}
-
-namespace {
-
-/// Joint targets after 3 s of walking at `vx` on a kinematic robot (perfect servos).
-JointVector<double> targets_after_walking(double vx, double backward_speed) {
-  const BodyModel<double> body = darwin_body();
-  WalkerParamsd params = darwin_params();
-  params.backward_speed = backward_speed;
-  Walkerd walker(body, params);
-  WalkerInput<double> in;
-  in.command.vx = vx;
-  WalkerOutput<double> out;
-  for (int k = 0; k < 300; ++k) {
-    out = walker.update(in);
-    REQUIRE(out.status == Status::ok);
-    in.joint_position = out.joint_target;
-  }
-  return out.joint_target;
-}
-
-}  // namespace
-
-TEST_CASE("walker backward gait scheduling: changes the backward gait and nothing forward", "[gait]") {
-  // Forward the scheduling is inert: bit for bit the same targets.
-  CHECK(targets_after_walking(0.1, 0.1) == targets_after_walking(0.1, 0.0));
-  // Backward the deeper push and earlier landing change the swing leg's targets.
-  const double change =
-      (targets_after_walking(-0.1, 0.1) - targets_after_walking(-0.1, 0.0)).cwiseAbs().maxCoeff();
-  CAPTURE(change);
-  CHECK(change > 1e-3);
 }
 
 TEST_CASE("walker: the command filter's speed bounds are capped by the gait's V^max", "[gait]") {

@@ -230,7 +230,7 @@ TEST_CASE("capstep_sim: a scenario file reproduces the walk table's darwin_class
   CHECK(a.at("fell") == false);
   const double mean_vx = a.at("segments").back().at("mean_vx").get<double>();
   CHECK(mean_vx == b.at("segments").back().at("mean_vx").get<double>());
-  CHECK(std::fabs(mean_vx - 0.087) < 0.001);  // docs/simulation.md: 0.087, a pass (within 15% of 0.1)
+  CHECK(std::fabs(mean_vx - 0.1) <= 0.015);  // the walk table's pass: within 15% of the command
   // An option on the command line overrides the file's value.
   const Run shorter = run_sim("--scenario '" + file + "' --duration 1 --json");
   REQUIRE(shorter.status == 0);

@@ -22,19 +22,28 @@
 //                   made walking in place drift back at 0.04 m/s and 0.2 m/s fall at 5.2 s  (D7)
 //   feed-forward    gravity_feedforward with the servos' mean kp, whenever kp is known: every
 //                   position servo sags under the support leg's load (tau / kp)            (D8)
-//   step length     step_scale_gain 0.005 with the feed-forward, 0.03 without (the loaded leg
-//                   no longer sags, so the steps no longer fall short; 0.03 overshoots then) (D9)
-//   lateral stride  lateral_scale_gain 0.05 (V_y from the stride FK measures)              (D10)
+//   stride feedback stride_feedback_gain 0.1 per step, the scale within +-0.7 and the in-place
+//                   offset within a quarter of the gait's V^max: V_x and V_y from the strides FK
+//                   measures. Without it the same gait walks far off the command, fast on all
+//                   three models (maker_convention forward 0.1 at 0.198, sideways 0.05 at 0.097:
+//                   a scale of -0.5, so +-0.5 binds and 0.7 does not), drifts 0.02-0.03 m/s
+//                   walking in place, and 8 of the walk table's 27 runs pass                 (D9)
 //   CoM measurement measurement_weight w = 1 - 0.93^(100 Hz / rate): 7% per cycle at 100 Hz, a
 //                   0.14 s time constant at any rate (at a 0.67 s one the gait rocks in pitch) (D11)
 //   lookahead       0.04 s: the placed CoM leads the pendulum by about the servos' lag        (D12)
-//   tilt feedback   (roll 0.3, pitch 0.75) of the measured torso tilt: compliant servos pitch the
-//                   torso and a torso-relative swing leg then lands short or long; without it the
-//                   maker_convention model (kp 21) falls walking forward at 0.1 m/s        (D13)
-//   backward gait   push_depth 0.1 -> 0.25 and swing_end 0.7 -> 0.6 as V_x goes 0 -> -0.1 m/s  (D14)
+//   tilt feedback   (roll 0.3, pitch 1) of the measured torso tilt: compliant servos pitch the
+//                   torso and a torso-relative swing leg then lands short or long; pitch 1 is the
+//                   geometric correction (the swing sole placed from the torso as it stands);
+//                   without it maker_convention (kp 21) falls walking forward at 0.1 m/s (D13)
 //   heading         heading_feedback when the setup's IMU yaw does not drift                 (D15)
-//   swing           step_height 0.035 m, the horizontal swing done by 70% of the step: at 0.025 m the
-//                   compliant legs' sag eats the lift and maker_convention falls at 2.1 s  (D16)
+//   swing           step_height 0.035 m: at 0.025 m the compliant legs' sag eats the lift and
+//                   maker_convention falls at 2.1 s. The horizontal swing ends a servo lag
+//                   (0.02 s, damping over kp of hobby servos: 15-22 ms on the three models) before
+//                   the lift curve touches down, swing_end = p_td - 0.02 s / 2 tau with p_td =
+//                   curves::push_lift_touchdown() = 0.579: ending later (0.7) lands the foot
+//                   while it still moves forward, so it slides and the steps come out short (D16)
+//   (D10, the lateral stride gain, and D14, a backward gait schedule, were folded into D9 or
+//   dropped: with the stride velocity feedback no model needs them.)
 //   stale readings  max_stale_time max(0.05 s, 3 cycles): a quarter of a 0.2 s step on held
 //                   angles at most, and never less than a lost reply and its retry     (D17)
 #pragma once
@@ -42,6 +51,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "capstep/curves.hpp"
 #include "capstep/gait/body_model.hpp"
 #include "capstep/gait/walker_params.hpp"
 #include "capstep/kinematics/com.hpp"
@@ -116,21 +126,24 @@ template <typename Scalar>
     kp += servo.stiffness / Scalar(robot::leg_joint_count);
   p.gravity_feedforward = kp > Scalar(0);  // D8
   if (p.gravity_feedforward) p.gravity.stiffness = kp;
-  p.step_scale_gain = p.gravity_feedforward ? Scalar(0.005) : Scalar(0.03);  // D9
-  p.max_step_scale = Scalar(0.3);
-  p.lateral_scale_gain = Scalar(0.05);                                                          // D10
+  p.stride_feedback_gain = Scalar(0.1);  // D9
+  p.stride_scale_limit = Scalar(0.7);
+  p.stride_offset_limit = Scalar(0.25);
   p.measurement_weight = Scalar(1) - std::pow(Scalar(0.93), Scalar(100) / setup.control_rate);  // D11
   p.lookahead = Scalar(0.04);                                                                   // D12
-  p.motion.tilt_feedback = Eigen::Matrix<Scalar, 2, 1>(Scalar(0.3), Scalar(0.75));              // D13
-  p.backward_speed = Scalar(0.1);                                                               // D14
-  p.backward_push_depth = Scalar(0.25);
-  p.backward_swing_end = Scalar(0.6);
-  p.heading_feedback = setup.imu_heading;  // D15
-  p.motion.step_height = Scalar(0.035);    // D16
+  p.motion.tilt_feedback = Eigen::Matrix<Scalar, 2, 1>(Scalar(0.3), Scalar(1));                 // D13
+  p.heading_feedback = setup.imu_heading;                                                       // D15
+  p.motion.step_height = Scalar(0.035);                                                         // D16
   p.motion.push_depth = Scalar(0.1);
-  p.motion.swing_end = Scalar(0.7);
+  p.motion.lift = LiftCurve::push_into_ground;
   p.max_stale_time = std::max(Scalar(0.05), Scalar(3) / setup.control_rate);  // D17
-  out.status = capture_step::make_params(L).status == Status::ok ? Status::ok : Status::invalid_parameter;
+  const capture_step::Params<Scalar> gait = capture_step::make_params(L);
+  if (gait.status == Status::ok) {  // D16: the swing ends a servo lag before touchdown
+    const Scalar lag_phase = Scalar(0.02) / (Scalar(2) * gait.tau);
+    p.motion.swing_end =
+        std::max(p.motion.swing_begin + Scalar(0.1), curves::push_lift_touchdown<Scalar>() - lag_phase);
+  }
+  out.status = gait.status == Status::ok ? Status::ok : Status::invalid_parameter;
   return out;
 }
 

@@ -1,9 +1,14 @@
 // The walker's stride feedbacks (not in the thesis): what the feet really did, measured by FK at
 // each support exchange, corrects what the controller is asked for.
-//   - step length: the sagittal step falls short of the plan by a fraction (servo lag); the
-//     fractions accumulate into a scale on V_x (WalkerParams::step_scale_gain);
-//   - lateral stride: the same for the lateral progress of the last two steps, whose foot
-//     separations cancel, against V_y integrated over them (WalkerParams::lateral_scale_gain);
+//   - stride velocity: the progress of the last two steps (whose foot separations cancel, and
+//     the alternating sagittal offsets of a turn in place) against the filtered command
+//     integrated over them, sagittal and lateral. Their difference over the stride's duration is
+//     a velocity error [m/s]; a fraction of it per exchange (WalkerParams::stride_feedback_gain)
+//     accumulates, per component, into a scale of the command while it asks for at least a tenth
+//     of the gait's V^max, and into an offset added to it below that: servo lag and compliant,
+//     pitching torsos make the same gait walk off the command in proportion to it, and drift
+//     when walking in place. A scale learnt at one speed carries over to the next, and the drift
+//     offset stays where it was learnt (walking in place), not in what a stop comes back to;
 //   - heading: the swing foot lands at the commanded heading (the integral of V_theta) instead of
 //     V_theta times the step time from the support foot (WalkerParams::heading_feedback).
 #pragma once
@@ -26,50 +31,54 @@ class StrideFeedback {
  public:
   using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
 
-  /// The controller's command: the filtered command scaled by the stride corrections.
+  /// The controller's command: the filtered command, scaled and offset by the stride correction.
   capture_step::Command<Scalar> command(const VelocityCommand<Scalar>& current) const noexcept {
-    return {current.vx * (Scalar(1) + step_scale_), current.vy * (Scalar(1) + lateral_scale_)};
+    const Vec2 v = Vec2(current.vx, current.vy).cwiseProduct(Vec2::Ones() + scale_) + offset_;
+    return {v.x(), v.y()};
   }
 
   /// Walking starts with the support sole at world heading `support_heading` [rad].
   void start(Scalar support_heading) noexcept { heading_target_ = support_heading; }
 
-  /// At a support exchange: `planned_step` is the step the controller planned (new support in the
-  /// old support's frame), `measured_step` the one FK measured (valid: finite and measured).
-  void exchange(const WalkerParams<Scalar>& p, const Vec2& planned_step, const Vec2& measured_step,
-                bool measured_valid) noexcept {
-    const Scalar cap = p.max_step_scale;
-    // Sagittal only: the lateral step also carries the foot separation, set on purpose.
-    const Scalar planned_x = planned_step.x();
-    if (p.step_scale_gain > Scalar(0) && measured_valid && std::abs(planned_x) >= p.min_scaled_step) {
-      const Scalar shortfall = (planned_x - measured_step.x()) / planned_x;
-      step_scale_ = capstep::detail::clamp(step_scale_ + p.step_scale_gain * shortfall, -cap, cap);
-    }
-    if (p.lateral_scale_gain > Scalar(0) && measured_valid) {
-      const Scalar commanded = lateral_commanded_ + lateral_commanded_previous_;
-      const Scalar measured = measured_step.y() + lateral_measured_previous_;
-      if (lateral_previous_valid_ && std::abs(commanded) >= p.min_scaled_step) {
-        const Scalar shortfall = (commanded - measured) / commanded;
-        lateral_scale_ = capstep::detail::clamp(lateral_scale_ + p.lateral_scale_gain * shortfall, -cap, cap);
+  /// At a support exchange: `measured_step` is the step FK measured (new support sole in the old
+  /// one's frame; valid: finite and measured). With the step before it (also measured) it closes a
+  /// stride: per component, stride_feedback_gain times the stride's velocity error, over the mean
+  /// commanded speed, adds to the scale (|scale| <= stride_scale_limit) when that speed is at
+  /// least a tenth of the gait's V^max, and adds to the offset (|offset| <= stride_offset_limit
+  /// times V^max) below it.
+  void exchange(const WalkerParams<Scalar>& p, const Vec2& measured_step, bool measured_valid) noexcept {
+    const Scalar duration = step_time_ + previous_.time;
+    if (measured_valid && previous_valid_ && p.stride_feedback_gain > Scalar(0) && duration > Scalar(0)) {
+      const Vec2 commanded = (commanded_ + previous_.commanded) / duration;  // mean speed [m/s]
+      const Vec2 error = commanded - (measured_step + previous_.measured) / duration;
+      const Vec2 v_max(p.limits.max_velocity_x, p.limits.max_velocity_y);
+      for (int i = 0; i < 2; ++i) {
+        const Scalar step = p.stride_feedback_gain * error[i];
+        if (std::abs(commanded[i]) >= Scalar(0.1) * v_max[i]) {
+          scale_[i] = capstep::detail::clamp(scale_[i] + step / commanded[i], -p.stride_scale_limit,
+                                             p.stride_scale_limit);
+        } else {
+          const Scalar cap = p.stride_offset_limit * v_max[i];
+          offset_[i] = capstep::detail::clamp(offset_[i] + step, -cap, cap);
+        }
       }
-      lateral_measured_previous_ = measured_step.y();
-      lateral_commanded_previous_ = lateral_commanded_;
-      lateral_previous_valid_ = true;
-    } else {
-      lateral_previous_valid_ = false;
     }
-    lateral_commanded_ = Scalar(0);
+    previous_valid_ = measured_valid;
+    previous_ = {commanded_, measured_step, step_time_};
+    commanded_.setZero();
+    step_time_ = Scalar(0);
   }
 
   /// One stepping cycle of `dt` [s] under the filtered command `current`: integrates the commanded
-  /// heading and lateral travel and returns the swing foot's landing yaw relative to the support
+  /// heading and travel and returns the swing foot's landing yaw relative to the support
   /// foot [rad], |yaw| <= max_turn_per_step. `step_time` and `remaining_time` [s] are the current
   /// step's duration and what is left of it; `support_heading` the support sole's measured world
   /// heading (NaN: unknown, no heading feedback this cycle).
   Scalar advance(const WalkerParams<Scalar>& p, const VelocityCommand<Scalar>& current, Scalar dt,
                  Scalar step_time, Scalar remaining_time, Scalar support_heading) noexcept {
     heading_target_ += current.vyaw * dt;
-    lateral_commanded_ += current.vy * dt;
+    commanded_ += Vec2(current.vx, current.vy) * dt;
+    step_time_ += dt;
     Scalar turn = current.vyaw * step_time;
     if (p.heading_feedback && std::isfinite(support_heading)) {
       const Scalar behind = capstep::detail::clamp(wrap_angle(heading_target_ - support_heading),
@@ -81,8 +90,8 @@ class StrideFeedback {
     return capstep::detail::clamp(turn, -p.max_turn_per_step, p.max_turn_per_step);
   }
 
-  Scalar step_scale() const noexcept { return step_scale_; }          ///< V_x correction (1 + scale)
-  Scalar lateral_scale() const noexcept { return lateral_scale_; }    ///< V_y correction (1 + scale)
+  const Vec2& scale() const noexcept { return scale_; }               ///< (V_x, V_y) times 1 + scale
+  const Vec2& offset() const noexcept { return offset_; }             ///< ... plus offset [m/s]
   Scalar heading_target() const noexcept { return heading_target_; }  ///< commanded heading [rad]
 
   /// `a` wrapped into [-pi, pi).
@@ -92,12 +101,17 @@ class StrideFeedback {
   }
 
  private:
-  Scalar step_scale_ = Scalar(0);
-  Scalar lateral_scale_ = Scalar(0);
-  Scalar lateral_commanded_ = Scalar(0);           ///< V_y integrated since the last exchange [m]
-  Scalar lateral_commanded_previous_ = Scalar(0);  ///< the same over the step before [m]
-  Scalar lateral_measured_previous_ = Scalar(0);   ///< FK lateral step at the last exchange [m]
-  bool lateral_previous_valid_ = false;
+  struct Step {
+    Vec2 commanded = Vec2::Zero();  ///< (V_x, V_y) integrated over the step [m]
+    Vec2 measured = Vec2::Zero();   ///< FK step [m]
+    Scalar time = Scalar(0);        ///< [s]
+  };
+  Vec2 scale_ = Vec2::Zero();
+  Vec2 offset_ = Vec2::Zero();     ///< [m/s]
+  Vec2 commanded_ = Vec2::Zero();  ///< (V_x, V_y) integrated since the last exchange [m]
+  Scalar step_time_ = Scalar(0);   ///< since the last exchange [s]
+  Step previous_{};                ///< the step before, the first half of a stride
+  bool previous_valid_ = false;
   Scalar heading_target_ = Scalar(0);  ///< commanded heading, integral of V_theta [rad]
 };
 

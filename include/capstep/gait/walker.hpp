@@ -85,18 +85,6 @@ class Walker {
  private:
   int support_index() const noexcept { return lambda_ > Scalar(0) ? 1 : 0; }  // lambda +1: right supports
 
-  /// The motion parameters for the current command (WalkerParams::backward_speed).
-  MotionParams<Scalar> scheduled_motion() const noexcept {
-    MotionParams<Scalar> m = params_.motion;
-    if (params_.backward_speed > Scalar(0) && filter_.current.vx < Scalar(0)) {
-      const Scalar s =
-          capstep::detail::clamp(-filter_.current.vx / params_.backward_speed, Scalar(0), Scalar(1));
-      m.push_depth += s * (params_.backward_push_depth - m.push_depth);
-      m.swing_end += s * (params_.backward_swing_end - m.swing_end);
-    }
-    return m;
-  }
-
   /// Share of the weight on the support sole at step phase `phase`: half at the exchanges,
   /// rising (falling) with a smoothstep over the first (last) load_transfer of the step.
   Scalar stepping_support_share(Scalar phase) const noexcept {
@@ -278,7 +266,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   out.step = step_;
   out.support = support_index();
 
-  const MotionOutput<Scalar> motion = generate_motion(scheduled_motion(), mi);
+  const MotionOutput<Scalar> motion = generate_motion(params_.motion, mi);
   if (motion.status != Status::ok && status == Status::ok) status = motion.status;
   solve_legs(motion, status);
   out.joint_target = targets_;
@@ -345,7 +333,7 @@ MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Vec2& measur
   step_ = controller_.update(dt, m, stride_.command(filter_.current));
   if (step_.status != Status::ok && status == Status::ok) status = step_.status;
   if (step_.exchanged) {
-    stride_.exchange(params_, step_.last_step, measured_step_, measured_step_valid_);
+    stride_.exchange(params_, measured_step_, measured_step_valid_);
     // The new support foot is the old swing target; the old support becomes the swing start.
     const Scalar turn = swing_target_yaw_;
     const Transform new_from_old =

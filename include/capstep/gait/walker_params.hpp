@@ -35,13 +35,6 @@ struct WalkerParams {
   /// alone (false) asks the support ankle for the torque that would hold the CoM over the foot,
   /// which moves the real ZMP toward the CoM and fights the controller's plan.
   bool inertial_load = true;
-  /// Gait scheduling for walking backward: as the filtered V_x goes from 0 to -backward_speed
-  /// [m/s], the push-into-ground depth and the swing's end phase move linearly to these values
-  /// (a deeper push and an earlier landing keep the backward steps from being cut short); off
-  /// when backward_speed is 0.
-  Scalar backward_speed = Scalar(0);
-  Scalar backward_push_depth = Scalar(0.25);
-  Scalar backward_swing_end = Scalar(0.6);
   Scalar max_turn_per_step = Scalar(0.3);  ///< [rad]
   /// A joint whose reading is missing (WalkerInput::joint_valid clear, or NaN/Inf) is measured at
   /// its last valid reading for at most this long [s]; beyond it the walker enters joint_fault
@@ -49,20 +42,14 @@ struct WalkerParams {
   Scalar max_stale_time = Scalar(0.05);
   Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
   Scalar lookahead = Scalar(0.02);           ///< [s] the placed CoM leads the pendulum by this
-  /// Step-length correction: servo lag shortens the sagittal steps by a fraction of the planned
-  /// step; each exchange adds step_scale_gain times that fraction (planned minus measured by FK,
-  /// over planned, for planned steps of at least min_scaled_step) to a scale, and the controller
-  /// gets V_x (1 + scale), |scale| <= max_step_scale. Walking in place or sideways is unaffected.
-  Scalar step_scale_gain = Scalar(0);
-  Scalar max_step_scale = Scalar(0.3);
-  Scalar min_scaled_step = Scalar(0.005);  ///< [m]
-  /// Lateral velocity correction: the lateral progress of each stride (the last two steps, whose
-  /// foot separations cancel), measured by FK at the exchanges, against the commanded V_y
-  /// integrated over the same two steps; each exchange adds lateral_scale_gain times the
-  /// fraction (commanded minus measured, over commanded, for a commanded stride of at least
-  /// min_scaled_step) to a scale, and the controller gets V_y (1 + scale), |scale| <=
-  /// max_step_scale. 0: off.
-  Scalar lateral_scale_gain = Scalar(0);
+  /// Stride velocity feedback (stride_feedback.hpp): each stride of two steps, measured by FK,
+  /// adds stride_feedback_gain times its velocity error (the command integrated over the stride
+  /// minus the feet's progress, over its duration) to a scale of (V_x, V_y), |scale| <=
+  /// stride_scale_limit, while the command asks for a tenth of the gait's V^max or more, and to an
+  /// offset, within stride_offset_limit times V^max, below that (walking in place). 0: off.
+  Scalar stride_feedback_gain = Scalar(0);
+  Scalar stride_scale_limit = Scalar(0.5);
+  Scalar stride_offset_limit = Scalar(0.25);
   /// Heading feedback from the IMU: each swing foot lands at the commanded heading (the integral
   /// of V_theta since walking started) instead of V_theta * step time from the support foot, so
   /// yaw slip of the feet is made up on the next steps. Needs an IMU whose yaw does not drift.
