@@ -82,10 +82,7 @@ constexpr CurveSample<Scalar> finish(const Phase<Scalar>& p, Scalar value, Scala
 }
 
 template <typename Scalar>
-struct SinCos {
-  Scalar sin;
-  Scalar cos;
-};
+using SinCos = capstep::detail::SineCosine<Scalar>;
 
 /// sin(pi p), cos(pi p) for p in [0, 1], evaluated at min(p, 1 - p) (1 - p is exact there), so
 /// sin is exactly 0 at both ends and cos exactly +-1.
@@ -93,8 +90,8 @@ template <typename Scalar>
 inline SinCos<Scalar> half_turn(Scalar p) noexcept {
   const bool upper = p > Scalar(0.5);
   const Scalar x = pi<Scalar> * (upper ? Scalar(1) - p : p);
-  const Scalar c = std::cos(x);
-  return {std::sin(x), upper ? -c : c};
+  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(x);
+  return {sc.sin, upper ? -sc.cos : sc.cos};
 }
 
 /// sin(2 pi p), cos(2 pi p) for p in [0, 1], exact at both ends (same reflection).
@@ -102,8 +99,8 @@ template <typename Scalar>
 inline SinCos<Scalar> full_turn(Scalar p) noexcept {
   const bool upper = p > Scalar(0.5);
   const Scalar x = Scalar(2) * pi<Scalar> * (upper ? Scalar(1) - p : p);
-  const Scalar s = std::sin(x);
-  return {upper ? -s : s, std::cos(x)};
+  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(x);
+  return {upper ? -sc.sin : sc.sin, sc.cos};
 }
 
 /// The quintic 10p^3 - 15p^4 + 6p^5 and its derivatives, for p already in [0, 1].
@@ -272,14 +269,16 @@ template <typename Scalar>
   Scalar h = Scalar(0), dh = Scalar(0), ddh = Scalar(0);
   if (s < Shape::blend_end) {
     const Scalar a = th * s;
-    const Scalar sa = std::sin(a), ca = std::cos(a);
+    const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(a);
+    const Scalar sa = sc.sin, ca = sc.cos;
     h = sa + Shape::kappa * s;
     dh = th * ca + Shape::kappa;
     ddh = -th * th * sa;
   } else {
     const Scalar t = Scalar(1) - s;
     const Scalar a = th * t;
-    const Scalar sa = std::sin(a), ca = std::cos(a);
+    const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(a);
+    const Scalar sa = sc.sin, ca = sc.cos;
     h = Shape::kappa * ((Scalar(1) - ca) - t) - Shape::cos_theta * sa;
     dh = Shape::kappa * (Scalar(1) - th * sa) + Shape::cos_theta * th * ca;
     ddh = th * th * (Shape::kappa * ca + Shape::cos_theta * sa);

@@ -1,4 +1,5 @@
-// Scalar helpers shared by every component: finiteness checks and per-Scalar tolerances.
+// Scalar helpers shared by every component: finiteness checks, per-Scalar tolerances, and sin and
+// cos of one angle in one call.
 #pragma once
 
 #include <cmath>
@@ -59,6 +60,36 @@ template <typename Scalar>
 constexpr Scalar sign_nonzero(Scalar x) noexcept {
   return x >= Scalar(0) ? Scalar(1) : Scalar(-1);
 }
+
+/// sin(angle) and cos(angle) [rad] of one angle.
+template <typename Scalar>
+struct SineCosine {
+  Scalar sin;
+  Scalar cos;
+};
+
+/// Both in one libm call, sincos(f), where the compiler has the builtin: the C library computes
+/// the pair with the same code as sin and cos, so the results are the same bit for bit, at about
+/// the cost of one. GCC merges a sin and a cos of one angle itself only at -O1 and above and only
+/// for a C library it knows has sincos (glibc); on newlib (arm-none-eabi) it calls both.
+template <typename Scalar>
+inline SineCosine<Scalar> sin_cos(Scalar angle) noexcept {
+  return {std::sin(angle), std::cos(angle)};
+}
+#if defined(__GNUC__)
+template <>
+inline SineCosine<float> sin_cos(float angle) noexcept {
+  SineCosine<float> r;
+  __builtin_sincosf(angle, &r.sin, &r.cos);
+  return r;
+}
+template <>
+inline SineCosine<double> sin_cos(double angle) noexcept {
+  SineCosine<double> r;
+  __builtin_sincos(angle, &r.sin, &r.cos);
+  return r;
+}
+#endif
 
 }  // namespace detail
 }  // namespace capstep

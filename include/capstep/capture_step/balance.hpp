@@ -427,6 +427,7 @@ template <typename Scalar>
 
   // --- Step timing: bring the exchange forward while the footstep would exceed the limits.
   const bool want_partials = J_footstep_state != nullptr || J_time_state != nullptr;
+  const Scalar T_first_plan = T;
   detail::StepPlan<Scalar> plan = detail::plan_step(params, ref, c, lambda, zy.value, dZy, T, false);
   int active = -1;  // which limit fixed T' (0 sagittal, 1 lateral), for the Jacobian
   if (L.adjust_step_timing && T > T_min &&
@@ -468,7 +469,11 @@ template <typename Scalar>
     }
     forced = false;
   }
-  plan = detail::plan_step(params, ref, c, lambda, zy.value, dZy, T, want_partials);
+  // The plan at the final T; the first one already is when T stayed (bit for bit: the same value
+  // and sign) and no partials are asked for: the common cycle plans once, not twice.
+  if (want_partials || !(T == T_first_plan) || std::signbit(T) != std::signbit(T_first_plan)) {
+    plan = detail::plan_step(params, ref, c, lambda, zy.value, dZy, T, want_partials);
+  }
   if (want_partials && active >= 0) {
     // T' solves g(T', state) = excess_k(S(T', state)) = 0: dT/dstate = -(dg/dstate)/(dg/dT).
     const Scalar sgn = active == 0 ? capstep::detail::sign_nonzero(plan.footstep.x()) : lambda;

@@ -175,6 +175,9 @@ class Controller {
 
  private:
   void advance(const Measurement<Scalar>& m, const Vec2& zmp, Scalar dt) noexcept {
+    // A finite measured state replaces the estimate at the end of this update (set_measured):
+    // a prediction would be thrown away, so none is computed.
+    if (m.has_velocity && capstep::detail::all_finite(m.com_position, m.com_velocity)) return;
     if (m.has_acceleration && capstep::detail::all_finite(m.com_acceleration)) {
       observer_.predict_with_acceleration(m.com_acceleration, dt);
     } else {

@@ -50,7 +50,8 @@ inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, 
     }
     // R Rot(+-e_k, q): only the two columns other than k turn, by +-q (thesis 2.2.1's roll,
     // pitch and yaw matrices applied on the right).
-    const Scalar c = std::cos(q[f.joint]), s = f.axis_sign * std::sin(q[f.joint]);
+    const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(q[f.joint]);
+    const Scalar c = sc.cos, s = f.axis_sign * sc.sin;
     const int a = (f.unit_axis + 1) % 3, b = (f.unit_axis + 2) % 3;
     const Vector3<Scalar> col_a = out.rotation.col(a), col_b = out.rotation.col(b);
     out.rotation.col(a) = c * col_a + s * col_b;

@@ -64,7 +64,8 @@ using Transformd = Transform<double>;
 /// Active rotation about x by `angle` [rad] (roll; transpose of the thesis' printed matrix).
 template <typename Scalar>
 inline Matrix3<Scalar> rotation_x(Scalar angle) noexcept {
-  const Scalar c = std::cos(angle), s = std::sin(angle);
+  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(angle);
+  const Scalar c = sc.cos, s = sc.sin;
   Matrix3<Scalar> R;
   R << Scalar(1), Scalar(0), Scalar(0), Scalar(0), c, -s, Scalar(0), s, c;
   return R;
@@ -73,7 +74,8 @@ inline Matrix3<Scalar> rotation_x(Scalar angle) noexcept {
 /// Active rotation about y by `angle` [rad] (pitch).
 template <typename Scalar>
 inline Matrix3<Scalar> rotation_y(Scalar angle) noexcept {
-  const Scalar c = std::cos(angle), s = std::sin(angle);
+  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(angle);
+  const Scalar c = sc.cos, s = sc.sin;
   Matrix3<Scalar> R;
   R << c, Scalar(0), s, Scalar(0), Scalar(1), Scalar(0), -s, Scalar(0), c;
   return R;
@@ -82,7 +84,8 @@ inline Matrix3<Scalar> rotation_y(Scalar angle) noexcept {
 /// Active rotation about z by `angle` [rad] (yaw).
 template <typename Scalar>
 inline Matrix3<Scalar> rotation_z(Scalar angle) noexcept {
-  const Scalar c = std::cos(angle), s = std::sin(angle);
+  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(angle);
+  const Scalar c = sc.cos, s = sc.sin;
   Matrix3<Scalar> R;
   R << c, -s, Scalar(0), s, c, Scalar(0), Scalar(0), Scalar(0), Scalar(1);
   return R;
@@ -92,7 +95,8 @@ inline Matrix3<Scalar> rotation_z(Scalar angle) noexcept {
 /// R = I + sin(a) [k]x + (1 - cos(a)) [k]x^2. `axis` must be unit length.
 template <typename Scalar>
 inline Matrix3<Scalar> rotation_about(const Vector3<Scalar>& axis, Scalar angle) noexcept {
-  const Scalar c = std::cos(angle), s = std::sin(angle), v = Scalar(1) - c;
+  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(angle);
+  const Scalar c = sc.cos, s = sc.sin, v = Scalar(1) - c;
   const Scalar x = axis.x(), y = axis.y(), z = axis.z();
   Matrix3<Scalar> R;
   R << c + x * x * v, x * y * v - z * s, x * z * v + y * s,  //
