@@ -76,7 +76,7 @@ template <typename Scalar>
 inline SineCosine<Scalar> sin_cos(Scalar angle) noexcept {
   return {std::sin(angle), std::cos(angle)};
 }
-#if defined(__GNUC__)
+#if defined(__GNUC__) && !defined(__clang__)  // clang 14 has no __builtin_sincos
 template <>
 inline SineCosine<float> sin_cos(float angle) noexcept {
   SineCosine<float> r;
