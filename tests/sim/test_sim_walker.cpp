@@ -129,7 +129,7 @@ TEST_CASE("walker: the same walker walks other_humanoid given only its joint nam
   CAPTURE(still.time_to_fall, still.footsteps);
   CHECK_FALSE(still.fell);
   CHECK(still.footsteps >= 30);
-  check_walk(robot, {0.1, 0.0, 0.0}, 30);  // 0.092 at 20 s: the step-length correction settles
+  check_walk(robot, {0.1, 0.0, 0.0}, 30);
   check_walk(robot, {0.0, 0.0, 0.4}, 20);
 }
 
