@@ -12,6 +12,7 @@
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/darwin_op.hpp"
 #include "capstep/gait/joint_readings.hpp"
+#include "capstep/gait/stride_feedback.hpp"
 #include "capstep/gait/walker.hpp"
 
 namespace {
@@ -146,6 +147,34 @@ void BM_joint_readings_update(benchmark::State& state) {
 }
 BENCHMARK(BM_joint_readings_update<float>);
 BENCHMARK(BM_joint_readings_update<double>);
+
+/// The stride feedbacks alone (StrideFeedback): a cycle's advance, and every 50th cycle the
+/// support exchange with a measured step that falls short of the command.
+template <typename S>
+void BM_stride_feedback_cycle(benchmark::State& state) {
+  gait::WalkerParams<S> params;
+  params.stride_feedback_gain = S(0.1);
+  params.heading_feedback = true;
+  gait::VelocityCommand<S> command;
+  command.vx = S(0.5) * params.limits.max_velocity_x;
+  command.vyaw = S(0.2);
+  gait::StrideFeedback<S> feedback;
+  using Vec2 = typename gait::StrideFeedback<S>::Vec2;
+  int cycle = 0;
+  capstep_bench::AllocationMeter meter;
+  for (auto _ : state) {
+    const S remaining = S(0.5) - S(0.01) * S(cycle);
+    benchmark::DoNotOptimize(feedback.advance(params, command, S(0.01), S(0.5), remaining, S(0.1)));
+    if (++cycle == 50) {
+      cycle = 0;
+      feedback.exchange(params, Vec2(S(0.2) * command.vx, S(0.07)), true);
+      benchmark::DoNotOptimize(feedback.command(command));
+    }
+  }
+  meter.report(state);
+}
+BENCHMARK(BM_stride_feedback_cycle<float>);
+BENCHMARK(BM_stride_feedback_cycle<double>);
 
 template <typename S>
 void BM_motion_generate(benchmark::State& state) {

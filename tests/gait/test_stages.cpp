@@ -301,6 +301,38 @@ TEST_CASE("StrideFeedback: a stride's velocity error scales the command, and off
   CHECK(off.offset() == V2::Zero());
 }
 
+TEMPLATE_TEST_CASE("StrideFeedback: advance and exchange allocate nothing, scaling, offsetting and turning",
+                   "[gait][stages][alloc]", float, double) {
+  using S = TestType;
+  using Vec2 = typename StrideFeedback<S>::Vec2;
+  WalkerParams<S> p;
+  p.stride_feedback_gain = S(0.1);
+  p.heading_feedback = true;
+  StrideFeedback<S> f;
+  VelocityCommand<S> fast, in_place;
+  fast.vx = S(0.5) * p.limits.max_velocity_x;
+  fast.vyaw = S(0.2);
+  S turn_sum = S(0);
+  const std::size_t allocations = capstep_test::count_allocations([&] {
+    // 40 steps of 50 cycles: 20 fast ones whose feet make half the command (scale), then 20 in
+    // place whose feet creep forward 5 mm a step (offset); the support heading lags the target.
+    for (int n = 0; n < 40; ++n) {
+      const VelocityCommand<S>& v = n < 20 ? fast : in_place;
+      for (int k = 0; k < 50; ++k) {
+        turn_sum += f.advance(p, v, S(0.01), S(0.5), S(0.5) - S(0.01) * S(k), S(0.1) * S(n));
+      }
+      const S forward = n < 20 ? S(0.25) * fast.vx : S(0.005);
+      f.exchange(p, Vec2(forward, n % 2 == 0 ? S(0.07) : S(-0.07)), true);
+    }
+  });
+  CHECK(allocations == 0);
+  // The block took the scale, the offset and the heading paths.
+  CHECK(f.scale().x() > S(0));
+  CHECK(f.offset().x() < S(0));
+  CHECK(turn_sum != S(0));
+  CHECK(std::isfinite(f.heading_target()));
+}
+
 TEST_CASE("StrideFeedback: the swing foot lands at the commanded heading with heading feedback",
           "[gait][stages]") {
   WalkerParams<double> p;

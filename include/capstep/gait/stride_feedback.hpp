@@ -47,7 +47,7 @@ class StrideFeedback {
   /// least a tenth of the gait's V^max, and adds to the offset (|offset| <= stride_offset_limit
   /// times V^max) below it.
   void exchange(const WalkerParams<Scalar>& p, const Vec2& measured_step, bool measured_valid) noexcept {
-    const Scalar duration = step_time_ + previous_.time;
+    const Scalar duration = elapsed_ + previous_.time;
     if (measured_valid && previous_valid_ && p.stride_feedback_gain > Scalar(0) && duration > Scalar(0)) {
       const Vec2 commanded = (commanded_ + previous_.commanded) / duration;  // mean speed [m/s]
       const Vec2 error = commanded - (measured_step + previous_.measured) / duration;
@@ -64,9 +64,9 @@ class StrideFeedback {
       }
     }
     previous_valid_ = measured_valid;
-    previous_ = {commanded_, measured_step, step_time_};
+    previous_ = {commanded_, measured_step, elapsed_};
     commanded_.setZero();
-    step_time_ = Scalar(0);
+    elapsed_ = Scalar(0);
   }
 
   /// One stepping cycle of `dt` [s] under the filtered command `current`: integrates the commanded
@@ -78,7 +78,7 @@ class StrideFeedback {
                  Scalar step_time, Scalar remaining_time, Scalar support_heading) noexcept {
     heading_target_ += current.vyaw * dt;
     commanded_ += Vec2(current.vx, current.vy) * dt;
-    step_time_ += dt;
+    elapsed_ += dt;
     Scalar turn = current.vyaw * step_time;
     if (p.heading_feedback && std::isfinite(support_heading)) {
       const Scalar behind = capstep::detail::clamp(wrap_angle(heading_target_ - support_heading),
@@ -109,7 +109,7 @@ class StrideFeedback {
   Vec2 scale_ = Vec2::Zero();
   Vec2 offset_ = Vec2::Zero();     ///< [m/s]
   Vec2 commanded_ = Vec2::Zero();  ///< (V_x, V_y) integrated since the last exchange [m]
-  Scalar step_time_ = Scalar(0);   ///< since the last exchange [s]
+  Scalar elapsed_ = Scalar(0);     ///< since the last exchange [s]
   Step previous_{};                ///< the step before, the first half of a stride
   bool previous_valid_ = false;
   Scalar heading_target_ = Scalar(0);  ///< commanded heading, integral of V_theta [rad]
