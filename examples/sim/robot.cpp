@@ -80,6 +80,10 @@ void Robot::build_description(const mjModel* m) {
       servo.upper = std::min(servo.upper, m->actuator_ctrlrange[2 * a + 1]);
     }
     servo.stiffness = m->actuator_gainprm[mjNGAIN * a];
+    // No-load speed: the stall torque (forcerange) over the joint damping (the motor's
+    // torque-speed slope, as the MJCF models it).
+    const double damping = m->dof_damping[j.dof_adr];
+    servo.max_speed = j.force_limit > 0 && damping > 0 ? j.force_limit / damping : 0;
   }
   // Each leg's axis lines as the MJCF mounts them, along the canonical directions: the walker
   // models a leg the closed form does not fit from these and solves it numerically.

@@ -24,8 +24,9 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
 /// Overrides one walker parameter by name (capstep_sim --set NAME=VALUE, for tuning); false for an
 /// unknown name. Names: apex_ratio (alpha / delta), com_height, step_height, push_depth,
 /// torso_pitch, swing_begin, swing_end, measurement_weight, lookahead, stride_feedback_gain,
-/// stride_scale_limit, stride_offset_limit, max_velocity_x, max_velocity_y, zmp_x_max, zmp_y_max, step_x_max,
-/// max_turn_per_step, accel_x, tilt_feedback_roll, tilt_feedback_pitch,
+/// stride_scale_limit, stride_offset_limit, step_measure_delay, max_joint_speed, max_velocity_x,
+/// max_velocity_y, zmp_x_max, zmp_y_max, step_x_max, max_turn_per_step, accel_x, tilt_feedback_roll,
+/// tilt_feedback_pitch,
 /// servo_stiffness (the feed-forward's kp), gravity_max_offset, load_transfer, gravity_joint_mask
 /// (bit i: joint i), heading_feedback (0 or 1),
 /// gravity_feedforward (0 or 1).

@@ -4,6 +4,7 @@
 // place on a kinematic robot, rate invariance of the CoM measurement's time constant, bad input.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -140,6 +141,37 @@ TEST_CASE(
     CHECK(derived.params.max_stale_time >= 0.05);
     CHECK(derived.params.max_stale_time * rate >= 3 - 1e-12);
     CHECK(derived.params.max_stale_time == Approx(rate < 60 ? 3 / rate : 0.05));
+  }
+}
+
+TEST_CASE(
+    "derive_walker_params: the swing leg's speed limit is the slowest servo's (D18), the step is "
+    "measured a servo lag after the exchange (D19)",
+    "[gait]") {
+  robot::RobotDescription<double> d = darwin_op_description<double>();
+  std::mt19937 rng(18);
+  for (int n = 0; n < 200; ++n) {
+    double slowest = std::numeric_limits<double>::infinity();
+    for (robot::ServoJoint<double>& servo : d.joints) {
+      servo.max_speed = std::uniform_real_distribution<double>(1.0, 20.0)(rng);
+      slowest = std::min(slowest, servo.max_speed);
+    }
+    const DerivedWalkerParams<double> derived = derive_walker_params(d);
+    REQUIRE(derived.status == Status::ok);
+    CAPTURE(n, slowest);
+    CHECK(derived.params.max_joint_speed == slowest);
+    CHECK(derived.params.step_measure_delay == 0.02);
+  }
+  // One servo's speed not known (0): no limit, rather than a guess.
+  d.joints[7].max_speed = 0;
+  CHECK(derive_walker_params(d).params.max_joint_speed == 0);
+  // A negative or non-finite speed is a bad description.
+  for (const double bad :
+       {-1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    d.joints[7].max_speed = bad;
+    CAPTURE(bad);
+    CHECK_FALSE(d.joints[7].valid());
+    CHECK(derive_walker_params(d).status == Status::invalid_parameter);
   }
 }
 

@@ -1,6 +1,7 @@
 // The walker's stages alone: the CoM estimate (com_estimator.hpp), the joint readings
-// (joint_readings.hpp), the leg IK stage (leg_solver.hpp) and the stride feedbacks
-// (stride_feedback.hpp). Seeded random cases; a failing case prints its input.
+// (joint_readings.hpp), the leg IK stage (leg_solver.hpp), the stride feedbacks
+// (stride_feedback.hpp) and the swing leg's speed limit (joint_speed_limit.hpp). Seeded random
+// cases; a failing case prints its input.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include "capstep/gait/com_estimator.hpp"
 #include "capstep/gait/darwin_op.hpp"
 #include "capstep/gait/joint_readings.hpp"
+#include "capstep/gait/joint_speed_limit.hpp"
 #include "capstep/gait/leg_solver.hpp"
 #include "capstep/gait/stride_feedback.hpp"
 #include "capstep/kinematics/forward.hpp"
@@ -369,4 +371,125 @@ TEST_CASE("StrideFeedback::wrap_angle: into -pi up to pi, a multiple of 2 pi awa
     const double turns = (a - w) / (2 * pi);
     CHECK(std::abs(turns - std::round(turns)) < 1e-9);
   }
+}
+
+TEST_CASE("StrideFeedback: with a measurement delay the step is measured once its foot is down",
+          "[gait][stages]") {
+  WalkerParams<double> p;
+  p.stride_feedback_gain = 0.1;
+  p.limits.max_velocity_x = 0.3;
+  p.limits.max_velocity_y = 0.05;
+  VelocityCommand<double> v;
+  v.vx = 0.1;
+  // Each step asks 0.05 m and the foot makes it, but at the exchange it is still 0.02 m short in
+  // the air; 0.03 s later (three 10 ms cycles) it is down at 0.05.
+  auto walk = [&](StrideFeedback<double>& f, double delay) {
+    p.step_measure_delay = delay;
+    for (int n = 0; n < 10; ++n) {
+      for (int k = 0; k < 50; ++k) {
+        const double since = k * 0.01;  // since the exchange; this cycle's FK step
+        f.measure(p, V2(since < 0.03 ? 0.03 : 0.05, 0.0), true);
+        (void)f.advance(p, v, 0.01, 0.5, 0.5 - since, 0.0);
+      }
+      f.exchange(p, V2(0.03, 0.0), true);
+    }
+  };
+  StrideFeedback<double> at_exchange, delayed;
+  walk(at_exchange, 0.0);
+  walk(delayed, 0.03);
+  CHECK(at_exchange.scale().x() > 0.2);  // the short reading makes the gait step long
+  CHECK(delayed.scale().x() == Approx(0).margin(1e-12));
+  // A step whose measurement has not come by the next exchange closes no stride.
+  StrideFeedback<double> late;
+  p.step_measure_delay = 1.0;
+  for (int n = 0; n < 6; ++n) {
+    for (int k = 0; k < 50; ++k) {
+      late.measure(p, V2(0.0, 0.0), true);
+      (void)late.advance(p, v, 0.01, 0.5, 0.5 - k * 0.01, 0.0);
+    }
+    late.exchange(p, V2(0.0, 0.0), true);
+  }
+  CHECK(late.scale() == V2::Zero());
+  CHECK(late.offset() == V2::Zero());
+}
+
+TEST_CASE("JointSpeedLimit: the swing leg moves at most at max_speed, along its joints' straight line",
+          "[gait][stages]") {
+  std::mt19937 rng(19);
+  for (int n = 0; n < 2000; ++n) {
+    JointVector<double> start, target;
+    for (int i = 0; i < walker_joints; ++i) {
+      start[i] = uniform(rng, -1.5, 1.5);
+      target[i] = uniform(rng, -1.5, 1.5);
+    }
+    const double max_speed = uniform(rng, 0.5, 20);
+    const double dt = uniform(rng, 0.001, 0.02);
+    const int swing = n % 3 == 2 ? -1 : n % 2;
+    CAPTURE(n, start.transpose(), target.transpose(), max_speed, dt, swing);
+    JointSpeedLimit<double> limit(start);
+    JointVector<double> before = start;
+    bool reached = false;
+    for (int k = 0; k < 2000 && !reached; ++k) {
+      const JointVector<double> sent = limit.update(target, max_speed, dt, swing);
+      for (int leg = 0; leg < 2; ++leg) {
+        const Eigen::Matrix<double, 6, 1> moved = (sent - before).segment<6>(6 * leg);
+        const Eigen::Matrix<double, 6, 1> wanted = (target - before).segment<6>(6 * leg);
+        if (leg != swing) {
+          CHECK(sent.segment<6>(6 * leg) == target.segment<6>(6 * leg));  // the support leg: as given
+          continue;
+        }
+        CHECK(moved.cwiseAbs().maxCoeff() <= max_speed * dt * (1 + 1e-12));
+        // Along the line to the target: the step is a non-negative multiple of what is left.
+        const double share = moved.dot(wanted) / wanted.squaredNorm();
+        CHECK(share >= 0);
+        CHECK(share <= 1 + 1e-12);
+        CHECK((moved - share * wanted).cwiseAbs().maxCoeff() <= 1e-12);
+      }
+      reached = sent == target;
+      before = sent;
+    }
+    // It gets there: exactly, in about the slowest joint's travel over max_speed.
+    CHECK(reached);
+  }
+}
+
+TEST_CASE("JointSpeedLimit: no limit passes the targets exactly, bad input moves nothing it should not",
+          "[gait][stages]") {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const JointVector<double> start = JointVector<double>::Constant(0.2);
+  const JointVector<double> target = JointVector<double>::LinSpaced(-1, 1);
+  for (const double off : {0.0, -3.0, nan, std::numeric_limits<double>::infinity()}) {
+    JointSpeedLimit<double> limit(start);
+    CAPTURE(off);
+    CHECK(limit.update(target, off, 0.01, 0) == target);
+  }
+  // dt 0 or NaN: the swing leg stays, the support leg takes its targets.
+  for (const double dt : {0.0, nan}) {
+    JointSpeedLimit<double> limit(start);
+    const JointVector<double> sent = limit.update(target, 5.0, dt, 1);
+    CHECK(sent.head<6>() == target.head<6>());
+    CHECK(sent.tail<6>() == start.tail<6>());
+  }
+  // A NaN target keeps that joint and does not scale the others.
+  JointSpeedLimit<double> limit(start);
+  JointVector<double> garbled = start;
+  garbled[2] = nan;
+  garbled[3] = start[3] + 0.01;
+  const JointVector<double> sent = limit.update(garbled, 5.0, 0.01, 0);
+  CHECK(sent[2] == start[2]);
+  CHECK(sent[3] == Approx(start[3] + 0.01));
+  CHECK(sent.allFinite());
+}
+
+TEMPLATE_TEST_CASE("JointSpeedLimit: update allocates nothing", "[gait][stages][alloc]", float, double) {
+  using S = TestType;
+  JointSpeedLimit<S> limit(JointVector<S>::Zero());
+  const JointVector<S> far = JointVector<S>::Constant(S(2));
+  S sum = S(0);
+  const std::size_t allocations = capstep_test::count_allocations([&] {
+    for (int k = 0; k < 50; ++k) sum += limit.update(k % 10 < 5 ? far : -far, S(5), S(0.01), k % 2).sum();
+  });
+  CHECK(allocations == 0);
+  CHECK(std::isfinite(sum));
+  CHECK(limit.targets().cwiseAbs().maxCoeff() <= S(2));
 }

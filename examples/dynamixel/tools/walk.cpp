@@ -95,6 +95,7 @@ struct Joint {
 ///   body sole_in_ankle X Y Z     left sole centre [m]    body foot_size LENGTH WIDTH    [m]
 ///   body torso M CX CY CZ        [kg], CoM [m]           body link JOINT M CX CY CZ     [kg], [m]
 ///   body stiffness KP            every leg servo's kp [N*m/rad]
+///   body max_speed W             every leg servo's no-load speed [rad/s] (its datasheet's)
 bool parse_body_line(std::istringstream& ss, capstep::robot::RobotDescription<double>& d) {
   std::string key;
   if (!(ss >> key)) return false;
@@ -109,6 +110,12 @@ bool parse_body_line(std::istringstream& ss, capstep::robot::RobotDescription<do
     double kp = 0;
     if (!(ss >> kp)) return false;
     for (auto& j : d.joints) j.stiffness = kp;
+    return true;
+  }
+  if (key == "max_speed") {
+    double w = 0;
+    if (!(ss >> w) || !(w >= 0)) return false;
+    for (auto& j : d.joints) j.max_speed = w;
     return true;
   }
   if (key == "link") {
@@ -179,8 +186,10 @@ class WalkerTargetSource {
       }
       if (walker_index_of_[k] < 0) return "lacks the leg joint " + leg_joint_name(k);
       const double kp = description.joints[k].stiffness;
+      const double max_speed = description.joints[k].max_speed;
       description.joints[k] = joints[walker_index_of_[k]].servo;
       description.joints[k].stiffness = kp;
+      description.joints[k].max_speed = max_speed;
     }
     description_ = description;
     // Every walker parameter from the description (gait/derive_params.hpp); no IMU here, so no

@@ -31,6 +31,7 @@ template <typename Scalar>
     d.joints[i].lower = range[i % 6][0];
     d.joints[i].upper = range[i % 6][1];
     d.joints[i].stiffness = Scalar(20);
+    d.joints[i].max_speed = Scalar(5.76);  // MX-28: 55 rpm without load at 12 V
   }
   d.torso = {Scalar(1.64), V3(Scalar(-0.005), 0, Scalar(0.095))};
   return d;

@@ -46,10 +46,22 @@
 //   dropped: with the stride velocity feedback no model needs them.)
 //   stale readings  max_stale_time max(0.05 s, 3 cycles): a quarter of a 0.2 s step on held
 //                   angles at most, and never less than a lost reply and its retry     (D17)
+//   joint speed     max_joint_speed = the slowest leg servo's max_speed (no-load speed), when
+//                   every one is known: the swing leg's targets move no faster than its servos
+//                   can follow, its joints together (joint_speed_limit.hpp). Without it the knee
+//                   lags the hip in the lift, the foot swings forward, and darwin_class
+//                   (5.8 rad/s) and the published OP3 model (4.6 rad/s) fall walking backward at
+//                   0.15 m/s                                                               (D18)
+//   step measure    step_measure_delay 0.02 s, D16's servo lag: the stride feedback measures a
+//                   step once its foot is down. At the exchange a speed-limited foot is still in
+//                   the air, the step reads short and the feedback makes the gait too fast (the
+//                   OP3 model +22-30% at 0.1 and 0.2 m/s); 0.02-0.04 s pass its table, 0.05 s
+//                   (its lag) lets the next swing start first                            (D19)
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "capstep/curves.hpp"
 #include "capstep/gait/body_model.hpp"
@@ -80,7 +92,7 @@ struct DerivedWalkerParams {
   Status status = Status::invalid_parameter;
 };
 
-/// Every WalkerParams value from `description` and `setup` (D1-D17 above).
+/// Every WalkerParams value from `description` and `setup` (D1-D19 above).
 template <typename Scalar>
 [[nodiscard]] DerivedWalkerParams<Scalar> derive_walker_params(
     const robot::RobotDescription<Scalar>& description, const RobotSetup<Scalar>& setup = {}) noexcept {
@@ -137,6 +149,11 @@ template <typename Scalar>
   p.motion.push_depth = Scalar(0.1);
   p.motion.lift = LiftCurve::push_into_ground;
   p.max_stale_time = std::max(Scalar(0.05), Scalar(3) / setup.control_rate);  // D17
+  Scalar slowest = std::numeric_limits<Scalar>::infinity();
+  for (const robot::ServoJoint<Scalar>& servo : description.joints)
+    slowest = std::min(slowest, servo.max_speed);
+  p.max_joint_speed = slowest > Scalar(0) && std::isfinite(slowest) ? slowest : Scalar(0);  // D18
+  p.step_measure_delay = Scalar(0.02);                                                      // D19
   const capture_step::Params<Scalar> gait = capture_step::make_params(L);
   if (gait.status == Status::ok) {  // D16: the swing ends a servo lag before touchdown
     const Scalar lag_phase = Scalar(0.02) / (Scalar(2) * gait.tau);

@@ -40,33 +40,29 @@ class StrideFeedback {
   /// Walking starts with the support sole at world heading `support_heading` [rad].
   void start(Scalar support_heading) noexcept { heading_target_ = support_heading; }
 
-  /// At a support exchange: `measured_step` is the step FK measured (new support sole in the old
-  /// one's frame; valid: finite and measured). With the step before it (also measured) it closes a
-  /// stride: per component, stride_feedback_gain times the stride's velocity error, over the mean
-  /// commanded speed, adds to the scale (|scale| <= stride_scale_limit) when that speed is at
-  /// least a tenth of the gait's V^max, and adds to the offset (|offset| <= stride_offset_limit
-  /// times V^max) below it.
+  /// At a support exchange: the step just ended. With step_measure_delay 0 `measured_step` is
+  /// the step FK measured (new support sole in the old one's frame; valid: finite and measured);
+  /// otherwise the step waits for measure() that long after the exchange (a step still waiting at
+  /// the next exchange counts as not measured).
   void exchange(const WalkerParams<Scalar>& p, const Vec2& measured_step, bool measured_valid) noexcept {
-    const Scalar duration = elapsed_ + previous_.time;
-    if (measured_valid && previous_valid_ && p.stride_feedback_gain > Scalar(0) && duration > Scalar(0)) {
-      const Vec2 commanded = (commanded_ + previous_.commanded) / duration;  // mean speed [m/s]
-      const Vec2 error = commanded - (measured_step + previous_.measured) / duration;
-      const Vec2 v_max(p.limits.max_velocity_x, p.limits.max_velocity_y);
-      for (int i = 0; i < 2; ++i) {
-        const Scalar step = p.stride_feedback_gain * error[i];
-        if (std::abs(commanded[i]) >= Scalar(0.1) * v_max[i]) {
-          scale_[i] = capstep::detail::clamp(scale_[i] + step / commanded[i], -p.stride_scale_limit,
-                                             p.stride_scale_limit);
-        } else {
-          const Scalar cap = p.stride_offset_limit * v_max[i];
-          offset_[i] = capstep::detail::clamp(offset_[i] + step, -cap, cap);
-        }
-      }
-    }
-    previous_valid_ = measured_valid;
-    previous_ = {commanded_, measured_step, elapsed_};
+    if (pending_) close_step(p, pending_step_, Vec2::Zero(), false);
+    const Step ended{commanded_, Vec2::Zero(), elapsed_};
     commanded_.setZero();
     elapsed_ = Scalar(0);
+    pending_ = p.step_measure_delay > Scalar(0);
+    if (pending_) {
+      pending_step_ = ended;
+    } else {
+      close_step(p, ended, measured_step, measured_valid);
+    }
+  }
+
+  /// Each cycle, the step FK measures now (as for exchange()): taken for the last step once
+  /// step_measure_delay has passed since its exchange.
+  void measure(const WalkerParams<Scalar>& p, const Vec2& measured_step, bool measured_valid) noexcept {
+    if (!pending_ || elapsed_ < p.step_measure_delay - Scalar(1e-6)) return;
+    pending_ = false;
+    close_step(p, pending_step_, measured_step, measured_valid);
   }
 
   /// One stepping cycle of `dt` [s] under the filtered command `current`: integrates the commanded
@@ -106,12 +102,40 @@ class StrideFeedback {
     Vec2 measured = Vec2::Zero();   ///< FK step [m]
     Scalar time = Scalar(0);        ///< [s]
   };
+  /// With the step before it (also measured) a measured step closes a stride: per component,
+  /// stride_feedback_gain times the stride's velocity error, over the mean commanded speed, adds
+  /// to the scale (|scale| <= stride_scale_limit) when that speed is at least a tenth of the
+  /// gait's V^max, and adds to the offset (|offset| <= stride_offset_limit times V^max) below it.
+  void close_step(const WalkerParams<Scalar>& p, const Step& step, const Vec2& measured_step,
+                  bool measured_valid) noexcept {
+    const Scalar duration = step.time + previous_.time;
+    if (measured_valid && previous_valid_ && p.stride_feedback_gain > Scalar(0) && duration > Scalar(0)) {
+      const Vec2 commanded = (step.commanded + previous_.commanded) / duration;  // mean speed [m/s]
+      const Vec2 error = commanded - (measured_step + previous_.measured) / duration;
+      const Vec2 v_max(p.limits.max_velocity_x, p.limits.max_velocity_y);
+      for (int i = 0; i < 2; ++i) {
+        const Scalar gain_step = p.stride_feedback_gain * error[i];
+        if (std::abs(commanded[i]) >= Scalar(0.1) * v_max[i]) {
+          scale_[i] = capstep::detail::clamp(scale_[i] + gain_step / commanded[i], -p.stride_scale_limit,
+                                             p.stride_scale_limit);
+        } else {
+          const Scalar cap = p.stride_offset_limit * v_max[i];
+          offset_[i] = capstep::detail::clamp(offset_[i] + gain_step, -cap, cap);
+        }
+      }
+    }
+    previous_valid_ = measured_valid;
+    previous_ = {step.commanded, measured_step, step.time};
+  }
+
   Vec2 scale_ = Vec2::Zero();
   Vec2 offset_ = Vec2::Zero();     ///< [m/s]
   Vec2 commanded_ = Vec2::Zero();  ///< (V_x, V_y) integrated since the last exchange [m]
   Scalar elapsed_ = Scalar(0);     ///< since the last exchange [s]
   Step previous_{};                ///< the step before, the first half of a stride
   bool previous_valid_ = false;
+  Step pending_step_{};  ///< ended, waiting for its measurement (step_measure_delay)
+  bool pending_ = false;
   Scalar heading_target_ = Scalar(0);  ///< commanded heading, integral of V_theta [rad]
 };
 

@@ -6,7 +6,8 @@
 //   command --CommandFilter (command.hpp), StrideFeedback (stride_feedback.hpp)-->
 //   capture_step::Controller --ZMP, footstep, remaining time, phase-->
 //   generate_motion (motion.hpp) --sole poses in the torso frame--> LegSolver (leg_solver.hpp)
-//   --> targets --gravity_feedforward (gravity_feedforward.hpp)--> joint targets
+//   --> targets --JointSpeedLimit (joint_speed_limit.hpp), gravity_feedforward
+//   (gravity_feedforward.hpp)--> joint targets
 //
 // The CoM the motion generator places is the controller's estimate propagated over one cycle
 // under the commanded ZMP (lipm::propagate): with stiff position servos the CoM then follows the
@@ -47,6 +48,7 @@
 #include "capstep/gait/command.hpp"
 #include "capstep/gait/gravity_feedforward.hpp"
 #include "capstep/gait/joint_readings.hpp"
+#include "capstep/gait/joint_speed_limit.hpp"
 #include "capstep/gait/leg_solver.hpp"
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/state_machine.hpp"
@@ -129,6 +131,7 @@ class Walker {
   CommandFilter<Scalar> filter_{};
   WalkerStateMachine<Scalar> states_{};
   StrideFeedback<Scalar> stride_{};
+  JointSpeedLimit<Scalar> speed_limit_{};  ///< what the servos were last sent, before the feed-forward
   LegSolver<Scalar> legs_{};
   capture_step::ControllerOutput<Scalar> step_{};
   JointVector<Scalar> targets_ = JointVector<Scalar>::Zero();
@@ -204,7 +207,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
 
   if (state == WalkerState::fallen || state == WalkerState::joint_fault || states_.frozen() ||
       dt == Scalar(0)) {
-    out.joint_target = targets_;
+    out.joint_target = speed_limit_.targets();
     out.state = state;
     out.status = status;
     return out;
@@ -269,7 +272,8 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   const MotionOutput<Scalar> motion = generate_motion(params_.motion, mi);
   if (motion.status != Status::ok && status == Status::ok) status = motion.status;
   solve_legs(motion, status);
-  out.joint_target = targets_;
+  out.joint_target =
+      speed_limit_.update(targets_, params_.max_joint_speed, dt, stepping ? 1 - support_index() : -1);
   if (params_.gravity_feedforward && target_poses_valid_) {
     add_feedforward(mi, motion, support_share, stepping, out, status);
   }
@@ -286,6 +290,7 @@ void Walker<Scalar>::stand_pose() noexcept {
   swing_start_.yaw = Scalar(0);
   Status s = Status::ok;
   solve_legs(generate_motion(params_.motion, standing_input()), s);
+  speed_limit_.reset(targets_);
 }
 
 template <typename Scalar>
@@ -345,6 +350,7 @@ MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Vec2& measur
     last_exchanged_ = true;
     out.exchanged = true;
   }
+  stride_.measure(params_, measured_step_, measured_step_valid_);  // the step, once it has landed
   const Scalar step_time = step_.phase < Scalar(1) && step_.phase > Scalar(0)
                                ? step_.remaining_time / (Scalar(1) - step_.phase)
                                : Scalar(2) * gait_.tau;

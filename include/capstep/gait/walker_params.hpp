@@ -50,6 +50,12 @@ struct WalkerParams {
   Scalar stride_feedback_gain = Scalar(0);
   Scalar stride_scale_limit = Scalar(0.5);
   Scalar stride_offset_limit = Scalar(0.25);
+  /// The stride feedback's step is measured this long after the exchange [s]: the foot lands a
+  /// servo lag after the plan's touchdown, and measured at the exchange it is still in the air.
+  Scalar step_measure_delay = Scalar(0);
+  /// Each leg's joint targets move at most this fast [rad/s], its joints scaled together
+  /// (joint_speed_limit.hpp); 0: no limit.
+  Scalar max_joint_speed = Scalar(0);
   /// Heading feedback from the IMU: each swing foot lands at the commanded heading (the integral
   /// of V_theta since walking started) instead of V_theta * step time from the support foot, so
   /// yaw slip of the feet is made up on the next steps. Needs an IMU whose yaw does not drift.

@@ -1,7 +1,7 @@
 // A robot description: what a firmware team writes down from its CAD or servo setup, as plain
 // data. For each of the 12 leg joints (left hip yaw, hip roll, hip pitch, knee, ankle pitch,
 // ankle roll, then the right leg) how its servo is mounted against capstep's canonical axes
-// (yaw +z, roll +x, pitch +y; leg_model.hpp), its zero offset, limits and stiffness; the leg
+// (yaw +z, roll +x, pitch +y; leg_model.hpp), its zero offset, limits, stiffness and speed; the leg
 // geometry (leg::LegParameters, the left leg; the right mirrors y); the link masses; the sole.
 //
 // The walker, the leg IK and the feed-forward work in the canonical joint space. The servo angle
@@ -37,10 +37,13 @@ struct ServoJoint {
   Scalar lower = -std::numeric_limits<Scalar>::infinity();  ///< [rad] servo-space limit
   Scalar upper = std::numeric_limits<Scalar>::infinity();   ///< [rad] servo-space limit
   Scalar stiffness = Scalar(0);                             ///< [N*m/rad] position gain kp; 0: not known
+  /// [rad/s] no-load speed (a datasheet's, or stall torque over damping); 0: not known
+  Scalar max_speed = Scalar(0);
 
   bool valid() const noexcept {
     return (axis_sign == 1 || axis_sign == -1) && std::isfinite(zero_offset) && !std::isnan(lower) &&
-           !std::isnan(upper) && lower <= upper && std::isfinite(stiffness) && stiffness >= Scalar(0);
+           !std::isnan(upper) && lower <= upper && std::isfinite(stiffness) && stiffness >= Scalar(0) &&
+           std::isfinite(max_speed) && max_speed >= Scalar(0);
   }
   /// Canonical angle [rad] of a servo angle, (1) right.
   Scalar to_canonical(Scalar servo) const noexcept { return Scalar(axis_sign) * (servo - zero_offset); }
