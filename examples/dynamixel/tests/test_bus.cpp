@@ -649,10 +649,9 @@ void read_knee_goals(const std::string& pty, double& left_rad, double& right_rad
 TEST_CASE("walk: soft start to the walker's standing pose and stop after the duration", "[dxl][walk]") {
   SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7", "--tau", "0.02"}));
   REQUIRE(!sim.path().empty());
-  const WalkRun r =
-      run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50", "--soft-start",
-                "0.3", "--duration", "1.0", "--no-stdin", "--turnaround-us", "40000", "--stale-cycles", "25"},
-               {}, 0);
+  const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
+                              "--soft-start", "0.3", "--duration", "1.0", "--no-stdin"},
+                             {}, 0);
   INFO(r.err);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("\"missing\":0") != std::string::npos);
@@ -666,7 +665,8 @@ TEST_CASE("walk: soft start to the walker's standing pose and stop after the dur
                                                 {"state", "string"},
                                                 {"walker_state", "string"},
                                                 {"fault_joint", "null"},
-                                                {"stale", "array"}});
+                                                {"stale", "array"},
+                                                {"torque_off", "array"}});
   CHECK(r.out.find("\"state\":\"standing\"") != std::string::npos);
   CHECK(r.err.find("capstep gait::Walker") != std::string::npos);
   CHECK(r.err.find(" Hz (target 50)") != std::string::npos);
@@ -684,10 +684,9 @@ TEST_CASE("walk: soft start to the walker's standing pose and stop after the dur
 TEST_CASE("walk: the walker steps on the servos and stops to standing", "[dxl][walk]") {
   SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7", "--tau", "0.02"}));
   REQUIRE(!sim.path().empty());
-  const WalkRun r = run_walk(
-      {"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50", "--soft-start", "0.3",
-       "--vx", "0.1", "--duration", "3.0", "--no-stdin", "--turnaround-us", "40000", "--stale-cycles", "25"},
-      {}, 0);
+  const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
+                              "--soft-start", "0.3", "--vx", "0.1", "--duration", "3.0", "--no-stdin"},
+                             {}, 0);
   INFO(r.err << r.out);
   REQUIRE(r.code == 0);
   const std::size_t at = r.out.find("\"steps\":");
@@ -708,10 +707,9 @@ TEST_CASE("walk: the walker steps on the servos and stops to standing", "[dxl][w
 TEST_CASE("walk: stdin velocity commands and a safe stop on SIGTERM with torque off", "[dxl][walk]") {
   SimProcess sim(CAPSTEP_DXL_SIM, sim_args(12, {"--first-id", "7"}));
   REQUIRE(!sim.path().empty());
-  const WalkRun r =
-      run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50", "--soft-start",
-                "0.2", "--torque-off-on-exit", "--turnaround-us", "40000", "--stale-cycles", "25"},
-               {"0.1 0 0", "nonsense"}, 0.6);
+  const WalkRun r = run_walk({"--port", sim.path(), "--map", CAPSTEP_DXL_MAPS "/op3.txt", "--rate", "50",
+                              "--soft-start", "0.2", "--torque-off-on-exit"},
+                             {"0.1 0 0", "nonsense"}, 0.6);
   INFO(r.err);
   REQUIRE(r.code == 0);
   CHECK(r.err.find("command vx 0.100 vy 0.000 vyaw 0.000") != std::string::npos);
@@ -915,6 +913,91 @@ long json_number(const std::string& json, const std::string& key) {
   return at == std::string::npos ? -1 : std::strtol(json.c_str() + at + key.size() + 3, nullptr, 10);
 }
 
+/// capstep_dxl_walk's --trace: one row a cycle, each servo's goal and present position [ticks].
+constexpr long kMissed = -1, kAbsent = -2;
+struct Trace {
+  std::vector<std::string> names;  ///< the servos, in the map's order
+  struct Row {
+    double t = 0;
+    std::string state;
+    std::vector<long> goal, present;  ///< present: kMissed (asked, no reading) or kAbsent (not asked)
+  };
+  std::vector<Row> rows;
+};
+Trace read_trace(const std::string& path) {
+  Trace trace;
+  std::ifstream in(path);
+  std::string line, cell;
+  std::getline(in, line);
+  std::stringstream header(line);
+  for (int column = 0; std::getline(header, cell, ','); ++column)
+    if (column >= 2 && column % 2 == 0) trace.names.push_back(cell.substr(0, cell.size() - 5));  // _goal
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    Trace::Row row;
+    std::getline(ss, cell, ',');
+    row.t = std::stod(cell);
+    std::getline(ss, row.state, ',');
+    for (std::size_t j = 0; j < trace.names.size(); ++j) {
+      std::getline(ss, cell, ',');
+      row.goal.push_back(std::stol(cell));
+      std::getline(ss, cell, ',');
+      row.present.push_back(cell.empty() ? kMissed : cell == "absent" ? kAbsent : std::stol(cell));
+    }
+    trace.rows.push_back(row);
+  }
+  return trace;
+}
+
+std::size_t column(const Trace& trace, const std::string& name) {
+  std::size_t j = 0;
+  while (j < trace.names.size() && trace.names[j] != name) ++j;
+  REQUIRE(j < trace.names.size());
+  return j;
+}
+
+/// While the walker holds (joint_fault), every servo but `lost` keeps the goal of the first
+/// held cycle, and its present position read back converges to it as the simulator's servo
+/// does: a first-order lag (time constant tau) towards a constant goal never overshoots, so
+/// |present - goal| never grows (the present register is the position rounded to a tick, which
+/// keeps the order), and an error e0 shrinks below half a tick, the register then reading the
+/// goal exactly, after tau * ln(2 e0): at most 9.1 tau for e0 within one turn (4096 ticks). The
+/// check allows 10 tau, plus one period for the held goal's sync write to reach the simulator.
+/// The hold is checked from the first held cycle after the tool's soft start (`from_s`), which
+/// blends its goals towards the walker's targets.
+void check_held_pose(const Trace& trace, const std::string& lost, double tau_s, double period_s,
+                     double from_s) {
+  std::size_t f = 0;
+  while (f < trace.rows.size() && (trace.rows[f].state != "joint_fault" || trace.rows[f].t < from_s)) ++f;
+  REQUIRE(f < trace.rows.size());
+  const double settled_s = trace.rows[f].t + 10 * tau_s + period_s;
+  std::ostringstream violations;
+  long settled_readings = 0;
+  for (std::size_t j = 0; j < trace.names.size(); ++j) {
+    if (trace.names[j] == lost) continue;
+    long last_error = -1;
+    for (std::size_t r = f; r < trace.rows.size(); ++r) {
+      const Trace::Row& row = trace.rows[r];
+      if (row.state != "joint_fault")
+        violations << trace.names[j] << " left joint_fault at " << row.t << "; ";
+      if (row.goal[j] != trace.rows[f].goal[j])
+        violations << trace.names[j] << " goal " << row.goal[j] << " at " << row.t << "; ";
+      if (row.present[j] < 0) continue;
+      const long error = std::labs(row.present[j] - row.goal[j]);
+      if (last_error >= 0 && error > last_error)
+        violations << trace.names[j] << " error grew to " << error << " at " << row.t << "; ";
+      last_error = error;
+      if (row.t < settled_s) continue;
+      ++settled_readings;
+      if (error != 0) violations << trace.names[j] << " error " << error << " at " << row.t << "; ";
+    }
+  }
+  INFO("held from " << trace.rows[f].t << " s, settled from " << settled_s << " s");
+  CHECK(violations.str() == "");
+  // Every other servo read back at least 0.5 s of held cycles after settling.
+  CHECK(settled_readings >= static_cast<long>(trace.names.size() - 1) * static_cast<long>(0.5 / period_s));
+}
+
 /// The steps count in the joint_fault line on stderr, -1 without one.
 long steps_at_fault(const std::string& err) {
   const std::size_t at = err.find("joint_fault: leg servo");
@@ -925,22 +1008,34 @@ long steps_at_fault(const std::string& err) {
 }  // namespace
 
 TEST_CASE(
-    "walk: a dead or shut-down leg servo makes the walker hold its pose, a dead arm servo does not stop it",
+    "walk: a dead, shut-down or torque-off leg servo makes the walker hold its pose, an arm servo does not "
+    "stop it",
     "[dxl][walk][health]") {
-  const std::vector<std::string> common = {"--map", "", "--rate", "50", "--soft-start", "0.3", "--vx", "0.1",
-                                           "--duration", "3.0", "--no-stdin", "--turnaround-us", "40000",
-                                           // 0.5 s: a loaded machine's scheduling stall is no lost servo
-                                           "--stale-cycles", "25"};
+  // The tool's defaults at 50 Hz: a leg joint may be stale for 3 cycles (50 ms, at least 3).
+  constexpr double rate = 50, tau = 0.02, soft_start = 0.3;
+  constexpr long stale_cycles = 3;
+  const std::vector<std::string> common = {"--map",      "",        "--rate", "50",         "--soft-start",
+                                           "0.3",        "--vx",    "0.1",    "--duration", "3.0",
+                                           "--no-stdin", "--trace", ""};
+  Trace trace;
   auto walk = [&](int servos, const std::string& map, const std::string& fault) {
     SimProcess sim(CAPSTEP_DXL_SIM, sim_args(servos, {"--first-id", "7", "--tau", "0.02", "--fault", fault}));
     REQUIRE(!sim.path().empty());
+    char trace_path[] = "/tmp/capstep_dxl_trace_XXXXXX";
+    const int fd = mkstemp(trace_path);
+    REQUIRE(fd >= 0);
+    close(fd);
     std::vector<std::string> args = common;
     args[1] = map;
+    args.back() = trace_path;
     args.insert(args.begin(), {"--port", sim.path()});
-    return run_walk(args, {}, 0);
+    const WalkRun r = run_walk(args, {}, 0);
+    trace = read_trace(trace_path);
+    std::remove(trace_path);
+    return r;
   };
-  // joint_fault by `joint` for `why` (the stderr report), and no step after it.
-  auto check_joint_fault = [](const WalkRun& r, const std::string& joint, const std::string& why) {
+  // joint_fault by `joint` for `why` (the stderr report), no step after it, and the pose held.
+  auto check_joint_fault = [&](const WalkRun& r, const std::string& joint, const std::string& why) {
     INFO(r.err << r.out);
     REQUIRE(r.code == 0);
     CHECK(r.out.find("\"state\":\"joint_fault\"") != std::string::npos);
@@ -949,30 +1044,96 @@ TEST_CASE(
     const long at_fault = steps_at_fault(r.err);
     REQUIRE(at_fault >= 0);
     CHECK(json_number(r.out, "steps") == at_fault);  // stopped stepping
+    check_held_pose(trace, joint, tau, 1 / rate, soft_start);
   };
   SECTION("the right knee dies mid-run: joint_fault, no more steps, the loop keeps its rate") {
     const WalkRun r = walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "dead:13:1.5");
     check_joint_fault(r, "r_knee", "servo 13 (r_knee) absent");
-    // A dead servo costing a 40 ms timeout a cycle would hold the loop under 25 Hz.
-    CHECK(json_number(r.out, "cycles") >= 0.6 * 50 * 3.0);
+    // The bus skips it only once the walker has given up on it: after the walker's 3 cycles and
+    // the one that faults it, in the cycle whose update enters joint_fault.
+    const std::size_t knee = column(trace, "r_knee");
+    std::size_t absent = 0;
+    while (absent < trace.rows.size() && trace.rows[absent].present[knee] != kAbsent) ++absent;
+    REQUIRE(absent < trace.rows.size());
+    long missed = 0;
+    while (missed < static_cast<long>(absent) && trace.rows[absent - 1 - missed].present[knee] == kMissed)
+      ++missed;
+    CHECK(missed == stale_cycles + 1);
+    CHECK(trace.rows[absent].state == "joint_fault");
+    CHECK(trace.rows[absent - 1].state != "joint_fault");
+    // The sync read's budget (80% of the period) keeps the loop at its rate; 60% of it over the
+    // run's 3 s leaves room for a loaded machine.
+    CHECK(json_number(r.out, "cycles") >= 0.6 * rate * 3.0);
+  }
+  SECTION("a leg servo silent for a few cycles: joint_fault exactly when beyond the bound") {
+    // 70 ms silent: 3 or 4 of the 20 ms cycles' reads miss it (3 in the runs seen, which start
+    // at the same phase). The walker holds a reading 3 cycles, so it faults exactly when 4 or
+    // more missed; a servo missing 3 stays in the group reads (the bus marked it absent after
+    // its own 3 misses, so it stayed out until its re-probe and was faulted although it answered).
+    const WalkRun r = walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "dead:13:1.5:1.57");
+    INFO(r.err << r.out);
+    REQUIRE(r.code == 0);
+    const std::size_t knee = column(trace, "r_knee");
+    long gap = 0, longest = 0, absent = 0;
+    for (const Trace::Row& row : trace.rows) {
+      gap = row.present[knee] < 0 ? gap + 1 : 0;
+      longest = std::max(longest, gap);
+      absent += row.present[knee] == kAbsent ? 1 : 0;
+    }
+    INFO("r_knee missed " << longest << " reads in a row");
+    REQUIRE(longest >= 1);
+    if (longest > stale_cycles) {
+      CHECK(r.out.find("\"fault_joint\":\"r_knee\"") != std::string::npos);
+    } else {
+      CHECK(absent == 0);  // asked every cycle
+      CHECK(r.out.find("\"fault_joint\":null") != std::string::npos);
+      CHECK(r.out.find("\"state\":\"standing\"") != std::string::npos);
+      CHECK(json_number(r.out, "steps") >= 4);
+    }
   }
   SECTION("a leg servo in hardware-error shutdown (torque off): joint_fault") {
     check_joint_fault(walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "alert:15"), "r_ank_pitch",
                       "servo 15 (r_ank_pitch) in shutdown");
   }
-  SECTION("an arm servo dies: reported, and the walk goes on to its normal stop") {
+  SECTION("a leg servo's torque switched off mid-run (no alert): joint_fault within its check's turn") {
+    const WalkRun r = walk(12, CAPSTEP_DXL_MAPS "/op3.txt", "torqueoff:15:1.5");
+    check_joint_fault(r, "r_ank_pitch", "servo 15 (r_ank_pitch) torque off (Torque Enable 0)");
+    CHECK(r.err.find("servo 15 (r_ank_pitch) Torque Enable reads 0") != std::string::npos);
+    CHECK(r.out.find("\"torque_off\":[\"r_ank_pitch\"]") != std::string::npos);
+    // The simulator's 1.5 s count from before the tool's start, so every cycle from the tool's
+    // 1.5 s on comes after it. One servo's Torque Enable is read a cycle in turn (12 servos:
+    // read within 12 cycles), then stale for 3 cycles, then the walker's next update faults it.
+    std::size_t after = 0, fault = 0;
+    while (after < trace.rows.size() && trace.rows[after].t < 1.5) ++after;
+    while (fault < trace.rows.size() && trace.rows[fault].state != "joint_fault") ++fault;
+    REQUIRE(fault < trace.rows.size());
+    CHECK(fault >= after);
+    CHECK(fault - after <= 12 + stale_cycles);
+  }
+  // An arm servo (l_sho_pitch, id 19) added to the map with `fault`: reported as `why` once stale
+  // beyond the bound, and the walk goes on to its normal stop.
+  auto check_arm_fault = [&](const std::string& fault, const std::string& why) {
     const std::string map =
         map_with("l_sho_pitch    19     1        0.0             -1.5     1.5      0.0\n");
-    const WalkRun r = walk(13, map, "dead:19:1.0");
+    const WalkRun r = walk(13, map, fault);
     std::remove(map.c_str());
     INFO(r.err << r.out);
     REQUIRE(r.code == 0);
-    CHECK(r.err.find("servo 19 (l_sho_pitch) absent") != std::string::npos);
-    CHECK(r.err.find("not a leg joint, walking on") != std::string::npos);
+    CHECK(r.err.find("servo 19 (l_sho_pitch) " + why + " for " + std::to_string(stale_cycles + 1) +
+                     " cycles: not a leg joint, walking on") != std::string::npos);
     CHECK(r.out.find("\"fault_joint\":null") != std::string::npos);
     CHECK(r.out.find("\"stale\":[\"l_sho_pitch\"]") != std::string::npos);
     CHECK(r.out.find("\"state\":\"standing\"") != std::string::npos);
     CHECK(json_number(r.out, "steps") >= 4);
+    return r;
+  };
+  SECTION("an arm servo dies: reported, and the walk goes on to its normal stop") {
+    check_arm_fault("dead:19:1.0", "absent");
+  }
+  SECTION("an arm servo's torque switched off: reported, and the walk goes on to its normal stop") {
+    const WalkRun r = check_arm_fault("torqueoff:19:1.0", "torque off (Torque Enable 0)");
+    CHECK(r.err.find("servo 19 (l_sho_pitch) Torque Enable reads 0") != std::string::npos);
+    CHECK(r.out.find("\"torque_off\":[\"l_sho_pitch\"]") != std::string::npos);
   }
 }
 

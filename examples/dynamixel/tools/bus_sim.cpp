@@ -11,6 +11,9 @@
 //   alert:ID      hardware error (overheating): alert bit in every status, torque off
 //   dead:ID       never answer
 //   dead:ID:T0[:T1]  silent from T0 until T1 seconds after the start (no T1: for good)
+//   torqueoff:ID[:T0]  Torque Enable switched to 0 at T0 seconds (default 0), as a user's write,
+//                 a brown-out reset or a reboot leaves it: no alert, the servo answers and goes
+//                 limp; a later torque-on write switches it back on
 // Timing: a request of n bytes ends n * 10 / baud after its first byte arrived; each servo
 // answers after its Return Delay Time (register, 2 us units; --return-delay sets it) and its
 // reply is written to the pty when its last byte would have left the wire. Servos answer a
@@ -60,7 +63,7 @@ using capstep::dxl::Status;
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-enum class FaultKind { drop, crc, delay, alert, dead };
+enum class FaultKind { drop, crc, delay, alert, dead, torque_off };
 struct Fault {
   FaultKind kind;
   int id;
@@ -83,6 +86,7 @@ struct Servo {
   std::int64_t extra_delay_ns = 0;
   bool alert = false;
   std::int64_t dead_from_ns = -1, dead_until_ns = -1;  ///< silent in [from, until); -1 until: for good
+  std::int64_t torque_off_ns = -1;                     ///< Torque Enable goes to 0 then (-1: never)
 };
 
 struct Chunk {
@@ -111,6 +115,9 @@ class Simulator {
           case FaultKind::dead:
             s.dead_from_ns = start_ns_ + static_cast<std::int64_t>(f.value * 1e9);
             s.dead_until_ns = f.until < 0 ? -1 : start_ns_ + static_cast<std::int64_t>(f.until * 1e9);
+            break;
+          case FaultKind::torque_off:
+            s.torque_off_ns = start_ns_ + static_cast<std::int64_t>(f.value * 1e9);
             break;
         }
       }
@@ -209,8 +216,15 @@ class Simulator {
     if (ct_.hardware_error_status.size) s.table[ct_.hardware_error_status.address] = 0;
   }
 
-  /// Advances the first-order motion to now and refreshes the present registers.
+  /// Advances the first-order motion to now and refreshes the present registers; a torque-off
+  /// fault due by then switches the torque off at its time (the motion stops there).
   void advance(Servo& s, std::int64_t now) {
+    if (s.torque_off_ns >= 0 && now >= s.torque_off_ns) {
+      const std::int64_t at = std::max(s.torque_off_ns, s.last_ns);
+      s.torque_off_ns = -1;
+      advance(s, at);
+      s.table[ct_.torque_enable.address] = 0;
+    }
     const double dt = static_cast<double>(now - s.last_ns) * 1e-9;
     s.last_ns = now;
     if (dt <= 0) return;
@@ -546,6 +560,8 @@ bool parse_fault(const char* text, Fault& f) {
     f = {FaultKind::alert, id, 0};
   else if (k == "dead")
     f = {FaultKind::dead, id, 0};
+  else if (k == "torqueoff" && (got == 2 || value >= 0))
+    f = {FaultKind::torque_off, id, got == 3 ? value : 0.0};
   else
     return false;
   return true;
@@ -554,7 +570,7 @@ bool parse_fault(const char* text, Fault& f) {
 const char kDescription[] =
     "usage: capstep_dxl_bus_sim [--servos N] [--first-id ID] [--baud B] [--model xm430|mx28]\n"
     "       [--protocol 1|2] [--return-delay US] [--tau S] [--seed S] [--fault KIND:ID[:VALUE]]... [--rt]\n"
-    "faults: drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]] (seconds)\n"
+    "faults: drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]] torqueoff:ID[:T0] (seconds)\n"
     "A simulated Dynamixel bus on a pseudo-terminal; its path is the first line on stdout.";
 
 }  // namespace
@@ -587,8 +603,9 @@ int main(int argc, char** argv) {
     for (const std::string& text : fault_texts) {
       Fault f{};
       if (!parse_fault(text.c_str(), f))
-        throw CLI::ValidationError("--fault: bad fault '" + text +
-                                   "' (drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]])");
+        throw CLI::ValidationError(
+            "--fault: bad fault '" + text +
+            "' (drop:ID[:P] crc:ID[:P] delay:ID:US alert:ID dead:ID[:T0[:T1]] torqueoff:ID[:T0])");
       faults.push_back(f);
     }
   });

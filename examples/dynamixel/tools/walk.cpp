@@ -3,7 +3,7 @@
 //   capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]
 //                    [--soft-start S] [--vx V --vy V --vyaw W] [--duration S]
 //                    [--torque-off-on-exit] [--no-stdin] [--turnaround-us US]
-//                    [--stale-cycles N] [--bus-budget-us US]
+//                    [--stale-cycles N] [--bus-budget-us US] [--trace FILE]
 //
 // Sequence: ping every mapped servo, torque on, soft start from the present pose to the walker's
 // standing pose (smoothstep over --soft-start seconds, in servo space), then the control loop at
@@ -14,17 +14,28 @@
 // SIGINT/SIGTERM (or --duration) stops: the command goes to zero, the walker stops to standing
 // (at most 5 s), the pose is held for 0.5 s, torque is switched off only with
 // --torque-off-on-exit. The last line on stdout is one JSON object (cycles, seconds, servos,
-// missing, steps, state, walker_state, fault_joint, stale).
+// missing, steps, state, walker_state, fault_joint, stale, torque_off).
 //
-// Per-joint validity: a servo whose reading is missing (timeout, absent, error reply) or whose
-// status reports a hardware-error shutdown (alert: torque off) is stale. The walker gets each
+// Per-joint validity: a servo whose reading is missing (timeout, absent, error reply), whose
+// status reports a hardware-error shutdown (alert: torque off) or whose Torque Enable reads 0
+// (switched off by a user, a brown-out reset or a reboot: no alert) is stale. Torque Enable is
+// read from one servo a cycle in turn (an absent one skipped), with the bus's short timeout and
+// only while that still fits in the period, so a cycle gains at most one short timeout; a servo
+// is checked every `servos` cycles. The walker gets each
 // leg joint's validity (gait::WalkerInput::joint_valid) and holds a stale joint's last reading
 // for --stale-cycles cycles (WalkerParams::max_stale_time); a leg servo stale beyond that puts
 // the walker in joint_fault (latched until the stop: this tool never resets it): it stops
 // stepping and every servo holds its last target. An arm or head servo stale beyond that is
 // reported and walking goes on. The sync read
-// gets --bus-budget-us per cycle (default 80% of the period; the rest is the walker's and the
-// sync write's), so a dead servo cannot stretch the period.
+// gets --bus-budget-us per cycle (default 80% of the period; the rest is the walker's, the
+// sync write's and the torque check's), so a dead servo cannot stretch the period. The bus
+// marks a silent servo absent (skipped, re-probed) only after --stale-cycles + 1 misses, when
+// the walker has given up on it too: marked earlier, a servo silent for fewer cycles than the
+// bound would stay out until its re-probe (K cycles later) and be faulted although it answered.
+// The bus's timeouts follow from the baud, the servos' Return Delay Time (read at the start)
+// and the period. --trace FILE writes a CSV line a cycle: time, walker state, and every servo's
+// goal and present position [ticks] (present empty when no reading arrived, "absent" when the
+// bus did not ask the servo).
 //
 // The joint targets come from capstep's reference walker (WalkerTargetSource below), fed with the
 // joint angles read back from the servos every cycle.
@@ -275,14 +286,14 @@ void poll_stdin(Command& cmd, std::string& pending, bool& open) {
 const char kDescription[] =
     "usage: capstep_dxl_walk --port DEV --map FILE [--baud B] [--protocol 1|2] [--rate HZ]\n"
     "       [--soft-start S] [--vx V --vy V --vyaw W] [--duration S] [--torque-off-on-exit] [--no-stdin]\n"
-    "       [--turnaround-us US] [--stale-cycles N] [--bus-budget-us US]\n"
+    "       [--turnaround-us US] [--stale-cycles N] [--bus-budget-us US] [--trace FILE]\n"
     "capstep's walker on a joint map's Dynamixel servos; the last line on stdout is one JSON object.";
 
 }  // namespace
 
 int main(int argc, char** argv) {
   namespace cx = capstep_examples;
-  std::string port_path, map_path;
+  std::string port_path, map_path, trace_path;
   long baud = 1000000;
   int protocol_number = 2;
   double rate = 100, soft_start = 2.0, duration = -1;
@@ -311,6 +322,7 @@ int main(int argc, char** argv) {
   app.add_option("--bus-budget-us", bus_budget_us, "the sync read's time per cycle [us] (default: 80% of it)")
       ->check(CLI::Range(0L, 10000000L))
       ->default_str("");
+  app.add_option("--trace", trace_path, "a CSV line a cycle: t, walker state, each servo's goal and present");
   app.add_option("--vx", cmd.vx, "forward command [m/s]")->check(cx::finite());
   app.add_option("--vy", cmd.vy, "lateral command [m/s]")->check(cx::finite());
   app.add_option("--vyaw", cmd.vyaw, "turning command [rad/s]")->check(cx::finite());
@@ -333,6 +345,17 @@ int main(int argc, char** argv) {
   }
   const Protocol protocol = protocol_number == 1 ? Protocol::v1 : Protocol::v2;
   const ControlTable& ct = protocol == Protocol::v2 ? xm430_w350_table : mx28_p1_table;
+  std::ofstream trace;
+  if (!trace_path.empty()) {
+    trace.open(trace_path);
+    if (!trace) {
+      std::fprintf(stderr, "capstep_dxl_walk: cannot write %s\n", trace_path.c_str());
+      return 2;
+    }
+    trace << "t_s,walker_state";
+    for (const Joint& j : joints) trace << ',' << j.name << "_goal," << j.name << "_present";
+    trace << '\n';
+  }
   static SerialPort port;
   if (port.open(port_path.c_str(), static_cast<std::uint32_t>(baud)) != Status::ok) {
     std::fprintf(stderr, "capstep_dxl_walk: cannot open %s\n", port_path.c_str());
@@ -357,20 +380,27 @@ int main(int argc, char** argv) {
   std::uint8_t ids[32];
   for (std::size_t i = 0; i < n; ++i) ids[i] = joints[i].id;
   int missing = 0;
+  bool delay_read = false;  // the bus's return delay: the largest Return Delay Time of the servos
   for (std::size_t i = 0; i < n; ++i) {
     bool answered = false;
     for (int attempt = 0; attempt < 3 && !answered; ++attempt)
       answered = bus.ping(ids[i]).reply.status == Status::ok;
+    std::uint8_t rdt = 0;
     if (!answered) {
       std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) does not answer\n", ids[i],
                    joints[i].name.c_str());
       ++missing;
+    } else if (bus.read(ids[i], ct.return_delay_time.address, 1, &rdt).data_ok(protocol)) {
+      config.return_delay_us = std::max(delay_read ? config.return_delay_us : 0u, 2u * rdt);
+      delay_read = true;
     }
   }
   if (missing == static_cast<int>(n)) {
     std::fprintf(stderr, "capstep_dxl_walk: no servo answers; stopping\n");
     return 1;
   }
+  // Absent (skipped, re-probed) only once the walker has given up on the servo (see the top).
+  config.health.absent_after_misses = static_cast<std::uint16_t>(std::min<long>(stale_cycles + 1, 0xFFFF));
   const std::uint8_t gsize = ct.goal_position.size, psize = ct.present_position.size;
   std::uint8_t on[32], goals[32 * 4], present[32 * 4];
   std::fill(on, on + 32, 1);
@@ -401,7 +431,10 @@ int main(int argc, char** argv) {
   std::string pending;
   bool stdin_open = use_stdin;
   double measured_rad[32], last_rad[32];
-  long stale[32] = {};  // cycles in a row without a valid reading (or in shutdown)
+  long stale[32] = {};  // cycles in a row without a valid reading (or in shutdown, or torque off)
+  bool torque_on[32];   // Torque Enable as last read back (one servo a cycle, in turn)
+  std::fill(torque_on, torque_on + 32, true);
+  std::size_t torque_next = 0;  // the servo whose Torque Enable is read next
   for (std::size_t i = 0; i < n; ++i) measured_rad[i] = last_rad[i] = start_rad[i];
   int fault_joint = -1;  // the leg joint that put the walker in joint_fault
   auto state_name = [&] { return capstep::gait::to_string(source.state()); };
@@ -445,20 +478,45 @@ int main(int argc, char** argv) {
     }
     (void)bus.sync_write(ct.goal_position.address, gsize, ids, n, goals);
     (void)bus.sync_read(ct.present_position.address, psize, ids, n, present, replies);
+    // Torque Enable of the next present servo, if its short timeout still fits in the period.
+    for (std::size_t tried = 0; tried < n; ++tried) {
+      const std::size_t i = torque_next;
+      torque_next = (torque_next + 1) % n;
+      if (bus.health(ids[i]).absent) continue;
+      std::uint8_t enabled = 1;
+      if (monotonic_ns() + bus.probe_timeout_ns(1) <= now + period &&
+          bus.read_short(ids[i], ct.torque_enable.address, 1, &enabled).data_ok(protocol) &&
+          torque_on[i] != (enabled != 0)) {
+        torque_on[i] = enabled != 0;
+        std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) Torque Enable reads %u\n", ids[i],
+                     joints[i].name.c_str(), enabled);
+      }
+      break;
+    }
+    if (trace.is_open()) trace << static_cast<double>(now - t0) * 1e-9 << ',' << state_name();
     for (std::size_t i = 0; i < n; ++i) {
       const bool reading = replies[i].data_ok(protocol);
-      if (reading)
-        last_rad[i] = Unitsd::ticks_to_rad(static_cast<std::int32_t>(read_le(present + psize * i, psize)));
-      const bool valid =
-          reading && !replies[i].alert(protocol);  // alert: hardware-error shutdown, torque off
+      const auto ticks = reading ? static_cast<std::int32_t>(read_le(present + psize * i, psize)) : 0;
+      if (reading) last_rad[i] = Unitsd::ticks_to_rad(ticks);
+      if (trace.is_open()) {
+        trace << ',' << static_cast<std::int32_t>(read_le(goals + gsize * i, gsize)) << ',';
+        if (reading) {
+          trace << ticks;
+        } else if (replies[i].absent) {
+          trace << "absent";
+        }
+      }
+      // alert: hardware-error shutdown (torque off); torque_on: Torque Enable as read back.
+      const bool valid = reading && !replies[i].alert(protocol) && torque_on[i];
       const long before = stale[i];
       stale[i] = valid ? 0 : stale[i] + 1;
       // NaN: not valid this cycle (the walker holds the last valid reading up to its bound).
       measured_rad[i] = valid ? last_rad[i] : std::numeric_limits<double>::quiet_NaN();
       const bool leg = leg_joint_index(joints[i].name) >= 0;
-      const char* why = replies[i].absent ? "absent"
-                        : reading         ? "in shutdown (hardware error)"
-                                          : "not answering";
+      const char* why = bus.health(ids[i]).absent    ? "absent"
+                        : !reading                   ? "not answering"
+                        : replies[i].alert(protocol) ? "in shutdown (hardware error)"
+                                                     : "torque off (Torque Enable 0)";
       if (stale[i] == stale_cycles + 1) {
         std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) %s for %ld cycles%s\n", ids[i],
                      joints[i].name.c_str(), why, stale[i], leg ? "" : ": not a leg joint, walking on");
@@ -467,6 +525,7 @@ int main(int argc, char** argv) {
                      joints[i].name.c_str(), before);
       }
     }
+    if (trace.is_open()) trace << '\n';
     ++cycles;
     ++window_cycles;
     if (now >= report_at) {
@@ -477,13 +536,16 @@ int main(int argc, char** argv) {
         alerts += bus.stats(ids[i]).alerts;
       }
       const double hz = static_cast<double>(window_cycles) / (static_cast<double>(now - window_start) * 1e-9);
-      int absent = 0;
-      for (std::size_t i = 0; i < n; ++i) absent += bus.health(ids[i]).absent ? 1 : 0;
+      int absent = 0, limp = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        absent += bus.health(ids[i]).absent ? 1 : 0;
+        limp += torque_on[i] ? 0 : 1;
+      }
       std::fprintf(stderr,
                    "capstep_dxl_walk: %.1f Hz (target %.0f) | cmd %.2f %.2f %.2f | %s, %ld steps | timeouts "
-                   "%u crc %u alerts %u absent %d\n",
+                   "%u crc %u alerts %u absent %d torque-off %d\n",
                    hz, rate, cmd.vx, cmd.vy, cmd.vyaw, state_name(), source.steps(), timeouts, crc, alerts,
-                   absent);
+                   absent, limp);
       window_start = now;
       window_cycles = 0;
       report_at = now + 500000000;
@@ -503,8 +565,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "capstep_dxl_walk: torque off\n");
   }
   nlohmann::ordered_json stale_names = nlohmann::ordered_json::array();
-  for (std::size_t i = 0; i < n; ++i)
+  nlohmann::ordered_json torque_off_names = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < n; ++i) {
     if (stale[i] > stale_cycles) stale_names.push_back(joints[i].name);
+    if (!torque_on[i]) torque_off_names.push_back(joints[i].name);
+  }
   const nlohmann::ordered_json out = {
       {"cycles", cycles},
       {"seconds", static_cast<double>(monotonic_ns() - t0) * 1e-9},
@@ -516,7 +581,8 @@ int main(int argc, char** argv) {
       {"fault_joint", fault_joint >= 0
                           ? nlohmann::ordered_json(joints[static_cast<std::size_t>(fault_joint)].name)
                           : nlohmann::ordered_json(nullptr)},
-      {"stale", stale_names}};
+      {"stale", stale_names},
+      {"torque_off", torque_off_names}};
   std::printf("%s\n", out.dump().c_str());
   return 0;
 }

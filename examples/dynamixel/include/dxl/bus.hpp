@@ -154,6 +154,13 @@ class Bus {
     return read_bounded(id, address, length, out, margin_ns(), no_limit);
   }
 
+  /// read() with the re-probe's short timeout (probe_timeout_ns): a low-rate register check
+  /// inside a control cycle (e.g. one servo's Torque Enable per cycle) costs at most that.
+  ServoReply read_short(std::uint8_t id, std::uint16_t address, std::uint16_t length,
+                        std::uint8_t* out) noexcept {
+    return read_bounded(id, address, length, out, short_margin_ns(length), no_limit);
+  }
+
   /// Writes `size` bytes at `address` and waits for the servo's status.
   ServoReply write(std::uint8_t id, std::uint16_t address, const std::uint8_t* data,
                    std::size_t size) noexcept {
@@ -242,6 +249,11 @@ class Bus {
   /// A single read of `length` bytes on the wire: request (2.0: 14 bytes, 1.0: 8), return delay, reply.
   std::int64_t read_exchange_ns(std::uint16_t length) const noexcept {
     return wire_time_ns(v2() ? 14 : 8, config_.baud) + reply_time_ns(status_bytes(length));
+  }
+  /// The reply margin of a short timeout: probe_timeout_ns less the exchange's own wire time.
+  std::int64_t short_margin_ns(std::uint16_t length) const noexcept {
+    const std::int64_t margin = probe_timeout_ns(length) - read_exchange_ns(length);
+    return margin > 0 ? margin : 0;
   }
   std::int64_t frame_ns() const noexcept { return std::int64_t{config_.health.usb_frame_us} * 1000; }
   std::int64_t reply_time_ns(std::size_t bytes) const noexcept {
@@ -591,8 +603,7 @@ class Bus {
     // A missed probe leaves no late-reply drain: an absent servo is in no request until its next
     // probe, and replies are matched by ID, so its late reply can only be dropped.
     probing_ = true;
-    const std::int64_t margin = probe_timeout_ns(asked_[0].length) - read_exchange_ns(asked_[0].length);
-    read_asked(kind, due, cycle_end, data_out, margin > 0 ? margin : 0);
+    read_asked(kind, due, cycle_end, data_out, short_margin_ns(asked_[0].length));
     probing_ = false;
     for (std::size_t j = 0; j < due; ++j) {
       if (asked_replies_[j].status == Status::timeout) {
