@@ -478,14 +478,15 @@ int main(int argc, char** argv) {
     }
     (void)bus.sync_write(ct.goal_position.address, gsize, ids, n, goals);
     (void)bus.sync_read(ct.present_position.address, psize, ids, n, present, replies);
-    // Torque Enable of the next present servo, if its short timeout still fits in the period.
-    for (std::size_t tried = 0; tried < n; ++tried) {
+    // Torque Enable of the next present servo, if its short timeout still fits in the period
+    // (else it is the next cycle's).
+    for (std::size_t tried = 0; tried < n && monotonic_ns() + bus.probe_timeout_ns(1) <= now + period;
+         ++tried) {
       const std::size_t i = torque_next;
       torque_next = (torque_next + 1) % n;
       if (bus.health(ids[i]).absent) continue;
       std::uint8_t enabled = 1;
-      if (monotonic_ns() + bus.probe_timeout_ns(1) <= now + period &&
-          bus.read_short(ids[i], ct.torque_enable.address, 1, &enabled).data_ok(protocol) &&
+      if (bus.read_short(ids[i], ct.torque_enable.address, 1, &enabled).data_ok(protocol) &&
           torque_on[i] != (enabled != 0)) {
         torque_on[i] = enabled != 0;
         std::fprintf(stderr, "capstep_dxl_walk: servo %u (%s) Torque Enable reads %u\n", ids[i],
