@@ -64,22 +64,15 @@ inline StaticTorques<Scalar, NumJoints> shared_static_torques(
     out.status = Status::invalid_input;
     return out;
   }
-  std::array<Scalar, NumFrames> mass;
-  std::array<V3, NumFrames> moment;
-  for (int i = 0; i < NumFrames; ++i) {
-    mass[i] = tree.frame(i).mass;
-    moment[i] = moments.moment[i];
-  }
-  for (int i = NumFrames - 1; i > 0; --i) {  // children have larger indices
-    mass[tree.frame(i).parent] += mass[i];
-    moment[tree.frame(i).parent] += moment[i];
-  }
+  std::array<V3, NumFrames> moment = moments.moment;
+  for (int i = NumFrames - 1; i > 0; --i) moment[tree.frame(i).parent] += moment[i];  // p(i) < i
   // Weight of the whole-body term of each joint: share_a on frame_a's path, 1 - share_a on
   // frame_b's (both when the paths share the joint).
   std::array<Scalar, NumFrames> path_weight{};
   for (int i = frame_a; i > 0; i = tree.frame(i).parent) path_weight[i] += share_a;
   for (int i = frame_b; i > 0; i = tree.frame(i).parent) path_weight[i] += Scalar(1) - share_a;
   const V3 weight_up = gravity * up_in_root;
+  const Scalar M = tree.subtree_mass(0);
   for (int i = 1; i < NumFrames; ++i) {
     const int j = tree.frame(i).joint;
     if (j < 0) continue;
@@ -89,8 +82,8 @@ inline StaticTorques<Scalar, NumJoints> shared_static_torques(
         f.unit_axis >= 0 ? V3(f.axis_sign * X.rotation.col(f.unit_axis)) : V3(X.rotation * f.axis_in_frame);
     // up . (k x r) = r . (up x k): one cross product for both terms.
     const V3 lever = weight_up.cross(k);
-    Scalar tau = lever.dot(moment[i] - mass[i] * X.translation);
-    if (path_weight[i] != Scalar(0)) tau -= path_weight[i] * lever.dot(moment[0] - mass[0] * X.translation);
+    Scalar tau = lever.dot(moment[i] - tree.subtree_mass(i) * X.translation);
+    if (path_weight[i] != Scalar(0)) tau -= path_weight[i] * lever.dot(moment[0] - M * X.translation);
     out.torque[j] = tau;
   }
   if (!capstep::detail::all_finite(out.torque)) {  // a NaN/Inf pose

@@ -86,13 +86,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
   LinkMoments<Scalar, NumFrames> links;
   link_moments(tree, poses, links);
   std::array<Vector3<Scalar>, NumFrames>& subtree_moment = links.moment;
-  std::array<Scalar, NumFrames> subtree_mass;
-  for (int i = 0; i < NumFrames; ++i) subtree_mass[i] = tree.frame(i).mass;
-  for (int i = NumFrames - 1; i > 0; --i) {
-    const int p = tree.frame(i).parent;
-    subtree_mass[p] += subtree_mass[i];
-    subtree_moment[p] += subtree_moment[i];
-  }
+  for (int i = NumFrames - 1; i > 0; --i) subtree_moment[tree.frame(i).parent] += subtree_moment[i];
   const Scalar inv_M = Scalar(1) / M;
   const Vector3<Scalar> com = subtree_moment[0] * inv_M;
   for (int i = 1; i < NumFrames; ++i) {
@@ -100,7 +94,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
     if (j < 0) continue;
     const Transform<Scalar>& X = poses.root_from_frame[i];
     const Vector3<Scalar> k = detail::joint_axis_in_root(tree, poses, i);
-    J_com_q.col(j) = k.cross(subtree_moment[i] - subtree_mass[i] * X.translation) * inv_M;
+    J_com_q.col(j) = k.cross(subtree_moment[i] - tree.subtree_mass(i) * X.translation) * inv_M;
   }
   if (reference != 0) {
     for (int i = reference; i > 0; i = tree.frame(i).parent) {

@@ -89,6 +89,7 @@ class KinematicTree {
     }
     frames_[frame].mass = mass;
     frames_[frame].com_in_frame = com_in_frame;
+    refresh_masses();
     return Status::ok;
   }
 
@@ -114,11 +115,10 @@ class KinematicTree {
   bool valid_frame(int i) const noexcept { return i >= 0 && i < frame_count_; }
 
   /// Sum of link masses [kg].
-  Scalar total_mass() const noexcept {
-    Scalar m = Scalar(0);
-    for (int i = 0; i < frame_count_; ++i) m += frames_[i].mass;
-    return m;
-  }
+  Scalar total_mass() const noexcept { return total_mass_; }
+  /// Mass [kg] of frame i's link and all links below it (the root's: every link, summed leaves
+  /// first). Kept with the masses: the CoM Jacobian and the static torques need them per pass.
+  Scalar subtree_mass(int i) const noexcept { return subtree_mass_[i]; }
 
  private:
   FrameId add(int parent, const Transform<Scalar>& parent_from_frame, int joint, const Vector3<Scalar>& axis,
@@ -148,13 +148,26 @@ class KinematicTree {
       joint_frames_[joint] = frame_count_;
       ++joint_count_;
     }
-    return {frame_count_++, Status::ok};
+    const int id = frame_count_++;
+    refresh_masses();
+    return {id, Status::ok};
+  }
+
+  void refresh_masses() noexcept {
+    total_mass_ = Scalar(0);
+    for (int i = 0; i < frame_count_; ++i) {
+      total_mass_ += frames_[i].mass;
+      subtree_mass_[i] = frames_[i].mass;
+    }
+    for (int i = frame_count_ - 1; i > 0; --i) subtree_mass_[frames_[i].parent] += subtree_mass_[i];
   }
 
   std::array<TreeFrame<Scalar>, NumFrames> frames_{};
   std::array<int, NumJoints> joint_frames_{};
   JointVector lower_;
   JointVector upper_;
+  std::array<Scalar, NumFrames> subtree_mass_{};
+  Scalar total_mass_ = Scalar(0);
   int frame_count_ = 1;  // the root
   int joint_count_ = 0;
 };
