@@ -315,8 +315,9 @@ template <typename Scalar>
   using Shape = detail::PushShape<Scalar>;
   Scalar s = Shape::blend_end;  // h(0.7) > 0 and h is decreasing there: Newton converges from it
   for (int i = 0; i < 8; ++i) {
-    const Scalar h = std::sin(Shape::theta * s) + Shape::kappa * s;
-    const Scalar dh = Shape::theta * std::cos(Shape::theta * s) + Shape::kappa;
+    const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(Shape::theta * s);
+    const Scalar h = sc.sin + Shape::kappa * s;
+    const Scalar dh = Shape::theta * sc.cos + Shape::kappa;
     s -= h / dh;
   }
   const Scalar w = std::isnan(warp) ? Scalar(0.5) : capstep::detail::clamp(warp, Scalar(-1), Scalar(1));

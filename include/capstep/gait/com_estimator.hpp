@@ -61,7 +61,11 @@ ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVecto
   const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body.tree, poses, 0);
   const Transform& torso_from_sole = poses.root_from_frame[body.frames[support].sole];
   const Transform& torso_from_other = poses.root_from_frame[body.frames[1 - support].sole];
-  e.support_sole_in_other = (torso_from_other.inverse() * torso_from_sole).translation.template head<2>();
+  // The translation of torso_from_other^-1 torso_from_sole, without its rotation.
+  const Mat3 other_from_torso = torso_from_other.rotation.transpose();
+  const Vec3 sole_in_other =
+      other_from_torso * torso_from_sole.translation - other_from_torso * torso_from_other.translation;
+  e.support_sole_in_other = sole_in_other.template head<2>();
   for (int side = 0; side < 2; ++side) {
     const Vec3 x_world = world_from_torso * poses.root_from_frame[body.frames[side].sole].rotation.col(0);
     e.sole_heading[side] = std::atan2(x_world.y(), x_world.x());

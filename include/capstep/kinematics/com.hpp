@@ -59,6 +59,7 @@ template <typename Scalar, int NumJoints, int NumFrames>
   Vector3<Scalar> moment = Vector3<Scalar>::Zero();
   for (int i = 0; i < NumFrames; ++i) moment += moments.moment[i];
   const Vector3<Scalar> com_in_root = moment / M;
+  if (reference == 0) return {com_in_root, M, Status::ok};  // root_from_root is the identity
   return {poses.root_from_frame[reference].inverse().apply(com_in_root), M, Status::ok};
 }
 
