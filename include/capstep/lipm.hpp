@@ -86,10 +86,10 @@ struct HyperbolicPair {
   bool saturated;  ///< cosh(Ct) > max(): cosh and |sinh| are max(), not the true values
 };
 
+/// The pair from em = expm1(|Ct|), for a caller that needs that expm1 itself.
 template <typename Scalar>
-inline HyperbolicPair<Scalar> cosh_sinh(Scalar Ct) noexcept {
+inline HyperbolicPair<Scalar> cosh_sinh_from_expm1(Scalar Ct, Scalar em) noexcept {
   const Scalar ax = std::fabs(Ct);
-  const Scalar em = std::expm1(ax);                   // e^{|Ct|} - 1 >= 0; +inf beyond log(max)
   if (!(em <= std::numeric_limits<Scalar>::max())) {  // overflowed (or |Ct| is NaN)
     const Scalar half = std::exp(ax - Scalar(0.693147180559945309417232121458176568L));
     const bool saturated = !(half <= std::numeric_limits<Scalar>::max());
@@ -100,6 +100,11 @@ inline HyperbolicPair<Scalar> cosh_sinh(Scalar Ct) noexcept {
   const Scalar half_em = Scalar(0.5) * em;
   const Scalar sinh_abs = half_em * (Scalar(1) + Scalar(1) / e);
   return {Scalar(1) + half_em * (em / e), Ct < Scalar(0) ? -sinh_abs : sinh_abs, false};
+}
+
+template <typename Scalar>
+inline HyperbolicPair<Scalar> cosh_sinh(Scalar Ct) noexcept {
+  return cosh_sinh_from_expm1(Ct, std::expm1(std::fabs(Ct)));  // e^{|Ct|} - 1; +inf beyond log(max)
 }
 
 /// tanh(Ct) and sech(Ct) = 1/cosh(Ct): the ratio forms of the closed forms, finite for every Ct
@@ -172,6 +177,11 @@ class PropagationCache {
       Ct_ = Ct;
     }
     return pair_;
+  }
+  /// Holds Ct with em = expm1(|Ct|) already computed by the caller.
+  void set_from_expm1(Scalar Ct, Scalar em) noexcept {
+    pair_ = detail::cosh_sinh_from_expm1(Ct, em);
+    Ct_ = Ct;
   }
 
  private:

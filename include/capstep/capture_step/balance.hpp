@@ -126,12 +126,16 @@ template <typename Scalar>
   const Scalar t_cap = Scalar(30) / C;
   // The next step cannot land sooner than min_step_time after this exchange.
   const Scalar t_first = capstep::detail::clamp(L.min_step_time, Scalar(0), t_cap);
-  Scalar E_lo = std::exp(C * t_first), E_hi = std::exp(Scalar(30));
+  const Scalar Ct_first = C * t_first;
+  // e^{C t_first} and its log are constant per parameter set (Params::first_step).
+  Scalar E_lo = Ct_first == params.first_step.arg ? params.first_step.exp : std::exp(Ct_first);
+  Scalar E_hi = std::exp(Scalar(30));
   detail::feasible_growth(d.x(), -(L.step_x_max + L.zmp_x_max), L.step_x_max + L.zmp_x_max, L.zmp_x_max, E_lo,
                           E_hi);
   detail::feasible_growth(e, L.step_y_min - L.zmp_y_max, L.step_y_max + L.zmp_y_max, L.zmp_y_max, E_lo, E_hi);
   // Negative: the gap between the axes' windows, or how late it already is.
-  Scalar window = E_hi > Scalar(0) ? (std::log(E_hi) - std::log(E_lo)) / C : -t_cap;
+  const Scalar log_E_lo = E_lo == params.first_step.exp ? params.first_step.log_exp : std::log(E_lo);
+  Scalar window = E_hi > Scalar(0) ? (std::log(E_hi) - log_E_lo) / C : -t_cap;
   window = capstep::detail::clamp(window, -t_cap, t_cap);
   return {window >= Scalar(0) && m >= Scalar(0), m, window};
 }
@@ -219,8 +223,10 @@ inline StepPlan<Scalar> plan_step(const Params<Scalar>& params, const Reference<
   const Scalar C = params.C;
   StepPlan<Scalar> p{};
   // Sagittal ZMP, 3.25: Z = (xi_s - E xi_0) / (1 - E), E = e^{CT}.
-  const Scalar E = std::exp(C * T);
-  const Scalar den_x = -std::expm1(C * T);
+  const Scalar CT = C * T;
+  const Scalar E = std::exp(CT);
+  const Scalar em = std::expm1(std::fabs(CT));  // also propagate's cosh and sinh below
+  const Scalar den_x = std::signbit(CT) ? -std::expm1(CT) : -em;
   // Capture points saturate at +-max() (lipm::capture_point), so xi_s - E xi_0 is never inf - inf.
   const Scalar xi0 = lipm::capture_point(C, lipm::PendulumState<Scalar>{c.position.x(), c.velocity.x()});
   const Scalar xis = lipm::capture_point(
@@ -228,12 +234,15 @@ inline StepPlan<Scalar> plan_step(const Params<Scalar>& params, const Reference<
   const Saturated<Scalar> zx = ratio_clamped(xis - E * xi0, den_x, L.zmp_x_max);
   p.zmp = Vec2(zx.value, zmp_y);
   p.zmp_x_clamped = zx.clamped;
-  const auto end = lipm::propagate(C, c, p.zmp, T);
+  lipm::PropagationCache<Scalar> hyperbolic;
+  hyperbolic.set_from_expm1(CT, em);
+  const auto end = lipm::propagate(C, c, p.zmp, T, &hyperbolic);
   p.end = end.state;
   p.end_status = end.status;
   const Vec2& cp = p.end.position;
   const Vec2& cv = p.end.velocity;
-  const Scalar tanh_tau = std::tanh(C * ref.half_step_time);
+  const Scalar C_tau = C * ref.half_step_time;
+  const Scalar tanh_tau = C_tau == ref.tanh_arg ? ref.tanh_value : std::tanh(C_tau);
   // At rest (the lateral apex) counts as outward: F_y = lambda alpha is then the right footstep.
   p.moving_outward = lambda * cv.y() >= -std::sqrt(capstep::detail::epsilon<Scalar>()) * C * params.alpha;
   const Scalar root = std::sqrt(cv.y() * cv.y() / (C * C) + params.alpha * params.alpha);

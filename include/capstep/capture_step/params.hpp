@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "capstep/lipm.hpp"
 #include "capstep/scalar.hpp"
@@ -58,6 +59,14 @@ struct Limits {
   int max_iterations = 64;  ///< bound of the fixed-point solves
 };
 
+/// e^{arg} and its log, computed once for a constant argument (NaN: none yet).
+template <typename Scalar>
+struct ExpAt {
+  Scalar arg = std::numeric_limits<Scalar>::quiet_NaN();
+  Scalar exp = std::numeric_limits<Scalar>::quiet_NaN();
+  Scalar log_exp = std::numeric_limits<Scalar>::quiet_NaN();  ///< log(exp), not arg: rounding
+};
+
 /// Derived gait parameters (thesis 3.1.1).
 template <typename Scalar>
 struct Params {
@@ -71,6 +80,9 @@ struct Params {
   Scalar tau_omega;  ///< half step time apex -> omega [s] (3.12)
   int iterations;    ///< fixed-point iterations used for omega
   Status status;     ///< ok, invalid_parameter, not_converged (omega is the last iterate)
+  /// e^{C t} at t = min_step_time clamped to [0, 30/C], for viability() (balance.hpp), every
+  /// cycle; it recomputes them when C or min_step_time no longer match.
+  ExpAt<Scalar> first_step{};
 };
 
 namespace detail {
@@ -172,6 +184,9 @@ template <typename Scalar>
     fallback.status = Status::invalid_parameter;
     return fallback;
   }
+  p.first_step.arg = p.C * capstep::detail::clamp(L.min_step_time, Scalar(0), Scalar(30) / p.C);
+  p.first_step.exp = std::exp(p.first_step.arg);
+  p.first_step.log_exp = std::log(p.first_step.exp);
   return p;
 }
 

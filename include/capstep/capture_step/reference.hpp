@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -42,6 +43,10 @@ struct Reference {
   Command<Scalar> command;               ///< the command actually used (after clamping)
   bool command_clamped;                  ///< the requested command exceeded the limits
   Status status;                         ///< ok, invalid_input (NaN command: zero used), not_converged
+  /// tanh(tanh_arg), tanh_arg = C tau_out: the footstep's 3.30 factor, which balance needs every
+  /// cycle of the step (NaN: not computed; balance then evaluates it).
+  Scalar tanh_arg = std::numeric_limits<Scalar>::quiet_NaN();
+  Scalar tanh_value = std::numeric_limits<Scalar>::quiet_NaN();
 };
 
 /// The reference for `command` on a step with swing side `support_side` (lambda, +1 or -1; any
@@ -110,6 +115,8 @@ template <typename Scalar>
   // Snap the lateral exit to the exact location (propagation rounds): s_y = lambda x (3.16).
   out.exchange.position.y() = lambda * exit;
   out.half_step_time = tau_out;
+  out.tanh_arg = C * tau_out;
+  out.tanh_value = std::tanh(out.tanh_arg);
   out.apex_velocity_x = v;
   out.footstep = Eigen::Matrix<Scalar, 2, 1>(lipm::detail::saturate(Scalar(2) * out.exchange.position.x()),
                                              lipm::detail::saturate(Scalar(2) * out.exchange.position.y()));
