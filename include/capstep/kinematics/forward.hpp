@@ -38,6 +38,16 @@ inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, 
     const Transform<Scalar>& root_from_parent = poses.root_from_frame[f.parent];
     Transform<Scalar>& out = poses.root_from_frame[i];
     out.translation = root_from_parent.apply(f.parent_from_frame_at_zero.translation);
+    if (f.offset_is_translation && f.joint >= 0 && f.unit_axis >= 0) {
+      // The common joint: the parent's columns turned straight into this frame's (as below).
+      const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(q[f.joint]);
+      const Scalar c = sc.cos, s = f.axis_sign * sc.sin;
+      const Matrix3<Scalar>& P = root_from_parent.rotation;
+      out.rotation.col(f.unit_axis) = P.col(f.unit_axis);
+      out.rotation.col(f.turned_a) = c * P.col(f.turned_a) + s * P.col(f.turned_b);
+      out.rotation.col(f.turned_b) = c * P.col(f.turned_b) - s * P.col(f.turned_a);
+      continue;
+    }
     if (f.offset_is_translation) {
       out.rotation = root_from_parent.rotation;
     } else {
@@ -52,7 +62,7 @@ inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, 
     // pitch and yaw matrices applied on the right).
     const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(q[f.joint]);
     const Scalar c = sc.cos, s = f.axis_sign * sc.sin;
-    const int a = (f.unit_axis + 1) % 3, b = (f.unit_axis + 2) % 3;
+    const int a = f.turned_a, b = f.turned_b;
     const Vector3<Scalar> col_a = out.rotation.col(a), col_b = out.rotation.col(b);
     out.rotation.col(a) = c * col_a + s * col_b;
     out.rotation.col(b) = c * col_b - s * col_a;

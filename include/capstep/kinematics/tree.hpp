@@ -43,6 +43,7 @@ struct TreeFrame {
   bool offset_is_translation = true;
   int unit_axis = 2;
   Scalar axis_sign = Scalar(1);
+  int turned_a = 0, turned_b = 1;  ///< the columns a unit-axis joint turns: (k + 1) % 3, (k + 2) % 3
 };
 
 /// A tree of NumFrames frames (the root included) and NumJoints revolute joints.
@@ -142,6 +143,8 @@ class KinematicTree {
       if (std::abs(axis[k]) == Scalar(1) && axis.squaredNorm() == Scalar(1)) {
         f.unit_axis = k;
         f.axis_sign = axis[k];
+        f.turned_a = (k + 1) % 3;
+        f.turned_b = (k + 2) % 3;
       }
     }
     if (joint >= 0) {
