@@ -389,13 +389,16 @@ template <typename Scalar>
   // A crossing more than 30/C away (~5 s for h = 0.25 m) is capped below: it keeps e^{CT} finite
   // in float, and such a step is a standstill anyway; dT is 0 there.
   const Scalar T_cap = Scalar(30) / C;
+  // dT only feeds the Jacobians: without them its cosh and sinh are not computed.
+  const bool want_partials = J_footstep_state != nullptr || J_time_state != nullptr;
   Scalar T = Scalar(0);
   bool forced = false;
   Vec4 dT = Vec4::Zero();
   if (cross.status == Status::ok) {
     T = cross.crossing.time;
     const Scalar v_cross = cross.crossing.velocity;
-    if (!at_nominal && T <= T_cap && std::fabs(v_cross) > capstep::detail::epsilon<Scalar>()) {
+    if (want_partials && !at_nominal && T <= T_cap &&
+        std::fabs(v_cross) > capstep::detail::epsilon<Scalar>()) {
       // Implicit function G(T, state) = y(T) - s = 0, dG/dT = y'(T).
       const lipm::detail::HyperbolicPair<Scalar> ht = lipm::detail::cosh_sinh(C * T);
       Vec4 dG = (Scalar(1) - ht.cosh) * dZy;
@@ -411,9 +414,9 @@ template <typename Scalar>
       const lipm::EarliestCrossing<Scalar> apex = lipm::velocity_apex(C, lat, zy.value);
       if (apex.status == Status::ok && apex.crossing.time > Scalar(0)) {
         T = apex.crossing.time;
-        const lipm::detail::HyperbolicPair<Scalar> ht = lipm::detail::cosh_sinh(C * T);
         const Scalar acc = C * C * (apex.crossing.position - zy.value);
-        if (T <= T_cap && std::fabs(acc) > capstep::detail::epsilon<Scalar>()) {
+        if (want_partials && T <= T_cap && std::fabs(acc) > capstep::detail::epsilon<Scalar>()) {
+          const lipm::detail::HyperbolicPair<Scalar> ht = lipm::detail::cosh_sinh(C * T);
           Vec4 dv = -C * ht.sinh * dZy;
           dv(1) += C * ht.sinh;
           dv(3) += ht.cosh;
@@ -435,7 +438,6 @@ template <typename Scalar>
   }
 
   // --- Step timing: bring the exchange forward while the footstep would exceed the limits.
-  const bool want_partials = J_footstep_state != nullptr || J_time_state != nullptr;
   const Scalar T_first_plan = T;
   detail::StepPlan<Scalar> plan = detail::plan_step(params, ref, c, lambda, zy.value, dZy, T, false);
   int active = -1;  // which limit fixed T' (0 sagittal, 1 lateral), for the Jacobian
