@@ -159,8 +159,8 @@ template <typename Scalar>
 
   // Torso: halfway between the feet's headings, pitched, placed so the CoM is where asked.
   out.torso_yaw = Scalar(0.5) * swing_yaw;
-  out.support_from_torso.rotation =
-      kinematics::rotation_z(out.torso_yaw) * kinematics::rotation_y(p.torso_pitch);
+  const Eigen::Matrix<Scalar, 3, 3> torso_heading = kinematics::rotation_z(out.torso_yaw);  // used twice
+  out.support_from_torso.rotation = torso_heading * kinematics::rotation_y(p.torso_pitch);
   out.support_from_torso.translation =
       V3(use.com.x(), use.com.y(), p.com_height) - out.support_from_torso.rotation * p.com_in_torso;
 
@@ -169,8 +169,8 @@ template <typename Scalar>
     // The torso as it really stands (tilted by the fed-back error): the swing sole from it.
     Transform<Scalar> tilted = out.support_from_torso;
     const Eigen::Matrix<Scalar, 2, 1> fed = p.tilt_feedback.cwiseProduct(use.torso_tilt_error);
-    tilted.rotation = kinematics::rotation_z(out.torso_yaw) *
-                      kinematics::rotation_y(p.torso_pitch + fed.y()) * kinematics::rotation_x(fed.x());
+    tilted.rotation =
+        torso_heading * kinematics::rotation_y(p.torso_pitch + fed.y()) * kinematics::rotation_x(fed.x());
     out.torso_from_swing = tilted.inverse() * out.support_from_swing;
   } else {
     out.torso_from_swing = out.torso_from_support * out.support_from_swing;
