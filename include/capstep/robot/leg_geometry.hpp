@@ -15,9 +15,9 @@
 #pragma once
 
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 
 #include "capstep/kinematics/transform.hpp"
 #include "capstep/kinematics/tree.hpp"
@@ -98,6 +98,39 @@ Scalar line_distance(const AxisLine<Scalar>& a, const AxisLine<Scalar>& b) noexc
   return d.cross(a.axis).norm();
 }
 
+/// x = A^-1 b for a 3 x 3 A: Gaussian elimination with partial pivoting, the operations of
+/// Eigen's PartialPivLU<Matrix3>::solve in its order (the same result bit for bit where the
+/// compiler contracts neither into FMAs), written out because Eigen's LU instantiates its
+/// dynamic-size kernels even for a fixed 3 x 3 (about a tenth of a user unit's compile time,
+/// docs/build_times.md). A zero pivot (A singular) gives non-finite entries, as Eigen's does.
+template <typename Scalar>
+kinematics::Vector3<Scalar> solve_3x3(Eigen::Matrix<Scalar, 3, 3> a, kinematics::Vector3<Scalar> x) noexcept {
+  for (int k = 0; k < 2; ++k) {
+    int p = k;  // the first row of largest |a(i, k)|, i >= k
+    Scalar largest = std::fabs(a(k, k));
+    for (int i = k + 1; i < 3; ++i) {
+      if (std::fabs(a(i, k)) > largest) {
+        largest = std::fabs(a(i, k));
+        p = i;
+      }
+    }
+    if (largest != Scalar(0)) {
+      for (int j = 0; j < 3; ++j) std::swap(a(k, j), a(p, j));
+      std::swap(x[k], x[p]);  // b's permutation, applied as it is found
+      for (int i = k + 1; i < 3; ++i) a(i, k) /= a(k, k);
+    }
+    for (int i = k + 1; i < 3; ++i) {
+      for (int j = k + 1; j < 3; ++j) a(i, j) -= a(i, k) * a(k, j);
+    }
+  }
+  x[1] -= a(1, 0) * x[0];  // L (unit lower), then U, as Eigen's unrolled triangular solves
+  x[2] -= a(2, 0) * x[0] + a(2, 1) * x[1];
+  x[2] /= a(2, 2);
+  x[1] = (x[1] - a(1, 2) * x[2]) / a(1, 1);
+  x[0] = (x[0] - (a(0, 1) * x[1] + a(0, 2) * x[2])) / a(0, 0);
+  return x;
+}
+
 /// The point closest to three lines with unit directions not all parallel, (2).
 template <typename Scalar>
 kinematics::Vector3<Scalar> closest_point(const AxisLine<Scalar> (&lines)[3]) noexcept {
@@ -109,7 +142,7 @@ kinematics::Vector3<Scalar> closest_point(const AxisLine<Scalar> (&lines)[3]) no
     A += P;
     b += P * line.anchor;
   }
-  return A.partialPivLu().solve(b);
+  return solve_3x3(A, b);
 }
 
 /// The point closest to two non-parallel lines with unit directions: the midpoint of their common
