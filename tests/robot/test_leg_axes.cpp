@@ -147,6 +147,55 @@ TEST_CASE("leg from axes: hip axes missing by 3 mm switch the body to the axes a
   CHECK(exchanges >= 8);
 }
 
+TEST_CASE(
+    "the walker's leg IK compiles the pose task alone: it solves as the full solver, rejects the others",
+    "[robot]") {
+  // The walker's solver (gait/leg_solver.hpp, compiled once in capstep_walker_instances) and one
+  // with every task kind, on a leg from axis lines with the anchors slid along the axes.
+  using PoseOnly = ik::IkSolver<double, 6, 8, 1, 6, ik::pose_tasks_only>;
+  const leg::LegParametersd p;
+  const double slide[6] = {0.02, -0.022, 0.019, 0.015, 0.012, 0.025};
+  LegTree tree;
+  const leg::LegFrames f =
+      robot::add_leg_from_axes(tree, 0, axes_of(p, leg::Side::left, slide), sole_of(p, leg::Side::left));
+  REQUIRE(f.status == Status::ok);
+  Eigen::Matrix<double, 6, 1> bent;
+  bent << 0.1, -0.05, -0.4, 0.8, -0.4, 0.05;
+  kinematics::FramePoses<double, 8> poses;
+  REQUIRE(kinematics::forward_kinematics(tree, bent, poses) == Status::ok);
+  ik::TaskStack<double, 6, 1> stack;
+  REQUIRE(stack.add(ik::pose_task<double>(f.sole, 0, poses.root_from_frame[f.sole])) == Status::ok);
+  PoseOnly pose_only;
+  ik::IkSolver<double, 6, 8, 1> every_kind;
+  Eigen::Matrix<double, 6, 1> q_pose = Eigen::Matrix<double, 6, 1>::Zero(), q_every = q_pose;
+  q_pose[leg::knee] = q_every[leg::knee] = 0.5;
+  ik::SolveOptions<double> tight;  // converged far below the tolerance the comparison uses
+  tight.position_tolerance = 1e-11;
+  tight.orientation_tolerance = 1e-11;
+  const ik::IkResult<double> r_pose = pose_only.solve(tree, stack, q_pose, tight);
+  const ik::IkResult<double> r_every = every_kind.solve(tree, stack, q_every, tight);
+  CHECK(r_pose.status == Status::ok);
+  CHECK(r_every.status == Status::ok);
+  CHECK((q_pose - bent).cwiseAbs().maxCoeff() < 1e-7);
+  CHECK((q_pose - q_every).cwiseAbs().maxCoeff() < 1e-7);
+  // Any other kind is invalid_parameter for the walker's solver and leaves q as it was.
+  const ik::Task<double> others[] = {
+      ik::position_task<double>(f.sole, 0, poses.root_from_frame[f.sole].translation),
+      ik::orientation_task<double>(f.sole, 0, poses.root_from_frame[f.sole].rotation),
+      ik::axis_task<double>(f.sole, 0, V3::UnitZ(), V3::UnitZ()), ik::com_task<double>(0, V3(0, 0, -0.1)),
+      ik::posture_task<double>(0)};
+  for (const ik::Task<double>& task : others) {
+    ik::TaskStack<double, 6, 1> other;
+    REQUIRE(other.add(task) == Status::ok);
+    Eigen::Matrix<double, 6, 1> q = bent;
+    CHECK(pose_only.solve(tree, other, q).status == Status::invalid_parameter);
+    CHECK(q == bent);
+    if (task.kind != ik::TaskKind::com) {  // (this leg has no masses: no CoM for any solver)
+      CHECK(every_kind.solve(tree, other, q).status != Status::invalid_parameter);
+    }
+  }
+}
+
 #ifdef CAPSTEP_HAVE_RAPIDCHECK
 // Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
 

@@ -44,8 +44,8 @@ class LegSolver {
 #ifndef CAPSTEP_NO_NUMERIC_LEG_IK
  private:
   /// MaxRows 6 keeps every product below Eigen's GEMM threshold (no blocking workspace, which
-  /// may use the heap).
-  ik::IkSolver<Scalar, 6, 8, 1, 6> numeric_{};
+  /// may use the heap); one pose task, and only its code compiled (compile time, task.hpp).
+  ik::IkSolver<Scalar, 6, 8, 1, 6, ik::pose_tasks_only> numeric_{};
 #endif
 };
 
@@ -89,8 +89,8 @@ Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (
 #ifdef CAPSTEP_NO_NUMERIC_LEG_IK
 #define CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S) EXTERN template class capstep::gait::LegSolver<S>;
 #else
-#define CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S)               \
-  EXTERN template class capstep::ik::IkSolver<S, 6, 8, 1, 6>; \
+#define CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S)                                             \
+  EXTERN template class capstep::ik::IkSolver<S, 6, 8, 1, 6, capstep::ik::pose_tasks_only>; \
   EXTERN template class capstep::gait::LegSolver<S>;
 #endif
 

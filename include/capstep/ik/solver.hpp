@@ -145,9 +145,10 @@ constexpr int default_max_rows() noexcept {
 }  // namespace detail
 
 /// The solver and its workspace (no heap; not thread-safe: one per thread). MaxRows bounds the
-/// rows of one priority level.
+/// rows of one priority level. Kinds: the task kinds it compiles (task.hpp; all by default); a
+/// stack with another kind is invalid_parameter.
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks = 4,
-          int MaxRows = detail::default_max_rows<NumJoints>()>
+          int MaxRows = detail::default_max_rows<NumJoints>(), TaskKinds Kinds = all_task_kinds>
 class IkSolver {
  public:
   using Tree = kinematics::KinematicTree<Scalar, NumJoints, NumFrames>;
@@ -168,6 +169,9 @@ class IkSolver {
 
  private:
   using Rows = detail::TaskRows<Scalar, NumJoints>;
+  /// One task is one priority level: a one-task solver (the walker's legs) compiles no lower
+  /// levels (their projection, room and correction code: about a tenth of its compile time).
+  static constexpr bool has_lower_levels = MaxTasks > 1;
 
   Status validate(const Tree& tree, const Stack& stack, const SolveOptions<Scalar>& o) const noexcept;
 
@@ -213,13 +217,15 @@ class IkSolver {
       if (stack.tasks[i].priority != levels_[l]) continue;
       const Rows& r = rows_[i];
       for (int k = 0; k < r.rows; ++k, ++m) {
-        if (P == nullptr) {
-          Jt_.row(m) = r.J.row(k).cwiseProduct(free.transpose());
-          et_[m] = r.e[k] - r.J.row(k).dot(dq_fixed);
-        } else {
-          Jt_.row(m) = r.J.row(k) * (*P);
-          et_[m] = r.e[k] - r.J.row(k).dot(*dq);
+        if constexpr (has_lower_levels) {
+          if (P != nullptr) {
+            Jt_.row(m) = r.J.row(k) * (*P);
+            et_[m] = r.e[k] - r.J.row(k).dot(*dq);
+            continue;
+          }
         }
+        Jt_.row(m) = r.J.row(k).cwiseProduct(free.transpose());
+        et_[m] = r.e[k] - r.J.row(k).dot(dq_fixed);
       }
     }
     if (m == MaxRows) {  // a full level (one pose task): fixed-size, vectorised products
@@ -342,8 +348,8 @@ class IkSolver {
   int top_rows_ = 0;
 };
 
-template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solve(
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::solve(
     const Tree& tree, const Stack& stack, JointVector& q, const SolveOptions<Scalar>& options) noexcept {
   IkResult<Scalar> result{Status::ok, 0, Scalar(0), Scalar(0)};
   const Status valid = validate(tree, stack, options);
@@ -438,7 +444,8 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solv
       return result;
     }
     JointVector dq;
-    for (int i = 0; i < stack.count; ++i) (void)detail::task_jacobian(tree, poses_, stack.tasks[i], rows_[i]);
+    for (int i = 0; i < stack.count; ++i)
+      (void)detail::task_jacobian<Kinds>(tree, poses_, stack.tasks[i], rows_[i]);
     compute_step(tree, stack, q, options, dq);
     stalled = dq.cwiseAbs().maxCoeff() < options.step_tolerance;
     const JointVector q_next = clamp_to_limits(tree, JointVector(q + dq));
@@ -447,8 +454,8 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::solv
   }
 }
 
-template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-IkStep<Scalar, NumJoints> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::step(
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+IkStep<Scalar, NumJoints> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::step(
     const Tree& tree, const Stack& stack, const JointVector& q,
     const SolveOptions<Scalar>& options) noexcept {
   IkStep<Scalar, NumJoints> out{JointVector::Zero(), validate(tree, stack, options)};
@@ -464,8 +471,8 @@ IkStep<Scalar, NumJoints> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRo
   return out;
 }
 
-template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-Status IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::validate(
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+Status IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::validate(
     const Tree& tree, const Stack& stack, const SolveOptions<Scalar>& o) const noexcept {
   if (!tree.complete() || stack.count < 0 || stack.count > MaxTasks || o.max_iterations < 0 ||
       !(o.position_tolerance > Scalar(0)) || !(o.orientation_tolerance > Scalar(0)) ||
@@ -481,7 +488,7 @@ Status IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::validate(
     const Task<Scalar>& t = stack.tasks[i];
     if (!t.target.all_finite() || !capstep::detail::all_finite(t.point_in_frame))
       return Status::invalid_input;
-    if (!detail::task_valid(t, NumFrames)) return Status::invalid_parameter;
+    if (!detail::task_valid(t, NumFrames) || !has_task_kind(Kinds, t.kind)) return Status::invalid_parameter;
     int rows = 0;  // rows of this task's level
     for (int k = 0; k < stack.count; ++k) {
       if (stack.tasks[k].priority == t.priority) rows += task_rows<NumJoints>(stack.tasks[k].kind);
@@ -491,18 +498,19 @@ Status IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::validate(
   return Status::ok;
 }
 
-template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::evaluate(const Tree& tree, const Stack& stack,
-                                                                         const JointVector& q,
-                                                                         bool with_jacobian) noexcept {
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::evaluate(const Tree& tree,
+                                                                                const Stack& stack,
+                                                                                const JointVector& q,
+                                                                                bool with_jacobian) noexcept {
   position_error_ = orientation_error_ = top_error_ = Scalar(0);
   top_position_error_ = top_orientation_error_ = Scalar(0);
   has_posture_ = false;
   int top = stack.count > 0 ? stack.tasks[0].priority : 0;
   for (int i = 1; i < stack.count; ++i) top = stack.tasks[i].priority < top ? stack.tasks[i].priority : top;
   for (int i = 0; i < stack.count; ++i) {
-    (void)detail::evaluate_task(tree, poses_, stack.tasks[i], q, stack.posture_reference, with_jacobian,
-                                rows_[i]);
+    (void)detail::evaluate_task<Kinds>(tree, poses_, stack.tasks[i], q, stack.posture_reference,
+                                       with_jacobian, rows_[i]);
     if (stack.tasks[i].priority == top) {
       top_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
       if (rows_[i].position_error > top_position_error_) top_position_error_ = rows_[i].position_error;
@@ -528,12 +536,10 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::evaluate(const T
   }
 }
 
-template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(const Tree& tree,
-                                                                             const Stack& stack,
-                                                                             const JointVector& q,
-                                                                             const SolveOptions<Scalar>& o,
-                                                                             JointVector& dq) noexcept {
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::compute_step(
+    const Tree& tree, const Stack& stack, const JointVector& q, const SolveOptions<Scalar>& o,
+    JointVector& dq) noexcept {
   const JointVector& lo = tree.lower_limits();
   const JointVector& hi = tree.upper_limits();
   const bool thesis = o.hierarchy == Hierarchy::thesis_projection;
@@ -593,29 +599,33 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(con
     project_out_level(m, o, thesis);
   }
   const JointVector dq_top = dq;
-  for (int l = 1; l < level_count_; ++l) {
-    // A joint this level pushes out of its limits leaves the room of this level and of the
-    // levels below (P loses that joint's direction), and the level is re-solved: a lower level
-    // only moves joints the higher ones left free, within their limits.
-    for (int pass = 0; pass <= NumJoints; ++pass) {
-      m = load_level(stack, l, free, dq_fixed, thesis ? nullptr : &P_, &dq);
-      solve_level(m, o, l, level_step);
-      if (thesis) level_step = P_ * level_step;
-      bool removed = false;
-      for (int j = 0; j < NumJoints; ++j) {
-        const Scalar next = q[j] + dq[j] + level_step[j];
-        const bool out =
-            (next < lo[j] && level_step[j] < Scalar(0)) || (next > hi[j] && level_step[j] > Scalar(0));
-        if (out && remove_from_room(j)) removed = true;
+  if constexpr (has_lower_levels) {
+    for (int l = 1; l < level_count_; ++l) {
+      // A joint this level pushes out of its limits leaves the room of this level and of the
+      // levels below (P loses that joint's direction), and the level is re-solved: a lower level
+      // only moves joints the higher ones left free, within their limits.
+      for (int pass = 0; pass <= NumJoints; ++pass) {
+        m = load_level(stack, l, free, dq_fixed, thesis ? nullptr : &P_, &dq);
+        solve_level(m, o, l, level_step);
+        if (thesis) level_step = P_ * level_step;
+        bool removed = false;
+        for (int j = 0; j < NumJoints; ++j) {
+          const Scalar next = q[j] + dq[j] + level_step[j];
+          const bool out =
+              (next < lo[j] && level_step[j] < Scalar(0)) || (next > hi[j] && level_step[j] > Scalar(0));
+          if (out && remove_from_room(j)) removed = true;
+        }
+        if (!removed) break;
       }
-      if (!removed) break;
+      dq += level_step;
+      if (l + 1 < level_count_ || avoid) project_out_level(m, o, thesis);
     }
-    dq += level_step;
-    if (l + 1 < level_count_ || avoid) project_out_level(m, o, thesis);
   }
   if (avoid) dq += P_ * g.cwiseProduct(free);
   if (lower_scale_ != Scalar(1)) dq = dq_top + lower_scale_ * (dq - dq_top);
-  if (level_count_ > 1 && !thesis) correct_top_level(stack, dq, dq_top);
+  if constexpr (has_lower_levels) {
+    if (level_count_ > 1 && !thesis) correct_top_level(stack, dq, dq_top);
+  }
   // What the lower levels moved, after the correction took back what leaked into the top level
   // (before their cut: the stop rule asks whether they are at their optimum).
   lower_step_ = level_count_ > 1 || avoid ? (dq - dq_top).cwiseAbs().maxCoeff() : Scalar(0);
@@ -631,8 +641,8 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::compute_step(con
   }
 }
 
-template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-Scalar IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::top_predicted_decrease(
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+Scalar IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::top_predicted_decrease(
     const Stack& stack, const JointVector& dq) const noexcept {
   Scalar decrease = Scalar(0);
   for (int i = 0; i < stack.count; ++i) {
@@ -646,8 +656,8 @@ Scalar IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::top_predicted_
   return decrease;
 }
 
-template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows>
-void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows>::correct_top_level(
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::correct_top_level(
     const Stack& stack, JointVector& dq, const JointVector& dq_top) noexcept {
   int m = 0;
   const JointVector leak = dq - dq_top;

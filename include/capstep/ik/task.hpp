@@ -129,6 +129,17 @@ inline Task<Scalar> posture_task(int priority, Scalar weight = Scalar(1)) noexce
   return detail::make_task(TaskKind::posture, 0, 0, priority, weight);
 }
 
+/// A set of task kinds, a bit per TaskKind: what an IkSolver compiles. A solver given only the
+/// kinds it is used with (the walker's legs: pose) does not compile the others' errors and
+/// Jacobians (each kind's Eigen expressions cost compile time in every unit that instantiates it).
+using TaskKinds = std::uint8_t;
+constexpr TaskKinds task_kind_bit(TaskKind kind) noexcept { return TaskKinds(1u << unsigned(kind)); }
+constexpr bool has_task_kind(TaskKinds kinds, TaskKind kind) noexcept {
+  return (kinds & task_kind_bit(kind)) != 0;
+}
+inline constexpr TaskKinds all_task_kinds = 0x3f;  ///< every TaskKind (the default)
+inline constexpr TaskKinds pose_tasks_only = task_kind_bit(TaskKind::pose);
+
 /// Number of rows a task contributes.
 template <int NumJoints>
 constexpr int task_rows(TaskKind kind) noexcept {
@@ -179,8 +190,9 @@ inline void orthonormal_basis(const kinematics::Vector3<Scalar>& d, kinematics::
   b2 = d.cross(b1);
 }
 
-/// Fills the Jacobian rows out.J of task `t` at `poses` (the rows evaluate_task() reports).
-template <typename Scalar, int NumJoints, int NumFrames>
+/// Fills the Jacobian rows out.J of task `t` at `poses` (the rows evaluate_task() reports);
+/// invalid_parameter for a kind not in Kinds.
+template <TaskKinds Kinds = all_task_kinds, typename Scalar, int NumJoints, int NumFrames>
 inline Status task_jacobian(const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
                             const kinematics::FramePoses<Scalar, NumFrames>& poses, const Task<Scalar>& t,
                             TaskRows<Scalar, NumJoints>& out) noexcept {
@@ -189,56 +201,75 @@ inline Status task_jacobian(const kinematics::KinematicTree<Scalar, NumJoints, N
   const Scalar w = std::sqrt(t.weight);
   switch (t.kind) {
     case TaskKind::posture:
-      out.J.template topRows<NumJoints>().setZero();
-      out.J.template topRows<NumJoints>().diagonal().setConstant(w);
-      return Status::ok;
+      if constexpr (has_task_kind(Kinds, TaskKind::posture)) {
+        out.J.template topRows<NumJoints>().setZero();
+        out.J.template topRows<NumJoints>().diagonal().setConstant(w);
+        return Status::ok;
+      }
+      return Status::invalid_parameter;
     case TaskKind::com: {
-      k::Jacobian3<Scalar, NumJoints> J_com_q;
-      const Status s = k::jacobian_com(tree, poses, t.reference, J_com_q);
-      if (s != Status::ok) return s;
-      out.J.template topRows<3>() = w * J_com_q;
-      return Status::ok;
+      if constexpr (has_task_kind(Kinds, TaskKind::com)) {
+        k::Jacobian3<Scalar, NumJoints> J_com_q;
+        const Status s = k::jacobian_com(tree, poses, t.reference, J_com_q);
+        if (s != Status::ok) return s;
+        out.J.template topRows<3>() = w * J_com_q;
+        return Status::ok;
+      }
+      return Status::invalid_parameter;
     }
     case TaskKind::position: {
-      k::Jacobian3<Scalar, NumJoints> J_pos_q;
-      (void)k::jacobian_position(tree, poses, t.frame, t.reference, t.point_in_frame, J_pos_q);
-      out.J.template topRows<3>() = w * J_pos_q;
-      return Status::ok;
+      if constexpr (has_task_kind(Kinds, TaskKind::position)) {
+        k::Jacobian3<Scalar, NumJoints> J_pos_q;
+        (void)k::jacobian_position(tree, poses, t.frame, t.reference, t.point_in_frame, J_pos_q);
+        out.J.template topRows<3>() = w * J_pos_q;
+        return Status::ok;
+      }
+      return Status::invalid_parameter;
     }
     case TaskKind::orientation: {
-      k::Jacobian3<Scalar, NumJoints> J_rot_q;
-      (void)k::jacobian_orientation(tree, poses, t.frame, t.reference, J_rot_q);
-      out.J.template topRows<3>() = w * J_rot_q;
-      return Status::ok;
+      if constexpr (has_task_kind(Kinds, TaskKind::orientation)) {
+        k::Jacobian3<Scalar, NumJoints> J_rot_q;
+        (void)k::jacobian_orientation(tree, poses, t.frame, t.reference, J_rot_q);
+        out.J.template topRows<3>() = w * J_rot_q;
+        return Status::ok;
+      }
+      return Status::invalid_parameter;
     }
     case TaskKind::pose: {
-      const Scalar wr = std::sqrt(t.weight * t.rotation_weight);
-      k::PoseJacobian<Scalar, NumJoints> J_pose_q;
-      (void)k::jacobian_pose(tree, poses, t.frame, t.reference, t.point_in_frame, J_pose_q);
-      out.J.template topRows<3>() = w * J_pose_q.template topRows<3>();
-      out.J.template middleRows<3>(3) = wr * J_pose_q.template bottomRows<3>();
-      return Status::ok;
+      if constexpr (has_task_kind(Kinds, TaskKind::pose)) {
+        const Scalar wr = std::sqrt(t.weight * t.rotation_weight);
+        k::PoseJacobian<Scalar, NumJoints> J_pose_q;
+        (void)k::jacobian_pose(tree, poses, t.frame, t.reference, t.point_in_frame, J_pose_q);
+        out.J.template topRows<3>() = w * J_pose_q.template topRows<3>();
+        out.J.template middleRows<3>(3) = wr * J_pose_q.template bottomRows<3>();
+        return Status::ok;
+      }
+      return Status::invalid_parameter;
     }
     case TaskKind::axis: {
-      // The rows are J_rot projected on the basis orthogonal to the current axis d (as the error).
-      const V d = (poses.root_from_frame[t.reference].rotation.transpose() *
-                   poses.root_from_frame[t.frame].rotation) *
-                  t.point_in_frame;
-      V b1, b2;
-      orthonormal_basis(d, b1, b2);
-      k::Jacobian3<Scalar, NumJoints> J_rot_q;
-      (void)k::jacobian_orientation(tree, poses, t.frame, t.reference, J_rot_q);
-      out.J.row(0) = w * (b1.transpose() * J_rot_q);
-      out.J.row(1) = w * (b2.transpose() * J_rot_q);
-      return Status::ok;
+      if constexpr (has_task_kind(Kinds, TaskKind::axis)) {
+        // The rows are J_rot projected on the basis orthogonal to the current axis d (as the error).
+        const V d = (poses.root_from_frame[t.reference].rotation.transpose() *
+                     poses.root_from_frame[t.frame].rotation) *
+                    t.point_in_frame;
+        V b1, b2;
+        orthonormal_basis(d, b1, b2);
+        k::Jacobian3<Scalar, NumJoints> J_rot_q;
+        (void)k::jacobian_orientation(tree, poses, t.frame, t.reference, J_rot_q);
+        out.J.row(0) = w * (b1.transpose() * J_rot_q);
+        out.J.row(1) = w * (b2.transpose() * J_rot_q);
+        return Status::ok;
+      }
+      return Status::invalid_parameter;
     }
     default: return Status::invalid_parameter;
   }
 }
 
 /// Fills `out` for task `t`: its error rows and norms, and with `with_jacobian` also its
-/// Jacobian rows (task_jacobian()); without, the errors only (convergence test).
-template <typename Scalar, int NumJoints, int NumFrames>
+/// Jacobian rows (task_jacobian()); without, the errors only (convergence test). invalid_parameter
+/// for a kind not in Kinds.
+template <TaskKinds Kinds = all_task_kinds, typename Scalar, int NumJoints, int NumFrames>
 inline Status evaluate_task(const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
                             const kinematics::FramePoses<Scalar, NumFrames>& poses, const Task<Scalar>& t,
                             const Eigen::Matrix<Scalar, NumJoints, 1>& q,
@@ -251,57 +282,81 @@ inline Status evaluate_task(const kinematics::KinematicTree<Scalar, NumJoints, N
   out.orientation_error = Scalar(0);
   const Scalar w = std::sqrt(t.weight);
   if (t.kind == TaskKind::posture) {
-    out.e.template head<NumJoints>() = w * (q_reference - q);
+    if constexpr (has_task_kind(Kinds, TaskKind::posture)) {
+      out.e.template head<NumJoints>() = w * (q_reference - q);
+    } else {
+      return Status::invalid_parameter;
+    }
   } else if (t.kind == TaskKind::com) {
-    const k::CenterOfMass<Scalar> c = k::center_of_mass(tree, poses, t.reference);
-    if (c.status != Status::ok) return c.status;
-    const V e = t.target.translation - c.com_in_reference;
-    out.position_error = e.norm();
-    out.e.template head<3>() = w * e;
+    if constexpr (has_task_kind(Kinds, TaskKind::com)) {
+      const k::CenterOfMass<Scalar> c = k::center_of_mass(tree, poses, t.reference);
+      if (c.status != Status::ok) return c.status;
+      const V e = t.target.translation - c.com_in_reference;
+      out.position_error = e.norm();
+      out.e.template head<3>() = w * e;
+    } else {
+      return Status::invalid_parameter;
+    }
   } else {
     const k::Transform<Scalar> X =
         poses.root_from_frame[t.reference].inverse() * poses.root_from_frame[t.frame];
     switch (t.kind) {
       case TaskKind::position: {
-        const V e = t.target.translation - X.apply(t.point_in_frame);
-        out.position_error = e.norm();
-        out.e.template head<3>() = w * e;
+        if constexpr (has_task_kind(Kinds, TaskKind::position)) {
+          const V e = t.target.translation - X.apply(t.point_in_frame);
+          out.position_error = e.norm();
+          out.e.template head<3>() = w * e;
+        } else {
+          return Status::invalid_parameter;
+        }
         break;
       }
       case TaskKind::orientation: {
-        const V e = k::rotation_log<Scalar>(t.target.rotation * X.rotation.transpose());
-        out.orientation_error = e.norm();
-        out.e.template head<3>() = w * e;
+        if constexpr (has_task_kind(Kinds, TaskKind::orientation)) {
+          const V e = k::rotation_log<Scalar>(t.target.rotation * X.rotation.transpose());
+          out.orientation_error = e.norm();
+          out.e.template head<3>() = w * e;
+        } else {
+          return Status::invalid_parameter;
+        }
         break;
       }
       case TaskKind::pose: {
-        const V e_pos = t.target.translation - X.apply(t.point_in_frame);
-        const V e_rot = k::rotation_log<Scalar>(t.target.rotation * X.rotation.transpose());
-        out.position_error = e_pos.norm();
-        out.orientation_error = e_rot.norm();
-        out.e.template head<3>() = w * e_pos;
-        out.e.template segment<3>(3) = std::sqrt(t.weight * t.rotation_weight) * e_rot;
+        if constexpr (has_task_kind(Kinds, TaskKind::pose)) {
+          const V e_pos = t.target.translation - X.apply(t.point_in_frame);
+          const V e_rot = k::rotation_log<Scalar>(t.target.rotation * X.rotation.transpose());
+          out.position_error = e_pos.norm();
+          out.orientation_error = e_rot.norm();
+          out.e.template head<3>() = w * e_pos;
+          out.e.template segment<3>(3) = std::sqrt(t.weight * t.rotation_weight) * e_rot;
+        } else {
+          return Status::invalid_parameter;
+        }
         break;
       }
       case TaskKind::axis: {
-        const V d = X.rotation * t.point_in_frame;
-        const V& d_target = t.target.translation;
-        const V cross = d.cross(d_target);
-        const Scalar s = cross.norm(), c = d.dot(d_target);
-        const Scalar angle = std::atan2(s, c);
-        V b1, b2;
-        orthonormal_basis(d, b1, b2);
-        // The aligning rotation; for d = -d* any axis orthogonal to d will do.
-        const V rotation = s > Scalar(0) ? V(cross * (angle / s)) : V(angle * b1);
-        out.orientation_error = angle;
-        out.e[0] = w * b1.dot(rotation);
-        out.e[1] = w * b2.dot(rotation);
+        if constexpr (has_task_kind(Kinds, TaskKind::axis)) {
+          const V d = X.rotation * t.point_in_frame;
+          const V& d_target = t.target.translation;
+          const V cross = d.cross(d_target);
+          const Scalar s = cross.norm(), c = d.dot(d_target);
+          const Scalar angle = std::atan2(s, c);
+          V b1, b2;
+          orthonormal_basis(d, b1, b2);
+          // The aligning rotation; for d = -d* any axis orthogonal to d will do.
+          const V rotation = s > Scalar(0) ? V(cross * (angle / s)) : V(angle * b1);
+          out.orientation_error = angle;
+          out.e[0] = w * b1.dot(rotation);
+          out.e[1] = w * b2.dot(rotation);
+        } else {
+          return Status::invalid_parameter;
+        }
         break;
       }
       default: return Status::invalid_parameter;
     }
   }
-  return with_jacobian ? task_jacobian(tree, poses, t, out) : Status::ok;
+  return with_jacobian ? task_jacobian<Kinds>(tree, poses, t, out) : Status::ok;
 }
 
 }  // namespace detail
