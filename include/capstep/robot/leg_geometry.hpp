@@ -137,8 +137,10 @@ kinematics::Vector3<Scalar> closest_point(const AxisLine<Scalar> (&lines)[3]) no
   Eigen::Matrix<Scalar, 3, 3> A = Eigen::Matrix<Scalar, 3, 3>::Zero();
   kinematics::Vector3<Scalar> b = kinematics::Vector3<Scalar>::Zero();
   for (const AxisLine<Scalar>& line : lines) {
-    const Eigen::Matrix<Scalar, 3, 3> P =
-        Eigen::Matrix<Scalar, 3, 3>::Identity() - line.axis * line.axis.transpose();
+    Eigen::Matrix<Scalar, 3, 3> P;  // I - u u^T, by coefficient (Eigen's outer product: compile time)
+    for (int j = 0; j < 3; ++j) {
+      for (int i = 0; i < 3; ++i) P(i, j) = (i == j ? Scalar(1) : Scalar(0)) - line.axis[i] * line.axis[j];
+    }
     A += P;
     b += P * line.anchor;
   }
