@@ -11,7 +11,9 @@
 #include "bench_support.hpp"
 #include "capstep/gait/motion.hpp"
 #include "capstep/gait/darwin_op.hpp"
+#include "capstep/gait/derive_params.hpp"
 #include "capstep/gait/joint_readings.hpp"
+#include "capstep/gait/joint_speed_limit.hpp"
 #include "capstep/gait/stride_feedback.hpp"
 #include "capstep/gait/walker.hpp"
 
@@ -94,6 +96,24 @@ void BM_walker_update_feedforward(benchmark::State& state) {
 BENCHMARK(BM_walker_update_feedforward<float>);
 BENCHMARK(BM_walker_update_feedforward<double>);
 
+/// The walker a vendoring team gets: every parameter from gait::derive_walker_params of the
+/// DARwIn-OP-class description (stride, tilt and gravity feedbacks on, the swing leg at the
+/// MX-28's 5.76 rad/s, the step measured 0.02 s after its exchange), walking forward at 0.1 m/s.
+template <typename S>
+void BM_walker_update_derived(benchmark::State& state) {
+  const gait::DerivedWalkerParams<S> derived = gait::derive_walker_params(gait::darwin_op_description<S>());
+  if (derived.status != Status::ok) {
+    state.SkipWithError("derive_walker_params failed");
+    return;
+  }
+  gait::WalkerInput<S> in;
+  in.command.vx = S(0.1);
+  gait::Walker<S> walker = warmed_up(gait::darwin_op_body<S>(), derived.params, in);
+  timed_updates(state, walker, in);
+}
+BENCHMARK(BM_walker_update_derived<float>);
+BENCHMARK(BM_walker_update_derived<double>);
+
 /// The DARwIn-OP-class body from its legs' axis lines (axis_legs.hpp), the left hip roll axis 3 mm
 /// outward: the body is modelled from the axes and the walker solves the legs numerically.
 template <typename S>
@@ -148,13 +168,15 @@ void BM_joint_readings_update(benchmark::State& state) {
 BENCHMARK(BM_joint_readings_update<float>);
 BENCHMARK(BM_joint_readings_update<double>);
 
-/// The stride feedbacks alone (StrideFeedback): a cycle's advance, and every 50th cycle the
-/// support exchange with a measured step that falls short of the command.
+/// The stride feedbacks alone (StrideFeedback) as the walker runs them: a cycle's measure() and
+/// advance, and every 50th cycle the support exchange; the step, which falls short of the
+/// command, is measured the derived delay (D19) after it.
 template <typename S>
 void BM_stride_feedback_cycle(benchmark::State& state) {
   gait::WalkerParams<S> params;
   params.stride_feedback_gain = S(0.1);
   params.heading_feedback = true;
+  params.step_measure_delay = S(0.02);
   gait::VelocityCommand<S> command;
   command.vx = S(0.5) * params.limits.max_velocity_x;
   command.vyaw = S(0.2);
@@ -164,10 +186,11 @@ void BM_stride_feedback_cycle(benchmark::State& state) {
   capstep_bench::AllocationMeter meter;
   for (auto _ : state) {
     const S remaining = S(0.5) - S(0.01) * S(cycle);
+    feedback.measure(params, Vec2(S(0.2) * command.vx, S(0.07)), true);
     benchmark::DoNotOptimize(feedback.advance(params, command, S(0.01), S(0.5), remaining, S(0.1)));
     if (++cycle == 50) {
       cycle = 0;
-      feedback.exchange(params, Vec2(S(0.2) * command.vx, S(0.07)), true);
+      feedback.exchange(params, Vec2::Zero(), false);
       benchmark::DoNotOptimize(feedback.command(command));
     }
   }
@@ -175,6 +198,27 @@ void BM_stride_feedback_cycle(benchmark::State& state) {
 }
 BENCHMARK(BM_stride_feedback_cycle<float>);
 BENCHMARK(BM_stride_feedback_cycle<double>);
+
+/// The swing leg's speed limit alone (JointSpeedLimit::update): targets that run ahead of the
+/// servos' 5.76 rad/s half of the time (the swing leg scaled), the other half within reach.
+template <typename S>
+void BM_joint_speed_limit_update(benchmark::State& state) {
+  capstep_bench::InputRing<gait::JointVector<S>> targets;
+  for (std::size_t i = 0; i < 64; ++i) {
+    const S reach = i % 2 == 0 ? S(0.2) : S(0.02);  // [rad] per 0.01 s cycle: 20 or 2 rad/s
+    targets.items[i] = gait::JointVector<S>::LinSpaced(-reach, reach) * std::cos(S(i));
+  }
+  gait::JointSpeedLimit<S> limit;
+  int swing = 0;
+  capstep_bench::AllocationMeter meter;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(limit.update(targets(), S(5.76), S(0.01), swing));
+    swing = 1 - swing;
+  }
+  meter.report(state);
+}
+BENCHMARK(BM_joint_speed_limit_update<float>);
+BENCHMARK(BM_joint_speed_limit_update<double>);
 
 template <typename S>
 void BM_motion_generate(benchmark::State& state) {

@@ -303,28 +303,35 @@ TEST_CASE("StrideFeedback: a stride's velocity error scales the command, and off
   CHECK(off.offset() == V2::Zero());
 }
 
-TEMPLATE_TEST_CASE("StrideFeedback: advance and exchange allocate nothing, scaling, offsetting and turning",
-                   "[gait][stages][alloc]", float, double) {
+TEMPLATE_TEST_CASE(
+    "StrideFeedback: advance, exchange and the delayed measure allocate nothing, scaling, "
+    "offsetting and turning",
+    "[gait][stages][alloc]", float, double) {
   using S = TestType;
   using Vec2 = typename StrideFeedback<S>::Vec2;
   WalkerParams<S> p;
   p.stride_feedback_gain = S(0.1);
   p.heading_feedback = true;
+  // The walker's derived delay (D19): each step is closed by measure() two cycles after its exchange.
+  p.step_measure_delay = S(0.02);
   StrideFeedback<S> f;
   VelocityCommand<S> fast, in_place;
   fast.vx = S(0.5) * p.limits.max_velocity_x;
   fast.vyaw = S(0.2);
   S turn_sum = S(0);
+  const auto landed = [&](int n) {  // the step FK measures once step n's foot is down
+    return Vec2(n < 20 ? S(0.25) * fast.vx : S(0.005), n % 2 == 0 ? S(0.07) : S(-0.07));
+  };
   const std::size_t allocations = capstep_test::count_allocations([&] {
     // 40 steps of 50 cycles: 20 fast ones whose feet make half the command (scale), then 20 in
     // place whose feet creep forward 5 mm a step (offset); the support heading lags the target.
     for (int n = 0; n < 40; ++n) {
       const VelocityCommand<S>& v = n < 20 ? fast : in_place;
       for (int k = 0; k < 50; ++k) {
+        if (n > 0) f.measure(p, landed(n - 1), true);
         turn_sum += f.advance(p, v, S(0.01), S(0.5), S(0.5) - S(0.01) * S(k), S(0.1) * S(n));
       }
-      const S forward = n < 20 ? S(0.25) * fast.vx : S(0.005);
-      f.exchange(p, Vec2(forward, n % 2 == 0 ? S(0.07) : S(-0.07)), true);
+      f.exchange(p, Vec2(S(0), S(0)), false);  // the foot still in the air: measured later
     }
   });
   CHECK(allocations == 0);
@@ -479,6 +486,14 @@ TEST_CASE("JointSpeedLimit: no limit passes the targets exactly, bad input moves
   CHECK(sent[2] == start[2]);
   CHECK(sent[3] == Approx(start[3] + 0.01));
   CHECK(sent.allFinite());
+  // A non-finite start pose starts at 0 there, and the limit moves it from 0.
+  JointVector<double> unknown = start;
+  unknown[4] = nan;
+  JointSpeedLimit<double> from_unknown(unknown);
+  CHECK(from_unknown.targets()[4] == 0.0);
+  const JointVector<double> next = from_unknown.update(start, 5.0, 0.01, 0);
+  CHECK(next.allFinite());
+  CHECK(next[4] == Approx(0.05).epsilon(1e-12));  // 5 rad/s over 0.01 s toward 0.2
 }
 
 TEMPLATE_TEST_CASE("JointSpeedLimit: update allocates nothing", "[gait][stages][alloc]", float, double) {

@@ -11,6 +11,7 @@
 #include "sag_servo.hpp"
 
 #include "capstep/gait/darwin_op.hpp"
+#include "capstep/gait/derive_params.hpp"
 
 using namespace capstep;
 using namespace capstep::gait;
@@ -264,6 +265,26 @@ TEST_CASE("walker per-cycle update allocates nothing (float and double)", "[gait
   });
   CHECK(nf == 0);
   CHECK(std::isfinite(sink_f));
+  // The derived parameters (every feedback, the swing speed limit D18, the delayed step measure
+  // D19), walking forward at 0.2 m/s, where the swing asks more than the MX-28's 5.76 rad/s.
+  const DerivedWalkerParams<double> derived = derive_walker_params(darwin_op_description<double>());
+  REQUIRE(derived.status == Status::ok);
+  REQUIRE(derived.params.max_joint_speed > 0);
+  REQUIRE(derived.params.step_measure_delay > 0);
+  Walkerd walker_d(darwin_op_body<double>(), derived.params);
+  WalkerInput<double> in_d;
+  in_d.command.vx = 0.2;
+  int exchanges = 0;
+  const std::size_t nd = capstep_test::count_allocations([&] {
+    for (int k = 0; k < 300; ++k) {
+      const WalkerOutput<double> out = walker_d.update(in_d);
+      exchanges += out.exchanged ? 1 : 0;
+      in_d.joint_position = out.joint_target;
+    }
+  });
+  CHECK(nd == 0);
+  CHECK(exchanges > 2);
+  CHECK(in_d.joint_position.allFinite());
 }
 
 TEST_CASE("walker on a kinematic robot: stops to standing in a few steps", "[gait]") {

@@ -98,6 +98,10 @@ template <typename Scalar>
     const robot::RobotDescription<Scalar>& description, const RobotSetup<Scalar>& setup = {}) noexcept {
   DerivedWalkerParams<Scalar> out;
   WalkerParams<Scalar>& p = out.params;
+  // [s] The servos' lag behind their targets, one constant for D16 and D19: damping over kp of
+  // hobby servos is 15-22 ms on the three repository models, and 0.02-0.04 s walk the published
+  // OP3 model too, whose own 0.05 s does not (D19).
+  const Scalar servo_lag = Scalar(0.02);
   const BodyModel<Scalar> body = make_body_model(description);
   if (body.status != Status::ok || !std::isfinite(setup.control_rate) || !(setup.control_rate > Scalar(0)) ||
       !(setup.stance_leg_fraction > Scalar(0) && setup.stance_leg_fraction < Scalar(1))) {
@@ -153,10 +157,10 @@ template <typename Scalar>
   for (const robot::ServoJoint<Scalar>& servo : description.joints)
     slowest = std::min(slowest, servo.max_speed);
   p.max_joint_speed = slowest > Scalar(0) && std::isfinite(slowest) ? slowest : Scalar(0);  // D18
-  p.step_measure_delay = Scalar(0.02);                                                      // D19
+  p.step_measure_delay = servo_lag;                                                         // D19
   const capture_step::Params<Scalar> gait = capture_step::make_params(L);
   if (gait.status == Status::ok) {  // D16: the swing ends a servo lag before touchdown
-    const Scalar lag_phase = Scalar(0.02) / (Scalar(2) * gait.tau);
+    const Scalar lag_phase = servo_lag / (Scalar(2) * gait.tau);
     p.motion.swing_end =
         std::max(p.motion.swing_begin + Scalar(0.1), curves::push_lift_touchdown<Scalar>() - lag_phase);
   }

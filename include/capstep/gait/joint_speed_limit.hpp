@@ -23,11 +23,14 @@ namespace gait {
 template <typename Scalar>
 class JointSpeedLimit {
  public:
-  /// Starts at `targets` (the pose the servos hold now).
-  explicit JointSpeedLimit(const JointVector<Scalar>& targets = JointVector<Scalar>::Zero()) noexcept
-      : limited_(targets) {}
+  /// Starts at `targets` (the pose the servos hold now; a non-finite entry starts at 0).
+  explicit JointSpeedLimit(const JointVector<Scalar>& targets = JointVector<Scalar>::Zero()) noexcept {
+    reset(targets);
+  }
 
-  void reset(const JointVector<Scalar>& targets) noexcept { limited_ = targets; }
+  void reset(const JointVector<Scalar>& targets) noexcept {
+    limited_ = targets.array().isFinite().select(targets, Scalar(0));
+  }
 
   /// One cycle of `dt` [s] toward `targets` [rad]. Leg `swing` (0 left, 1 right; any other value:
   /// none) moves by the step to its targets scaled so that none of its joints moves faster than
@@ -41,8 +44,10 @@ class JointSpeedLimit {
     for (int leg = 0; leg < 2; ++leg) {
       Eigen::Matrix<Scalar, 6, 1> delta =
           targets.template segment<6>(6 * leg) - limited_.template segment<6>(6 * leg);
+      bool moves[6];  // toward a finite target (what was sent is always finite)
       for (int k = 0; k < 6; ++k) {
-        if (!std::isfinite(delta[k])) delta[k] = Scalar(0);
+        moves[k] = std::isfinite(delta[k]);
+        if (!moves[k]) delta[k] = Scalar(0);
       }
       Scalar scale = Scalar(1);
       if (limited && leg == swing) {
@@ -54,7 +59,7 @@ class JointSpeedLimit {
         Scalar& sent = limited_[6 * leg + k];
         if (scale < Scalar(1)) {
           sent += scale * delta[k];
-        } else if (std::isfinite(targets[6 * leg + k])) {
+        } else if (moves[k]) {
           sent = targets[6 * leg + k];  // exactly the IK's target, not sent + (target - sent)
         }
       }
