@@ -5,6 +5,7 @@
 #include <limits>
 #include <ostream>
 #include <random>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -377,4 +378,95 @@ TEST_CASE("controller: float and double walk the same gait", "[capture_step][con
   CHECK(rf.steps == rd.steps);
   CHECK(double(rf.mean_vx) == Approx(rd.mean_vx).margin(1e-3));
   CHECK(double(rf.mean_vy) == Approx(rd.mean_vy).margin(1e-3));
+}
+
+TEST_CASE(
+    "controller: measured relative to both feet it walks bit for bit as when the caller knows the exchange",
+    "[capture_step][controller][closed_loop]") {
+  // The plant measures relative to the last output's support and swing feet
+  // (Measurement::has_swing_foot) and never needs to know whether it exchanged within the cycle:
+  // the controller takes the measurement relative to its own support after the update.
+  sim::WalkConfig<double> cfg = walk(0.12, -0.03, 6.0);
+  cfg.add_push(2.3, 0.15, 0.1);
+  cfg.noise = 0.002;
+  struct Logged {
+    Vec2d zmp, footstep, position, velocity;
+    double remaining;
+    bool exchanged;
+  };
+  std::vector<Logged> told, both;
+  const auto recorder = [](std::vector<Logged>& to) {
+    return [&to](const sim::CycleLog<double>& l) {
+      const ControllerOutput<double>& o = *l.output;
+      to.push_back({o.zmp, o.footstep, o.com_estimate.position, o.com_estimate.velocity, o.remaining_time,
+                    o.exchanged});
+    };
+  };
+  const sim::WalkResult<double> a = sim::run_walk(cfg, recorder(told));
+  cfg.measure_both_feet = true;
+  const sim::WalkResult<double> b = sim::run_walk(cfg, recorder(both));
+  REQUIRE_FALSE(a.fell);
+  REQUIRE(told.size() == both.size());
+  int exchanges = 0, differing = 0;
+  for (std::size_t k = 0; k < told.size(); ++k) {
+    const Logged &x = told[k], &y = both[k];
+    exchanges += x.exchanged ? 1 : 0;
+    const bool same = x.zmp == y.zmp && x.footstep == y.footstep && x.position == y.position &&
+                      x.velocity == y.velocity && x.remaining == y.remaining && x.exchanged == y.exchanged;
+    if (!same && differing++ == 0) FAIL_CHECK("cycle " << k << " differs");
+  }
+  CHECK(exchanges >= 10);
+  CHECK(differing == 0);
+  CHECK(a.steps == b.steps);
+}
+
+TEST_CASE("controller: a turned footstep turns the support frame at the exchange, for that step only",
+          "[capture_step][controller]") {
+  // Two controllers on the same measurements, one told the swing foot lands turned by yaw.
+  // Rotations commute with the pendulum about the new foot's centre (the ZMP after the exchange)
+  // and with the isotropic observer, so in the exchange cycle the turned one's estimate is the
+  // other's turned by -yaw when its measurement is turned the same way.
+  const Paramsd P = make_params(Limitsd{});
+  const double yaw = 0.3, dt = 0.01;
+  Eigen::Matrix2d R;  // by -yaw
+  R << std::cos(yaw), std::sin(yaw), -std::sin(yaw), std::cos(yaw);
+  Controllerd plain(P), turned(P);
+  const lipm::PlanarStated apex{Vec2d(0, P.alpha), Vec2d(0.1, 0)};
+  ControllerOutput<double> a = plain.reset(1, apex, Commandd{0.1, 0});
+  ControllerOutput<double> b = turned.reset(1, apex, Commandd{0.1, 0});
+  turned.set_footstep_yaw(yaw);
+  int cycles = 0;
+  while (!a.exchanged && cycles++ < 200) {
+    Measurement<double> m;
+    m.com_position = a.com_estimate.position;  // any measurement, the same for both
+    const bool exchange_now = a.remaining_time <= dt;
+    const Vec2d next = m.com_position - (exchange_now ? a.footstep : Vec2d::Zero());
+    m.com_position = exchange_now ? next : m.com_position;
+    Measurement<double> m_turned = m;
+    if (exchange_now) m_turned.com_position = R * m.com_position;
+    a = plain.update(dt, m, Commandd{0.1, 0});
+    b = turned.update(dt, m_turned, Commandd{0.1, 0});
+    if (!a.exchanged) {
+      REQUIRE(b.com_estimate.position == a.com_estimate.position);
+      REQUIRE(b.footstep == a.footstep);
+    }
+  }
+  REQUIRE(a.exchanged);
+  REQUIRE(b.exchanged);
+  CHECK(a.last_step_yaw == 0);
+  CHECK(b.last_step_yaw == yaw);
+  const Vec2d expected_position = R * a.com_estimate.position,
+              expected_velocity = R * a.com_estimate.velocity;
+  CHECK((b.com_estimate.position - expected_position).norm() < 1e-14);
+  CHECK((b.com_estimate.velocity - expected_velocity).norm() < 1e-13);
+  CHECK((b.com_estimate.position - a.com_estimate.position).norm() > 1e-3);  // it did turn
+  // The yaw held for that step only: the next exchange is not turned unless set again.
+  ControllerOutput<double> c = b;
+  for (int k = 0; k < 200 && !(c.exchanged && k > 0); ++k) {
+    Measurement<double> m;
+    m.com_position = c.com_estimate.position - (c.remaining_time <= dt ? c.footstep : Vec2d::Zero());
+    c = turned.update(dt, m, Commandd{0.1, 0});
+  }
+  REQUIRE(c.exchanged);
+  CHECK(c.last_step_yaw == 0);
 }

@@ -20,6 +20,7 @@ using capstep::capture_step::MotionObserver;
 namespace {
 using Vec2d = Eigen::Matrix<double, 2, 1>;
 const double kC = std::sqrt(9.80665 / 0.25);
+constexpr double kPiHalf = 1.57079632679489661923;
 }  // namespace
 
 TEMPLATE_TEST_CASE("observer: converges to a model-consistent motion at every rate",
@@ -168,4 +169,49 @@ TEMPLATE_TEST_CASE("observer: allocation-free", "[capture_step][observer][alloc]
   });
   CHECK(n == 0);
   CHECK(st == Status::ok);
+}
+
+TEMPLATE_TEST_CASE("observer: a turned frame, the complementary correction and a zero-time prediction",
+                   "[capture_step][observer]", float, double) {
+  using S = TestType;
+  using V = Eigen::Matrix<S, 2, 1>;
+  const S eps = std::numeric_limits<S>::epsilon();
+  MotionObserver<S> o;
+  const lipm::PlanarState<S> x{V(S(0.03), S(-0.02)), V(S(0.2), S(0.1))};
+  // turn_frame(yaw): the state seen from a frame turned by yaw, a rotation by -yaw.
+  o.reset(x);
+  o.turn_frame(S(kPiHalf));
+  CHECK(o.state().position.x() == Approx(S(-0.02)).margin(4 * eps));
+  CHECK(o.state().position.y() == Approx(S(-0.03)).margin(4 * eps));
+  CHECK(o.state().velocity.x() == Approx(S(0.1)).margin(4 * eps));
+  CHECK(o.state().velocity.y() == Approx(S(-0.2)).margin(4 * eps));
+  o.turn_frame(-S(kPiHalf));
+  CHECK((o.state().position - x.position).norm() < 8 * eps);
+  for (const S bad : {S(0), std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity()}) {
+    o.reset(x);
+    o.turn_frame(bad);
+    CHECK(o.state().position == x.position);  // unchanged, exactly
+    CHECK(o.state().velocity == x.velocity);
+  }
+  // blend_position: x + w (y - x) for the position, the velocity untouched.
+  o.reset(x);
+  const V y(S(0.05), S(0.0));
+  REQUIRE(o.blend_position(y, S(0.25)) == Status::ok);
+  CHECK(o.state().position == V(x.position + S(0.25) * (y - x.position)));
+  CHECK(o.state().velocity == x.velocity);
+  REQUIRE(o.blend_position(y, S(1)) == Status::ok);
+  CHECK(o.state().position == y);
+  REQUIRE(o.blend_position(V(S(0.3), S(0.3)), S(0)) == Status::ok);
+  CHECK(o.state().position == y);  // weight 0: open loop
+  for (const S w : {S(-0.1), S(1.5), std::numeric_limits<S>::quiet_NaN()}) {
+    CHECK(o.blend_position(V::Zero(), w) == Status::invalid_input);
+    CHECK(o.state().position == y);
+  }
+  CHECK(o.blend_position(V(std::numeric_limits<S>::quiet_NaN(), S(0)), S(0.5)) == Status::invalid_input);
+  CHECK(o.state().position == y);
+  // A zero-time prediction keeps the state exactly (zmp + (x - zmp) may round).
+  o.reset(x);
+  o.predict(S(kC), V(S(0.013), S(0.007)), S(0));
+  CHECK(o.state().position == x.position);
+  CHECK(o.state().velocity == x.velocity);
 }

@@ -6,9 +6,12 @@
 // generator, simulation) performs the exchange at that time, even between two calls. At the next
 // call the controller sees that the previous remaining time was within the elapsed dt, so it
 // predicts its estimate up to the exchange, re-expresses it in the new support frame (minus the
-// step S; no rotation), swaps the support side, computes the new step's reference and nominal
-// time, and predicts the rest of dt with the ZMP at the new foot's centre. From then on the
-// measurement is expected relative to the new support foot.
+// step S, turned by the footstep's yaw when the caller sets one), swaps the support side,
+// computes the new step's reference and nominal time, and predicts the rest of dt with the ZMP
+// at the new foot's centre. From then on the measurement is expected relative to the new
+// support foot. A caller that measures the CoM relative to both feet (a walker with FK) passes
+// both (Measurement::has_swing_foot) and the controller takes the one relative to its support
+// after this update: the caller never needs to know when the exchange falls.
 //
 // Nominal step time T^ (3.23 departs): the thesis sets T^ = 2 tau. Here T^ = (time from the
 // planned entry state to the lateral apex) + tau_out of the new reference, which is 2 tau for
@@ -38,16 +41,28 @@ template <typename Scalar>
 struct ControllerConfig {
   bool balance = true;                     ///< false: open-loop reference footsteps only
   Scalar observer_bandwidth = Scalar(60);  ///< w_o [rad/s] (observer.hpp)
+  /// The observer's correction: false, the two-state observer of bandwidth w_o; true, the
+  /// complementary one, the position pulled by position_weight per update and the velocity
+  /// the pendulum's (MotionObserver::blend_position).
+  bool blend_position = false;
+  Scalar position_weight = Scalar(0.05);  ///< in [0, 1], with blend_position
 };
 
-/// One cycle's measurement, relative to the current support foot.
+/// One cycle's measurement, relative to the current support foot (the new one when the last
+/// output's remaining_time has elapsed), or with has_swing_foot relative to both feet.
 template <typename Scalar>
 struct Measurement {
   Eigen::Matrix<Scalar, 2, 1> com_position = Eigen::Matrix<Scalar, 2, 1>::Zero();      ///< [m]
   Eigen::Matrix<Scalar, 2, 1> com_velocity = Eigen::Matrix<Scalar, 2, 1>::Zero();      ///< [m/s]
   Eigen::Matrix<Scalar, 2, 1> com_acceleration = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< [m/s^2]
+  /// [m] the CoM relative to the last output's swing foot (its level frame, x along its heading),
+  /// with has_swing_foot: com_position is then relative to the last output's support foot, and
+  /// the controller uses this one when the exchange falls within the update. Position only: not
+  /// with has_velocity.
+  Eigen::Matrix<Scalar, 2, 1> com_in_swing_foot = Eigen::Matrix<Scalar, 2, 1>::Zero();
   bool has_velocity = false;      ///< use com_velocity as measured (observer bypassed)
   bool has_acceleration = false;  ///< predict with com_acceleration instead of the model
+  bool has_swing_foot = false;    ///< com_in_swing_foot is measured (see there)
 };
 
 /// What the controller commands, in the current support frame.
@@ -62,6 +77,7 @@ struct ControllerOutput {
   Scalar support_side;                     ///< lambda of the current step (+1: swing side +y)
   bool exchanged;                          ///< a support exchange happened since the last call
   Eigen::Matrix<Scalar, 2, 1> last_step;   ///< S of that exchange (old frame) when exchanged [m]
+  Scalar last_step_yaw;                    ///< the new support foot's yaw in the old frame [rad]
   Viability<Scalar> viability;             ///< of the planned step
   bool zmp_clamped;
   bool footstep_clamped;
@@ -100,8 +116,9 @@ class Controller {
     nominal_remaining_ = std::isfinite(remaining_nominal_time) ? remaining_nominal_time : ref_.half_step_time;
     elapsed_ = std::isfinite(elapsed_in_step) ? elapsed_in_step : Scalar(0);
     steps_ = 0;
+    footstep_yaw_ = Scalar(0);
     observer_.reset(com_in_support);
-    last_ = plan(false, Vec2::Zero(), Status::ok);
+    last_ = plan(false, Vec2::Zero(), Scalar(0), Status::ok);
     return last_;
   }
 
@@ -123,12 +140,16 @@ class Controller {
     if (!command_ok) cmd = {Scalar(0), Scalar(0)};
     bool exchanged = false;
     Vec2 step = Vec2::Zero();
+    Scalar step_yaw = Scalar(0);
     Scalar rest = dt;
     if (last_.remaining_time <= dt) {
       const Scalar t_x = last_.remaining_time > Scalar(0) ? last_.remaining_time : Scalar(0);
       advance(m, last_.zmp, t_x);
       step = last_.footstep;
+      step_yaw = footstep_yaw_;
       observer_.shift_origin(step);
+      observer_.turn_frame(step_yaw);
+      footstep_yaw_ = Scalar(0);  // the next step's, until the caller sets it
       const Scalar tau_prev = ref_.half_step_time;
       lambda_ = -lambda_;
       ref_ = reference(params_, cmd, lambda_);
@@ -161,12 +182,19 @@ class Controller {
         meas_status = Status::invalid_input;
       }
     } else {
-      meas_status = observer_.correct(m.com_position);
+      const Vec2& y = exchanged && m.has_swing_foot ? m.com_in_swing_foot : m.com_position;
+      meas_status = config_.blend_position ? observer_.blend_position(y, config_.position_weight)
+                                           : observer_.correct(y);
     }
     if (!command_ok) meas_status = Status::invalid_input;
-    last_ = plan(exchanged, step, meas_status);
+    last_ = plan(exchanged, step, step_yaw, meas_status);
     return last_;
   }
+
+  /// The yaw [rad] the swing foot lands turned by, relative to the support foot: at the exchange
+  /// the estimate is re-expressed in the turned frame. Holds for the current step (0 from each
+  /// exchange and reset on); not finite: 0.
+  void set_footstep_yaw(Scalar yaw) noexcept { footstep_yaw_ = std::isfinite(yaw) ? yaw : Scalar(0); }
 
   Scalar support_side() const noexcept { return lambda_; }
   const Reference<Scalar>& current_reference() const noexcept { return ref_; }
@@ -185,13 +213,14 @@ class Controller {
     }
   }
 
-  Output plan(bool exchanged, const Vec2& step, Status meas_status) noexcept {
+  Output plan(bool exchanged, const Vec2& step, Scalar step_yaw, Status meas_status) noexcept {
     const lipm::PlanarState<Scalar>& est = observer_.state();
     Output out{};
     out.com_estimate = est;
     out.support_side = lambda_;
     out.exchanged = exchanged;
     out.last_step = step;
+    out.last_step_yaw = step_yaw;
     out.steps = steps_;
     out.command_clamped = ref_.command_clamped;
     if (config_.balance) {
@@ -237,6 +266,7 @@ class Controller {
   Scalar lambda_ = Scalar(1);
   Scalar nominal_remaining_ = Scalar(0);
   Scalar elapsed_ = Scalar(0);
+  Scalar footstep_yaw_ = Scalar(0);
   int steps_ = 0;
   Output last_{};
 };

@@ -45,11 +45,14 @@ class MotionObserver {
   }
 
   /// Pendulum prediction over dt [s] with the ZMP `zmp` [m] held (same frame as the state).
-  /// Where lipm::propagate fails (bad C, NaN, overflow) the estimate is kept; an invalid C is not
-  /// taken over for the correction (the last valid one, initially 1, is).
+  /// Where lipm::propagate fails (bad C, NaN, overflow) the estimate is kept, and dt <= 0 keeps
+  /// it exactly; an invalid C is not taken over for the correction (the last valid one,
+  /// initially 1, is). cosh/sinh are reused while C dt repeats (a fixed control period).
   void predict(Scalar C, const Vec2& zmp, Scalar dt) noexcept {
-    const auto next = lipm::propagate(C, state_, zmp, dt);
-    if (next.status == Status::ok) state_ = next.state;
+    if (dt > Scalar(0)) {
+      const auto next = lipm::propagate(C, state_, zmp, dt, &cosh_sinh_);
+      if (next.status == Status::ok) state_ = next.state;
+    }
     if (lipm::detail::valid_constant(C)) C_ = C;
     add_pending(dt);
   }
@@ -73,6 +76,31 @@ class MotionObserver {
     if (!capstep::detail::all_finite(new_origin)) return;
     state_.position = Vec2(lipm::detail::saturate(state_.position.x() - new_origin.x()),
                            lipm::detail::saturate(state_.position.y() - new_origin.y()));
+  }
+
+  /// Re-expresses the estimate in a frame turned by `yaw` [rad] about the vertical (a turned
+  /// support foot): position and velocity rotated by -yaw. yaw 0 or not finite: unchanged.
+  void turn_frame(Scalar yaw) noexcept {
+    if (yaw == Scalar(0) || !std::isfinite(yaw)) return;
+    const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(-yaw);
+    const auto turn = [&](const Vec2& a) {
+      return Vec2(sc.cos * a.x() + -sc.sin * a.y(), sc.sin * a.x() + sc.cos * a.y());
+    };
+    state_ = lipm::PlanarState<Scalar>{turn(state_.position), turn(state_.velocity)};
+  }
+
+  /// A complementary correction: the position pulled toward the measured one [m] by `weight` in
+  /// [0, 1], x+ = x- + w (y - x-), the velocity left to the pendulum's prediction (trusting the
+  /// model's velocity over a differentiated, noisy position). invalid_input for a NaN/Inf
+  /// measurement or a weight outside [0, 1] (the prediction is kept).
+  Status blend_position(const Vec2& measured_position, Scalar weight) noexcept {
+    pending_dt_ = Scalar(0);
+    pending_kinematic_ = false;
+    if (!capstep::detail::all_finite(measured_position) || !(weight >= Scalar(0) && weight <= Scalar(1))) {
+      return Status::invalid_input;
+    }
+    state_.position += weight * (measured_position - state_.position);
+    return Status::ok;
   }
 
   /// Correction with the measured CoM position [m] after the predictions since the last one.
@@ -123,6 +151,7 @@ class MotionObserver {
 
   Scalar bandwidth_;
   Scalar C_ = Scalar(1);
+  lipm::PropagationCache<Scalar> cosh_sinh_{};
   lipm::PlanarState<Scalar> state_;
   Scalar pending_dt_ = Scalar(0);
   bool pending_kinematic_ = false;

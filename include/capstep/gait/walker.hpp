@@ -9,9 +9,14 @@
 //   --> targets --JointSpeedLimit (joint_speed_limit.hpp), gravity_feedforward
 //   (gravity_feedforward.hpp)--> joint targets
 //
-// The CoM the motion generator places is the controller's estimate propagated over one cycle
-// under the commanded ZMP (lipm::propagate): with stiff position servos the CoM then follows the
-// pendulum the controller plans with, so the real ZMP is close to the commanded one. The mass
+// The controller owns the support exchange: the walker measures the CoM relative to both soles
+// and the controller takes the one relative to its support after the cycle (it alone decides
+// when the exchange falls), re-expresses its pendulum in the new, turned support frame and says
+// what the exchange was (ControllerOutput::exchanged, last_step, last_step_yaw). Its pendulum
+// (the complementary observer: propagated under the commanded ZMP, pulled toward the measured
+// CoM by measurement_weight per cycle) is the one it plans with, and the CoM the motion generator
+// places is that pendulum propagated a lookahead ahead: with stiff position servos the CoM then
+// follows it, so the real ZMP is close to the commanded one. The mass
 // model's CoM offset in the torso is refreshed every cycle from FK of the previous targets.
 // States (state_machine.hpp, the walker's only state): standing (both feet down, CoM between
 // them), starting (the CoM shifts quasi-statically to the first support foot's lateral apex),
@@ -76,6 +81,16 @@ class Walker {
   /// Starts standing, both feet down at the nominal width.
   Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>& params) noexcept;
 
+  /// The controller's configuration: params.controller with the complementary observer at
+  /// params.measurement_weight.
+  static capture_step::ControllerConfig<Scalar> controller_config(
+      const WalkerParams<Scalar>& params) noexcept {
+    capture_step::ControllerConfig<Scalar> config = params.controller;
+    config.blend_position = true;
+    config.position_weight = params.measurement_weight;
+    return config;
+  }
+
   const capture_step::Params<Scalar>& gait_params() const noexcept { return gait_; }
   WalkerState state() const noexcept { return states_.state(); }
   /// The command filter's bounds: WalkerParams::command, each speed capped by the gait's V^max.
@@ -85,7 +100,8 @@ class Walker {
   WalkerOutput<Scalar> update(const WalkerInput<Scalar>& in) noexcept;
 
  private:
-  int support_index() const noexcept { return lambda_ > Scalar(0) ? 1 : 0; }  // lambda +1: right supports
+  /// The controller's support side: lambda +1 (swing side +y) is the right foot supporting.
+  int support_index() const noexcept { return controller_.support_side() > Scalar(0) ? 1 : 0; }
 
   /// Share of the weight on the support sole at step phase `phase`: half at the exchanges,
   /// rising (falling) with a smoothstep over the first (last) load_transfer of the step.
@@ -106,18 +122,17 @@ class Walker {
     return mi;
   }
 
-  lipm::PlanarState<Scalar> propagate_or_hold(
-      const lipm::PlanarState<Scalar>& x, const Vec2& zmp, Scalar t,
-      lipm::PropagationCache<Scalar>* cache = nullptr) const noexcept {
-    if (!(t > Scalar(0))) return x;
-    const auto next = lipm::propagate(gait_.C, x, zmp, t, cache);
-    return next.status == Status::ok ? next.state : x;
+  /// The controller's CoM estimate `lookahead` [s] ahead on its pendulum (held if that fails).
+  Vec2 ahead_on_pendulum() noexcept {
+    const lipm::PlanarState<Scalar>& x = step_.com_estimate;
+    if (!(params_.lookahead > Scalar(0))) return x.position;
+    const auto next = lipm::propagate(gait_.C, x, step_.zmp, params_.lookahead, &lookahead_cosh_sinh_);
+    return next.status == Status::ok ? next.state.position : x.position;
   }
 
   void stand_pose() noexcept;
-  Vec2 measure(const Mat3& world_from_torso, int support) noexcept;
-  MotionInput<Scalar> stepping_input(Scalar dt, const Vec2& measured, int measured_support,
-                                     Scalar& support_share, WalkerOutput<Scalar>& out,
+  void measure(const Mat3& world_from_torso) noexcept;
+  MotionInput<Scalar> stepping_input(Scalar dt, Scalar& support_share, WalkerOutput<Scalar>& out,
                                      Status& status) noexcept;
   void solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept;
   void add_feedforward(const MotionInput<Scalar>& mi, const MotionOutput<Scalar>& motion,
@@ -136,12 +151,11 @@ class Walker {
   capture_step::ControllerOutput<Scalar> step_{};
   JointVector<Scalar> targets_ = JointVector<Scalar>::Zero();
   JointReadings<Scalar> readings_{};
-  Scalar lambda_ = Scalar(1);
   Scalar swing_target_yaw_ = Scalar(0);
   GroundPose<Scalar> swing_start_{};
   Vec2 commanded_ = Vec2::Zero();
-  lipm::PlanarState<Scalar> model_{Vec2::Zero(), Vec2::Zero()};
-  Vec2 measured_step_ = Vec2::Zero();  ///< ComEstimate::support_sole_in_other of the last good estimate
+  ComEstimate<Scalar> estimate_{};     ///< this cycle's, relative to the support before the cycle
+  Vec2 measured_step_ = Vec2::Zero();  ///< the support sole in the other one's frame, last good estimate
   bool measured_step_valid_ = false;
   Scalar sole_heading_[2] = {Scalar(0), Scalar(0)};  ///< world heading of each sole, IMU + FK [rad]
   Vec2 settle_from_ = Vec2::Zero();
@@ -149,8 +163,7 @@ class Walker {
   bool last_exchanged_ = false;
   kinematics::FramePoses<Scalar, walker_frames> target_poses_{};     ///< FK of targets_ (root: torso)
   kinematics::LinkMoments<Scalar, walker_frames> target_moments_{};  ///< of target_poses_
-  lipm::PropagationCache<Scalar> cycle_cosh_sinh_{};      ///< the pendulum over dt (a fixed period)
-  lipm::PropagationCache<Scalar> lookahead_cosh_sinh_{};  ///< the placed CoM over lookahead
+  lipm::PropagationCache<Scalar> lookahead_cosh_sinh_{};             ///< the placed CoM over lookahead
   bool target_poses_valid_ = false;
 };
 
@@ -159,7 +172,7 @@ Walker<Scalar>::Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>
     : body_(body),
       params_(params),
       gait_(capture_step::make_params(params.limits)),
-      controller_(gait_, params.controller) {
+      controller_(gait_, controller_config(params)) {
   params_.motion.com_height = params_.limits.com_height;
   filter_.limits = params_.command;
   // One bound per component: the gait's V^max caps the filter's (capture_step::reference would
@@ -201,7 +214,6 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   si.joint_fault = out.faulted_joints != 0;
   si.reset = in.reset;
   si.support_exchanged = last_exchanged_;
-  const WalkerState before = states_.state();
   const StateUpdate su = states_.update(si);
   const WalkerState state = su.state;
 
@@ -213,15 +225,9 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
     return out;
   }
 
-  // Measured CoM relative to the support sole; relative to the next support foot when the
-  // controller, running since last cycle, exchanges during this one.
-  const bool was_stepping = before == WalkerState::walking || before == WalkerState::stopping ||
-                            (before == WalkerState::starting && state != WalkerState::starting);
-  const bool exchanging = was_stepping && step_.remaining_time <= dt;
-  const int measured_support = exchanging ? 1 - support_index() : support_index();
-  const Vec2 measured = measure(in.world_from_torso, measured_support);
-  out.measured_com = measured;
-  out.measured_step = measured_step_;
+  // The CoM relative to both soles (the controller picks one), the feet's headings and the tilt.
+  measure(in.world_from_torso);
+  out.measured_com = estimate_.com_in_support;
   last_exchanged_ = false;
 
   MotionInput<Scalar> mi;
@@ -243,16 +249,15 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
     }
     case WalkerState::starting: {
       const Scalar s = curves::smoothstep(states_.shift_elapsed() / states_.params.shift_time).value;
-      const Vec2 apex(Scalar(0), lambda_ * gait_.alpha);  // the first step's lateral apex
+      const Vec2 apex(Scalar(0), controller_.support_side() * gait_.alpha);  // the first step's lateral apex
       mi.swing_start = swing_start_;
       mi.swing_target = swing_start_;
       mi.com = Scalar(0.5) * swing_start_.position + (apex - Scalar(0.5) * swing_start_.position) * s;
       support_share = Scalar(0.5) + Scalar(0.5) * s;
       if (su.shift_done) {
         const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
-        step_ = controller_.reset(lambda_, at_apex, stride_.command(filter_.current));
+        step_ = controller_.reset(controller_.support_side(), at_apex, stride_.command(filter_.current));
         stride_.start(sole_heading_[support_index()]);
-        model_ = at_apex;
         mi.com = apex;
         stepping = true;
       }
@@ -260,11 +265,12 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
     }
     case WalkerState::walking:
     case WalkerState::stopping:
-      mi = stepping_input(dt, measured, measured_support, support_share, out, status);
+      mi = stepping_input(dt, support_share, out, status);
       stepping = true;
       break;
   }
   if (state != WalkerState::walking && state != WalkerState::stopping) commanded_ = mi.com;
+  out.measured_step = measured_step_;
   out.commanded_com = mi.com;
   out.step = step_;
   out.support = support_index();
@@ -284,7 +290,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
 
 template <typename Scalar>
 void Walker<Scalar>::stand_pose() noexcept {
-  lambda_ = Scalar(1);  // right foot supports first, the left swings
+  // The controller starts with the right foot supporting (lambda +1): the left swings first.
   swing_start_.position =
       Vec2(Scalar(0), Scalar(2) * (body_.leg.hip_in_root.y() + body_.leg.sole_in_ankle.y()));
   swing_start_.yaw = Scalar(0);
@@ -294,11 +300,12 @@ void Walker<Scalar>::stand_pose() noexcept {
 }
 
 template <typename Scalar>
-typename Walker<Scalar>::Vec2 Walker<Scalar>::measure(const Mat3& world_from_torso, int support) noexcept {
-  const ComEstimate<Scalar> e = estimate_com(body_, readings_.readings(), world_from_torso, support);
-  if (e.status != Status::ok) {
+void Walker<Scalar>::measure(const Mat3& world_from_torso) noexcept {
+  const ComEstimate<Scalar>& e = estimate_ =
+      estimate_com(body_, readings_.readings(), world_from_torso, support_index());
+  if (e.status != Status::ok) {  // NaN CoM: the controller's pendulum runs on without a measurement
     tilt_error_.setZero();
-    return e.com_in_support;  // NaN: the pendulum runs on without a measurement
+    return;
   }
   measured_step_ = e.support_sole_in_other;
   measured_step_valid_ = capstep::detail::all_finite(measured_step_);
@@ -306,47 +313,33 @@ typename Walker<Scalar>::Vec2 Walker<Scalar>::measure(const Mat3& world_from_tor
   sole_heading_[1] = e.sole_heading[1];
   tilt_error_ = Vec2(e.torso_tilt.x(), e.torso_tilt.y() - params_.motion.torso_pitch);
   if (!capstep::detail::all_finite(tilt_error_)) tilt_error_.setZero();
-  return e.com_in_support;
 }
 
 template <typename Scalar>
-MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Vec2& measured, int measured_support,
-                                                   Scalar& support_share, WalkerOutput<Scalar>& out,
-                                                   Status& status) noexcept {
-  // The walker's pendulum: propagated under the commanded ZMP (split at the exchange, where it
-  // moves into the new support frame), pulled toward the measurement by measurement_weight per
-  // cycle. The controller plans from it; the motion generator places it.
-  if (step_.remaining_time <= dt) {
-    const Scalar t_x = step_.remaining_time > Scalar(0) ? step_.remaining_time : Scalar(0);
-    model_ = propagate_or_hold(model_, step_.zmp, t_x);
-    const Mat3 Rt = kinematics::rotation_z(-swing_target_yaw_);
-    const Vec3 p = Rt * Vec3(model_.position.x() - step_.footstep.x(),
-                             model_.position.y() - step_.footstep.y(), Scalar(0));
-    const Vec3 v = Rt * Vec3(model_.velocity.x(), model_.velocity.y(), Scalar(0));
-    model_ = lipm::PlanarState<Scalar>{p.template head<2>(), v.template head<2>()};
-    model_ = propagate_or_hold(model_, Vec2::Zero(), dt - t_x);
-  } else {
-    model_ = propagate_or_hold(model_, step_.zmp, dt, &cycle_cosh_sinh_);
-  }
-  if (capstep::detail::all_finite(measured)) {
-    model_.position += params_.measurement_weight * (measured - model_.position);
-  }
+MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, Scalar& support_share,
+                                                   WalkerOutput<Scalar>& out, Status& status) noexcept {
+  // The CoM relative to the support sole and to the swing sole: the controller takes the one
+  // relative to its support after this cycle.
   capture_step::Measurement<Scalar> m;
-  m.com_position = model_.position;
-  m.com_velocity = model_.velocity;
-  m.has_velocity = true;
+  m.com_position = estimate_.com_in_support;
+  m.com_in_swing_foot = estimate_.com_in_other;
+  m.has_swing_foot = true;
   step_ = controller_.update(dt, m, stride_.command(filter_.current));
   if (step_.status != Status::ok && status == Status::ok) status = step_.status;
   if (step_.exchanged) {
+    out.measured_com = estimate_.com_in_other;
+    if (estimate_.status == Status::ok) {  // the new support sole in the old one's frame
+      measured_step_ = estimate_.other_sole_in_support;
+      measured_step_valid_ = capstep::detail::all_finite(measured_step_);
+    }
     stride_.exchange(params_, measured_step_, measured_step_valid_);
     // The new support foot is the old swing target; the old support becomes the swing start.
-    const Scalar turn = swing_target_yaw_;
+    const Scalar turn = step_.last_step_yaw;
     const Transform new_from_old =
         Transform{kinematics::rotation_z(turn), Vec3(step_.last_step.x(), step_.last_step.y(), Scalar(0))}
             .inverse();
     swing_start_.position = new_from_old.translation.template head<2>();
     swing_start_.yaw = -turn;
-    lambda_ = step_.support_side;
     last_exchanged_ = true;
     out.exchanged = true;
   }
@@ -355,9 +348,10 @@ MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Vec2& measur
                                ? step_.remaining_time / (Scalar(1) - step_.phase)
                                : Scalar(2) * gait_.tau;
   swing_target_yaw_ = stride_.advance(params_, filter_.current, dt, step_time, step_.remaining_time,
-                                      sole_heading_[measured_support]);
+                                      sole_heading_[support_index()]);
+  controller_.set_footstep_yaw(swing_target_yaw_);
   // The CoM a little ahead on the pendulum (servo lag).
-  commanded_ = propagate_or_hold(model_, step_.zmp, params_.lookahead, &lookahead_cosh_sinh_).position;
+  commanded_ = ahead_on_pendulum();
   MotionInput<Scalar> mi;
   mi.phase = step_.phase;
   mi.swing_start = swing_start_;

@@ -40,8 +40,10 @@ struct WalkerParams {
   /// its last valid reading for at most this long [s]; beyond it the walker enters joint_fault
   /// (state_machine.hpp) and holds its targets.
   Scalar max_stale_time = Scalar(0.05);
-  Scalar measurement_weight = Scalar(0.05);  ///< per cycle, measured CoM into the walker's pendulum
-  Scalar lookahead = Scalar(0.02);           ///< [s] the placed CoM leads the pendulum by this
+  /// per cycle, the measured CoM into the controller's pendulum (ControllerConfig::position_weight, the
+  /// walker sets blend_position), in [0, 1]
+  Scalar measurement_weight = Scalar(0.05);
+  Scalar lookahead = Scalar(0.02);  ///< [s] the placed CoM leads the pendulum by this
   /// Stride velocity feedback (stride_feedback.hpp): each stride of two steps, measured by FK,
   /// adds stride_feedback_gain times its velocity error (the command integrated over the stride
   /// minus the feet's progress, over its duration) to a scale of (V_x, V_y), |scale| <=

@@ -70,7 +70,10 @@ struct WalkConfig {
   Scalar recover_position_tol = Scalar(0.005);  ///< [m]
   Scalar recover_velocity_tol = Scalar(0.05);   ///< [m/s]
   bool measure_velocity = false;                ///< also hand the controller the true CoM velocity
-  bool fall_when_not_capturable = true;         ///< false: only the 0.5 m rule (for studying the rule)
+  /// measure relative to both feet of the last output's step (Measurement::has_swing_foot) instead
+  /// of relative to the foot the plant stands on after an exchange
+  bool measure_both_feet = false;
+  bool fall_when_not_capturable = true;  ///< false: only the 0.5 m rule (for studying the rule)
 
   bool add_push(Scalar time, Scalar dvx, Scalar dvy) noexcept {
     if (push_count >= max_pushes) return false;
@@ -206,6 +209,8 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
     // Plant over [0, dt] in local time, split at the exchange (T <= dt, the controller's own
     // test) and at pushes.
     const Scalar T = out.remaining_time;
+    const Vec2 support_foot = plant.foot;               // of the last output's step
+    const Vec2 swing_foot = plant.foot + out.footstep;  // where it lands (plant.exchange)
     bool exchange_pending = T <= dt;
     const Scalar t_exchange = T > Scalar(0) ? T : Scalar(0);
     Scalar s = Scalar(0);
@@ -237,11 +242,16 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
     if (res.fell) break;
     t_cmd += dt;
     capture_step::Measurement<Scalar> m;
-    m.com_position = plant.com_in_support().position;
+    m.com_position =
+        cfg.measure_both_feet ? Vec2(plant.com.position - support_foot) : plant.com_in_support().position;
+    m.com_in_swing_foot = plant.com.position - swing_foot;
+    m.has_swing_foot = cfg.measure_both_feet;
     m.has_velocity = cfg.measure_velocity;
     m.com_velocity = plant.com.velocity;
     if (cfg.noise > Scalar(0)) {
-      m.com_position += cfg.noise * Vec2(Scalar(gauss(rng)), Scalar(gauss(rng)));
+      const Vec2 noise = cfg.noise * Vec2(Scalar(gauss(rng)), Scalar(gauss(rng)));
+      m.com_position += noise;
+      m.com_in_swing_foot += noise;
     }
     out = ctl.update(dt, m, cfg.command);
     if (out.support_side != plant_side) ++res.side_mismatches;
