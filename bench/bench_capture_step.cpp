@@ -13,6 +13,8 @@
 namespace {
 
 namespace cs = capstep::capture_step;
+using capstep::Side;
+using capstep::support_from_swing_sign;
 
 template <typename Scalar>
 capstep_bench::InputRing<cs::Command<Scalar>> random_commands() {
@@ -30,7 +32,7 @@ void BM_capture_reference(benchmark::State& state) {
   Scalar side = Scalar(1);
   capstep_bench::AllocationMeter allocs;
   for (auto _ : state) {
-    auto r = cs::reference(p, commands(), side);
+    auto r = cs::reference(p, commands(), support_from_swing_sign(side));
     side = -side;
     benchmark::DoNotOptimize(r);
   }
@@ -54,7 +56,7 @@ capstep_bench::InputRing<BalanceInput<Scalar>> balance_inputs(const cs::Params<S
   auto commands = random_commands<Scalar>();
   for (std::size_t i = 0; i < 64; ++i) {
     const Scalar side = i % 2 ? Scalar(1) : Scalar(-1);
-    const cs::Reference<Scalar> ref = cs::reference(p, commands(), side);
+    const cs::Reference<Scalar> ref = cs::reference(p, commands(), support_from_swing_sign(side));
     const Scalar t = Scalar(phase(rng)) * ref.half_step_time;
     const capstep::lipm::PlanarState<Scalar> apex{
         Eigen::Matrix<Scalar, 2, 1>(Scalar(0), side * p.alpha),
@@ -75,8 +77,9 @@ void BM_capture_balance(benchmark::State& state) {
   capstep_bench::AllocationMeter allocs;
   for (auto _ : state) {
     const BalanceInput<Scalar>& in = inputs();
-    auto b = Jacobians ? cs::balance(p, in.ref, in.com, in.remaining, in.side, Scalar(0), &J, &JT)
-                       : cs::balance(p, in.ref, in.com, in.remaining, in.side);
+    auto b = Jacobians ? cs::balance(p, in.ref, in.com, in.remaining, support_from_swing_sign(in.side),
+                                     Scalar(0), &J, &JT)
+                       : cs::balance(p, in.ref, in.com, in.remaining, support_from_swing_sign(in.side));
     benchmark::DoNotOptimize(b);
     benchmark::DoNotOptimize(J);
   }
@@ -104,14 +107,14 @@ void BM_capture_controller_update(benchmark::State& state) {
   cs::Controller<Scalar> ctl(p);
   const capstep::lipm::PlanarState<Scalar> start{Eigen::Matrix<Scalar, 2, 1>(Scalar(0), p.alpha),
                                                  Eigen::Matrix<Scalar, 2, 1>::Zero()};
-  (void)ctl.reset(Scalar(1), start, cfg.command);
+  (void)ctl.reset(Side::right, start, cfg.command);
   const Scalar dt = Scalar(1) / cfg.rate;
   std::size_t k = 0;
   capstep_bench::AllocationMeter allocs;
   for (auto _ : state) {
     if (k == measurements.size()) {  // once per 2000 cycles
       k = 0;
-      (void)ctl.reset(Scalar(1), start, cfg.command);
+      (void)ctl.reset(Side::right, start, cfg.command);
     }
     auto out = ctl.update(dt, measurements[k++], cfg.command);
     benchmark::DoNotOptimize(out);

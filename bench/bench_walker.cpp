@@ -209,11 +209,11 @@ void BM_joint_speed_limit_update(benchmark::State& state) {
     targets.items[i] = gait::JointVector<S>::LinSpaced(-reach, reach) * std::cos(S(i));
   }
   gait::JointSpeedLimit<S> limit;
-  int swing = 0;
+  Side swing = Side::left;
   capstep_bench::AllocationMeter meter;
   for (auto _ : state) {
     benchmark::DoNotOptimize(limit.update(targets(), S(5.76), S(0.01), swing));
-    swing = 1 - swing;
+    swing = other(swing);
   }
   meter.report(state);
 }

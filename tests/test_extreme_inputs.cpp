@@ -147,7 +147,8 @@ template <typename S>
 bool finite(const ControllerOutput<S>& o) {
   return o.zmp.allFinite() && o.footstep.allFinite() && std::isfinite(o.remaining_time) &&
          finite(o.end_of_step) && finite(o.com_estimate) && o.phase >= S(0) && o.phase <= S(1) &&
-         std::fabs(o.support_side) == S(1) && o.last_step.allFinite() && finite(o.viability) &&
+         (o.support == Side::left || o.support == Side::right) && o.last_step.allFinite() &&
+         std::isfinite(o.last_step_yaw) && finite(o.viability) &&
          one_of(o.status, {Status::ok, Status::step_overdue, Status::never_reached, Status::not_capturable,
                            Status::overflow, Status::invalid_input});
 }
@@ -167,7 +168,7 @@ struct Gait {
 
 template <typename S>
 Gait<S> standing_gait(const Params<S>& p = make_params<S>(), S lambda = S(1)) {
-  return {p, reference(p, Command<S>{S(0), S(0)}, lambda)};
+  return {p, reference(p, Command<S>{S(0), S(0)}, support_from_swing_sign(lambda))};
 }
 
 }  // namespace
@@ -255,8 +256,9 @@ TEMPLATE_TEST_CASE(
     const Params<S> fast = make_params(L);
     REQUIRE(fast.status == Status::ok);
     for (S lambda : {S(1), S(-1)}) {
-      const Reference<S> a = reference(huge, Command<S>{huge.limits.max_velocity_x, S(0)}, lambda);
-      const Reference<S> b = reference(fast, Command<S>{S(10), S(0)}, lambda);
+      const Reference<S> a =
+          reference(huge, Command<S>{huge.limits.max_velocity_x, S(0)}, support_from_swing_sign(lambda));
+      const Reference<S> b = reference(fast, Command<S>{S(10), S(0)}, support_from_swing_sign(lambda));
       CAPTURE(lambda, a.apex_velocity_x, b.apex_velocity_x);
       REQUIRE(finite(a));
       CHECK(a.status == Status::ok);
@@ -280,10 +282,10 @@ TEMPLATE_TEST_CASE("balance: a nominal time of minutes gives the limit T^ -> inf
   // Falling toward the support side: under the inner ZMP limit it still never reaches s_y, so
   // the exchange is forced, for T^ = 100 s as for 120 s (the cosh(C T^) of the latter overflows).
   const lipm::PlanarState<S> falling{V(S(0), S(-0.01)), V(S(0), S(-0.1))};
-  const Balance<S> at100 = balance(p, ref, falling, S(100), S(1));
+  const Balance<S> at100 = balance(p, ref, falling, S(100), Side::right);
   for (S Th : {S(113), S(113.5), S(114), S(120), S(3600), S(1e30), std::numeric_limits<S>::max()}) {
     CAPTURE(Th);
-    const Balance<S> b = balance(p, ref, falling, Th, S(1));
+    const Balance<S> b = balance(p, ref, falling, Th, Side::right);
     CHECK(b.status == Status::never_reached);
     CHECK(b.zmp.allFinite());
     CHECK(b.zmp.y() == -p.limits.zmp_y_max);
@@ -307,7 +309,7 @@ TEMPLATE_TEST_CASE("balance: Z_y and T are continuous in T^ between 113 s and 11
                                          {V(S(0), S(0)), V(S(0), S(0.2))}};
   for (const auto& c : states) {
     CAPTURE(c.position.y(), c.velocity.y());
-    const Balance<S> first = balance(p, ref, c, S(113), S(1));
+    const Balance<S> first = balance(p, ref, c, S(113), Side::right);
     // T^ -> inf: Z_y tends to the lateral capture point, clamped to the foot.
     const S xi = lipm::capture_point(p.C, c).y();
     CHECK(Real(first.zmp.y()) ==
@@ -315,7 +317,7 @@ TEMPLATE_TEST_CASE("balance: Z_y and T are continuous in T^ between 113 s and 11
     for (int i = 0; i <= 100; ++i) {
       const S Th = S(113) + S(i) / S(100);
       CAPTURE(Th);
-      const Balance<S> b = balance(p, ref, c, Th, S(1));
+      const Balance<S> b = balance(p, ref, c, Th, Side::right);
       CHECK(b.status == first.status);
       CHECK(std::fabs(b.zmp.y() - first.zmp.y()) <= S(1e-6));
       CHECK(std::fabs(b.remaining_time - first.remaining_time) <= S(1e-4));
@@ -446,7 +448,8 @@ TEMPLATE_TEST_CASE(
     RC_ASSERT(p.C > S(0));
     const S side = *extreme<S>();
     const S lambda = capstep::detail::sign_nonzero(side);
-    const Reference<S> ref = reference(p, Command<S>{*extreme<S>(), *extreme<S>()}, side);
+    const Reference<S> ref =
+        reference(p, Command<S>{*extreme<S>(), *extreme<S>()}, support_from_swing_sign(side));
     RC_ASSERT(finite(ref));
     RC_ASSERT(one_of(ref.status, {Status::ok, Status::not_converged}));
 
@@ -454,18 +457,18 @@ TEMPLATE_TEST_CASE(
     const S T_nominal = *extreme<S>(), earliest = *extreme<S>();
     FootstepJacobian<S> J;
     TimeJacobian<S> JT;
-    const Balance<S> b = balance(p, ref, com, T_nominal, side, earliest, &J, &JT);
+    const Balance<S> b = balance(p, ref, com, T_nominal, support_from_swing_sign(side), earliest, &J, &JT);
     RC_ASSERT(balance_defect(p, lambda, b) == 0);
     RC_ASSERT(J.allFinite());
     RC_ASSERT(JT.allFinite());
-    RC_ASSERT(balance_defect(p, lambda, balance(p, ref, com, T_nominal, side)) == 0);
+    RC_ASSERT(balance_defect(p, lambda, balance(p, ref, com, T_nominal, support_from_swing_sign(side))) == 0);
 
-    RC_ASSERT(finite(viability(p, com, side)));
+    RC_ASSERT(finite(viability(p, com, support_from_swing_sign(side))));
     const CapturableBounds<S> cb = capturable_bounds(p, earliest);
     RC_ASSERT(capstep::detail::all_finite(cb.sagittal, cb.toward_swing, cb.toward_support));
     const CapturableBounds<S> cb0 = capturable_bounds(p);
     RC_ASSERT(capstep::detail::all_finite(cb0.sagittal, cb0.toward_swing, cb0.toward_support));
-    const Capturability<S> cap = capturability(p, com, side, earliest);
+    const Capturability<S> cap = capturability(p, com, support_from_swing_sign(side), earliest);
     RC_ASSERT(capstep::detail::all_finite(cap.margin_x, cap.margin_y));
   });
 }
@@ -493,21 +496,28 @@ TEMPLATE_TEST_CASE("extreme inputs: observer and controller stay finite over ran
     ControllerConfig<S> cfg;
     cfg.balance = *rc::gen::arbitrary<bool>();
     cfg.observer_bandwidth = *extreme<S>();
+    cfg.blend_position = *rc::gen::arbitrary<bool>();
+    cfg.position_weight = *extreme<S>();
     Controller<S> ctl(p, cfg);
-    RC_ASSERT(finite(ctl.reset(*extreme<S>(), extreme_state<S>(), Command<S>{*extreme<S>(), *extreme<S>()},
-                               *extreme<S>(), *extreme<S>())));
+    RC_ASSERT(finite(ctl.reset(support_from_swing_sign(*extreme<S>()), extreme_state<S>(),
+                               Command<S>{*extreme<S>(), *extreme<S>(), *extreme<S>()}, *extreme<S>(),
+                               *extreme<S>())));
     for (int i = 0; i < 6; ++i) {
       Measurement<S> m;
       m.com_position = extreme_vec<S>();
       m.com_velocity = extreme_vec<S>();
       m.com_acceleration = extreme_vec<S>();
+      m.com_in_swing_foot = extreme_vec<S>();
       m.has_velocity = *rc::gen::arbitrary<bool>();
       m.has_acceleration = *rc::gen::arbitrary<bool>();
-      const ControllerOutput<S> out = ctl.update(*extreme<S>(), m, Command<S>{*extreme<S>(), *extreme<S>()});
+      m.has_swing_foot = *rc::gen::arbitrary<bool>();
+      ctl.set_footstep_yaw(*extreme<S>());
+      const ControllerOutput<S> out =
+          ctl.update(*extreme<S>(), m, Command<S>{*extreme<S>(), *extreme<S>(), *extreme<S>()});
       RC_ASSERT(finite(out));
       RC_ASSERT(std::isfinite(ctl.remaining_nominal_time()));
       RC_ASSERT(finite(ctl.current_reference()));
-      RC_ASSERT(std::fabs(ctl.support_side()) == S(1));
+      RC_ASSERT(ctl.support() == Side::left || ctl.support() == Side::right);
       RC_ASSERT(finite(ctl.params()));
     }
   });
@@ -547,7 +557,7 @@ TEMPLATE_TEST_CASE(
     const lipm::PlanarState<S> c{V(S(0), y0), V(S(0), p.C * (xi - y0))};
     // C T^ up to 2000: cosh(C T^) fits in long double (not in double beyond 709.8).
     const S Th = std::pow(S(10), *capstep_test::gen_real<S>(0.5, std::log10(2000.0))) / p.C;
-    const Balance<S> b = balance(p, ref, c, Th, lambda);
+    const Balance<S> b = balance(p, ref, c, Th, support_from_swing_sign(lambda));
     RC_ASSERT(b.zmp.allFinite());
     const Real x = Real(p.C) * Real(Th), ch = std::cosh(x), sh = std::sinh(x);
     const Real cy = Real(c.position.y()), wy = Real(c.velocity.y()) / Real(p.C);

@@ -55,14 +55,14 @@ struct CsvLog {
     *out << l.time << ',' << l.com.position.x() << ',' << l.com.position.y() << ',' << l.com.velocity.x()
          << ',' << l.com.velocity.y() << ',' << l.foot.x() << ',' << l.foot.y() << ',' << l.zmp.x() << ','
          << l.zmp.y() << ',' << l.footstep.x() << ',' << l.footstep.y() << ',' << o.remaining_time << ','
-         << o.support_side << ',' << o.phase << ',' << (o.exchanged ? 1 : 0) << ',' << o.viability.margin
-         << ',' << capstep::to_string(o.status) << '\n';
+         << (o.support == capstep::Side::left ? "left" : "right") << ',' << o.phase << ','
+         << (o.exchanged ? 1 : 0) << ',' << o.viability.margin << ',' << capstep::to_string(o.status) << '\n';
   }
 };
 
 const char* kCsvHeader =
     "time,com_x,com_y,com_vx,com_vy,foot_x,foot_y,zmp_x,zmp_y,target_x,target_y,remaining_time,"
-    "support_side,phase,exchanged,viability_margin,status\n";
+    "support,phase,exchanged,viability_margin,status\n";
 
 // Three panels: the top view with equal axes over the last 2 m of CoM path, then x and y over time
 // each on its own axis; the support foot is drawn first so the ZMP shows on it.

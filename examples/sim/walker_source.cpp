@@ -96,7 +96,8 @@ std::vector<CommandClamp> WalkerSource::command_clamps(const Command& command) c
   // Stage 2, the capture-step reference of the filtered command (either support side: its limits
   // are symmetric); for V_theta the turn per nominal step.
   const capstep::capture_step::Paramsd& gait = walker_.gait_params();
-  const auto reference = capstep::capture_step::reference(gait, {filtered.vx, filtered.vy}, 1.0);
+  const auto reference =
+      capstep::capture_step::reference(gait, {filtered.vx, filtered.vy}, capstep::Side::right);
   const double turn_limit = max_turn_per_step_ / (2 * gait.tau);  // [rad/s] at the nominal step time
   const double turn = std::clamp(filtered.vyaw, -turn_limit, turn_limit);
 

@@ -8,7 +8,9 @@
 // bipedal walking", 2013.
 #pragma once
 
+#include "capstep/side.hpp"
 #include "capstep/status.hpp"
+#include "capstep/velocity_command.hpp"
 #include "capstep/scalar.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/cart_table.hpp"

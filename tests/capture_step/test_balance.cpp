@@ -53,7 +53,7 @@ rc::Gen<Case<S>> gait_case(const Params<S>& p) {
     c.command = {S(u(-300, 300, 1e-3)), S(u(-50, 50, 1e-3))};
     if (*rc::gen::arbitrary<bool>()) {
       // The reference step, t after its apex (negative: before), perturbed a little.
-      const Reference<S> ref = reference(p, c.command, lambda);
+      const Reference<S> ref = reference(p, c.command, support_from_swing_sign(lambda));
       const S t = S(u(-1000, 950, 1e-3)) * ref.half_step_time;
       const lipm::PlanarState<S> apex{Eigen::Matrix<S, 2, 1>(S(0), lambda * p.alpha),
                                       Eigen::Matrix<S, 2, 1>(ref.apex_velocity_x, S(0))};
@@ -123,8 +123,8 @@ TEST_CASE("balance: the thesis' printed 3.22 / 3.24 / 3.26/3.28 and 3.31 fail th
     const double lambda = i % 2 == 0 ? 1.0 : -1.0;
     const lipm::PlanarStated c{Vec2d(ux(rng), lambda * uy(rng)), Vec2d(vx(rng), vy(rng))};
     const double Th = rem(rng);
-    const Referenced ref = reference(p, Commandd{0.1, 0.0}, lambda);
-    const Balanced b = balance(p, ref, c, Th, lambda);
+    const Referenced ref = reference(p, Commandd{0.1, 0.0}, support_from_swing_sign(lambda));
+    const Balanced b = balance(p, ref, c, Th, support_from_swing_sign(lambda));
     const double s = ref.exchange.position.y();
     const double cy = c.position.y(), dcy = c.velocity.y();
     CAPTURE(i, cy, dcy, Th);
@@ -187,12 +187,12 @@ TEMPLATE_TEST_CASE("balance: overdue / vanishing and negative remaining time sta
   using S = TestType;
   const Params<S> p = make_params<S>();
   const S lambda = S(1);
-  const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, lambda);
+  const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, support_from_swing_sign(lambda));
   // Just after the apex, far from s_y: the ZMP must drive the CoM outward, saturated.
   const lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(S(0), S(0.021)), Eigen::Matrix<S, 2, 1>(S(0), S(0.02))};
   for (S Th : {S(1e-3), S(1e-5), S(1e-7), S(1e-12), S(0), -S(1e-6), S(-0.2), S(-5)}) {
     CAPTURE(Th);
-    const Balance<S> b = balance(p, ref, c, Th, lambda);
+    const Balance<S> b = balance(p, ref, c, Th, support_from_swing_sign(lambda));
     CHECK(b.zmp.allFinite());
     CHECK(std::isfinite(b.remaining_time));
     CHECK(b.footstep.allFinite());
@@ -210,7 +210,7 @@ TEMPLATE_TEST_CASE("balance: NaN or Inf input gives invalid_input and finite out
                    "[capture_step][balance]", float, double) {
   using S = TestType;
   const Params<S> p = make_params<S>();
-  const Reference<S> ref = reference(p, Command<S>{S(0.1), S(0)}, S(1));
+  const Reference<S> ref = reference(p, Command<S>{S(0.1), S(0)}, Side::right);
   const S bad[] = {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(),
                    -std::numeric_limits<S>::infinity()};
   for (int field = 0; field < 5; ++field) {
@@ -225,7 +225,7 @@ TEMPLATE_TEST_CASE("balance: NaN or Inf input gives invalid_input and finite out
         Th = v;
       FootstepJacobian<S> J;
       TimeJacobian<S> JT;
-      const Balance<S> b = balance(p, ref, c, Th, S(1), S(0), &J, &JT);
+      const Balance<S> b = balance(p, ref, c, Th, Side::right, S(0), &J, &JT);
       CAPTURE(field, v);
       CHECK(b.status == Status::invalid_input);
       CHECK(b.zmp.allFinite());
@@ -252,16 +252,16 @@ TEMPLATE_TEST_CASE(
   const double C = double(p.C);
   for (S lambda : {S(1), S(-1)}) {
     CAPTURE(lambda);
-    const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, lambda);
+    const Reference<S> ref = reference(p, Command<S>{S(0), S(0)}, support_from_swing_sign(lambda));
     // Entering the step (moving inward, outside s_y): the earliest root is the inward crossing;
     // the exchange is the later, outward one.
     const lipm::PlanarState<S> entering{V(S(0), lambda * S(0.037)), V(S(0), -lambda * S(0.195))};
-    const Balance<S> b = balance(p, ref, entering, S(2) * p.tau, lambda);
+    const Balance<S> b = balance(p, ref, entering, S(2) * p.tau, support_from_swing_sign(lambda));
     CHECK(b.status == Status::ok);
     CHECK(b.remaining_time == Approx(S(2) * p.tau).epsilon(1e-3));
     // Falling back over the foot: never reached, step at once to the inner limit.
     const lipm::PlanarState<S> falling{V(S(0), lambda * S(0.005)), V(S(0), -lambda * S(0.5))};
-    const Balance<S> f = balance(p, ref, falling, S(0.2), lambda);
+    const Balance<S> f = balance(p, ref, falling, S(0.2), support_from_swing_sign(lambda));
     CHECK((f.status == Status::never_reached || f.status == Status::not_capturable));
     CHECK(f.remaining_time == S(0));
     CHECK(f.exchange_now);
@@ -269,12 +269,12 @@ TEMPLATE_TEST_CASE(
     CHECK(f.footstep_clamped);
     // Beyond s_y, moving outward: due now, not an error.
     const lipm::PlanarState<S> beyond{V(S(0), lambda * S(0.047)), V(S(0), lambda * S(0.3))};
-    const Balance<S> o = balance(p, ref, beyond, S(0.1), lambda);
+    const Balance<S> o = balance(p, ref, beyond, S(0.1), support_from_swing_sign(lambda));
     CHECK(o.status == Status::ok);
     CHECK(o.remaining_time == S(0));
     // Beyond s_y moving inward but turning before it: the exchange is at that apex (y' = 0).
     const lipm::PlanarState<S> turning{V(S(0), lambda * S(0.06)), V(S(0), -lambda * S(0.05))};
-    const Balance<S> t = balance(p, ref, turning, S(0.1), lambda);
+    const Balance<S> t = balance(p, ref, turning, S(0.1), support_from_swing_sign(lambda));
     CHECK(t.remaining_time > S(0));
     const lipm::PlanarStated end =
         rk4(C, to_double(turning), t.zmp.template cast<double>(), double(t.remaining_time));
@@ -295,13 +295,13 @@ TEMPLATE_TEST_CASE("balance: footstep clamp is flagged and stepping earlier keep
   const Params<S> timed = make_params(timed_limits);
   const double C = double(timed.C);
   const S lambda = S(1);
-  const Reference<S> ref = reference(timed, Command<S>{S(0), S(0)}, lambda);
+  const Reference<S> ref = reference(timed, Command<S>{S(0), S(0)}, support_from_swing_sign(lambda));
   // Pushed forward at the start of a step (0.6 m/s).
   const lipm::PlanarState<S> pushed{V(S(0), lambda * S(0.037)), V(S(0.6), -lambda * S(0.195))};
-  const Balance<S> a = balance(plain, ref, pushed, S(2) * timed.tau, lambda);
+  const Balance<S> a = balance(plain, ref, pushed, S(2) * timed.tau, support_from_swing_sign(lambda));
   CHECK(a.footstep_clamped);
   CHECK(a.footstep.x() == plain.limits.step_x_max);
-  const Balance<S> b = balance(timed, ref, pushed, S(2) * timed.tau, lambda);
+  const Balance<S> b = balance(timed, ref, pushed, S(2) * timed.tau, support_from_swing_sign(lambda));
   CHECK(b.remaining_time < a.remaining_time);
   CHECK(b.remaining_time > S(0));
   CHECK(b.footstep.x() <= timed.limits.step_x_max);
@@ -330,7 +330,7 @@ TEST_CASE("viability: agrees with a brute-force search over step time and ZMP",
     for (int i = 0; i < 1500; ++i) {
       const double lambda = i % 2 == 0 ? 1.0 : -1.0;
       const lipm::PlanarStated s{Vec2d(pos(rng), pos(rng)), Vec2d(vel(rng), vel(rng))};
-      const Viability<double> v = viability(p, s, lambda);
+      const Viability<double> v = viability(p, s, support_from_swing_sign(lambda));
       if (std::fabs(v.time_window) < 5e-3 || std::fabs(v.margin) < 1e-4) continue;  // near the edge
       const Vec2d d = s.position + s.velocity / C;
       bool found = false;
@@ -368,10 +368,10 @@ TEST_CASE("balance: Jacobians of the footstep and of the remaining time match fi
       const double lambda = i % 2 == 0 ? 1.0 : -1.0;
       const lipm::PlanarStated c{Vec2d(ux(rng), lambda * uy(rng)), Vec2d(vx(rng), vy(rng))};
       const double Th = rem(rng);
-      const Referenced ref = reference(p, Commandd{0.1, 0.02}, lambda);
+      const Referenced ref = reference(p, Commandd{0.1, 0.02}, support_from_swing_sign(lambda));
       FootstepJacobian<double> J;
       TimeJacobian<double> JT;
-      const Balanced b = balance(p, ref, c, Th, lambda, 0.0, &J, &JT);
+      const Balanced b = balance(p, ref, c, Th, support_from_swing_sign(lambda), 0.0, &J, &JT);
       ++total;
       // The mode (clamps, branch) must not change within the stencil, or FD is meaningless.
       auto mode = [&](const Balanced& x) {
@@ -396,8 +396,8 @@ TEST_CASE("balance: Jacobians of the footstep and of the remaining time match fi
           dx(k) = hr;
           const lipm::PlanarStated cp{c.position + dx.head<2>(), c.velocity + dx.tail<2>()};
           const lipm::PlanarStated cm{c.position - dx.head<2>(), c.velocity - dx.tail<2>()};
-          const Balanced bp = balance(p, ref, cp, Th, lambda);
-          const Balanced bm = balance(p, ref, cm, Th, lambda);
+          const Balanced bp = balance(p, ref, cp, Th, support_from_swing_sign(lambda));
+          const Balanced bm = balance(p, ref, cm, Th, support_from_swing_sign(lambda));
           same = mode(bp) == mode(b) && mode(bm) == mode(b);
           step_fd[r] = (bp.footstep - bm.footstep) / (2 * hr);
           time_fd[r] = (bp.remaining_time - bm.remaining_time) / (2 * hr);
@@ -421,15 +421,15 @@ TEMPLATE_TEST_CASE("balance: allocation-free / with and without Jacobians", "[ca
                    float, double) {
   using S = TestType;
   const Params<S> p = make_params<S>();
-  const Reference<S> ref = reference(p, Command<S>{S(0.1), S(0.02)}, S(1));
+  const Reference<S> ref = reference(p, Command<S>{S(0.1), S(0.02)}, Side::right);
   const lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(S(0.01), S(0.03)),
                                Eigen::Matrix<S, 2, 1>(S(0.2), S(0.1))};
   FootstepJacobian<S> J;
   TimeJacobian<S> JT;
   Balance<S> a{}, b{};
   const auto n = capstep_test::count_allocations([&] {
-    a = balance(p, ref, c, S(0.2), S(1));
-    b = balance(p, ref, c, S(0.2), S(1), S(0), &J, &JT);
+    a = balance(p, ref, c, S(0.2), Side::right);
+    b = balance(p, ref, c, S(0.2), Side::right, S(0), &J, &JT);
   });
   CHECK(n == 0);
   CHECK(a.status == Status::ok);
@@ -448,8 +448,8 @@ TEMPLATE_TEST_CASE("balance: every closed form agrees with RK4 of the ODE", "[ca
   int checked_zy = 0, checked_T = 0, checked_zx = 0, checked_F = 0;
   rc::prop("Z_y, T, Z_x, c', F against RK4", [&] {
     const Case<S> k = *gait_case<S>(p);
-    const Reference<S> ref = reference(p, k.command, k.lambda);
-    const Balance<S> b = balance(p, ref, k.com, k.remaining, k.lambda);
+    const Reference<S> ref = reference(p, k.command, support_from_swing_sign(k.lambda));
+    const Balance<S> b = balance(p, ref, k.com, k.remaining, support_from_swing_sign(k.lambda));
     const double C = double(p.C);
     const lipm::PlanarStated c = to_double(k.com);
     const Vec2d Z = b.zmp.template cast<double>();
@@ -522,10 +522,11 @@ TEMPLATE_TEST_CASE("balance: outputs stay finite and inside the ZMP and step lim
     const lipm::PlanarState<S> c{Eigen::Matrix<S, 2, 1>(wide(300, 1e-3), wide(300, 1e-3)),
                                  Eigen::Matrix<S, 2, 1>(wide(3000, 1e-3), wide(3000, 1e-3))};
     const S remaining = wide(1000, 1e-3);
-    const Reference<S> ref = reference(p, Command<S>{wide(300, 1e-3), wide(50, 1e-3)}, lambda);
+    const Reference<S> ref =
+        reference(p, Command<S>{wide(300, 1e-3), wide(50, 1e-3)}, support_from_swing_sign(lambda));
     FootstepJacobian<S> J;
     TimeJacobian<S> JT;
-    const Balance<S> b = balance(p, ref, c, remaining, lambda, S(0), &J, &JT);
+    const Balance<S> b = balance(p, ref, c, remaining, support_from_swing_sign(lambda), S(0), &J, &JT);
     RC_ASSERT(b.zmp.allFinite());
     RC_ASSERT(b.footstep.allFinite());
     RC_ASSERT(b.footstep_from_com.allFinite());
@@ -550,13 +551,14 @@ TEMPLATE_TEST_CASE("balance: left/right mirror symmetry", "[capture_step][balanc
   const Params<S> p = make_params<S>();
   rc::prop("mirrored state and command give mirrored outputs", [&] {
     const Case<S> k = *gait_case<S>(p);
-    const Reference<S> ra = reference(p, k.command, k.lambda);
-    const Reference<S> rb = reference(p, Command<S>{k.command.vx, -k.command.vy}, -k.lambda);
+    const Reference<S> ra = reference(p, k.command, support_from_swing_sign(k.lambda));
+    const Reference<S> rb =
+        reference(p, Command<S>{k.command.vx, -k.command.vy}, support_from_swing_sign(-k.lambda));
     lipm::PlanarState<S> m = k.com;
     m.position.y() = -m.position.y();
     m.velocity.y() = -m.velocity.y();
-    const Balance<S> a = balance(p, ra, k.com, k.remaining, k.lambda);
-    const Balance<S> b = balance(p, rb, m, k.remaining, -k.lambda);
+    const Balance<S> a = balance(p, ra, k.com, k.remaining, support_from_swing_sign(k.lambda));
+    const Balance<S> b = balance(p, rb, m, k.remaining, support_from_swing_sign(-k.lambda));
     // Equal up to rounding: the root formulas take mirrored branches.
     const S e = std::is_same<S, float>::value ? S(2e-5) : S(1e-11);
     RC_ASSERT(a.status == b.status);

@@ -99,11 +99,11 @@ TEST_CASE("capturability: mid-step bounds reduce to the exchange bounds and matc
         lipm::PlanarStated s = with_capture_point(p.C, lambda, -(b.toward_support + offset));
         s = integrate(p.C, s, Vec2d(0, -lambda * L.zmp_y_max), t1);
         s.position.y() -= lambda * L.step_y_min;
-        CHECK(capturability(p, s, -lambda).capturable == (offset < 0));
+        CHECK(capturability(p, s, support_from_swing_sign(-lambda)).capturable == (offset < 0));
         lipm::PlanarStated w = with_capture_point(p.C, lambda, b.toward_swing + offset);
         w = integrate(p.C, w, Vec2d(0, lambda * L.zmp_y_max), t1);
         w.position.y() -= lambda * L.step_y_max;
-        CHECK(capturability(p, w, -lambda).capturable == (offset < 0));
+        CHECK(capturability(p, w, support_from_swing_sign(-lambda)).capturable == (offset < 0));
       }
     }
   }
@@ -115,17 +115,18 @@ TEMPLATE_TEST_CASE("capturability: bad input and no shortest step give finite ma
   using V = Eigen::Matrix<S, 2, 1>;
   const Params<S> p = make_params(sim::walk_limits<S>());
   const S nan = std::numeric_limits<S>::quiet_NaN();
-  const Capturability<S> bad = capturability(p, lipm::PlanarState<S>{V(nan, S(0)), V::Zero()}, S(1));
+  const Capturability<S> bad = capturability(p, lipm::PlanarState<S>{V(nan, S(0)), V::Zero()}, Side::right);
   CHECK_FALSE(bad.capturable);
   CHECK(std::isfinite(bad.margin_x));
   CHECK(std::isfinite(bad.margin_y));
-  const Capturability<S> rest = capturability(p, lipm::PlanarState<S>{V(S(0), p.alpha), V::Zero()}, S(1));
+  const Capturability<S> rest =
+      capturability(p, lipm::PlanarState<S>{V(S(0), p.alpha), V::Zero()}, Side::right);
   CHECK(rest.capturable);
   CHECK(rest.margin_y > S(0));
   const Limits<S> L;  // min_step_time 0 by default
   const Params<S> instant = make_params(L);
   const Capturability<S> any =
-      capturability(instant, lipm::PlanarState<S>{V(S(0), S(0)), V(S(3), S(-3))}, S(1));
+      capturability(instant, lipm::PlanarState<S>{V(S(0), S(0)), V(S(3), S(-3))}, Side::right);
   CHECK(any.capturable);
   CHECK(std::isfinite(any.margin_x));
   CHECK(std::isfinite(any.margin_y));

@@ -39,7 +39,7 @@ bool tracks(double mean, double command) {
 /// The last exchange states equal the reference limit cycle.
 bool on_limit_cycle(const sim::WalkResult<double>& r, const Paramsd& p, const Commandd& cmd, double tol) {
   for (int i = 0; i < 2; ++i) {
-    const Referenced ref = reference(p, cmd, i == 1 ? 1.0 : -1.0);
+    const Referenced ref = reference(p, cmd, support_from_swing_sign(i == 1 ? 1.0 : -1.0));
     if ((r.last_exchange[i].position - ref.exchange.position).cwiseAbs().maxCoeff() > tol) return false;
     if ((r.last_exchange[i].velocity - ref.exchange.velocity).cwiseAbs().maxCoeff() > 10 * tol) return false;
   }
@@ -73,7 +73,7 @@ TEST_CASE("controller: random commands inside the limits converge to a limit cyc
   for (int i = 0; i < 15; ++i) {
     const double vy = unit(rng) * p.limits.max_velocity_y;
     // The largest V_x the step limits allow at this V_y (the reference clamps beyond it).
-    const double vx_max = reference(p, Commandd{p.limits.max_velocity_x, vy}, 1.0).command.vx;
+    const double vx_max = reference(p, Commandd{p.limits.max_velocity_x, vy}, Side::right).command.vx;
     const double vx = unit(rng) * vx_max;
     CAPTURE(i, vx, vy);
     const sim::WalkResult<double> r = sim::run_walk(walk(vx, vy));
@@ -153,7 +153,7 @@ TEST_CASE("controller: left/right mirror symmetry of the closed loop",
     a.add_push(2.3, c[2], c[3]);
     sim::WalkConfig<double> b = walk(c[0], -c[1], 6.0);
     b.add_push(2.3, c[2], -c[3]);
-    b.start_side = -1;
+    b.start_support = Side::left;
     const sim::WalkResult<double> ra = sim::run_walk(a), rb = sim::run_walk(b);
     CHECK(ra.fell == rb.fell);
     CHECK(ra.steps == rb.steps);
@@ -292,7 +292,7 @@ TEMPLATE_TEST_CASE("controller: the per-cycle update allocates nothing / exchang
     sim::PendulumPlant<S> plant;
     plant.C = p.C;
     plant.com = {V(S(0), p.alpha), V::Zero()};
-    ControllerOutput<S> out = ctl.reset(S(1), plant.com_in_support(), Command<S>{S(0.1), S(0.02)});
+    ControllerOutput<S> out = ctl.reset(Side::right, plant.com_in_support(), Command<S>{S(0.1), S(0.02)});
     int exchanges = 0;
     Measurement<S> m;
     const auto n = capstep_test::count_allocations([&] {
@@ -432,8 +432,8 @@ TEST_CASE("controller: a turned footstep turns the support frame at the exchange
   R << std::cos(yaw), std::sin(yaw), -std::sin(yaw), std::cos(yaw);
   Controllerd plain(P), turned(P);
   const lipm::PlanarStated apex{Vec2d(0, P.alpha), Vec2d(0.1, 0)};
-  ControllerOutput<double> a = plain.reset(1, apex, Commandd{0.1, 0});
-  ControllerOutput<double> b = turned.reset(1, apex, Commandd{0.1, 0});
+  ControllerOutput<double> a = plain.reset(Side::right, apex, Commandd{0.1, 0});
+  ControllerOutput<double> b = turned.reset(Side::right, apex, Commandd{0.1, 0});
   turned.set_footstep_yaw(yaw);
   int cycles = 0;
   while (!a.exchanged && cycles++ < 200) {

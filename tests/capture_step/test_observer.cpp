@@ -209,6 +209,14 @@ TEMPLATE_TEST_CASE("observer: a turned frame, the complementary correction and a
   }
   CHECK(o.blend_position(V(std::numeric_limits<S>::quiet_NaN(), S(0)), S(0.5)) == Status::invalid_input);
   CHECK(o.state().position == y);
+  // Beyond the Scalar's range: overflow, the estimate kept; a turn saturates instead.
+  const S big = std::numeric_limits<S>::max();
+  o.reset(lipm::PlanarState<S>{V(-big, big), V(big, big)});
+  CHECK(o.blend_position(V(big, -big), S(0.5)) == Status::overflow);
+  CHECK(o.state().position == V(-big, big));
+  o.turn_frame(S(0.7));
+  CHECK(o.state().position.allFinite());
+  CHECK(o.state().velocity.allFinite());
   // A zero-time prediction keeps the state exactly (zmp + (x - zmp) may round).
   o.reset(x);
   o.predict(S(kC), V(S(0.013), S(0.007)), S(0));

@@ -122,26 +122,36 @@ TEMPLATE_TEST_CASE("reference: commands beyond the limits are clamped and flagge
                    "[capture_step][reference]", float, double) {
   using S = TestType;
   const Params<S> p = make_params<S>();
-  const Reference<S> in = reference(p, Command<S>{S(0.1), S(0.02)}, S(1));
+  const Reference<S> in = reference(p, Command<S>{S(0.1), S(0.02)}, Side::right);
   CHECK_FALSE(in.command_clamped);
-  const Reference<S> fast = reference(p, Command<S>{S(1.0), S(0)}, S(1));
+  const Reference<S> fast = reference(p, Command<S>{S(1.0), S(0)}, Side::right);
   CHECK(fast.command_clamped);
   CHECK(fast.command.vx <= p.limits.max_velocity_x);
   CHECK(std::fabs(fast.footstep.x()) <= p.limits.step_x_max * S(1.0001));
-  const Reference<S> side = reference(p, Command<S>{S(0), S(-0.2)}, S(-1));
+  const Reference<S> side = reference(p, Command<S>{S(0), S(-0.2)}, Side::left);
   CHECK(side.command_clamped);
   CHECK(side.command.vy == -p.limits.max_velocity_y);
   CHECK(std::fabs(side.exchange.position.y()) == Approx(p.omega).epsilon(1e-5));
   // Full diagonal: the longer step would exceed step_x_max at V_x^max, so V_x is reduced.
-  const Reference<S> diag = reference(p, Command<S>{S(0.3), S(0.05)}, S(1));
+  const Reference<S> diag = reference(p, Command<S>{S(0.3), S(0.05)}, Side::right);
   CHECK(diag.command_clamped);
   CHECK(diag.command.vx < S(0.3));
   CHECK(std::fabs(diag.footstep.x()) <= p.limits.step_x_max * S(1.0001));
-  const Reference<S> nan = reference(p, Command<S>{std::numeric_limits<S>::quiet_NaN(), S(0)}, S(1));
+  const Reference<S> nan = reference(p, Command<S>{std::numeric_limits<S>::quiet_NaN(), S(0)}, Side::right);
   CHECK(nan.status == Status::invalid_input);
   CHECK(nan.exchange.position.allFinite());
   CHECK(nan.exchange.velocity.allFinite());
   CHECK(nan.command.vx == S(0));
+  // One command type with the walker (velocity_command.hpp): the turn rate passes on, and a
+  // non-finite one is bad input too.
+  const Reference<S> turning = reference(p, Command<S>{S(0.1), S(0), S(0.4)}, Side::right);
+  CHECK(turning.status == Status::ok);
+  CHECK(turning.command.vyaw == S(0.4));
+  const Reference<S> bad_turn =
+      reference(p, Command<S>{S(0.1), S(0), std::numeric_limits<S>::infinity()}, Side::right);
+  CHECK(bad_turn.status == Status::invalid_input);
+  CHECK(bad_turn.command.vx == S(0));
+  CHECK(bad_turn.command.vyaw == S(0));
 }
 
 TEMPLATE_TEST_CASE("reference: allocation-free", "[capture_step][reference][alloc]", float, double) {
@@ -149,7 +159,7 @@ TEMPLATE_TEST_CASE("reference: allocation-free", "[capture_step][reference][allo
   const Params<S> p = make_params<S>();
   Reference<S> r{};
   const auto n = capstep_test::count_allocations([&] {
-    r = reference(p, Command<S>{S(0.1), S(0.03)}, S(1));
+    r = reference(p, Command<S>{S(0.1), S(0.03)}, Side::right);
   });
   CHECK(n == 0);
   CHECK(r.status == Status::ok);
@@ -166,7 +176,7 @@ TEMPLATE_TEST_CASE("reference: s / s' are the ODE state tau_out after the apex (
     const double vx = *rc::gen::inRange(-1000, 1001) / 1000.0 * double(p.limits.max_velocity_x);
     const double vy = *rc::gen::inRange(-1000, 1001) / 1000.0 * double(p.limits.max_velocity_y);
     const S lambda = *rc::gen::element(S(-1), S(1));
-    const Reference<S> r = reference(p, Command<S>{S(vx), S(vy)}, lambda);
+    const Reference<S> r = reference(p, Command<S>{S(vx), S(vy)}, support_from_swing_sign(lambda));
     RC_ASSERT(r.status == Status::ok);
     const double C = double(p.C);
     const auto s =
@@ -196,8 +206,8 @@ TEMPLATE_TEST_CASE("reference: the two-step limit cycle moves at the commanded v
   rc::prop("cycle displacement / cycle time == command", [&] {
     const double vx = *rc::gen::inRange(-1000, 1001) / 1000.0 * double(p.limits.max_velocity_x);
     const double vy = *rc::gen::inRange(-1000, 1001) / 1000.0 * double(p.limits.max_velocity_y);
-    const Reference<S> a = reference(p, Command<S>{S(vx), S(vy)}, S(1));
-    const Reference<S> b = reference(p, Command<S>{S(vx), S(vy)}, S(-1));
+    const Reference<S> a = reference(p, Command<S>{S(vx), S(vy)}, Side::right);
+    const Reference<S> b = reference(p, Command<S>{S(vx), S(vy)}, Side::left);
     // Each step lasts tau_in + tau_out, tau_in being the other step's tau_out; steps are S = 2 s.
     const double cycle = 2.0 * (double(a.half_step_time) + double(b.half_step_time));
     const Vec2<double> moved = (a.footstep + b.footstep).template cast<double>();
@@ -214,12 +224,12 @@ TEMPLATE_TEST_CASE("reference: the two-step limit cycle moves at the commanded v
 TEMPLATE_TEST_CASE("reference: left/right mirror symmetry", "[capture_step][reference]", float, double) {
   using S = TestType;
   const Params<S> p = make_params<S>();
-  rc::prop("reference(vx, -vy, -lambda) mirrors reference(vx, vy, lambda)", [&] {
+  rc::prop("reference(vx, -vy, other side) mirrors reference(vx, vy, side)", [&] {
     const S vx = S(*rc::gen::inRange(-300, 301) / 1000.0);
     const S vy = S(*rc::gen::inRange(-50, 51) / 1000.0);
     const S lambda = *rc::gen::element(S(-1), S(1));
-    const Reference<S> a = reference(p, Command<S>{vx, vy}, lambda);
-    const Reference<S> b = reference(p, Command<S>{vx, -vy}, -lambda);
+    const Reference<S> a = reference(p, Command<S>{vx, vy}, support_from_swing_sign(lambda));
+    const Reference<S> b = reference(p, Command<S>{vx, -vy}, support_from_swing_sign(-lambda));
     RC_ASSERT(a.exchange.position.x() == b.exchange.position.x());
     RC_ASSERT(a.exchange.position.y() == -b.exchange.position.y());
     RC_ASSERT(a.exchange.velocity.x() == b.exchange.velocity.x());

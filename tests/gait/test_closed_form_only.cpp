@@ -30,7 +30,7 @@ TEST_CASE("closed-form-only walker: no numeric IK workspace, closed-form legs wa
     REQUIRE(out.joint_target.allFinite());
     in.joint_position = out.joint_target;
     exchanges += out.exchanged ? 1 : 0;
-    ++supports[out.support];
+    ++supports[index(out.support)];
   }
   CHECK(walker.state() == WalkerState::walking);
   CHECK(exchanges >= 10);  // steps of about 0.2 s after the 0.8 s shift

@@ -80,9 +80,9 @@ TEST_CASE("estimate_com: the CoM over the support sole in its level frame, for a
                      V3(uniform(rng, -0.04, 0.04), uniform(rng, -0.02, 0.01), -uniform(rng, 0.15, 0.18));
     const double roll = uniform(rng, -0.5, 0.5), pitch = uniform(rng, -0.5, 0.5),
                  yaw = uniform(rng, -3.1, 3.1);
-    const int support = n % 2;
+    const Side support = side_from_index(n % 2);
     INFO("case " << n << ": left sole " << left.transpose() << ", right sole " << right.transpose()
-                 << ", rpy " << roll << " " << pitch << " " << yaw << ", support " << support);
+                 << ", rpy " << roll << " " << pitch << " " << yaw << ", support " << index(support));
     const JointVector<double> q = soles_at(body, left, right);
     const M3 world_from_torso = kinematics::rotation_rpy(roll, pitch, yaw);
     ComEstimate<double> e;
@@ -94,17 +94,20 @@ TEST_CASE("estimate_com: the CoM over the support sole in its level frame, for a
     for (const double heading : e.sole_heading) CHECK(std::abs(heading - yaw) < 1e-9);
     CHECK(std::abs(e.torso_tilt.x() - roll) < 1e-9);
     CHECK(std::abs(e.torso_tilt.y() - pitch) < 1e-9);
-    // The CoM: the world offset from the support sole with the yaw taken out.
-    const V3 sole = support == 0 ? left : right, other = support == 0 ? right : left;
+    // The CoM: the world offset from each sole with the yaw taken out.
+    const V3 sole = support == Side::left ? left : right, other = support == Side::left ? right : left;
     const V3 expected = kinematics::rotation_z(-yaw) * (world_from_torso * (com_by_links(body, q) - sole));
     CHECK((e.com_in_support - expected.head<2>()).norm() < 1e-9);
-    // The support sole from the other, both parallel to the torso.
+    const V3 expected_other =
+        kinematics::rotation_z(-yaw) * (world_from_torso * (com_by_links(body, q) - other));
+    CHECK((e.com_in_other - expected_other.head<2>()).norm() < 1e-9);
+    // Each sole from the other, both parallel to the torso.
     CHECK((e.support_sole_in_other - (sole - other).head<2>()).norm() < 1e-9);
+    CHECK((e.other_sole_in_support - (other - sole).head<2>()).norm() < 1e-9);
   }
 }
 
-TEST_CASE("estimate_com: invalid joints, IMU or support side give invalid_input and NaN, no crash",
-          "[gait][stages]") {
+TEST_CASE("estimate_com: invalid joints or IMU give invalid_input and NaN, no crash", "[gait][stages]") {
   const BodyModel<double> body = darwin_op_body<double>();
   const JointVector<double> q = JointVector<double>::Zero();
   const M3 upright = M3::Identity();
@@ -113,15 +116,15 @@ TEST_CASE("estimate_com: invalid joints, IMU or support side give invalid_input 
   bad_q[3] = nan;
   M3 bad_imu = M3::Identity();
   bad_imu(1, 2) = std::numeric_limits<double>::infinity();
-  const ComEstimate<double> cases[] = {estimate_com(body, bad_q, upright, 0),
-                                       estimate_com(body, q, bad_imu, 1), estimate_com(body, q, upright, 2),
-                                       estimate_com(body, q, upright, -1)};
+  const ComEstimate<double> cases[] = {estimate_com(body, bad_q, upright, Side::left),
+                                       estimate_com(body, q, bad_imu, Side::right)};
   for (const ComEstimate<double>& e : cases) {
     CHECK(e.status == Status::invalid_input);
     CHECK(std::isnan(e.com_in_support.x()));
+    CHECK(std::isnan(e.com_in_other.x()));
     CHECK(e.torso_tilt.allFinite());
   }
-  CHECK(estimate_com(body, q, upright, 1).status == Status::ok);
+  CHECK(estimate_com(body, q, upright, Side::right).status == Status::ok);
 }
 
 TEMPLATE_TEST_CASE(
@@ -431,17 +434,18 @@ TEST_CASE("JointSpeedLimit: the swing leg moves at most at max_speed, along its 
     }
     const double max_speed = uniform(rng, 0.5, 20);
     const double dt = uniform(rng, 0.001, 0.02);
-    const int swing = n % 3 == 2 ? -1 : n % 2;
-    CAPTURE(n, start.transpose(), target.transpose(), max_speed, dt, swing);
+    const bool unlimited = n % 3 == 2;  // max_speed 0: no leg limited
+    const Side swing = side_from_index(n % 2);
+    CAPTURE(n, start.transpose(), target.transpose(), max_speed, dt, index(swing), unlimited);
     JointSpeedLimit<double> limit(start);
     JointVector<double> before = start;
     bool reached = false;
     for (int k = 0; k < 2000 && !reached; ++k) {
-      const JointVector<double> sent = limit.update(target, max_speed, dt, swing);
+      const JointVector<double> sent = limit.update(target, unlimited ? 0.0 : max_speed, dt, swing);
       for (int leg = 0; leg < 2; ++leg) {
         const Eigen::Matrix<double, 6, 1> moved = (sent - before).segment<6>(6 * leg);
         const Eigen::Matrix<double, 6, 1> wanted = (target - before).segment<6>(6 * leg);
-        if (leg != swing) {
+        if (unlimited || leg != index(swing)) {
           CHECK(sent.segment<6>(6 * leg) == target.segment<6>(6 * leg));  // the support leg: as given
           continue;
         }
@@ -468,12 +472,12 @@ TEST_CASE("JointSpeedLimit: no limit passes the targets exactly, bad input moves
   for (const double off : {0.0, -3.0, nan, std::numeric_limits<double>::infinity()}) {
     JointSpeedLimit<double> limit(start);
     CAPTURE(off);
-    CHECK(limit.update(target, off, 0.01, 0) == target);
+    CHECK(limit.update(target, off, 0.01, Side::left) == target);
   }
   // dt 0 or NaN: the swing leg stays, the support leg takes its targets.
   for (const double dt : {0.0, nan}) {
     JointSpeedLimit<double> limit(start);
-    const JointVector<double> sent = limit.update(target, 5.0, dt, 1);
+    const JointVector<double> sent = limit.update(target, 5.0, dt, Side::right);
     CHECK(sent.head<6>() == target.head<6>());
     CHECK(sent.tail<6>() == start.tail<6>());
   }
@@ -482,7 +486,7 @@ TEST_CASE("JointSpeedLimit: no limit passes the targets exactly, bad input moves
   JointVector<double> garbled = start;
   garbled[2] = nan;
   garbled[3] = start[3] + 0.01;
-  const JointVector<double> sent = limit.update(garbled, 5.0, 0.01, 0);
+  const JointVector<double> sent = limit.update(garbled, 5.0, 0.01, Side::left);
   CHECK(sent[2] == start[2]);
   CHECK(sent[3] == Approx(start[3] + 0.01));
   CHECK(sent.allFinite());
@@ -491,7 +495,7 @@ TEST_CASE("JointSpeedLimit: no limit passes the targets exactly, bad input moves
   unknown[4] = nan;
   JointSpeedLimit<double> from_unknown(unknown);
   CHECK(from_unknown.targets()[4] == 0.0);
-  const JointVector<double> next = from_unknown.update(start, 5.0, 0.01, 0);
+  const JointVector<double> next = from_unknown.update(start, 5.0, 0.01, Side::left);
   CHECK(next.allFinite());
   CHECK(next[4] == Approx(0.05).epsilon(1e-12));  // 5 rad/s over 0.01 s toward 0.2
 }
@@ -502,7 +506,8 @@ TEMPLATE_TEST_CASE("JointSpeedLimit: update allocates nothing", "[gait][stages][
   const JointVector<S> far = JointVector<S>::Constant(S(2));
   S sum = S(0);
   const std::size_t allocations = capstep_test::count_allocations([&] {
-    for (int k = 0; k < 50; ++k) sum += limit.update(k % 10 < 5 ? far : -far, S(5), S(0.01), k % 2).sum();
+    for (int k = 0; k < 50; ++k)
+      sum += limit.update(k % 10 < 5 ? far : -far, S(5), S(0.01), side_from_index(k % 2)).sum();
   });
   CHECK(allocations == 0);
   CHECK(std::isfinite(sum));

@@ -49,7 +49,7 @@ KinematicRun run_kinematic(Walkerd& walker, const BodyModel<double>& body, int c
     r.finite = r.finite && out.joint_target.allFinite();
     if (out.status != Status::ok) r.worst = out.status;
     if (out.exchanged) ++r.exchanges;
-    ++r.supports_seen[out.support];
+    ++r.supports_seen[index(out.support)];
     kinematics::FramePoses<double, walker_frames> poses;
     REQUIRE(kinematics::forward_kinematics(body.tree, out.joint_target, poses) == Status::ok);
     const double z_left = poses.root_from_frame[body.frames[0].sole].translation.z();
@@ -343,7 +343,7 @@ S heading_after_slip(bool feedback, S slip) {
   WalkerInput<S> in;
   in.walk_in_place = true;
   S support_yaw = S(0);  // world heading of the support sole
-  int support = 1;
+  Side support = Side::right;
   S heading_sum = S(0);
   int heading_samples = 0;
   for (int k = 0; k < 800; ++k) {
@@ -351,7 +351,7 @@ S heading_after_slip(bool feedback, S slip) {
     REQUIRE(kinematics::forward_kinematics(body.tree, in.joint_position, poses) == Status::ok);
     const Eigen::Matrix<S, 3, 3> world_from_torso =
         kinematics::rotation_z(support_yaw) *
-        poses.root_from_frame[body.frames[support].sole].rotation.transpose();
+        poses.root_from_frame[body.frames[index(support)].sole].rotation.transpose();
     in.world_from_torso = world_from_torso;
     if (k >= 700) {
       heading_sum += yaw_of(world_from_torso);
@@ -362,8 +362,8 @@ S heading_after_slip(bool feedback, S slip) {
     if (k == 300) support_yaw += slip;
     if (out.support != support) {  // the new support sole's heading, from the pose just commanded
       REQUIRE(kinematics::forward_kinematics(body.tree, out.joint_target, poses) == Status::ok);
-      const auto old_from_new = poses.root_from_frame[body.frames[support].sole].inverse() *
-                                poses.root_from_frame[body.frames[out.support].sole];
+      const auto old_from_new = poses.root_from_frame[body.frames[index(support)].sole].inverse() *
+                                poses.root_from_frame[body.frames[index(out.support)].sole];
       support_yaw += yaw_of(old_from_new.rotation);
       support = out.support;
     }

@@ -32,7 +32,7 @@ inline void draw_gait_state(Rng& rng, double* in) noexcept {
   static const cs::Params<double> p = cs::make_params<double>();
   const double side = rng.uniform(0.0, 1.0) < 0.5 ? 1.0 : -1.0;
   const cs::Command<double> command{rng.uniform(-0.3, 0.3), rng.uniform(-0.05, 0.05)};
-  const cs::Reference<double> ref = cs::reference(p, command, side);
+  const cs::Reference<double> ref = cs::reference(p, command, capstep::support_from_swing_sign(side));
   // A quarter of the states close to the exchange, so some updates exchange support.
   const double t =
       (rng.uniform(0.0, 1.0) < 0.25 ? rng.uniform(0.85, 1.0) : rng.uniform(-1.0, 0.85)) * ref.half_step_time;
@@ -80,7 +80,8 @@ capstep::lipm::PlanarState<S> com_state(const S* in) noexcept {
 /// Starts `controller` on the drawn step (in[0..7], see draw_gait_state).
 template <typename S>
 void reset_controller(capstep::capture_step::Controller<S>& controller, const S* in) noexcept {
-  (void)controller.reset(in[2], com_state(in), capstep::capture_step::Command<S>{in[0], in[1]}, in[7]);
+  (void)controller.reset(capstep::support_from_swing_sign(in[2]), com_state(in),
+                         capstep::capture_step::Command<S>{in[0], in[1]}, in[7]);
 }
 
 }  // namespace detail
@@ -114,14 +115,15 @@ struct CaptureBalance {
 
   template <typename S>
   static void prepare(const S* in, State<S>& state) noexcept {
-    state.reference = capstep::capture_step::reference(
-        state.params, capstep::capture_step::Command<S>{in[0], in[1]}, in[2]);
+    state.reference =
+        capstep::capture_step::reference(state.params, capstep::capture_step::Command<S>{in[0], in[1]},
+                                         capstep::support_from_swing_sign(in[2]));
   }
 
   template <typename S>
   static void run(State<S>& state, const S* in, S* out) noexcept {
-    const auto b =
-        capstep::capture_step::balance(state.params, state.reference, detail::com_state(in), in[7], in[2]);
+    const auto b = capstep::capture_step::balance(state.params, state.reference, detail::com_state(in), in[7],
+                                                  capstep::support_from_swing_sign(in[2]));
     out[0] = b.zmp.x();
     out[1] = b.zmp.y();
     out[2] = b.remaining_time;
@@ -197,7 +199,7 @@ struct CaptureController {
     out[9] = o.phase;
     out[10] = flag<S>(o.exchanged);
     out[11] = code<S>(o.status);
-    out[12] = o.support_side;
+    out[12] = capstep::swing_sign<S>(o.support);
   }
 
   static bool draw(Rng& rng, double* in) noexcept {

@@ -77,8 +77,8 @@ struct FullCycle {
     const kin::Transform<S> swing_in_hip =
         kin::translation<S>(V3(swing.x(), swing.y(), lift_height * up) - hip_in_support);
 
-    // 3. Both legs' IK. support_side +1: the swing foot is the +y (left) one.
-    const bool left_swings = o.support_side > S(0);
+    // 3. Both legs' IK.
+    const bool left_swings = o.support == capstep::Side::right;
     const auto left =
         capstep::leg::leg_ik(state.leg, Side::left, left_swings ? swing_in_hip : support_in_hip);
     const auto right =
@@ -91,7 +91,7 @@ struct FullCycle {
     out[13] = code<S>(o.status);
     out[14] = code<S>(left.status);
     out[15] = code<S>(right.status);
-    out[16] = o.support_side;
+    out[16] = capstep::swing_sign<S>(o.support);
   }
 
   static bool draw(Rng& rng, double* in) noexcept {

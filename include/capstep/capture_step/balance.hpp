@@ -46,6 +46,7 @@
 #include "capstep/capture_step/reference.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/scalar.hpp"
+#include "capstep/side.hpp"
 #include "capstep/status.hpp"
 
 namespace capstep {
@@ -93,8 +94,8 @@ inline void feasible_growth(Scalar d, Scalar lo, Scalar hi, Scalar z_max, Scalar
 
 }  // namespace detail
 
-/// Viability of `state_in_support` (CoM relative to a support foot whose swing side is
-/// `support_side`, e.g. just after an exchange). With the capture point d = x + x'/C and the
+/// Viability of `state_in_support` (CoM relative to the `support` foot, e.g. just after an
+/// exchange; lambda = swing_sign(support)). With the capture point d = x + x'/C and the
 /// ZMP z held, d(t) = z + (d - z) e^{Ct}: from inside the foot's ZMP range d can be driven
 /// anywhere, from outside it only moves further out. The next footstep lands within
 /// [-step_x_max, step_x_max] sagittally and at [step_y_min, step_y_max] toward lambda, and the
@@ -108,13 +109,13 @@ inline void feasible_growth(Scalar d, Scalar lo, Scalar hi, Scalar z_max, Scalar
 template <typename Scalar>
 [[nodiscard]] inline Viability<Scalar> viability(const Params<Scalar>& params,
                                                  const lipm::PlanarState<Scalar>& state_in_support,
-                                                 Scalar support_side) noexcept {
+                                                 Side support) noexcept {
   const Limits<Scalar>& L = params.limits;
   if (!capstep::detail::all_finite(state_in_support.position, state_in_support.velocity)) {
     return {false, -Scalar(1), -Scalar(1)};
   }
   const Scalar C = params.C;
-  const Scalar lambda = capstep::detail::sign_nonzero(support_side);
+  const Scalar lambda = swing_sign<Scalar>(support);
   const Eigen::Matrix<Scalar, 2, 1> d = lipm::capture_point(C, state_in_support);
   const Scalar mx = L.step_x_max + L.zmp_x_max - std::fabs(d.x());
   const Scalar e = lambda * d.y();
@@ -297,7 +298,8 @@ inline Eigen::Matrix<Scalar, 2, 1> step_excess(const Limits<Scalar>& L, Scalar l
 
 /// Balance for one cycle (3.22-3.32; see the file comment for the derivation and departures).
 /// `com_in_support`: measured CoM state; `remaining_nominal_time` T^ [s] (3.23: set at the
-/// exchange, counted down; may be <= 0); `support_side` lambda. `earliest_exchange` [s]: the
+/// exchange, counted down; may be <= 0); `support` the support foot (lambda = swing_sign(support),
+/// side.hpp). `earliest_exchange` [s]: the
 /// exchange cannot happen sooner (the controller passes what is left of limits.min_step_time; 0:
 /// no bound); T is raised to it where needed. Optional outputs (null = not wanted, manif's
 /// J_out_in): d S / d state (2x4) and d T / d state (1x4); rows of clamped outputs are zero, and
@@ -311,7 +313,7 @@ inline Eigen::Matrix<Scalar, 2, 1> step_excess(const Limits<Scalar>& L, Scalar l
 template <typename Scalar>
 [[nodiscard]] inline Balance<Scalar> balance(const Params<Scalar>& params, const Reference<Scalar>& ref,
                                              const lipm::PlanarState<Scalar>& com_in_support,
-                                             Scalar remaining_nominal_time, Scalar support_side,
+                                             Scalar remaining_nominal_time, Side support,
                                              Scalar earliest_exchange = Scalar(0),
                                              FootstepJacobian<Scalar>* J_footstep_state = nullptr,
                                              TimeJacobian<Scalar>* J_time_state = nullptr) noexcept {
@@ -321,7 +323,7 @@ template <typename Scalar>
   const Scalar T_min =
       std::isfinite(earliest_exchange) && earliest_exchange > Scalar(0) ? earliest_exchange : Scalar(0);
   const Scalar C = params.C;
-  const Scalar lambda = capstep::detail::sign_nonzero(support_side);
+  const Scalar lambda = swing_sign<Scalar>(support);
   Balance<Scalar> out{};
   if (J_footstep_state != nullptr) J_footstep_state->setZero();
   if (J_time_state != nullptr) J_time_state->setZero();
@@ -518,7 +520,7 @@ template <typename Scalar>
 
   // --- Viability of the state after stepping to S.
   const lipm::PlanarState<Scalar> next{out.end_of_step.position - out.footstep, out.end_of_step.velocity};
-  out.viability = viability(params, next, -lambda);
+  out.viability = viability(params, next, other(support));
 
   if (plan.end_status != Status::ok)
     out.status = plan.end_status;

@@ -38,6 +38,7 @@
 #include "capstep/capture_step/params.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/scalar.hpp"
+#include "capstep/side.hpp"
 
 namespace capstep {
 namespace capture_step {
@@ -87,19 +88,19 @@ template <typename Scalar>
           saturate(L.zmp_y_max + (a - L.step_y_min - L.zmp_y_max) * q1)};
 }
 
-/// Whether `state_in_support` (CoM relative to the support foot, swing side `support_side`) can
+/// Whether `state_in_support` (CoM relative to the `support` foot, lambda = swing_sign(support)) can
 /// still be brought to rest by any sequence of steps within the limits. `earliest_step` [s]: when
 /// the first step can land at the soonest (default: min_step_time, a state at an exchange).
 template <typename Scalar>
 [[nodiscard]] inline Capturability<Scalar> capturability(
-    const Params<Scalar>& params, const lipm::PlanarState<Scalar>& state_in_support, Scalar support_side,
+    const Params<Scalar>& params, const lipm::PlanarState<Scalar>& state_in_support, Side support,
     Scalar earliest_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
   if (!capstep::detail::all_finite(state_in_support.position, state_in_support.velocity)) {
     return {false, -Scalar(1), -Scalar(1)};
   }
   const CapturableBounds<Scalar> b = capturable_bounds(params, earliest_step);
   const Eigen::Matrix<Scalar, 2, 1> d = lipm::capture_point(params.C, state_in_support);
-  const Scalar e = capstep::detail::sign_nonzero(support_side) * d.y();
+  const Scalar e = swing_sign<Scalar>(support) * d.y();
   const Scalar mx = b.sagittal - std::fabs(d.x());
   const Scalar ma = b.toward_swing - e, mb = b.toward_support + e;
   const Scalar my = ma < mb ? ma : mb;

@@ -32,6 +32,7 @@
 #include "capstep/capture_step/reference.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/scalar.hpp"
+#include "capstep/side.hpp"
 #include "capstep/status.hpp"
 
 namespace capstep {
@@ -74,7 +75,7 @@ struct ControllerOutput {
   lipm::PlanarState<Scalar> end_of_step;   ///< c', c'' target at the exchange [m, m/s]
   lipm::PlanarState<Scalar> com_estimate;  ///< observer estimate this cycle [m, m/s]
   Scalar phase;                            ///< elapsed / (elapsed + T) of this step, in [0, 1]
-  Scalar support_side;                     ///< lambda of the current step (+1: swing side +y)
+  Side support;                            ///< the support foot of the current step
   bool exchanged;                          ///< a support exchange happened since the last call
   Eigen::Matrix<Scalar, 2, 1> last_step;   ///< S of that exchange (old frame) when exchanged [m]
   Scalar last_step_yaw;                    ///< the new support foot's yaw in the old frame [rad]
@@ -96,23 +97,22 @@ class Controller {
   explicit Controller(const Params<Scalar>& params,
                       const ControllerConfig<Scalar>& config = ControllerConfig<Scalar>{}) noexcept
       : params_(params), config_(config), observer_(config.observer_bandwidth) {
-    reset(Scalar(1), lipm::PlanarState<Scalar>{Vec2(Scalar(0), params.alpha), Vec2::Zero()},
+    reset(Side::right, lipm::PlanarState<Scalar>{Vec2(Scalar(0), params.alpha), Vec2::Zero()},
           Command<Scalar>{Scalar(0), Scalar(0)});
   }
 
-  /// Starts a step on swing side `support_side` from `com_in_support`, with T^ =
+  /// Starts a step on the `support` foot from `com_in_support`, with T^ =
   /// `remaining_nominal_time` (default, NaN: tau_out, as from the lateral apex) and
   /// `elapsed_in_step` [s] since its support exchange (default, NaN: 0, the step begins now: the
   /// phase starts at 0 and the first exchange comes no sooner than limits.min_step_time; a
   /// caller starting in the middle of a limit cycle passes the time already spent in it).
   /// Returns the first command for the plant. No exchange happens sooner than
   /// limits.min_step_time after the previous one.
-  Output reset(Scalar support_side, const lipm::PlanarState<Scalar>& com_in_support,
-               const Command<Scalar>& command,
+  Output reset(Side support, const lipm::PlanarState<Scalar>& com_in_support, const Command<Scalar>& command,
                Scalar remaining_nominal_time = std::numeric_limits<Scalar>::quiet_NaN(),
                Scalar elapsed_in_step = std::numeric_limits<Scalar>::quiet_NaN()) noexcept {
-    lambda_ = capstep::detail::sign_nonzero(support_side);
-    ref_ = reference(params_, command, lambda_);
+    support_ = support;
+    ref_ = reference(params_, command, support_);
     nominal_remaining_ = std::isfinite(remaining_nominal_time) ? remaining_nominal_time : ref_.half_step_time;
     elapsed_ = std::isfinite(elapsed_in_step) ? elapsed_in_step : Scalar(0);
     steps_ = 0;
@@ -136,8 +136,8 @@ class Controller {
     }
     const Scalar C = params_.C;
     Command<Scalar> cmd = command;  // a NaN/Inf command counts as standing still
-    const bool command_ok = capstep::detail::all_finite(cmd.vx, cmd.vy);
-    if (!command_ok) cmd = {Scalar(0), Scalar(0)};
+    const bool command_ok = capstep::detail::all_finite(cmd.vx, cmd.vy, cmd.vyaw);
+    if (!command_ok) cmd = {Scalar(0), Scalar(0), Scalar(0)};
     bool exchanged = false;
     Vec2 step = Vec2::Zero();
     Scalar step_yaw = Scalar(0);
@@ -151,8 +151,8 @@ class Controller {
       observer_.turn_frame(step_yaw);
       footstep_yaw_ = Scalar(0);  // the next step's, until the caller sets it
       const Scalar tau_prev = ref_.half_step_time;
-      lambda_ = -lambda_;
-      ref_ = reference(params_, cmd, lambda_);
+      support_ = other(support_);
+      ref_ = reference(params_, cmd, support_);
       Scalar tau_entry = tau_prev;
       if (config_.balance) {  // time from the planned entry state to the lateral apex
         const lipm::PendulumState<Scalar> entry{last_.end_of_step.position.y() - step.y(),
@@ -196,7 +196,7 @@ class Controller {
   /// exchange and reset on); not finite: 0.
   void set_footstep_yaw(Scalar yaw) noexcept { footstep_yaw_ = std::isfinite(yaw) ? yaw : Scalar(0); }
 
-  Scalar support_side() const noexcept { return lambda_; }
+  Side support() const noexcept { return support_; }
   const Reference<Scalar>& current_reference() const noexcept { return ref_; }
   Scalar remaining_nominal_time() const noexcept { return nominal_remaining_; }
   const Params<Scalar>& params() const noexcept { return params_; }
@@ -217,7 +217,7 @@ class Controller {
     const lipm::PlanarState<Scalar>& est = observer_.state();
     Output out{};
     out.com_estimate = est;
-    out.support_side = lambda_;
+    out.support = support_;
     out.exchanged = exchanged;
     out.last_step = step;
     out.last_step_yaw = step_yaw;
@@ -225,7 +225,7 @@ class Controller {
     out.command_clamped = ref_.command_clamped;
     if (config_.balance) {
       const Scalar earliest = params_.limits.min_step_time - elapsed_;
-      const Balance<Scalar> b = balance(params_, ref_, est, nominal_remaining_, lambda_, earliest);
+      const Balance<Scalar> b = balance(params_, ref_, est, nominal_remaining_, support_, earliest);
       out.zmp = b.zmp;
       out.footstep = b.footstep;
       out.remaining_time = b.remaining_time;
@@ -240,13 +240,14 @@ class Controller {
       out.remaining_time = nominal_remaining_ > earliest ? nominal_remaining_ : earliest;
       if (!(out.remaining_time > Scalar(0))) out.remaining_time = Scalar(0);
       out.footstep = ref_.footstep;
-      out.footstep_clamped = detail::clamp_footstep(params_.limits, lambda_, out.footstep);
+      out.footstep_clamped =
+          detail::clamp_footstep(params_.limits, swing_sign<Scalar>(support_), out.footstep);
       out.zmp_clamped = false;
       const auto end = lipm::propagate(params_.C, est, out.zmp, out.remaining_time);
       out.end_of_step = end.state;
       out.viability =
           viability(params_, lipm::PlanarState<Scalar>{end.state.position - out.footstep, end.state.velocity},
-                    -lambda_);
+                    other(support_));
       out.status = !capstep::detail::all_finite(est.position, est.velocity) ? Status::invalid_input
                    : end.status != Status::ok                               ? end.status
                    : !out.viability.viable                                  ? Status::not_capturable
@@ -263,7 +264,7 @@ class Controller {
   ControllerConfig<Scalar> config_;
   MotionObserver<Scalar> observer_;
   Reference<Scalar> ref_{};
-  Scalar lambda_ = Scalar(1);
+  Side support_ = Side::right;
   Scalar nominal_remaining_ = Scalar(0);
   Scalar elapsed_ = Scalar(0);
   Scalar footstep_yaw_ = Scalar(0);

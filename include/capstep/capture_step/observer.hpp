@@ -79,12 +79,14 @@ class MotionObserver {
   }
 
   /// Re-expresses the estimate in a frame turned by `yaw` [rad] about the vertical (a turned
-  /// support foot): position and velocity rotated by -yaw. yaw 0 or not finite: unchanged.
+  /// support foot): position and velocity rotated by -yaw (a coordinate beyond the Scalar's range
+  /// saturates at +-max()). yaw 0 or not finite: unchanged.
   void turn_frame(Scalar yaw) noexcept {
     if (yaw == Scalar(0) || !std::isfinite(yaw)) return;
     const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(-yaw);
     const auto turn = [&](const Vec2& a) {
-      return Vec2(sc.cos * a.x() + -sc.sin * a.y(), sc.sin * a.x() + sc.cos * a.y());
+      return Vec2(lipm::detail::saturate(sc.cos * a.x() + -sc.sin * a.y()),
+                  lipm::detail::saturate(sc.sin * a.x() + sc.cos * a.y()));
     };
     state_ = lipm::PlanarState<Scalar>{turn(state_.position), turn(state_.velocity)};
   }
@@ -92,14 +94,17 @@ class MotionObserver {
   /// A complementary correction: the position pulled toward the measured one [m] by `weight` in
   /// [0, 1], x+ = x- + w (y - x-), the velocity left to the pendulum's prediction (trusting the
   /// model's velocity over a differentiated, noisy position). invalid_input for a NaN/Inf
-  /// measurement or a weight outside [0, 1] (the prediction is kept).
+  /// measurement or a weight outside [0, 1], overflow when the corrected position would leave the
+  /// Scalar's range (in each case the prediction is kept).
   Status blend_position(const Vec2& measured_position, Scalar weight) noexcept {
     pending_dt_ = Scalar(0);
     pending_kinematic_ = false;
     if (!capstep::detail::all_finite(measured_position) || !(weight >= Scalar(0) && weight <= Scalar(1))) {
       return Status::invalid_input;
     }
-    state_.position += weight * (measured_position - state_.position);
+    const Vec2 next = state_.position + weight * (measured_position - state_.position);
+    if (!capstep::detail::all_finite(next)) return Status::overflow;
+    state_.position = next;
     return Status::ok;
   }
 

@@ -21,17 +21,17 @@
 #include "capstep/capture_step/params.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/scalar.hpp"
+#include "capstep/side.hpp"
 #include "capstep/status.hpp"
+#include "capstep/velocity_command.hpp"
 
 namespace capstep {
 namespace capture_step {
 
-/// Walking velocity command in the walking (support-foot-aligned) frame [m/s].
+/// Walking velocity command in the walking (support-foot-aligned) frame: the walker's type
+/// (velocity_command.hpp); the reference reads vx and vy [m/s] and passes vyaw on.
 template <typename Scalar>
-struct Command {
-  Scalar vx;  ///< sagittal [m/s]
-  Scalar vy;  ///< lateral [m/s]
-};
+using Command = VelocityCommand<Scalar>;
 
 /// The reference of one step, in the support frame.
 template <typename Scalar>
@@ -49,25 +49,24 @@ struct Reference {
   Scalar tanh_value = std::numeric_limits<Scalar>::quiet_NaN();
 };
 
-/// The reference for `command` on a step with swing side `support_side` (lambda, +1 or -1; any
-/// other value is taken by its sign). Commands beyond V^max, or whose nominal steps would exceed
-/// step_x_max, are clamped (command_clamped).
+/// The reference for `command` on a step with the `support` foot (lambda = swing_sign(support),
+/// side.hpp). Commands beyond V^max, or whose nominal steps would exceed step_x_max, are
+/// clamped (command_clamped).
 template <typename Scalar>
 [[nodiscard]] inline Reference<Scalar> reference(const Params<Scalar>& params,
-                                                 const Command<Scalar>& requested,
-                                                 Scalar support_side) noexcept {
+                                                 const Command<Scalar>& requested, Side support) noexcept {
   using capstep::detail::clamp;
   const Limits<Scalar>& L = params.limits;
-  const Scalar lambda = capstep::detail::sign_nonzero(support_side);
+  const Scalar lambda = swing_sign<Scalar>(support);
   Reference<Scalar> out{};
   out.status = Status::ok;
   Command<Scalar> cmd = requested;
-  if (!capstep::detail::all_finite(cmd.vx, cmd.vy)) {
-    cmd = {Scalar(0), Scalar(0)};
+  if (!capstep::detail::all_finite(cmd.vx, cmd.vy, cmd.vyaw)) {
+    cmd = {Scalar(0), Scalar(0), Scalar(0)};
     out.status = Status::invalid_input;
   }
   Command<Scalar> used{clamp(cmd.vx, -L.max_velocity_x, L.max_velocity_x),
-                       clamp(cmd.vy, -L.max_velocity_y, L.max_velocity_y)};
+                       clamp(cmd.vy, -L.max_velocity_y, L.max_velocity_y), cmd.vyaw};
   bool clamped = used.vx != cmd.vx || used.vy != cmd.vy;
 
   // Lateral exchange location xi on the step toward sgn(V_y) (3.20 or its correction).

@@ -100,8 +100,7 @@ template <typename Scalar>
     const int side = i / 6, k = i % 6;
     kinematics::Vector3<Scalar> com = link.com;  // from the closed-form leg's frame origin
     if (!closed_form) {                          // from the joint's anchor instead
-      kinematics::Vector3<Scalar> origin =
-          description.leg.hip_for(side == 0 ? leg::Side::left : leg::Side::right);
+      kinematics::Vector3<Scalar> origin = description.leg.hip_for(side_from_index(side));
       if (k >= leg::knee) origin.z() -= description.leg.thigh_length;
       if (k >= leg::ankle_pitch) origin.z() -= description.leg.shin_length;
       com += origin - description.leg_axes[side].joint[k].anchor;

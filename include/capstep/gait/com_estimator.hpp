@@ -43,24 +43,26 @@ struct ComEstimate {
   Status status = Status::invalid_input;
 };
 
-/// The CoM estimate with `support` (0 left, 1 right) as the support sole; `world_from_torso` is the
+/// The CoM estimate with `support` as the support sole; `world_from_torso` is the
 /// IMU's orientation of the torso, `joint_position` the measured angles (canonical joint space).
 template <typename Scalar>
 [[nodiscard]] ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body,
                                                const JointVector<Scalar>& joint_position,
                                                const Eigen::Matrix<Scalar, 3, 3>& world_from_torso,
-                                               int support) noexcept;
+                                               Side support) noexcept;
 
 template <typename Scalar>
 ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVector<Scalar>& joint_position,
-                                 const Eigen::Matrix<Scalar, 3, 3>& world_from_torso, int support) noexcept {
+                                 const Eigen::Matrix<Scalar, 3, 3>& world_from_torso,
+                                 Side support_side) noexcept {
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
   using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
   using Transform = kinematics::Transform<Scalar>;
   using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
   ComEstimate<Scalar> e;
   kinematics::FramePoses<Scalar, walker_frames> poses;
-  if (support < 0 || support > 1 || !capstep::detail::all_finite(world_from_torso) ||
+  const int support = index(support_side);
+  if (!capstep::detail::all_finite(world_from_torso) ||
       kinematics::forward_kinematics(body.tree, joint_position, poses) != Status::ok) {
     return e;
   }

@@ -8,17 +8,12 @@
 
 #include "capstep/scalar.hpp"
 #include "capstep/status.hpp"
+#include "capstep/velocity_command.hpp"
 
 namespace capstep {
 namespace gait {
 
-/// A velocity command in the robot's heading frame.
-template <typename Scalar>
-struct VelocityCommand {
-  Scalar vx = Scalar(0);    ///< forward [m/s]
-  Scalar vy = Scalar(0);    ///< left [m/s]
-  Scalar vyaw = Scalar(0);  ///< counter-clockwise [rad/s]
-};
+using capstep::VelocityCommand;  // velocity_command.hpp: the controller's command too
 
 /// Bounds of the command and of its rate of change. The speed bounds default to the default
 /// gait's (capture_step::Limits: V_x^max 0.3, V_y^max 0.05 m/s); the walker never lets them

@@ -112,7 +112,7 @@ template <typename Scalar>
   // D1: the stance pose, then its CoM height above the soles.
   JointVector<Scalar> stance = JointVector<Scalar>::Zero();
   for (int side = 0; side < 2; ++side) {
-    const leg::Side s = side == 0 ? leg::Side::left : leg::Side::right;
+    const Side s = side_from_index(side);
     const kinematics::Vector3<Scalar> ankle =
         leg.hip_for(s) - setup.stance_leg_fraction * leg_length * kinematics::Vector3<Scalar>::UnitZ();
     const leg::LegIkResult<Scalar> ik =

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "capstep/gait/body_model.hpp"
+#include "capstep/side.hpp"
 
 namespace capstep {
 namespace gait {
@@ -32,13 +33,13 @@ class JointSpeedLimit {
     limited_ = targets.array().isFinite().select(targets, Scalar(0));
   }
 
-  /// One cycle of `dt` [s] toward `targets` [rad]. Leg `swing` (0 left, 1 right; any other value:
-  /// none) moves by the step to its targets scaled so that none of its joints moves faster than
-  /// `max_speed` [rad/s]; the other leg takes its targets. `max_speed` 0, negative or not finite:
+  /// One cycle of `dt` [s] toward `targets` [rad]. The `swing` leg moves by the step to its
+  /// targets scaled so that none of its joints moves faster than `max_speed` [rad/s]; the other
+  /// leg takes its targets. `max_speed` 0, negative or not finite:
   /// no limit. A joint whose target is not finite keeps its last target and leaves the others'
   /// scale alone; `dt` 0 or not finite does not move the swing leg.
   const JointVector<Scalar>& update(const JointVector<Scalar>& targets, Scalar max_speed, Scalar dt,
-                                    int swing) noexcept {
+                                    Side swing) noexcept {
     const bool limited = std::isfinite(max_speed) && max_speed > Scalar(0);
     const Scalar step = std::isfinite(dt) && dt > Scalar(0) ? dt : Scalar(0);
     for (int leg = 0; leg < 2; ++leg) {
@@ -50,7 +51,7 @@ class JointSpeedLimit {
         if (!moves[k]) delta[k] = Scalar(0);
       }
       Scalar scale = Scalar(1);
-      if (limited && leg == swing) {
+      if (limited && leg == index(swing)) {
         const Scalar largest = delta.cwiseAbs().maxCoeff();
         const Scalar allowed = max_speed * step;
         if (largest > allowed) scale = allowed / largest;

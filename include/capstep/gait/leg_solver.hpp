@@ -56,8 +56,7 @@ Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (
   for (int side = 0; side < 2; ++side) {
     Status leg_status;
     if (body.closed_form_legs) {
-      const leg::LegIkResult<Scalar> ik =
-          leg::leg_ik(body.leg, side == 0 ? leg::Side::left : leg::Side::right, torso_from_sole[side]);
+      const leg::LegIkResult<Scalar> ik = leg::leg_ik(body.leg, side_from_index(side), torso_from_sole[side]);
       leg_status = ik.status;
       if (ik.status == Status::ok || ik.status == Status::unreachable) {
         joint_angles.template segment<6>(6 * side) = ik.q;

@@ -34,7 +34,7 @@ class StrideFeedback {
   /// The controller's command: the filtered command, scaled and offset by the stride correction.
   capture_step::Command<Scalar> command(const VelocityCommand<Scalar>& current) const noexcept {
     const Vec2 v = Vec2(current.vx, current.vy).cwiseProduct(Vec2::Ones() + scale_) + offset_;
-    return {v.x(), v.y()};
+    return {v.x(), v.y(), current.vyaw};
   }
 
   /// Walking starts with the support sole at world heading `support_heading` [rad].

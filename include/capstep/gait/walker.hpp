@@ -100,8 +100,9 @@ class Walker {
   WalkerOutput<Scalar> update(const WalkerInput<Scalar>& in) noexcept;
 
  private:
-  /// The controller's support side: lambda +1 (swing side +y) is the right foot supporting.
-  int support_index() const noexcept { return controller_.support_side() > Scalar(0) ? 1 : 0; }
+  /// The controller's support foot, and its leg's index (0 left, 1 right).
+  Side support() const noexcept { return controller_.support(); }
+  int support_index() const noexcept { return index(controller_.support()); }
 
   /// Share of the weight on the support sole at step phase `phase`: half at the exchanges,
   /// rising (falling) with a smoothstep over the first (last) load_transfer of the step.
@@ -249,14 +250,15 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
     }
     case WalkerState::starting: {
       const Scalar s = curves::smoothstep(states_.shift_elapsed() / states_.params.shift_time).value;
-      const Vec2 apex(Scalar(0), controller_.support_side() * gait_.alpha);  // the first step's lateral apex
+      const Vec2 apex(Scalar(0),
+                      swing_sign<Scalar>(support()) * gait_.alpha);  // the first step's lateral apex
       mi.swing_start = swing_start_;
       mi.swing_target = swing_start_;
       mi.com = Scalar(0.5) * swing_start_.position + (apex - Scalar(0.5) * swing_start_.position) * s;
       support_share = Scalar(0.5) + Scalar(0.5) * s;
       if (su.shift_done) {
         const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
-        step_ = controller_.reset(controller_.support_side(), at_apex, stride_.command(filter_.current));
+        step_ = controller_.reset(support(), at_apex, stride_.command(filter_.current));
         stride_.start(sole_heading_[support_index()]);
         mi.com = apex;
         stepping = true;
@@ -273,13 +275,13 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   out.measured_step = measured_step_;
   out.commanded_com = mi.com;
   out.step = step_;
-  out.support = support_index();
+  out.support = support();
 
   const MotionOutput<Scalar> motion = generate_motion(params_.motion, mi);
   if (motion.status != Status::ok && status == Status::ok) status = motion.status;
   solve_legs(motion, status);
   out.joint_target =
-      speed_limit_.update(targets_, params_.max_joint_speed, dt, stepping ? 1 - support_index() : -1);
+      speed_limit_.update(targets_, stepping ? params_.max_joint_speed : Scalar(0), dt, other(support()));
   if (params_.gravity_feedforward && target_poses_valid_) {
     add_feedforward(mi, motion, support_share, stepping, out, status);
   }
@@ -302,7 +304,7 @@ void Walker<Scalar>::stand_pose() noexcept {
 template <typename Scalar>
 void Walker<Scalar>::measure(const Mat3& world_from_torso) noexcept {
   const ComEstimate<Scalar>& e = estimate_ =
-      estimate_com(body_, readings_.readings(), world_from_torso, support_index());
+      estimate_com(body_, readings_.readings(), world_from_torso, support());
   if (e.status != Status::ok) {  // NaN CoM: the controller's pendulum runs on without a measurement
     tilt_error_.setZero();
     return;
@@ -421,7 +423,7 @@ using WalkerParamsd = WalkerParams<double>;
       const capstep::robot::RobotDescription<S>&) noexcept;                      \
   EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(  \
       const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,  \
-      const Eigen::Matrix<S, 3, 3>&, int) noexcept;                              \
+      const Eigen::Matrix<S, 3, 3>&, capstep::Side) noexcept;                    \
   EXTERN template class capstep::gait::Walker<S>;
 
 #ifdef CAPSTEP_EXTERN_TEMPLATES  // leg_solver.hpp declares its own

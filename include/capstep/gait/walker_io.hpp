@@ -11,6 +11,7 @@
 #include "capstep/gait/command.hpp"
 #include "capstep/gait/joint_readings.hpp"
 #include "capstep/gait/state_machine.hpp"
+#include "capstep/side.hpp"
 #include "capstep/status.hpp"
 
 namespace capstep {
@@ -43,7 +44,7 @@ struct WalkerOutput {
       JointVector<Scalar>::Zero();   ///< predicted static torques (feed-forward on) [N m]
   std::uint32_t stale_joints = 0;    ///< bit i: joint i measured at its last valid reading
   std::uint32_t faulted_joints = 0;  ///< bit i: joint i missing beyond max_stale_time
-  int support = 1;                   ///< support leg: 0 left, 1 right
+  Side support = Side::right;        ///< the support leg (index(): its joints' block)
   bool exchanged = false;
   Status status = Status::ok;  ///< first non-ok status of the parts this cycle
 };

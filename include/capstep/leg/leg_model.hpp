@@ -19,12 +19,13 @@
 
 #include "capstep/kinematics/transform.hpp"
 #include "capstep/kinematics/tree.hpp"
+#include "capstep/side.hpp"
 #include "capstep/status.hpp"
 
 namespace capstep {
 namespace leg {
 
-enum class Side : int { left = 1, right = -1 };
+using capstep::Side;  // side.hpp
 
 /// Joint indices within one leg, in chain order.
 enum LegJoint : int { hip_yaw = 0, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll };
@@ -40,11 +41,11 @@ struct LegParameters {
 
   /// hip_in_root of a side (y mirrored for the right leg).
   kinematics::Vector3<Scalar> hip_for(Side side) const noexcept {
-    return {hip_in_root.x(), Scalar(static_cast<int>(side)) * hip_in_root.y(), hip_in_root.z()};
+    return {hip_in_root.x(), lateral_sign<Scalar>(side) * hip_in_root.y(), hip_in_root.z()};
   }
   /// sole_in_ankle of a side (y mirrored for the right leg).
   kinematics::Vector3<Scalar> sole_for(Side side) const noexcept {
-    return {sole_in_ankle.x(), Scalar(static_cast<int>(side)) * sole_in_ankle.y(), sole_in_ankle.z()};
+    return {sole_in_ankle.x(), lateral_sign<Scalar>(side) * sole_in_ankle.y(), sole_in_ankle.z()};
   }
   bool valid() const noexcept {
     return capstep::detail::all_finite(hip_in_root, sole_in_ankle) && std::isfinite(thigh_length) &&

@@ -66,7 +66,7 @@ struct WalkConfig {
   int push_count = 0;
   Scalar noise = Scalar(0);  ///< sigma of the measured CoM position noise [m]
   std::uint64_t seed = 1;
-  Scalar start_side = Scalar(1);                ///< lambda of the first step (CoM starts at its apex)
+  Side start_support = Side::right;             ///< the first step's support (CoM starts at its apex)
   Scalar recover_position_tol = Scalar(0.005);  ///< [m]
   Scalar recover_velocity_tol = Scalar(0.05);   ///< [m/s]
   bool measure_velocity = false;                ///< also hand the controller the true CoM velocity
@@ -134,13 +134,12 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
 
   PendulumPlant<Scalar> plant;
   plant.C = params.C;
-  const Scalar lambda0 = capstep::detail::sign_nonzero(cfg.start_side);
-  plant.com = {Vec2(Scalar(0), lambda0 * params.alpha), Vec2::Zero()};
-  Scalar plant_side = lambda0;
+  plant.com = {Vec2(Scalar(0), swing_sign<Scalar>(cfg.start_support) * params.alpha), Vec2::Zero()};
+  Side plant_support = cfg.start_support;
   // The CoM starts at the lateral apex of the limit cycle: half a nominal step has passed.
-  const Scalar tau_out = capture_step::reference(params, cfg.command, lambda0).half_step_time;
+  const Scalar tau_out = capture_step::reference(params, cfg.command, plant_support).half_step_time;
   capture_step::ControllerOutput<Scalar> out =
-      ctl.reset(lambda0, plant.com_in_support(), cfg.command, tau_out, tau_out);
+      ctl.reset(plant_support, plant.com_in_support(), cfg.command, tau_out, tau_out);
   plant.zmp_offset = out.zmp;
 
   std::mt19937_64 rng(cfg.seed);
@@ -156,7 +155,8 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
 
   // Bookkeeping for the mean velocity and recovery.
   bool have_mark = false;
-  Scalar mark_side = Scalar(0), mark_time = Scalar(0), end_time = Scalar(0);
+  Side mark_side = Side::right;
+  Scalar mark_time = Scalar(0), end_time = Scalar(0);
   Vec2 mark_pos = Vec2::Zero(), end_pos = Vec2::Zero();
   bool have_end = false;
   int after_push = 0, good_from = -1;
@@ -164,12 +164,12 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
   auto on_exchange = [&](Scalar t) {
     const lipm::PlanarState<Scalar> rel = plant.com_in_support();
     const Vec2 step = out.footstep;
-    const int idx = plant_side > Scalar(0) ? 1 : 0;
+    const int idx = index(plant_support);
     res.last_exchange[idx] = rel;
     res.last_step[idx] = step;
     if (cfg.push_count > 0 && t > last_push) {
       ++after_push;
-      const capture_step::Reference<Scalar> ref = capture_step::reference(params, cfg.command, plant_side);
+      const capture_step::Reference<Scalar> ref = capture_step::reference(params, cfg.command, plant_support);
       const bool within =
           (rel.position - ref.exchange.position).cwiseAbs().maxCoeff() <= cfg.recover_position_tol &&
           (rel.velocity - ref.exchange.velocity).cwiseAbs().maxCoeff() <= cfg.recover_velocity_tol;
@@ -181,20 +181,20 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
     if (t >= half) {
       if (!have_mark) {
         have_mark = true;
-        mark_side = plant_side;
+        mark_side = plant_support;
         mark_time = t;
         mark_pos = plant.com.position;
-      } else if (plant_side == mark_side) {
+      } else if (plant_support == mark_side) {
         have_end = true;
         end_time = t;
         end_pos = plant.com.position;
       }
     }
     plant.exchange(step);
-    plant_side = -plant_side;
+    plant_support = other(plant_support);
     ++res.steps;
     const capture_step::Capturability<Scalar> v =
-        capture_step::capturability(params, plant.com_in_support(), plant_side);
+        capture_step::capturability(params, plant.com_in_support(), plant_support);
     const Scalar margin = v.margin_x < v.margin_y ? v.margin_x : v.margin_y;
     if (margin < res.min_margin) res.min_margin = margin;
     if (!v.capturable && cfg.fall_when_not_capturable) {
@@ -254,7 +254,7 @@ WalkResult<Scalar> run_walk(const WalkConfig<Scalar>& cfg, Log&& log = Log{}) {
       m.com_in_swing_foot += noise;
     }
     out = ctl.update(dt, m, cfg.command);
-    if (out.support_side != plant_side) ++res.side_mismatches;
+    if (out.support != plant_support) ++res.side_mismatches;
     if (out.status == Status::invalid_input || out.status == Status::invalid_parameter) {
       res.fell = true;
       res.fell_time = t_cmd;
