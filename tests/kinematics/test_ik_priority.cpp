@@ -9,8 +9,12 @@
 //     task's alone, in about as many iterations.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <iomanip>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <Eigen/SVD>
@@ -21,6 +25,7 @@
 #include <capstep/leg/leg_model.hpp>
 
 #include "generators.hpp"
+#include "random.hpp"
 
 namespace kin = capstep::kinematics;
 namespace ik = capstep::ik;
@@ -209,6 +214,88 @@ TEST_CASE("ik priority: a knee on a narrow limit is released for the pose (seede
   }
 }
 
+namespace {
+
+/// One random stack of the property below: every choice is one of 96 uniforms in [0, 1].
+struct RandomStack {
+  Body body;
+  Q q_true, lo, hi, reference, start;
+  double weight = 0;
+  kin::Transform<double> target;
+};
+constexpr std::size_t random_stack_uniforms = 96;
+
+RandomStack random_stack(const std::vector<double>& u) {
+  std::size_t k = 0;
+  const auto draw = [&](double lo, double hi) { return lo + (hi - lo) * u.at(k++); };
+  RandomStack c;
+  // Target angles: both legs in a human-like range; one left knee in four within 0.05 rad of
+  // stretched, one in ten exactly stretched.
+  const double lo_range[6] = {-0.8, -0.5, -1.2, 0.05, -1.0, -0.5};
+  const double hi_range[6] = {0.8, 0.5, 0.8, 2.3, 1.0, 0.5};
+  for (int j = 0; j < 12; ++j) c.q_true[j] = draw(lo_range[j % 6], hi_range[j % 6]);
+  const double knee_kind = draw(0, 1);
+  if (knee_kind < 0.25) c.q_true[leg::knee] = knee_kind < 0.1 ? 0.0 : draw(0, 0.05);
+  // Limits around them: each side 0 to 0.6 rad away (0: the target needs the joint on its
+  // limit), the knee never below 0.
+  for (int j = 0; j < 12; ++j) {
+    const double below = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
+    const double above = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
+    c.lo[j] = c.q_true[j] - below;
+    c.hi[j] = c.q_true[j] + above;
+    if (j % 6 == leg::knee) c.lo[j] = std::max(0.0, c.lo[j]);
+    (void)c.body.tree.set_joint_limits(j, c.lo[j], c.hi[j]);  // lo <= hi by construction
+  }
+  // Posture: a random in-limit reference, weight log-uniform in [1e-3, 1].
+  for (int j = 0; j < 12; ++j) c.reference[j] = draw(c.lo[j], c.hi[j]);
+  c.weight = std::pow(10.0, draw(-3, 0));
+  // Warm start: the target angles +-0.1 rad within the limits; the right leg anywhere within
+  // them. One in four: the left knee on its lower limit, where the reference may push it.
+  for (int j = 0; j < 12; ++j) {
+    c.start[j] = j < 6 ? c.q_true[j] + draw(-0.1, 0.1) : draw(c.lo[j], c.hi[j]);
+    c.start[j] = std::min(c.hi[j], std::max(c.lo[j], c.start[j]));
+  }
+  if (draw(0, 1) < 0.25) c.start[leg::knee] = c.lo[leg::knee];
+  c.target = c.body.left_sole(c.q_true);
+  return c;
+}
+
+}  // namespace
+
+// The property's stacks from a seeded std::mt19937_64 instead of RapidCheck (the same mapping
+// from uniforms), counting the statuses over many cases; hidden (minutes at 1e5 cases):
+//   CAPSTEP_SEED=1 CAPSTEP_CASES=100000 build/dev/tests/test_ik_priority "[census]"
+TEST_CASE("ik priority: census of the random stacks (hidden)", "[.][census]") {
+  const char* env = std::getenv("CAPSTEP_CASES");
+  const long cases = env != nullptr ? std::strtol(env, nullptr, 10) : 100000;
+  std::mt19937_64 rng = capstep_test::seeded_rng(12);
+  // The property's 2^24 + 1 levels in [0, 1] (capstep_test::gen_real).
+  std::uniform_int_distribution<std::int32_t> level(0, 1 << 24);
+  long alone_not_ok = 0, stacked_not_ok = 0, iterations_alone = 0, iterations_stacked = 0;
+  std::vector<double> u(random_stack_uniforms);
+  for (long n = 0; n < cases; ++n) {
+    for (double& x : u) x = static_cast<double>(level(rng)) / double(1 << 24);
+    const RandomStack c = random_stack(u);
+    const Solved alone = solve(c.body, c.target, c.start, 0);
+    const Solved stacked = solve(c.body, c.target, c.start, c.weight, c.reference);
+    iterations_alone += alone.result.iterations;
+    iterations_stacked += stacked.result.iterations;
+    if (alone.result.status == Status::ok && stacked.result.status == Status::ok) continue;
+    alone_not_ok += alone.result.status != Status::ok;
+    stacked_not_ok += stacked.result.status != Status::ok;
+    std::printf("case %ld: alone %s in %d, stacked %s in %d, knee %.3f, sigma_min %.3g\n", n,
+                capstep::to_string(alone.result.status), alone.result.iterations,
+                capstep::to_string(stacked.result.status), stacked.result.iterations, c.q_true[leg::knee],
+                sole_jacobian(c.body, c.q_true.head<6>()).sigma_min);
+  }
+  std::printf(
+      "%ld cases: pose alone not ok %ld, stack not ok %ld; mean iterations %.2f alone, %.2f stacked\n", cases,
+      alone_not_ok, stacked_not_ok, double(iterations_alone) / double(cases),
+      double(iterations_stacked) / double(cases));
+  CHECK(alone_not_ok == 0);
+  CHECK(stacked_not_ok == 0);
+}
+
 #ifdef CAPSTEP_HAVE_RAPIDCHECK
 // Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
 
@@ -218,42 +305,12 @@ TEST_CASE(
   rc::prop("pose (priority 0) + posture (priority 1) + joint limits on a reachable target", [] {
     // Every random choice is one of these uniforms in [0, 1] (printed on failure).
     const std::vector<double> u =
-        *rc::gen::container<std::vector<double>>(96, capstep_test::gen_real<double>(0, 1));
-    std::size_t k = 0;
-    const auto draw = [&](double lo, double hi) { return lo + (hi - lo) * u.at(k++); };
-    Body body;
-    // Target angles: both legs in a human-like range; one left knee in four within 0.05 rad of
-    // stretched, one in ten exactly stretched.
-    const double lo_range[6] = {-0.8, -0.5, -1.2, 0.05, -1.0, -0.5};
-    const double hi_range[6] = {0.8, 0.5, 0.8, 2.3, 1.0, 0.5};
-    Q q_true;
-    for (int j = 0; j < 12; ++j) q_true[j] = draw(lo_range[j % 6], hi_range[j % 6]);
-    const double knee_kind = draw(0, 1);
-    if (knee_kind < 0.25) q_true[leg::knee] = knee_kind < 0.1 ? 0.0 : draw(0, 0.05);
-    // Limits around them: each side 0 to 0.6 rad away (0: the target needs the joint on its
-    // limit), the knee never below 0.
-    Q lo, hi;
-    for (int j = 0; j < 12; ++j) {
-      const double below = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
-      const double above = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
-      lo[j] = q_true[j] - below;
-      hi[j] = q_true[j] + above;
-      if (j % 6 == leg::knee) lo[j] = std::max(0.0, lo[j]);
-      RC_ASSERT(body.tree.set_joint_limits(j, lo[j], hi[j]) == Status::ok);
-    }
-    // Posture: a random in-limit reference, weight log-uniform in [1e-3, 1].
-    Q reference;
-    for (int j = 0; j < 12; ++j) reference[j] = draw(lo[j], hi[j]);
-    const double weight = std::pow(10.0, draw(-3, 0));
-    // Warm start: the target angles +-0.1 rad within the limits; the right leg anywhere within
-    // them. One in four: the left knee on its lower limit, where the reference may push it.
-    Q start;
-    for (int j = 0; j < 12; ++j) {
-      start[j] = j < 6 ? q_true[j] + draw(-0.1, 0.1) : draw(lo[j], hi[j]);
-      start[j] = std::min(hi[j], std::max(lo[j], start[j]));
-    }
-    if (draw(0, 1) < 0.25) start[leg::knee] = lo[leg::knee];
-    const kin::Transform<double> target = body.left_sole(q_true);
+        *rc::gen::container<std::vector<double>>(random_stack_uniforms, capstep_test::gen_real<double>(0, 1));
+    const RandomStack c = random_stack(u);
+    const Body& body = c.body;
+    const Q &q_true = c.q_true, &lo = c.lo, &hi = c.hi, &reference = c.reference, &start = c.start;
+    const double weight = c.weight;
+    const kin::Transform<double>& target = c.target;
     const Solved alone = solve(body, target, start, 0);
     const Solved stacked = solve(body, target, start, weight, reference);
     RC_LOG() << std::setprecision(17) << "q_true " << q_true.transpose() << "\nlower " << lo.transpose()
