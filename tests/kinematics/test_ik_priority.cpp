@@ -260,6 +260,43 @@ RandomStack random_stack(const std::vector<double>& u) {
   return c;
 }
 
+/// Whether the left leg's q is a local minimum of the bounded least-squares problem the pose
+/// task poses, min |e(q)|^2 over lo <= q <= hi (Karush-Kuhn-Tucker): the descent direction
+/// g = J^T e vanishes on the free joints and points out of the limit on a joint resting on one.
+/// Up to the stall: a damped step lowers |e|^2 by at least |g|^2 / (sigma_max^2 + lambda^2)
+/// (lambda^2 <= 16 lambda_max^2, the trust region's largest), and the solver stops once that is
+/// below progress_tolerance |e|^2, so |g| <= sqrt(progress_tolerance (sigma_max^2 + lambda^2)) |e|.
+bool at_bounded_local_minimum(const RandomStack& c, const Q& q) {
+  kin::FramePoses<double, 15> poses;
+  (void)kin::forward_kinematics(c.body.tree, q, poses);
+  kin::PoseJacobian<double, 12> J;
+  (void)kin::jacobian_pose(c.body.tree, poses, c.body.left.sole, 0, kin::Vector3<double>::Zero(), J);
+  const kin::Transform<double>& X = poses.root_from_frame[c.body.left.sole];
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = c.target.translation - X.translation;
+  e.tail<3>() = kin::rotation_log<double>(c.target.rotation * X.rotation.transpose());
+  const Eigen::Matrix<double, 6, 6> J_left = J.leftCols<6>();
+  const Q6 g = J_left.transpose() * e;
+  const ik::SolveOptions<double> o;
+  const double sigma_max = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>>(J_left).singularValues()[0];
+  const double lambda2 = 16 * o.damping.max_damping * o.damping.max_damping;
+  const double bound = std::sqrt(o.progress_tolerance * (sigma_max * sigma_max + lambda2)) * e.norm();
+  for (int j = 0; j < 6; ++j) {
+    if (!(c.hi[j] > c.lo[j])) continue;  // a fixed joint
+    if (q[j] <= c.lo[j] && g[j] <= bound) continue;
+    if (q[j] >= c.hi[j] && g[j] >= -bound) continue;
+    if (std::abs(g[j]) > bound) return false;
+  }
+  return true;
+}
+
+/// The pose alone ends ok, or unreachable at a local minimum of its bounded problem (a limit the
+/// target needs exactly and a near-singular leg: no descent method leaves it).
+bool alone_as_required(const RandomStack& c, const Solved& alone) {
+  return alone.result.status == Status::ok ||
+         (alone.result.status == Status::unreachable && at_bounded_local_minimum(c, alone.q));
+}
+
 }  // namespace
 
 // The property's stacks from a seeded std::mt19937_64 instead of RapidCheck (the same mapping
@@ -272,6 +309,7 @@ TEST_CASE("ik priority: census of the random stacks (hidden)", "[.][census]") {
   // The property's 2^24 + 1 levels in [0, 1] (capstep_test::gen_real).
   std::uniform_int_distribution<std::int32_t> level(0, 1 << 24);
   long alone_not_ok = 0, stacked_not_ok = 0, iterations_alone = 0, iterations_stacked = 0;
+  long alone_failed = 0, stacked_failed = 0;  // not as the property requires
   std::vector<double> u(random_stack_uniforms);
   for (long n = 0; n < cases; ++n) {
     for (double& x : u) x = static_cast<double>(level(rng)) / double(1 << 24);
@@ -283,17 +321,24 @@ TEST_CASE("ik priority: census of the random stacks (hidden)", "[.][census]") {
     if (alone.result.status == Status::ok && stacked.result.status == Status::ok) continue;
     alone_not_ok += alone.result.status != Status::ok;
     stacked_not_ok += stacked.result.status != Status::ok;
-    std::printf("case %ld: alone %s in %d, stacked %s in %d, knee %.3f, sigma_min %.3g\n", n,
+    const bool minimum = alone_as_required(c, alone);
+    alone_failed += !minimum;
+    stacked_failed += alone.result.status == Status::ok && stacked.result.status != Status::ok;
+    std::printf("case %ld: alone %s in %d%s, stacked %s in %d, knee %.3f, sigma_min %.3g\n", n,
                 capstep::to_string(alone.result.status), alone.result.iterations,
+                alone.result.status == Status::ok ? ""
+                : minimum                         ? " (a bounded local minimum)"
+                                                  : " (not a minimum)",
                 capstep::to_string(stacked.result.status), stacked.result.iterations, c.q_true[leg::knee],
                 sole_jacobian(c.body, c.q_true.head<6>()).sigma_min);
   }
   std::printf(
-      "%ld cases: pose alone not ok %ld, stack not ok %ld; mean iterations %.2f alone, %.2f stacked\n", cases,
-      alone_not_ok, stacked_not_ok, double(iterations_alone) / double(cases),
-      double(iterations_stacked) / double(cases));
-  CHECK(alone_not_ok == 0);
-  CHECK(stacked_not_ok == 0);
+      "%ld cases: pose alone not ok %ld, stack not ok %ld; not as required: %ld alone, %ld stacked; mean "
+      "iterations %.2f alone, %.2f stacked\n",
+      cases, alone_not_ok, stacked_not_ok, alone_failed, stacked_failed,
+      double(iterations_alone) / double(cases), double(iterations_stacked) / double(cases));
+  CHECK(alone_failed == 0);
+  CHECK(stacked_failed == 0);
 }
 
 #ifdef CAPSTEP_HAVE_RAPIDCHECK
@@ -322,17 +367,13 @@ TEST_CASE(
              << stacked.position_error << " m " << stacked.orientation_error << " rad, q "
              << stacked.q.transpose() << "\n";
     const ik::SolveOptions<double> o;
-    // The pose alone converges whenever the knee is (nearly) stretched, however tight its
-    // limits. Elsewhere it may fail only on a near-singular target (sole Jacobian sigma_min below
-    // 2e-3 at the target angles, about 0.1% of these: the damping lambda^2 ~ kappa |e| then
-    // exceeds sigma^2 and each step closes a few percent of that direction, not_converged after
-    // max_iterations). The stack must then do no worse.
-    if (alone.result.status != Status::ok) {
-      RC_ASSERT(q_true[leg::knee] > 0.05);
-      RC_ASSERT(sole_jacobian(body, q_true.head<6>()).sigma_min < 2e-3);
-    }
+    // The pose alone converges, near-singular targets included (geodesic acceleration), unless
+    // its warm start leads it to a local minimum of the bounded problem away from the target
+    // (about 4 in 1e6 of these, each with a joint on a limit the target needs exactly and a
+    // near-singular leg). Where it converges, so does the stack; elsewhere it must do no worse.
+    RC_ASSERT(alone_as_required(c, alone));
     if (alone.result.status == Status::ok) RC_ASSERT(stacked.result.status == Status::ok);
-    RC_TAG(alone.result.status == Status::ok ? "pose alone ok" : "pose alone not ok (near-singular)");
+    RC_TAG(alone.result.status == Status::ok ? "pose alone ok" : "pose alone at a bounded local minimum");
     // No worse: within the tolerances where the pose alone is, and otherwise at a squared pose
     // error (what the iteration minimises, unit weights) no larger, up to the relative progress
     // below which both iterations stop (SolveOptions::progress_tolerance).

@@ -35,6 +35,11 @@
 // iteration. The lower levels'
 // cut matters at a singular top task only: a first-order null direction there (bending the
 // stretched knee with the hip and ankle) can still cost the top task at second order.
+// Before a rise is undone, the step gets its geodesic acceleration (Transtrum & Sethna 2012):
+// near a singular target (the knee bent, sigma_min down to 1e-5) the solution lies at the end
+// of a curved valley, which a damped step leaves at second order; the trust region alone then
+// alternated a rejected step with an accepted 4% decrease and ran out of iterations. Where no
+// step raises the error, nothing changes.
 // Joint limits: the top level decides which joints are clamped, from its own step: the joint it
 // would take furthest out of [lower, upper] is clamped at the limit and removed from S, and the
 // level is recomputed for the others, one joint per pass (at most NumJoints clamps). A lower
@@ -44,8 +49,8 @@
 // the other joints take over what the clamped ones cannot do, and a joint resting on a limit
 // that a lower task pushes against is still free for the top task to move off it.
 // Stop: `ok` once every geometric task is within its tolerance and, with a posture task, the
-// lower levels' part of the last step was below lower_step_tolerance (they are at their optimum
-// in the room left) or the top task has stalled.
+// lower levels' part of the last step (or the whole step) was below lower_step_tolerance (they
+// are at their optimum in the room left), they were cut off, or the top task has stalled.
 #pragma once
 
 #include <algorithm>
@@ -264,13 +269,16 @@ class IkSolver {
   /// I - Jt^T (Jt Jt^T + lambda^2 I)^-1 Jt keeps the fraction lambda^2 / (sigma^2 + lambda^2) of
   /// each direction of singular value sigma, and the lower level's step, which inverts J P,
   /// scales that leak back up to its full size: near a singularity (the bending knee) the lower
-  /// level moved the higher level's joints as if unprojected.
-  void project_out_level(int m, const SolveOptions<Scalar>& o, bool thesis) noexcept {
+  /// level moved the higher level's joints as if unprojected. A damped step's A + shift I goes
+  /// to `shifted` (the top level's is kept for correct_top_level()); returns the factor used.
+  const detail::SymmetricFactor<Scalar, MaxRows>* project_out_level(
+      int m, const SolveOptions<Scalar>& o, bool thesis,
+      detail::SymmetricFactor<Scalar, MaxRows>& shifted) noexcept {
     const detail::SymmetricFactor<Scalar, MaxRows>* factor = level_factor_;
     const Scalar shift = detail::factor_shift<Scalar, MaxRows>(A_, m, o.damping);
-    if (!(damping_squared_ == shift)) {                     // the step was damped: factor A + shift I alone
-      if (!projector_factor_.factor(A_, m, shift)) return;  // non-finite: leave P (the step is discarded)
-      factor = &projector_factor_;
+    if (!(damping_squared_ == shift)) {                   // the step was damped: factor A + shift I alone
+      if (!shifted.factor(A_, m, shift)) return nullptr;  // non-finite: leave P (the step is discarded)
+      factor = &shifted;
     }
     for (int j = 0; j < NumJoints; ++j) {
       for (int a = 0; a < m; ++a) y_[a] = Jt_(a, j);
@@ -284,6 +292,7 @@ class IkSolver {
     } else {
       P_ -= JtZ;
     }
+    return factor;
   }
 
   /// Removes joint j's direction from the room P (the projector onto the room's intersection with
@@ -306,14 +315,28 @@ class IkSolver {
   }
 
   /// |e|^2 - |e - J dq|^2 over the top level's rows: the decrease of its weighted squared error
-  /// that the linearisation at the current q predicts for the step dq.
-  Scalar top_predicted_decrease(const Stack& stack, const JointVector& dq) const noexcept;
+  /// that the linearisation at the current q predicts for the step dq (e - J dq is kept for
+  /// accelerate()).
+  Scalar top_predicted_decrease(const Stack& stack, const JointVector& dq) noexcept;
+
+  /// Geodesic acceleration (Transtrum & Sethna 2012, "Improvements to the Levenberg-Marquardt
+  /// algorithm", 3): for a step v that raised the top error, the second-order term of e along
+  /// v is, by the finite difference over the step itself (h = 1), d = e(q + v) - (e - J v), and
+  /// v + J^# d (the same damped factorisation, the same clamped joints) follows the curved
+  /// valley of a near-singular target to second order, where v alone leaves it. q is the
+  /// trial q + v on entry; true (q the accelerated point, its errors evaluated) when that
+  /// lowers the top error below `previous_error`, else q and its errors are left as they were.
+  bool accelerate(const Tree& tree, const Stack& stack, JointVector& q, Scalar previous_error) noexcept;
 
   /// Removes what the lower levels' steps leaked into the top level's linearised error: P is
   /// exact only up to rounding (~eps cond(J J^T) of the top level, 1e-3 in float for a biped's
   /// CoM + foot + torso stack), and that leak alone kept float solves from converging. One
-  /// refinement with the top level's own factorisation: dq += Jt_0^# (-J_0 (dq - dq_top)), with
-  /// dq_top the top level's own step. Only the leak: the top step's own damping residual
+  /// refinement with the factorisation of the top level's projector (A + shift I, never the
+  /// step's damping): dq -= Jt_0^T (Jt_0 Jt_0^T + shift I)^-1 J_0 (dq - dq_top), with dq_top the
+  /// top level's own step, which removes the leak's part in the top level's row space (a
+  /// projection: never larger than the leak). With the damped factor the leak's part along a
+  /// near-singular direction stayed, and a posture dragged the top task along it a little more
+  /// each step (the knee and ankle on their limits, sigma_min 1e-5). Only the leak: the top step's own damping residual
   /// e_0 - J_0 dq_top is left alone, or the top level would take a less damped step than the
   /// trust region chose for it (and than the same task alone takes).
   void correct_top_level(const Stack& stack, JointVector& dq, const JointVector& dq_top) noexcept;
@@ -336,8 +359,9 @@ class IkSolver {
   Eigen::Matrix<Scalar, MaxRows, MaxRows> A_;
   detail::RowsMatrix<Scalar, MaxRows, NumJoints> Z_;
   Eigen::Matrix<Scalar, NumJoints, NumJoints> P_;
-  detail::SymmetricFactor<Scalar, MaxRows> projector_factor_;  // A + shift I, when the step was damped
-  const detail::SymmetricFactor<Scalar, MaxRows>* level_factor_ = nullptr;  // the last solve_level()'s
+  detail::SymmetricFactor<Scalar, MaxRows> projector_factor_;  // the top level's A + shift I, when damped
+  const detail::SymmetricFactor<Scalar, MaxRows>* top_projector_ = nullptr;  // its projector's factor
+  const detail::SymmetricFactor<Scalar, MaxRows>* level_factor_ = nullptr;   // the last solve_level()'s
   Scalar damping_squared_ = Scalar(0);  // lambda^2 of the last solve_level()
   Scalar lower_scale_ = Scalar(1);      // share of the lower levels' part taken (cut after rejected steps)
   Scalar lower_step_ = Scalar(0);  // max |dq| the lower levels (and the avoidance) added to the last step
@@ -346,6 +370,7 @@ class IkSolver {
   std::array<detail::SymmetricFactor<Scalar, MaxRows>, MaxTasks> factors_;
   detail::RowsMatrix<Scalar, MaxRows, NumJoints> Jt_top_;  // the top level's Jt, for correct_top_level()
   int top_rows_ = 0;
+  Eigen::Matrix<Scalar, MaxRows, 1> top_predicted_;  // e - J dq of the top level for the last step
 };
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
@@ -372,17 +397,24 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
   JointVector q_previous = q;
   Scalar best_error = std::numeric_limits<Scalar>::max();
   int no_progress = 0;  // consecutive accepted steps that did not lower the best top error
+  Scalar net_step = std::numeric_limits<Scalar>::max();  // max |dq| the last accepted step moved q
   for (int it = 0;; ++it) {
     // Errors only: the Jacobians are needed only when a step follows (not at the last q).
     kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
     evaluate(tree, stack, q, false);
-    const bool rose =
-        top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>());
+    const auto rose = [&] {
+      return top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>());
+    };
     // With lower levels, a rise that leaves the top level within its tolerances is their
     // second-order cost in a redundant chain, which the next step's top level takes back.
-    const bool top_within = top_position_error_ <= options.position_tolerance &&
-                            top_orientation_error_ <= options.orientation_tolerance;
-    if (rose && !(level_count_ > 1 && top_within) &&
+    const auto top_within = [&] {
+      return top_position_error_ <= options.position_tolerance &&
+             top_orientation_error_ <= options.orientation_tolerance;
+    };
+    // A rise the step's second-order term explains: follow the valley before retreating.
+    if (it > 0 && rose() && !(level_count_ > 1 && top_within()))
+      (void)accelerate(tree, stack, q, previous_error);
+    if (rose() && !(level_count_ > 1 && top_within()) &&
         (mu_ < Scalar(16) || (lower_scale_ > Scalar(0) && level_count_ > 1)) && it < options.max_iterations) {
       // The last step made the top task worse: undo it, retake it more damped, and with the
       // lower levels' part cut to a quarter (after three cuts in a row: off for this solve).
@@ -391,10 +423,12 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
       // second order, and that must not be traded against a lower priority.
       mu_ = mu_ < Scalar(4) ? Scalar(4) * mu_ : Scalar(16);
       lower_scale_ = lower_scale_ > Scalar(0.1) ? Scalar(0.25) * lower_scale_ : Scalar(0);
+      net_step = std::numeric_limits<Scalar>::max();
       q = q_previous;
       kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
       evaluate(tree, stack, q, false);
     } else {
+      net_step = (q - q_previous).cwiseAbs().maxCoeff();
       lower_scale_ = lower_scale_ < Scalar(0.25) ? Scalar(4) * lower_scale_ : Scalar(1);
       if (top_error_ < (Scalar(1) - options.progress_tolerance) * previous_error) {
         // Gain ratio of the accepted step (predicted_decrease_ > 0 whenever the error fell).
@@ -421,10 +455,18 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
     result.orientation_error = orientation_error_;
     const bool geometric_ok =
         position_error_ <= options.position_tolerance && orientation_error_ <= options.orientation_tolerance;
-    // (Not while the lower levels are cut off: then only the top level's stall ends the solve.)
+    // (Not while the lower levels are cut off: their step says nothing then.) Cut off, they take
+    // no part in this solve's remaining steps, which are the top level's alone: the solve ends
+    // where that task alone would, at its tolerances (at a stretched knee on its limit the top
+    // error keeps shrinking by a fixed fraction a step and would never count as stalled).
+    // Settled too when the whole step moved q less than the tolerance: the top level takes back
+    // what they move (there the posture's first-order step bends the knee, and the top level's
+    // second-order pull straightens it again, step after step).
     const bool lower_settled =
-        it > 0 && lower_scale_ > Scalar(0) && lower_step_ < options.lower_step_tolerance;
-    if (geometric_ok && (!has_posture_ || lower_settled || stalled)) return result;
+        it > 0 && lower_scale_ > Scalar(0) &&
+        (lower_step_ < options.lower_step_tolerance || net_step < options.lower_step_tolerance);
+    const bool lower_off = level_count_ > 1 && lower_scale_ == Scalar(0);
+    if (geometric_ok && (!has_posture_ || lower_settled || lower_off || stalled)) return result;
     if (stalled && !geometric_ok && !escaped && options.limit_escape > Scalar(0)) {
       escaped = true;
       if (escape_limits(tree, q, options.limit_escape)) {
@@ -592,12 +634,10 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::compute_s
   if (level_count_ > 1 || avoid) {
     P_.setZero();
     P_.diagonal() = free;
-    if (level_count_ > 1 && !thesis) {
-      top_rows_ = m;
-      Jt_top_.topRows(m) = Jt_.topRows(m);
-    }
-    project_out_level(m, o, thesis);
+    if (level_count_ > 1) Jt_top_.topRows(m) = Jt_.topRows(m);
+    top_projector_ = project_out_level(m, o, thesis, projector_factor_);
   }
+  top_rows_ = m;
   const JointVector dq_top = dq;
   if constexpr (has_lower_levels) {
     for (int l = 1; l < level_count_; ++l) {
@@ -618,7 +658,8 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::compute_s
         if (!removed) break;
       }
       dq += level_step;
-      if (l + 1 < level_count_ || avoid) project_out_level(m, o, thesis);
+      // (Level l's own factorisation is not needed after its step: it takes the shifted one.)
+      if (l + 1 < level_count_ || avoid) (void)project_out_level(m, o, thesis, factors_[l]);
     }
   }
   if (avoid) dq += P_ * g.cwiseProduct(free);
@@ -631,7 +672,24 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::compute_s
   lower_step_ = level_count_ > 1 || avoid ? (dq - dq_top).cwiseAbs().maxCoeff() : Scalar(0);
   if (lower_scale_ > Scalar(0)) lower_step_ /= lower_scale_;
   const Scalar largest = dq.cwiseAbs().maxCoeff();
-  if (largest > o.max_step) {
+  if (largest > o.max_step && (level_count_ > 1 || avoid)) {
+    // Strict priority in the step bound too: the top level's step is scaled as the task's alone
+    // would be, and the lower levels' part gets the room left (the largest t <= 1 keeping every
+    // |dq_j| <= max_step). Scaling the sum let a lower level's large move (a posture pulling
+    // the other leg) shorten the top step and lead it to another minimum of its error.
+    const Scalar top_largest = dq_top.cwiseAbs().maxCoeff();
+    const JointVector top =
+        top_largest > o.max_step ? JointVector(dq_top * (o.max_step / top_largest)) : dq_top;
+    const JointVector lower = dq - dq_top;
+    Scalar t = Scalar(1);
+    for (int j = 0; j < NumJoints; ++j) {
+      if (!(std::abs(top[j] + lower[j]) > o.max_step)) continue;
+      // |top_j| <= max_step: the room towards lower_j's sign is >= 0 and lower_j != 0.
+      t = std::min(t, ((lower[j] > Scalar(0) ? o.max_step : -o.max_step) - top[j]) / lower[j]);
+    }
+    dq = top + t * lower;
+    lower_step_ *= t;
+  } else if (largest > o.max_step) {
     dq *= o.max_step / largest;
     lower_step_ *= o.max_step / largest;
   }
@@ -643,17 +701,44 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::compute_s
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
 Scalar IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::top_predicted_decrease(
-    const Stack& stack, const JointVector& dq) const noexcept {
+    const Stack& stack, const JointVector& dq) noexcept {
   Scalar decrease = Scalar(0);
+  int m = 0;
   for (int i = 0; i < stack.count; ++i) {
     if (stack.tasks[i].priority != levels_[0]) continue;
     const Rows& r = rows_[i];
-    for (int k = 0; k < r.rows; ++k) {
+    for (int k = 0; k < r.rows; ++k, ++m) {
       const Scalar Jdq = r.J.row(k).dot(dq);
       decrease += Jdq * (Scalar(2) * r.e[k] - Jdq);
+      top_predicted_[m] = r.e[k] - Jdq;
     }
   }
   return decrease;
+}
+
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+bool IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::accelerate(
+    const Tree& tree, const Stack& stack, JointVector& q, Scalar previous_error) noexcept {
+  int m = 0;
+  for (int i = 0; i < stack.count; ++i) {
+    if (stack.tasks[i].priority != levels_[0]) continue;
+    const Rows& r = rows_[i];
+    for (int k = 0; k < r.rows; ++k, ++m) y_[m] = r.e[k] - top_predicted_[m];
+  }
+  factors_[0].solve_in_place(y_);
+  const detail::RowsMatrix<Scalar, MaxRows, NumJoints>& Jt = level_count_ > 1 ? Jt_top_ : Jt_;
+  JointVector a = JointVector::Zero();
+  for (int r = 0; r < top_rows_; ++r) a += y_[r] * Jt.row(r).transpose();
+  if (!capstep::detail::all_finite(a)) return false;
+  const JointVector q_trial = q;
+  q = clamp_to_limits(tree, JointVector(q_trial + a));
+  kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
+  evaluate(tree, stack, q, false);
+  if (top_error_ < previous_error) return true;
+  q = q_trial;
+  kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
+  evaluate(tree, stack, q, false);
+  return false;
 }
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
@@ -666,7 +751,8 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::correct_t
     const Rows& r = rows_[i];
     for (int k = 0; k < r.rows; ++k, ++m) y_[m] = -r.J.row(k).dot(leak);
   }
-  factors_[0].solve_in_place(y_);
+  if (top_projector_ == nullptr) return;  // a non-finite factorisation: the step is discarded
+  top_projector_->solve_in_place(y_);
   for (int a = 0; a < top_rows_; ++a) dq += y_[a] * Jt_top_.row(a).transpose();
 }
 
