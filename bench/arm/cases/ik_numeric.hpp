@@ -52,14 +52,29 @@ void prepare_numeric_leg(const S* in, NumericLeg<S>& leg) noexcept {
   for (int k = 0; k < 6; ++k) leg.q_start(k) = in[13 + k];
 }
 
-/// Side, target sole pose (13) from random walking angles, warm start (6) near them.
-inline void draw_numeric_leg(Rng& rng, double* in) noexcept {
+/// Side, target sole pose (13) from random walking angles, warm start (6) near them. False for
+/// angles where the sole Jacobian's smallest singular value (the solver's estimate, dls.hpp) is
+/// below the damping threshold: the tolerances above hold for sigma_min >= 0.01 only (there the
+/// stop tolerances admit angles 1e-5 m / sigma_min apart, 1.2e-2 rad at the 8.5e-4 the hip and
+/// ankle roll axes reach in line with the bent knee).
+inline bool draw_numeric_leg(Rng& rng, double* in) noexcept {
   const double side = rng.uniform(0.0, 1.0) < 0.5 ? 1.0 : -1.0;
   const double q[6] = {rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.4), rng.uniform(-1.2, 0.4),
                        rng.uniform(0.3, 2.0),  rng.uniform(-1.0, 0.8), rng.uniform(-0.4, 0.4)};
   in[0] = side;
   LegIk::sole_pose(q, side, in);
   for (int k = 0; k < 6; ++k) in[13 + k] = q[k] + rng.uniform(-0.05, 0.05);
+  NumericLeg<double> leg;
+  prepare_numeric_leg(in, leg);
+  const Eigen::Matrix<double, 6, 1> q_target = Eigen::Map<const Eigen::Matrix<double, 6, 1>>(q);
+  capstep::kinematics::FramePoses<double, 8> poses;
+  (void)capstep::kinematics::forward_kinematics(leg.tree, q_target, poses);
+  capstep::kinematics::PoseJacobian<double, 6> J;
+  (void)capstep::kinematics::jacobian_pose(leg.tree, poses, leg.stack.tasks[0].frame, 0,
+                                           capstep::kinematics::Vector3<double>::Zero(), J);
+  const capstep::ik::DampingParameters<double> damping;
+  const auto s = capstep::ik::dls_step<double, 6, 6>(J, Eigen::Matrix<double, 6, 1>::Zero(), damping);
+  return s.sigma_min >= damping.singular_threshold;
 }
 
 /// What both components share: the inputs, the per-case state and its preparation.
@@ -92,10 +107,7 @@ struct IkIteration : detail::NumericLegCase {
     out[6] = code<S>(s.status);
   }
 
-  static bool draw(Rng& rng, double* in) noexcept {
-    detail::draw_numeric_leg(rng, in);
-    return true;
-  }
+  static bool draw(Rng& rng, double* in) noexcept { return detail::draw_numeric_leg(rng, in); }
 };
 
 /// A whole solve from the warm start: outputs the joint angles (6) [rad], the status, the final
@@ -119,7 +131,7 @@ struct IkSolve : detail::NumericLegCase {
   }
 
   static bool draw(Rng& rng, double* in) noexcept {
-    detail::draw_numeric_leg(rng, in);
+    if (!detail::draw_numeric_leg(rng, in)) return false;
     State<double> state;
     prepare(in, state);
     double out[outputs];
