@@ -9,8 +9,12 @@
 //     task's alone, in about as many iterations.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <iomanip>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <Eigen/SVD>
@@ -21,6 +25,7 @@
 #include <capstep/leg/leg_model.hpp>
 
 #include "generators.hpp"
+#include "random.hpp"
 
 namespace kin = capstep::kinematics;
 namespace ik = capstep::ik;
@@ -209,6 +214,133 @@ TEST_CASE("ik priority: a knee on a narrow limit is released for the pose (seede
   }
 }
 
+namespace {
+
+/// One random stack of the property below: every choice is one of 96 uniforms in [0, 1].
+struct RandomStack {
+  Body body;
+  Q q_true, lo, hi, reference, start;
+  double weight = 0;
+  kin::Transform<double> target;
+};
+constexpr std::size_t random_stack_uniforms = 96;
+
+RandomStack random_stack(const std::vector<double>& u) {
+  std::size_t k = 0;
+  const auto draw = [&](double lo, double hi) { return lo + (hi - lo) * u.at(k++); };
+  RandomStack c;
+  // Target angles: both legs in a human-like range; one left knee in four within 0.05 rad of
+  // stretched, one in ten exactly stretched.
+  const double lo_range[6] = {-0.8, -0.5, -1.2, 0.05, -1.0, -0.5};
+  const double hi_range[6] = {0.8, 0.5, 0.8, 2.3, 1.0, 0.5};
+  for (int j = 0; j < 12; ++j) c.q_true[j] = draw(lo_range[j % 6], hi_range[j % 6]);
+  const double knee_kind = draw(0, 1);
+  if (knee_kind < 0.25) c.q_true[leg::knee] = knee_kind < 0.1 ? 0.0 : draw(0, 0.05);
+  // Limits around them: each side 0 to 0.6 rad away (0: the target needs the joint on its
+  // limit), the knee never below 0.
+  for (int j = 0; j < 12; ++j) {
+    const double below = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
+    const double above = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
+    c.lo[j] = c.q_true[j] - below;
+    c.hi[j] = c.q_true[j] + above;
+    if (j % 6 == leg::knee) c.lo[j] = std::max(0.0, c.lo[j]);
+    (void)c.body.tree.set_joint_limits(j, c.lo[j], c.hi[j]);  // lo <= hi by construction
+  }
+  // Posture: a random in-limit reference, weight log-uniform in [1e-3, 1].
+  for (int j = 0; j < 12; ++j) c.reference[j] = draw(c.lo[j], c.hi[j]);
+  c.weight = std::pow(10.0, draw(-3, 0));
+  // Warm start: the target angles +-0.1 rad within the limits; the right leg anywhere within
+  // them. One in four: the left knee on its lower limit, where the reference may push it.
+  for (int j = 0; j < 12; ++j) {
+    c.start[j] = j < 6 ? c.q_true[j] + draw(-0.1, 0.1) : draw(c.lo[j], c.hi[j]);
+    c.start[j] = std::min(c.hi[j], std::max(c.lo[j], c.start[j]));
+  }
+  if (draw(0, 1) < 0.25) c.start[leg::knee] = c.lo[leg::knee];
+  c.target = c.body.left_sole(c.q_true);
+  return c;
+}
+
+/// Whether the left leg's q is a local minimum of the bounded least-squares problem the pose
+/// task poses, min |e(q)|^2 over lo <= q <= hi (Karush-Kuhn-Tucker): the descent direction
+/// g = J^T e vanishes on the free joints and points out of the limit on a joint resting on one.
+/// Up to the stall: a damped step lowers |e|^2 by at least |g|^2 / (sigma_max^2 + lambda^2)
+/// (lambda^2 <= 16 lambda_max^2, the trust region's largest), and the solver stops once that is
+/// below progress_tolerance |e|^2, so |g| <= sqrt(progress_tolerance (sigma_max^2 + lambda^2)) |e|.
+bool at_bounded_local_minimum(const RandomStack& c, const Q& q) {
+  kin::FramePoses<double, 15> poses;
+  (void)kin::forward_kinematics(c.body.tree, q, poses);
+  kin::PoseJacobian<double, 12> J;
+  (void)kin::jacobian_pose(c.body.tree, poses, c.body.left.sole, 0, kin::Vector3<double>::Zero(), J);
+  const kin::Transform<double>& X = poses.root_from_frame[c.body.left.sole];
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = c.target.translation - X.translation;
+  e.tail<3>() = kin::rotation_log<double>(c.target.rotation * X.rotation.transpose());
+  const Eigen::Matrix<double, 6, 6> J_left = J.leftCols<6>();
+  const Q6 g = J_left.transpose() * e;
+  const ik::SolveOptions<double> o;
+  const double sigma_max = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>>(J_left).singularValues()[0];
+  const double lambda2 = 16 * o.damping.max_damping * o.damping.max_damping;
+  const double bound = std::sqrt(o.progress_tolerance * (sigma_max * sigma_max + lambda2)) * e.norm();
+  for (int j = 0; j < 6; ++j) {
+    if (!(c.hi[j] > c.lo[j])) continue;  // a fixed joint
+    if (q[j] <= c.lo[j] && g[j] <= bound) continue;
+    if (q[j] >= c.hi[j] && g[j] >= -bound) continue;
+    if (std::abs(g[j]) > bound) return false;
+  }
+  return true;
+}
+
+/// The pose alone ends ok, or unreachable at a local minimum of its bounded problem (a limit the
+/// target needs exactly and a near-singular leg: no descent method leaves it).
+bool alone_as_required(const RandomStack& c, const Solved& alone) {
+  return alone.result.status == Status::ok ||
+         (alone.result.status == Status::unreachable && at_bounded_local_minimum(c, alone.q));
+}
+
+}  // namespace
+
+// The property's stacks from a seeded std::mt19937_64 instead of RapidCheck (the same mapping
+// from uniforms), counting the statuses over many cases; hidden (minutes at 1e5 cases):
+//   CAPSTEP_SEED=1 CAPSTEP_CASES=100000 build/dev/tests/test_ik_priority "[census]"
+TEST_CASE("ik priority: census of the random stacks (hidden)", "[.][census]") {
+  const char* env = std::getenv("CAPSTEP_CASES");
+  const long cases = env != nullptr ? std::strtol(env, nullptr, 10) : 100000;
+  std::mt19937_64 rng = capstep_test::seeded_rng(12);
+  // The property's 2^24 + 1 levels in [0, 1] (capstep_test::gen_real).
+  std::uniform_int_distribution<std::int32_t> level(0, 1 << 24);
+  long alone_not_ok = 0, stacked_not_ok = 0, iterations_alone = 0, iterations_stacked = 0;
+  long alone_failed = 0, stacked_failed = 0;  // not as the property requires
+  std::vector<double> u(random_stack_uniforms);
+  for (long n = 0; n < cases; ++n) {
+    for (double& x : u) x = static_cast<double>(level(rng)) / double(1 << 24);
+    const RandomStack c = random_stack(u);
+    const Solved alone = solve(c.body, c.target, c.start, 0);
+    const Solved stacked = solve(c.body, c.target, c.start, c.weight, c.reference);
+    iterations_alone += alone.result.iterations;
+    iterations_stacked += stacked.result.iterations;
+    if (alone.result.status == Status::ok && stacked.result.status == Status::ok) continue;
+    alone_not_ok += alone.result.status != Status::ok;
+    stacked_not_ok += stacked.result.status != Status::ok;
+    const bool minimum = alone_as_required(c, alone);
+    alone_failed += !minimum;
+    stacked_failed += alone.result.status == Status::ok && stacked.result.status != Status::ok;
+    std::printf("case %ld: alone %s in %d%s, stacked %s in %d, knee %.3f, sigma_min %.3g\n", n,
+                capstep::to_string(alone.result.status), alone.result.iterations,
+                alone.result.status == Status::ok ? ""
+                : minimum                         ? " (a bounded local minimum)"
+                                                  : " (not a minimum)",
+                capstep::to_string(stacked.result.status), stacked.result.iterations, c.q_true[leg::knee],
+                sole_jacobian(c.body, c.q_true.head<6>()).sigma_min);
+  }
+  std::printf(
+      "%ld cases: pose alone not ok %ld, stack not ok %ld; not as required: %ld alone, %ld stacked; mean "
+      "iterations %.2f alone, %.2f stacked\n",
+      cases, alone_not_ok, stacked_not_ok, alone_failed, stacked_failed,
+      double(iterations_alone) / double(cases), double(iterations_stacked) / double(cases));
+  CHECK(alone_failed == 0);
+  CHECK(stacked_failed == 0);
+}
+
 #ifdef CAPSTEP_HAVE_RAPIDCHECK
 // Properties (RapidCheck): skipped in a build without it (tests/support/CMakeLists.txt).
 
@@ -218,42 +350,12 @@ TEST_CASE(
   rc::prop("pose (priority 0) + posture (priority 1) + joint limits on a reachable target", [] {
     // Every random choice is one of these uniforms in [0, 1] (printed on failure).
     const std::vector<double> u =
-        *rc::gen::container<std::vector<double>>(96, capstep_test::gen_real<double>(0, 1));
-    std::size_t k = 0;
-    const auto draw = [&](double lo, double hi) { return lo + (hi - lo) * u.at(k++); };
-    Body body;
-    // Target angles: both legs in a human-like range; one left knee in four within 0.05 rad of
-    // stretched, one in ten exactly stretched.
-    const double lo_range[6] = {-0.8, -0.5, -1.2, 0.05, -1.0, -0.5};
-    const double hi_range[6] = {0.8, 0.5, 0.8, 2.3, 1.0, 0.5};
-    Q q_true;
-    for (int j = 0; j < 12; ++j) q_true[j] = draw(lo_range[j % 6], hi_range[j % 6]);
-    const double knee_kind = draw(0, 1);
-    if (knee_kind < 0.25) q_true[leg::knee] = knee_kind < 0.1 ? 0.0 : draw(0, 0.05);
-    // Limits around them: each side 0 to 0.6 rad away (0: the target needs the joint on its
-    // limit), the knee never below 0.
-    Q lo, hi;
-    for (int j = 0; j < 12; ++j) {
-      const double below = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
-      const double above = draw(0, 1) < 0.15 ? 0.0 : draw(0, 0.6);
-      lo[j] = q_true[j] - below;
-      hi[j] = q_true[j] + above;
-      if (j % 6 == leg::knee) lo[j] = std::max(0.0, lo[j]);
-      RC_ASSERT(body.tree.set_joint_limits(j, lo[j], hi[j]) == Status::ok);
-    }
-    // Posture: a random in-limit reference, weight log-uniform in [1e-3, 1].
-    Q reference;
-    for (int j = 0; j < 12; ++j) reference[j] = draw(lo[j], hi[j]);
-    const double weight = std::pow(10.0, draw(-3, 0));
-    // Warm start: the target angles +-0.1 rad within the limits; the right leg anywhere within
-    // them. One in four: the left knee on its lower limit, where the reference may push it.
-    Q start;
-    for (int j = 0; j < 12; ++j) {
-      start[j] = j < 6 ? q_true[j] + draw(-0.1, 0.1) : draw(lo[j], hi[j]);
-      start[j] = std::min(hi[j], std::max(lo[j], start[j]));
-    }
-    if (draw(0, 1) < 0.25) start[leg::knee] = lo[leg::knee];
-    const kin::Transform<double> target = body.left_sole(q_true);
+        *rc::gen::container<std::vector<double>>(random_stack_uniforms, capstep_test::gen_real<double>(0, 1));
+    const RandomStack c = random_stack(u);
+    const Body& body = c.body;
+    const Q &q_true = c.q_true, &lo = c.lo, &hi = c.hi, &reference = c.reference, &start = c.start;
+    const double weight = c.weight;
+    const kin::Transform<double>& target = c.target;
     const Solved alone = solve(body, target, start, 0);
     const Solved stacked = solve(body, target, start, weight, reference);
     RC_LOG() << std::setprecision(17) << "q_true " << q_true.transpose() << "\nlower " << lo.transpose()
@@ -265,17 +367,13 @@ TEST_CASE(
              << stacked.position_error << " m " << stacked.orientation_error << " rad, q "
              << stacked.q.transpose() << "\n";
     const ik::SolveOptions<double> o;
-    // The pose alone converges whenever the knee is (nearly) stretched, however tight its
-    // limits. Elsewhere it may fail only on a near-singular target (sole Jacobian sigma_min below
-    // 2e-3 at the target angles, about 0.1% of these: the damping lambda^2 ~ kappa |e| then
-    // exceeds sigma^2 and each step closes a few percent of that direction, not_converged after
-    // max_iterations). The stack must then do no worse.
-    if (alone.result.status != Status::ok) {
-      RC_ASSERT(q_true[leg::knee] > 0.05);
-      RC_ASSERT(sole_jacobian(body, q_true.head<6>()).sigma_min < 2e-3);
-    }
+    // The pose alone converges, near-singular targets included (geodesic acceleration), unless
+    // its warm start leads it to a local minimum of the bounded problem away from the target
+    // (about 4 in 1e6 of these, each with a joint on a limit the target needs exactly and a
+    // near-singular leg). Where it converges, so does the stack; elsewhere it must do no worse.
+    RC_ASSERT(alone_as_required(c, alone));
     if (alone.result.status == Status::ok) RC_ASSERT(stacked.result.status == Status::ok);
-    RC_TAG(alone.result.status == Status::ok ? "pose alone ok" : "pose alone not ok (near-singular)");
+    RC_TAG(alone.result.status == Status::ok ? "pose alone ok" : "pose alone at a bounded local minimum");
     // No worse: within the tolerances where the pose alone is, and otherwise at a squared pose
     // error (what the iteration minimises, unit weights) no larger, up to the relative progress
     // below which both iterations stop (SolveOptions::progress_tolerance).
