@@ -38,6 +38,18 @@ struct ComEstimate {
   Status status = Status::invalid_input;
 };
 
+/// The FK pass of the measured joints, for a caller that reuses it (the walker's mass model and
+/// gravity feed-forward): the poses, their link moments and the CoM in the torso (root) frame.
+template <typename Scalar>
+struct MeasuredPass {
+  kinematics::FramePoses<Scalar, walker_frames> poses;
+  kinematics::LinkMoments<Scalar, walker_frames> moments;
+  kinematics::CenterOfMass<Scalar> com{};  ///< in the torso (root) frame
+  /// ok (the poses and moments hold the pass); invalid_input (a non-finite joint angle) or
+  /// invalid_parameter (an incomplete tree): they are stale
+  Status status = Status::invalid_input;
+};
+
 /// The CoM estimate with `support` (0 left, 1 right) as the support sole; `world_from_torso` is the
 /// IMU's orientation of the torso, `joint_position` the measured angles (canonical joint space).
 template <typename Scalar>
@@ -46,19 +58,36 @@ template <typename Scalar>
                                                const Eigen::Matrix<Scalar, 3, 3>& world_from_torso,
                                                int support) noexcept;
 
+/// As above, the FK pass left in `pass` (its status ok whenever the joints and the body are valid,
+/// whatever the IMU and `support`).
+template <typename Scalar>
+[[nodiscard]] ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body,
+                                               const JointVector<Scalar>& joint_position,
+                                               const Eigen::Matrix<Scalar, 3, 3>& world_from_torso,
+                                               int support, MeasuredPass<Scalar>& pass) noexcept;
+
 template <typename Scalar>
 ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVector<Scalar>& joint_position,
                                  const Eigen::Matrix<Scalar, 3, 3>& world_from_torso, int support) noexcept {
+  MeasuredPass<Scalar> pass;
+  return estimate_com(body, joint_position, world_from_torso, support, pass);
+}
+
+template <typename Scalar>
+ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVector<Scalar>& joint_position,
+                                 const Eigen::Matrix<Scalar, 3, 3>& world_from_torso, int support,
+                                 MeasuredPass<Scalar>& m) noexcept {
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
   using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
   using Transform = kinematics::Transform<Scalar>;
   ComEstimate<Scalar> e;
-  kinematics::FramePoses<Scalar, walker_frames> poses;
-  if (support < 0 || support > 1 || !capstep::detail::all_finite(world_from_torso) ||
-      kinematics::forward_kinematics(body.tree, joint_position, poses) != Status::ok) {
-    return e;
-  }
-  const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body.tree, poses, 0);
+  m.status = kinematics::forward_kinematics(body.tree, joint_position, m.poses);
+  if (m.status != Status::ok) return e;
+  kinematics::link_moments(body.tree, m.poses, m.moments);
+  m.com = kinematics::center_of_mass(body.tree, m.poses, m.moments, 0);
+  const kinematics::CenterOfMass<Scalar>& com = m.com;
+  if (support < 0 || support > 1 || !capstep::detail::all_finite(world_from_torso)) return e;
+  const kinematics::FramePoses<Scalar, walker_frames>& poses = m.poses;
   const Transform& torso_from_sole = poses.root_from_frame[body.frames[support].sole];
   const Transform& torso_from_other = poses.root_from_frame[body.frames[1 - support].sole];
   // The translation of torso_from_other^-1 torso_from_sole, without its rotation.

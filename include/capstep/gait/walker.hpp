@@ -12,7 +12,9 @@
 // The CoM the motion generator places is the controller's estimate propagated over one cycle
 // under the commanded ZMP (lipm::propagate): with stiff position servos the CoM then follows the
 // pendulum the controller plans with, so the real ZMP is close to the commanded one. The mass
-// model's CoM offset in the torso is refreshed every cycle from FK of the previous targets.
+// model's CoM offset in the torso is refreshed every cycle from the CoM estimate's FK pass of the
+// measured joints (one FK pass per cycle; the gravity feed-forward, when on, adds one of the new
+// targets).
 // States (state_machine.hpp, the walker's only state): standing (both feet down, CoM between
 // them), starting (the CoM shifts quasi-statically to the first support foot's lateral apex),
 // walking, stopping (walk in place for stop_steps steps), settling (the CoM shifts back between
@@ -120,6 +122,13 @@ class Walker {
                                      Scalar& support_share, WalkerOutput<Scalar>& out,
                                      Status& status) noexcept;
   void solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept;
+  /// The motion's CoM offset in the torso from an FK pass of the measured joints (kept when the
+  /// pass failed).
+  void update_mass_model() noexcept {
+    if (measured_pass_.status == Status::ok && measured_pass_.com.status == Status::ok) {
+      params_.motion.com_in_torso = measured_pass_.com.com_in_reference;
+    }
+  }
   void add_feedforward(const MotionInput<Scalar>& mi, const MotionOutput<Scalar>& motion,
                        Scalar support_share, bool stepping, WalkerOutput<Scalar>& out,
                        Status& status) noexcept;
@@ -147,11 +156,11 @@ class Walker {
   Vec2 settle_from_ = Vec2::Zero();
   Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
-  kinematics::FramePoses<Scalar, walker_frames> target_poses_{};     ///< FK of targets_ (root: torso)
+  MeasuredPass<Scalar> measured_pass_{};  ///< the CoM estimate's FK of the measured joints (root: torso)
+  kinematics::FramePoses<Scalar, walker_frames> target_poses_{};     ///< FK of targets_, for the feed-forward
   kinematics::LinkMoments<Scalar, walker_frames> target_moments_{};  ///< of target_poses_
   lipm::PropagationCache<Scalar> cycle_cosh_sinh_{};      ///< the pendulum over dt (a fixed period)
   lipm::PropagationCache<Scalar> lookahead_cosh_sinh_{};  ///< the placed CoM over lookahead
-  bool target_poses_valid_ = false;
 };
 
 template <typename Scalar>
@@ -274,7 +283,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   solve_legs(motion, status);
   out.joint_target =
       speed_limit_.update(targets_, params_.max_joint_speed, dt, stepping ? 1 - support_index() : -1);
-  if (params_.gravity_feedforward && target_poses_valid_) {
+  if (params_.gravity_feedforward) {
     add_feedforward(mi, motion, support_share, stepping, out, status);
   }
   out.state = state;
@@ -291,11 +300,16 @@ void Walker<Scalar>::stand_pose() noexcept {
   Status s = Status::ok;
   solve_legs(generate_motion(params_.motion, standing_input()), s);
   speed_limit_.reset(targets_);
+  // The mass model of the start pose, until the first measurement.
+  (void)estimate_com(body_, targets_, Mat3(Mat3::Identity()), 0, measured_pass_);
+  update_mass_model();
 }
 
 template <typename Scalar>
 typename Walker<Scalar>::Vec2 Walker<Scalar>::measure(const Mat3& world_from_torso, int support) noexcept {
-  const ComEstimate<Scalar> e = estimate_com(body_, readings_.readings(), world_from_torso, support);
+  const ComEstimate<Scalar> e =
+      estimate_com(body_, readings_.readings(), world_from_torso, support, measured_pass_);
+  update_mass_model();
   if (e.status != Status::ok) {
     tilt_error_.setZero();
     return e.com_in_support;  // NaN: the pendulum runs on without a measurement
@@ -376,14 +390,6 @@ void Walker<Scalar>::solve_legs(const MotionOutput<Scalar>& motion, Status& stat
                                         left_supports ? motion.torso_from_swing : motion.torso_from_support};
   const Status legs = legs_.solve(body_, torso_from_sole, targets_);
   if (legs != Status::ok && status == Status::ok) status = legs;
-  // The mass model's CoM offset for the next cycle, from the pose just commanded.
-  target_poses_valid_ = kinematics::forward_kinematics(body_.tree, targets_, target_poses_) == Status::ok;
-  if (target_poses_valid_) {
-    kinematics::link_moments(body_.tree, target_poses_, target_moments_);  // shared with the feed-forward
-    const kinematics::CenterOfMass<Scalar> com =
-        kinematics::center_of_mass(body_.tree, target_poses_, target_moments_, 0);
-    if (com.status == Status::ok) params_.motion.com_in_torso = com.com_in_reference;
-  }
 }
 
 template <typename Scalar>
@@ -398,6 +404,10 @@ void Walker<Scalar>::add_feedforward(const MotionInput<Scalar>& mi, const Motion
     if (capstep::detail::all_finite(a)) load_in_support.template head<2>() = a / params_.gravity.gravity;
   }
   const Vec3 up_in_torso = motion.torso_from_support.rotation * load_in_support;
+  // The load of the pose just commanded (the measured one, a cycle and the servos' lag behind,
+  // loses walk-table runs: docs/benchmarks.md).
+  if (kinematics::forward_kinematics(body_.tree, targets_, target_poses_) != Status::ok) return;
+  kinematics::link_moments(body_.tree, target_poses_, target_moments_);
   const int support = support_index();
   const auto ff =
       gravity_feedforward(params_.gravity, body_.tree, target_poses_, target_moments_, targets_, up_in_torso,
@@ -420,14 +430,17 @@ using WalkerParamsd = WalkerParams<double>;
 #define CAPSTEP_WALKER_INSTANCES(EXTERN, S) \
   CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S)   \
   CAPSTEP_DETAIL_WALKER_INSTANCES(EXTERN, S)
-#define CAPSTEP_DETAIL_WALKER_INSTANCES(EXTERN, S)                               \
-  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>( \
-      const capstep::leg::LegParameters<S>&) noexcept;                           \
-  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>( \
-      const capstep::robot::RobotDescription<S>&) noexcept;                      \
-  EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(  \
-      const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,  \
-      const Eigen::Matrix<S, 3, 3>&, int) noexcept;                              \
+#define CAPSTEP_DETAIL_WALKER_INSTANCES(EXTERN, S)                                   \
+  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>(     \
+      const capstep::leg::LegParameters<S>&) noexcept;                               \
+  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>(     \
+      const capstep::robot::RobotDescription<S>&) noexcept;                          \
+  EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(      \
+      const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,      \
+      const Eigen::Matrix<S, 3, 3>&, int) noexcept;                                  \
+  EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(      \
+      const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,      \
+      const Eigen::Matrix<S, 3, 3>&, int, capstep::gait::MeasuredPass<S>&) noexcept; \
   EXTERN template class capstep::gait::Walker<S>;
 
 #ifdef CAPSTEP_EXTERN_TEMPLATES  // leg_solver.hpp declares its own
