@@ -1,6 +1,10 @@
 // Closed-form 6-DOF leg IK: FK(IK(target)) = target, IK(FK(q)) = q on the principal branch,
 // unreachable targets clamp to the closest stretched pose continuously, mirror symmetry, bad
 // input, allocations. FK is the tree of leg_model.hpp (an independent forward computation).
+#include <algorithm>
+#include <array>
+#include <cmath>
+
 #include <catch2/catch.hpp>
 
 #include <capstep/kinematics/forward.hpp>
@@ -88,6 +92,45 @@ TEMPLATE_TEST_CASE("leg_ik: IK(FK(q)) = q on the principal branch", "[leg]", flo
     REQUIRE(ik.status == Status::ok);
     CHECK((ik.q - q).cwiseAbs().maxCoeff() < tol);
   }
+}
+
+// LegIkResult::sin_cos come from the solve's terms (atan2 arguments over their norm, the knee's
+// cosine), not from libm: each within 4 eps of std::sin / std::cos of q (the roundings of the
+// norm and the division, and atan2's and sin's own in the libm value; measured at most 2.5 eps
+// in float, 2 in double), and FK with them within the FK tolerance of FK of q.
+TEMPLATE_TEST_CASE("leg_ik: sin_cos are the sine and cosine of q, and FK with them is FK of q", "[leg]",
+                   float, double) {
+  using S = TestType;
+  auto rng = seeded_rng(307);
+  const S eps = std::numeric_limits<S>::epsilon();
+  S worst = S(0);
+  for (int n = 0; n < 4000; ++n) {
+    const leg::LegParameters<S> params = n % 2 ? leg::LegParameters<S>{} : random_params<S>(rng);
+    const leg::Side side = n % 3 ? leg::Side::left : leg::Side::right;
+    Eigen::Matrix<S, 6, 1> q = random_leg_q<S>(rng, 0.0, 2.5);
+    if (n % 10 == 0) q[leg::knee] = S(0);
+    kin::Transform<S> target = leg_fk(params, side, q);
+    if (n % 7 == 0) target.translation += S(0.05) * kin::Vector3<S>(0, 0, -1);  // out of reach
+    const leg::LegIkResult<S> ik = leg::leg_ik(params, side, target);
+    REQUIRE((ik.status == Status::ok || ik.status == Status::unreachable));
+    LegTree<S> tree;
+    const leg::LegFrames f = build_leg(tree, side, params);
+    std::array<capstep::detail::SineCosine<S>, 6> sc;
+    for (int k = 0; k < 6; ++k) {
+      sc[k] = ik.sin_cos[k];
+      INFO("case " << n << " joint " << k << " q " << ik.q[k]);
+      const S err =
+          std::max(std::abs(sc[k].sin - std::sin(ik.q[k])), std::abs(sc[k].cos - std::cos(ik.q[k])));
+      worst = std::max(worst, err);
+      CHECK(err < S(4) * eps);
+    }
+    kin::FramePoses<S, 8> given, computed;
+    REQUIRE(kin::forward_kinematics(tree, ik.q, sc, given) == Status::ok);
+    REQUIRE(kin::forward_kinematics(tree, ik.q, computed) == Status::ok);
+    CHECK(pose_distance(given.root_from_frame[f.sole], computed.root_from_frame[f.sole]) < tol_fk<S>());
+  }
+  INFO("worst |sin_cos - libm| " << worst / eps << " eps");
+  CHECK(worst > S(0));
 }
 
 TEMPLATE_TEST_CASE("leg_ik: unreachable targets end at the closest stretched pose, continuously", "[leg]",

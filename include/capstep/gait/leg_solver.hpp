@@ -10,6 +10,8 @@
 // (docs/arm.md) and a unit that compiles the walker builds faster.
 #pragma once
 
+#include <array>
+
 #include <Eigen/Core>
 
 #include "capstep/gait/body_model.hpp"
@@ -34,8 +36,12 @@ class LegSolver {
   /// leg `side` (0 left, 1 right) is at torso_from_sole[side]. A leg whose solve fails with
   /// invalid_input or invalid_parameter keeps its angles; an unreachable pose gets the closest
   /// angles the solver found. Returns the first non-ok status of the two legs.
+  /// With `sin_cos`, each angle's sine and cosine are set where its angle is (closed-form legs:
+  /// leg::LegIkResult::sin_cos, no libm call; numeric legs: sin_cos of the angle), for an FK of
+  /// the angles (kinematics::forward_kinematics with sin_cos).
   Status solve(const BodyModel<Scalar>& body, const Transform (&torso_from_sole)[2],
-               JointVector<Scalar>& joint_angles) noexcept;
+               JointVector<Scalar>& joint_angles,
+               std::array<capstep::detail::SineCosine<Scalar>, walker_joints>* sin_cos = nullptr) noexcept;
 
   /// The numeric IK's iteration limit per leg and cycle: at 100 Hz the warm start is a cycle old
   /// and 2-4 iterations converge; the limit bounds the worst case.
@@ -50,8 +56,9 @@ class LegSolver {
 };
 
 template <typename Scalar>
-Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (&torso_from_sole)[2],
-                                JointVector<Scalar>& joint_angles) noexcept {
+Status LegSolver<Scalar>::solve(
+    const BodyModel<Scalar>& body, const Transform (&torso_from_sole)[2], JointVector<Scalar>& joint_angles,
+    std::array<capstep::detail::SineCosine<Scalar>, walker_joints>* sin_cos) noexcept {
   Status status = Status::ok;
   for (int side = 0; side < 2; ++side) {
     Status leg_status;
@@ -61,6 +68,9 @@ Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (
       leg_status = ik.status;
       if (ik.status == Status::ok || ik.status == Status::unreachable) {
         joint_angles.template segment<6>(6 * side) = ik.q;
+        if (sin_cos != nullptr) {
+          for (int k = 0; k < 6; ++k) (*sin_cos)[6 * side + k] = ik.sin_cos[k];
+        }
       }
     } else {
 #ifdef CAPSTEP_NO_NUMERIC_LEG_IK
@@ -74,6 +84,9 @@ Status LegSolver<Scalar>::solve(const BodyModel<Scalar>& body, const Transform (
       leg_status = numeric_.solve(body.leg_trees[side], stack, q, options).status;
       if (leg_status != Status::invalid_input && leg_status != Status::invalid_parameter) {
         joint_angles.template segment<6>(6 * side) = q;
+        if (sin_cos != nullptr) {
+          for (int k = 0; k < 6; ++k) (*sin_cos)[6 * side + k] = capstep::detail::sin_cos(q[k]);
+        }
       }
 #endif
     }

@@ -37,6 +37,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -157,6 +158,8 @@ class Walker {
   Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
   MeasuredPass<Scalar> measured_pass_{};  ///< the CoM estimate's FK of the measured joints (root: torso)
+  /// sin and cos of each of targets_ (the leg IK's own terms), for the feed-forward's FK
+  std::array<capstep::detail::SineCosine<Scalar>, walker_joints> target_sin_cos_{};
   kinematics::FramePoses<Scalar, walker_frames> target_poses_{};     ///< FK of targets_, for the feed-forward
   kinematics::LinkMoments<Scalar, walker_frames> target_moments_{};  ///< of target_poses_
   lipm::PropagationCache<Scalar> cycle_cosh_sinh_{};      ///< the pendulum over dt (a fixed period)
@@ -178,6 +181,7 @@ Walker<Scalar>::Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>
   F.max_backward = std::min(F.max_backward, params_.limits.max_velocity_x);
   F.max_lateral = std::min(F.max_lateral, params_.limits.max_velocity_y);
   states_.params = params_.states;
+  target_sin_cos_.fill({Scalar(0), Scalar(1)});  // of targets_ = 0, until the first solve
   stand_pose();
   readings_ = JointReadings<Scalar>(targets_);  // until the first readings: the start pose
 }
@@ -388,7 +392,7 @@ void Walker<Scalar>::solve_legs(const MotionOutput<Scalar>& motion, Status& stat
   const bool left_supports = support_index() == 0;
   const Transform torso_from_sole[2] = {left_supports ? motion.torso_from_support : motion.torso_from_swing,
                                         left_supports ? motion.torso_from_swing : motion.torso_from_support};
-  const Status legs = legs_.solve(body_, torso_from_sole, targets_);
+  const Status legs = legs_.solve(body_, torso_from_sole, targets_, &target_sin_cos_);
   if (legs != Status::ok && status == Status::ok) status = legs;
 }
 
@@ -406,7 +410,8 @@ void Walker<Scalar>::add_feedforward(const MotionInput<Scalar>& mi, const Motion
   const Vec3 up_in_torso = motion.torso_from_support.rotation * load_in_support;
   // The load of the pose just commanded (the measured one, a cycle and the servos' lag behind,
   // loses walk-table runs: docs/benchmarks.md).
-  if (kinematics::forward_kinematics(body_.tree, targets_, target_poses_) != Status::ok) return;
+  if (kinematics::forward_kinematics(body_.tree, targets_, target_sin_cos_, target_poses_) != Status::ok)
+    return;
   kinematics::link_moments(body_.tree, target_poses_, target_moments_);
   const int support = support_index();
   const auto ff =

@@ -27,11 +27,13 @@ struct FramePoses {
 
 namespace detail {
 
-/// FK without input checks: the tree is complete and q finite.
-template <typename Scalar, int NumJoints, int NumFrames>
+/// FK without input checks: the tree is complete and q finite; `joint_sin_cos(j)` gives the sine
+/// and cosine of q[j] for a unit-axis joint (a general axis turns by rotation_about(q[j])).
+template <typename Scalar, int NumJoints, int NumFrames, typename JointSinCos>
 inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
                                          const Eigen::Matrix<Scalar, NumJoints, 1>& q,
-                                         FramePoses<Scalar, NumFrames>& poses) noexcept {
+                                         FramePoses<Scalar, NumFrames>& poses,
+                                         const JointSinCos& joint_sin_cos) noexcept {
   poses.root_from_frame[0] = tree.frame(0).parent_from_frame_at_zero;
   for (int i = 1; i < NumFrames; ++i) {
     const TreeFrame<Scalar>& f = tree.frame(i);
@@ -40,7 +42,7 @@ inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, 
     out.translation = root_from_parent.apply(f.parent_from_frame_at_zero.translation);
     if (f.offset_is_translation && f.joint >= 0 && f.unit_axis >= 0) {
       // The common joint: the parent's columns turned straight into this frame's (as below).
-      const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(q[f.joint]);
+      const capstep::detail::SineCosine<Scalar> sc = joint_sin_cos(f.joint);
       const Scalar c = sc.cos, s = f.axis_sign * sc.sin;
       const Matrix3<Scalar>& P = root_from_parent.rotation;
       out.rotation.col(f.unit_axis) = P.col(f.unit_axis);
@@ -60,13 +62,20 @@ inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, 
     }
     // R Rot(+-e_k, q): only the two columns other than k turn, by +-q (thesis 2.2.1's roll,
     // pitch and yaw matrices applied on the right).
-    const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(q[f.joint]);
+    const capstep::detail::SineCosine<Scalar> sc = joint_sin_cos(f.joint);
     const Scalar c = sc.cos, s = f.axis_sign * sc.sin;
     const int a = f.turned_a, b = f.turned_b;
     const Vector3<Scalar> col_a = out.rotation.col(a), col_b = out.rotation.col(b);
     out.rotation.col(a) = c * col_a + s * col_b;
     out.rotation.col(b) = c * col_b - s * col_a;
   }
+}
+
+template <typename Scalar, int NumJoints, int NumFrames>
+inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+                                         const Eigen::Matrix<Scalar, NumJoints, 1>& q,
+                                         FramePoses<Scalar, NumFrames>& poses) noexcept {
+  forward_kinematics_unchecked(tree, q, poses, [&q](int j) { return capstep::detail::sin_cos(q[j]); });
 }
 
 }  // namespace detail
@@ -81,6 +90,19 @@ template <typename Scalar, int NumJoints, int NumFrames>
   if (!tree.complete()) return Status::invalid_parameter;
   if (!capstep::detail::all_finite(q)) return Status::invalid_input;
   detail::forward_kinematics_unchecked(tree, q, poses);
+  return Status::ok;
+}
+
+/// As above, with each joint's sine and cosine given (sin_cos[j] of q[j], e.g. the terms of the
+/// IK that made q: leg::LegIkResult::sin_cos): no libm call for a unit-axis joint.
+template <typename Scalar, int NumJoints, int NumFrames>
+[[nodiscard]] inline Status forward_kinematics(
+    const KinematicTree<Scalar, NumJoints, NumFrames>& tree, const Eigen::Matrix<Scalar, NumJoints, 1>& q,
+    const std::array<capstep::detail::SineCosine<Scalar>, static_cast<std::size_t>(NumJoints)>& sin_cos,
+    FramePoses<Scalar, NumFrames>& poses) noexcept {
+  if (!tree.complete()) return Status::invalid_parameter;
+  if (!capstep::detail::all_finite(q)) return Status::invalid_input;
+  detail::forward_kinematics_unchecked(tree, q, poses, [&sin_cos](int j) { return sin_cos[j]; });
   return Status::ok;
 }
 

@@ -61,34 +61,49 @@ struct Transform {
 using Transformf = Transform<float>;
 using Transformd = Transform<double>;
 
-/// Active rotation about x by `angle` [rad] (roll; transpose of the thesis' printed matrix).
+/// Active rotation about x from the sine and cosine of its angle (e.g. an IK's own terms).
 template <typename Scalar>
-inline Matrix3<Scalar> rotation_x(Scalar angle) noexcept {
-  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(angle);
+inline Matrix3<Scalar> rotation_x(const capstep::detail::SineCosine<Scalar>& sc) noexcept {
   const Scalar c = sc.cos, s = sc.sin;
   Matrix3<Scalar> R;
   R << Scalar(1), Scalar(0), Scalar(0), Scalar(0), c, -s, Scalar(0), s, c;
   return R;
 }
 
-/// Active rotation about y by `angle` [rad] (pitch).
+/// Active rotation about x by `angle` [rad] (roll; transpose of the thesis' printed matrix).
 template <typename Scalar>
-inline Matrix3<Scalar> rotation_y(Scalar angle) noexcept {
-  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(angle);
+inline Matrix3<Scalar> rotation_x(Scalar angle) noexcept {
+  return rotation_x(capstep::detail::sin_cos(angle));
+}
+
+/// Active rotation about y from the sine and cosine of its angle (e.g. an IK's own terms).
+template <typename Scalar>
+inline Matrix3<Scalar> rotation_y(const capstep::detail::SineCosine<Scalar>& sc) noexcept {
   const Scalar c = sc.cos, s = sc.sin;
   Matrix3<Scalar> R;
   R << c, Scalar(0), s, Scalar(0), Scalar(1), Scalar(0), -s, Scalar(0), c;
   return R;
 }
 
-/// Active rotation about z by `angle` [rad] (yaw).
+/// Active rotation about y by `angle` [rad] (pitch).
 template <typename Scalar>
-inline Matrix3<Scalar> rotation_z(Scalar angle) noexcept {
-  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(angle);
+inline Matrix3<Scalar> rotation_y(Scalar angle) noexcept {
+  return rotation_y(capstep::detail::sin_cos(angle));
+}
+
+/// Active rotation about z from the sine and cosine of its angle (e.g. an IK's own terms).
+template <typename Scalar>
+inline Matrix3<Scalar> rotation_z(const capstep::detail::SineCosine<Scalar>& sc) noexcept {
   const Scalar c = sc.cos, s = sc.sin;
   Matrix3<Scalar> R;
   R << c, -s, Scalar(0), s, c, Scalar(0), Scalar(0), Scalar(0), Scalar(1);
   return R;
+}
+
+/// Active rotation about z by `angle` [rad] (yaw).
+template <typename Scalar>
+inline Matrix3<Scalar> rotation_z(Scalar angle) noexcept {
+  return rotation_z(capstep::detail::sin_cos(angle));
 }
 
 /// Rotation by `angle` [rad] about the unit vector `axis` (Rodrigues):

@@ -39,7 +39,22 @@ struct LegIkResult {
   Eigen::Matrix<Scalar, 6, 1> q;  ///< hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll [rad]
   Scalar reach_error;             ///< distance of the ankle from its target [m] (0 when reachable)
   Status status;                  ///< ok, unreachable (closest pose), invalid_input, invalid_parameter
+  /// sin and cos of each q, from the solve's own terms (each atan2's arguments over their norm,
+  /// the knee's clamped cosine), for an FK of q without a libm call; (0, 1) where q is 0 for an
+  /// error. They agree with std::sin / std::cos of q within a few eps (tests/kinematics/test_leg.cpp).
+  capstep::detail::SineCosine<Scalar> sin_cos[6] = {};
 };
+
+namespace detail {
+
+/// sin and cos of atan2(y, x) (0 and 1 for y = x = 0, as atan2 gives 0).
+template <typename Scalar>
+inline capstep::detail::SineCosine<Scalar> sin_cos_of_atan2(Scalar y, Scalar x, Scalar norm) noexcept {
+  if (!(norm > Scalar(0))) return {Scalar(0), Scalar(1)};
+  return {y / norm, x / norm};
+}
+
+}  // namespace detail
 
 /// How far [m] beyond the stretched length t + s (or short of the folded |t - s|) a target still
 /// counts as reachable: 16 eps (t + s), the rounding of the FK and of |r| (see above).
@@ -57,7 +72,9 @@ template <typename Scalar>
   using V = kinematics::Vector3<Scalar>;
   using kinematics::rotation_x;
   using kinematics::rotation_y;
+  using SinCos = capstep::detail::SineCosine<Scalar>;
   LegIkResult<Scalar> out{Eigen::Matrix<Scalar, 6, 1>::Zero(), Scalar(0), Status::ok};
+  for (SinCos& sc : out.sin_cos) sc = {Scalar(0), Scalar(1)};
   if (!params.valid()) {
     out.status = Status::invalid_parameter;
     return out;
@@ -82,24 +99,43 @@ template <typename Scalar>
     }
   }
   const Scalar q4 = std::acos(cos_knee);
+  const SinCos sc4{std::sqrt((Scalar(1) - cos_knee) * (Scalar(1) + cos_knee)), cos_knee};  // q4 in [0, pi]
   // Principal branch |q6| <= pi/2: u_z takes the sign of r_z (the other branch, q6 + pi with
   // -u_z, turns the foot over).
   const Scalar z_sign = capstep::detail::sign_nonzero(r.z());
   const Scalar q6 = std::atan2(z_sign * r.y(), z_sign * r.z());
-  const Scalar u_z = z_sign * std::sqrt(r.y() * r.y() + r.z() * r.z());
-  Scalar q5 = std::atan2(-t * std::sin(q4), s + t * cos_knee) - std::atan2(r.x(), u_z);
+  const Scalar yz = std::sqrt(r.y() * r.y() + r.z() * r.z());
+  const Scalar u_z = z_sign * yz;
+  const SinCos sc6 = detail::sin_cos_of_atan2(z_sign * r.y(), z_sign * r.z(), yz);
+  // q5 = a - b: w's angle a (|w| = |r| within reach, recomputed for a clamped knee), r's b.
+  const Scalar w_x = -t * sc4.sin, w_z = s + t * cos_knee;
+  Scalar q5 = std::atan2(w_x, w_z) - std::atan2(r.x(), u_z);
   const Scalar pi = Scalar(3.14159265358979323846);
   if (q5 > pi) q5 -= Scalar(2) * pi;  // difference of two atan2: back into (-pi, pi]
   if (q5 <= -pi) q5 += Scalar(2) * pi;
-  const kinematics::Matrix3<Scalar> M = R * rotation_x(-q6) * rotation_y(-(q4 + q5));
+  const SinCos a = detail::sin_cos_of_atan2(w_x, w_z, std::sqrt(w_x * w_x + w_z * w_z));
+  const SinCos b = detail::sin_cos_of_atan2(r.x(), u_z, L);
+  const SinCos sc5{a.sin * b.cos - a.cos * b.sin, a.cos * b.cos + a.sin * b.sin};
+  const SinCos sc45{sc4.sin * sc5.cos + sc4.cos * sc5.sin, sc4.cos * sc5.cos - sc4.sin * sc5.sin};
+  const kinematics::Matrix3<Scalar> M =
+      R * rotation_x(SinCos{-sc6.sin, sc6.cos}) * rotation_y(SinCos{-sc45.sin, sc45.cos});
+  const Scalar xy = std::sqrt(M(0, 1) * M(0, 1) + M(1, 1) * M(1, 1));
   const Scalar q1 = std::atan2(-M(0, 1), M(1, 1));
-  const Scalar q2 = std::atan2(M(2, 1), std::sqrt(M(0, 1) * M(0, 1) + M(1, 1) * M(1, 1)));
+  const Scalar q2 = std::atan2(M(2, 1), xy);
   const Scalar q3 = std::atan2(-M(2, 0), M(2, 2));
   out.q << q1, q2, q3, q4, q5, q6;
   if (!capstep::detail::all_finite(out.q)) {  // cannot happen for finite input; keep the promise anyway
     out.q.setZero();
     out.status = Status::overflow;
+    return out;
   }
+  out.sin_cos[0] = detail::sin_cos_of_atan2(-M(0, 1), M(1, 1), xy);
+  out.sin_cos[1] = detail::sin_cos_of_atan2(M(2, 1), xy, std::sqrt(M(2, 1) * M(2, 1) + xy * xy));
+  out.sin_cos[2] =
+      detail::sin_cos_of_atan2(-M(2, 0), M(2, 2), std::sqrt(M(2, 0) * M(2, 0) + M(2, 2) * M(2, 2)));
+  out.sin_cos[3] = sc4;
+  out.sin_cos[4] = sc5;
+  out.sin_cos[5] = sc6;
   return out;
 }
 
