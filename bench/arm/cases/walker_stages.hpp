@@ -1,10 +1,12 @@
 // Three stages of the reference walker's cycle alone (walker_cycle.hpp times the whole update),
 // on the DARwIn-OP-class body (capstep/gait/darwin_op.hpp), so the cycle's cost splits by stage:
 //
-//   walker_com_estimate   gait::estimate_com: FK + CoM of the measured joints, the IMU's level
-//                         frame, the support sole's position and both soles' headings
-//   walker_mass_model_ff  what the walker does with its new targets: FK, the link moments, the
-//                         CoM in the torso (mass model) and gait::gravity_feedforward (kp 20)
+//   walker_com_estimate   gait::estimate_com: FK + CoM of the measured joints (also the mass
+//                         model's CoM in the torso), the IMU's level frame, the support sole's
+//                         position and both soles' headings
+//   walker_feedforward    what the walker does with its new targets: FK from their sines and
+//                         cosines (the leg IK's, here inputs), the link moments and
+//                         gait::gravity_feedforward (kp 20)
 //   walker_motion         gait::generate_motion: both soles in the torso frame from the step
 //                         targets (tilt feedback on, as derive_walker_params sets it)
 //
@@ -17,6 +19,7 @@
 // feed-forward offsets are torques of ~3 N m over kp 20 with ~1e-6 relative rounding; 1e-5 rad.
 #pragma once
 
+#include <array>
 #include <cmath>
 
 #include <capstep/gait/com_estimator.hpp>
@@ -103,27 +106,27 @@ struct WalkerComEstimate : detail::OnDarwinBody {
   }
 };
 
-struct WalkerMassModelFeedforward : detail::OnDarwinBody {
-  static constexpr const char* name = "walker_mass_model_ff";
-  static constexpr int inputs = 16;   // 12 target angles, load (x, y) over g, support share, support
-  static constexpr int outputs = 16;  // CoM in the torso (3), 12 target offsets [rad], status
+struct WalkerFeedforward : detail::OnDarwinBody {
+  static constexpr const char* name = "walker_feedforward";
+  // 12 target angles, load (x, y) over g, support share, support, then each angle's sine and cosine
+  static constexpr int inputs = 40;
+  static constexpr int outputs = 13;  // 12 target offsets [rad], status
   static constexpr int cases = 128;
-  static constexpr Tolerance length{1e-5f, 0.0f};
   static constexpr Tolerance offset{1e-5f, 0.0f};
-  static constexpr Tolerance tolerance[outputs] = {length, length, length, offset, offset, offset,
-                                                   offset, offset, offset, offset, offset, offset,
-                                                   offset, offset, offset, exact};
+  static constexpr Tolerance tolerance[outputs] = {offset, offset, offset, offset, offset, offset, offset,
+                                                   offset, offset, offset, offset, offset, exact};
 
   template <typename S>
   static void run(State<S>& state, const S* in, S* out) noexcept {
     namespace kin = capstep::kinematics;
     const capstep::gait::BodyModel<S>& body = state.body;
     const capstep::gait::JointVector<S> q = detail::leg_angles(in);
+    std::array<capstep::detail::SineCosine<S>, capstep::gait::walker_joints> sin_cos;
+    for (int k = 0; k < capstep::gait::walker_joints; ++k) sin_cos[k] = {in[16 + 2 * k], in[17 + 2 * k]};
     kin::FramePoses<S, capstep::gait::walker_frames> poses;
     kin::LinkMoments<S, capstep::gait::walker_frames> moments;
-    const capstep::Status fk = kin::forward_kinematics(body.tree, q, poses);
+    const capstep::Status fk = kin::forward_kinematics(body.tree, q, sin_cos, poses);
     kin::link_moments(body.tree, poses, moments);
-    const kin::CenterOfMass<S> com = kin::center_of_mass(body.tree, poses, moments, 0);
     capstep::gait::GravityFeedforwardParams<S> params;
     params.stiffness = S(20);
     const int support = in[15] > S(0.5) ? 1 : 0;
@@ -131,12 +134,8 @@ struct WalkerMassModelFeedforward : detail::OnDarwinBody {
     const auto ff =
         capstep::gait::gravity_feedforward(params, body.tree, poses, moments, q, load_up,
                                            body.frames[support].sole, body.frames[1 - support].sole, in[14]);
-    for (int k = 0; k < 3; ++k) out[k] = com.com_in_reference(k);
-    for (int k = 0; k < 12; ++k) out[3 + k] = ff.target(k) - q(k);
-    const capstep::Status status = fk != capstep::Status::ok           ? fk
-                                   : com.status != capstep::Status::ok ? com.status
-                                                                       : ff.status;
-    out[15] = code<S>(status);
+    for (int k = 0; k < 12; ++k) out[k] = ff.target(k) - q(k);
+    out[12] = code<S>(fk != capstep::Status::ok ? fk : ff.status);
   }
 
   static bool draw(Rng& rng, double* in) noexcept {
@@ -145,6 +144,10 @@ struct WalkerMassModelFeedforward : detail::OnDarwinBody {
     in[13] = rng.uniform(-0.3, 0.3);
     in[14] = rng.uniform(0.5, 1.0);
     in[15] = rng.uniform(0.0, 1.0) < 0.5 ? 0.0 : 1.0;
+    for (int k = 0; k < 12; ++k) {
+      in[16 + 2 * k] = std::sin(in[k]);
+      in[17 + 2 * k] = std::cos(in[k]);
+    }
     return true;
   }
 };

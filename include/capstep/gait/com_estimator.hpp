@@ -77,6 +77,7 @@ template <typename Scalar>
 ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVector<Scalar>& joint_position,
                                  const Eigen::Matrix<Scalar, 3, 3>& world_from_torso, int support,
                                  MeasuredPass<Scalar>& m) noexcept {
+  using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
   using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
   using Transform = kinematics::Transform<Scalar>;
@@ -95,18 +96,21 @@ ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVecto
   const Vec3 sole_in_other =
       other_from_torso * torso_from_sole.translation - other_from_torso * torso_from_other.translation;
   e.support_sole_in_other = sole_in_other.template head<2>();
-  for (int side = 0; side < 2; ++side) {
-    const Vec3 x_world = world_from_torso * poses.root_from_frame[body.frames[side].sole].rotation.col(0);
+  for (int side = 0; side < 2; ++side) {  // x and y of the sole's x axis in the world
+    const Vec2 x_world = world_from_torso.template topRows<2>() *
+                         poses.root_from_frame[body.frames[side].sole].rotation.col(0);
     e.sole_heading[side] = std::atan2(x_world.y(), x_world.x());
   }
-  // Level frame: the world's vertical, the support sole's heading.
-  const Mat3 level_from_world = kinematics::rotation_z(-e.sole_heading[support]);
-  const Mat3 level_from_torso = level_from_world * world_from_torso;
-  e.torso_tilt = Eigen::Matrix<Scalar, 2, 1>(
-      std::atan2(level_from_torso(2, 1), level_from_torso(2, 2)),
-      std::asin(capstep::detail::clamp(-level_from_torso(2, 0), Scalar(-1), Scalar(1))));
-  const Vec3 d = level_from_world * (world_from_torso * (com.com_in_reference - torso_from_sole.translation));
-  e.com_in_support = d.template head<2>();
+  // Level frame: the world's vertical, the support sole's heading. level_from_world =
+  // rotation_z(-heading): its last row is (0, 0, 1), so level_from_torso's (the only one the tilt
+  // needs) is world_from_torso's, and the CoM's x and y in it need only x and y in the world.
+  const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(-e.sole_heading[support]);
+  const auto up_row = world_from_torso.row(2);
+  e.torso_tilt = Vec2(std::atan2(up_row(1), up_row(2)),
+                      std::asin(capstep::detail::clamp(-up_row(0), Scalar(-1), Scalar(1))));
+  const Vec2 u =
+      world_from_torso.template topRows<2>() * (com.com_in_reference - torso_from_sole.translation);
+  e.com_in_support = Vec2(sc.cos * u.x() - sc.sin * u.y(), sc.sin * u.x() + sc.cos * u.y());
   e.status = Status::ok;
   return e;
 }
