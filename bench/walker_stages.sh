@@ -4,8 +4,10 @@
 # Walker<S>::update, and each stage's inclusive instruction count is divided by the number of
 # updates. Stages: CoM estimate (estimate_com: FK + CoM of the measured joints, IMU), stepping
 # (the walker's pendulum, capture_step::Controller::update, stride feedbacks), motion
-# (generate_motion), leg IK (LegSolver::solve), mass model (FK + CoM of the new targets),
-# feed-forward (gravity_feedforward), the rest (command filter, state machine, bookkeeping).
+# (generate_motion), leg IK (LegSolver::solve), mass model (what Walker::solve_legs does besides
+# the IK: since issue 14's third pass the mass model's CoM comes from the CoM estimate's FK pass,
+# so nearly 0), feed-forward (Walker::add_feedforward: FK of the new targets, link moments,
+# gravity_feedforward), the rest (command filter, state machine, bookkeeping).
 # Only the timed loop's updates count: collection is on inside the benchmark function and off
 # again inside `warmed_up`, which builds the walker and walks it 2 s (callgrind toggles at each
 # matching entry and exit).
@@ -60,8 +62,10 @@ for name in $("$bench" --benchmark_list_tests --benchmark_filter="$filter"); do
       }
       u = calls["update"]
       if (u == 0) { print "| " NAME " | no updates collected |"; exit 1 }
-      mass = incl["solve_legs"] - incl["legs"]
-      rest = incl["update"] - incl["measure"] - incl["stepping"] - incl["motion"] - incl["solve_legs"] - incl["feedforward"]
+      # solve_legs inlined into update (GCC may): the legs alone.
+      solve_legs = ("solve_legs" in incl) ? incl["solve_legs"] : incl["legs"]
+      mass = solve_legs - incl["legs"]
+      rest = incl["update"] - incl["measure"] - incl["stepping"] - incl["motion"] - solve_legs - incl["feedforward"]
       printf "| %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f |\n", NAME, u, incl["update"] / u,
              incl["measure"] / u, incl["stepping"] / u, incl["motion"] / u, incl["legs"] / u, mass / u,
              incl["feedforward"] / u, rest / u

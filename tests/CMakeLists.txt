@@ -16,6 +16,7 @@ function(capstep_add_test name)
 endfunction()
 
 capstep_add_test(test_support support/test_alloc_counter.cpp)
+capstep_add_test(test_scalar test_scalar.cpp)
 capstep_add_test(test_lipm test_lipm.cpp)
 capstep_add_test(test_cart_table test_cart_table.cpp)
 

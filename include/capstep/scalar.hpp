@@ -91,5 +91,43 @@ inline SineCosine<double> sin_cos(double angle) noexcept {
 }
 #endif
 
+/// atan2 of finite float arguments by a polynomial: y / x reduced to [0, 1], atan there by
+/// Abramowitz & Stegun 4.4.49 (|error| <= 2e-8), then reflected. Within 2.5e-7 rad (about one
+/// float ulp of pi) of the exact value (tests/test_scalar_atan2.cpp), the signs of zeros and
+/// the quadrants as std::atan2; a non-finite argument or y = x = 0 goes to std::atan2. About 30
+/// instructions on a Cortex-M7 against newlib's fdlibm atan2f (atan2f + atanf, two divisions).
+inline float atan2_poly(float y, float x) noexcept {
+  const float ax = std::fabs(x), ay = std::fabs(y);
+  const bool steep = ay > ax;
+  const float big = steep ? ay : ax, small = steep ? ax : ay;
+  if (!(big > 0.0f) || !(big <= std::numeric_limits<float>::max())) return std::atan2(y, x);
+  const float a = small / big, s = a * a;
+  float r = 0.0028662257f;
+  r = r * s - 0.0161657367f;
+  r = r * s + 0.0429096138f;
+  r = r * s - 0.0752896400f;
+  r = r * s + 0.1065626393f;
+  r = r * s - 0.1420889944f;
+  r = r * s + 0.1999355085f;
+  r = r * s - 0.3333314528f;
+  r = a + a * s * r;
+  if (steep) r = 1.57079632679489662f - r;
+  if (std::signbit(x)) r = 3.14159265358979324f - r;
+  return std::copysign(r, y);
+}
+
+/// std::atan2, except float on newlib (the bare-metal firmware): atan2_poly there, where libm's
+/// atan2f is the costliest call of the walker's leg IK and CoM estimate.
+template <typename Scalar>
+inline Scalar atan2(Scalar y, Scalar x) noexcept {
+  return std::atan2(y, x);
+}
+#ifdef _NEWLIB_VERSION
+template <>
+inline float atan2(float y, float x) noexcept {
+  return atan2_poly(y, x);
+}
+#endif
+
 }  // namespace detail
 }  // namespace capstep

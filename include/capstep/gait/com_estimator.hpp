@@ -99,14 +99,14 @@ ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVecto
   for (int side = 0; side < 2; ++side) {  // x and y of the sole's x axis in the world
     const Vec2 x_world = world_from_torso.template topRows<2>() *
                          poses.root_from_frame[body.frames[side].sole].rotation.col(0);
-    e.sole_heading[side] = std::atan2(x_world.y(), x_world.x());
+    e.sole_heading[side] = capstep::detail::atan2(x_world.y(), x_world.x());
   }
   // Level frame: the world's vertical, the support sole's heading. level_from_world =
   // rotation_z(-heading): its last row is (0, 0, 1), so level_from_torso's (the only one the tilt
   // needs) is world_from_torso's, and the CoM's x and y in it need only x and y in the world.
   const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(-e.sole_heading[support]);
   const auto up_row = world_from_torso.row(2);
-  e.torso_tilt = Vec2(std::atan2(up_row(1), up_row(2)),
+  e.torso_tilt = Vec2(capstep::detail::atan2(up_row(1), up_row(2)),
                       std::asin(capstep::detail::clamp(-up_row(0), Scalar(-1), Scalar(1))));
   const Vec2 u =
       world_from_torso.template topRows<2>() * (com.com_in_reference - torso_from_sole.translation);

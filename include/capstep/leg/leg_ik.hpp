@@ -41,7 +41,8 @@ struct LegIkResult {
   Status status;                  ///< ok, unreachable (closest pose), invalid_input, invalid_parameter
   /// sin and cos of each q, from the solve's own terms (each atan2's arguments over their norm,
   /// the knee's clamped cosine), for an FK of q without a libm call; (0, 1) where q is 0 for an
-  /// error. They agree with std::sin / std::cos of q within a few eps (tests/kinematics/test_leg.cpp).
+  /// error. They agree with std::sin / std::cos of q within a few eps (tests/kinematics/test_leg.cpp;
+  /// on newlib, where float q come from capstep::detail::atan2_poly, within its 3e-7 rad).
   capstep::detail::SineCosine<Scalar> sin_cos[6] = {};
 };
 
@@ -103,13 +104,13 @@ template <typename Scalar>
   // Principal branch |q6| <= pi/2: u_z takes the sign of r_z (the other branch, q6 + pi with
   // -u_z, turns the foot over).
   const Scalar z_sign = capstep::detail::sign_nonzero(r.z());
-  const Scalar q6 = std::atan2(z_sign * r.y(), z_sign * r.z());
+  const Scalar q6 = capstep::detail::atan2(z_sign * r.y(), z_sign * r.z());
   const Scalar yz = std::sqrt(r.y() * r.y() + r.z() * r.z());
   const Scalar u_z = z_sign * yz;
   const SinCos sc6 = detail::sin_cos_of_atan2(z_sign * r.y(), z_sign * r.z(), yz);
   // q5 = a - b: w's angle a (|w| = |r| within reach, recomputed for a clamped knee), r's b.
   const Scalar w_x = -t * sc4.sin, w_z = s + t * cos_knee;
-  Scalar q5 = std::atan2(w_x, w_z) - std::atan2(r.x(), u_z);
+  Scalar q5 = capstep::detail::atan2(w_x, w_z) - capstep::detail::atan2(r.x(), u_z);
   const Scalar pi = Scalar(3.14159265358979323846);
   if (q5 > pi) q5 -= Scalar(2) * pi;  // difference of two atan2: back into (-pi, pi]
   if (q5 <= -pi) q5 += Scalar(2) * pi;
@@ -120,9 +121,9 @@ template <typename Scalar>
   const kinematics::Matrix3<Scalar> M =
       R * rotation_x(SinCos{-sc6.sin, sc6.cos}) * rotation_y(SinCos{-sc45.sin, sc45.cos});
   const Scalar xy = std::sqrt(M(0, 1) * M(0, 1) + M(1, 1) * M(1, 1));
-  const Scalar q1 = std::atan2(-M(0, 1), M(1, 1));
-  const Scalar q2 = std::atan2(M(2, 1), xy);
-  const Scalar q3 = std::atan2(-M(2, 0), M(2, 2));
+  const Scalar q1 = capstep::detail::atan2(-M(0, 1), M(1, 1));
+  const Scalar q2 = capstep::detail::atan2(M(2, 1), xy);
+  const Scalar q3 = capstep::detail::atan2(-M(2, 0), M(2, 2));
   out.q << q1, q2, q3, q4, q5, q6;
   if (!capstep::detail::all_finite(out.q)) {  // cannot happen for finite input; keep the promise anyway
     out.q.setZero();
