@@ -38,8 +38,8 @@ struct ComEstimate {
   Status status = Status::invalid_input;
 };
 
-/// The FK pass of the measured joints, for a caller that reuses it (the walker's mass model and
-/// gravity feed-forward): the poses, their link moments and the CoM in the torso (root) frame.
+/// The FK pass of the measured joints, for a caller that reuses it (the walker's mass model: the
+/// CoM in the torso): the poses, their link moments and the CoM in the torso (root) frame.
 template <typename Scalar>
 struct MeasuredPass {
   kinematics::FramePoses<Scalar, walker_frames> poses;
