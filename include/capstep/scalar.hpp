@@ -91,11 +91,12 @@ inline SineCosine<double> sin_cos(double angle) noexcept {
 }
 #endif
 
-/// atan2 of finite float arguments by a polynomial: y / x reduced to [0, 1], atan there by
-/// Abramowitz & Stegun 4.4.49 (|error| <= 2e-8), then reflected. Within 2.5e-7 rad (about one
-/// float ulp of pi) of the exact value (tests/test_scalar_atan2.cpp), the signs of zeros and
-/// the quadrants as std::atan2; a non-finite argument or y = x = 0 goes to std::atan2. About 30
-/// instructions on a Cortex-M7 against newlib's fdlibm atan2f (atan2f + atanf, two divisions).
+/// atan2 of float arguments by a polynomial: min(|x|, |y|) / max(|x|, |y|) in [0, 1], atan there
+/// by Abramowitz & Stegun 4.4.49 (|error| <= 2e-8), then reflected into the quadrant. Within
+/// 3.0e-7 rad of the exact value, about libm's atan2f (2.5e-7; both measured over 2e6 random
+/// arguments, tests/test_scalar.cpp), with std::atan2's quadrants and signed zeros; a non-finite
+/// argument and y = x = 0 go to std::atan2. One division and eight multiply-adds, against
+/// newlib's fdlibm atan2f + atanf.
 inline float atan2_poly(float y, float x) noexcept {
   const float ax = std::fabs(x), ay = std::fabs(y);
   const bool steep = ay > ax;
