@@ -91,5 +91,44 @@ inline SineCosine<double> sin_cos(double angle) noexcept {
 }
 #endif
 
+/// atan2 of float arguments by a polynomial: min(|x|, |y|) / max(|x|, |y|) in [0, 1], atan there
+/// by Abramowitz & Stegun 4.4.49 (|error| <= 2e-8), then reflected into the quadrant. Within
+/// 3.0e-7 rad of the exact value, about libm's atan2f (2.5e-7; both measured over 2e6 random
+/// arguments, tests/test_scalar.cpp), with std::atan2's quadrants and signed zeros; a non-finite
+/// argument and y = x = 0 go to std::atan2. One division and eight multiply-adds, against
+/// newlib's fdlibm atan2f + atanf.
+inline float atan2_poly(float y, float x) noexcept {
+  const float ax = std::fabs(x), ay = std::fabs(y);
+  const bool steep = ay > ax;
+  const float big = steep ? ay : ax, small = steep ? ax : ay;
+  if (!(big > 0.0f) || !(big <= std::numeric_limits<float>::max())) return std::atan2(y, x);
+  const float a = small / big, s = a * a;
+  float r = 0.0028662257f;
+  r = r * s - 0.0161657367f;
+  r = r * s + 0.0429096138f;
+  r = r * s - 0.0752896400f;
+  r = r * s + 0.1065626393f;
+  r = r * s - 0.1420889944f;
+  r = r * s + 0.1999355085f;
+  r = r * s - 0.3333314528f;
+  r = a + a * s * r;
+  if (steep) r = 1.57079632679489662f - r;
+  if (std::signbit(x)) r = 3.14159265358979324f - r;
+  return std::copysign(r, y);
+}
+
+/// std::atan2, except float on newlib (the bare-metal firmware): atan2_poly there, where libm's
+/// atan2f is the costliest call of the walker's leg IK and CoM estimate.
+template <typename Scalar>
+inline Scalar atan2(Scalar y, Scalar x) noexcept {
+  return std::atan2(y, x);
+}
+#ifdef _NEWLIB_VERSION
+template <>
+inline float atan2(float y, float x) noexcept {
+  return atan2_poly(y, x);
+}
+#endif
+
 }  // namespace detail
 }  // namespace capstep

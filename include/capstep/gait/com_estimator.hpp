@@ -43,6 +43,18 @@ struct ComEstimate {
   Status status = Status::invalid_input;
 };
 
+/// The FK pass of the measured joints, for a caller that reuses it (the walker's mass model: the
+/// CoM in the torso): the poses, their link moments and the CoM in the torso (root) frame.
+template <typename Scalar>
+struct MeasuredPass {
+  kinematics::FramePoses<Scalar, walker_frames> poses;
+  kinematics::LinkMoments<Scalar, walker_frames> moments;
+  kinematics::CenterOfMass<Scalar> com{};  ///< in the torso (root) frame
+  /// ok (the poses and moments hold the pass); invalid_input (a non-finite joint angle) or
+  /// invalid_parameter (an incomplete tree): they are stale
+  Status status = Status::invalid_input;
+};
+
 /// The CoM estimate with `support` as the support sole; `world_from_torso` is the
 /// IMU's orientation of the torso, `joint_position` the measured angles (canonical joint space).
 template <typename Scalar>
@@ -51,22 +63,38 @@ template <typename Scalar>
                                                const Eigen::Matrix<Scalar, 3, 3>& world_from_torso,
                                                Side support) noexcept;
 
+/// As above, the FK pass left in `pass` (its status ok whenever the joints and the body are valid,
+/// whatever the IMU and `support`).
+template <typename Scalar>
+[[nodiscard]] ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body,
+                                               const JointVector<Scalar>& joint_position,
+                                               const Eigen::Matrix<Scalar, 3, 3>& world_from_torso,
+                                               Side support, MeasuredPass<Scalar>& pass) noexcept;
+
 template <typename Scalar>
 ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVector<Scalar>& joint_position,
-                                 const Eigen::Matrix<Scalar, 3, 3>& world_from_torso,
-                                 Side support_side) noexcept {
+                                 const Eigen::Matrix<Scalar, 3, 3>& world_from_torso, Side support) noexcept {
+  MeasuredPass<Scalar> pass;
+  return estimate_com(body, joint_position, world_from_torso, support, pass);
+}
+
+template <typename Scalar>
+ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVector<Scalar>& joint_position,
+                                 const Eigen::Matrix<Scalar, 3, 3>& world_from_torso, Side support_side,
+                                 MeasuredPass<Scalar>& m) noexcept {
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
   using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
   using Transform = kinematics::Transform<Scalar>;
   using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
-  ComEstimate<Scalar> e;
-  kinematics::FramePoses<Scalar, walker_frames> poses;
   const int support = index(support_side);
-  if (!capstep::detail::all_finite(world_from_torso) ||
-      kinematics::forward_kinematics(body.tree, joint_position, poses) != Status::ok) {
-    return e;
-  }
-  const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body.tree, poses, 0);
+  ComEstimate<Scalar> e;
+  m.status = kinematics::forward_kinematics(body.tree, joint_position, m.poses);
+  if (m.status != Status::ok) return e;
+  kinematics::link_moments(body.tree, m.poses, m.moments);
+  m.com = kinematics::center_of_mass(body.tree, m.poses, m.moments, 0);
+  const kinematics::CenterOfMass<Scalar>& com = m.com;
+  if (!capstep::detail::all_finite(world_from_torso)) return e;
+  const kinematics::FramePoses<Scalar, walker_frames>& poses = m.poses;
   const Transform& torso_from_sole = poses.root_from_frame[body.frames[support].sole];
   const Transform& torso_from_other = poses.root_from_frame[body.frames[1 - support].sole];
   // The translations of torso_from_other^-1 torso_from_sole and of its inverse, without rotations.
@@ -77,21 +105,24 @@ ComEstimate<Scalar> estimate_com(const BodyModel<Scalar>& body, const JointVecto
   };
   e.support_sole_in_other = in_frame_of(torso_from_other, torso_from_sole);
   e.other_sole_in_support = in_frame_of(torso_from_sole, torso_from_other);
-  for (int side = 0; side < 2; ++side) {
-    const Vec3 x_world = world_from_torso * poses.root_from_frame[body.frames[side].sole].rotation.col(0);
-    e.sole_heading[side] = std::atan2(x_world.y(), x_world.x());
+  for (int side = 0; side < 2; ++side) {  // x and y of the sole's x axis in the world
+    const Vec2 x_world = world_from_torso.template topRows<2>() *
+                         poses.root_from_frame[body.frames[side].sole].rotation.col(0);
+    e.sole_heading[side] = capstep::detail::atan2(x_world.y(), x_world.x());
   }
-  // Level frame: the world's vertical, the support sole's heading.
-  const Mat3 level_from_world = kinematics::rotation_z(-e.sole_heading[support]);
-  const Mat3 level_from_torso = level_from_world * world_from_torso;
-  e.torso_tilt = Eigen::Matrix<Scalar, 2, 1>(
-      std::atan2(level_from_torso(2, 1), level_from_torso(2, 2)),
-      std::asin(capstep::detail::clamp(-level_from_torso(2, 0), Scalar(-1), Scalar(1))));
-  const Vec3 d = level_from_world * (world_from_torso * (com.com_in_reference - torso_from_sole.translation));
-  e.com_in_support = d.template head<2>();
-  const Vec3 d_other = kinematics::rotation_z(-e.sole_heading[1 - support]) *
-                       (world_from_torso * (com.com_in_reference - torso_from_other.translation));
-  e.com_in_other = d_other.template head<2>();
+  // Level frame: the world's vertical, the support sole's heading. level_from_world =
+  // rotation_z(-heading): its last row is (0, 0, 1), so level_from_torso's (the only one the tilt
+  // needs) is world_from_torso's, and the CoM's x and y in it need only x and y in the world.
+  const auto up_row = world_from_torso.row(2);
+  e.torso_tilt = Vec2(capstep::detail::atan2(up_row(1), up_row(2)),
+                      std::asin(capstep::detail::clamp(-up_row(0), Scalar(-1), Scalar(1))));
+  const auto in_level_frame = [&](const Transform& torso_from_a, Scalar heading_a) -> Vec2 {
+    const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(-heading_a);
+    const Vec2 u = world_from_torso.template topRows<2>() * (com.com_in_reference - torso_from_a.translation);
+    return Vec2(sc.cos * u.x() - sc.sin * u.y(), sc.sin * u.x() + sc.cos * u.y());
+  };
+  e.com_in_support = in_level_frame(torso_from_sole, e.sole_heading[support]);
+  e.com_in_other = in_level_frame(torso_from_other, e.sole_heading[1 - support]);
   e.status = Status::ok;
   return e;
 }

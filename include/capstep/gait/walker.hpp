@@ -16,8 +16,9 @@
 // (the complementary observer: propagated under the commanded ZMP, pulled toward the measured
 // CoM by measurement_weight per cycle) is the one it plans with, and the CoM the motion generator
 // places is that pendulum propagated a lookahead ahead: with stiff position servos the CoM then
-// follows it, so the real ZMP is close to the commanded one. The mass
-// model's CoM offset in the torso is refreshed every cycle from FK of the previous targets.
+// follows it, so the real ZMP is close to the commanded one. The mass model's CoM offset in the
+// torso is refreshed every cycle from the CoM estimate's FK pass of the measured joints (one FK
+// pass per cycle; the gravity feed-forward, when on, adds one of the new targets).
 // States (state_machine.hpp, the walker's only state): standing (both feet down, CoM between
 // them), starting (the CoM shifts quasi-statically to the first support foot's lateral apex),
 // walking, stopping (walk in place for stop_steps steps), settling (the CoM shifts back between
@@ -40,6 +41,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -136,6 +138,13 @@ class Walker {
   MotionInput<Scalar> stepping_input(Scalar dt, Scalar& support_share, WalkerOutput<Scalar>& out,
                                      Status& status) noexcept;
   void solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept;
+  /// The motion's CoM offset in the torso from an FK pass of the measured joints (kept when the
+  /// pass failed).
+  void update_mass_model() noexcept {
+    if (measured_pass_.status == Status::ok && measured_pass_.com.status == Status::ok) {
+      params_.motion.com_in_torso = measured_pass_.com.com_in_reference;
+    }
+  }
   void add_feedforward(const MotionInput<Scalar>& mi, const MotionOutput<Scalar>& motion,
                        Scalar support_share, bool stepping, WalkerOutput<Scalar>& out,
                        Status& status) noexcept;
@@ -162,10 +171,12 @@ class Walker {
   Vec2 settle_from_ = Vec2::Zero();
   Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
-  kinematics::FramePoses<Scalar, walker_frames> target_poses_{};     ///< FK of targets_ (root: torso)
+  MeasuredPass<Scalar> measured_pass_{};  ///< the CoM estimate's FK of the measured joints (root: torso)
+  /// sin and cos of each of targets_ (the leg IK's own terms), for the feed-forward's FK
+  std::array<capstep::detail::SineCosine<Scalar>, walker_joints> target_sin_cos_{};
+  kinematics::FramePoses<Scalar, walker_frames> target_poses_{};     ///< FK of targets_, for the feed-forward
   kinematics::LinkMoments<Scalar, walker_frames> target_moments_{};  ///< of target_poses_
   lipm::PropagationCache<Scalar> lookahead_cosh_sinh_{};             ///< the placed CoM over lookahead
-  bool target_poses_valid_ = false;
 };
 
 template <typename Scalar>
@@ -183,6 +194,7 @@ Walker<Scalar>::Walker(const BodyModel<Scalar>& body, const WalkerParams<Scalar>
   F.max_backward = std::min(F.max_backward, params_.limits.max_velocity_x);
   F.max_lateral = std::min(F.max_lateral, params_.limits.max_velocity_y);
   states_.params = params_.states;
+  target_sin_cos_.fill({Scalar(0), Scalar(1)});  // of targets_ = 0, until the first solve
   stand_pose();
   readings_ = JointReadings<Scalar>(targets_);  // until the first readings: the start pose
 }
@@ -282,7 +294,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   solve_legs(motion, status);
   out.joint_target =
       speed_limit_.update(targets_, stepping ? params_.max_joint_speed : Scalar(0), dt, other(support()));
-  if (params_.gravity_feedforward && target_poses_valid_) {
+  if (params_.gravity_feedforward) {
     add_feedforward(mi, motion, support_share, stepping, out, status);
   }
   out.state = state;
@@ -299,12 +311,16 @@ void Walker<Scalar>::stand_pose() noexcept {
   Status s = Status::ok;
   solve_legs(generate_motion(params_.motion, standing_input()), s);
   speed_limit_.reset(targets_);
+  // The mass model of the start pose, until the first measurement.
+  (void)estimate_com(body_, targets_, Mat3(Mat3::Identity()), support(), measured_pass_);
+  update_mass_model();
 }
 
 template <typename Scalar>
 void Walker<Scalar>::measure(const Mat3& world_from_torso) noexcept {
   const ComEstimate<Scalar>& e = estimate_ =
-      estimate_com(body_, readings_.readings(), world_from_torso, support());
+      estimate_com(body_, readings_.readings(), world_from_torso, support(), measured_pass_);
+  update_mass_model();
   if (e.status != Status::ok) {  // NaN CoM: the controller's pendulum runs on without a measurement
     tilt_error_.setZero();
     return;
@@ -370,16 +386,8 @@ void Walker<Scalar>::solve_legs(const MotionOutput<Scalar>& motion, Status& stat
   const bool left_supports = support_index() == 0;
   const Transform torso_from_sole[2] = {left_supports ? motion.torso_from_support : motion.torso_from_swing,
                                         left_supports ? motion.torso_from_swing : motion.torso_from_support};
-  const Status legs = legs_.solve(body_, torso_from_sole, targets_);
+  const Status legs = legs_.solve(body_, torso_from_sole, targets_, &target_sin_cos_);
   if (legs != Status::ok && status == Status::ok) status = legs;
-  // The mass model's CoM offset for the next cycle, from the pose just commanded.
-  target_poses_valid_ = kinematics::forward_kinematics(body_.tree, targets_, target_poses_) == Status::ok;
-  if (target_poses_valid_) {
-    kinematics::link_moments(body_.tree, target_poses_, target_moments_);  // shared with the feed-forward
-    const kinematics::CenterOfMass<Scalar> com =
-        kinematics::center_of_mass(body_.tree, target_poses_, target_moments_, 0);
-    if (com.status == Status::ok) params_.motion.com_in_torso = com.com_in_reference;
-  }
 }
 
 template <typename Scalar>
@@ -394,6 +402,11 @@ void Walker<Scalar>::add_feedforward(const MotionInput<Scalar>& mi, const Motion
     if (capstep::detail::all_finite(a)) load_in_support.template head<2>() = a / params_.gravity.gravity;
   }
   const Vec3 up_in_torso = motion.torso_from_support.rotation * load_in_support;
+  // The load of the pose just commanded (the measured one, a cycle and the servos' lag behind,
+  // loses walk-table runs: docs/benchmarks.md).
+  if (kinematics::forward_kinematics(body_.tree, targets_, target_sin_cos_, target_poses_) != Status::ok)
+    return;
+  kinematics::link_moments(body_.tree, target_poses_, target_moments_);
   const int support = support_index();
   const auto ff =
       gravity_feedforward(params_.gravity, body_.tree, target_poses_, target_moments_, targets_, up_in_torso,
@@ -416,14 +429,17 @@ using WalkerParamsd = WalkerParams<double>;
 #define CAPSTEP_WALKER_INSTANCES(EXTERN, S) \
   CAPSTEP_LEG_SOLVER_INSTANCES(EXTERN, S)   \
   CAPSTEP_DETAIL_WALKER_INSTANCES(EXTERN, S)
-#define CAPSTEP_DETAIL_WALKER_INSTANCES(EXTERN, S)                               \
-  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>( \
-      const capstep::leg::LegParameters<S>&) noexcept;                           \
-  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>( \
-      const capstep::robot::RobotDescription<S>&) noexcept;                      \
-  EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(  \
-      const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,  \
-      const Eigen::Matrix<S, 3, 3>&, capstep::Side) noexcept;                    \
+#define CAPSTEP_DETAIL_WALKER_INSTANCES(EXTERN, S)                                             \
+  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>(               \
+      const capstep::leg::LegParameters<S>&) noexcept;                                         \
+  EXTERN template capstep::gait::BodyModel<S> capstep::gait::make_body_model<S>(               \
+      const capstep::robot::RobotDescription<S>&) noexcept;                                    \
+  EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(                \
+      const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,                \
+      const Eigen::Matrix<S, 3, 3>&, capstep::Side) noexcept;                                  \
+  EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(                \
+      const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,                \
+      const Eigen::Matrix<S, 3, 3>&, capstep::Side, capstep::gait::MeasuredPass<S>&) noexcept; \
   EXTERN template class capstep::gait::Walker<S>;
 
 #ifdef CAPSTEP_EXTERN_TEMPLATES  // leg_solver.hpp declares its own
