@@ -175,6 +175,26 @@ TEST_CASE(
   }
 }
 
+TEST_CASE("derive_walker_params: the command filter speeds up at 0.1 m/s^2 (D20), and the walker keeps it",
+          "[gait]") {
+  const DerivedWalkerParams<double> derived = derive_walker_params(darwin_op_description<double>());
+  REQUIRE(derived.status == Status::ok);
+  CHECK(derived.params.command.accel_x == 0.1);
+  const Walkerd walker(darwin_op_body<double>(), derived.params);
+  CHECK(walker.command_limits().accel_x == 0.1);
+  // The filter then takes V_x^max / 0.1 m/s^2 to reach V_x^max from standing.
+  CommandFilter<double> filter;
+  filter.limits = walker.command_limits();
+  VelocityCommand<double> fastest;
+  fastest.vx = filter.limits.max_forward;
+  int cycles = 0;
+  while (filter.current.vx < fastest.vx && cycles < 1000) {
+    (void)filter.update(fastest, 0.01);
+    ++cycles;
+  }
+  CHECK(cycles == Approx(filter.limits.max_forward / 0.1 / 0.01).margin(1));
+}
+
 TEST_CASE("derive_walker_params: bad descriptions and setups are refused with finite defaults", "[gait]") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   robot::RobotDescription<double> d = darwin_op_description<double>();

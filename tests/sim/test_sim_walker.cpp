@@ -97,11 +97,14 @@ TEST_CASE("walker: darwin_class walks forward at 0.2 m/s for 15 s within 15%", "
   check_walk(robot, {0.2, 0.0, 0.0}, 15);
 }
 
-TEST_CASE("walker: darwin_class walks forward at 0.3 m/s (from 0.2) for 25 s within 15%", "[sim]") {
-  // 0.3 is the gait's V_x^max. Commanded from standing it fell at 3.0 s before the gravity
-  // feed-forward; with the swing leg's speed limit (D18) a start from standing straight to
-  // 0.28-0.3 falls at 1.6-1.9 s (open: the plan's swing asks these 5.8 rad/s servos for
-  // 9-14 rad/s), so the robot first walks 5 s at 0.2.
+TEST_CASE("walker: darwin_class walks forward at 0.3 m/s from standing for 25 s within 15%", "[sim]") {
+  // 0.3 is the gait's V_x^max. With the swing leg at its servos' speed (D18) a start straight to
+  // it at the filter's former 0.4 m/s^2 fell at 1.6-1.9 s; at the derived 0.1 (D20) it walks.
+  Robot robot = darwin();
+  check_walk(robot, {0.3, 0.0, 0.0}, 25);
+}
+
+TEST_CASE("walker: darwin_class speeds up from 0.2 to 0.3 m/s while walking, within 15%", "[sim]") {
   Robot robot = darwin();
   WalkerSource source(robot, walker_params_for(robot, true));
   SimConfig config;

@@ -70,7 +70,7 @@ struct WalkerCycle {
     const capstep::gait::WalkerOutput<S> o = state.walker.update(state.input);
     for (int k = 0; k < capstep::gait::walker_joints; ++k) out[k] = o.joint_target(k);
     out[12] = static_cast<S>(static_cast<int>(o.state));
-    out[13] = static_cast<S>(o.support);
+    out[13] = static_cast<S>(capstep::index(o.support));
     out[14] = flag<S>(o.exchanged);
     out[15] = code<S>(o.status);
   }

@@ -84,7 +84,7 @@ struct WalkerComEstimate : detail::OnDarwinBody {
     const kin::Matrix3<S> world_from_torso =
         kin::rotation_z(in[14]) * kin::rotation_y(in[13]) * kin::rotation_x(in[12]);
     const auto e = capstep::gait::estimate_com(state.body, detail::leg_angles(in), world_from_torso,
-                                               in[15] > S(0.5) ? 1 : 0);
+                                               in[15] > S(0.5) ? capstep::Side::right : capstep::Side::left);
     out[0] = e.com_in_support.x();
     out[1] = e.com_in_support.y();
     out[2] = e.support_sole_in_other.x();

@@ -42,6 +42,12 @@
 //                   the lift curve touches down, swing_end = p_td - 0.02 s / 2 tau with p_td =
 //                   curves::push_lift_touchdown() = 0.579: ending later (0.7) lands the foot
 //                   while it still moves forward, so it slides and the steps come out short (D16)
+//   acceleration    the command filter's accel_x 0.1 m/s^2 (V_x^max 0.3 in 3 s, about 8 steps):
+//                   with the swing at the servos' speed (D18) a quicker start to V_x^max falls.
+//                   Measured from standing to 0.3 m/s: at 0.4 and 0.2 darwin_class and
+//                   maker_convention fall within 2-4 s; at 0.15 maker_convention falls in 2 of 3
+//                   noisy runs; at 0.1 all four models (with the published OP3) walk, noise
+//                   seeds 1-3 included, and the walk table passes                           (D20)
 //   (D10, the lateral stride gain, and D14, a backward gait schedule, were folded into D9 or
 //   dropped: with the stride velocity feedback no model needs them.)
 //   stale readings  max_stale_time max(0.05 s, 3 cycles): a quarter of a 0.2 s step on held
@@ -92,7 +98,7 @@ struct DerivedWalkerParams {
   Status status = Status::invalid_parameter;
 };
 
-/// Every WalkerParams value from `description` and `setup` (D1-D19 above).
+/// Every WalkerParams value from `description` and `setup` (D1-D20 above).
 template <typename Scalar>
 [[nodiscard]] DerivedWalkerParams<Scalar> derive_walker_params(
     const robot::RobotDescription<Scalar>& description, const RobotSetup<Scalar>& setup = {}) noexcept {
@@ -135,6 +141,7 @@ template <typename Scalar>
   L.step_x_max = Scalar(0.65) * leg_length;  // D5
   p.command.max_forward = L.max_velocity_x;  // D6
   p.command.max_lateral = L.max_velocity_y;
+  p.command.accel_x = Scalar(0.1);  // D20
   p.controller.balance = setup.balance;
 
   Scalar kp = Scalar(0);
