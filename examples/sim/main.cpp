@@ -19,6 +19,7 @@
 // (after a settling window, simulation.hpp). A command beyond the walker's limits is reported
 // (stderr, JSON command_clamped) and walked clamped, as the walker clamps it.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -230,6 +231,17 @@ int parse(int argc, char** argv, Options& o) {
   return cx::parse(app, argc, argv);
 }
 
+/// The walker's parameters for the robot: derived from its description, then the --set overrides.
+capstep::gait::WalkerParamsd walker_params(const Options& o, const Robot& robot) {
+  capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.config.rate);
+  for (const auto& [name, v] : o.settings)
+    if (!set_walker_param(params, name, v)) {
+      std::fprintf(stderr, "capstep_sim: --set: unknown walker parameter %s\n", name.c_str());
+      std::exit(capstep_examples::kBadCommandLine);
+    }
+  return params;
+}
+
 std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& robot) {
   const LegLayout layout = leg_layout(robot);
   const auto& dims = layout.legs;
@@ -237,15 +249,7 @@ std::unique_ptr<JointTargetSource> make_source(const Options& o, const Robot& ro
     const double leg = std::min(dims[0].thigh + dims[0].shin, dims[1].thigh + dims[1].shin);
     return std::make_unique<StandingSource>(layout, 0.95 * leg + dims[0].ankle_to_sole);
   }
-  if (o.source == "walker") {
-    capstep::gait::WalkerParamsd params = walker_params_for(robot, o.balance, o.config.rate);
-    for (const auto& [name, v] : o.settings)
-      if (!set_walker_param(params, name, v)) {
-        std::fprintf(stderr, "capstep_sim: --set: unknown walker parameter %s\n", name.c_str());
-        std::exit(capstep_examples::kBadCommandLine);
-      }
-    return std::make_unique<WalkerSource>(robot, params);
-  }
+  if (o.source == "walker") return std::make_unique<WalkerSource>(robot, walker_params(o, robot));
   return std::make_unique<OpenLoopGait>(layout, OpenLoopGaitParams{});
 }
 
@@ -278,8 +282,7 @@ double max_impulse(const Options& o, Robot& robot, double direction_deg) {
 /// noise for seeds 1..N; a run passes when it does not fall and each commanded component's mean
 /// velocity is within 15% of the command. Prints a Markdown table; exit status 0 when all pass.
 int walk_table(const Options& o, Robot& robot) {
-  const Command commands[] = {{0.1, 0, 0},   {0.2, 0, 0}, {-0.1, 0, 0}, {-0.15, 0, 0}, {0, 0.05, 0},
-                              {0, -0.05, 0}, {0, 0, 0.4}, {0, 0, -0.4}, {0.15, 0, 0.3}};
+  const std::array<Command, 9> commands = walk_table_commands(walker_params(o, robot).limits.max_velocity_y);
   std::printf(
       "%s\n\n| command vx vy vyaw | seed | fell [s] | mean vx | mean vy | mean vyaw | worst error | pass |\n"
       "| --- | --- | --- | --- | --- | --- | --- | --- |\n",

@@ -20,6 +20,19 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
   return capstep::gait::derive_walker_params(robot.description, setup).params;
 }
 
+std::array<Command, 9> walk_table_commands(double max_velocity_y) {
+  const double vy = max_velocity_y >= 0.05 ? 0.05 : std::min(0.03, max_velocity_y);
+  return {{{0.1, 0, 0},
+           {0.2, 0, 0},
+           {-0.1, 0, 0},
+           {-0.15, 0, 0},
+           {0, vy, 0},
+           {0, -vy, 0},
+           {0, 0, 0.4},
+           {0, 0, -0.4},
+           {0.15, 0, 0.3}}};
+}
+
 bool set_walker_param(capstep::gait::WalkerParamsd& p, const std::string& name, double value) {
   struct Entry {
     const char* name;

@@ -2,6 +2,7 @@
 // body model (leg geometry, link masses) is built from the loaded MJCF.
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "capstep/gait/derive_params.hpp"
@@ -31,6 +32,11 @@ capstep::gait::WalkerParamsd walker_params_for(const Robot& robot, bool balance,
 /// (bit i: joint i), heading_feedback (0 or 1),
 /// gravity_feedforward (0 or 1).
 bool set_walker_param(capstep::gait::WalkerParamsd& params, const std::string& name, double value);
+
+/// The walk table's nine commands (issue 11): forward 0.1 and 0.2, backward -0.1 and -0.15,
+/// sideways +-0.05 m/s, or +-0.03 where the robot's V_y^max (`max_velocity_y`, derived: D22) is
+/// lower, and +-V_y^max itself below that; turning +-0.4 rad/s; the curve 0.15 m/s at 0.3 rad/s.
+std::array<Command, 9> walk_table_commands(double max_velocity_y);
 
 /// The walker on the robot's servos: measured angles go to the walker in capstep's canonical
 /// joint space and its targets back to servo space, both through the robot's description.

@@ -195,6 +195,47 @@ TEST_CASE("derive_walker_params: the command filter speeds up at 0.1 m/s^2 (D20)
   CHECK(cycles == Approx(filter.limits.max_forward / 0.1 / 0.01).margin(1));
 }
 
+TEST_CASE("derive_walker_params: V_x^max from the leg and the servos (D21), V_y^max from 1.4 delta (D22)",
+          "[gait]") {
+  std::mt19937 rng(21);
+  auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  int servo_bound = 0, step_bound = 0;
+  for (int n = 0; n < 2000; ++n) {
+    robot::RobotDescription<double> d = random_description(uniform);
+    const double speed = uniform(0.0, 1.0) < 0.2 ? 0.0 : uniform(2.0, 15.0);  // 0: not known
+    for (robot::ServoJoint<double>& servo : d.joints) servo.max_speed = speed * uniform(1.0, 1.5);
+    if (speed > 0) d.joints[n % robot::leg_joint_count].max_speed = speed;  // the slowest
+    REQUIRE(d.validate() == Status::ok);
+    const DerivedWalkerParams<double> derived = derive_walker_params(d);
+    CAPTURE(n, speed, d.leg.thigh_length, d.leg.shin_length, d.leg.hip_in_root.y(), d.foot_size.x());
+    REQUIRE(derived.status == Status::ok);
+    const WalkerParamsd& p = derived.params;
+    // tau by hand: apex alpha to delta, acosh(delta / alpha) / C (thesis 3.8).
+    const double C = std::sqrt(p.limits.gravity / p.limits.com_height);
+    const double tau = std::acosh(p.limits.lateral_offset / p.limits.apex_offset) / C;
+    const double l = d.leg.thigh_length + d.leg.shin_length;
+    const double by_step = 0.33 * l / (2 * tau);
+    const double by_servo = speed > 0 ? 0.65 * speed * 0.9 * l * (p.motion.swing_end - p.motion.swing_begin)
+                                      : std::numeric_limits<double>::infinity();
+    const double vx = p.limits.max_velocity_x;
+    CAPTURE(vx, by_step, by_servo);
+    CHECK(vx == Approx(std::min(by_step, by_servo)).epsilon(1e-12));
+    CHECK(2 * tau * vx <= 0.33 * l * (1 + 1e-12));  // the nominal step, a third of the leg
+    (by_servo < by_step ? servo_bound : step_bound) += 1;
+    // The gait's own fixed point (capture_step::make_params) puts V_y^max's exchange at 1.4 delta.
+    const capture_step::Paramsd gait = capture_step::make_params(p.limits);
+    REQUIRE(gait.status == Status::ok);
+    CHECK(gait.omega == Approx(1.4 * p.limits.lateral_offset).epsilon(1e-9));
+    CHECK(p.command.max_forward == vx);  // D6
+    CHECK(p.command.max_lateral == p.limits.max_velocity_y);
+    // Faster servos never lower V_x^max.
+    for (robot::ServoJoint<double>& servo : d.joints) servo.max_speed *= 2;
+    CHECK(derive_walker_params(d).params.limits.max_velocity_x >= vx);
+  }
+  CHECK(servo_bound > 100);  // both bounds were exercised
+  CHECK(step_bound > 100);
+}
+
 TEST_CASE("derive_walker_params: bad descriptions and setups are refused with finite defaults", "[gait]") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   robot::RobotDescription<double> d = darwin_op_description<double>();

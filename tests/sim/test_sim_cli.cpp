@@ -182,18 +182,22 @@ TEST_CASE("capstep_sim: --leg-joints takes 12 names space- or comma-separated, n
 }
 
 TEST_CASE("capstep_sim: a command beyond the walker's limits is reported, not silently changed", "[sim]") {
-  // V_y^max is 0.05 m/s (capture_step::Limits::max_velocity_y), and derive_walker_params makes the
-  // command filter's max_lateral the same bound.
+  // darwin_class's V_y^max is 0.0612 m/s (derive_walker_params, D22: the wide exchange location
+  // at 1.4 delta), and the command filter's max_lateral is the same bound (D6).
   const Run r = run_sim("--vy 0.08 --duration 0.5 --json");
   CAPTURE(r.out, r.err);
   REQUIRE(r.status == 0);
-  CHECK(contains(r.err, "capstep_sim: command vy 0.08 m/s clamped to 0.05 m/s (max_lateral)"));
+  CHECK(contains(r.err, "capstep_sim: command vy 0.08 m/s clamped to 0.061186 m/s (max_lateral)"));
   const nlohmann::json j = nlohmann::json::parse(r.out);
   CHECK(j.at("command_clamped") == true);
-  const nlohmann::json clamp = {
-      {"start", 0.0}, {"component", "vy"}, {"commanded", 0.08}, {"used", 0.05}, {"limit", "max_lateral"}};
-  CHECK(j.at("command_clamps") == nlohmann::json::array({clamp}));
-  const Run within = run_sim("--vy 0.04 --duration 0.5 --json");
+  REQUIRE(j.at("command_clamps").size() == 1);
+  const nlohmann::json& clamp = j.at("command_clamps")[0];
+  CHECK(clamp.at("start") == 0.0);
+  CHECK(clamp.at("component") == "vy");
+  CHECK(clamp.at("commanded") == 0.08);
+  CHECK(clamp.at("used").get<double>() == Approx(0.061186).epsilon(1e-5));
+  CHECK(clamp.at("limit") == "max_lateral");
+  const Run within = run_sim("--vy 0.06 --duration 0.5 --json");
   CHECK(within.status == 0);
   CHECK(nlohmann::json::parse(within.out).at("command_clamped") == false);
   CHECK_FALSE(contains(within.err, "clamped"));

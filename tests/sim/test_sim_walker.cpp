@@ -2,6 +2,8 @@
 // the issue's runs (the long ones and the push sweep are in the closing note, from capstep_sim).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -97,27 +99,65 @@ TEST_CASE("walker: darwin_class walks forward at 0.2 m/s for 15 s within 15%", "
   check_walk(robot, {0.2, 0.0, 0.0}, 15);
 }
 
-TEST_CASE("walker: darwin_class walks forward at 0.3 m/s from standing for 25 s within 15%", "[sim]") {
-  // 0.3 is the gait's V_x^max. With the swing leg at its servos' speed (D18) a start straight to
-  // it at the filter's former 0.4 m/s^2 fell at 1.6-1.9 s; at the derived 0.1 (D20) it walks.
-  Robot robot = darwin();
-  check_walk(robot, {0.3, 0.0, 0.0}, 25);
+TEST_CASE("walker: each model walks its derived V_x^max and V_y^max from standing within 15%", "[sim]") {
+  // D21 and D22 (derive_params.hpp): the limits a user may command must walk. darwin_class's
+  // V_x^max comes from its servos' speed (0.273), maker_convention's from its leg (0.369). With
+  // the swing at its servos' speed (D18) a start straight to V_x^max at the filter's former
+  // 0.4 m/s^2 fell at 1.6-1.9 s; at the derived 0.1 (D20) it walks.
+  Robot robots[] = {darwin(), other(), maker()};
+  for (Robot& robot : robots) {
+    const capstep::capture_step::Limitsd limits = walker_params_for(robot, true).limits;
+    check_walk(robot, {limits.max_velocity_x, 0.0, 0.0}, 25);
+    check_walk(robot, {0.0, -limits.max_velocity_y, 0.0}, 25);
+  }
 }
 
-TEST_CASE("walker: darwin_class speeds up from 0.2 to 0.3 m/s while walking, within 15%", "[sim]") {
+TEST_CASE("walker: the walk table walks sideways at 0.05 m/s, or 0.03 where V_y^max is lower", "[sim]") {
+  auto lateral = [](double vy_max) {
+    const std::array<Command, 9> commands = walk_table_commands(vy_max);
+    double vy = 0;
+    int rows = 0;
+    for (const Command& c : commands) {
+      if (c.vy == 0) continue;
+      CHECK(c.vx == 0);
+      CHECK(c.vyaw == 0);
+      CHECK(std::abs(c.vy) <= vy_max);  // never a command the walker clamps
+      vy = std::max(vy, c.vy);
+      ++rows;
+      CHECK(std::count_if(commands.begin(), commands.end(),
+                          [&](const Command& o) { return o.vy == -c.vy; }) == 1);
+    }
+    CHECK(rows == 2);
+    return vy;
+  };
+  Robot robots[] = {darwin(), other(), maker()};
+  for (Robot& robot : robots) {  // each repository model's derived V_y^max is above 0.05 (D22)
+    const double vy_max = walker_params_for(robot, true).limits.max_velocity_y;
+    CAPTURE(vy_max);
+    CHECK(lateral(vy_max) == 0.05);
+  }
+  CHECK(lateral(0.05) == 0.05);
+  CHECK(lateral(0.049) == 0.03);
+  CHECK(lateral(0.03) == 0.03);
+  CHECK(lateral(0.02) == 0.02);
+}
+
+TEST_CASE("walker: darwin_class speeds up from 0.2 m/s to its V_x^max while walking, within 15%", "[sim]") {
   Robot robot = darwin();
-  WalkerSource source(robot, walker_params_for(robot, true));
+  const capstep::gait::WalkerParamsd params = walker_params_for(robot, true);
+  const double vmax = params.limits.max_velocity_x;
+  WalkerSource source(robot, params);
   SimConfig config;
   config.duration = 30;
   config.record = false;
-  config.schedule = {{0.0, {0.2, 0.0, 0.0}}, {5.0, {0.3, 0.0, 0.0}}};
+  config.schedule = {{0.0, {0.2, 0.0, 0.0}}, {5.0, {vmax, 0.0, 0.0}}};
   const Metrics m = run_simulation(robot, source, config).metrics;
-  CAPTURE(m.time_to_fall);
+  CAPTURE(m.time_to_fall, vmax);
   CHECK_FALSE(m.fell);
   REQUIRE(m.segments.size() == 2);
   const SegmentMetrics& fast = m.segments[1];
   CAPTURE(fast.mean_vx, fast.mean_vy, fast.mean_vyaw);
-  CHECK(within_15_percent(fast.mean_vx, 0.3));
+  CHECK(within_15_percent(fast.mean_vx, vmax));
   CHECK(std::abs(fast.mean_vy) < 0.04);
   CHECK(std::abs(fast.mean_vyaw) < 0.05);
 }
@@ -246,9 +286,11 @@ TEST_CASE("walker: a command beyond the walker's limits is reported with the lim
     CHECK(std::string(clamps[0].limit) == limit);
   };
   // The filter's max_lateral is the gait's V_y^max (derive_walker_params, D6): the filter names it.
-  single({0.0, 0.08, 0.0}, "vy", 0.05, "max_lateral");
-  single({0.0, -0.2, 0.0}, "vy", -0.05, "max_lateral");
-  single({0.4, 0.0, 0.0}, "vx", 0.3, "max_forward");  // gait::CommandLimits (the filter)
+  const double vx_max = params.limits.max_velocity_x;
+  const double vy_max = params.limits.max_velocity_y;
+  single({0.0, 0.08, 0.0}, "vy", vy_max, "max_lateral");
+  single({0.0, -0.2, 0.0}, "vy", -vy_max, "max_lateral");
+  single({0.4, 0.0, 0.0}, "vx", vx_max, "max_forward");  // gait::CommandLimits (the filter)
   single({-0.2, 0.0, 0.0}, "vx", -0.15, "max_backward");
   single({0.0, 0.0, 1.0}, "vyaw", 0.8, "max_turn");
   // A lower V_x^max (--set max_velocity_x=0.2) is the reference's clamp.

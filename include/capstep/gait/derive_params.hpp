@@ -48,6 +48,18 @@
 //                   maker_convention fall within 2-4 s; at 0.15 maker_convention falls in 2 of 3
 //                   noisy runs; at 0.1 all four models (with the published OP3) walk, noise
 //                   seeds 1-3 included, and the walk table passes                           (D20)
+//   V_x^max         min(0.33 l / 2 tau, 0.65 w h_s / dp): the nominal step at V_x^max, S = 2 tau V,
+//                   a third of the leg (longer ones fall: darwin_class at 0.39 l, other_humanoid
+//                   at 0.42 l, maker_convention with noise at 0.36 l), and the swing's hip pitch
+//                   at 65% of the slowest servo's no-load speed w. The swing foot moves S against
+//                   the hip, h_s = 0.9 l above the ankle, in dp 2 tau (dp = swing_end -
+//                   swing_begin), so the hip turns at V / (h_s dp). The published OP3 (4.6 rad/s)
+//                   walks 0.240 of 0.26 and no faster than 0.245 whatever it is commanded; the
+//                   rest of the servos' speed goes to the lift's knee travel and the load (D21)
+//   V_y^max         the speed whose wide exchange location is omega = 1.4 delta:
+//                   V_y = (omega - delta) / (tau(delta) + tau(omega)) (params.hpp). At 1.5 delta
+//                   the OP3 walks 17% too fast and other_humanoid 15% too slow with noise; at
+//                   1.4 delta all four models walk it within 6%, noise seeds 1-3 included  (D22)
 //   (D10, the lateral stride gain, and D14, a backward gait schedule, were folded into D9 or
 //   dropped: with the stride velocity feedback no model needs them.)
 //   stale readings  max_stale_time max(0.05 s, 3 cycles): a quarter of a 0.2 s step on held
@@ -139,9 +151,7 @@ template <typename Scalar>
   L.zmp_x_max = Scalar(0.03 / 0.052) * Scalar(0.5) * description.foot_size.x();  // D4
   L.zmp_y_max = Scalar(0.015 / 0.033) * Scalar(0.5) * description.foot_size.y();
   L.step_x_max = Scalar(0.65) * leg_length;  // D5
-  p.command.max_forward = L.max_velocity_x;  // D6
-  p.command.max_lateral = L.max_velocity_y;
-  p.command.accel_x = Scalar(0.1);  // D20
+  p.command.accel_x = Scalar(0.1);           // D20
   p.controller.balance = setup.balance;
 
   Scalar kp = Scalar(0);
@@ -165,13 +175,29 @@ template <typename Scalar>
     slowest = std::min(slowest, servo.max_speed);
   p.max_joint_speed = slowest > Scalar(0) && std::isfinite(slowest) ? slowest : Scalar(0);  // D18
   p.step_measure_delay = servo_lag;                                                         // D19
+  // tau, C and delta do not depend on the speed limits (D21, D22 below need them): a slow gait
+  // gives them, whose exchange-location solve converges on any valid leg.
+  L.max_velocity_x = L.max_velocity_y = Scalar(1e-3);
   const capture_step::Params<Scalar> gait = capture_step::make_params(L);
-  if (gait.status == Status::ok) {  // D16: the swing ends a servo lag before touchdown
-    const Scalar lag_phase = servo_lag / (Scalar(2) * gait.tau);
-    p.motion.swing_end =
-        std::max(p.motion.swing_begin + Scalar(0.1), curves::push_lift_touchdown<Scalar>() - lag_phase);
+  if (gait.status != Status::ok) return out;
+  const Scalar lag_phase = servo_lag / (Scalar(2) * gait.tau);  // D16: the swing ends a lag early
+  p.motion.swing_end =
+      std::max(p.motion.swing_begin + Scalar(0.1), curves::push_lift_touchdown<Scalar>() - lag_phase);
+  // D21: the nominal step a third of the leg, the swing's hip within the servos' speed.
+  L.max_velocity_x = Scalar(0.33) * leg_length / (Scalar(2) * gait.tau);
+  if (p.max_joint_speed > Scalar(0)) {
+    const Scalar hip_height = setup.stance_leg_fraction * leg_length;  // h_s [m]
+    const Scalar swing_phase = p.motion.swing_end - p.motion.swing_begin;
+    L.max_velocity_x =
+        std::min(L.max_velocity_x, Scalar(0.65) * p.max_joint_speed * hip_height * swing_phase);
   }
-  out.status = gait.status == Status::ok ? Status::ok : Status::invalid_parameter;
+  // D22: the lateral speed whose wide exchange location is 1.4 delta.
+  const Scalar omega = Scalar(1.4) * gait.delta;
+  L.max_velocity_y =
+      (omega - gait.delta) / (gait.tau + capture_step::detail::half_step_time(gait.C, gait.alpha, omega));
+  p.command.max_forward = L.max_velocity_x;  // D6
+  p.command.max_lateral = L.max_velocity_y;
+  out.status = capture_step::make_params(L).status == Status::ok ? Status::ok : Status::invalid_parameter;
   return out;
 }
 
