@@ -111,5 +111,6 @@ target_link_libraries(test_gait PRIVATE capstep_walker_instances)
 capstep_add_test(test_closed_form_only gait/test_closed_form_only.cpp)
 target_compile_definitions(test_closed_form_only PRIVATE CAPSTEP_NO_NUMERIC_LEG_IK)
 # The robot description: servo <-> canonical joint space, the body it builds, the leg geometry check.
-capstep_add_test(test_robot robot/test_description.cpp robot/test_leg_axes.cpp robot/test_solve_3x3.cpp)
+capstep_add_test(test_robot robot/test_description.cpp robot/test_leg_axes.cpp robot/test_leg_chain.cpp
+                 robot/test_solve_3x3.cpp)
 target_link_libraries(test_robot PRIVATE capstep_walker_instances)

@@ -332,14 +332,14 @@ int main(int argc, char** argv) {
     if (dim.closed_form_layout) continue;
     if (o.source == "walker") {  // the walker models such a leg from its axes (numeric IK)
       std::fprintf(stderr, "capstep_sim: %s: the walker solves the legs with the numeric IK\n",
-                   describe_geometry_issue(side, dim.geometry).c_str());
+                   describe_leg_layout(side, dim).c_str());
       continue;
     }
     std::fprintf(stderr,
                  "capstep_sim: %s; the placeholder sources need the closed-form leg: hip axes meeting "
                  "in one point and ankle axes in another within 1 mm, joint axes along the torso's x/y/z "
-                 "at the zero pose\n",
-                 describe_geometry_issue(side, dim.geometry).c_str());
+                 "at the zero pose, the hip joints yaw -> roll -> pitch from the torso\n",
+                 describe_leg_layout(side, dim).c_str());
     return 1;
   }
   std::fprintf(stderr, "capstep_sim: %s, %.3f kg, source '%s'%s\n", o.model.c_str(), robot.total_mass,

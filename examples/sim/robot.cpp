@@ -17,6 +17,13 @@ bool is_descendant(const mjModel* m, int body, int ancestor) {
 
 Eigen::Quaterniond quat(const mjtNum* q) { return Eigen::Quaterniond(q[0], q[1], q[2], q[3]); }
 
+// Joint a is above joint b on one chain: b's body is below a's, or both turn one body and a comes
+// first in it (MuJoCo applies a body's joints in their order, the first nearest the parent).
+bool joint_above(const mjModel* m, const JointInfo& a, const JointInfo& b) {
+  if (a.body_id == b.body_id) return a.joint_id < b.joint_id;
+  return is_descendant(m, b.body_id, a.body_id);
+}
+
 bool is_collision_geom(const mjModel* m, int geom) {
   return m->geom_contype[geom] != 0 || m->geom_conaffinity[geom] != 0;
 }
@@ -60,6 +67,14 @@ std::string describe_geometry_issue(int side, const capstep::robot::LegGeometryC
   return text;
 }
 
+std::string describe_leg_layout(int side, const LegDimensions& dim) {
+  if (dim.chain.canonical()) return describe_geometry_issue(side, dim.geometry);
+  static const char* const hip[3] = {"yaw", "roll", "pitch"};
+  std::string text = std::string(side == left ? "left" : "right") + " hip joints mounted";
+  for (int n = 0; n < 3; ++n) text += std::string(n == 0 ? " " : " -> ") + hip[dim.chain.joint[n]];
+  return text + " from the torso (the closed form's order: yaw -> roll -> pitch)";
+}
+
 std::array<std::string, kLegJoints> default_leg_joint_names() {
   return {"l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch", "l_ankle_roll",
           "r_hip_yaw", "r_hip_roll", "r_hip_pitch", "r_knee", "r_ankle_pitch", "r_ankle_roll"};
@@ -80,16 +95,19 @@ void Robot::build_description(const mjModel* m) {
       servo.upper = std::min(servo.upper, m->actuator_ctrlrange[2 * a + 1]);
     }
     servo.stiffness = m->actuator_gainprm[mjNGAIN * a];
-    // No-load speed: the stall torque (forcerange) over the joint damping (the motor's
-    // torque-speed slope, as the MJCF models it).
-    const double damping = m->dof_damping[j.dof_adr];
+    // No-load speed: the stall torque (forcerange) over the damping (the motor's torque-speed
+    // slope, as the MJCF models it): the joint's, plus the servo's velocity gain kv where its
+    // bias has one (bias -kp q - kv q', as a <position kv=...> writes; Booster T1's kv 5).
+    const double damping = m->dof_damping[j.dof_adr] - m->actuator_biasprm[mjNBIAS * a + 2];
     servo.max_speed = j.force_limit > 0 && damping > 0 ? j.force_limit / damping : 0;
   }
-  // Each leg's axis lines as the MJCF mounts them, along the canonical directions: the walker
-  // models a leg the closed form does not fit from these and solves it numerically.
+  // Each leg's axis lines as the MJCF mounts them, along the canonical directions, and the order
+  // of its joints along the chain: the walker models a leg the closed form does not fit from
+  // these and solves it numerically.
   d.has_leg_axes = true;
   for (int side = 0; side < 2; ++side) {
     const Leg& leg = legs[side];
+    d.leg_chain[side] = leg.dimensions.chain;
     for (int k = 0; k < kJointsPerLeg; ++k) {
       const JointInfo& j = leg.joints[k];
       d.leg_axes[side].joint[k] = {j.anchor_in_torso,
@@ -112,7 +130,9 @@ void Robot::build_description(const mjModel* m) {
   for (int b : robot_bodies) {
     int frame = kLegJoints;
     for (int i = kLegJoints - 1; i >= 0 && frame == kLegJoints; --i) {  // deepest joint first
-      if (is_descendant(m, b, joint(i).body_id)) frame = i;
+      const int side = i / kJointsPerLeg,
+                f = side * kJointsPerLeg + legs[side].dimensions.chain.joint[i % kJointsPerLeg];
+      if (is_descendant(m, b, joint(f).body_id)) frame = f;
     }
     mass[frame] += m->body_mass[b];
     moment[frame] += m->body_mass[b] * body_com_zero[b];
@@ -240,13 +260,21 @@ bool Robot::load(const std::string& model_path, const std::array<std::string, kL
       return false;
     }
   }
+  // Each leg's chain from the MJCF body tree: the three hip joints in any order (pitch, roll, yaw
+  // on Booster T1), then the knee, ankle pitch and ankle roll, each below the one before.
   for (int side = 0; side < 2; ++side) {
-    for (int k = 1; k < kJointsPerLeg; ++k) {
-      const JointInfo& prev = legs[side].joints[k - 1];
-      const JointInfo& cur = legs[side].joints[k];
-      if (!is_descendant(m, cur.body_id, prev.body_id)) {
-        error = "leg joints out of order: '" + names[side * kJointsPerLeg + k] + "' is not below '" +
-                names[side * kJointsPerLeg + k - 1] + "'";
+    const auto& leg_joints = legs[side].joints;
+    capstep::robot::LegChainOrder& chain = legs[side].dimensions.chain;
+    for (int i = 1; i < 3; ++i) {  // insertion sort of the hip joints, the topmost first
+      for (int n = i; n > 0 && joint_above(m, leg_joints[chain.joint[n]], leg_joints[chain.joint[n - 1]]);
+           --n)
+        std::swap(chain.joint[n], chain.joint[n - 1]);
+    }
+    for (int n = 1; n < kJointsPerLeg; ++n) {
+      const int prev = chain.joint[n - 1], cur = chain.joint[n];
+      if (!joint_above(m, leg_joints[prev], leg_joints[cur])) {
+        error = "leg joints out of order: '" + names[side * kJointsPerLeg + cur] + "' is not below '" +
+                names[side * kJointsPerLeg + prev] + "'";
         return false;
       }
     }
@@ -322,7 +350,7 @@ bool Robot::load(const std::string& model_path, const std::array<std::string, kL
     for (int k = 0; k < kJointsPerLeg; ++k)
       axes.joint[k] = {leg.joints[k].anchor_in_torso, leg.joints[k].axis_in_torso};
     dim.geometry = capstep::robot::check_leg_geometry(axes);
-    dim.closed_form_layout = dim.geometry.status == capstep::Status::ok;
+    dim.closed_form_layout = dim.geometry.status == capstep::Status::ok && dim.chain.canonical();
     dim.hip_in_torso = dim.geometry.hip_centre;
     dim.ankle_in_torso = dim.geometry.ankle_centre;
     dim.thigh = dim.geometry.thigh;

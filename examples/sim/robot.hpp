@@ -68,7 +68,10 @@ struct LegDimensions {
   /// The check of the leg's axes (1 mm, 1 mrad); its axis_sign holds each joint's sign against
   /// the canonical axis, its issue/joint/miss what is wrong when not ok.
   capstep::robot::LegGeometryCheck<double> geometry{};
-  bool closed_form_layout = false;  ///< geometry.status == ok
+  /// The leg's joints in the order the MJCF body tree mounts them from the torso (the hip's three
+  /// in any order; capstep/robot/leg_chain.hpp).
+  capstep::robot::LegChainOrder chain{};
+  bool closed_form_layout = false;  ///< geometry.status == ok and the canonical chain
 };
 
 struct Leg {
@@ -127,6 +130,10 @@ std::string leg_joint_label(int side, int joint);
 
 /// What is wrong with a leg's geometry, naming the joints and the miss in mm (or degrees).
 std::string describe_geometry_issue(int side, const capstep::robot::LegGeometryCheck<double>& check);
+
+/// Why a leg is not the closed form: its hip joints' chain order when that is not the canonical
+/// one, else describe_geometry_issue.
+std::string describe_leg_layout(int side, const LegDimensions& dim);
 
 /// MuJoCo's arrays as Eigen values: a 3-vector and a row-major 3x3 matrix.
 inline Eigen::Vector3d to_vec3(const mjtNum* p) { return Eigen::Vector3d(p[0], p[1], p[2]); }

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "alloc_counter.hpp"
+#include "kinematic_walk.hpp"
 #include "generators.hpp"
 
 #include "capstep/gait/darwin_op.hpp"
@@ -107,15 +107,8 @@ TEST_CASE("leg from axes: hip axes missing by 3 mm switch the body to the axes a
 
   const gait::DerivedWalkerParams<double> derived = gait::derive_walker_params(d);
   REQUIRE(derived.status == Status::ok);
-  gait::WalkerParamsd params = derived.params;
-  params.gravity_feedforward = false;  // perfect servos below: nothing sags, targets are poses
-  gait::Walkerd walker(body, params);
-  gait::WalkerInput<double> in;
-  gait::WalkerOutput<double> out;
-  for (int k = 0; k < 30; ++k) {
-    out = walker.update(in);
-    in.joint_position = out.joint_target;  // perfect servos
-  }
+  capstep_test::KinematicWalker kinematic(body, derived.params);  // stands 30 cycles
+  const gait::WalkerOutput<double>& out = kinematic.out;
   CHECK(out.status == Status::ok);
   CAPTURE(out.joint_target.transpose());
   kinematics::FramePoses<double, gait::walker_frames> poses;
@@ -131,20 +124,10 @@ TEST_CASE("leg from axes: hip axes missing by 3 mm switch the body to the axes a
   const V3 com = kinematics::center_of_mass(body.tree, poses, 0).com_in_reference;
   CHECK(com.z() - left.translation.z() == Approx(derived.params.limits.com_height).margin(1e-5));
 
-  in.walk_in_place = true;
-  int exchanges = 0;
-  Status worst = Status::ok;
-  const std::size_t allocations = capstep_test::count_allocations([&] {
-    for (int k = 0; k < 300; ++k) {
-      out = walker.update(in);
-      in.joint_position = out.joint_target;
-      if (out.status != Status::ok) worst = out.status;
-      exchanges += out.exchanged ? 1 : 0;
-    }
-  });
-  CHECK(allocations == 0);
-  CHECK(worst == Status::ok);  // the numeric IK reached both sole poses every cycle
-  CHECK(exchanges >= 8);
+  const capstep_test::InPlaceWalk run = kinematic.walk_in_place();
+  CHECK(run.allocations == 0);
+  CHECK(run.worst == Status::ok);  // the numeric IK reached both sole poses every cycle
+  CHECK(run.exchanges >= 8);
 }
 
 TEST_CASE(

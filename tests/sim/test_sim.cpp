@@ -16,6 +16,7 @@
 
 #include "alloc_counter.hpp"
 #include "capstep/gait/body_model.hpp"
+#include "capstep/kinematics/forward.hpp"
 #include "random.hpp"
 
 #include "../plot_layout.hpp"
@@ -25,6 +26,7 @@
 #include "outputs.hpp"
 #include "robot.hpp"
 #include "simulation.hpp"
+#include "walker_source.hpp"
 
 using namespace capstep_sim;
 
@@ -196,6 +198,121 @@ TEST_CASE("a leg whose hip axes miss by 5 mm fails the closed-form check, naming
   CHECK(robot.legs[right].dimensions.closed_form_layout);
   CHECK(describe_geometry_issue(left, d.geometry) ==
         "left hip_roll axis misses the left hip_yaw axis by 5.00 mm (tolerance 1 mm)");
+}
+
+/// darwin_class.xml with each leg's hip yaw and hip pitch joints swapped in the body tree: the
+/// hip mounted pitch -> roll -> yaw from the torso (the same axes, meeting in the hip centre).
+/// Loaded from a temporary copy with `names`; false and `error` when it does not load.
+bool load_pitch_roll_yaw_darwin(const std::array<std::string, kLegJoints>& names, Robot& robot,
+                                std::string& error) {
+  std::ifstream in(kModelDir + "/darwin_class.xml");
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* side : {"l", "r"}) {
+    const std::string yaw =
+        std::string("<joint name=\"") + side + "_hip_yaw\" axis=\"0 0 1\" range=\"-1.2 1.2\"/>";
+    const std::string pitch =
+        std::string("<joint name=\"") + side + "_hip_pitch\" axis=\"0 1 0\" range=\"-1.8 1.2\"/>";
+    const std::size_t at_yaw = xml.find(yaw);
+    REQUIRE(at_yaw != std::string::npos);
+    xml.replace(at_yaw, yaw.size(), pitch);
+    const std::size_t at_pitch = xml.find(pitch, at_yaw + pitch.size());
+    REQUIRE(at_pitch != std::string::npos);
+    xml.replace(at_pitch, pitch.size(), yaw);
+  }
+  const std::string path = "/tmp/capstep_test_pitch_roll_yaw_" + std::to_string(::getpid()) + ".xml";
+  {
+    std::ofstream out(path);
+    out << xml;
+  }
+  const bool loaded = robot.load(path, names, error);
+  std::remove(path.c_str());
+  return loaded;
+}
+
+TEST_CASE("a hip mounted pitch, roll, yaw loads with its chain order, its FK the MJCF's", "[sim]") {
+  Robot robot;
+  std::string error;
+  REQUIRE(load_pitch_roll_yaw_darwin(default_leg_joint_names(), robot, error));
+  for (int side = 0; side < 2; ++side) {
+    CAPTURE(side);
+    const LegDimensions& d = robot.legs[side].dimensions;
+    for (int n = 0; n < kJointsPerLeg; ++n) {
+      CHECK(d.chain.joint[n] == capstep::robot::hip_pitch_roll_yaw_chain.joint[n]);
+      CHECK(robot.description.leg_chain[side].joint[n] == d.chain.joint[n]);
+    }
+    CHECK(d.geometry.status == capstep::Status::ok);  // the axes meet as the closed form's ...
+    CHECK_FALSE(d.closed_form_layout);                // ... the order does not fit it
+    // Each body's mass on the deepest joint above it in chain order: the thigh on the hip yaw.
+    CHECK(robot.description.links[side * kJointsPerLeg + hip_yaw].mass == Approx(0.119));
+    CHECK(robot.description.links[side * kJointsPerLeg + hip_pitch].mass == Approx(0.027));
+  }
+  CHECK(
+      describe_leg_layout(left, robot.legs[left].dimensions) ==
+      "left hip joints mounted pitch -> roll -> yaw from the torso (the closed form's order: yaw -> roll -> "
+      "pitch)");
+  const capstep::gait::BodyModel<double> body = capstep::gait::make_body_model(robot.description);
+  REQUIRE(body.status == capstep::Status::ok);
+  REQUIRE_FALSE(body.closed_form_legs);
+  // Random canonical angles through the description's servo mapping into MuJoCo: both FKs put
+  // each sole at the same pose in the torso frame.
+  mjModel* m = robot.model;
+  mjData* data = robot.data;
+  std::mt19937_64 rng = capstep_test::seeded_rng(0x11c4a3);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  double worst = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    capstep::gait::JointVector<double> q;
+    for (int i = 0; i < kLegJoints; ++i) q[i] = u(rng) + (i % kJointsPerLeg == knee ? 0.8 : 0.0);
+    mju_copy(data->qpos, robot.qpos_initial.data(), m->nq);
+    for (int i = 0; i < kLegJoints; ++i) {
+      double servo = 0;
+      REQUIRE(robot.description.joints[i].to_servo(q[i], servo) == capstep::Status::ok);
+      data->qpos[robot.joint(i).qpos_adr] = servo;
+    }
+    for (int k = 0; k < 7; ++k) data->qpos[robot.torso_qpos_adr + k] = k == 3 ? 1.0 : 0.0;
+    mj_kinematics(m, data);
+    capstep::kinematics::FramePoses<double, capstep::gait::walker_frames> poses;
+    REQUIRE(capstep::kinematics::forward_kinematics(body.tree, q, poses) == capstep::Status::ok);
+    const Eigen::Vector3d torso = to_vec3(data->xpos + 3 * robot.torso_body);
+    for (int side = 0; side < 2; ++side) {
+      const Sole& sole = robot.legs[side].sole;
+      const Eigen::Matrix3d foot = to_mat3(data->xmat + 9 * sole.foot_body_id);
+      const Eigen::Vector3d at =
+          to_vec3(data->xpos + 3 * sole.foot_body_id) + foot * sole.centre_in_foot - torso;
+      const capstep::kinematics::Transformd& x = poses.root_from_frame[body.frames[side].sole];
+      worst =
+          std::max({worst, (x.translation - at).norm(), (x.rotation - foot * sole.foot_from_sole).norm()});
+    }
+  }
+  CHECK(worst < 1e-9);
+}
+
+TEST_CASE("a leg joint that is not below the one before it still stops the load, naming both", "[sim]") {
+  std::array<std::string, kLegJoints> names = default_leg_joint_names();
+  std::swap(names[knee], names[ankle_pitch]);  // the ankle pitch given as the knee and back
+  Robot robot;
+  std::string error;
+  CHECK_FALSE(load_pitch_roll_yaw_darwin(names, robot, error));
+  CHECK(error == "leg joints out of order: 'l_knee' is not below 'l_ankle_pitch'");
+  Robot other;
+  names = default_leg_joint_names();
+  std::swap(names[kJointsPerLeg + hip_roll], names[kJointsPerLeg + knee]);  // a knee among the hip joints
+  CHECK_FALSE(load_pitch_roll_yaw_darwin(names, other, error));
+  CHECK(error == "leg joints out of order: 'r_hip_roll' is not below 'r_knee'");
+}
+
+TEST_CASE("the walker walks in place 5 s on the hip mounted pitch, roll, yaw", "[sim]") {
+  Robot robot;
+  std::string error;
+  REQUIRE(load_pitch_roll_yaw_darwin(default_leg_joint_names(), robot, error));
+  WalkerSource source(robot, walker_params_for(robot, true));
+  SimConfig config;
+  config.duration = 5;
+  config.record = false;
+  const SimResult r = run_simulation(robot, source, config);
+  CAPTURE(r.metrics.time_to_fall, r.metrics.mean_vx, r.metrics.mean_vy, r.metrics.footsteps);
+  CHECK_FALSE(r.metrics.fell);
+  CHECK(r.metrics.footsteps >= 10);
 }
 
 TEST_CASE("closed-form leg geometry puts the sole where MuJoCo's FK finds it", "[sim]") {

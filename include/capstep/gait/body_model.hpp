@@ -61,14 +61,16 @@ template <typename Scalar>
 
 /// The body of a description: its leg, its link masses (each in the frame its joint turns) and
 /// its torso. With description.has_leg_axes, each leg's axes are checked (check_leg_geometry,
-/// 1 mm); when a leg fails, both legs are built from their axis lines instead
-/// (robot::add_leg_from_axes) and closed_form_legs is false. status: ok, or invalid_parameter
-/// (description.validate() fails, or a tree cannot be built).
+/// 1 mm); when a leg fails, or a leg's joints are mounted in another order than the canonical one
+/// (description.leg_chain), both legs are built from their axis lines instead, in their chain
+/// order (robot::add_leg_from_axes), and closed_form_legs is false. The trees' joints stay in the
+/// canonical order either way. status: ok, or invalid_parameter (description.validate() fails,
+/// or a tree cannot be built).
 template <typename Scalar>
 [[nodiscard]] BodyModel<Scalar> make_body_model(const robot::RobotDescription<Scalar>& description) noexcept {
   if (description.validate() != Status::ok) return BodyModel<Scalar>{};
   BodyModel<Scalar> body;
-  bool closed_form = true;
+  bool closed_form = description.canonical_chains();  // one chain order has a closed form
   if (description.has_leg_axes) {
     for (int side = 0; side < 2; ++side) {
       body.geometry[side] = robot::check_leg_geometry(description.leg_axes[side]);
@@ -87,9 +89,10 @@ template <typename Scalar>
     body.closed_form_legs = false;
     for (int side = 0; side < 2; ++side) {
       const robot::LegAxes<Scalar>& axes = description.leg_axes[side];
-      body.frames[side] = robot::add_leg_from_axes(body.tree, 0, axes, description.sole_in_torso[side]);
-      body.leg_tree_frames[side] =
-          robot::add_leg_from_axes(body.leg_trees[side], 0, axes, description.sole_in_torso[side]);
+      const robot::LegChainOrder& chain = description.leg_chain[side];
+      const kinematics::Vector3<Scalar>& sole = description.sole_in_torso[side];
+      body.frames[side] = robot::add_leg_from_axes(body.tree, 0, axes, sole, chain);
+      body.leg_tree_frames[side] = robot::add_leg_from_axes(body.leg_trees[side], 0, axes, sole, chain);
       ok = ok && body.frames[side].status == Status::ok && body.leg_tree_frames[side].status == Status::ok &&
            body.leg_trees[side].complete();
     }

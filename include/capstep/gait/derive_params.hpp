@@ -5,8 +5,9 @@
 //
 //   com_height      h = c_z - s_z at the stance pose: each ankle straight below its hip at 0.9 l,
 //                   l = thigh + shin (knees bent enough to step), soles flat; c the whole-body
-//                   CoM and s the soles, by leg IK and FK of the body model. The legs' own masses
-//                   rise as the knees bend, so h is not the zero pose's CoM offset plus 0.9 l (D1)
+//                   CoM and s the soles, by leg IK (derive_stance_pose) and FK of the body
+//                   model. The legs' own masses rise as the knees bend, so h is not the zero
+//                   pose's CoM offset plus 0.9 l (D1)
 //   lateral_offset  delta = |hip_y + sole_y|: each sole under its hip (the feet at hip width) (D2)
 //   apex_offset     alpha = 0.8 delta: short, quick steps (the lateral apex close to the
 //                   exchange; at 0.5 delta the steps get long and slow and sideways walking falls) (D3)
@@ -71,6 +72,7 @@
 
 #include "capstep/curves.hpp"
 #include "capstep/gait/body_model.hpp"
+#include "capstep/gait/leg_solver.hpp"
 #include "capstep/gait/walker_params.hpp"
 #include "capstep/kinematics/com.hpp"
 #include "capstep/kinematics/forward.hpp"
@@ -98,6 +100,39 @@ struct DerivedWalkerParams {
   Status status = Status::invalid_parameter;
 };
 
+/// D1's stance pose of `body` (make_body_model(description)): each sole level, its ankle straight
+/// below its hip at `leg_fraction` of the leg length (description.leg). The closed form
+/// (leg::leg_ik) of description.leg gives the angles. A leg mounted in another chain order
+/// (leg_chain.hpp) is not the closed form's: those angles (hip roll and yaw zero here, where the
+/// order alone changes nothing) warm-start the numeric IK of the leg as built, which puts its
+/// sole at the pose whatever its offsets. Legs in the canonical order keep the closed form's
+/// angles (exact for a closed-form leg; for one modelled from its axes, within its few-mm misses).
+/// ok; unreachable or not_converged (a leg cannot take the pose); invalid_parameter (a bad body,
+/// or a reordered leg in a build without the numeric IK, CAPSTEP_NO_NUMERIC_LEG_IK).
+template <typename Scalar>
+[[nodiscard]] Status derive_stance_pose(const robot::RobotDescription<Scalar>& description,
+                                        const BodyModel<Scalar>& body, Scalar leg_fraction,
+                                        JointVector<Scalar>& stance) noexcept {
+  if (body.status != Status::ok) return Status::invalid_parameter;
+  const leg::LegParameters<Scalar>& leg = description.leg;
+  const Scalar leg_length = leg.thigh_length + leg.shin_length;
+  stance.setZero();
+  kinematics::Transform<Scalar> torso_from_sole[2];
+  for (int side = 0; side < 2; ++side) {
+    const Side s = side_from_index(side);
+    const kinematics::Vector3<Scalar> ankle =
+        leg.hip_for(s) - leg_fraction * leg_length * kinematics::Vector3<Scalar>::UnitZ();
+    torso_from_sole[side] = kinematics::translation<Scalar>(ankle + leg.sole_for(s));
+    const leg::LegIkResult<Scalar> ik = leg::leg_ik(leg, s, torso_from_sole[side]);
+    if (ik.status != Status::ok) return ik.status;
+    stance.template segment<6>(6 * side) = ik.q;
+  }
+  if (description.canonical_chains()) return Status::ok;
+  LegSolver<Scalar> solver;
+  solver.max_iterations = 100;  // from the closed form's angles: a handful of iterations
+  return solver.solve(body, torso_from_sole, stance);
+}
+
 /// Every WalkerParams value from `description` and `setup` (D1-D20 above).
 template <typename Scalar>
 [[nodiscard]] DerivedWalkerParams<Scalar> derive_walker_params(
@@ -116,16 +151,8 @@ template <typename Scalar>
   const leg::LegParameters<Scalar>& leg = description.leg;
   const Scalar leg_length = leg.thigh_length + leg.shin_length;
   // D1: the stance pose, then its CoM height above the soles.
-  JointVector<Scalar> stance = JointVector<Scalar>::Zero();
-  for (int side = 0; side < 2; ++side) {
-    const Side s = side_from_index(side);
-    const kinematics::Vector3<Scalar> ankle =
-        leg.hip_for(s) - setup.stance_leg_fraction * leg_length * kinematics::Vector3<Scalar>::UnitZ();
-    const leg::LegIkResult<Scalar> ik =
-        leg::leg_ik(leg, s, kinematics::translation<Scalar>(ankle + leg.sole_for(s)));
-    if (ik.status != Status::ok) return out;
-    stance.template segment<6>(6 * side) = ik.q;
-  }
+  JointVector<Scalar> stance;
+  if (derive_stance_pose(description, body, setup.stance_leg_fraction, stance) != Status::ok) return out;
   kinematics::FramePoses<Scalar, walker_frames> poses;
   if (kinematics::forward_kinematics(body.tree, stance, poses) != Status::ok) return out;
   const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body.tree, poses, 0);

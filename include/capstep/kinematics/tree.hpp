@@ -62,6 +62,7 @@ class KinematicTree {
   KinematicTree() noexcept {
     lower_.setConstant(-std::numeric_limits<Scalar>::max());
     upper_.setConstant(std::numeric_limits<Scalar>::max());
+    joint_frames_.fill(-1);
   }
 
   /// Adds a rigidly attached frame.
@@ -80,6 +81,18 @@ class KinematicTree {
     const Scalar n = axis_in_frame.norm();
     if (!std::isfinite(n) || !(n > Scalar(0))) return {-1, Status::invalid_parameter};
     return add(parent, parent_from_frame, joint_count_, axis_in_frame / n, mass, com_in_frame);
+  }
+
+  /// Adds a frame turned by revolute joint `joint` (0 <= joint < NumJoints, not yet used): for a
+  /// chain whose joints are numbered in another order than they are mounted (a leg whose hip
+  /// joints come pitch, roll, yaw from the torso, indexed yaw, roll, pitch as leg::LegJoint).
+  /// Every consumer of the tree reads a frame's joint index, never assumes it follows the frames.
+  [[nodiscard]] FrameId add_revolute_as(int joint, int parent, const Transform<Scalar>& parent_from_frame,
+                                        const Vector3<Scalar>& axis_in_frame) noexcept {
+    if (joint < 0 || joint >= NumJoints) return {-1, Status::invalid_parameter};
+    const Scalar n = axis_in_frame.norm();
+    if (!std::isfinite(n) || !(n > Scalar(0))) return {-1, Status::invalid_parameter};
+    return add(parent, parent_from_frame, joint, axis_in_frame / n, Scalar(0), Vector3<Scalar>::Zero());
   }
 
   /// Mass [kg] and centre of mass [m] of an existing frame's link (the root's too).
@@ -126,8 +139,8 @@ class KinematicTree {
               Scalar mass, const Vector3<Scalar>& com) noexcept {
     if (frame_count_ >= NumFrames || parent < 0 || parent >= frame_count_ ||
         !parent_from_frame.all_finite() || !std::isfinite(mass) || !(mass >= Scalar(0)) ||
-        !capstep::detail::all_finite(com)) {
-      return {-1, Status::invalid_parameter};
+        !capstep::detail::all_finite(com) || (joint >= 0 && joint_frames_[joint] >= 0)) {
+      return {-1, Status::invalid_parameter};  // ... or a joint index already used
     }
     TreeFrame<Scalar>& f = frames_[frame_count_];
     f.parent = parent;
@@ -166,7 +179,7 @@ class KinematicTree {
   }
 
   std::array<TreeFrame<Scalar>, NumFrames> frames_{};
-  std::array<int, NumJoints> joint_frames_{};
+  std::array<int, NumJoints> joint_frames_{};  // -1: not added yet
   JointVector lower_;
   JointVector upper_;
   std::array<Scalar, NumFrames> subtree_mass_{};

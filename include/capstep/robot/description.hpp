@@ -8,6 +8,11 @@
 // theta and the canonical angle q of one joint are related by (s = axis_sign, theta0 = zero_offset)
 //   theta = s q + theta0,   q = s (theta - theta0)                                          (1)
 // and limits apply in servo space: theta in [lower, upper]. The mapping lives here only.
+//
+// The joints are always given in that canonical order, however the leg mounts them: a leg whose
+// hip servos come in another order from the torso down (pitch -> roll -> yaw on Booster T1,
+// ToddlerBot, Unitree G1) says so in leg_chain (leg_chain.hpp) and gives its axis lines
+// (has_leg_axes); the walker then models it from its axes and solves it with the numeric IK.
 #pragma once
 
 #include <cmath>
@@ -18,6 +23,7 @@
 
 #include "capstep/kinematics/transform.hpp"
 #include "capstep/leg/leg_model.hpp"
+#include "capstep/robot/leg_chain.hpp"
 #include "capstep/robot/leg_geometry.hpp"
 #include "capstep/status.hpp"
 
@@ -83,11 +89,24 @@ struct RobotDescription {
   LegAxes<Scalar> leg_axes[2]{};
   kinematics::Vector3<Scalar> sole_in_torso[2] = {kinematics::Vector3<Scalar>::Zero(),
                                                   kinematics::Vector3<Scalar>::Zero()};
+  /// Each leg's joints in the order they are mounted from the torso down ([0] left, [1] right;
+  /// leg_chain.hpp). Any order but the canonical one needs has_leg_axes (the closed form has one
+  /// chain) and never takes the closed form. joints, links and leg_axes stay in canonical order;
+  /// links[i] is still the link joint i turns (for a pitch -> roll -> yaw hip, the hip yaw's is
+  /// the thigh).
+  LegChainOrder leg_chain[2] = {canonical_leg_chain, canonical_leg_chain};
 
-  /// ok, or invalid_parameter (a bad servo, leg, mass or foot size).
+  /// true when both legs are mounted in the canonical order.
+  bool canonical_chains() const noexcept { return leg_chain[0].canonical() && leg_chain[1].canonical(); }
+
+  /// ok, or invalid_parameter (a bad servo, leg, mass or foot size; a chain order that is not a
+  /// permutation of the hip joints followed by the knee and ankles, or one that is not canonical
+  /// without has_leg_axes).
   Status validate() const noexcept {
     bool ok = leg.valid() && capstep::detail::all_finite(foot_size) && foot_size.minCoeff() > Scalar(0) &&
               std::isfinite(torso.mass) && torso.mass >= Scalar(0) && capstep::detail::all_finite(torso.com);
+    for (const LegChainOrder& chain : leg_chain)
+      ok = ok && chain.valid() && (has_leg_axes || chain.canonical());
     for (int i = 0; i < leg_joint_count; ++i) {
       ok = ok && joints[i].valid() && std::isfinite(links[i].mass) && links[i].mass >= Scalar(0) &&
            capstep::detail::all_finite(links[i].com);

@@ -22,6 +22,7 @@
 #include "capstep/kinematics/transform.hpp"
 #include "capstep/kinematics/tree.hpp"
 #include "capstep/leg/leg_model.hpp"
+#include "capstep/robot/leg_chain.hpp"
 #include "capstep/status.hpp"
 
 namespace capstep {
@@ -224,22 +225,26 @@ template <typename Scalar>
 
 /// Adds a leg to `tree` from its axis lines as mounted (torso frame, zero pose; parent: the torso
 /// frame): each joint frame at its anchor, aligned with the torso at the zero pose, turning about
-/// its axis (the canonical direction, unit or not); the sole frame at sole_in_root. For legs the
+/// its axis (the canonical direction, unit or not); the sole frame at sole_in_root. The frames
+/// follow `chain` from the torso down (leg_chain.hpp); the tree's joint first_joint + k is
+/// leg::LegJoint k whatever its place in the chain, so joint vectors stay canonical. For legs the
 /// closed form does not fit; the numeric IK solves them. The knee is limited to [0, pi] (the
-/// leg's natural bend, as leg::add_leg does).
+/// leg's natural bend, as leg::add_leg does). invalid_parameter also for an invalid chain.
 template <typename Scalar, int NumJoints, int NumFrames>
 [[nodiscard]] inline leg::LegFrames add_leg_from_axes(
     kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree, int parent, const LegAxes<Scalar>& axes,
-    const kinematics::Vector3<Scalar>& sole_in_root) noexcept {
+    const kinematics::Vector3<Scalar>& sole_in_root,
+    const LegChainOrder& chain = canonical_leg_chain) noexcept {
   leg::LegFrames out{{-1, -1, -1, -1, -1, -1}, -1, tree.joint_count(), Status::invalid_parameter};
-  if (!capstep::detail::all_finite(sole_in_root)) return out;
+  if (!capstep::detail::all_finite(sole_in_root) || !chain.valid()) return out;
   kinematics::Vector3<Scalar> at_point = kinematics::Vector3<Scalar>::Zero();  // the parent frame's origin
   int at = parent;
-  for (int k = 0; k < 6; ++k) {
+  for (int n = 0; n < 6; ++n) {
+    const int k = chain.joint[n];
     const AxisLine<Scalar>& line = axes.joint[k];
     if (!capstep::detail::all_finite(line.anchor)) return out;
-    const kinematics::FrameId id =
-        tree.add_revolute(at, kinematics::translation<Scalar>(line.anchor - at_point), line.axis);
+    const kinematics::FrameId id = tree.add_revolute_as(
+        out.first_joint + k, at, kinematics::translation<Scalar>(line.anchor - at_point), line.axis);
     if (id.status != Status::ok) return out;
     out.joint_frame[k] = at = id.frame;
     at_point = line.anchor;
