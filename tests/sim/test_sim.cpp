@@ -201,10 +201,11 @@ TEST_CASE("a leg whose hip axes miss by 5 mm fails the closed-form check, naming
 }
 
 /// darwin_class.xml with each leg's hip yaw and hip pitch joints swapped in the body tree: the
-/// hip mounted pitch -> roll -> yaw from the torso (the same axes, meeting in the hip centre).
+/// hip mounted pitch -> roll -> yaw from the torso (the same axes, meeting in the hip centre);
+/// `one_body`: the three on the first hip body, in that order (its other two bodies rigid).
 /// Loaded from a temporary copy with `names`; false and `error` when it does not load.
 bool load_pitch_roll_yaw_darwin(const std::array<std::string, kLegJoints>& names, Robot& robot,
-                                std::string& error) {
+                                std::string& error, bool one_body = false) {
   std::ifstream in(kModelDir + "/darwin_class.xml");
   std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const char* side : {"l", "r"}) {
@@ -218,6 +219,15 @@ bool load_pitch_roll_yaw_darwin(const std::array<std::string, kLegJoints>& names
     const std::size_t at_pitch = xml.find(pitch, at_yaw + pitch.size());
     REQUIRE(at_pitch != std::string::npos);
     xml.replace(at_pitch, pitch.size(), yaw);
+    if (!one_body) continue;
+    const std::string roll =
+        std::string("<joint name=\"") + side + "_hip_roll\" axis=\"1 0 0\" range=\"-1.0 1.0\"/>";
+    for (const std::string* joint : {&yaw, &roll}) {  // yaw last, roll before it: after the pitch
+      const std::size_t at = xml.find(*joint);
+      REQUIRE(at != std::string::npos);
+      xml.erase(at, joint->size());
+      xml.insert(at_yaw + pitch.size(), *joint);
+    }
   }
   const std::string path = "/tmp/capstep_test_pitch_roll_yaw_" + std::to_string(::getpid()) + ".xml";
   {
@@ -229,35 +239,14 @@ bool load_pitch_roll_yaw_darwin(const std::array<std::string, kLegJoints>& names
   return loaded;
 }
 
-TEST_CASE("a hip mounted pitch, roll, yaw loads with its chain order, its FK the MJCF's", "[sim]") {
-  Robot robot;
-  std::string error;
-  REQUIRE(load_pitch_roll_yaw_darwin(default_leg_joint_names(), robot, error));
-  for (int side = 0; side < 2; ++side) {
-    CAPTURE(side);
-    const LegDimensions& d = robot.legs[side].dimensions;
-    for (int n = 0; n < kJointsPerLeg; ++n) {
-      CHECK(d.chain.joint[n] == capstep::robot::hip_pitch_roll_yaw_chain.joint[n]);
-      CHECK(robot.description.leg_chain[side].joint[n] == d.chain.joint[n]);
-    }
-    CHECK(d.geometry.status == capstep::Status::ok);  // the axes meet as the closed form's ...
-    CHECK_FALSE(d.closed_form_layout);                // ... the order does not fit it
-    // Each body's mass on the deepest joint above it in chain order: the thigh on the hip yaw.
-    CHECK(robot.description.links[side * kJointsPerLeg + hip_yaw].mass == Approx(0.119));
-    CHECK(robot.description.links[side * kJointsPerLeg + hip_pitch].mass == Approx(0.027));
-  }
-  CHECK(
-      describe_leg_layout(left, robot.legs[left].dimensions) ==
-      "left hip joints mounted pitch -> roll -> yaw from the torso (the closed form's order: yaw -> roll -> "
-      "pitch)");
-  const capstep::gait::BodyModel<double> body = capstep::gait::make_body_model(robot.description);
-  REQUIRE(body.status == capstep::Status::ok);
-  REQUIRE_FALSE(body.closed_form_legs);
-  // Random canonical angles through the description's servo mapping into MuJoCo: both FKs put
-  // each sole at the same pose in the torso frame.
+/// 500 seeded random canonical angles through the description's servo mapping into MuJoCo: the
+/// largest difference [m, and of the rotation matrices] between each sole's pose in the torso
+/// frame by MuJoCo's FK and by `body`'s (make_body_model(robot.description)).
+double worst_sole_miss_against_mujoco(Robot& robot, const capstep::gait::BodyModel<double>& body,
+                                      std::uint64_t salt) {
   mjModel* m = robot.model;
   mjData* data = robot.data;
-  std::mt19937_64 rng = capstep_test::seeded_rng(0x11c4a3);
+  std::mt19937_64 rng = capstep_test::seeded_rng(salt);
   std::uniform_real_distribution<double> u(-0.6, 0.6);
   double worst = 0;
   for (int trial = 0; trial < 500; ++trial) {
@@ -284,7 +273,53 @@ TEST_CASE("a hip mounted pitch, roll, yaw loads with its chain order, its FK the
           std::max({worst, (x.translation - at).norm(), (x.rotation - foot * sole.foot_from_sole).norm()});
     }
   }
-  CHECK(worst < 1e-9);
+  return worst;
+}
+
+TEST_CASE("a hip mounted pitch, roll, yaw loads with its chain order, its FK the MJCF's", "[sim]") {
+  Robot robot;
+  std::string error;
+  REQUIRE(load_pitch_roll_yaw_darwin(default_leg_joint_names(), robot, error));
+  for (int side = 0; side < 2; ++side) {
+    CAPTURE(side);
+    const LegDimensions& d = robot.legs[side].dimensions;
+    for (int n = 0; n < kJointsPerLeg; ++n) {
+      CHECK(d.chain.joint[n] == capstep::robot::hip_pitch_roll_yaw_chain.joint[n]);
+      CHECK(robot.description.leg_chain[side].joint[n] == d.chain.joint[n]);
+    }
+    CHECK(d.geometry.status == capstep::Status::ok);  // the axes meet as the closed form's ...
+    CHECK_FALSE(d.closed_form_layout);                // ... the order does not fit it
+    // Each body's mass on the deepest joint above it in chain order: the thigh on the hip yaw.
+    CHECK(robot.description.links[side * kJointsPerLeg + hip_yaw].mass == Approx(0.119));
+    CHECK(robot.description.links[side * kJointsPerLeg + hip_pitch].mass == Approx(0.027));
+  }
+  CHECK(
+      describe_leg_layout(left, robot.legs[left].dimensions) ==
+      "left hip joints mounted pitch -> roll -> yaw from the torso (the closed form's order: yaw -> roll -> "
+      "pitch)");
+  const capstep::gait::BodyModel<double> body = capstep::gait::make_body_model(robot.description);
+  REQUIRE(body.status == capstep::Status::ok);
+  REQUIRE_FALSE(body.closed_form_legs);
+  CHECK(worst_sole_miss_against_mujoco(robot, body, 0x11c4a3) < 1e-9);
+}
+
+TEST_CASE("three hip joints on one body in the order pitch, roll, yaw: the same chain, the MJCF's FK",
+          "[sim]") {
+  Robot robot;
+  std::string error;
+  REQUIRE(load_pitch_roll_yaw_darwin(default_leg_joint_names(), robot, error, true));
+  for (int side = 0; side < 2; ++side) {
+    CAPTURE(side);
+    for (int n = 0; n < kJointsPerLeg; ++n)
+      CHECK(robot.legs[side].dimensions.chain.joint[n] == capstep::robot::hip_pitch_roll_yaw_chain.joint[n]);
+    // The hip's three bodies all on its last joint, the yaw.
+    CHECK(robot.description.links[side * kJointsPerLeg + hip_yaw].mass == Approx(0.027 + 0.167 + 0.119));
+    CHECK(robot.description.links[side * kJointsPerLeg + hip_roll].mass == 0.0);
+    CHECK(robot.description.links[side * kJointsPerLeg + hip_pitch].mass == 0.0);
+  }
+  const capstep::gait::BodyModel<double> body = capstep::gait::make_body_model(robot.description);
+  REQUIRE(body.status == capstep::Status::ok);
+  CHECK(worst_sole_miss_against_mujoco(robot, body, 0x11c4a4) < 1e-9);
 }
 
 TEST_CASE("a leg joint that is not below the one before it still stops the load, naming both", "[sim]") {
