@@ -145,7 +145,7 @@ template <typename Scalar>
   return solver.solve(body, torso_from_sole, stance);
 }
 
-/// Every WalkerParams value from `description` and `setup` (D1-D20 above).
+/// Every WalkerParams value from `description` and `setup` (D1-D22 above).
 template <typename Scalar>
 [[nodiscard]] DerivedWalkerParams<Scalar> derive_walker_params(
     const robot::RobotDescription<Scalar>& description, const RobotSetup<Scalar>& setup = {}) noexcept {
