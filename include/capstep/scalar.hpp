@@ -91,6 +91,14 @@ inline SineCosine<double> sin_cos(double angle) noexcept {
 }
 #endif
 
+/// The planar vector `v` (x, y) turned by the angle whose sine and cosine `sc` holds:
+/// (c x - s y, s x + c y). With the sine and cosine of -yaw it is v re-expressed in a frame turned
+/// by yaw about the vertical (a turned support foot, a sole's level frame).
+template <typename Vec2, typename Scalar>
+inline Vec2 rotate_planar(const SineCosine<Scalar>& sc, const Vec2& v) noexcept {
+  return Vec2(sc.cos * v.x() - sc.sin * v.y(), sc.sin * v.x() + sc.cos * v.y());
+}
+
 /// atan2 of float arguments by a polynomial: min(|x|, |y|) / max(|x|, |y|) in [0, 1], atan there
 /// by Abramowitz & Stegun 4.4.49 (|error| <= 2e-8), then reflected into the quadrant. Within
 /// 3.0e-7 rad of the exact value, about libm's atan2f (2.5e-7; both measured over 2e6 random

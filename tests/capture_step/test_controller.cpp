@@ -470,3 +470,26 @@ TEST_CASE("controller: a turned footstep turns the support frame at the exchange
   REQUIRE(c.exchanged);
   CHECK(c.last_step_yaw == 0);
 }
+
+TEST_CASE("controller: exchanges_within(dt) says before each update whether it exchanges the support",
+          "[capture_step][controller]") {
+  // The walker measures the CoM relative to the swing foot only when this says so.
+  const Paramsd P = make_params(Limitsd{});
+  Controllerd c(P);
+  ControllerOutput<double> out =
+      c.reset(Side::right, lipm::PlanarStated{Vec2d(0, P.alpha), Vec2d(0.1, 0)}, Commandd{0.1, 0});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  int exchanges = 0;
+  for (int k = 0; k < 400; ++k) {
+    // Mostly 10 ms, sometimes longer or invalid (no update then).
+    const double dt = k % 37 == 5 ? 0.07 : k % 53 == 7 ? nan : k % 61 == 3 ? -0.01 : 0.01;
+    Measurement<double> m;
+    m.com_position = out.com_estimate.position;
+    const bool predicted = c.exchanges_within(dt);
+    out = c.update(dt, m, Commandd{0.1, 0});
+    INFO("cycle " << k << ", dt " << dt);
+    CHECK(predicted == out.exchanged);
+    exchanges += out.exchanged ? 1 : 0;  // the estimate is then in the new support's frame already
+  }
+  CHECK(exchanges >= 5);
+}

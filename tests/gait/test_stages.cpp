@@ -107,6 +107,35 @@ TEST_CASE("estimate_com: the CoM over the support sole in its level frame, for a
   }
 }
 
+TEST_CASE(
+    "estimate_com_at_support + add_other_sole: estimate_com bit for bit, the other sole's fields NaN before",
+    "[gait][stages]") {
+  const BodyModel<double> body = darwin_op_body<double>();
+  std::mt19937 rng(20261222);
+  for (int n = 0; n < 200; ++n) {
+    JointVector<double> q;
+    for (int k = 0; k < walker_joints; ++k) q[k] = uniform(rng, -0.6, 0.6);
+    const M3 world_from_torso =
+        kinematics::rotation_rpy(uniform(rng, -0.3, 0.3), uniform(rng, -0.3, 0.3), uniform(rng, -3.1, 3.1));
+    const Side support = side_from_index(n % 2);
+    MeasuredPass<double> pass_full, pass;
+    const ComEstimate<double> full = estimate_com(body, q, world_from_torso, support, pass_full);
+    ComEstimate<double> e = estimate_com_at_support(body, q, world_from_torso, support, pass);
+    INFO("case " << n);
+    REQUIRE(e.status == Status::ok);
+    CHECK(std::isnan(e.com_in_other.x()));
+    CHECK(std::isnan(e.other_sole_in_support.x()));
+    CHECK(e.com_in_support == full.com_in_support);
+    CHECK(e.support_sole_in_other == full.support_sole_in_other);
+    add_other_sole(body, pass, world_from_torso, support, e);
+    CHECK(e.com_in_other == full.com_in_other);
+    CHECK(e.other_sole_in_support == full.other_sole_in_support);
+    CHECK(e.sole_heading[0] == full.sole_heading[0]);
+    CHECK(e.sole_heading[1] == full.sole_heading[1]);
+    CHECK(e.torso_tilt == full.torso_tilt);
+  }
+}
+
 TEST_CASE("estimate_com: invalid joints or IMU give invalid_input and NaN, no crash", "[gait][stages]") {
   const BodyModel<double> body = darwin_op_body<double>();
   const JointVector<double> q = JointVector<double>::Zero();

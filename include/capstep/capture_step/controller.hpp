@@ -142,7 +142,7 @@ class Controller {
     Vec2 step = Vec2::Zero();
     Scalar step_yaw = Scalar(0);
     Scalar rest = dt;
-    if (last_.remaining_time <= dt) {
+    if (exchanges_within(dt)) {
       const Scalar t_x = last_.remaining_time > Scalar(0) ? last_.remaining_time : Scalar(0);
       advance(m, last_.zmp, t_x);
       step = last_.footstep;
@@ -195,6 +195,12 @@ class Controller {
   /// the estimate is re-expressed in the turned frame. Holds for the current step (0 from each
   /// exchange and reset on); not finite: 0.
   void set_footstep_yaw(Scalar yaw) noexcept { footstep_yaw_ = std::isfinite(yaw) ? yaw : Scalar(0); }
+
+  /// True when update(dt, ...) exchanges the support (the last output's remaining_time elapses
+  /// within dt): a caller that measures relative to both feet needs com_in_swing_foot only then.
+  bool exchanges_within(Scalar dt) const noexcept {
+    return std::isfinite(dt) && dt > Scalar(0) && last_.remaining_time <= dt;
+  }
 
   Side support() const noexcept { return support_; }
   const Reference<Scalar>& current_reference() const noexcept { return ref_; }

@@ -85,8 +85,8 @@ class MotionObserver {
     if (yaw == Scalar(0) || !std::isfinite(yaw)) return;
     const capstep::detail::SineCosine<Scalar> sc = capstep::detail::sin_cos(-yaw);
     const auto turn = [&](const Vec2& a) {
-      return Vec2(lipm::detail::saturate(sc.cos * a.x() + -sc.sin * a.y()),
-                  lipm::detail::saturate(sc.sin * a.x() + sc.cos * a.y()));
+      const Vec2 turned = capstep::detail::rotate_planar(sc, a);
+      return Vec2(lipm::detail::saturate(turned.x()), lipm::detail::saturate(turned.y()));
     };
     state_ = lipm::PlanarState<Scalar>{turn(state_.position), turn(state_.velocity)};
   }

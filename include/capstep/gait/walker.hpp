@@ -135,8 +135,8 @@ class Walker {
 
   void stand_pose() noexcept;
   void measure(const Mat3& world_from_torso) noexcept;
-  MotionInput<Scalar> stepping_input(Scalar dt, Scalar& support_share, WalkerOutput<Scalar>& out,
-                                     Status& status) noexcept;
+  MotionInput<Scalar> stepping_input(Scalar dt, const Mat3& world_from_torso, Scalar& support_share,
+                                     WalkerOutput<Scalar>& out, Status& status) noexcept;
   void solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept;
   /// The motion's CoM offset in the torso from an FK pass of the measured joints (kept when the
   /// pass failed).
@@ -279,7 +279,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
     }
     case WalkerState::walking:
     case WalkerState::stopping:
-      mi = stepping_input(dt, support_share, out, status);
+      mi = stepping_input(dt, in.world_from_torso, support_share, out, status);
       stepping = true;
       break;
   }
@@ -319,7 +319,7 @@ void Walker<Scalar>::stand_pose() noexcept {
 template <typename Scalar>
 void Walker<Scalar>::measure(const Mat3& world_from_torso) noexcept {
   const ComEstimate<Scalar>& e = estimate_ =
-      estimate_com(body_, readings_.readings(), world_from_torso, support(), measured_pass_);
+      estimate_com_at_support(body_, readings_.readings(), world_from_torso, support(), measured_pass_);
   update_mass_model();
   if (e.status != Status::ok) {  // NaN CoM: the controller's pendulum runs on without a measurement
     tilt_error_.setZero();
@@ -334,10 +334,13 @@ void Walker<Scalar>::measure(const Mat3& world_from_torso) noexcept {
 }
 
 template <typename Scalar>
-MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, Scalar& support_share,
-                                                   WalkerOutput<Scalar>& out, Status& status) noexcept {
+MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Mat3& world_from_torso,
+                                                   Scalar& support_share, WalkerOutput<Scalar>& out,
+                                                   Status& status) noexcept {
   // The CoM relative to the support sole and to the swing sole: the controller takes the one
-  // relative to its support after this cycle.
+  // relative to its support after this cycle (the swing sole's is measured only when it exchanges).
+  if (controller_.exchanges_within(dt))
+    add_other_sole(body_, measured_pass_, world_from_torso, support(), estimate_);
   capture_step::Measurement<Scalar> m;
   m.com_position = estimate_.com_in_support;
   m.com_in_swing_foot = estimate_.com_in_other;
@@ -440,6 +443,12 @@ using WalkerParamsd = WalkerParams<double>;
   EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com<S>(                \
       const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,                \
       const Eigen::Matrix<S, 3, 3>&, capstep::Side, capstep::gait::MeasuredPass<S>&) noexcept; \
+  EXTERN template capstep::gait::ComEstimate<S> capstep::gait::estimate_com_at_support<S>(     \
+      const capstep::gait::BodyModel<S>&, const capstep::gait::JointVector<S>&,                \
+      const Eigen::Matrix<S, 3, 3>&, capstep::Side, capstep::gait::MeasuredPass<S>&) noexcept; \
+  EXTERN template void capstep::gait::add_other_sole<S>(                                       \
+      const capstep::gait::BodyModel<S>&, const capstep::gait::MeasuredPass<S>&,               \
+      const Eigen::Matrix<S, 3, 3>&, capstep::Side, capstep::gait::ComEstimate<S>&) noexcept;  \
   EXTERN template class capstep::gait::Walker<S>;
 
 #ifdef CAPSTEP_EXTERN_TEMPLATES  // leg_solver.hpp declares its own
