@@ -43,6 +43,10 @@ inline void link_moments(const KinematicTree<Scalar, NumJoints, NumFrames>& tree
                          const FramePoses<Scalar, NumFrames>& poses,
                          LinkMoments<Scalar, NumFrames>& out) noexcept {
   for (int i = 0; i < NumFrames; ++i) {
+    if (tree.frame(i).mass == Scalar(0)) {  // a massless frame (a sole): 0 without the product
+      out.moment[i].setZero();
+      continue;
+    }
     out.moment[i] = tree.frame(i).mass * poses.root_from_frame[i].apply(tree.frame(i).com_in_frame);
   }
 }

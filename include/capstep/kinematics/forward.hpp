@@ -39,7 +39,9 @@ inline void forward_kinematics_unchecked(const KinematicTree<Scalar, NumJoints, 
     const TreeFrame<Scalar>& f = tree.frame(i);
     const Transform<Scalar>& root_from_parent = poses.root_from_frame[f.parent];
     Transform<Scalar>& out = poses.root_from_frame[i];
-    out.translation = root_from_parent.apply(f.parent_from_frame_at_zero.translation);
+    // A joint at its parent's origin (a hip's or an ankle's second and third axis): R 0 + t is t.
+    out.translation = f.offset_is_zero ? root_from_parent.translation
+                                       : root_from_parent.apply(f.parent_from_frame_at_zero.translation);
     if (f.offset_is_translation && f.joint >= 0 && f.unit_axis >= 0) {
       // The common joint: the parent's columns turned straight into this frame's (as below).
       const capstep::detail::SineCosine<Scalar> sc = joint_sin_cos(f.joint);

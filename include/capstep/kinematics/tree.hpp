@@ -41,6 +41,7 @@ struct TreeFrame {
   /// FK shortcuts, set by the tree: the offset has no rotation; the axis is +-x, +-y or +-z
   /// (unit_axis 0, 1, 2; -1 for any other axis) with sign axis_sign.
   bool offset_is_translation = true;
+  bool offset_is_zero = true;  ///< and the translation is zero too: the frame's origin is its parent's
   int unit_axis = 2;
   Scalar axis_sign = Scalar(1);
   int turned_a = 0, turned_b = 1;  ///< the columns a unit-axis joint turns: (k + 1) % 3, (k + 2) % 3
@@ -137,6 +138,7 @@ class KinematicTree {
     f.mass = mass;
     f.com_in_frame = com;
     f.offset_is_translation = parent_from_frame.rotation == Matrix3<Scalar>::Identity();
+    f.offset_is_zero = f.offset_is_translation && parent_from_frame.translation == Vector3<Scalar>::Zero();
     f.unit_axis = -1;
     f.axis_sign = Scalar(1);
     for (int k = 0; k < 3; ++k) {
