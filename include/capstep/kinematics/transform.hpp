@@ -61,12 +61,16 @@ struct Transform {
 using Transformf = Transform<float>;
 using Transformd = Transform<double>;
 
-/// Active rotation about x from the sine and cosine of its angle (e.g. an IK's own terms).
+/// Active rotation about x from the sine and cosine of its angle (e.g. an IK's own terms). The
+/// rotations are filled element by element: Eigen's comma initializer stays an out-of-line call
+/// per element on the firmware (arm-none-eabi-gcc -O2, ~15 instructions each).
 template <typename Scalar>
 inline Matrix3<Scalar> rotation_x(const capstep::detail::SineCosine<Scalar>& sc) noexcept {
   const Scalar c = sc.cos, s = sc.sin;
   Matrix3<Scalar> R;
-  R << Scalar(1), Scalar(0), Scalar(0), Scalar(0), c, -s, Scalar(0), s, c;
+  R(0, 0) = Scalar(1), R(0, 1) = Scalar(0), R(0, 2) = Scalar(0);
+  R(1, 0) = Scalar(0), R(1, 1) = c, R(1, 2) = -s;
+  R(2, 0) = Scalar(0), R(2, 1) = s, R(2, 2) = c;
   return R;
 }
 
@@ -81,7 +85,9 @@ template <typename Scalar>
 inline Matrix3<Scalar> rotation_y(const capstep::detail::SineCosine<Scalar>& sc) noexcept {
   const Scalar c = sc.cos, s = sc.sin;
   Matrix3<Scalar> R;
-  R << c, Scalar(0), s, Scalar(0), Scalar(1), Scalar(0), -s, Scalar(0), c;
+  R(0, 0) = c, R(0, 1) = Scalar(0), R(0, 2) = s;
+  R(1, 0) = Scalar(0), R(1, 1) = Scalar(1), R(1, 2) = Scalar(0);
+  R(2, 0) = -s, R(2, 1) = Scalar(0), R(2, 2) = c;
   return R;
 }
 
@@ -96,7 +102,9 @@ template <typename Scalar>
 inline Matrix3<Scalar> rotation_z(const capstep::detail::SineCosine<Scalar>& sc) noexcept {
   const Scalar c = sc.cos, s = sc.sin;
   Matrix3<Scalar> R;
-  R << c, -s, Scalar(0), s, c, Scalar(0), Scalar(0), Scalar(0), Scalar(1);
+  R(0, 0) = c, R(0, 1) = -s, R(0, 2) = Scalar(0);
+  R(1, 0) = s, R(1, 1) = c, R(1, 2) = Scalar(0);
+  R(2, 0) = Scalar(0), R(2, 1) = Scalar(0), R(2, 2) = Scalar(1);
   return R;
 }
 

@@ -124,7 +124,7 @@ template <typename Scalar>
   const Scalar q1 = capstep::detail::atan2(-M(0, 1), M(1, 1));
   const Scalar q2 = capstep::detail::atan2(M(2, 1), xy);
   const Scalar q3 = capstep::detail::atan2(-M(2, 0), M(2, 2));
-  out.q << q1, q2, q3, q4, q5, q6;
+  out.q(0) = q1, out.q(1) = q2, out.q(2) = q3, out.q(3) = q4, out.q(4) = q5, out.q(5) = q6;  // no comma init.
   if (!capstep::detail::all_finite(out.q)) {  // cannot happen for finite input; keep the promise anyway
     out.q.setZero();
     out.status = Status::overflow;
