@@ -8,6 +8,7 @@
 //     knees on their limits): the stack ends `ok` and its top error is no worse than the pose
 //     task's alone, in about as many iterations.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <catch2/catch.hpp>
 
@@ -260,34 +262,65 @@ RandomStack random_stack(const std::vector<double>& u) {
   return c;
 }
 
-/// Whether the left leg's q is a local minimum of the bounded least-squares problem the pose
-/// task poses, min |e(q)|^2 over lo <= q <= hi (Karush-Kuhn-Tucker): the descent direction
-/// g = J^T e vanishes on the free joints and points out of the limit on a joint resting on one.
-/// Up to the stall: a damped step lowers |e|^2 by at least |g|^2 / (sigma_max^2 + lambda^2)
-/// (lambda^2 <= 16 lambda_max^2, the trust region's largest), and the solver stops once that is
-/// below progress_tolerance |e|^2, so |g| <= sqrt(progress_tolerance (sigma_max^2 + lambda^2)) |e|.
-bool at_bounded_local_minimum(const RandomStack& c, const Q& q) {
+/// The sole's pose error e at q (position [m], rotation [rad]) and the left leg's columns of its
+/// Jacobian; returns g = J^T e, the descent direction of |e|^2 / 2.
+Q6 pose_gradient(const RandomStack& c, const Q& q, Eigen::Matrix<double, 6, 1>& e,
+                 Eigen::Matrix<double, 6, 6>& J_left) {
   kin::FramePoses<double, 15> poses;
   (void)kin::forward_kinematics(c.body.tree, q, poses);
   kin::PoseJacobian<double, 12> J;
   (void)kin::jacobian_pose(c.body.tree, poses, c.body.left.sole, 0, kin::Vector3<double>::Zero(), J);
   const kin::Transform<double>& X = poses.root_from_frame[c.body.left.sole];
-  Eigen::Matrix<double, 6, 1> e;
   e.head<3>() = c.target.translation - X.translation;
   e.tail<3>() = kin::rotation_log<double>(c.target.rotation * X.rotation.transpose());
-  const Eigen::Matrix<double, 6, 6> J_left = J.leftCols<6>();
-  const Q6 g = J_left.transpose() * e;
+  J_left = J.leftCols<6>();
+  return J_left.transpose() * e;
+}
+
+/// Whether the left leg's q is a local minimum of the bounded least-squares problem the pose
+/// task poses, min |e(q)|^2 over lo <= q <= hi.
+/// First order (Karush-Kuhn-Tucker): the descent direction g = J^T e vanishes on the free
+/// joints and points out of the limit on a joint resting on one. Up to the stall: a damped step
+/// lowers |e|^2 by at least |g|^2 / (sigma_max^2 + lambda^2) (lambda^2 <= 16 lambda_max^2, the
+/// trust region's largest), and the solver stops once that is below progress_tolerance |e|^2,
+/// so |g| <= sqrt(progress_tolerance (sigma_max^2 + lambda^2)) |e|.
+/// Second order: the Hessian of |e|^2 / 2 over the joints no limit holds (free, or on a limit
+/// with |g_j| within that bound) is positive semidefinite (central differences of g, which
+/// are accurate to ~1e-12 here): a saddle also passes the first-order test, and is no excuse.
+bool at_bounded_local_minimum(const RandomStack& c, const Q& q) {
+  Eigen::Matrix<double, 6, 1> e;
+  Eigen::Matrix<double, 6, 6> J_left;
+  const Q6 g = pose_gradient(c, q, e, J_left);
   const ik::SolveOptions<double> o;
   const double sigma_max = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>>(J_left).singularValues()[0];
   const double lambda2 = 16 * o.damping.max_damping * o.damping.max_damping;
   const double bound = std::sqrt(o.progress_tolerance * (sigma_max * sigma_max + lambda2)) * e.norm();
+  bool held[6] = {};  // by a limit: fixed, or on a limit with g pointing out of it
   for (int j = 0; j < 6; ++j) {
-    if (!(c.hi[j] > c.lo[j])) continue;  // a fixed joint
-    if (q[j] <= c.lo[j] && g[j] <= bound) continue;
+    held[j] = !(c.hi[j] > c.lo[j]) || (q[j] <= c.lo[j] && g[j] < -bound) || (q[j] >= c.hi[j] && g[j] > bound);
+    if (held[j]) continue;
+    if (q[j] <= c.lo[j] && g[j] <= bound) continue;  // on its limit, g within the bound
     if (q[j] >= c.hi[j] && g[j] >= -bound) continue;
     if (std::abs(g[j]) > bound) return false;
   }
-  return true;
+  const double h = 1e-6;  // [rad]
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Identity();
+  for (int j = 0; j < 6; ++j) {
+    if (held[j]) continue;
+    Q plus = q, minus = q;
+    plus[j] += h;
+    minus[j] -= h;
+    Eigen::Matrix<double, 6, 1> e_h;
+    Eigen::Matrix<double, 6, 6> J_h;
+    const Q6 dg = pose_gradient(c, plus, e_h, J_h) - pose_gradient(c, minus, e_h, J_h);
+    for (int i = 0; i < 6; ++i) {
+      if (!held[i]) H(i, j) = -dg[i] / (2 * h);  // the Hessian of |e|^2 / 2 is -dg/dq
+    }
+  }
+  H = (0.5 * (H + H.transpose())).eval();
+  const double min_eigenvalue =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>>(H).eigenvalues()[0];
+  return min_eigenvalue >= -1e-9 * H.trace();
 }
 
 /// The pose alone ends ok, or unreachable at a local minimum of its bounded problem (a limit the
@@ -298,6 +331,73 @@ bool alone_as_required(const RandomStack& c, const Solved& alone) {
 }
 
 }  // namespace
+
+// Three stacks of the census that ended `not_converged`: the target needs the left knee on its
+// limit at the stretched singularity (0, or 5e-5 above it) and the posture's reference bends
+// it. Within 1e-4 rad of stretched, the posture leaks into the pose's near-singular direction
+// (the projector's shift is within a decade of sigma_min^2 there) and bends the knee by ~1e-5
+// rad a step; the pose straightens it again, one step later, from its second-order error. The
+// exchange alternates (a 2-cycle, never a step below lower_step_tolerance), both errors at
+// their floors; before the stop rule of an exchange (solver.hpp) each ran out of iterations.
+TEST_CASE("ik priority: the posture bending a knee the pose needs stretched on its limit ends ok",
+          "[ik][priority]") {
+  struct Case {
+    const char* what;
+    std::array<std::int32_t, random_stack_uniforms> levels;  // uniform = level / 2^24
+  };
+  const Case cases[] = {
+      {"CAPSTEP_SEED=4, case 9592",
+       {8362458,  1072544,  2752160,  14490930, 10169300, 640096,   15094954, 5750350,  15174637, 10479920,
+        7593758,  15684268, 1521735,  16585118, 13619213, 6977801,  1964840,  3750238,  14257859, 8622920,
+        731151,   12401902, 5445150,  2746227,  13107165, 3471781,  13019798, 3531750,  15650117, 4799486,
+        1634461,  4552528,  11070679, 10212583, 2265675,  4913408,  4840920,  10565124, 9702578,  13301448,
+        12075921, 4463145,  10265978, 6157307,  9362876,  15001107, 9422984,  15650486, 11030251, 14540745,
+        200570,   3966673,  15879949, 4623332,  16126527, 775168,   2091121,  6248393,  16171084, 3708937,
+        14707900, 14077049, 9845705,  12978412, 6750562,  860293,   9306459,  9906787,  5787650,  10110385,
+        11188934, 3126581,  6501643,  14235191, 6248747,  2183202,  16383214, 9092949,  15667520, 3356724,
+        16286334, 8879327,  346010,   4578982,  8893691,  7146685,  4700098,  7331680,  9314656,  11449199,
+        3146238,  2507806,  9515809,  11299422, 13873439, 1107365}},
+      {"CAPSTEP_SEED=5, case 83364",
+       {3851162,  1634604,  15399540, 15234531, 8929642,  14763488, 15795569, 10318566, 5616178,  13470189,
+        5134612,  8434769,  2996564,  17419,    12551671, 8327423,  13264900, 13217205, 6905454,  8219409,
+        3592636,  963736,   12022484, 324683,   16381136, 8964120,  1677383,  15482689, 10583262, 15044988,
+        3728090,  16200396, 6167068,  12678412, 3014492,  6202103,  9573016,  11072801, 14079667, 456195,
+        14724407, 611797,   2013101,  14725051, 13189099, 10739989, 483597,   15372732, 3264630,  3515979,
+        383957,   5608772,  12499688, 2384963,  11417233, 14095702, 7710653,  6910998,  6717131,  1465106,
+        5177225,  8228422,  949898,   1493442,  7711491,  16049599, 181030,   14265905, 851676,   9525492,
+        5101815,  12005114, 8474924,  10440090, 2057203,  12491025, 6165524,  16439262, 4325085,  13507900,
+        14647618, 4399658,  14575511, 10297368, 2430346,  529315,   5693400,  14854711, 10153861, 7208399,
+        7772004,  102841,   3900052,  3702501,  13230741, 12345378}},
+      {"CAPSTEP_SEED=8, case 33670",
+       {16304618, 2946027,  1772312,  277574,   12924052, 15062979, 10720742, 5301244,  13714199, 11677956,
+        459610,   1163459,  1071748,  13619914, 4709815,  6479440,  12041698, 3910868,  4384822,  12325547,
+        11939355, 11894734, 13932122, 2880259,  7569551,  15359656, 5661891,  11225679, 9982479,  8954104,
+        696584,   7055017,  8775737,  7788747,  14723841, 1645137,  909588,   6595616,  8105511,  8923084,
+        685581,   6538135,  8179014,  11302610, 2311748,  13299183, 7187927,  1436820,  4196489,  4987904,
+        1733829,  2297412,  7341142,  3329320,  13440691, 10368262, 6316936,  13312840, 9866335,  4972600,
+        13900811, 1577456,  12975760, 9579720,  15616524, 9268033,  12927097, 16082640, 1504403,  15738978,
+        11615839, 7061254,  2424243,  16676402, 11322462, 6547308,  12116238, 14347488, 3443352,  3491693,
+        13958213, 1950338,  10830433, 14000963, 15496842, 11307722, 12730981, 654277,   3338558,  549721,
+        10004393, 3118787,  2967334,  5383110,  15677628, 3149417}},
+  };
+  for (const Case& k : cases) {
+    std::vector<double> u(random_stack_uniforms);
+    for (std::size_t i = 0; i < u.size(); ++i) u[i] = static_cast<double>(k.levels[i]) / double(1 << 24);
+    const RandomStack c = random_stack(u);
+    REQUIRE(c.q_true[leg::knee] == c.lo[leg::knee]);  // the knee needed on its limit
+    const Solved alone = solve(c.body, c.target, c.start, 0);
+    const Solved stacked = solve(c.body, c.target, c.start, c.weight, c.reference);
+    INFO(k.what << ": alone " << capstep::to_string(alone.result.status) << " in " << alone.result.iterations
+                << ", stacked " << capstep::to_string(stacked.result.status) << " in "
+                << stacked.result.iterations << ", error " << stacked.position_error << " m, knee "
+                << stacked.q[leg::knee]);
+    REQUIRE(alone.result.status == Status::ok);
+    CHECK(stacked.result.status == Status::ok);
+    CHECK(stacked.position_error <= 1e-6);
+    CHECK(stacked.orientation_error <= 1e-5);
+    CHECK(stacked.result.iterations < ik::SolveOptions<double>{}.max_iterations);
+  }
+}
 
 // The property's stacks from a seeded std::mt19937_64 instead of RapidCheck (the same mapping
 // from uniforms), counting the statuses over many cases; hidden (minutes at 1e5 cases):
@@ -311,8 +411,12 @@ TEST_CASE("ik priority: census of the random stacks (hidden)", "[.][census]") {
   long alone_not_ok = 0, stacked_not_ok = 0, iterations_alone = 0, iterations_stacked = 0;
   long alone_failed = 0, stacked_failed = 0;  // not as the property requires
   std::vector<double> u(random_stack_uniforms);
+  std::vector<std::int32_t> levels(random_stack_uniforms);
   for (long n = 0; n < cases; ++n) {
-    for (double& x : u) x = static_cast<double>(level(rng)) / double(1 << 24);
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      levels[i] = level(rng);
+      u[i] = static_cast<double>(levels[i]) / double(1 << 24);
+    }
     const RandomStack c = random_stack(u);
     const Solved alone = solve(c.body, c.target, c.start, 0);
     const Solved stacked = solve(c.body, c.target, c.start, c.weight, c.reference);
@@ -331,6 +435,11 @@ TEST_CASE("ik priority: census of the random stacks (hidden)", "[.][census]") {
                                                   : " (not a minimum)",
                 capstep::to_string(stacked.result.status), stacked.result.iterations, c.q_true[leg::knee],
                 sole_jacobian(c.body, c.q_true.head<6>()).sigma_min);
+    // The case's levels (uniform = level / 2^24), exactly: a regression test replays them.
+    std::printf("  levels (CAPSTEP_SEED=%llu, case %ld):",
+                static_cast<unsigned long long>(capstep_test::test_seed()), n);
+    for (const std::int32_t l : levels) std::printf(" %d", l);
+    std::printf("\n");
   }
   std::printf(
       "%ld cases: pose alone not ok %ld, stack not ok %ld; not as required: %ld alone, %ld stacked; mean "

@@ -148,6 +148,7 @@ class IkSolver {
   Scalar top_error_ = Scalar(0);              // weighted squared error of the top priority level
   Scalar top_position_error_ = Scalar(0);     // largest of the top level's tasks [m]
   Scalar top_orientation_error_ = Scalar(0);  // [rad]
+  Scalar lower_error_ = Scalar(0);            // weighted squared error of the levels below the top
   Scalar mu_ = Scalar(1);                     // trust-region factor on lambda^2
   Scalar predicted_decrease_ = Scalar(0);     // of top_error_ by the last step, linearised
   detail::RowsMatrix<Scalar, MaxRows, NumJoints> Jt_;
@@ -194,6 +195,9 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
   JointVector q_previous = q;
   Scalar best_error = std::numeric_limits<Scalar>::max();
   int no_progress = 0;  // consecutive accepted steps that did not lower the best top error
+  Scalar best_lower = std::numeric_limits<Scalar>::max();  // of lower_error_, the top within tolerance
+  int exchanges = 0;  // accepted rises of the top error since best_lower, the top within tolerance
+  bool kept_rise = false;
   Scalar net_step = std::numeric_limits<Scalar>::max();  // max |dq| the last accepted step moved q
   for (int it = 0;; ++it) {
     // Errors only: the Jacobians are needed only when a step follows (not at the last q).
@@ -224,7 +228,9 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
       q = q_previous;
       kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
       evaluate(tree, stack, q, false);
+      kept_rise = false;
     } else {
+      kept_rise = it > 0 && rose();
       net_step = (q - q_previous).cwiseAbs().maxCoeff();
       lower_scale_ = lower_scale_ < Scalar(0.25) ? Scalar(4) * lower_scale_ : Scalar(1);
       if (top_error_ < (Scalar(1) - options.progress_tolerance) * previous_error) {
@@ -245,6 +251,29 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
         stalled = true;  // the top task is at its (least-squares) optimum, up to rounding
       }
     }
+    if constexpr (has_lower_levels) {
+      // An exchange: a kept rise of the top error (the lower levels' step, within the top's
+      // tolerances) that buys the lower levels no new best error. A strict priority lets them
+      // raise the top error only for their own progress. At a target that needs the knee
+      // stretched on its limit, sigma_min^2 of the top level comes within a decade of the
+      // projector's shift (dls.hpp): the posture leaks the fraction shift / (sigma^2 + shift)
+      // of its pull into the top's weakest direction and bends the knee ~1e-5 rad, and the top's
+      // second-order error straightens it one step later. The leak grows as the knee straightens
+      // (~sigma^-4), so the exchange has no stable fixed point: a 2-cycle whose steps never fall
+      // below lower_step_tolerance, neither error improving. Counted only while the top level
+      // is within its tolerances (before, its own steps move q and may raise the lower error).
+      if (level_count_ > 1 && top_within()) {
+        if (lower_error_ < (Scalar(1) - options.progress_tolerance) * best_lower) {
+          best_lower = lower_error_;
+          exchanges = 0;
+        } else if (kept_rise) {
+          ++exchanges;
+        }
+      } else {
+        best_lower = std::numeric_limits<Scalar>::max();
+        exchanges = 0;
+      }
+    }
     previous_error = top_error_;
     q_previous = q;
     result.iterations = it;
@@ -263,12 +292,15 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
         it > 0 && lower_scale_ > Scalar(0) &&
         (lower_step_ < options.lower_step_tolerance || net_step < options.lower_step_tolerance);
     const bool lower_off = level_count_ > 1 && lower_scale_ == Scalar(0);
-    if (geometric_ok && (!has_posture_ || lower_settled || lower_off || stalled)) return result;
+    const bool lower_stalled = exchanges >= 2;  // the top level takes back what they move
+    if (geometric_ok && (!has_posture_ || lower_settled || lower_off || lower_stalled || stalled))
+      return result;
     if (stalled && !geometric_ok && !escaped && options.limit_escape > Scalar(0)) {
       escaped = true;
       if (escape_limits(tree, q, options.limit_escape)) {
         stalled = false;
-        previous_error = best_error = std::numeric_limits<Scalar>::max();  // a deliberate jump
+        previous_error = best_error = best_lower = std::numeric_limits<Scalar>::max();  // a deliberate jump
+        exchanges = 0;
         mu_ = Scalar(1);
         lower_scale_ = Scalar(1);
         continue;  // re-evaluate at the moved q (counts as an iteration)
@@ -342,7 +374,7 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::evaluate(
                                                                                 const Stack& stack,
                                                                                 const JointVector& q,
                                                                                 bool with_jacobian) noexcept {
-  position_error_ = orientation_error_ = top_error_ = Scalar(0);
+  position_error_ = orientation_error_ = top_error_ = lower_error_ = Scalar(0);
   top_position_error_ = top_orientation_error_ = Scalar(0);
   has_posture_ = false;
   int top = stack.count > 0 ? stack.tasks[0].priority : 0;
@@ -355,6 +387,8 @@ void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::evaluate(
       if (rows_[i].position_error > top_position_error_) top_position_error_ = rows_[i].position_error;
       if (rows_[i].orientation_error > top_orientation_error_)
         top_orientation_error_ = rows_[i].orientation_error;
+    } else if constexpr (has_lower_levels) {
+      lower_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
     }
     if (rows_[i].position_error > position_error_) position_error_ = rows_[i].position_error;
     if (rows_[i].orientation_error > orientation_error_) orientation_error_ = rows_[i].orientation_error;
