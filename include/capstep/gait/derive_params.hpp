@@ -60,7 +60,7 @@
 //   V_y^max         the speed whose wide exchange location is omega = 1.4 delta:
 //                   V_y = (omega - delta) / (tau(delta) + tau(omega)) (params.hpp). At 1.5 delta
 //                   the OP3 walks 17% too fast and other_humanoid 15% too slow with noise; at
-//                   1.4 delta all four models walk it within 6%, noise seeds 1-3 included  (D22)
+//                   1.4 delta all four models walk it within 7%, noise seeds 1-3 included  (D22)
 //   (D10, the lateral stride gain, and D14, a backward gait schedule, were folded into D9 or
 //   dropped: with the stride velocity feedback no model needs them.)
 //   stale readings  max_stale_time max(0.05 s, 3 cycles): a quarter of a 0.2 s step on held
