@@ -64,14 +64,14 @@ struct Solved {
 /// Solves the left sole's pose (priority 0), with the posture task at priority 1 when
 /// posture_weight > 0.
 Solved solve(const Body& body, const kin::Transform<double>& target, const Q& start, double posture_weight,
-             const Q& reference = Q::Zero()) {
+             const Q& reference = Q::Zero(), const ik::SolveOptions<double>& options = {}) {
   ik::TaskStack<double, 12, 4> stack;
   (void)stack.add(ik::pose_task<double>(body.left.sole, 0, target, 0));
   if (posture_weight > 0) (void)stack.add(ik::posture_task<double>(1, posture_weight));
   stack.posture_reference = reference;
   ik::IkSolver<double, 12, 15> solver;
   Solved s{{}, start, 0, 0};
-  s.result = solver.solve(body.tree, stack, s.q);
+  s.result = solver.solve(body.tree, stack, s.q, options);
   const kin::Transform<double> X = body.left_sole(s.q);
   s.position_error = (X.translation - target.translation).norm();
   s.orientation_error = kin::rotation_log<double>(target.rotation * X.rotation.transpose()).norm();
@@ -396,6 +396,77 @@ TEST_CASE("ik priority: the posture bending a knee the pose needs stretched on i
     CHECK(stacked.position_error <= 1e-6);
     CHECK(stacked.orientation_error <= 1e-5);
     CHECK(stacked.result.iterations < ik::SolveOptions<double>{}.max_iterations);
+  }
+}
+
+// The three census targets where the pose alone stalled at a local minimum of its error with
+// metres and radians counted equally (each checked: zero gradient on the free joints, the limit
+// joints pushing out, a positive definite Hessian, no lower point among 200,000 random feasible
+// ones around it). The tolerances, 1e-6 m and 1e-5 rad, weigh them otherwise: resumed with the
+// rotation rows weighted (1e-6 / 1e-5)^2 (SolveOptions::reweight_rotation), each ends ok.
+TEST_CASE(
+    "ik priority: a stall at a local minimum of the metre-radian error is resumed in the tolerances' units",
+    "[ik][priority]") {
+  struct Case {
+    const char* what;
+    std::array<std::int32_t, random_stack_uniforms> levels;  // uniform = level / 2^24
+  };
+  const Case cases[] = {
+      {"CAPSTEP_SEED=3, case 86100",
+       {1852113,  2013642,  846875,   15958752, 12507347, 6316950,  5611765,  9698981,  15559700, 741016,
+        14801287, 3437782,  12226212, 14816304, 2349226,  15995595, 6253160,  410925,   11427504, 3323020,
+        4859447,  12728716, 15607422, 6011342,  4355448,  16675496, 4800004,  9150500,  504873,   10486607,
+        13737770, 2995488,  6120238,  1090037,  15687051, 5972623,  12149457, 1701339,  2173413,  4709043,
+        3719485,  14501473, 9235924,  238396,   1554109,  12554841, 7365556,  6832921,  4582956,  8810465,
+        14430320, 10883014, 8360927,  2354064,  5634762,  1630923,  14402043, 6986591,  12533238, 5713187,
+        3444725,  1918068,  12088016, 14818585, 5104098,  13868003, 7918742,  6050279,  2983412,  3887217,
+        10293281, 7574049,  3756376,  627803,   660739,   15530262, 15801521, 11860681, 11726752, 809126,
+        3238686,  3408373,  12653678, 12295367, 9487849,  10542622, 11762496, 13013772, 4319577,  5826299,
+        10836669, 13271247, 12133666, 11118585, 7171604,  9199178}},
+      {"CAPSTEP_SEED=7, case 38969",
+       {12019880, 4142357,  703016,   16063781, 12568820, 7224217,  15466021, 13632019, 16322317, 6061486,
+        8374775,  6635363,  10828169, 16361563, 4109556,  7949323,  6744688,  1979004,  14679417, 5730930,
+        14984491, 14742175, 4857730,  14581297, 13165882, 9732277,  13972646, 7502100,  2886812,  15001987,
+        174865,   15790975, 9975622,  3052559,  9019122,  11440048, 12369499, 1622388,  15986616, 5036676,
+        3451497,  4627514,  1848084,  542448,   14781071, 11663769, 8844228,  10819850, 3098911,  8231614,
+        10185210, 8671941,  4376693,  3647899,  16056866, 13979642, 3644012,  11939675, 470260,   8808487,
+        3838268,  15896742, 14866663, 4166863,  626413,   5339340,  5856737,  16523339, 13997231, 9814079,
+        4922257,  1867886,  16631468, 7877911,  86699,    1591046,  8962191,  9285358,  14315270, 1451260,
+        1315033,  4174609,  6297863,  6264247,  2087323,  12486474, 5864009,  2199363,  15944220, 7302097,
+        8308896,  5426089,  14804362, 12727096, 6304037,  5283314}},
+      {"CAPSTEP_SEED=8, case 44317",
+       {10962633, 11205445, 1861677,  14246299, 13336113, 12715801, 12158541, 4724295,  6060456,  2317369,
+        8607627,  11331633, 5710968,  8876172,  2218278,  8024387,  1489193,  543049,   2214415,  9432187,
+        4932768,  2972,     11651520, 14824595, 11989055, 1738977,  8900802,  8636502,  3216664,  10143866,
+        91394,    4608073,  12235153, 12451870, 6266475,  9927014,  1695060,  14760313, 769687,   1081466,
+        513472,   9961716,  1700856,  696127,   2822617,  7846574,  9467412,  3787350,  14971340, 663338,
+        5460018,  1900376,  9158364,  735908,   4674496,  13943872, 6042416,  8371572,  15383714, 12440800,
+        8074065,  8897817,  14322893, 10910639, 16501972, 4454411,  3054812,  7122409,  8841247,  9556479,
+        14686245, 9836087,  16448118, 12281044, 5783290,  7488478,  5071329,  1937984,  16270547, 10741998,
+        16554199, 16726699, 3855615,  271063,   1390754,  1109252,  1439219,  4929009,  5392945,  6914456,
+        10806920, 9513791,  509795,   2228176,  14976141, 11188517}},
+  };
+  ik::SolveOptions<double> without;
+  without.reweight_rotation = false;
+  for (const Case& k : cases) {
+    std::vector<double> u(random_stack_uniforms);
+    for (std::size_t i = 0; i < u.size(); ++i) u[i] = static_cast<double>(k.levels[i]) / double(1 << 24);
+    const RandomStack c = random_stack(u);
+    const Solved before = solve(c.body, c.target, c.start, 0, Q::Zero(), without);
+    const Solved alone = solve(c.body, c.target, c.start, 0);
+    const Solved stacked = solve(c.body, c.target, c.start, c.weight, c.reference);
+    INFO(k.what << ": without " << capstep::to_string(before.result.status) << ", alone "
+                << capstep::to_string(alone.result.status) << " in " << alone.result.iterations
+                << ", stacked " << capstep::to_string(stacked.result.status) << " in "
+                << stacked.result.iterations);
+    CHECK(before.result.status == Status::unreachable);
+    CHECK(at_bounded_local_minimum(c, before.q));
+    for (const Solved* s : {&alone, &stacked}) {
+      CHECK(s->result.status == Status::ok);
+      CHECK(s->position_error <= 1e-6);
+      CHECK(s->orientation_error <= 1e-5);
+      CHECK(s->result.iterations < 2 * ik::SolveOptions<double>{}.max_iterations);
+    }
   }
 }
 

@@ -67,6 +67,13 @@ struct SolveOptions {
   /// limit (the stretched knee at 0) has no first-order effect (the leg length is stationary
   /// there), so Gauss-Newton alone could never bend it again for a target that needs it.
   Scalar limit_escape = Scalar(0.1);
+  /// Once, when the iteration stalls away from the targets (after limit_escape), the top level's
+  /// pose tasks are re-solved from there with their rotation rows weighted (position_tolerance /
+  /// orientation_tolerance)^2, the two errors counted in units of their tolerances. A minimum of
+  /// the error with metres and radians counted equally need not be one in that weighting, and
+  /// the tolerances are what ok is judged by. Kept only if it ends within them; otherwise q
+  /// returns to where the first solve stalled (unreachable at its local minimum).
+  bool reweight_rotation = true;
   DampingParameters<Scalar> damping{};
   Hierarchy hierarchy = Hierarchy::recursive;
 };

@@ -75,6 +75,22 @@ class IkSolver {
   /// the middle of a range narrower than 2 escape (a knee limited to [0, 0.02] needs its bend as
   /// much as a wide one); false when none is.
   static bool escape_limits(const Tree& tree, JointVector& q, Scalar escape) noexcept;
+  /// reweighted_stack_ = `stack` with the top level's pose tasks' rotation weight times
+  /// (position_tolerance / orientation_tolerance)^2; false when that changes nothing.
+  bool reweight_top_rotation(const Stack& stack, const SolveOptions<Scalar>& o) noexcept {
+    const Scalar ratio = o.position_tolerance / o.orientation_tolerance;
+    const Scalar factor = ratio * ratio;
+    if (!(factor > Scalar(0)) || !std::isfinite(factor) || factor == Scalar(1)) return false;
+    reweighted_stack_ = stack;
+    bool changed = false;
+    for (int i = 0; i < stack.count; ++i) {
+      Task<Scalar>& t = reweighted_stack_.tasks[i];
+      if (t.priority != levels_[0] || t.kind != TaskKind::pose) continue;
+      t.rotation_weight *= factor;
+      changed = changed || t.rotation_weight > Scalar(0);
+    }
+    return changed;
+  }
 
   static JointVector clamp_to_limits(const Tree& tree, const JointVector& q) noexcept {
     return q.cwiseMax(tree.lower_limits()).cwiseMin(tree.upper_limits());
@@ -168,6 +184,7 @@ class IkSolver {
   std::array<detail::SymmetricFactor<Scalar, MaxRows>, MaxTasks> factors_;
   detail::RowsMatrix<Scalar, MaxRows, NumJoints> Jt_top_;  // the top level's Jt, for correct_top_level()
   int top_rows_ = 0;
+  Stack reweighted_stack_{};  // solve()'s re-weighted copy (SolveOptions::reweight_rotation)
   Eigen::Matrix<Scalar, MaxRows, 1> top_predicted_;  // e - J dq of the top level for the last step
 };
 
@@ -199,10 +216,15 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
   int exchanges = 0;  // accepted rises of the top error since best_lower, the top within tolerance
   bool kept_rise = false;
   Scalar net_step = std::numeric_limits<Scalar>::max();  // max |dq| the last accepted step moved q
+  const Stack* active = &stack;  // the stack being solved: `stack`, or its re-weighted copy
+  bool reweighted = false;
+  int iteration_limit = options.max_iterations;
+  JointVector q_stalled = q;
+  IkResult<Scalar> stalled_result = result;
   for (int it = 0;; ++it) {
     // Errors only: the Jacobians are needed only when a step follows (not at the last q).
     kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
-    evaluate(tree, stack, q, false);
+    evaluate(tree, *active, q, false);
     const auto rose = [&] {
       return top_error_ > previous_error * (Scalar(1) + Scalar(16) * capstep::detail::epsilon<Scalar>());
     };
@@ -214,9 +236,9 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
     };
     // A rise the step's second-order term explains: follow the valley before retreating.
     if (it > 0 && rose() && !(level_count_ > 1 && top_within()))
-      (void)accelerate(tree, stack, q, previous_error);
+      (void)accelerate(tree, *active, q, previous_error);
     if (rose() && !(level_count_ > 1 && top_within()) &&
-        (mu_ < Scalar(16) || (lower_scale_ > Scalar(0) && level_count_ > 1)) && it < options.max_iterations) {
+        (mu_ < Scalar(16) || (lower_scale_ > Scalar(0) && level_count_ > 1)) && it < iteration_limit) {
       // The last step made the top task worse: undo it, retake it more damped, and with the
       // lower levels' part cut to a quarter (after three cuts in a row: off for this solve).
       // Their part lies in the top level's null space to first order only: where the top task
@@ -227,7 +249,7 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
       net_step = std::numeric_limits<Scalar>::max();
       q = q_previous;
       kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
-      evaluate(tree, stack, q, false);
+      evaluate(tree, *active, q, false);
       kept_rise = false;
     } else {
       kept_rise = it > 0 && rose();
@@ -306,21 +328,41 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
         continue;  // re-evaluate at the moved q (counts as an iteration)
       }
     }
-    if (stalled) {
+    if (stalled && !geometric_ok && !reweighted && options.reweight_rotation &&
+        reweight_top_rotation(*active, options)) {
+      reweighted = true;  // resumed from here in the tolerances' units (SolveOptions::reweight_rotation)
+      q_stalled = q;
+      stalled_result = result;
+      active = &reweighted_stack_;
+      iteration_limit = it + options.max_iterations;
+      stalled = false;
+      previous_error = best_error = best_lower = std::numeric_limits<Scalar>::max();
+      no_progress = exchanges = 0;
+      mu_ = Scalar(1);
+      lower_scale_ = Scalar(1);
+      continue;
+    }
+    if (stalled || (reweighted && it >= iteration_limit && !geometric_ok)) {
+      if (reweighted && !geometric_ok) {  // not within the tolerances either way: the first stall
+        q = q_stalled;
+        stalled_result.iterations = it;
+        stalled_result.status = Status::unreachable;
+        return stalled_result;
+      }
       result.status = geometric_ok ? Status::ok : Status::unreachable;
       return result;
     }
-    if (it >= options.max_iterations) {
+    if (it >= iteration_limit) {
       result.status = Status::not_converged;
       return result;
     }
     JointVector dq;
-    for (int i = 0; i < stack.count; ++i)
-      (void)detail::task_jacobian<Kinds>(tree, poses_, stack.tasks[i], rows_[i]);
-    compute_step(tree, stack, q, options, dq);
+    for (int i = 0; i < active->count; ++i)
+      (void)detail::task_jacobian<Kinds>(tree, poses_, active->tasks[i], rows_[i]);
+    compute_step(tree, *active, q, options, dq);
     stalled = dq.cwiseAbs().maxCoeff() < options.step_tolerance;
     const JointVector q_next = clamp_to_limits(tree, JointVector(q + dq));
-    predicted_decrease_ = top_predicted_decrease(stack, JointVector(q_next - q));
+    predicted_decrease_ = top_predicted_decrease(*active, JointVector(q_next - q));
     q = q_next;
   }
 }
