@@ -22,11 +22,10 @@ capstep::gait::JointVector<S> sagged_pose(const capstep::gait::BodyModel<S>& bod
     REQUIRE(capstep::kinematics::forward_kinematics(body.tree, q, poses) == capstep::Status::ok);
     // Level ground under the support sole: the vertical is its z axis.
     const Eigen::Matrix<S, 3, 1> up = poses.root_from_frame[support_sole].rotation.col(2);
-    const auto a = capstep::gait::static_joint_torques(body.tree, poses, support_sole, up);
-    const auto b = capstep::gait::static_joint_torques(body.tree, poses, other_sole, up);
-    REQUIRE(a.status == capstep::Status::ok);
-    REQUIRE(b.status == capstep::Status::ok);
-    q = target - (share * a.torque + (S(1) - share) * b.torque) / kp;
+    const auto tau =
+        capstep::gait::static_joint_torques(body.tree, poses, support_sole, other_sole, share, up);
+    REQUIRE(tau.status == capstep::Status::ok);
+    q = target - tau.torque / kp;
   }
   return q;
 }

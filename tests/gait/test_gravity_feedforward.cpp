@@ -4,6 +4,7 @@
 // q_actual = q_target - tau(q_actual) / kp solved by fixed-point iteration.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -83,6 +84,116 @@ TEST_CASE("gravity feed-forward: static torques are the gradient of the potentia
       }
     }
   }
+}
+
+TEST_CASE(
+    "gravity feed-forward: double-support torques are the gradient of the potential of gravity and the two "
+    "sole reactions",
+    "[gait]") {
+  // Oracle: with the torso held still, constant forces F_s = w_s M g up at points fixed in each
+  // sole (the file comment's a', b', placed at q0) add -F_s . P_s(q) to the potential; central
+  // differences of M g up . c(q) - sum_s F_s . P_s(q) give the torques (FK and the CoM only).
+  const BodyModel<double> body = darwin_op_body<double>();
+  auto rng = capstep_test::seeded_rng(54);
+  std::uniform_real_distribution<double> share_of(0.0, 1.0);
+  const double g = 9.81, h = 1e-5;
+  const int sole[2] = {body.frames[0].sole, body.frames[1].sole};
+  for (int trial = 0; trial < 40; ++trial) {
+    const JointVector<double> q0 = random_pose(rng);
+    const Eigen::Vector3d up = random_up(rng);
+    const double w = trial == 0 ? 0.5 : share_of(rng);
+    const Poses poses = fk(body, q0);
+    const auto com0 = kinematics::center_of_mass(body.tree, poses, 0);
+    const Eigen::Vector3d a = poses.root_from_frame[sole[0]].translation,
+                          b = poses.root_from_frame[sole[1]].translation;
+    const Eigen::Vector3d cop[2] = {com0.com_in_reference + (1 - w) * (a - b),
+                                    com0.com_in_reference - w * (a - b)};
+    const double share[2] = {w, 1 - w};
+    Eigen::Vector3d cop_in_sole[2];
+    for (int s = 0; s < 2; ++s) cop_in_sole[s] = poses.root_from_frame[sole[s]].inverse().apply(cop[s]);
+    auto potential_with_reactions = [&](const JointVector<double>& q) {
+      const Poses p = fk(body, q);
+      const auto com = kinematics::center_of_mass(body.tree, p, 0);
+      double V = com.mass * g * up.dot(com.com_in_reference);
+      for (int s = 0; s < 2; ++s)
+        V -= share[s] * com.mass * g * up.dot(p.root_from_frame[sole[s]].apply(cop_in_sole[s]));
+      return V;
+    };
+    const auto tau = static_joint_torques(body.tree, poses, sole[0], sole[1], w, up, g);
+    REQUIRE(tau.status == Status::ok);
+    for (int j = 0; j < walker_joints; ++j) {
+      JointVector<double> qp = q0, qm = q0;
+      qp[j] += h;
+      qm[j] -= h;
+      const double fd = (potential_with_reactions(qp) - potential_with_reactions(qm)) / (2 * h);
+      CAPTURE(trial, w, j, fd, tau.torque[j]);
+      CHECK(std::abs(fd - tau.torque[j]) < 1e-6);
+    }
+  }
+}
+
+TEST_CASE("gravity feed-forward: standing on both soles, the ankle rolls carry no weight", "[gait]") {
+  // Massless feet, a symmetric pose with each sole under its ankle, the CoM midway across:
+  // sharing the weight equally puts each reaction straight under its ankle across (shifted only
+  // fore and aft), so neither ankle roll holds a moment. The blend of the two single-sole
+  // solutions puts the whole weight on each foot beside it: its ankle rolls carry M g times half
+  // the stance width.
+  BodyModel<double> body = darwin_op_body<double>();
+  for (int side = 0; side < 2; ++side) {
+    for (int k = 4; k < 6; ++k) {
+      REQUIRE(body.tree.set_mass(body.frames[side].joint_frame[k], 0.0, Eigen::Vector3d::Zero()) ==
+              Status::ok);
+    }
+  }
+  JointVector<double> q = JointVector<double>::Zero();
+  q[2] = q[8] = -0.5;
+  q[3] = q[9] = 1.0;
+  q[4] = q[10] = -0.5;
+  const Poses poses = fk(body, q);
+  const int left = body.frames[0].sole, right = body.frames[1].sole;
+  const Eigen::Vector3d up = poses.root_from_frame[left].rotation.col(2);
+  const auto shared = static_joint_torques(body.tree, poses, left, right, 0.5, up);
+  REQUIRE(shared.status == Status::ok);
+  // The CoM is midway between the soles laterally but not exactly above them fore and aft (by
+  // dx): the reactions shift by dx, so the ankle pitches hold half the weight times dx.
+  const double M = body.tree.total_mass();
+  const double dx = kinematics::center_of_mass(body.tree, poses, 0).com_in_reference.x() -
+                    poses.root_from_frame[left].translation.x();
+  CAPTURE(shared.torque[5], shared.torque[11], shared.torque[4], shared.torque[10], dx);
+  CHECK(std::abs(shared.torque[5]) < 1e-12);   // left ankle roll
+  CHECK(std::abs(shared.torque[11]) < 1e-12);  // right ankle roll
+  CHECK(std::abs(shared.torque[4]) == Approx(0.5 * M * 9.81 * std::abs(dx)).epsilon(1e-9));
+  CHECK(shared.torque[10] == Approx(shared.torque[4]).epsilon(1e-9));
+  const auto on_left = static_joint_torques(body.tree, poses, left, up);
+  const auto on_right = static_joint_torques(body.tree, poses, right, up);
+  const double blend_ankle_roll = std::abs(0.5 * on_left.torque[5] + 0.5 * on_right.torque[5]);
+  const double half_width =
+      0.5 * (poses.root_from_frame[left].translation - poses.root_from_frame[right].translation).norm();
+  CAPTURE(blend_ankle_roll, half_width, M);
+  CHECK(blend_ankle_roll == Approx(0.5 * M * 9.81 * half_width).epsilon(1e-9));
+}
+
+TEST_CASE("gravity feed-forward: the lever rule's share balances the CoM between the soles", "[gait]") {
+  // Property: for a CoM on the segment a-b the reactions w at a and 1 - w at b have their centre
+  // at the CoM; off the segment the share is that of the CoM's projection, clamped to [0, 1].
+  auto rng = capstep_test::seeded_rng(55);
+  std::uniform_real_distribution<double> d(-0.3, 0.3), t_of(-0.5, 1.5);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Eigen::Vector2d a(d(rng), d(rng)), b(d(rng), d(rng));
+    if ((b - a).norm() < 1e-3) continue;
+    const double t = t_of(rng);
+    const Eigen::Vector2d across = Eigen::Vector2d(-(b - a).y(), (b - a).x()) * d(rng);
+    const Eigen::Vector2d on_line = a + t * (b - a);
+    const double w = lever_rule_share<double>(on_line + across, a, b);
+    CAPTURE(trial, a.transpose(), b.transpose(), t, w);
+    CHECK(w == Approx(std::min(1.0, std::max(0.0, 1.0 - t))).margin(1e-12));
+    if (t >= 0 && t <= 1) CHECK((w * a + (1 - w) * b - on_line).norm() < 1e-12);
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK(lever_rule_share<double>(Eigen::Vector2d(0, 0), Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0.1, 0)) ==
+        0.5);
+  CHECK(lever_rule_share<double>(Eigen::Vector2d(nan, 0), Eigen::Vector2d(0, 0), Eigen::Vector2d(0.1, 0)) ==
+        0.5);
 }
 
 TEST_CASE(

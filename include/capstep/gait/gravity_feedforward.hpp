@@ -13,9 +13,17 @@
 // A joint not between the root and the fixed sole moves its subtree B_j by +dq, so tau_j = G_j(B_j);
 // a joint on that path moves everything except B_j by -dq (the tree is rooted at the torso), so
 // tau_j = G_j(B_j) - G_j(all). (The same backward pass of subtree moments as the CoM Jacobian,
-// kinematics/com.hpp.) In double support each static solution with one sole fixed is an
-// equilibrium that puts the whole weight on that foot; their blend w tau(support) + (1 - w)
-// tau(other) shares it, w in [0, 1] (one pass: only the path terms differ).
+// kinematics/com.hpp.) G_j(all) is the moment of the ground's reaction: a force M g up on the
+// CoM's vertical, the only one a single fixed sole can carry.
+// Double support: the reaction is shared w : (1 - w) as forces along up at the two soles' points
+// a, b, both shifted by one vector d so that they balance the weight, w (a + d) + (1 - w)(b + d) = c:
+//     a' = c + (1 - w)(a - b),   b' = c - w (a - b),
+// the shift that minimises w |d_a|^2 + (1 - w) |d_b|^2 (a Lagrange multiplier gives d_a = d_b).
+// A joint on a's path only then carries G_j(B_j) - w M g up . (k_j x (a' - o_j)), one on b's path
+// the same with 1 - w and b', one on both paths G_j(B_j) - G_j(all). At w = 1 it is the
+// single-sole solution. (Blending the two single-sole solutions instead puts the whole weight on
+// each foot at the CoM's vertical, a centre of pressure beside the foot: a heavy robot on soft
+// servos then asks its hip rolls for more than max_offset.)
 #pragma once
 
 #include <array>
@@ -45,8 +53,9 @@ struct StaticTorques {
 
 namespace detail {
 
-/// Static torques with the weight shared `share_a` : (1 - share_a) between two fixed frames, in
-/// one pass: the subtree moments do not depend on which sole is fixed, only the path terms do.
+/// Static torques with the ground's reaction shared `share_a` : (1 - share_a) between two frames
+/// (file comment), in one pass: the subtree moments do not depend on the reaction, only the path
+/// terms do.
 template <typename Scalar, int NumJoints, int NumFrames>
 inline StaticTorques<Scalar, NumJoints> shared_static_torques(
     const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
@@ -66,13 +75,18 @@ inline StaticTorques<Scalar, NumJoints> shared_static_torques(
   }
   std::array<V3, NumFrames> moment = moments.moment;
   for (int i = NumFrames - 1; i > 0; --i) moment[tree.frame(i).parent] += moment[i];  // p(i) < i
-  // Weight of the whole-body term of each joint: share_a on frame_a's path, 1 - share_a on
-  // frame_b's (both when the paths share the joint).
-  std::array<Scalar, NumFrames> path_weight{};
-  for (int i = frame_a; i > 0; i = tree.frame(i).parent) path_weight[i] += share_a;
-  for (int i = frame_b; i > 0; i = tree.frame(i).parent) path_weight[i] += Scalar(1) - share_a;
-  const V3 weight_up = gravity * up_in_root;
+  // Which sole's reaction each joint carries: bit 0 frame_a's path, bit 1 frame_b's.
+  std::array<unsigned char, NumFrames> on_path{};
+  for (int i = frame_a; i > 0; i = tree.frame(i).parent) on_path[i] |= 1u;
+  for (int i = frame_b; i > 0; i = tree.frame(i).parent) on_path[i] |= 2u;
   const Scalar M = tree.subtree_mass(0);
+  // The reactions' masses and first moments (file comment): w M, w M a' and the rest.
+  const Scalar mass_a = share_a * M, mass_b = M - mass_a;
+  const V3 apart =
+      M * (poses.root_from_frame[frame_a].translation - poses.root_from_frame[frame_b].translation);
+  const V3 moment_a = share_a * (moment[0] + (Scalar(1) - share_a) * apart);
+  const V3 moment_b = moment[0] - moment_a;
+  const V3 weight_up = gravity * up_in_root;
   for (int i = 1; i < NumFrames; ++i) {
     const int j = tree.frame(i).joint;
     if (j < 0) continue;
@@ -80,10 +94,15 @@ inline StaticTorques<Scalar, NumJoints> shared_static_torques(
     const kinematics::Transform<Scalar>& X = poses.root_from_frame[i];
     const V3 k =
         f.unit_axis >= 0 ? V3(f.axis_sign * X.rotation.col(f.unit_axis)) : V3(X.rotation * f.axis_in_frame);
-    // up . (k x r) = r . (up x k): one cross product for both terms.
+    // up . (k x r) = r . (up x k): one cross product for all terms.
     const V3 lever = weight_up.cross(k);
     Scalar tau = lever.dot(moment[i] - tree.subtree_mass(i) * X.translation);
-    if (path_weight[i] != Scalar(0)) tau -= path_weight[i] * lever.dot(moment[0] - M * X.translation);
+    if (on_path[i] == 3u)
+      tau -= lever.dot(moment[0] - M * X.translation);
+    else if (on_path[i] == 1u)
+      tau -= lever.dot(moment_a - mass_a * X.translation);
+    else if (on_path[i] == 2u)
+      tau -= lever.dot(moment_b - mass_b * X.translation);
     out.torque[j] = tau;
   }
   if (!capstep::detail::all_finite(out.torque)) {  // a NaN/Inf pose
@@ -109,6 +128,34 @@ template <typename Scalar, int NumJoints, int NumFrames>
   kinematics::link_moments(tree, poses, moments);
   return detail::shared_static_torques(tree, poses, moments, fixed_frame, fixed_frame, Scalar(1), up_in_root,
                                        gravity);
+}
+
+/// As above in double support: the reaction shared `share_a` : (1 - share_a) between the sole
+/// frames `frame_a` and `frame_b` (share_a in [0, 1]; the file comment gives the forces).
+template <typename Scalar, int NumJoints, int NumFrames>
+[[nodiscard]] inline StaticTorques<Scalar, NumJoints> static_joint_torques(
+    const kinematics::KinematicTree<Scalar, NumJoints, NumFrames>& tree,
+    const kinematics::FramePoses<Scalar, NumFrames>& poses, int frame_a, int frame_b, Scalar share_a,
+    const Eigen::Matrix<Scalar, 3, 1>& up_in_root, Scalar gravity = Scalar(9.81)) noexcept {
+  kinematics::LinkMoments<Scalar, NumFrames> moments;
+  kinematics::link_moments(tree, poses, moments);
+  return detail::shared_static_torques(tree, poses, moments, frame_a, frame_b, share_a, up_in_root, gravity);
+}
+
+/// Share of the weight on sole a when both soles are down and the CoM is at `com` (all three
+/// in one level frame [m]): the lever rule along a -> b, w = 1 - (com - a).(b - a) / |b - a|^2,
+/// in [0, 1]. With it the reactions of static_joint_torques sit at the soles' points (the shift d
+/// is then only across the line a-b): the static load of a CoM shifted between the feet. 0.5
+/// when the soles coincide; invalid input gives 0.5.
+template <typename Scalar>
+[[nodiscard]] inline Scalar lever_rule_share(const Eigen::Matrix<Scalar, 2, 1>& com,
+                                             const Eigen::Matrix<Scalar, 2, 1>& sole_a,
+                                             const Eigen::Matrix<Scalar, 2, 1>& sole_b) noexcept {
+  const Eigen::Matrix<Scalar, 2, 1> ab = sole_b - sole_a;
+  const Scalar length2 = ab.squaredNorm();
+  const Scalar along = (com - sole_a).dot(ab);
+  if (!(length2 > Scalar(0)) || !std::isfinite(length2) || !std::isfinite(along)) return Scalar(0.5);
+  return capstep::detail::clamp(Scalar(1) - along / length2, Scalar(0), Scalar(1));
 }
 
 template <typename Scalar>

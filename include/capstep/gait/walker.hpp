@@ -32,8 +32,8 @@
 // gait::derive_walker_params finds a robot needs them: the stride feedbacks, motion.tilt_feedback
 // (the swing sole placed from the torso tilt the IMU measures, motion.hpp) and gravity_feedforward
 // (every target raised by its predicted load over the servo stiffness; the weight on the support
-// sole, shared with the other sole over load_transfer of the phase around each exchange and
-// during the CoM shifts).
+// sole, shared with the other sole over load_transfer of the phase around each exchange, and by
+// the lever rule from the commanded CoM while both feet are down: gravity_feedforward.hpp).
 //
 // Compile time: with CAPSTEP_EXTERN_TEMPLATES defined, units that include this header do not
 // compile Walker<float> and Walker<double> (and their stages); one unit of the program then
@@ -244,7 +244,7 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
   last_exchanged_ = false;
 
   MotionInput<Scalar> mi;
-  Scalar support_share = Scalar(0.5);  // of the weight, on the support sole (feed-forward)
+  Scalar support_share = Scalar(1);  // of the weight, on the support sole (feed-forward)
   // The controller runs from the last cycle of the start on (it is reset there).
   bool stepping = false;
   switch (state) {
@@ -257,7 +257,6 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
       mi.swing_start = swing_start_;
       mi.swing_target = swing_start_;
       mi.com = settle_from_ + (Scalar(0.5) * swing_start_.position - settle_from_) * s;
-      support_share = Scalar(1) - Scalar(0.5) * s;
       break;
     }
     case WalkerState::starting: {
@@ -267,7 +266,6 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
       mi.swing_start = swing_start_;
       mi.swing_target = swing_start_;
       mi.com = Scalar(0.5) * swing_start_.position + (apex - Scalar(0.5) * swing_start_.position) * s;
-      support_share = Scalar(0.5) + Scalar(0.5) * s;
       if (su.shift_done) {
         const lipm::PlanarState<Scalar> at_apex{apex, Vec2::Zero()};
         step_ = controller_.reset(support(), at_apex, stride_.command(filter_.current));
@@ -283,6 +281,8 @@ WalkerOutput<Scalar> Walker<Scalar>::update(const WalkerInput<Scalar>& in) noexc
       stepping = true;
       break;
   }
+  // Both feet down: the weight is where the CoM puts it (the support sole at the origin).
+  if (!stepping) support_share = lever_rule_share(mi.com, Vec2(Vec2::Zero()), mi.swing_start.position);
   if (state != WalkerState::walking && state != WalkerState::stopping) commanded_ = mi.com;
   out.measured_step = measured_step_;
   out.commanded_com = mi.com;
