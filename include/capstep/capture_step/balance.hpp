@@ -1,6 +1,9 @@
 // Capture-step balance for one control cycle (thesis 3.22-3.32), derived from the pendulum ODE
-// x'' = C^2 (x - Z) with the ZMP Z held until the support exchange; plus viability and optional
-// Jacobians of the footstep and the remaining time with respect to the CoM state.
+// x'' = C^2 (x - Z) with the ZMP Z held until the support exchange: the lateral ZMP, the remaining
+// time and the step timing; plus viability and optional Jacobians of the footstep and the remaining
+// time with respect to the CoM state. Include this header; it includes its parts:
+// capture_step/step_plan.hpp (the step planned for an exchange time: sagittal ZMP, end-of-step
+// state, footstep; 3.25-3.32) and capture_step/viability.hpp (one-step viability).
 //
 // All quantities are in the support frame (params.hpp). With w = x'/C:
 //  * lateral ZMP (3.22 corrected): x(T^) = s_y under Z gives
@@ -24,18 +27,10 @@
 //    Z_y goes to the inner limit (driving the CoM outward the most); if even then it never gets
 //    there, T = 0 with status never_reached: stepping at once (foot at the inner step limit)
 //    turns that motion into the new step's outward motion.
-//  * sagittal ZMP (3.25, capture-point form): xi(T) = Z + (xi_0 - Z) e^{CT} = s_x + s_x'/C.
 //  * T is capped at 30/C (a standstill; keeps e^{CT} finite in float).
-//  * end-of-step state (3.26-3.29) = lipm::propagate under the clamped Z for T. Departures: it is
-//    relative to the foot (the thesis' 3.26/3.28 omit "+Z", i.e. give it relative to the ZMP,
-//    which S = F + c' cannot use), and 3.28's c_y/C is w_y.
-//  * footstep F (from the end-of-step CoM): F_x = (c_x''/C) tanh(C tau) (3.30) puts the next
-//    sagittal apex tau after the exchange; F_y = lambda sqrt(c_y''^2/C^2 + alpha^2) (3.31 with
-//    its bracket fixed) puts the next lateral apex at alpha. If the CoM still moves inward at the
-//    exchange (forced exchange), F_y is meaningless and the foot goes to the inner step limit.
-//  * S = F + c' (3.32), clamped to the step limits (footstep_clamped). Not in the thesis: when
-//    S would exceed a limit, the exchange is brought forward (see balance()), so timing absorbs
-//    what the clamped ZMP and the step limits cannot.
+//  * sagittal ZMP (3.25), end-of-step state (3.26-3.29), footstep F (3.30, 3.31) and S = F + c'
+//    (3.32) for that T: step_plan.hpp. When S would exceed a step limit, balance() brings the
+//    exchange forward (not in the thesis).
 #pragma once
 
 #include <cmath>
@@ -44,6 +39,8 @@
 
 #include "capstep/capture_step/params.hpp"
 #include "capstep/capture_step/reference.hpp"
+#include "capstep/capture_step/step_plan.hpp"
+#include "capstep/capture_step/viability.hpp"
 #include "capstep/lipm.hpp"
 #include "capstep/scalar.hpp"
 #include "capstep/side.hpp"
@@ -51,95 +48,6 @@
 
 namespace capstep {
 namespace capture_step {
-
-/// One-step viability: can the next step (timed freely, ZMP inside the foot) still put the
-/// capture point inside the region the step after it can reach?
-template <typename Scalar>
-struct Viability {
-  bool viable;         ///< a common step time exists for both axes (exact, see viability())
-  Scalar margin;       ///< [m] min over the axes of the capture point's distance from the edge of
-                       ///< its viable interval, ignoring timing; negative: that axis is lost
-  Scalar time_window;  ///< [s] t_hi - t_lo of the step times that work (t_lo >= min_step_time);
-                       ///< negative: no common time; capped at 30/C
-};
-
-namespace detail {
-
-/// Feasible E = e^{Ct} >= 1 for one axis: d(t) = d E + z (1 - E) with |z| <= z_max must reach
-/// [lo, hi], i.e. E (d - z_max) <= hi - z_max and E (d + z_max) >= lo + z_max.
-template <typename Scalar>
-inline void feasible_growth(Scalar d, Scalar lo, Scalar hi, Scalar z_max, Scalar& E_lo,
-                            Scalar& E_hi) noexcept {
-  const Scalar a = d - z_max, b = d + z_max;
-  if (a > Scalar(0)) {
-    const Scalar bound = (hi - z_max) / a;
-    if (bound < E_hi) E_hi = bound;
-  } else if (hi - z_max < Scalar(0)) {
-    E_hi = Scalar(-1);  // cannot happen for sane limits; keeps the window empty
-  }
-  if (b > Scalar(0)) {
-    const Scalar bound = (lo + z_max) / b;
-    if (bound > E_lo) E_lo = bound;
-  } else if (b < Scalar(0)) {
-    if (lo + z_max < Scalar(0)) {
-      const Scalar bound = (lo + z_max) / b;
-      if (bound < E_hi) E_hi = bound;
-    } else {
-      E_hi = Scalar(-1);  // d diverges below lo + z_max: unreachable
-    }
-  } else if (lo + z_max > Scalar(0)) {
-    E_hi = Scalar(-1);  // d = -z_max stays there at best
-  }
-}
-
-}  // namespace detail
-
-/// Viability of `state_in_support` (CoM relative to the `support` foot, e.g. just after an
-/// exchange; lambda = swing_sign(support)). With the capture point d = x + x'/C and the
-/// ZMP z held, d(t) = z + (d - z) e^{Ct}: from inside the foot's ZMP range d can be driven
-/// anywhere, from outside it only moves further out. The next footstep lands within
-/// [-step_x_max, step_x_max] sagittally and at [step_y_min, step_y_max] toward lambda, and the
-/// pendulum is captured on it when d lies within that foot's ZMP range, so the target intervals
-/// are those widened by the ZMP limits, and (ignoring timing)
-///   sagittal: margin = step_x_max + z_x - |d_x|
-///   lateral (e = lambda d_y): margin = min(e + z_y, step_y_max + z_y - e);
-/// e < -z_y means the CoM falls toward the support side, which only a crossover step could catch.
-/// viable additionally needs one step time, no sooner than limits.min_step_time (the state is
-/// taken as the start of a step), that serves both axes (time_window >= 0).
-template <typename Scalar>
-[[nodiscard]] inline Viability<Scalar> viability(const Params<Scalar>& params,
-                                                 const lipm::PlanarState<Scalar>& state_in_support,
-                                                 Side support) noexcept {
-  const Limits<Scalar>& L = params.limits;
-  if (!capstep::detail::all_finite(state_in_support.position, state_in_support.velocity)) {
-    return {false, -Scalar(1), -Scalar(1)};
-  }
-  const Scalar C = params.C;
-  const Scalar lambda = swing_sign<Scalar>(support);
-  const Eigen::Matrix<Scalar, 2, 1> d = lipm::capture_point(C, state_in_support);
-  const Scalar mx = L.step_x_max + L.zmp_x_max - std::fabs(d.x());
-  const Scalar e = lambda * d.y();
-  const Scalar inner = e + L.zmp_y_max;
-  const Scalar outer = L.step_y_max + L.zmp_y_max - e;
-  const Scalar my = inner < outer ? inner : outer;
-  const Scalar m = mx < my ? mx : my;
-
-  const Scalar t_cap = Scalar(30) / C;
-  // The next step cannot land sooner than min_step_time after this exchange.
-  const Scalar t_first = capstep::detail::clamp(L.min_step_time, Scalar(0), t_cap);
-  const Scalar Ct_first = C * t_first;
-  // e^{C t_first} and its log are constant per parameter set (Params::first_step).
-  Scalar E_lo = Ct_first == params.first_step.arg ? params.first_step.exp : std::exp(Ct_first);
-  Scalar E_hi = std::exp(Scalar(30));
-  detail::feasible_growth(d.x(), -(L.step_x_max + L.zmp_x_max), L.step_x_max + L.zmp_x_max, L.zmp_x_max, E_lo,
-                          E_hi);
-  detail::feasible_growth(e, L.step_y_min - L.zmp_y_max, L.step_y_max + L.zmp_y_max, L.zmp_y_max, E_lo, E_hi);
-  // Negative: the gap between the axes' windows, or how late it already is.
-  const Scalar log_E_lo = E_lo == params.first_step.exp ? params.first_step.log_exp : std::log(E_lo);
-  Scalar window = E_hi > Scalar(0) ? (std::log(E_hi) - log_E_lo) / C : -t_cap;
-  window = capstep::detail::clamp(window, -t_cap, t_cap);
-  return {window >= Scalar(0) && m >= Scalar(0), m, window};
-}
 
 /// The balance output of one cycle, in the support frame.
 template <typename Scalar>
@@ -165,138 +73,8 @@ using FootstepJacobian = Eigen::Matrix<Scalar, 2, 4>;
 template <typename Scalar>
 using TimeJacobian = Eigen::Matrix<Scalar, 1, 4>;
 
-namespace detail {
-
-/// num / den for den <= 0, saturated to +-limit without dividing when |num/den| >= limit.
-/// Returns the value and whether it saturated; num == den == 0 gives 0.
-template <typename Scalar>
-struct Saturated {
-  Scalar value;
-  bool clamped;
-};
-template <typename Scalar>
-inline Saturated<Scalar> ratio_clamped(Scalar num, Scalar den_nonpositive, Scalar limit) noexcept {
-  const Scalar mag = -den_nonpositive;  // >= 0
-  if (num == Scalar(0)) return {Scalar(0), false};
-  if (std::fabs(num) >= limit * mag) return {num > Scalar(0) ? -limit : limit, true};
-  return {-num / mag, false};
-}
-
-/// S clamped to the step limits for swing side lambda; returns whether it changed.
-template <typename Scalar>
-inline bool clamp_footstep(const Limits<Scalar>& L, Scalar lambda,
-                           Eigen::Matrix<Scalar, 2, 1>& footstep) noexcept {
-  using capstep::detail::clamp;
-  const Scalar x = clamp(footstep.x(), -L.step_x_max, L.step_x_max);
-  const Scalar y = lambda * clamp(lambda * footstep.y(), L.step_y_min, L.step_y_max);
-  const bool changed = x != footstep.x() || y != footstep.y();
-  footstep = Eigen::Matrix<Scalar, 2, 1>(x, y);
-  return changed;
-}
-
-}  // namespace detail
-
-namespace detail {
-
-/// The step planned for an exchange after T [s]: sagittal ZMP (3.25), end-of-step state
-/// (3.26-3.29), footstep F (3.30, 3.31) and S = F + c' (3.32), unclamped; plus, when `with_partials`,
-/// the partial derivatives of S with respect to the state at fixed T (dS_dstate) and to T (dS_dT).
-template <typename Scalar>
-struct StepPlan {
-  Eigen::Matrix<Scalar, 2, 1> zmp;
-  bool zmp_x_clamped;
-  lipm::PlanarState<Scalar> end;
-  Status end_status;
-  Eigen::Matrix<Scalar, 2, 1> footstep;  // S, unclamped
-  bool moving_outward;                   // lambda c_y'' > 0 at the exchange
-  Eigen::Matrix<Scalar, 2, 4> dS_dstate;
-  Eigen::Matrix<Scalar, 2, 1> dS_dT;
-};
-
-template <typename Scalar>
-inline StepPlan<Scalar> plan_step(const Params<Scalar>& params, const Reference<Scalar>& ref,
-                                  const lipm::PlanarState<Scalar>& c, Scalar lambda, Scalar zmp_y,
-                                  const Eigen::Matrix<Scalar, 1, 4>& dZy, Scalar T,
-                                  bool with_partials) noexcept {
-  using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
-  using Vec4 = Eigen::Matrix<Scalar, 1, 4>;
-  const Limits<Scalar>& L = params.limits;
-  const Scalar C = params.C;
-  StepPlan<Scalar> p{};
-  // Sagittal ZMP, 3.25: Z = (xi_s - E xi_0) / (1 - E), E = e^{CT}.
-  const Scalar CT = C * T;
-  const Scalar E = std::exp(CT);
-  const Scalar em = std::expm1(std::fabs(CT));  // also propagate's cosh and sinh below
-  const Scalar den_x = std::signbit(CT) ? -std::expm1(CT) : -em;
-  // Capture points saturate at +-max() (lipm::capture_point), so xi_s - E xi_0 is never inf - inf.
-  const Scalar xi0 = lipm::capture_point(C, lipm::PendulumState<Scalar>{c.position.x(), c.velocity.x()});
-  const Scalar xis = lipm::capture_point(
-      C, lipm::PendulumState<Scalar>{ref.exchange.position.x(), ref.exchange.velocity.x()});
-  const Saturated<Scalar> zx = ratio_clamped(xis - E * xi0, den_x, L.zmp_x_max);
-  p.zmp = Vec2(zx.value, zmp_y);
-  p.zmp_x_clamped = zx.clamped;
-  lipm::PropagationCache<Scalar> hyperbolic;
-  hyperbolic.set_from_expm1(CT, em);
-  const auto end = lipm::propagate(C, c, p.zmp, T, &hyperbolic);
-  p.end = end.state;
-  p.end_status = end.status;
-  const Vec2& cp = p.end.position;
-  const Vec2& cv = p.end.velocity;
-  const Scalar C_tau = C * ref.half_step_time;
-  const Scalar tanh_tau = C_tau == ref.tanh_arg ? ref.tanh_value : std::tanh(C_tau);
-  // At rest (the lateral apex) counts as outward: F_y = lambda alpha is then the right footstep.
-  p.moving_outward = lambda * cv.y() >= -std::sqrt(capstep::detail::epsilon<Scalar>()) * C * params.alpha;
-  const Scalar root = std::sqrt(cv.y() * cv.y() / (C * C) + params.alpha * params.alpha);
-  const Vec2 F(cv.x() / C * tanh_tau, p.moving_outward ? lambda * root : lambda * L.step_y_min - cp.y());
-  p.footstep = F + cp;
-  if (!with_partials) return p;
-
-  Vec4 dZx = Vec4::Zero();
-  Scalar dZx_dT = Scalar(0);
-  if (!zx.clamped && den_x < Scalar(0)) {
-    const Scalar dZ_dxi0 = E / (E - Scalar(1));
-    dZx(0) = dZ_dxi0;
-    dZx(2) = dZ_dxi0 / C;
-    dZx_dT = C * E * (xis - xi0) / (den_x * den_x);
-  }
-  const lipm::detail::HyperbolicPair<Scalar> ht = lipm::detail::cosh_sinh(C * T);
-  const Vec4 dZ[2] = {dZx, dZy};
-  const Scalar dZ_dT[2] = {dZx_dT, Scalar(0)};
-  for (int a = 0; a < 2; ++a) {
-    // c'_a = Z + (c - Z) ch + (c'/C) sh,  c''_a = C (c - Z) sh + c' ch; d/dT gives c'' and C^2 (c' - Z).
-    Vec4 dpos = (Scalar(1) - ht.cosh) * dZ[a];
-    dpos(a) += ht.cosh;
-    dpos(a + 2) += ht.sinh / C;
-    Vec4 dvel = -C * ht.sinh * dZ[a];
-    dvel(a) += C * ht.sinh;
-    dvel(a + 2) += ht.cosh;
-    const Scalar dpos_dT = (Scalar(1) - ht.cosh) * dZ_dT[a] + cv(a);
-    const Scalar dvel_dT = -C * ht.sinh * dZ_dT[a] + C * C * (cp(a) - p.zmp(a));
-    Scalar dF_dvel = Scalar(0);  // F_x = c''_x tanh/C; F_y = lambda sqrt(c''^2/C^2 + alpha^2)
-    if (a == 0) dF_dvel = tanh_tau / C;
-    if (a == 1 && p.moving_outward) dF_dvel = lambda * cv.y() / (C * C * root);
-    if (a == 1 && !p.moving_outward) {  // S_y = lambda step_y_min: constant
-      p.dS_dstate.row(a).setZero();
-      p.dS_dT(a) = Scalar(0);
-      continue;
-    }
-    p.dS_dstate.row(a) = dF_dvel * dvel + dpos;
-    p.dS_dT(a) = dF_dvel * dvel_dT + dpos_dT;
-  }
-  return p;
-}
-
-/// How far S exceeds the limits that stepping earlier can fix (|S_x| and the outer lateral
-/// limit); <= 0 when within them. Component 0: sagittal, 1: lateral.
-template <typename Scalar>
-inline Eigen::Matrix<Scalar, 2, 1> step_excess(const Limits<Scalar>& L, Scalar lambda,
-                                               const Eigen::Matrix<Scalar, 2, 1>& S) noexcept {
-  return Eigen::Matrix<Scalar, 2, 1>(std::fabs(S.x()) - L.step_x_max, lambda * S.y() - L.step_y_max);
-}
-
-}  // namespace detail
-
-/// Balance for one cycle (3.22-3.32; see the file comment for the derivation and departures).
+/// Balance for one cycle (3.22-3.32; see the file comments here and in step_plan.hpp for the
+/// derivation and departures).
 /// `com_in_support`: measured CoM state; `remaining_nominal_time` T^ [s] (3.23: set at the
 /// exchange, counted down; may be <= 0); `support` the support foot (lambda = swing_sign(support),
 /// side.hpp). `earliest_exchange` [s]: the

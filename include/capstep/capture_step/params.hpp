@@ -80,7 +80,7 @@ struct Params {
   Scalar tau_omega;  ///< half step time apex -> omega [s] (3.12)
   int iterations;    ///< fixed-point iterations used for omega
   Status status;     ///< ok, invalid_parameter, not_converged (omega is the last iterate)
-  /// e^{C t} at t = min_step_time clamped to [0, 30/C], for viability() (balance.hpp), every
+  /// e^{C t} at t = min_step_time clamped to [0, 30/C], for viability() (viability.hpp), every
   /// cycle; it recomputes them when C or min_step_time no longer match.
   ExpAt<Scalar> first_step{};
 };
