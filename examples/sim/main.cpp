@@ -347,6 +347,15 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "capstep_sim: %s, %.3f kg, source '%s'%s\n", o.model.c_str(), robot.total_mass,
                o.source.c_str(), o.source == "walker" ? "" : " (placeholder, not the capture-step walker)");
+  if (o.source == "walker") {  // D23: servos too soft for the robot to stand on them
+    const double margin = capstep::gait::derive_walker_params(robot.description).ankle_stiffness_margin;
+    if (margin > 0 && margin < 1) {
+      std::fprintf(stderr,
+                   "capstep_sim: warning: the ankle pitch servos hold %.2f of the torque that a lean "
+                   "takes (2 kp / (M g h_a), D23): the walker will not keep this robot upright\n",
+                   margin);
+    }
+  }
 
   if (o.walk_table) return walk_table(o, robot);
   if (o.push_sweep) {

@@ -236,6 +236,43 @@ TEST_CASE("derive_walker_params: V_x^max from the leg and the servos (D21), V_y^
   CHECK(step_bound > 100);
 }
 
+TEST_CASE("derive_walker_params: the ankle check compares the ankle servos with the body's toppling (D23)",
+          "[gait]") {
+  std::mt19937 rng(23);
+  auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  int below_one = 0;
+  for (int n = 0; n < 500; ++n) {
+    robot::RobotDescription<double> d = random_description(uniform);
+    d.joints[4].stiffness = uniform(1.0, 12.0);
+    d.joints[10].stiffness = uniform(1.0, 12.0);
+    REQUIRE(d.validate() == Status::ok);
+    const DerivedWalkerParams<double> derived = derive_walker_params(d);
+    REQUIRE(derived.status == Status::ok);
+    // By hand: the CoM's height above the ankle axes is D1's above the soles less the sole's depth
+    // below the ankle; M the whole body.
+    double mass = d.torso.mass;
+    for (const robot::LinkMass<double>& link : d.links) mass += link.mass;
+    const double h_a = derived.params.limits.com_height + d.leg.sole_in_ankle.z();
+    const double g = derived.params.limits.gravity;
+    const double expected = (d.joints[4].stiffness + d.joints[10].stiffness) / (mass * g * h_a);
+    CAPTURE(n, d.joints[4].stiffness, d.joints[10].stiffness, mass, h_a, derived.ankle_stiffness_margin);
+    CHECK(derived.ankle_stiffness_margin == Approx(expected).epsilon(1e-9));
+    below_one += derived.ankle_stiffness_margin < 1 ? 1 : 0;
+    // Twice as stiff, twice the margin; an unknown kp, no check.
+    robot::RobotDescription<double> stiffer = d;
+    stiffer.joints[4].stiffness *= 2;
+    stiffer.joints[10].stiffness *= 2;
+    CHECK(derive_walker_params(stiffer).ankle_stiffness_margin ==
+          Approx(2 * derived.ankle_stiffness_margin).epsilon(1e-12));
+    d.joints[10].stiffness = 0;
+    CHECK(derive_walker_params(d).ankle_stiffness_margin == 0);
+  }
+  CHECK(below_one > 10);  // both sides of 1 were drawn
+  CHECK(below_one < 490);
+  // The DARwIn-OP-class robot stands on its servos with a wide margin.
+  CHECK(derive_walker_params(darwin_op_description<double>()).ankle_stiffness_margin > 3);
+}
+
 TEST_CASE("derive_walker_params: bad descriptions and setups are refused with finite defaults", "[gait]") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   robot::RobotDescription<double> d = darwin_op_description<double>();

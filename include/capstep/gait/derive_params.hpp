@@ -61,6 +61,8 @@
 //                   V_y = (omega - delta) / (tau(delta) + tau(omega)) (params.hpp). At 1.5 delta
 //                   the OP3 walks 17% too fast and other_humanoid 15% too slow with noise; at
 //                   1.4 delta all four models walk it within 7%, noise seeds 1-3 included  (D22)
+//   ankle check     ankle_stiffness_margin (DerivedWalkerParams) = 2 kp_ankle / (M g h_a): below
+//                   1 the ankle servos cannot hold a lean (Booster T1 at kp 75: 0.93, falls back)  (D23)
 //   (D10, the lateral stride gain, and D14, a backward gait schedule, were folded into D9 or
 //   dropped: with the stride velocity feedback no model needs them.)
 //   stale readings  max_stale_time max(0.05 s, 3 cycles): a quarter of a 0.2 s step on held
@@ -110,6 +112,13 @@ struct DerivedWalkerParams {
   /// ok; invalid_parameter (the description fails validate(), its body model cannot be built, a
   /// non-positive control rate, or the derived gait limits are infeasible)
   Status status = Status::invalid_parameter;
+  /// D23, a check rather than a parameter: the two ankle pitch servos' stiffness over the body's
+  /// toppling stiffness about the ankle axes at the stance pose, (kp_l + kp_r) / (M g h_a), h_a the
+  /// CoM's height above the ankle axes. Leaning by theta, gravity's moment is M g h_a theta and the
+  /// position servos' 2 kp theta: below 1 a lean grows, and the robot cannot stand on its servos
+  /// without a CoM feedback that the walker does not have (it falls back within about 2 s). 0 when
+  /// an ankle pitch kp is not known. (M includes the feet, which makes the check conservative.)
+  Scalar ankle_stiffness_margin = Scalar(0);
 };
 
 /// D1's stance pose of `body` (make_body_model(description)): each sole level, its ankle straight
@@ -170,6 +179,13 @@ template <typename Scalar>
   const kinematics::CenterOfMass<Scalar> com = kinematics::center_of_mass(body.tree, poses, 0);
   if (com.status != Status::ok) return out;
   const Scalar sole_z = poses.root_from_frame[body.frames[0].sole].translation.z();
+  // D23: the ankle pitch servos against the body toppling about them.
+  const Scalar ankle_kp = description.joints[4].stiffness + description.joints[10].stiffness;
+  const Scalar com_over_ankle =
+      com.com_in_reference.z() - poses.root_from_frame[body.frames[0].joint_frame[4]].translation.z();
+  if (description.joints[4].stiffness > Scalar(0) && description.joints[10].stiffness > Scalar(0) &&
+      com_over_ankle > Scalar(0))
+    out.ankle_stiffness_margin = ankle_kp / (com.mass * p.limits.gravity * com_over_ankle);
 
   capture_step::Limits<Scalar>& L = p.limits;
   L.com_height = com.com_in_reference.z() - sole_z;                              // D1
