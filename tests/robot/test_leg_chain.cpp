@@ -65,31 +65,34 @@ Motion chain_motion(const robot::LegAxes<double>& axes, const robot::LegChainOrd
 /// like Booster T1's: the pitch line 10 mm above the roll line, the yaw line through both 30 mm
 /// below, the knee and ankle 6 mm behind the hip (the shin straight below the knee, so the zero
 /// pose is the stretched leg, not a hyperextended one), the ankle roll line 5 mm below the ankle
-/// pitch line, the sole centre 6 mm ahead of the ankle.
-robot::LegAxes<double> pitch_roll_yaw_axes(double lateral_sign) {
+/// pitch line, the sole centre 6 mm ahead of the ankle. `ankle_x` moves the ankle lines fore and
+/// aft (ahead of -0.006: the zero pose is hyperextended, the knee behind the hip-ankle line).
+robot::LegAxes<double> pitch_roll_yaw_axes(double lateral_sign, double ankle_x = -0.006) {
   const double y = lateral_sign * 0.037;
   robot::LegAxes<double> a;
   a.joint[leg::hip_pitch] = {V3(0, y + lateral_sign * 0.01, 0.01), V3::UnitY()};
   a.joint[leg::hip_roll] = {V3(0.02, y, 0), V3::UnitX()};
   a.joint[leg::hip_yaw] = {V3(0, y, -0.03), V3::UnitZ()};
   a.joint[leg::knee] = {V3(-0.006, y, -0.093), V3::UnitY()};
-  a.joint[leg::ankle_pitch] = {V3(-0.006, y, -0.186), V3::UnitY()};
-  a.joint[leg::ankle_roll] = {V3(-0.006, y, -0.191), V3::UnitX()};
+  a.joint[leg::ankle_pitch] = {V3(ankle_x, y, -0.186), V3::UnitY()};
+  a.joint[leg::ankle_roll] = {V3(ankle_x, y, -0.191), V3::UnitX()};
   return a;
 }
 
-V3 pitch_roll_yaw_sole(double lateral_sign) { return V3(0, lateral_sign * 0.037, -0.191 - 0.0335); }
+V3 pitch_roll_yaw_sole(double lateral_sign, double ankle_x = -0.006) {
+  return V3(ankle_x + 0.006, lateral_sign * 0.037, -0.191 - 0.0335);
+}
 
 /// The DARwIn-OP-class description (servos, masses, foot) with pitch -> roll -> yaw legs given by
 /// their axes; `leg` measured from the left leg's axes as the MJCF loader does (hip centre, knee
 /// below it, ankle centre, sole offset).
-robot::RobotDescription<double> pitch_roll_yaw_robot() {
+robot::RobotDescription<double> pitch_roll_yaw_robot(double ankle_x = -0.006) {
   robot::RobotDescription<double> d = gait::darwin_op_description<double>();
   d.has_leg_axes = true;
   for (int side = 0; side < 2; ++side) {
     const double sign = side == 0 ? 1.0 : -1.0;
-    d.leg_axes[side] = pitch_roll_yaw_axes(sign);
-    d.sole_in_torso[side] = pitch_roll_yaw_sole(sign);
+    d.leg_axes[side] = pitch_roll_yaw_axes(sign, ankle_x);
+    d.sole_in_torso[side] = pitch_roll_yaw_sole(sign, ankle_x);
     d.leg_chain[side] = robot::hip_pitch_roll_yaw_chain;
   }
   const robot::LegGeometryCheck<double> g = robot::check_leg_geometry(d.leg_axes[0]);
@@ -338,4 +341,24 @@ TEST_CASE("leg chain: the walker stands and walks in place on a pitch-roll-yaw r
   CHECK(run.allocations == 0);
   CHECK(run.worst == Status::ok);  // the numeric IK reached both sole poses every cycle
   CHECK(run.exchanges >= 8);
+}
+
+TEST_CASE("leg chain: the walker stands on a leg whose zero pose is hyperextended", "[robot]") {
+  // The ankle lines 12 mm ahead of the knee's (6 mm ahead of the hip): at the zero angles the knee
+  // is behind the hip-ankle line by 0.13 rad, past the numeric IK's knee-limit escape. From there
+  // the first solve used to stall on the knee limit (unreachable every cycle); the walker starts
+  // it from the closed form of the leg's description instead.
+  const robot::RobotDescription<double> d = pitch_roll_yaw_robot(0.006);
+  const gait::BodyModel<double> body = gait::make_body_model(d);
+  REQUIRE(body.status == Status::ok);
+  const gait::DerivedWalkerParams<double> derived = gait::derive_walker_params(d);
+  REQUIRE(derived.status == Status::ok);
+  capstep_test::KinematicWalker kinematic(body, derived.params);  // stands 30 cycles
+  const gait::JointVector<double>& q = kinematic.out.joint_target;
+  CAPTURE(q.transpose());
+  CHECK(kinematic.out.status == Status::ok);
+  CHECK(q[leg::knee] > 0.1);  // bent forward, not parked on its limit
+  CHECK(q[6 + leg::knee] > 0.1);
+  const capstep_test::InPlaceWalk run = kinematic.walk_in_place();
+  CHECK(run.worst == Status::ok);
 }

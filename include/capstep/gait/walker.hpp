@@ -137,7 +137,10 @@ class Walker {
   void measure(const Mat3& world_from_torso) noexcept;
   MotionInput<Scalar> stepping_input(Scalar dt, const Mat3& world_from_torso, Scalar& support_share,
                                      WalkerOutput<Scalar>& out, Status& status) noexcept;
-  void solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept;
+  /// Both legs' targets for the motion's sole poses; closed_form_start: the numeric IK starts from the
+  /// closed form of the description (the first solve), not from the last targets.
+  void solve_legs(const MotionOutput<Scalar>& motion, Status& status,
+                  bool closed_form_start = false) noexcept;
   /// The motion's CoM offset in the torso from an FK pass of the measured joints (kept when the
   /// pass failed).
   void update_mass_model() noexcept {
@@ -309,7 +312,7 @@ void Walker<Scalar>::stand_pose() noexcept {
       Vec2(Scalar(0), Scalar(2) * (body_.leg.hip_in_root.y() + body_.leg.sole_in_ankle.y()));
   swing_start_.yaw = Scalar(0);
   Status s = Status::ok;
-  solve_legs(generate_motion(params_.motion, standing_input()), s);
+  solve_legs(generate_motion(params_.motion, standing_input()), s, true);
   speed_limit_.reset(targets_);
   // The mass model of the start pose, until the first measurement.
   (void)estimate_com(body_, targets_, Mat3(Mat3::Identity()), support(), measured_pass_);
@@ -385,10 +388,22 @@ MotionInput<Scalar> Walker<Scalar>::stepping_input(Scalar dt, const Mat3& world_
 }
 
 template <typename Scalar>
-void Walker<Scalar>::solve_legs(const MotionOutput<Scalar>& motion, Status& status) noexcept {
+void Walker<Scalar>::solve_legs(const MotionOutput<Scalar>& motion, Status& status,
+                                bool closed_form_start) noexcept {
   const bool left_supports = support_index() == 0;
   const Transform torso_from_sole[2] = {left_supports ? motion.torso_from_support : motion.torso_from_swing,
                                         left_supports ? motion.torso_from_swing : motion.torso_from_support};
+  if (closed_form_start && !body_.closed_form_legs) {
+    // The numeric IK's first warm start: the closed form of the leg's description (as
+    // derive_stance_pose). From the zero angles, a leg whose zero pose is hyperextended (the knee
+    // behind the hip-ankle line past the IK's limit escape) stalls on its knee limit.
+    for (int side = 0; side < 2; ++side) {
+      const leg::LegIkResult<Scalar> ik =
+          leg::leg_ik(body_.leg, side_from_index(side), torso_from_sole[side]);
+      if (ik.status == Status::ok || ik.status == Status::unreachable)
+        targets_.template segment<6>(6 * side) = ik.q;
+    }
+  }
   const Status legs = legs_.solve(body_, torso_from_sole, targets_, &target_sin_cos_);
   if (legs != Status::ok && status == Status::ok) status = legs;
 }
