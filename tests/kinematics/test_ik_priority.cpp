@@ -330,6 +330,38 @@ bool alone_as_required(const RandomStack& c, const Solved& alone) {
          (alone.result.status == Status::unreachable && at_bounded_local_minimum(c, alone.q));
 }
 
+/// A census case, replayed from its levels (uniform = level / 2^24), which the census prints.
+struct CensusCase {
+  const char* what;
+  std::array<std::int32_t, random_stack_uniforms> levels;
+};
+
+/// Solves each case's stack, the pose alone and with the posture, and hands them to
+/// check(stack, alone, stacked) (with the statuses in the message).
+template <std::size_t N, typename Check>
+void replay(const CensusCase (&cases)[N], Check check) {
+  for (const CensusCase& k : cases) {
+    std::vector<double> u(random_stack_uniforms);
+    for (std::size_t i = 0; i < u.size(); ++i) u[i] = static_cast<double>(k.levels[i]) / double(1 << 24);
+    const RandomStack c = random_stack(u);
+    const Solved alone = solve(c.body, c.target, c.start, 0);
+    const Solved stacked = solve(c.body, c.target, c.start, c.weight, c.reference);
+    INFO(k.what << ": alone " << capstep::to_string(alone.result.status) << " in " << alone.result.iterations
+                << ", error " << alone.position_error << " m, knee " << alone.q[leg::knee] << "; stacked "
+                << capstep::to_string(stacked.result.status) << " in " << stacked.result.iterations
+                << ", error " << stacked.position_error << " m, knee " << stacked.q[leg::knee]);
+    check(c, alone, stacked);
+  }
+}
+
+/// Ended ok, within the tolerances, in fewer than `iterations`.
+void check_ok(const Solved& s, int iterations) {
+  CHECK(s.result.status == Status::ok);
+  CHECK(s.position_error <= 1e-6);
+  CHECK(s.orientation_error <= 1e-5);
+  CHECK(s.result.iterations < iterations);
+}
+
 }  // namespace
 
 // Three stacks of the census that ended `not_converged`: the target needs the left knee on its
@@ -341,11 +373,7 @@ bool alone_as_required(const RandomStack& c, const Solved& alone) {
 // their floors; before the stop rule of an exchange (solver.hpp) each ran out of iterations.
 TEST_CASE("ik priority: the posture bending a knee the pose needs stretched on its limit ends ok",
           "[ik][priority]") {
-  struct Case {
-    const char* what;
-    std::array<std::int32_t, random_stack_uniforms> levels;  // uniform = level / 2^24
-  };
-  const Case cases[] = {
+  const CensusCase cases[] = {
       {"CAPSTEP_SEED=4, case 9592",
        {8362458,  1072544,  2752160,  14490930, 10169300, 640096,   15094954, 5750350,  15174637, 10479920,
         7593758,  15684268, 1521735,  16585118, 13619213, 6977801,  1964840,  3750238,  14257859, 8622920,
@@ -380,23 +408,11 @@ TEST_CASE("ik priority: the posture bending a knee the pose needs stretched on i
         13958213, 1950338,  10830433, 14000963, 15496842, 11307722, 12730981, 654277,   3338558,  549721,
         10004393, 3118787,  2967334,  5383110,  15677628, 3149417}},
   };
-  for (const Case& k : cases) {
-    std::vector<double> u(random_stack_uniforms);
-    for (std::size_t i = 0; i < u.size(); ++i) u[i] = static_cast<double>(k.levels[i]) / double(1 << 24);
-    const RandomStack c = random_stack(u);
+  replay(cases, [](const RandomStack& c, const Solved& alone, const Solved& stacked) {
     REQUIRE(c.q_true[leg::knee] == c.lo[leg::knee]);  // the knee needed on its limit
-    const Solved alone = solve(c.body, c.target, c.start, 0);
-    const Solved stacked = solve(c.body, c.target, c.start, c.weight, c.reference);
-    INFO(k.what << ": alone " << capstep::to_string(alone.result.status) << " in " << alone.result.iterations
-                << ", stacked " << capstep::to_string(stacked.result.status) << " in "
-                << stacked.result.iterations << ", error " << stacked.position_error << " m, knee "
-                << stacked.q[leg::knee]);
     REQUIRE(alone.result.status == Status::ok);
-    CHECK(stacked.result.status == Status::ok);
-    CHECK(stacked.position_error <= 1e-6);
-    CHECK(stacked.orientation_error <= 1e-5);
-    CHECK(stacked.result.iterations < ik::SolveOptions<double>{}.max_iterations);
-  }
+    check_ok(stacked, ik::SolveOptions<double>{}.max_iterations);
+  });
 }
 
 // The three census targets where the pose alone stalled at a local minimum of its error with
@@ -407,11 +423,7 @@ TEST_CASE("ik priority: the posture bending a knee the pose needs stretched on i
 TEST_CASE(
     "ik priority: a stall at a local minimum of the metre-radian error is resumed in the tolerances' units",
     "[ik][priority]") {
-  struct Case {
-    const char* what;
-    std::array<std::int32_t, random_stack_uniforms> levels;  // uniform = level / 2^24
-  };
-  const Case cases[] = {
+  const CensusCase cases[] = {
       {"CAPSTEP_SEED=3, case 86100",
        {1852113,  2013642,  846875,   15958752, 12507347, 6316950,  5611765,  9698981,  15559700, 741016,
         14801287, 3437782,  12226212, 14816304, 2349226,  15995595, 6253160,  410925,   11427504, 3323020,
@@ -448,26 +460,14 @@ TEST_CASE(
   };
   ik::SolveOptions<double> without;
   without.reweight_rotation = false;
-  for (const Case& k : cases) {
-    std::vector<double> u(random_stack_uniforms);
-    for (std::size_t i = 0; i < u.size(); ++i) u[i] = static_cast<double>(k.levels[i]) / double(1 << 24);
-    const RandomStack c = random_stack(u);
+  replay(cases, [&](const RandomStack& c, const Solved& alone, const Solved& stacked) {
     const Solved before = solve(c.body, c.target, c.start, 0, Q::Zero(), without);
-    const Solved alone = solve(c.body, c.target, c.start, 0);
-    const Solved stacked = solve(c.body, c.target, c.start, c.weight, c.reference);
-    INFO(k.what << ": without " << capstep::to_string(before.result.status) << ", alone "
-                << capstep::to_string(alone.result.status) << " in " << alone.result.iterations
-                << ", stacked " << capstep::to_string(stacked.result.status) << " in "
-                << stacked.result.iterations);
+    INFO("without " << capstep::to_string(before.result.status));
     CHECK(before.result.status == Status::unreachable);
     CHECK(at_bounded_local_minimum(c, before.q));
-    for (const Solved* s : {&alone, &stacked}) {
-      CHECK(s->result.status == Status::ok);
-      CHECK(s->position_error <= 1e-6);
-      CHECK(s->orientation_error <= 1e-5);
-      CHECK(s->result.iterations < 2 * ik::SolveOptions<double>{}.max_iterations);
-    }
-  }
+    check_ok(alone, 2 * ik::SolveOptions<double>{}.max_iterations);
+    check_ok(stacked, 2 * ik::SolveOptions<double>{}.max_iterations);
+  });
 }
 
 // The property's stacks from a seeded std::mt19937_64 instead of RapidCheck (the same mapping
