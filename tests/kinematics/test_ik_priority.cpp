@@ -470,6 +470,37 @@ TEST_CASE(
   });
 }
 
+// The census target where the pose alone ended `unreachable` away from any minimum: the target
+// needs the knee on its upper limit 0.011 (sigma_min 4e-4) and the hip yaw and roll on theirs,
+// and the warm start has the knee stretched on its lower limit 0. The pose converged with the
+// knee stretched (2.8e-6 m short, a saddle: the leg length is stationary there), and the limit
+// escape moved every joint resting on a limit, the hip yaw and roll 0.1 rad with the knee:
+// from that far, the damped steps took the knee back onto 0 and the iteration stalled at the
+// same saddle. The escape now moves only the joints whose move the others compensate to first
+// order within the error (the knee, not the hip): from there the knee bends to its limit.
+TEST_CASE("ik priority: the limit escape leaves the joints the target holds on their limits",
+          "[ik][priority]") {
+  const CensusCase cases[] = {
+      {"CAPSTEP_SEED=18, case 91354",
+       {1672740,  11458017, 9202053,  10240900, 7463263,  14767938, 1694,     1215388,  15062610, 12107812,
+        13124943, 8929862,  2529990,  3663685,  3577955,  7104845,  342663,   12944332, 14539822, 2038104,
+        521607,   9458717,  3922243,  9483575,  7894144,  139943,   2377473,  8950831,  13831232, 9178965,
+        11129498, 7489150,  11127641, 12346213, 11910872, 7957987,  4619245,  10046604, 11363480, 986138,
+        5297918,  7927832,  1075095,  15464364, 6786571,  2947276,  2546825,  5603035,  7016464,  1589336,
+        13983143, 4865254,  7645960,  13826971, 6660497,  2202651,  13230850, 16632304, 4979877,  2883791,
+        14101331, 3622621,  12029730, 5629263,  11776107, 2456166,  241285,   4033369,  478866,   3434942,
+        3251547,  9631061,  16340928, 3667346,  7546063,  226856,   14214081, 6339346,  15666144, 3049345,
+        3651027,  16323841, 8513477,  15024354, 9546980,  5937008,  11379561, 9561710,  7858061,  14272380,
+        3651675,  406767,   9704088,  4854721,  14680865, 12581178}},
+  };
+  replay(cases, [](const RandomStack& c, const Solved& alone, const Solved& stacked) {
+    REQUIRE(c.q_true[leg::knee] == c.hi[leg::knee]);  // the knee needed on its upper limit
+    REQUIRE(c.start[leg::knee] == c.lo[leg::knee]);   // starting stretched on its lower one
+    check_ok(alone, ik::SolveOptions<double>{}.max_iterations);
+    check_ok(stacked, ik::SolveOptions<double>{}.max_iterations);
+  });
+}
+
 // The property's stacks from a seeded std::mt19937_64 instead of RapidCheck (the same mapping
 // from uniforms), counting the statuses over many cases; hidden (minutes at 1e5 cases):
 //   CAPSTEP_SEED=1 CAPSTEP_CASES=100000 build/dev/tests/test_ik_priority "[census]"
@@ -514,9 +545,10 @@ TEST_CASE("ik priority: census of the random stacks (hidden)", "[.][census]") {
   }
   std::printf(
       "%ld cases: pose alone not ok %ld, stack not ok %ld; not as required: %ld alone, %ld stacked; mean "
-      "iterations %.2f alone, %.2f stacked\n",
+      "iterations %.2f alone, %.2f stacked (%ld, %ld in all)\n",
       cases, alone_not_ok, stacked_not_ok, alone_failed, stacked_failed,
-      double(iterations_alone) / double(cases), double(iterations_stacked) / double(cases));
+      double(iterations_alone) / double(cases), double(iterations_stacked) / double(cases), iterations_alone,
+      iterations_stacked);
   CHECK(alone_failed == 0);
   CHECK(stacked_failed == 0);
 }

@@ -65,7 +65,10 @@ struct SolveOptions {
   /// [rad] once, when the iteration stalls away from the targets with joints resting on a limit,
   /// those joints are moved this far inside before giving up. A joint clamped at a singular
   /// limit (the stretched knee at 0) has no first-order effect (the leg length is stationary
-  /// there), so Gauss-Newton alone could never bend it again for a target that needs it.
+  /// there), so Gauss-Newton alone could never bend it again for a target that needs it. Only
+  /// such joints: those whose move the other joints compensate to first order up to
+  /// damping.singular_threshold per radian. A joint the target holds on its limit stays (moving
+  /// it only takes the iteration away from the target, and back: the knee may not come along).
   Scalar limit_escape = Scalar(0.1);
   /// Once, when the iteration stalls away from the targets (after limit_escape), the top level's
   /// pose tasks are re-solved from there with their rotation rows weighted (position_tolerance /

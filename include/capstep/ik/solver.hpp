@@ -71,10 +71,13 @@ class IkSolver {
 
   Status validate(const Tree& tree, const Stack& stack, const SolveOptions<Scalar>& o) const noexcept;
 
-  /// Moves joints resting on (within a hundredth of the move of) a limit `escape` inside, or to
-  /// the middle of a range narrower than 2 escape (a knee limited to [0, 0.02] needs its bend as
-  /// much as a wide one); false when none is.
-  static bool escape_limits(const Tree& tree, JointVector& q, Scalar escape) noexcept;
+  /// Moves joints resting on (within a hundredth of the move of) a limit o.limit_escape inside,
+  /// or to the middle of a range narrower than 2 limit_escape (a knee limited to [0, 0.02] needs
+  /// its bend as much as a wide one): only those whose move the other joints compensate to first
+  /// order up to the damping's singular threshold (a singular limit: the stretched knee); false
+  /// when none.
+  bool escape_limits(const Tree& tree, const Stack& stack, JointVector& q,
+                     const SolveOptions<Scalar>& o) noexcept;
   /// reweighted_stack_ = `stack` with the top level's pose tasks' rotation weight times
   /// (position_tolerance / orientation_tolerance)^2; false when that changes nothing.
   bool reweight_top_rotation(const Stack& stack, const SolveOptions<Scalar>& o) noexcept {
@@ -319,7 +322,7 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
       return result;
     if (stalled && !geometric_ok && !escaped && options.limit_escape > Scalar(0)) {
       escaped = true;
-      if (escape_limits(tree, q, options.limit_escape)) {
+      if (escape_limits(tree, *active, q, options)) {
         stalled = false;
         previous_error = best_error = best_lower = std::numeric_limits<Scalar>::max();  // a deliberate jump
         exchanges = 0;

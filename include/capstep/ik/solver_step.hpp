@@ -25,22 +25,40 @@ namespace capstep {
 namespace ik {
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
-bool IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::escape_limits(const Tree& tree,
-                                                                                     JointVector& q,
-                                                                                     Scalar escape) noexcept {
+bool IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::escape_limits(
+    const Tree& tree, const Stack& stack, JointVector& q, const SolveOptions<Scalar>& o) noexcept {
+  // The top level's rows at q (poses_ are q's), every joint free: A = J J^T.
+  for (int i = 0; i < stack.count; ++i)
+    (void)detail::task_jacobian<Kinds>(tree, poses_, stack.tasks[i], rows_[i]);
+  const int m = load_level(stack, 0, JointVector::Ones(), JointVector::Zero());
+  const Scalar shift = detail::factor_shift<Scalar, MaxRows>(A_, m, o.damping);
+  const bool factored = projector_factor_.factor(A_, m, shift);
+  const Scalar eps2 = o.damping.singular_threshold * o.damping.singular_threshold;
   bool moved = false;
   for (int j = 0; j < NumJoints; ++j) {
     const Scalar lo = tree.lower_limits()[j], hi = tree.upper_limits()[j];
     if (!(hi > lo)) continue;
-    const Scalar move = std::min(escape, Scalar(0.5) * (hi - lo));
+    const Scalar move = std::min(o.limit_escape, Scalar(0.5) * (hi - lo));
     const Scalar near = Scalar(0.01) * move;
-    if (q[j] <= lo + near) {
-      q[j] = lo + move;
-      moved = true;
-    } else if (q[j] >= hi - near) {
-      q[j] = hi - move;
-      moved = true;
+    const bool at_lower = q[j] <= lo + near;
+    if (!at_lower && !(q[j] >= hi - near)) continue;
+    if (factored) {
+      // Moved only if the other joints, following to first order, leave the top level's rows
+      // changing by less than the damping rule's singular threshold epsilon per radian of it
+      // (a direction the damped step leaves alone): c < epsilon, with c^2 = min_x |J_j - J_o x|^2
+      // + shift |x|^2 = shift (1 - P_jj) / P_jj, P_jj = 1 - J_j^T (A + shift I)^-1 J_j. The
+      // stretched knee on its limit (c ~ sigma_min; 2e-7 in CAPSTEP_SEED=18 case 91354) is moved;
+      // a joint the target holds on its limit (c ~ |J_j|: there the hip yaw 0.67, roll 0.19)
+      // stays: moving it only threw the iteration away from the target, and the damped steps
+      // back took the knee onto its singular limit again.
+      for (int a = 0; a < m; ++a) y_[a] = Jt_(a, j);
+      projector_factor_.solve_in_place(y_);
+      Scalar p = Scalar(1);
+      for (int a = 0; a < m; ++a) p -= Jt_(a, j) * y_[a];
+      if (!(shift * (Scalar(1) - p) < eps2 * p)) continue;
     }
+    q[j] = at_lower ? lo + move : hi - move;
+    moved = true;
   }
   return moved;
 }
