@@ -9,11 +9,12 @@
 //   P_0 = S,  P_i = P_{i-1} - Jt_i^T (Jt_i Jt_i^T + shift I)^-1 Jt_i
 //   dq   = dq_L + P_L g,   g = limit-avoidance gradient (pushes joints out of the margin band)
 // This header: the solver class, solve() (the trust region on the top level's damping, when a
-// rise gets the geodesic acceleration or is undone, the stop rule), step(), validation and the
-// task evaluation. The step itself (levels, clamping, room, projectors, correction) is
-// solver_step.hpp; the types are solve_types.hpp. Why each rule is as it is (the recursive form
-// over the thesis' 2.3, shifted projectors, Marquardt's gain ratio, one clamp per pass, the stop
-// rule): docs/library.md, "The numeric IK, in detail".
+// rise gets the geodesic acceleration or is undone, the stop rule), step() and validation. The
+// task evaluation, the step itself (levels, clamping, room, projectors, correction), the limit
+// escape and the rotation re-weighting are solver_step.hpp; the types are solve_types.hpp. Why
+// each rule is as it is (the recursive form over the thesis' 2.3, shifted projectors,
+// Marquardt's gain ratio, one clamp per pass, the stop rule): docs/library.md, "The numeric IK,
+// in detail".
 #pragma once
 
 #include <algorithm>
@@ -80,20 +81,7 @@ class IkSolver {
                      const SolveOptions<Scalar>& o) noexcept;
   /// reweighted_stack_ = `stack` with the top level's pose tasks' rotation weight times
   /// (position_tolerance / orientation_tolerance)^2; false when that changes nothing.
-  bool reweight_top_rotation(const Stack& stack, const SolveOptions<Scalar>& o) noexcept {
-    const Scalar ratio = o.position_tolerance / o.orientation_tolerance;
-    const Scalar factor = ratio * ratio;
-    if (!(factor > Scalar(0)) || !std::isfinite(factor) || factor == Scalar(1)) return false;
-    reweighted_stack_ = stack;
-    bool changed = false;
-    for (int i = 0; i < stack.count; ++i) {
-      Task<Scalar>& t = reweighted_stack_.tasks[i];
-      if (t.priority != levels_[0] || t.kind != TaskKind::pose) continue;
-      t.rotation_weight *= factor;
-      changed = changed || t.rotation_weight > Scalar(0);
-    }
-    return changed;
-  }
+  bool reweight_top_rotation(const Stack& stack, const SolveOptions<Scalar>& o) noexcept;
 
   static JointVector clamp_to_limits(const Tree& tree, const JointVector& q) noexcept {
     return q.cwiseMax(tree.lower_limits()).cwiseMin(tree.upper_limits());
@@ -220,10 +208,16 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
   bool kept_rise = false;
   Scalar net_step = std::numeric_limits<Scalar>::max();  // max |dq| the last accepted step moved q
   const Stack* active = &stack;  // the stack being solved: `stack`, or its re-weighted copy
-  bool reweighted = false;
   int iteration_limit = options.max_iterations;
   JointVector q_stalled = q;
   IkResult<Scalar> stalled_result = result;
+  const auto restart = [&] {  // after a deliberate jump: progress is measured afresh
+    stalled = false;
+    previous_error = best_error = best_lower = std::numeric_limits<Scalar>::max();
+    no_progress = exchanges = 0;
+    mu_ = Scalar(1);
+    lower_scale_ = Scalar(1);
+  };
   for (int it = 0;; ++it) {
     // Errors only: the Jacobians are needed only when a step follows (not at the last q).
     kinematics::detail::forward_kinematics_unchecked(tree, q, poses_);
@@ -323,26 +317,19 @@ IkResult<Scalar> IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds
     if (stalled && !geometric_ok && !escaped && options.limit_escape > Scalar(0)) {
       escaped = true;
       if (escape_limits(tree, *active, q, options)) {
-        stalled = false;
-        previous_error = best_error = best_lower = std::numeric_limits<Scalar>::max();  // a deliberate jump
-        exchanges = 0;
-        mu_ = Scalar(1);
-        lower_scale_ = Scalar(1);
+        restart();
         continue;  // re-evaluate at the moved q (counts as an iteration)
       }
     }
+    const bool reweighted = active != &stack;
     if (stalled && !geometric_ok && !reweighted && options.reweight_rotation &&
         reweight_top_rotation(*active, options)) {
-      reweighted = true;  // resumed from here in the tolerances' units (SolveOptions::reweight_rotation)
+      // Resumed from here in the tolerances' units (SolveOptions::reweight_rotation).
       q_stalled = q;
       stalled_result = result;
       active = &reweighted_stack_;
       iteration_limit = it + options.max_iterations;
-      stalled = false;
-      previous_error = best_error = best_lower = std::numeric_limits<Scalar>::max();
-      no_progress = exchanges = 0;
-      mu_ = Scalar(1);
-      lower_scale_ = Scalar(1);
+      restart();
       continue;
     }
     if (stalled || (reweighted && it >= iteration_limit && !geometric_ok)) {
@@ -412,46 +399,6 @@ Status IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::validat
     if (rows > MaxRows) return Status::invalid_parameter;
   }
   return Status::ok;
-}
-
-template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
-void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::evaluate(const Tree& tree,
-                                                                                const Stack& stack,
-                                                                                const JointVector& q,
-                                                                                bool with_jacobian) noexcept {
-  position_error_ = orientation_error_ = top_error_ = lower_error_ = Scalar(0);
-  top_position_error_ = top_orientation_error_ = Scalar(0);
-  has_posture_ = false;
-  int top = stack.count > 0 ? stack.tasks[0].priority : 0;
-  for (int i = 1; i < stack.count; ++i) top = stack.tasks[i].priority < top ? stack.tasks[i].priority : top;
-  for (int i = 0; i < stack.count; ++i) {
-    (void)detail::evaluate_task<Kinds>(tree, poses_, stack.tasks[i], q, stack.posture_reference,
-                                       with_jacobian, rows_[i]);
-    if (stack.tasks[i].priority == top) {
-      top_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
-      if (rows_[i].position_error > top_position_error_) top_position_error_ = rows_[i].position_error;
-      if (rows_[i].orientation_error > top_orientation_error_)
-        top_orientation_error_ = rows_[i].orientation_error;
-    } else if constexpr (has_lower_levels) {
-      lower_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
-    }
-    if (rows_[i].position_error > position_error_) position_error_ = rows_[i].position_error;
-    if (rows_[i].orientation_error > orientation_error_) orientation_error_ = rows_[i].orientation_error;
-    if (stack.tasks[i].kind == TaskKind::posture) has_posture_ = true;
-  }
-  // Distinct priorities, ascending (a selection sort over at most MaxTasks entries).
-  level_count_ = 0;
-  int last = -1;
-  for (;;) {
-    int next = -1;
-    for (int i = 0; i < stack.count; ++i) {
-      const int p = stack.tasks[i].priority;
-      if (p > last && (next < 0 || p < next)) next = p;
-    }
-    if (next < 0) break;
-    levels_[level_count_++] = next;
-    last = next;
-  }
 }
 
 }  // namespace ik

@@ -1,11 +1,12 @@
 // One iteration's step of the prioritised IK (solver.hpp), out-of-line members of IkSolver: the
-// limit avoidance term, the top level's clamping (the joint its step takes furthest out of its
-// limits is clamped there and removed from S, one per pass), the lower levels in the room the
-// higher ones leave (a joint one pushes out leaves its room: P - P e_j e_j^T P / P_jj), the
-// shifted projectors P_i = P_{i-1} - Jt_i^T (Jt_i Jt_i^T + shift I)^-1 Jt_i, the top level's
-// leak correction dq -= Jt_0^T (Jt_0 Jt_0^T + shift I)^-1 J_0 (dq - dq_top), the strict-priority
-// step bound, the limit escape, and the geodesic acceleration v + J^# (e(q + v) - (e - J v))
-// (Transtrum & Sethna 2012). Why: docs/library.md, "The numeric IK, in detail".
+// task evaluation (errors, Jacobian rows, priority levels), the limit avoidance term, the top
+// level's clamping (the joint its step takes furthest out of its limits is clamped there and
+// removed from S, one per pass), the lower levels in the room the higher ones leave (a joint one
+// pushes out leaves its room: P - P e_j e_j^T P / P_jj), the shifted projectors P_i = P_{i-1} -
+// Jt_i^T (Jt_i Jt_i^T + shift I)^-1 Jt_i, the top level's leak correction dq -= Jt_0^T (Jt_0
+// Jt_0^T + shift I)^-1 J_0 (dq - dq_top), the strict-priority step bound, the limit escape, the
+// rotation re-weighting, and the geodesic acceleration v + J^# (e(q + v) - (e - J v)) (Transtrum
+// & Sethna 2012). Why: docs/library.md, "The numeric IK, in detail".
 #pragma once
 
 #include <algorithm>
@@ -23,6 +24,63 @@
 
 namespace capstep {
 namespace ik {
+
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+void IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::evaluate(const Tree& tree,
+                                                                                const Stack& stack,
+                                                                                const JointVector& q,
+                                                                                bool with_jacobian) noexcept {
+  position_error_ = orientation_error_ = top_error_ = lower_error_ = Scalar(0);
+  top_position_error_ = top_orientation_error_ = Scalar(0);
+  has_posture_ = false;
+  int top = stack.count > 0 ? stack.tasks[0].priority : 0;
+  for (int i = 1; i < stack.count; ++i) top = stack.tasks[i].priority < top ? stack.tasks[i].priority : top;
+  for (int i = 0; i < stack.count; ++i) {
+    (void)detail::evaluate_task<Kinds>(tree, poses_, stack.tasks[i], q, stack.posture_reference,
+                                       with_jacobian, rows_[i]);
+    if (stack.tasks[i].priority == top) {
+      top_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
+      if (rows_[i].position_error > top_position_error_) top_position_error_ = rows_[i].position_error;
+      if (rows_[i].orientation_error > top_orientation_error_)
+        top_orientation_error_ = rows_[i].orientation_error;
+    } else if constexpr (has_lower_levels) {
+      lower_error_ += rows_[i].e.head(rows_[i].rows).squaredNorm();
+    }
+    if (rows_[i].position_error > position_error_) position_error_ = rows_[i].position_error;
+    if (rows_[i].orientation_error > orientation_error_) orientation_error_ = rows_[i].orientation_error;
+    if (stack.tasks[i].kind == TaskKind::posture) has_posture_ = true;
+  }
+  // Distinct priorities, ascending (a selection sort over at most MaxTasks entries).
+  level_count_ = 0;
+  int last = -1;
+  for (;;) {
+    int next = -1;
+    for (int i = 0; i < stack.count; ++i) {
+      const int p = stack.tasks[i].priority;
+      if (p > last && (next < 0 || p < next)) next = p;
+    }
+    if (next < 0) break;
+    levels_[level_count_++] = next;
+    last = next;
+  }
+}
+
+template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
+bool IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::reweight_top_rotation(
+    const Stack& stack, const SolveOptions<Scalar>& o) noexcept {
+  const Scalar ratio = o.position_tolerance / o.orientation_tolerance;
+  const Scalar factor = ratio * ratio;
+  if (!(factor > Scalar(0)) || !std::isfinite(factor) || factor == Scalar(1)) return false;
+  reweighted_stack_ = stack;
+  bool changed = false;
+  for (int i = 0; i < stack.count; ++i) {
+    Task<Scalar>& t = reweighted_stack_.tasks[i];
+    if (t.priority != levels_[0] || t.kind != TaskKind::pose) continue;
+    t.rotation_weight *= factor;
+    changed = changed || t.rotation_weight > Scalar(0);
+  }
+  return changed;
+}
 
 template <typename Scalar, int NumJoints, int NumFrames, int MaxTasks, int MaxRows, TaskKinds Kinds>
 bool IkSolver<Scalar, NumJoints, NumFrames, MaxTasks, MaxRows, Kinds>::escape_limits(
