@@ -175,7 +175,7 @@ TEST_CASE(
   }
 }
 
-TEST_CASE("derive_walker_params: the command filter speeds up at 0.1 m/s^2 (D20), and the walker keeps it",
+TEST_CASE("derive_walker_params: the command filter speeds up at 0.1 m/s^2 (D20), stops at 0.5 (D24)",
           "[gait]") {
   const DerivedWalkerParams<double> derived = derive_walker_params(darwin_op_description<double>());
   REQUIRE(derived.status == Status::ok);
@@ -193,6 +193,14 @@ TEST_CASE("derive_walker_params: the command filter speeds up at 0.1 m/s^2 (D20)
     ++cycles;
   }
   CHECK(cycles == Approx(filter.limits.max_forward / 0.1 / 0.01).margin(1));
+  // D24: it stops at 0.5 m/s^2.
+  CHECK(walker.command_limits().brake_x == 0.5);
+  cycles = 0;
+  while (filter.current.vx > 0 && cycles < 1000) {
+    (void)filter.update(VelocityCommand<double>{}, 0.01);
+    ++cycles;
+  }
+  CHECK(cycles == Approx(filter.limits.max_forward / 0.5 / 0.01).margin(1));
 }
 
 TEST_CASE("derive_walker_params: V_x^max from the leg and the servos (D21), V_y^max from 1.4 delta (D22)",

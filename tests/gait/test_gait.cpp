@@ -142,8 +142,9 @@ TEST_CASE("gait parts allocate nothing per cycle", "[gait]") {
 TEMPLATE_TEST_CASE("command filter: rate and magnitude limits hold for any target sequence", "[gait]", float,
                    double) {
   using S = TestType;
-  rc::prop("each axis moves by at most accel * dt and stays within its limits", [] {
+  rc::prop("each axis moves by at most accel * dt (V_x toward zero: brake_x * dt, never past it)", [] {
     CommandFilter<S> f;
+    f.limits.brake_x = *capstep_test::gen_real<S>(S(0.05), S(2));
     const auto steps = *rc::gen::inRange(1, 200);
     for (int k = 0; k < steps; ++k) {
       const VelocityCommand<S> target{*capstep_test::gen_real<S>(-1, 1), *capstep_test::gen_real<S>(-1, 1),
@@ -153,7 +154,10 @@ TEMPLATE_TEST_CASE("command filter: rate and magnitude limits hold for any targe
       const CommandUpdate u = f.update(target, dt);
       RC_ASSERT(u.status == Status::ok);
       const auto& L = f.limits;
-      RC_ASSERT(std::abs(f.current.vx - before.vx) <= L.accel_x * dt * (1 + slack<S>()) + slack<S>());
+      const bool slower = std::abs(f.current.vx) < std::abs(before.vx);
+      RC_ASSERT(std::abs(f.current.vx - before.vx) <=
+                (slower ? L.brake_x : L.accel_x) * dt * (1 + slack<S>()) + slack<S>());
+      RC_ASSERT(!(before.vx * f.current.vx < S(0)));  // a reversal stops at zero first
       RC_ASSERT(std::abs(f.current.vy - before.vy) <= L.accel_y * dt * (1 + slack<S>()) + slack<S>());
       RC_ASSERT(std::abs(f.current.vyaw - before.vyaw) <= L.accel_yaw * dt * (1 + slack<S>()) + slack<S>());
       RC_ASSERT(f.current.vx <= L.max_forward && f.current.vx >= -L.max_backward);

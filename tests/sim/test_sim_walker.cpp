@@ -162,6 +162,34 @@ TEST_CASE("walker: darwin_class speeds up from 0.2 m/s to its V_x^max while walk
   CHECK(std::abs(fast.mean_vyaw) < 0.05);
 }
 
+TEST_CASE("walker: darwin_class stops from V_x^max and reverses to -0.15 m/s within a step or two (D24)",
+          "[sim]") {
+  // At D20's 0.1 m/s^2 the second segments' means were 0.020 and -0.082 m/s (a 3 s stop, a
+  // 4.5 s reversal); the walker brakes at 0.5 (derive_params.hpp, D24).
+  Robot robot = darwin();
+  const capstep::gait::WalkerParamsd params = walker_params_for(robot, true);
+  const double vmax = params.limits.max_velocity_x;
+  const double after[2] = {0.0, -0.15};
+  for (double v2 : after) {
+    WalkerSource source(robot, params);
+    SimConfig config;
+    config.duration = 20;
+    config.record = false;
+    config.schedule = {{0.0, {vmax, 0.0, 0.0}}, {10.0, {v2, 0.0, 0.0}}};
+    const Metrics m = run_simulation(robot, source, config).metrics;
+    CAPTURE(v2, m.time_to_fall);
+    CHECK_FALSE(m.fell);
+    REQUIRE(m.segments.size() == 2);
+    const SegmentMetrics& s = m.segments[1];
+    CAPTURE(s.mean_vx, s.mean_vy, s.mean_vyaw);
+    if (v2 == 0.0) {
+      CHECK(std::abs(s.mean_vx) < 0.01);
+    } else {
+      CHECK(within_15_percent(s.mean_vx, v2));
+    }
+  }
+}
+
 TEST_CASE("walker: darwin_class walks sideways at 0.05 m/s for 30 s within 15%", "[sim]") {
   Robot robot = darwin();
   check_walk(robot, {0.0, 0.05, 0.0}, 30);

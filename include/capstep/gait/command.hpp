@@ -24,15 +24,17 @@ struct CommandLimits {
   Scalar max_backward = Scalar(0.15);  ///< [m/s], a positive number
   Scalar max_lateral = Scalar(0.05);   ///< |vy| [m/s]
   Scalar max_turn = Scalar(0.8);       ///< |vyaw| [rad/s]
-  Scalar accel_x = Scalar(0.4);        ///< [m/s^2]
+  Scalar accel_x = Scalar(0.4);        ///< [m/s^2] while |V_x| grows
+  Scalar brake_x = Scalar(0.4);        ///< [m/s^2] while |V_x| falls toward zero (a stop, a reversal)
   Scalar accel_y = Scalar(0.3);        ///< [m/s^2]
   Scalar accel_yaw = Scalar(1.5);      ///< [rad/s^2]
 
   bool valid() const noexcept {
-    return capstep::detail::all_finite(max_forward, max_backward, max_lateral, max_turn, accel_x, accel_y,
-                                       accel_yaw) &&
+    return capstep::detail::all_finite(max_forward, max_backward, max_lateral, max_turn, accel_x, brake_x,
+                                       accel_y, accel_yaw) &&
            max_forward >= Scalar(0) && max_backward >= Scalar(0) && max_lateral >= Scalar(0) &&
-           max_turn >= Scalar(0) && accel_x > Scalar(0) && accel_y > Scalar(0) && accel_yaw > Scalar(0);
+           max_turn >= Scalar(0) && accel_x > Scalar(0) && brake_x > Scalar(0) && accel_y > Scalar(0) &&
+           accel_yaw > Scalar(0);
   }
 };
 
@@ -77,7 +79,15 @@ struct CommandFilter {
                                           clamp(goal.vy, -limits.max_lateral, limits.max_lateral),
                                           clamp(goal.vyaw, -limits.max_turn, limits.max_turn)};
     const bool clamped = bounded.vx != goal.vx || bounded.vy != goal.vy || bounded.vyaw != goal.vyaw;
-    current.vx = detail::step_toward(current.vx, bounded.vx, limits.accel_x * dt);
+    // V_x toward zero at brake_x, down to zero at most (a reversal then speeds up at accel_x).
+    const bool braking = (current.vx > Scalar(0) && bounded.vx < current.vx) ||
+                         (current.vx < Scalar(0) && bounded.vx > current.vx);
+    if (braking) {
+      const Scalar toward = current.vx * bounded.vx < Scalar(0) ? Scalar(0) : bounded.vx;
+      current.vx = detail::step_toward(current.vx, toward, limits.brake_x * dt);
+    } else {
+      current.vx = detail::step_toward(current.vx, bounded.vx, limits.accel_x * dt);
+    }
     current.vy = detail::step_toward(current.vy, bounded.vy, limits.accel_y * dt);
     current.vyaw = detail::step_toward(current.vyaw, bounded.vyaw, limits.accel_yaw * dt);
     return {status, clamped};

@@ -61,6 +61,12 @@
 //                   V_y = (omega - delta) / (tau(delta) + tau(omega)) (params.hpp). At 1.5 delta
 //                   the OP3 walks 17% too fast and other_humanoid 15% too slow with noise; at
 //                   1.4 delta all four models walk it within 7%, noise seeds 1-3 included  (D22)
+//   braking         the command filter's brake_x 0.5 m/s^2 (V_x^max to a stop in about 0.6 s, two
+//                   steps): the capture-step controller brakes by its footsteps. From V_x^max
+//                   forward and from -0.15 m/s, at 0.2 to 5 m/s^2 (5: a stop within one cycle)
+//                   none of the four models fell, noise seeds 0-3; at D20's 0.1 a stop took 3 s
+//                   and a reversal 0.3 -> -0.15 averaged -0.08 m/s over the next 9 s (-0.14 to
+//                   -0.15 at 0.5)                                                          (D24)
 //   ankle check     ankle_stiffness_margin (DerivedWalkerParams) = 2 kp_ankle / (M g h_a): below
 //                   1 the ankle servos cannot hold a lean (Booster T1 at kp 75: 0.93, falls back)  (D23)
 //   (D10, the lateral stride gain, and D14, a backward gait schedule, were folded into D9 or
@@ -195,6 +201,7 @@ template <typename Scalar>
   L.zmp_y_max = Scalar(0.015 / 0.033) * Scalar(0.5) * description.foot_size.y();
   L.step_x_max = Scalar(0.65) * leg_length;  // D5
   p.command.accel_x = Scalar(0.1);           // D20
+  p.command.brake_x = Scalar(0.5);           // D24
   p.controller.balance = setup.balance;
 
   Scalar kp = Scalar(0);
