@@ -24,9 +24,15 @@ capstep_add_test(test_cart_table test_cart_table.cpp)
 # warnings as errors: proves each includes what it uses and nothing needs exceptions or RTTI.
 file(GLOB_RECURSE CAPSTEP_PUBLIC_HEADERS CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/include/capstep/*.hpp)
+# The umbrella header includes every one of them.
+file(READ ${PROJECT_SOURCE_DIR}/include/capstep/capstep.hpp capstep_umbrella)
 set(header_check_sources)
 foreach(header IN LISTS CAPSTEP_PUBLIC_HEADERS)
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${header})
+  string(FIND "${capstep_umbrella}" "#include \"${rel}\"" at)
+  if(at EQUAL -1 AND NOT rel STREQUAL "capstep/capstep.hpp")
+    message(FATAL_ERROR "include/capstep/capstep.hpp does not include ${rel}")
+  endif()
   string(MAKE_C_IDENTIFIER ${rel} id)
   set(src ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
   file(CONFIGURE OUTPUT ${src} CONTENT "#include <${rel}>\n#include <${rel}>  // include guard\n")
