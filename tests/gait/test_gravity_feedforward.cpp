@@ -320,3 +320,107 @@ TEST_CASE("gravity feed-forward: the offset is bounded and bad input gives finit
   CHECK(bad_frame.status == Status::invalid_parameter);
   CHECK(bad_frame.torque.isZero());
 }
+
+namespace {
+
+std::array<capstep::detail::SineCosine<double>, walker_joints> sines_cosines(const JointVector<double>& q) {
+  std::array<capstep::detail::SineCosine<double>, walker_joints> sc;
+  for (int j = 0; j < walker_joints; ++j) sc[j] = capstep::detail::sin_cos(q[j]);
+  return sc;
+}
+
+}  // namespace
+
+TEST_CASE("gravity feed-forward: the local-frame recursion gives the torques of the FK pass", "[gait]") {
+  // The walker's overload (no poses) against the pose overloads the oracles above check, on one
+  // sole and on two, and directly against the single-sole potential's central differences.
+  const BodyModel<double> body = darwin_op_body<double>();
+  auto rng = capstep_test::seeded_rng(55);
+  std::uniform_real_distribution<double> share_of(0.0, 1.0);
+  GravityFeedforwardParamsd params;
+  const double g = params.gravity, h = 1e-5;
+  for (int trial = 0; trial < 20; ++trial) {
+    const JointVector<double> q0 = random_pose(rng);
+    const Eigen::Vector3d up = random_up(rng);
+    const Poses poses = fk(body, q0);
+    const int support = trial % 2, sole = body.frames[support].sole, other = body.frames[1 - support].sole;
+    const double w = share_of(rng);
+    const auto local = gravity_feedforward(params, body.tree, q0, sines_cosines(q0), up, sole, other, w);
+    const auto posed = gravity_feedforward(params, body.tree, poses, q0, up, sole, other, w);
+    REQUIRE(local.status == Status::ok);
+    CAPTURE(trial, w);
+    CHECK((local.torque - posed.torque).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK((local.target - posed.target).cwiseAbs().maxCoeff() < 1e-12);
+    const auto alone = gravity_feedforward(params, body.tree, q0, sines_cosines(q0), up, sole, sole, w);
+    const Eigen::Vector3d up_in_sole = poses.root_from_frame[sole].rotation.transpose() * up;
+    auto V = [&](JointVector<double> q, int j, double dq) {
+      q[j] += dq;
+      return potential(body, q, sole, up_in_sole, g);
+    };
+    for (int j = 0; j < walker_joints; ++j) {
+      const double fd = (V(q0, j, h) - V(q0, j, -h)) / (2 * h);  // as in the first test case
+      CAPTURE(j, fd, alone.torque[j]);
+      CHECK(std::abs(alone.torque[j] - fd) < 1e-7);
+    }
+  }
+}
+
+TEST_CASE("gravity feed-forward: the local-frame recursion on rotated offsets and general axes", "[gait]") {
+  // A torso with two 3-joint chains, offsets with rotations, axes off the unit axes, a rotated
+  // massive fixed frame: the recursion's matrix turns against the pose overload.
+  using Tree = kinematics::KinematicTree<double, 6, 9>;
+  auto rng = capstep_test::seeded_rng(56);
+  std::uniform_real_distribution<double> d(-1.0, 1.0), m(0.1, 1.0);
+  auto vec = [&] { return Eigen::Vector3d(d(rng), d(rng), d(rng)); };
+  auto offset = [&](bool rotated) {
+    kinematics::Transformd X;
+    X.translation = 0.1 * vec();
+    if (rotated) X.rotation = kinematics::rotation_about(vec().normalized(), d(rng));
+    return X;
+  };
+  for (int trial = 0; trial < 10; ++trial) {
+    Tree tree;
+    int end[2];
+    for (int chain = 0; chain < 2; ++chain) {
+      int at = 0;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d axis = k == 1 ? Eigen::Vector3d::UnitY() : vec();
+        at = tree.add_revolute(at, offset(k != 2), axis, m(rng), 0.05 * vec()).frame;
+      }
+      end[chain] = tree.add_fixed(at, offset(chain == 0), chain == 0 ? m(rng) : 0.0, 0.05 * vec()).frame;
+    }
+    REQUIRE(tree.set_mass(0, m(rng), 0.05 * vec()) == Status::ok);
+    REQUIRE(tree.complete());
+    Eigen::Matrix<double, 6, 1> q;
+    for (int j = 0; j < 6; ++j) q[j] = d(rng);
+    std::array<capstep::detail::SineCosine<double>, 6> sc;
+    for (int j = 0; j < 6; ++j) sc[j] = capstep::detail::sin_cos(q[j]);
+    kinematics::FramePoses<double, 9> poses;
+    REQUIRE(kinematics::forward_kinematics(tree, q, poses) == Status::ok);
+    const Eigen::Vector3d up = random_up(rng);
+    const double w = trial == 0 ? 1.0 : m(rng);
+    const auto local = gravity_feedforward(GravityFeedforwardParamsd{}, tree, q, sc, up, end[0], end[1], w);
+    const auto posed =
+        gravity_feedforward(GravityFeedforwardParamsd{}, tree, poses, q, up, end[0], end[1], w);
+    REQUIRE(local.status == Status::ok);
+    CAPTURE(trial, w, local.torque.transpose(), posed.torque.transpose());
+    CHECK((local.torque - posed.torque).cwiseAbs().maxCoeff() < 1e-12);
+  }
+}
+
+TEST_CASE("gravity feed-forward: the local-frame recursion's bad input", "[gait]") {
+  const BodyModel<double> body = darwin_op_body<double>();
+  const JointVector<double> q = JointVector<double>::Zero();
+  const auto sc = sines_cosines(q);
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto bad_up =
+      gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, q, sc, Eigen::Vector3d(nan, 0, 1),
+                          body.frames[0].sole, body.frames[1].sole, 1.0);
+  CHECK(bad_up.status == Status::invalid_input);
+  CHECK(bad_up.target == q);
+  const auto bad_frame = gravity_feedforward(GravityFeedforwardParamsd{}, body.tree, q, sc, up,
+                                             walker_frames + 3, body.frames[1].sole, 1.0);
+  CHECK(bad_frame.status == Status::invalid_parameter);
+  CHECK(bad_frame.torque.isZero());
+}

@@ -4,9 +4,9 @@
 //   walker_com_estimate   gait::estimate_com: FK + CoM of the measured joints (also the mass
 //                         model's CoM in the torso), the IMU's level frame, the support sole's
 //                         position and both soles' headings
-//   walker_feedforward    what the walker does with its new targets: FK from their sines and
-//                         cosines (the leg IK's, here inputs), the link moments and
-//                         gait::gravity_feedforward (kp 20)
+//   walker_feedforward    what the walker does with its new targets: gait::gravity_feedforward
+//                         (kp 20) from their sines and cosines (the leg IK's, here inputs), the
+//                         local-frame recursion without an FK pass
 //   walker_motion         gait::generate_motion: both soles in the torso frame from the step
 //                         targets (tilt feedback on, as derive_walker_params sets it)
 //
@@ -123,19 +123,15 @@ struct WalkerFeedforward : detail::OnDarwinBody {
     const capstep::gait::JointVector<S> q = detail::leg_angles(in);
     std::array<capstep::detail::SineCosine<S>, capstep::gait::walker_joints> sin_cos;
     for (int k = 0; k < capstep::gait::walker_joints; ++k) sin_cos[k] = {in[16 + 2 * k], in[17 + 2 * k]};
-    kin::FramePoses<S, capstep::gait::walker_frames> poses;
-    kin::LinkMoments<S, capstep::gait::walker_frames> moments;
-    const capstep::Status fk = kin::forward_kinematics(body.tree, q, sin_cos, poses);
-    kin::link_moments(body.tree, poses, moments);
     capstep::gait::GravityFeedforwardParams<S> params;
     params.stiffness = S(20);
     const int support = in[15] > S(0.5) ? 1 : 0;
     const kin::Vector3<S> load_up(in[12], in[13], S(1));  // per unit mass, over g
     const auto ff =
-        capstep::gait::gravity_feedforward(params, body.tree, poses, moments, q, load_up,
-                                           body.frames[support].sole, body.frames[1 - support].sole, in[14]);
+        capstep::gait::gravity_feedforward(params, body.tree, q, sin_cos, load_up, body.frames[support].sole,
+                                           body.frames[1 - support].sole, in[14]);
     for (int k = 0; k < 12; ++k) out[k] = ff.target(k) - q(k);
-    out[12] = code<S>(fk != capstep::Status::ok ? fk : ff.status);
+    out[12] = code<S>(ff.status);
   }
 
   static bool draw(Rng& rng, double* in) noexcept {

@@ -18,7 +18,8 @@
 // places is that pendulum propagated a lookahead ahead: with stiff position servos the CoM then
 // follows it, so the real ZMP is close to the commanded one. The mass model's CoM offset in the
 // torso is refreshed every cycle from the CoM estimate's FK pass of the measured joints (one FK
-// pass per cycle; the gravity feed-forward, when on, adds one of the new targets).
+// pass per cycle; the gravity feed-forward, when on, recurses over the new targets in each frame's
+// own axes instead of a second FK pass).
 // States (state_machine.hpp, the walker's only state): standing (both feet down, CoM between
 // them), starting (the CoM shifts quasi-statically to the first support foot's lateral apex),
 // walking, stopping (walk in place for stop_steps steps), settling (the CoM shifts back between
@@ -172,11 +173,9 @@ class Walker {
   Vec2 tilt_error_ = Vec2::Zero();  ///< measured minus planned torso (roll, pitch) [rad]
   bool last_exchanged_ = false;
   MeasuredPass<Scalar> measured_pass_{};  ///< the CoM estimate's FK of the measured joints (root: torso)
-  /// sin and cos of each of targets_ (the leg IK's own terms), for the feed-forward's FK
+  /// sin and cos of each of targets_ (the leg IK's own terms), for the feed-forward
   std::array<capstep::detail::SineCosine<Scalar>, walker_joints> target_sin_cos_{};
-  kinematics::FramePoses<Scalar, walker_frames> target_poses_{};     ///< FK of targets_, for the feed-forward
-  kinematics::LinkMoments<Scalar, walker_frames> target_moments_{};  ///< of target_poses_
-  lipm::PropagationCache<Scalar> lookahead_cosh_sinh_{};             ///< the placed CoM over lookahead
+  lipm::PropagationCache<Scalar> lookahead_cosh_sinh_{};  ///< the placed CoM over lookahead
 };
 
 template <typename Scalar>
@@ -407,12 +406,11 @@ void Walker<Scalar>::add_feedforward(const MotionInput<Scalar>& mi, const Motion
   const Vec3 up_in_torso = motion.torso_from_support.rotation * load_in_support;
   // The load of the pose just commanded (the measured one, a cycle and the servos' lag behind,
   // loses walk-table runs: docs/benchmarks.md).
-  if (kinematics::forward_kinematics(body_.tree, targets_, target_sin_cos_, target_poses_) != Status::ok)
-    return;
-  kinematics::link_moments(body_.tree, target_poses_, target_moments_);
+  // No FK pass: the local-frame recursion (gravity_feedforward.hpp) from the IK's sines and cosines.
+  if (!body_.tree.complete() || !capstep::detail::all_finite(targets_)) return;
   const int support = support_index();
   const auto ff =
-      gravity_feedforward(params_.gravity, body_.tree, target_poses_, target_moments_, targets_, up_in_torso,
+      gravity_feedforward(params_.gravity, body_.tree, targets_, target_sin_cos_, up_in_torso,
                           body_.frames[support].sole, body_.frames[1 - support].sole, support_share);
   if (ff.status != Status::ok && status == Status::ok) status = ff.status;
   out.joint_target += ff.target - targets_;
