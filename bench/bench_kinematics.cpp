@@ -5,7 +5,7 @@
 //   BM_jacobian_kdl / BM_jacobian_capstep   the 6x6 sole Jacobian (each includes its FK)
 //   BM_ik_solve_kdl / BM_ik_solve_capstep   a whole numeric solve (KDL: ChainIkSolverPos_NR with
 //                                           ChainIkSolverVel_wdls; capstep: ik::IkSolver)
-//   BM_ik_solve_capstep_posture             the README's two-level stack: the same sole pose at
+//   BM_ik_solve_capstep_posture             docs/library.md's two-level stack: the same sole pose at
 //                                           priority 0, ik::posture_task(1, 0.01) at priority 1
 //   BM_ik_solve_analytic                    the closed-form leg::leg_ik
 // Targets: a fixed seeded ring of reachable sole poses, one in four with the knee within 0.05 rad
@@ -195,7 +195,7 @@ struct KdlSolve {
   KDL::JntArray q{6};
 };
 
-/// capstep's solver on the sole pose task alone (Levels = 1) or with the README's posture task
+/// capstep's solver on the sole pose task alone (Levels = 1) or with docs/library.md's posture task
 /// below it (Levels = 2; posture reference: the zero pose).
 template <int Levels>
 struct CapstepSolve {

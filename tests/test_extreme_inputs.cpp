@@ -402,9 +402,18 @@ TEMPLATE_TEST_CASE(
     RC_ASSERT(capstep::detail::all_finite(p1.state.position, p1.state.velocity));
     RC_ASSERT(one_of(p1.status, {Status::ok, Status::invalid_parameter, Status::overflow}));
     const lipm::PlanarState<S> planar = extreme_state<S>();
-    const auto p2 = lipm::propagate(C, planar, extreme_vec<S>(), dt);
+    const Eigen::Matrix<S, 2, 1> planar_zmp = extreme_vec<S>();
+    const auto p2 = lipm::propagate(C, planar, planar_zmp, dt);
     RC_ASSERT(finite(p2.state));
     RC_ASSERT(one_of(p2.status, {Status::ok, Status::invalid_parameter, Status::overflow}));
+    // Through a PropagationCache, first filled then hit: the same result bit for bit.
+    lipm::PropagationCache<S> cache;
+    for (int pass = 0; pass < 2; ++pass) {
+      const auto p3 = lipm::propagate(C, planar, planar_zmp, dt, &cache);
+      RC_ASSERT(p3.status == p2.status);
+      RC_ASSERT(p3.state.position == p2.state.position);
+      RC_ASSERT(p3.state.velocity == p2.state.velocity);
+    }
 
     const std::initializer_list<Status> inverse_status = {Status::ok, Status::never_reached,
                                                           Status::invalid_parameter, Status::overflow};
@@ -481,11 +490,16 @@ TEMPLATE_TEST_CASE("extreme inputs: observer and controller stay finite over ran
     RC_ASSERT(std::isfinite(obs.bandwidth()));
     obs.reset(extreme_state<S>());
     for (int i = 0; i < 8; ++i) {
-      switch (*rc::gen::inRange(0, 5)) {
+      switch (*rc::gen::inRange(0, 7)) {
         case 0: obs.predict(*extreme<S>(), extreme_vec<S>(), *extreme<S>()); break;
         case 1: obs.predict_with_acceleration(extreme_vec<S>(), *extreme<S>()); break;
         case 2: obs.shift_origin(extreme_vec<S>()); break;
         case 3: RC_ASSERT(one_of(obs.correct(extreme_vec<S>()), {Status::ok, Status::overflow})); break;
+        case 4: obs.turn_frame(*extreme<S>()); break;
+        case 5:
+          RC_ASSERT(one_of(obs.blend_position(extreme_vec<S>(), *extreme<S>()),
+                           {Status::ok, Status::invalid_input, Status::overflow}));
+          break;
         default: obs.set_measured(extreme_state<S>()); break;
       }
       RC_ASSERT(finite(obs.state()));
@@ -536,6 +550,8 @@ TEMPLATE_TEST_CASE("extreme inputs: every curve stays finite", "[extreme][curves
     RC_ASSERT(finite(curves::lift(phase)));
     RC_ASSERT(finite(curves::push_lift(phase, a, b)));
     RC_ASSERT(finite(curves::push_lift(phase, a)));
+    const S touchdown = curves::push_lift_touchdown<S>(a);  // a phase, for any warp
+    RC_ASSERT(touchdown >= S(0) && touchdown <= S(1));
   });
 }
 

@@ -1,4 +1,4 @@
-// 03: the README's kinematics snippet. Two DARwIn-OP-class legs hang from the torso; put the
+// 03: docs/library.md's kinematics snippet. Two DARwIn-OP-class legs hang from the torso; put the
 // left sole 3 cm forward and 4 cm up with the closed-form leg IK, then with the numeric
 // prioritised IK (sole pose first, posture last), and check both against FK.
 #include <cstdio>
